@@ -1,0 +1,9 @@
+add_executable(rodcarry
+  main.cpp
+  commands.cpp
+  cmd_bench.cpp
+  cmd_config.cpp
+  cmd_eval.cpp
+)
+target_include_directories(rodcarry PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(rodcarry PRIVATE rodcarry_core CLI11::CLI11)

@@ -1,0 +1,39 @@
+#pragma once
+// The subcommands of `rodcarry`. Each registers its flags on the CLI11 app and
+// runs when parsed; bad input throws InputError (exit 2).
+#include <CLI/CLI.hpp>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/config.h"
+
+namespace rodcarry {
+
+class Command {
+ public:
+  explicit Command(CLI::App* sub) : sub_(sub) {}
+  virtual ~Command() = default;
+  bool parsed() const { return sub_->parsed(); }
+  virtual int run() = 0;
+
+ protected:
+  CLI::App* sub_;
+};
+
+// --config FILE and --set key=value, shared by the subcommands that take them.
+struct ConfigFlags {
+  std::string file;
+  std::vector<std::string> sets;
+  void add_to(CLI::App* sub);
+  Config resolve() const;
+};
+
+std::vector<std::unique_ptr<Command>> make_commands(CLI::App& app);
+
+std::unique_ptr<Command> make_eval(CLI::App& app);
+std::unique_ptr<Command> make_bench(CLI::App& app);
+std::unique_ptr<Command> make_config(CLI::App& app);
+
+}  // namespace rodcarry

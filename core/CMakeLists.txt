@@ -1,0 +1,20 @@
+# core: the task, learners and metrics. Links Box2D, LibTorch and the standard
+# library only: no ImGui, GL or GLFW header is ever included here.
+add_library(rodcarry_core STATIC
+  atomic_file.cpp
+  bench.cpp
+  config.cpp
+  drive.cpp
+  env.cpp
+  evaluator.cpp
+  geometry.cpp
+  presets.cpp
+  scripted.cpp
+  vec_env.cpp
+  world.cpp
+)
+target_include_directories(rodcarry_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(rodcarry_core PRIVATE RODCARRY_SOURCE_ASSETS="${PROJECT_SOURCE_DIR}/assets")
+target_link_libraries(rodcarry_core
+  PUBLIC Threads::Threads
+  PRIVATE box2d::box2d tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

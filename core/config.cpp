@@ -1,0 +1,282 @@
+#include "core/config.h"
+
+#include <toml++/toml.h>
+
+#include <charconv>
+#include <cmath>
+#include <sstream>
+#include <variant>
+
+#include "core/error.h"
+
+namespace rodcarry {
+namespace {
+
+// One key of the schema. `min`/`max` bound numbers; `choices` lists the accepted
+// strings. The pointer aims into the Config the schema was built for.
+struct Field {
+  std::string key;
+  std::variant<double*, int*, std::string*, bool*> value;
+  double min = 0, max = 0;
+  std::vector<std::string> choices;
+  std::string doc;
+};
+
+std::vector<Field> schema(Config& c) {
+  TaskConfig& t = c.task;
+  auto num = [](std::string key, auto* v, double lo, double hi, std::string doc) {
+    Field f;
+    f.key = std::move(key);
+    f.value = v;
+    f.min = lo;
+    f.max = hi;
+    f.doc = std::move(doc);
+    return f;
+  };
+  auto str = [](std::string key, std::string* v, std::vector<std::string> choices,
+                std::string doc) {
+    Field f;
+    f.key = std::move(key);
+    f.value = v;
+    f.choices = std::move(choices);
+    f.doc = std::move(doc);
+    return f;
+  };
+  return {
+      num("task.room_half_size", &t.room_half_size, 3.0, 20.0,
+          "half the interior side of the square room (m)"),
+      num("task.wall_thickness", &t.wall_thickness, 0.2, 5.0, "wall thickness (m)"),
+      num("task.door_width", &t.door_width, 0.6, 8.0,
+          "doorway width in the south wall, centred at x = 0 (m)"),
+      num("task.robot_radius", &t.robot_radius, 0.05, 1.0, "robot chassis disc radius (m)"),
+      num("task.robot_mass", &t.robot_mass, 0.1, 100.0, "total robot mass (kg)"),
+      num("task.wheel_radius", &t.wheel_radius, 0.01, 0.5, "drive wheel radius (m)"),
+      num("task.wheel_separation", &t.wheel_separation, 0.05, 1.0,
+          "distance between the two drive wheels (m)"),
+      num("task.wheel_torque_limit", &t.wheel_torque_limit, 0.01, 100.0,
+          "torque limit per wheel (N·m); the wheel force is at most this / wheel_radius"),
+      num("task.lateral_friction", &t.lateral_friction, 0.0, 10.0,
+          "friction coefficient bounding the sideways no-slip impulse"),
+      num("task.rod_length", &t.rod_length, 0.5, 8.0, "rod length between robot centres (m)"),
+      num("task.rod_radius", &t.rod_radius, 0.005, 0.2, "rod half thickness (m)"),
+      num("task.rod_mass", &t.rod_mass, 0.001, 10.0, "rod mass (kg)"),
+      num("task.linear_speed", &t.linear_speed, 0.1, 5.0,
+          "forward speed commanded by an action (m/s)"),
+      num("task.turn_rate", &t.turn_rate, 0.1, 6.0, "turn rate commanded by an action (rad/s)"),
+      num("task.control_period", &t.control_period, 0.005, 0.5,
+          "seconds per environment step"),
+      num("task.substeps", &t.substeps, 1, 50, "physics sub-steps per environment step"),
+      num("task.velocity_iterations", &t.velocity_iterations, 1, 100,
+          "Box2D velocity iterations per sub-step"),
+      num("task.position_iterations", &t.position_iterations, 1, 100,
+          "Box2D position iterations per sub-step"),
+      num("task.horizon", &t.horizon, 1, 1000000, "steps per episode before truncation"),
+      num("task.start_clearance", &t.start_clearance, 0.0, 2.0,
+          "minimum gap between a robot disc and any wall in a start (m)"),
+      str("task.reward", &t.reward, {"dense", "sparse"},
+          "reward form: dense (+400 / -100 / -0.1) or sparse (1 on success, else 0)"),
+      num("task.reward_success", &t.reward_success, -1e6, 1e6,
+          "dense reward when both robots are out of the room"),
+      num("task.reward_wall", &t.reward_wall, -1e6, 1e6,
+          "dense reward when a robot touches a wall or door jamb"),
+      num("task.reward_step", &t.reward_step, -1e6, 1e6, "dense reward on every other step"),
+  };
+}
+
+std::string format_double(double v) {
+  char buf[64];
+  auto res = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, res.ptr);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // keep it a TOML float
+  return s;
+}
+
+std::string accepted(const Field& f) {
+  if (std::holds_alternative<std::string*>(f.value)) {
+    std::string out = "one of";
+    for (size_t i = 0; i < f.choices.size(); ++i) out += (i ? ", " : " ") + f.choices[i];
+    return out;
+  }
+  if (std::holds_alternative<bool*>(f.value)) return "true or false";
+  const char* kind = std::holds_alternative<int*>(f.value) ? "an integer" : "a number";
+  auto bound = [](double v) {
+    if (v == std::floor(v) && std::abs(v) < 1e15) return std::to_string(static_cast<long long>(v));
+    return format_double(v);
+  };
+  return std::string(kind) + " in [" + bound(f.min) + ", " + bound(f.max) + "]";
+}
+
+std::string current(const Field& f) {
+  struct V {
+    std::string operator()(double* d) const { return format_double(*d); }
+    std::string operator()(int* i) const { return std::to_string(*i); }
+    std::string operator()(std::string* s) const { return "\"" + *s + "\""; }
+    std::string operator()(bool* b) const { return *b ? "true" : "false"; }
+  };
+  return std::visit(V{}, f.value);
+}
+
+void check_range(const Field& f, const std::string& where) {
+  auto bad = [&](const std::string& got) {
+    throw InputError(where + f.key + " = " + got + " is out of range: expected " + accepted(f));
+  };
+  if (auto d = std::get_if<double*>(&f.value)) {
+    if (!std::isfinite(**d) || **d < f.min || **d > f.max) bad(format_double(**d));
+  } else if (auto i = std::get_if<int*>(&f.value)) {
+    if (**i < f.min || **i > f.max) bad(std::to_string(**i));
+  } else if (auto s = std::get_if<std::string*>(&f.value)) {
+    bool ok = false;
+    for (const auto& c : f.choices) ok = ok || c == **s;
+    if (!ok) bad("\"" + **s + "\"");
+  }
+}
+
+Field* find(std::vector<Field>& fields, const std::string& key) {
+  for (auto& f : fields)
+    if (f.key == key) return &f;
+  return nullptr;
+}
+
+// Parses `text` into the field; returns false when it is not of the field's type.
+bool parse_into(Field& f, const std::string& text) {
+  if (auto d = std::get_if<double*>(&f.value)) {
+    try {
+      size_t used = 0;
+      double v = std::stod(text, &used);
+      if (used != text.size()) return false;
+      **d = v;
+    } catch (const std::exception&) {
+      return false;
+    }
+  } else if (auto i = std::get_if<int*>(&f.value)) {
+    long long v = 0;
+    auto res = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (res.ec != std::errc() || res.ptr != text.data() + text.size()) return false;
+    if (v < -2147483647LL || v > 2147483647LL) return false;
+    **i = static_cast<int>(v);
+  } else if (auto s = std::get_if<std::string*>(&f.value)) {
+    std::string v = text;
+    if (v.size() >= 2 && v.front() == '"' && v.back() == '"') v = v.substr(1, v.size() - 2);
+    **s = v;
+  } else if (auto b = std::get_if<bool*>(&f.value)) {
+    if (text == "true") **b = true;
+    else if (text == "false") **b = false;
+    else return false;
+  }
+  return true;
+}
+
+void load_node(std::vector<Field>& fields, const toml::node& node, const std::string& key,
+               const std::string& where) {
+  if (auto table = node.as_table()) {
+    for (auto&& [k, v] : *table) {
+      std::string sub = key.empty() ? std::string(k.str()) : key + "." + std::string(k.str());
+      load_node(fields, v, sub, where);
+    }
+    return;
+  }
+  Field* f = find(fields, key);
+  if (!f) throw InputError(where + "unknown key '" + key + "' (every key is listed in docs/config.md)");
+  bool ok = true;
+  if (auto d = std::get_if<double*>(&f->value)) {
+    if (auto v = node.value<double>()) **d = *v;
+    else ok = false;
+  } else if (auto i = std::get_if<int*>(&f->value)) {
+    if (node.is_integer()) {
+      int64_t v = *node.value<int64_t>();
+      if (v < -2147483647LL || v > 2147483647LL) ok = false;
+      else **i = static_cast<int>(v);
+    } else {
+      ok = false;
+    }
+  } else if (auto s = std::get_if<std::string*>(&f->value)) {
+    if (auto v = node.value<std::string>()) **s = *v;
+    else ok = false;
+  } else if (auto b = std::get_if<bool*>(&f->value)) {
+    if (node.is_boolean()) **b = *node.value<bool>();
+    else ok = false;
+  }
+  if (!ok) throw InputError(where + key + " has the wrong type: expected " + accepted(*f));
+  check_range(*f, where);
+}
+
+}  // namespace
+
+Config load_config(const std::string& path) {
+  Config config;
+  auto fields = schema(config);
+  toml::table table;
+  try {
+    table = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << "config " << path << ": " << e.description();
+    if (e.source().begin.line) os << " (line " << e.source().begin.line << ")";
+    throw InputError(os.str());
+  }
+  load_node(fields, table, "", "config " + path + ": ");
+  validate(config);
+  return config;
+}
+
+void apply_override(Config& config, const std::string& assignment) {
+  auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError("--set " + assignment + ": expected key=value, for example task.horizon=500");
+  std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  Config trial = config;  // a refused override leaves `config` untouched
+  auto fields = schema(trial);
+  Field* f = find(fields, key);
+  if (!f) throw InputError("--set " + assignment + ": unknown key '" + key + "' (every key is listed in docs/config.md)");
+  if (!parse_into(*f, text))
+    throw InputError("--set " + assignment + ": '" + text + "' is not " + accepted(*f));
+  check_range(*f, "--set ");
+  config = trial;
+}
+
+void validate(const Config& config) {
+  Config copy = config;
+  for (const auto& f : schema(copy)) check_range(f, "config: ");
+  const TaskConfig& t = config.task;
+  if (t.door_width >= 2 * t.room_half_size)
+    throw InputError("config: task.door_width = " + format_double(t.door_width) +
+                     " must be narrower than the room (2 × task.room_half_size)");
+  if (t.rod_length + 2 * (t.robot_radius + t.start_clearance) >= 2 * t.room_half_size)
+    throw InputError("config: task.rod_length = " + format_double(t.rod_length) +
+                     " does not fit in the room with the robots and task.start_clearance");
+}
+
+std::string to_toml(const Config& config) {
+  Config copy = config;
+  std::ostringstream os;
+  os << "# rodcarry configuration (fully resolved). Every key: docs/config.md\n";
+  std::string section;
+  for (const auto& f : schema(copy)) {
+    auto dot = f.key.find('.');
+    std::string sec = f.key.substr(0, dot), name = f.key.substr(dot + 1);
+    if (sec != section) {
+      os << (section.empty() ? "" : "\n") << "[" << sec << "]\n";
+      section = sec;
+    }
+    os << name << " = " << current(f) << "  # " << f.doc << "\n";
+  }
+  return os.str();
+}
+
+std::string config_reference() {
+  Config defaults;
+  std::ostringstream os;
+  os << "| key | default | accepted | meaning |\n|---|---|---|---|\n";
+  for (const auto& f : schema(defaults))
+    os << "| `" << f.key << "` | `" << current(f) << "` | " << accepted(f) << " | " << f.doc << " |\n";
+  return os.str();
+}
+
+std::vector<std::string> config_keys() {
+  Config defaults;
+  std::vector<std::string> keys;
+  for (const auto& f : schema(defaults)) keys.push_back(f.key);
+  return keys;
+}
+
+}  // namespace rodcarry

@@ -1,0 +1,20 @@
+add_executable(rodcarry_tests
+  test_config.cpp
+  test_drive.cpp
+  test_env.cpp
+  test_geometry.cpp
+  test_presets.cpp
+  test_scripted.cpp
+  test_vec_env.cpp
+  test_world.cpp
+  test_evaluator.cpp
+)
+target_link_libraries(rodcarry_tests PRIVATE rodcarry_core GTest::gtest_main)
+target_compile_definitions(rodcarry_tests PRIVATE RODCARRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+include(GoogleTest)
+gtest_discover_tests(rodcarry_tests DISCOVERY_TIMEOUT 60)
+
+if(RODCARRY_BUILD_APP)
+  # The command line as a user runs it: exit codes and messages (tests/cli_test.sh).
+  add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:rodcarry>)
+endif()

@@ -1,0 +1,80 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/config.h"
+#include "core/error.h"
+
+using namespace rodcarry;
+
+namespace {
+std::string write_temp(const std::string& name, const std::string& text) {
+  auto p = std::filesystem::temp_directory_path() / ("rodcarry_cfg_" + name);
+  std::ofstream(p) << text;
+  return p.string();
+}
+std::string message(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Config, DefaultsAreTheSpecNumbers) {
+  Config c;
+  EXPECT_NO_THROW(validate(c));
+  EXPECT_EQ(c.task.door_width, 2.0);
+  EXPECT_EQ(c.task.rod_length, 2.0);
+  EXPECT_EQ(c.task.horizon, 1000);
+  EXPECT_DOUBLE_EQ(c.task.control_period, 0.05);
+  EXPECT_EQ(c.task.reward, "dense");
+}
+
+TEST(Config, ResolvedTomlRoundTrips) {
+  Config c;
+  apply_override(c, "task.horizon=321");
+  apply_override(c, "task.reward=sparse");
+  apply_override(c, "task.turn_rate=0.9");
+  const std::string path = write_temp("round.toml", to_toml(c));
+  Config back = load_config(path);
+  EXPECT_EQ(back.task.horizon, 321);
+  EXPECT_EQ(back.task.reward, "sparse");
+  EXPECT_DOUBLE_EQ(back.task.turn_rate, 0.9);
+  EXPECT_EQ(to_toml(back), to_toml(c));
+}
+
+TEST(Config, BadKeysAndValuesNameTheKeyAndTheRange) {
+  std::string m = message([] { load_config(write_temp("unknown.toml", "[task]\nhorizn = 3\n")); });
+  EXPECT_NE(m.find("unknown key 'task.horizn'"), std::string::npos) << m;
+  m = message([] { load_config(write_temp("range.toml", "[task]\nhorizon = 0\n")); });
+  EXPECT_NE(m.find("task.horizon = 0"), std::string::npos) << m;
+  EXPECT_NE(m.find("[1, 1000000]"), std::string::npos) << m;
+  m = message([] { load_config(write_temp("type.toml", "[task]\nhorizon = 2.5\n")); });
+  EXPECT_NE(m.find("wrong type"), std::string::npos) << m;
+  m = message([] { load_config(write_temp("syntax.toml", "[task\n")); });
+  EXPECT_NE(m.find("rodcarry_cfg_syntax.toml"), std::string::npos) << m;
+  Config c;
+  m = message([&] { apply_override(c, "task.reward=lots"); });
+  EXPECT_NE(m.find("dense, sparse"), std::string::npos) << m;
+  m = message([&] { apply_override(c, "task.substeps=abc"); });
+  EXPECT_NE(m.find("'abc' is not an integer"), std::string::npos) << m;
+  m = message([&] { apply_override(c, "nokey"); });
+  EXPECT_NE(m.find("key=value"), std::string::npos) << m;
+  m = message([&] { apply_override(c, "task.door_width=12"); });
+  EXPECT_NE(m.find("task.door_width"), std::string::npos) << m;
+  EXPECT_EQ(c.task.reward, "dense") << "a refused override must not be half-applied";
+}
+
+TEST(Config, EveryKeyIsDocumented) {
+  std::ifstream in(std::string(RODCARRY_SOURCE_DIR) + "/docs/config.md");
+  ASSERT_TRUE(in) << "docs/config.md is missing";
+  std::stringstream ss;
+  ss << in.rdbuf();
+  for (const auto& key : config_keys())
+    EXPECT_NE(ss.str().find("`" + key + "`"), std::string::npos) << key << " is not in docs/config.md";
+}

@@ -1,0 +1,183 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "core/env.h"
+#include "core/error.h"
+
+using namespace rodcarry;
+
+namespace {
+uint64_t fnv1a(uint64_t h, const void* data, size_t n) {
+  const unsigned char* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001b3ULL;
+  return h;
+}
+
+// A fixed rollout: random start from seed 42, actions from a fixed stream,
+// three episodes; hashes every observation and reward bit for bit.
+uint64_t rollout_hash() {
+  TaskConfig t;
+  Env env(t, false);
+  Rng rng(7);
+  uint64_t h = 0xcbf29ce484222325ULL;
+  for (int ep = 0; ep < 3; ++ep) {
+    auto obs = env.reset(42 + ep);
+    h = fnv1a(h, obs.data(), sizeof obs);
+    while (!env.done()) {
+      StepResult r = env.step({rng.below(4), rng.below(4)});
+      h = fnv1a(h, r.obs.data(), sizeof r.obs);
+      h = fnv1a(h, r.rewards.data(), sizeof r.rewards);
+    }
+  }
+  return h;
+}
+}  // namespace
+
+TEST(Env, ObservationLayoutIsSelfRodTeammate) {
+  TaskConfig t;
+  Env env(t);
+  auto obs = env.reset(InitialCondition{1.0, 2.0, 0.5, 0.1, -0.2});
+  const auto c = robot_centres(t, 1.0, 2.0, 0.5);
+  EXPECT_NEAR(obs[0][0], c[0].x, 1e-5);
+  EXPECT_NEAR(obs[0][1], c[0].y, 1e-5);
+  EXPECT_NEAR(obs[0][2], 0.1, 1e-6);
+  EXPECT_NEAR(obs[0][6], 1.0, 1e-5);
+  EXPECT_NEAR(obs[0][7], 2.0, 1e-5);
+  EXPECT_NEAR(obs[0][8], 0.5, 1e-6);
+  EXPECT_NEAR(obs[0][12], c[1].x, 1e-5);
+  EXPECT_NEAR(obs[0][14], -0.2, 1e-6);
+  // Robot 2 sees itself first and robot 1 last.
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_FLOAT_EQ(obs[1][k], obs[0][12 + k]);
+    EXPECT_FLOAT_EQ(obs[1][12 + k], obs[0][k]);
+    EXPECT_FLOAT_EQ(obs[1][6 + k], obs[0][6 + k]);
+  }
+  for (int k : {3, 4, 5, 9, 10, 11, 15, 16, 17}) EXPECT_EQ(obs[0][k], 0.0f);
+  // Angles stay wrapped while the robots spin.
+  for (int s = 0; s < 60; ++s) {
+    auto r = env.step({kForwardLeft, kBackwardLeft});
+    for (int k : {2, 8, 14}) {
+      EXPECT_GT(r.obs[0][k], -kPi - 1e-6);
+      EXPECT_LE(r.obs[0][k], kPi + 1e-6);
+    }
+    if (r.terminated) break;
+  }
+}
+
+TEST(Env, RandomStartsAreValidPerpendicularAndSpread) {
+  TaskConfig t;
+  Rng rng(3);
+  double xmin = 9, xmax = -9, ymin = 9, ymax = -9;
+  int sides[2] = {0, 0};
+  for (int i = 0; i < 2000; ++i) {
+    InitialCondition ic = Env::random_start(t, rng);
+    ASSERT_FALSE(check_start(t, ic));
+    EXPECT_DOUBLE_EQ(ic.theta1, ic.theta2);
+    const double d = wrap_angle(ic.theta1 - ic.phi);
+    EXPECT_NEAR(std::abs(d), kPi / 2, 1e-9);
+    sides[d > 0]++;
+    xmin = std::min(xmin, ic.x), xmax = std::max(xmax, ic.x);
+    ymin = std::min(ymin, ic.y), ymax = std::max(ymax, ic.y);
+  }
+  EXPECT_LT(xmin, -3.4);
+  EXPECT_GT(xmax, 3.4);
+  EXPECT_LT(ymin, -3.4);
+  EXPECT_GT(ymax, 3.4);
+  EXPECT_GT(sides[0], 800);
+  EXPECT_GT(sides[1], 800);
+}
+
+TEST(Env, InvalidStartIsRefusedAndLeavesTheEnvAsItWas) {
+  TaskConfig t;
+  Env env(t);
+  env.reset(7);
+  for (int k = 0; k < 5; ++k) env.step({kForwardLeft, kForwardRight});
+  const WorldState before = env.state();
+  try {
+    env.reset(perpendicular_start(-4.0, 0.0, 0.0));  // robot 2 at x = -5
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("robot 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("west wall"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(env.steps(), 5);
+  const WorldState after = env.state();
+  EXPECT_EQ(before.rod.pose.x, after.rod.pose.x);
+  EXPECT_EQ(before.robots[1].pose.y, after.robots[1].pose.y);
+}
+
+TEST(Env, TimeCostRewardAndSparseForm) {
+  TaskConfig t;
+  EXPECT_FLOAT_EQ(Env::reward_for(t, Outcome::Running), -0.1f);
+  EXPECT_FLOAT_EQ(Env::reward_for(t, Outcome::Timeout), -0.1f);
+  EXPECT_FLOAT_EQ(Env::reward_for(t, Outcome::Wall), -100.0f);
+  EXPECT_FLOAT_EQ(Env::reward_for(t, Outcome::Success), 400.0f);
+  t.reward = "sparse";
+  EXPECT_FLOAT_EQ(Env::reward_for(t, Outcome::Running), 0.0f);
+  EXPECT_FLOAT_EQ(Env::reward_for(t, Outcome::Wall), 0.0f);
+  EXPECT_FLOAT_EQ(Env::reward_for(t, Outcome::Success), 1.0f);
+  Env env(t);
+  env.reset(perpendicular_start(0, 0, 0));
+  auto r = env.step({kForwardLeft, kForwardLeft});
+  EXPECT_FLOAT_EQ(r.rewards[0], 0.0f);
+  EXPECT_EQ(r.rewards[0], r.rewards[1]);
+}
+
+TEST(Env, HorizonTruncatesWithoutTerminating) {
+  TaskConfig t;
+  t.horizon = 5;
+  Env env(t);
+  env.reset(perpendicular_start(0, 0, 0));
+  StepResult r;
+  for (int k = 0; k < 4; ++k) {
+    r = env.step({kForwardLeft, kBackwardRight});
+    EXPECT_FALSE(r.truncated);
+    EXPECT_FLOAT_EQ(r.rewards[0], -0.1f);
+  }
+  r = env.step({kForwardLeft, kBackwardRight});
+  EXPECT_TRUE(r.truncated);
+  EXPECT_FALSE(r.terminated);
+  EXPECT_EQ(r.info.outcome, Outcome::Timeout);
+  EXPECT_TRUE(env.done());
+}
+
+TEST(Env, SameSeedGivesABitIdenticalRolloutWithAPinnedHash) {
+  const uint64_t a = rollout_hash(), b = rollout_hash();
+  EXPECT_EQ(a, b);
+  // Pinned: a change to the physics, the drive, the starts or the reward
+  // changes this value. Update it only on purpose, and say why in the commit.
+  EXPECT_EQ(a, 6022157951713720017ULL) << "rollout hash is " << a;
+}
+
+TEST(Env, JointActionIsFourTimesA1PlusA2) {
+  TaskConfig t;
+  Env a(t), b(t);
+  a.reset(11);
+  b.reset(11);
+  for (int k = 0; k < 30 && !a.done(); ++k) {
+    const int a1 = k % 4, a2 = (k / 4) % 4;
+    StepResult ra = a.step({a1, a2});
+    StepResult rb = b.step_joint(4 * a1 + a2);
+    ASSERT_EQ(0, std::memcmp(ra.obs.data(), rb.obs.data(), sizeof ra.obs));
+  }
+  EXPECT_THROW(b.step_joint(16), InputError);
+  EXPECT_THROW(b.step({0, 4}), InputError);
+}
+
+TEST(Env, RecordsTheTrajectoryAndDistance) {
+  TaskConfig t;
+  Env env(t);
+  env.reset(perpendicular_start(0, 0, kPi / 2));
+  for (int k = 0; k < 10; ++k) env.step({kForwardLeft, kForwardRight});
+  ASSERT_EQ(env.trajectory().size(), 11u);
+  EXPECT_NEAR(env.trajectory().front().rod.x, 0.0, 1e-6);
+  EXPECT_NEAR(env.trajectory().front().robots[0].y, 1.0, 1e-6);
+  double path = 0;
+  for (size_t k = 1; k < env.trajectory().size(); ++k)
+    path += std::hypot(env.trajectory()[k].robots[0].x - env.trajectory()[k - 1].robots[0].x,
+                       env.trajectory()[k].robots[0].y - env.trajectory()[k - 1].robots[0].y);
+  EXPECT_NEAR(env.distance()[0], path, 1e-4);
+  EXPECT_GT(env.total_distance(), 0.5);
+}
