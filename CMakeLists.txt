@@ -23,6 +23,7 @@ find_package(box2d REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Torch REQUIRED)
 
 add_subdirectory(core)
 if(RODCARRY_BUILD_APP)

@@ -18,3 +18,12 @@ target_compile_definitions(rodcarry_core PRIVATE RODCARRY_SOURCE_ASSETS="${PROJE
 target_link_libraries(rodcarry_core
   PUBLIC Threads::Threads
   PRIVATE box2d::box2d tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+
+# The learners: LibTorch (CPU). A separate library so the task itself builds
+# and tests without Torch headers in every file.
+add_library(rodcarry_learn STATIC
+  dqn.cpp
+  q_network.cpp
+  replay_buffer.cpp
+)
+target_link_libraries(rodcarry_learn PUBLIC rodcarry_core ${TORCH_LIBRARIES})

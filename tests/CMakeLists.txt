@@ -11,8 +11,16 @@ add_executable(rodcarry_tests
 )
 target_link_libraries(rodcarry_tests PRIVATE rodcarry_core GTest::gtest_main)
 target_compile_definitions(rodcarry_tests PRIVATE RODCARRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(rodcarry_learn_tests
+  test_dqn.cpp
+)
+target_link_libraries(rodcarry_learn_tests PRIVATE rodcarry_learn GTest::gtest_main)
+target_compile_definitions(rodcarry_learn_tests PRIVATE RODCARRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 include(GoogleTest)
 gtest_discover_tests(rodcarry_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(rodcarry_learn_tests DISCOVERY_TIMEOUT 120)
 
 if(RODCARRY_BUILD_APP)
   # The command line as a user runs it: exit codes and messages (tests/cli_test.sh).

@@ -1,0 +1,57 @@
+#pragma once
+// Double DQN (SPEC §2): an online and a target Q-network, Adam, and the
+// update y = G + discount · Q_target(s', argmax_a Q_online(s', a)), where the
+// replay memory stores discount = γⁿ (1 − terminal): a truncated step
+// bootstraps, success and wall contact do not.
+#include <torch/torch.h>
+
+#include <string>
+
+#include "core/q_network.h"
+#include "core/replay_buffer.h"
+
+namespace rodcarry {
+
+struct DqnConfig {
+  int obs_size = 18;
+  int actions = 4;
+  int hidden = 256;
+  double lr = 3e-4;             // Adam learning rate
+  std::string loss = "huber";   // "huber" (smooth L1) or "mse"
+  double grad_clip = 10.0;      // max gradient norm; 0 disables
+  std::string target = "polyak";  // "polyak" (soft, every update) or "hard" (copy every period)
+  double tau = 0.005;           // Polyak factor
+  int target_period = 8000;     // updates between hard copies
+};
+
+class DoubleDqn {
+ public:
+  DoubleDqn(const DqnConfig& config, uint64_t seed);
+
+  // One gradient step on a batch; returns the TD loss.
+  float update(const TransitionBatch& batch);
+  // The Double DQN targets of a batch (no gradient), for tests and update().
+  torch::Tensor td_target(const TransitionBatch& batch);
+
+  // Q-values of n observations (no gradient): n × actions, row-major.
+  void q_values(const float* obs, int n, float* out);
+
+  QNetwork& online() { return online_; }
+  QNetwork& target() { return target_; }
+  torch::optim::Adam& optimizer() { return *opt_; }
+  int64_t updates() const { return updates_; }
+  void set_updates(int64_t u) { updates_ = u; }
+  const DqnConfig& config() const { return cfg_; }
+  void sync_target();
+
+ private:
+  DqnConfig cfg_;
+  QNetwork online_{nullptr}, target_{nullptr};
+  std::unique_ptr<torch::optim::Adam> opt_;
+  int64_t updates_ = 0;
+};
+
+// Copies parameters of one network into another of the same shape.
+void copy_parameters(QNetwork& from, QNetwork& to);
+
+}  // namespace rodcarry

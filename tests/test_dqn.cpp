@@ -1,0 +1,121 @@
+#include <gtest/gtest.h>
+
+#include "core/dqn.h"
+
+using namespace rodcarry;
+
+namespace {
+constexpr int kObs = 18;
+
+// One transition with a one-hot state (index s) into the batch.
+void add(TransitionBatch& b, int s, int a, float r, int s2, float discount) {
+  std::vector<float> o(kObs, 0.f), o2(kObs, 0.f);
+  o[s] = 1;
+  o2[s2] = 1;
+  b.obs.insert(b.obs.end(), o.begin(), o.end());
+  b.next_obs.insert(b.next_obs.end(), o2.begin(), o2.end());
+  b.action.push_back(a);
+  b.reward.push_back(r);
+  b.discount.push_back(discount);
+  ++b.size;
+}
+
+float q(DoubleDqn& dqn, int s, int a) {
+  std::vector<float> o(kObs, 0.f), out(4);
+  o[s] = 1;
+  dqn.q_values(o.data(), 1, out.data());
+  return out[a];
+}
+}  // namespace
+
+TEST(Dqn, ConvergesToTheKnownQValuesOfATinyMdp) {
+  // State A (0): action 0 ends with +1; action 1 moves to B for 0.
+  // State B (1): action 0 ends with +2; action 1 ends with -1.
+  // With γ = 0.9: Q(B,0) = 2, Q(B,1) = -1, Q(A,0) = 1, Q(A,1) = 1.8.
+  DqnConfig cfg;
+  cfg.hidden = 32;
+  cfg.lr = 3e-3;
+  cfg.loss = "mse";
+  cfg.target = "hard";
+  cfg.target_period = 50;
+  DoubleDqn dqn(cfg, 1);
+  TransitionBatch b;
+  add(b, 0, 0, 1.f, 2, 0.f);
+  add(b, 0, 1, 0.f, 1, 0.9f);
+  add(b, 1, 0, 2.f, 2, 0.f);
+  add(b, 1, 1, -1.f, 2, 0.f);
+  for (int i = 0; i < 3000; ++i) dqn.update(b);
+  EXPECT_NEAR(q(dqn, 1, 0), 2.0, 0.05);
+  EXPECT_NEAR(q(dqn, 1, 1), -1.0, 0.05);
+  EXPECT_NEAR(q(dqn, 0, 0), 1.0, 0.05);
+  EXPECT_NEAR(q(dqn, 0, 1), 1.8, 0.05);
+}
+
+TEST(Dqn, TargetUsesTheOnlineArgmaxAndTheTargetValue) {
+  DqnConfig cfg;
+  cfg.hidden = 8;
+  DoubleDqn dqn(cfg, 2);
+  // Make the target network differ from the online one.
+  {
+    torch::NoGradGuard g;
+    for (auto& p : dqn.target()->parameters()) p.add_(torch::randn_like(p));
+  }
+  TransitionBatch b;
+  for (int s = 0; s < 6; ++s) add(b, s, 0, 0.5f, s + 6, 0.99f);
+  const torch::Tensor y = dqn.td_target(b);
+  torch::NoGradGuard g;
+  const torch::Tensor next = torch::from_blob(b.next_obs.data(), {b.size, kObs});
+  const torch::Tensor a_star = dqn.online()->forward(next).argmax(1, true);
+  const torch::Tensor expect = 0.5 + 0.99 * dqn.target()->forward(next).gather(1, a_star).squeeze(1);
+  EXPECT_TRUE(torch::allclose(y, expect));
+  // And it is not the plain DQN max over the target network, here.
+  const torch::Tensor plain = 0.5 + 0.99 * std::get<0>(dqn.target()->forward(next).max(1));
+  EXPECT_FALSE(torch::allclose(y, plain));
+}
+
+TEST(Dqn, TerminalStepsDoNotBootstrapAndTruncatedOnesDo) {
+  DqnConfig cfg;
+  cfg.hidden = 8;
+  DoubleDqn dqn(cfg, 3);
+  TransitionBatch b;
+  add(b, 0, 0, -100.f, 3, 0.f);    // wall contact: terminal
+  add(b, 0, 0, -0.1f, 3, 0.99f);   // horizon reached: truncated, bootstraps
+  const torch::Tensor y = dqn.td_target(b);
+  EXPECT_FLOAT_EQ(y[0].item<float>(), -100.f);
+  std::vector<float> o(kObs, 0.f), qv(4);
+  o[3] = 1;
+  dqn.q_values(o.data(), 1, qv.data());
+  const int best = int(std::max_element(qv.begin(), qv.end()) - qv.begin());
+  std::vector<float> qt(4);
+  {
+    torch::NoGradGuard g;
+    auto t = dqn.target()->forward(torch::from_blob(o.data(), {1, kObs}));
+    qt[best] = t[0][best].item<float>();
+  }
+  EXPECT_NEAR(y[1].item<float>(), -0.1f + 0.99f * qt[best], 1e-5);
+}
+
+TEST(ReplayBuffer, RingOverwritesOldestAndSamplesStoredTransitions) {
+  ReplayBuffer rb(3, 2);
+  for (int i = 0; i < 5; ++i) {
+    float o[2] = {float(i), 0}, o2[2] = {float(i) + 0.5f, 0};
+    rb.push(o, i % 4, float(i), o2, 0.99f);
+  }
+  EXPECT_EQ(rb.size(), 3);
+  EXPECT_EQ(rb.pushed(), 5);
+  Rng rng(1);
+  TransitionBatch b;
+  rb.sample(200, rng, b);
+  int seen[5] = {0, 0, 0, 0, 0};
+  for (int k = 0; k < 200; ++k) {
+    const int i = int(b.obs[k * 2]);
+    ASSERT_GE(i, 2);  // 0 and 1 were overwritten
+    EXPECT_FLOAT_EQ(b.reward[k], float(i));
+    EXPECT_FLOAT_EQ(b.next_obs[k * 2], float(i) + 0.5f);
+    EXPECT_EQ(b.action[k], i % 4);
+    ++seen[i];
+  }
+  EXPECT_GT(seen[2], 30);
+  EXPECT_GT(seen[3], 30);
+  EXPECT_GT(seen[4], 30);
+}
