@@ -4,6 +4,7 @@ add_executable(rodcarry
   cmd_bench.cpp
   cmd_config.cpp
   cmd_eval.cpp
+  cmd_train.cpp
 )
 target_include_directories(rodcarry PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(rodcarry PRIVATE rodcarry_core CLI11::CLI11)
+target_link_libraries(rodcarry PRIVATE rodcarry_learn CLI11::CLI11)

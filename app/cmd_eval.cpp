@@ -5,6 +5,7 @@
 #include "app/commands.h"
 #include "core/error.h"
 #include "core/evaluator.h"
+#include "core/model_policy.h"
 #include "core/presets.h"
 
 namespace rodcarry {
@@ -16,7 +17,8 @@ class EvalCommand : public Command {
       : Command(app.add_subcommand("eval", "evaluate a policy over seeded random starts or presets")) {
     auto* policy = sub_->add_option("--policy", policy_, "built-in policy: random")
                        ->check(CLI::IsMember({"random"}));
-    (void)policy;
+    auto* model = sub_->add_option("--model", model_, "a run directory (its final model) or a model directory");
+    policy->excludes(model);
     trials_opt_ = sub_->add_option("--trials", trials_, "number of trials (default 1000; 1 with --pose)")
                       ->check(CLI::Range(1, 10000000));
     sub_->add_option("--seed", seed_, "seed of the trials' starts and random streams")
@@ -34,8 +36,7 @@ class EvalCommand : public Command {
   }
 
   int run() override {
-    if (policy_.empty())
-      throw InputError("eval: give --policy random (trained models come with --model)");
+    if (policy_.empty() && model_.empty()) throw InputError("eval: give --model PATH or --policy random");
     const Config config = flags_.resolve();
     EvalOptions opt;
     opt.seed = seed_;
@@ -57,14 +58,17 @@ class EvalCommand : public Command {
       names.push_back("pose " + pose_);
       if (trials_opt_->count() == 0) opt.trials = 1;
     }
-    RandomPolicy policy;
-    const EvalResult r = evaluate(config.task, policy, opt);
+    std::unique_ptr<Policy> policy;
+    torch::set_num_threads(1);  // one torch thread per evaluation thread: both cores, no oversubscription
+    if (!model_.empty()) policy = std::make_unique<ModelPolicy>(load_model(model_), config.task);
+    else policy = std::make_unique<RandomPolicy>();
+    const EvalResult r = evaluate(config.task, *policy, opt);
     if (json_) {
       std::cout << eval_json(r, names) << "\n";
       return 0;
     }
     std::printf("%s policy, %d trials (seed %llu): success rate %.3f (success %d, wall %d, timeout %d)\n",
-                policy.name().c_str(), r.trials, (unsigned long long)r.seed, r.success_rate, r.success,
+                policy->name().c_str(), r.trials, (unsigned long long)r.seed, r.success_rate, r.success,
                 r.wall, r.timeout);
     if (r.mean_steps_success) std::printf("mean steps to success: %.1f\n", *r.mean_steps_success);
     if (r.delta_q_mean) std::printf("delta Q: %.2f ± %.2f\n", *r.delta_q_mean, *r.delta_q_std);
@@ -79,7 +83,7 @@ class EvalCommand : public Command {
   }
 
  private:
-  std::string policy_, presets_, pose_;
+  std::string policy_, model_, presets_, pose_;
   int trials_ = 1000;
   unsigned long long seed_ = 1;
   double noise_ = 0, action_random_ = 0;

@@ -35,5 +35,6 @@ std::vector<std::unique_ptr<Command>> make_commands(CLI::App& app);
 std::unique_ptr<Command> make_eval(CLI::App& app);
 std::unique_ptr<Command> make_bench(CLI::App& app);
 std::unique_ptr<Command> make_config(CLI::App& app);
+std::unique_ptr<Command> make_train(CLI::App& app);
 
 }  // namespace rodcarry

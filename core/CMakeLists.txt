@@ -22,8 +22,12 @@ target_link_libraries(rodcarry_core
 # The learners: LibTorch (CPU). A separate library so the task itself builds
 # and tests without Torch headers in every file.
 add_library(rodcarry_learn STATIC
+  checkpoint.cpp
   dqn.cpp
+  model_policy.cpp
   q_network.cpp
   replay_buffer.cpp
+  shaping.cpp
+  trainer.cpp
 )
-target_link_libraries(rodcarry_learn PUBLIC rodcarry_core ${TORCH_LIBRARIES})
+target_link_libraries(rodcarry_learn PUBLIC rodcarry_core ${TORCH_LIBRARIES} PRIVATE nlohmann_json::nlohmann_json)

@@ -16,7 +16,7 @@ namespace {
 // strings. The pointer aims into the Config the schema was built for.
 struct Field {
   std::string key;
-  std::variant<double*, int*, std::string*, bool*> value;
+  std::variant<double*, int*, std::string*, bool*, int64_t*> value;
   double min = 0, max = 0;
   std::vector<std::string> choices;
   std::string doc;
@@ -24,6 +24,7 @@ struct Field {
 
 std::vector<Field> schema(Config& c) {
   TaskConfig& t = c.task;
+  TrainConfig& r = c.train;
   auto num = [](std::string key, auto* v, double lo, double hi, std::string doc) {
     Field f;
     f.key = std::move(key);
@@ -80,6 +81,31 @@ std::vector<Field> schema(Config& c) {
       num("task.reward_wall", &t.reward_wall, -1e6, 1e6,
           "dense reward when a robot touches a wall or door jamb"),
       num("task.reward_step", &t.reward_step, -1e6, 1e6, "dense reward on every other step"),
+      str("train.algo", &r.algo, {"homogeneous", "heterogeneous", "centralized"},
+          "learner: one shared network, one network per robot, or one over 16 joint actions"),
+      num("train.num_envs", &r.num_envs, 1, 1024, "environments stepped together"),
+      num("train.steps", &r.steps, 1, 1e11, "interactions (env time steps) to train for, when train.episodes is 0"),
+      num("train.episodes", &r.episodes, 0, 1e9, "episodes to train for instead of steps (0: use train.steps)"),
+      num("train.batch", &r.batch, 1, 65536, "transitions per gradient update"),
+      num("train.update_every", &r.update_every, 1, 100000, "interactions per gradient update"),
+      num("train.replay_size", &r.replay_size, 1000, 1e8, "replay memory capacity (per memory)"),
+      num("train.learning_starts", &r.learning_starts, 1, 1e9, "transitions stored before the first update"),
+      num("train.gamma", &r.gamma, 0.0, 1.0, "discount rate"),
+      num("train.lr", &r.lr, 1e-7, 1.0, "Adam learning rate"),
+      num("train.n_step", &r.n_step, 1, 100, "n-step returns (1 = the paper's one-step target)"),
+      str("train.loss", &r.loss, {"huber", "mse"}, "TD loss"),
+      str("train.target", &r.target, {"polyak", "hard"},
+          "target network: soft update every step, or a hard copy every train.target_period updates"),
+      num("train.tau", &r.tau, 1e-6, 1.0, "Polyak factor per update"),
+      num("train.target_period", &r.target_period, 1, 10000000, "updates between hard target copies"),
+      num("train.eps_start", &r.eps_start, 0.0, 1.0, "initial exploration ε"),
+      num("train.eps_end", &r.eps_end, 0.0, 1.0, "final exploration ε"),
+      num("train.warmup_episodes", &r.warmup_episodes, 0, 10000000, "episodes of purely random actions before learning"),
+      num("train.eps_decay_episodes", &r.eps_decay_episodes, 1, 10000000, "episodes of linear ε decay after the warm-up"),
+      num("train.shaping", &r.shaping, 0.0, 1000.0,
+          "scale k of the team potential Φ = -k·(d1 + d2), d = a robot's distance to go through the door; 0 = off"),
+      num("train.checkpoint_every", &r.checkpoint_every, 1000, 1e11, "interactions between checkpoints"),
+      num("train.torch_threads", &r.torch_threads, 1, 64, "LibTorch intra-op threads"),
   };
 }
 
@@ -98,7 +124,7 @@ std::string accepted(const Field& f) {
     return out;
   }
   if (std::holds_alternative<bool*>(f.value)) return "true or false";
-  const char* kind = std::holds_alternative<int*>(f.value) ? "an integer" : "a number";
+  const char* kind = std::holds_alternative<double*>(f.value) ? "a number" : "an integer";
   auto bound = [](double v) {
     if (v == std::floor(v) && std::abs(v) < 1e15) return std::to_string(static_cast<long long>(v));
     return format_double(v);
@@ -112,6 +138,7 @@ std::string current(const Field& f) {
     std::string operator()(int* i) const { return std::to_string(*i); }
     std::string operator()(std::string* s) const { return "\"" + *s + "\""; }
     std::string operator()(bool* b) const { return *b ? "true" : "false"; }
+    std::string operator()(int64_t* i) const { return std::to_string(*i); }
   };
   return std::visit(V{}, f.value);
 }
@@ -124,6 +151,8 @@ void check_range(const Field& f, const std::string& where) {
     if (!std::isfinite(**d) || **d < f.min || **d > f.max) bad(format_double(**d));
   } else if (auto i = std::get_if<int*>(&f.value)) {
     if (**i < f.min || **i > f.max) bad(std::to_string(**i));
+  } else if (auto l = std::get_if<int64_t*>(&f.value)) {
+    if (double(**l) < f.min || double(**l) > f.max) bad(std::to_string(**l));
   } else if (auto s = std::get_if<std::string*>(&f.value)) {
     bool ok = false;
     for (const auto& c : f.choices) ok = ok || c == **s;
@@ -154,6 +183,11 @@ bool parse_into(Field& f, const std::string& text) {
     if (res.ec != std::errc() || res.ptr != text.data() + text.size()) return false;
     if (v < -2147483647LL || v > 2147483647LL) return false;
     **i = static_cast<int>(v);
+  } else if (auto l = std::get_if<int64_t*>(&f.value)) {
+    long long v = 0;
+    auto res = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (res.ec != std::errc() || res.ptr != text.data() + text.size()) return false;
+    **l = v;
   } else if (auto s = std::get_if<std::string*>(&f.value)) {
     std::string v = text;
     if (v.size() >= 2 && v.front() == '"' && v.back() == '"') v = v.substr(1, v.size() - 2);
@@ -189,6 +223,9 @@ void load_node(std::vector<Field>& fields, const toml::node& node, const std::st
     } else {
       ok = false;
     }
+  } else if (auto l = std::get_if<int64_t*>(&f->value)) {
+    if (node.is_integer()) **l = *node.value<int64_t>();
+    else ok = false;
   } else if (auto s = std::get_if<std::string*>(&f->value)) {
     if (auto v = node.value<std::string>()) **s = *v;
     else ok = false;

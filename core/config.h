@@ -3,6 +3,7 @@
 // `--set key=value` overrides, validation and writing the resolved `config.toml`
 // all go through one schema (config.cpp: `schema()`), so a key is declared once
 // with its range and its one-line documentation.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -36,8 +37,36 @@ struct TaskConfig {
   double reward_step = -0.1;        // dense reward on every other step
 };
 
+// The learners of SPEC §2. Defaults are the fast profile; assets/config/paper.toml
+// holds the paper's hyper-parameters. "Interactions" are environment time steps.
+struct TrainConfig {
+  std::string algo = "homogeneous";  // homogeneous | heterogeneous | centralized
+  int num_envs = 16;                 // environments stepped together
+  int64_t steps = 1500000;           // interactions to train for (when episodes is 0)
+  int64_t episodes = 0;              // episodes to train for instead (0: use steps)
+  int batch = 256;                   // transitions per gradient update
+  int update_every = 16;             // interactions per gradient update
+  int64_t replay_size = 1000000;     // replay memory capacity (per memory)
+  int64_t learning_starts = 10000;   // transitions stored before the first update
+  double gamma = 0.99;               // discount
+  double lr = 3e-4;                  // Adam learning rate
+  int n_step = 3;                    // n-step returns (1 = the paper's one-step target)
+  std::string loss = "huber";        // huber | mse
+  std::string target = "polyak";     // polyak | hard
+  double tau = 0.005;                // Polyak factor per update
+  int target_period = 8000;          // updates between hard target copies
+  double eps_start = 1.0;            // initial exploration
+  double eps_end = 0.05;             // final exploration
+  int warmup_episodes = 0;           // episodes of purely random actions first
+  int eps_decay_episodes = 1500;     // episodes of linear ε decay after warm-up
+  double shaping = 10.0;             // scale of the team potential Φ = -scale·(d1 + d2); 0 = off
+  int64_t checkpoint_every = 1000000;  // interactions between checkpoints
+  int torch_threads = 1;             // LibTorch intra-op threads
+};
+
 struct Config {
   TaskConfig task;
+  TrainConfig train;
 };
 
 // Loads a TOML file over the defaults. Unknown keys, wrong types and values out

@@ -1,0 +1,118 @@
+// `rodcarry train`: trains one learner and writes a run directory (SPEC §5):
+// config.toml, progress.csv, checkpoints/step_<N>/, final/.
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+
+#include "app/commands.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/trainer.h"
+
+namespace rodcarry {
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+class TrainCommand : public Command {
+ public:
+  explicit TrainCommand(CLI::App& app)
+      : Command(app.add_subcommand("train", "train a learner; writes a run directory")) {
+    sub_->add_option("--algo", algo_, "homogeneous | heterogeneous | centralized")
+        ->required()
+        ->check(CLI::IsMember({"homogeneous", "heterogeneous", "centralized"}));
+    sub_->add_option("--seed", seed_, "seed")->check(CLI::NonNegativeNumber);
+    auto* steps = sub_->add_option("--steps", steps_, "interactions to train for")->check(CLI::Range(1LL, 100000000000LL));
+    auto* eps = sub_->add_option("--episodes", episodes_, "episodes to train for")->check(CLI::Range(1LL, 1000000000LL));
+    steps->excludes(eps);
+    sub_->add_option("--out", out_, "run directory (default runs/<algo>__<seed>__<time>)");
+    flags_.add_to(sub_);
+  }
+
+  int run() override {
+    Config config = flags_.resolve();
+    config.train.algo = algo_;
+    if (steps_ > 0) {
+      config.train.steps = steps_;
+      config.train.episodes = 0;
+    }
+    if (episodes_ > 0) config.train.episodes = episodes_;
+    validate(config);
+    namespace fs = std::filesystem;
+    if (out_.empty()) {
+      char stamp[32];
+      const std::time_t now = std::time(nullptr);
+      std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+      out_ = "runs/" + algo_ + "__" + std::to_string(seed_) + "__" + stamp;
+    }
+    if (fs::exists(out_) && !fs::is_directory(out_)) throw InputError("--out " + out_ + " is a file, not a directory");
+    if (fs::exists(fs::path(out_) / "progress.csv"))
+      throw InputError("--out " + out_ + " already holds a run (choose another directory)");
+    std::error_code ec;
+    fs::create_directories(out_, ec);
+    if (ec || access(out_.c_str(), W_OK) != 0) throw InputError("--out " + out_ + " is not writable");
+    write_file_atomically((fs::path(out_) / "config.toml").string(), to_toml(config));
+
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    Trainer trainer(config, seed_);
+    std::ofstream csv(fs::path(out_) / "progress.csv");
+    csv << progress_header() << "\n";
+    const bool tty = isatty(fileno(stdout));
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<int> last100;
+    auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    double last_print = -1;
+    auto report = [&](const EpisodeRow& r) {
+      csv << progress_line(r) << "\n";
+      last100.push_back(r.success);
+      if (last100.size() > 100) last100.erase(last100.begin());
+      const double s = seconds();
+      if (s - last_print < (tty ? 0.5 : 10.0)) return;
+      last_print = s;
+      double rate = 0;
+      for (int x : last100) rate += x;
+      rate /= last100.size();
+      const double total = config.train.episodes > 0 ? double(config.train.episodes) : double(config.train.steps);
+      const double done = config.train.episodes > 0 ? double(r.episode) : double(r.step);
+      const double sps = r.step / std::max(1e-9, s);
+      std::printf("%sstep %lld  episode %lld  success(100) %.2f  eps %.3f  loss %.4g  %.0f steps/s  ETA %.0f s%s",
+                  tty ? "\r" : "", (long long)r.step, (long long)r.episode, rate, r.epsilon, r.loss, sps,
+                  (total - done) / std::max(1e-9, done) * s, tty ? "   " : "\n");
+      std::fflush(stdout);
+    };
+    auto checkpoint = [&](int64_t n) {
+      csv.flush();
+      trainer.save((fs::path(out_) / "checkpoints" / ("step_" + std::to_string(n))).string());
+    };
+    trainer.run(&g_stop, report, checkpoint);
+    csv.flush();
+    if (g_stop) {
+      checkpoint(trainer.interactions());
+      std::printf("\ninterrupted: checkpoint at step %lld saved in %s\n", (long long)trainer.interactions(), out_.c_str());
+    }
+    trainer.save((fs::path(out_) / "final").string());
+    std::printf("%strained %s for %lld interactions, %lld episodes in %.1f s; model in %s/final\n", tty ? "\n" : "",
+                algo_.c_str(), (long long)trainer.interactions(), (long long)trainer.episodes(), seconds(), out_.c_str());
+    return 0;
+  }
+
+ private:
+  std::string algo_, out_;
+  unsigned long long seed_ = 1;
+  long long steps_ = 0, episodes_ = 0;
+  ConfigFlags flags_;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> make_train(CLI::App& app) { return std::make_unique<TrainCommand>(app); }
+
+}  // namespace rodcarry

@@ -1,0 +1,27 @@
+#pragma once
+// A trained model as an evaluation policy: greedy on its networks, one batched
+// forward pass per network per step, max-Q reported on the paper's reward scale.
+#include <string>
+
+#include "core/checkpoint.h"
+#include "core/evaluator.h"
+
+namespace rodcarry {
+
+class ModelPolicy : public Policy {
+ public:
+  ModelPolicy(LoadedModel model, const TaskConfig& task);
+  std::string name() const override { return model_.meta.algorithm; }
+  int controllers() const override { return model_.meta.algorithm == "centralized" ? 1 : 2; }
+  bool has_q() const override { return true; }
+  void act(const float* obs, int n, Rng* rngs, Decision* out) override;
+  std::unique_ptr<Policy> clone() const override;
+  const ModelMeta& meta() const { return model_.meta; }
+
+ private:
+  LoadedModel model_;
+  TaskConfig task_;
+  std::vector<float> in_;
+};
+
+}  // namespace rodcarry

@@ -1,0 +1,233 @@
+#include "core/trainer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "core/checkpoint.h"
+#include "core/shaping.h"
+
+namespace rodcarry {
+
+namespace {
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+std::string progress_header() {
+  return "episode,step,return,avg_return,success,epsilon,loss,mean_max_q,delta_q,wall_time";
+}
+
+std::string progress_line(const EpisodeRow& r) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%lld,%lld,%.4f,%.4f,%d,%.5f,%.6g,%.5g,", (long long)r.episode,
+                (long long)r.step, r.ret, r.avg_return, r.success, r.epsilon, r.loss, r.mean_max_q);
+  std::string s = buf;
+  if (std::isfinite(r.delta_q)) {
+    std::snprintf(buf, sizeof buf, "%.5g", r.delta_q);
+    s += buf;
+  }
+  std::snprintf(buf, sizeof buf, ",%.3f", r.wall_time);
+  return s + buf;
+}
+
+double linear_schedule(const TrainConfig& c, int64_t episode) {
+  if (episode < c.warmup_episodes) return 1.0;
+  const double t = std::min(1.0, double(episode - c.warmup_episodes) / c.eps_decay_episodes);
+  return c.eps_start + t * (c.eps_end - c.eps_start);
+}
+
+struct Trainer::Pending {
+  struct Item {
+    Obs obs;
+    int action;
+    float reward;
+  };
+  std::vector<Item> items;
+};
+
+Trainer::Trainer(const Config& config, uint64_t seed) : cfg_(config), rng_(seed, 0x7a11) {
+  const TrainConfig& t = cfg_.train;
+  centralized_ = t.algo == "centralized";
+  heterogeneous_ = t.algo == "heterogeneous";
+  controllers_ = centralized_ ? 1 : 2;
+  torch::set_num_threads(t.torch_threads);
+  vec_ = std::make_unique<VecEnv>(cfg_.task, t.num_envs, seed);
+  DqnConfig d;
+  d.actions = centralized_ ? kJointActions : kActions;
+  d.lr = t.lr;
+  d.loss = t.loss;
+  d.target = t.target;
+  d.tau = t.tau;
+  d.target_period = t.target_period;
+  const int n = heterogeneous_ ? 2 : 1;
+  for (int i = 0; i < n; ++i) {
+    learners_.push_back(std::make_unique<DoubleDqn>(d, seed * 7919 + uint64_t(i)));
+    memories_.push_back(std::make_unique<ReplayBuffer>(t.replay_size, kObsSize));
+  }
+  pending_.resize(size_t(t.num_envs) * controllers_);
+  ep_return_.assign(t.num_envs, 0);
+  ep_dq_.assign(t.num_envs, 0);
+  ep_q_.assign(t.num_envs, 0);
+  ep_len_.assign(t.num_envs, 0);
+  actions_.assign(size_t(t.num_envs) * 2, 0);
+  start_time_ = now_seconds();
+}
+
+Trainer::~Trainer() = default;
+
+bool Trainer::done() const {
+  return cfg_.train.episodes > 0 ? episodes_ >= cfg_.train.episodes : interactions_ >= cfg_.train.steps;
+}
+
+void Trainer::push(int memory, Pending& p, const float* next_obs, bool terminal, bool flush_all) {
+  const double gamma = cfg_.train.gamma;
+  do {
+    double g = 0, discount = 1;
+    for (const auto& it : p.items) {
+      g += discount * it.reward;
+      discount *= gamma;
+    }
+    memories_[size_t(memory)]->push(p.items.front().obs.data(), p.items.front().action, float(g),
+                                    next_obs, terminal ? 0.f : float(discount));
+    p.items.erase(p.items.begin());
+  } while (flush_all && !p.items.empty());
+}
+
+void Trainer::step() {
+  const TrainConfig& t = cfg_.train;
+  const int E = vec_->size();
+  const std::vector<float>& obs = vec_->obs();
+  const int A = centralized_ ? kJointActions : kActions;
+  const double eps = epsilon();
+
+  // One forward pass per network for every env (and both robots).
+  q_.assign(size_t(E) * controllers_ * A, 0.f);
+  std::vector<float> in;
+  std::vector<float> out;
+  for (size_t l = 0; l < learners_.size(); ++l) {
+    in.clear();
+    std::vector<int> rows;  // index into q_ rows (e * controllers + c)
+    for (int e = 0; e < E; ++e)
+      for (int c = 0; c < controllers_; ++c) {
+        if (heterogeneous_ && c != int(l)) continue;
+        const float* o = obs.data() + (size_t(e) * 2 + c) * kObsSize;
+        in.insert(in.end(), o, o + kObsSize);
+        rows.push_back(e * controllers_ + c);
+      }
+    out.resize(rows.size() * A);
+    learners_[l]->q_values(in.data(), int(rows.size()), out.data());
+    for (size_t k = 0; k < rows.size(); ++k)
+      std::copy_n(out.begin() + k * A, A, q_.begin() + size_t(rows[k]) * A);
+  }
+
+  std::vector<int> chosen(size_t(E) * controllers_);
+  for (int e = 0; e < E; ++e) {
+    const double phi = team_potential(cfg_.task, t.shaping, obs.data() + size_t(e) * 2 * kObsSize);
+    std::array<double, 2> maxq{};
+    for (int c = 0; c < controllers_; ++c) {
+      const float* q = q_.data() + size_t(e * controllers_ + c) * A;
+      const int greedy = int(std::max_element(q, q + A) - q);
+      maxq[c] = q[greedy] + phi;  // on the paper's reward scale
+      chosen[size_t(e * controllers_ + c)] = rng_.uniform() < eps ? rng_.below(A) : greedy;
+    }
+    if (centralized_) {
+      actions_[size_t(e) * 2] = chosen[size_t(e)] / kActions;
+      actions_[size_t(e) * 2 + 1] = chosen[size_t(e)] % kActions;
+      ep_q_[e] += maxq[0];
+    } else {
+      actions_[size_t(e) * 2] = chosen[size_t(e) * 2];
+      actions_[size_t(e) * 2 + 1] = chosen[size_t(e) * 2 + 1];
+      ep_q_[e] += 0.5 * (maxq[0] + maxq[1]);
+      ep_dq_[e] += std::abs(maxq[0] - maxq[1]);
+    }
+  }
+
+  // Keep this step's observations: the vector env overwrites them on reset.
+  shaped_obs_.assign(obs.begin(), obs.end());
+  vec_->step(actions_);
+  interactions_ += E;
+
+  for (int e = 0; e < E; ++e) {
+    const bool term = vec_->terminated()[e], trunc = vec_->truncated()[e];
+    const float r = vec_->rewards()[e];
+    const float* before = shaped_obs_.data() + size_t(e) * 2 * kObsSize;
+    const float* after = vec_->final_obs().data() + size_t(e) * 2 * kObsSize;
+    const double phi = team_potential(cfg_.task, t.shaping, before);
+    const double phi_next = term ? 0.0 : team_potential(cfg_.task, t.shaping, after);
+    const float shaped = float(r + t.gamma * phi_next - phi);
+    for (int c = 0; c < controllers_; ++c) {
+      Pending& p = pending_[size_t(e * controllers_ + c)];
+      Pending::Item item;
+      std::copy_n(before + c * kObsSize, kObsSize, item.obs.begin());
+      item.action = chosen[size_t(e * controllers_ + c)];
+      item.reward = shaped;
+      p.items.push_back(item);
+      const int memory = heterogeneous_ ? c : 0;
+      if (term || trunc) push(memory, p, after + c * kObsSize, term, true);
+      else if (int(p.items.size()) >= t.n_step) push(memory, p, after + c * kObsSize, false, false);
+    }
+    ep_return_[e] += r;
+    ++ep_len_[e];
+    if (term || trunc) {
+      ++episodes_;
+      EpisodeRow row;
+      row.episode = episodes_;
+      row.step = interactions_;
+      row.ret = ep_return_[e];
+      return_sum_ += row.ret;
+      row.avg_return = return_sum_ / double(episodes_);
+      row.success = vec_->infos()[e].outcome == Outcome::Success;
+      row.epsilon = eps;
+      row.loss = last_loss_;
+      row.mean_max_q = ep_q_[e] / ep_len_[e];
+      row.delta_q = centralized_ ? NAN : ep_dq_[e] / ep_len_[e];
+      row.wall_time = now_seconds() - start_time_;
+      rows_.push_back(row);
+      ep_return_[e] = ep_dq_[e] = ep_q_[e] = 0;
+      ep_len_[e] = 0;
+    }
+  }
+
+  since_update_ += E;
+  while (since_update_ >= t.update_every) {
+    since_update_ -= t.update_every;
+    if (episodes_ < t.warmup_episodes) continue;
+    for (size_t l = 0; l < learners_.size(); ++l) {
+      if (memories_[l]->size() < std::max<int64_t>(t.learning_starts, t.batch)) continue;
+      memories_[l]->sample(t.batch, rng_, batch_);
+      last_loss_ = learners_[l]->update(batch_);
+    }
+  }
+}
+
+void Trainer::run(const std::atomic<bool>* stop, const std::function<void(const EpisodeRow&)>& on_episode,
+                  const std::function<void(int64_t)>& on_checkpoint) {
+  int64_t next_checkpoint = (interactions_ / cfg_.train.checkpoint_every + 1) * cfg_.train.checkpoint_every;
+  while (!done() && !(stop && stop->load())) {
+    rows_.clear();
+    step();
+    if (on_episode)
+      for (const auto& r : rows_) on_episode(r);
+    if (interactions_ >= next_checkpoint) {
+      if (on_checkpoint) on_checkpoint(next_checkpoint);
+      next_checkpoint += cfg_.train.checkpoint_every;
+    }
+  }
+}
+
+void Trainer::save(const std::string& dir) {
+  ModelMeta meta;
+  meta.algorithm = cfg_.train.algo;
+  meta.actions = centralized_ ? kJointActions : kActions;
+  meta.interactions = interactions_;
+  meta.episodes = episodes_;
+  meta.shaping = cfg_.train.shaping;
+  std::vector<QNetwork> nets;
+  for (auto& l : learners_) nets.push_back(l->online());
+  save_model(dir, meta, nets);
+}
+
+}  // namespace rodcarry

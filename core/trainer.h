@@ -1,0 +1,82 @@
+#pragma once
+// The training loop of SPEC §2 (paper Alg. 1 and 2) over the vectorized env:
+// one batched network call per step for all envs and both robots, ε-greedy,
+// n-step returns with team-potential shaping, Double DQN updates, per-episode
+// progress rows and checkpoints. homogeneous: one network and memory, both
+// robots' transitions stored every step; heterogeneous: a network and memory
+// per robot, each trained on its own; centralized: one network over the 16
+// joint actions, one transition per step.
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/config.h"
+#include "core/dqn.h"
+#include "core/vec_env.h"
+
+namespace rodcarry {
+
+// One finished episode (a progress.csv row).
+struct EpisodeRow {
+  int64_t episode = 0, step = 0;
+  double ret = 0, avg_return = 0;  // paper reward; avg is R̄_m over all episodes so far
+  int success = 0;
+  double epsilon = 0, loss = 0, mean_max_q = 0, delta_q = 0, wall_time = 0;
+};
+std::string progress_header();
+std::string progress_line(const EpisodeRow& r);
+
+// ε after `episode` episodes: 1 during warm-up, then linear to eps_end.
+double linear_schedule(const TrainConfig& c, int64_t episode);
+
+class Trainer {
+ public:
+  Trainer(const Config& config, uint64_t seed);
+  ~Trainer();
+
+  // Runs until the configured steps / episodes, or until `stop` is set.
+  // `on_episode` sees every finished episode; `on_checkpoint` every
+  // checkpoint_every interactions (with the interaction count).
+  void run(const std::atomic<bool>* stop = nullptr,
+           const std::function<void(const EpisodeRow&)>& on_episode = nullptr,
+           const std::function<void(int64_t)>& on_checkpoint = nullptr);
+
+  // One vector step (num_envs interactions) and its updates.
+  void step();
+
+  int64_t interactions() const { return interactions_; }
+  int64_t episodes() const { return episodes_; }
+  double epsilon() const { return linear_schedule(cfg_.train, episodes_); }
+  bool done() const;
+  const std::vector<EpisodeRow>& recent() const { return rows_; }
+
+  std::vector<std::unique_ptr<DoubleDqn>>& learners() { return learners_; }
+  std::vector<std::unique_ptr<ReplayBuffer>>& memories() { return memories_; }
+  void save(const std::string& dir);
+
+ private:
+  struct Pending;  // n-step accumulator of one controller in one env
+  void push(int memory, Pending& p, const float* next_obs, bool terminal, bool flush_all);
+
+  Config cfg_;
+  bool centralized_, heterogeneous_;
+  int controllers_;  // per env: 2, or 1 for centralized
+  std::unique_ptr<VecEnv> vec_;
+  std::vector<std::unique_ptr<DoubleDqn>> learners_;
+  std::vector<std::unique_ptr<ReplayBuffer>> memories_;
+  std::vector<Pending> pending_;
+  Rng rng_;
+  TransitionBatch batch_;
+  std::vector<float> q_, shaped_obs_;
+  std::vector<int> actions_;
+  std::vector<double> ep_return_, ep_dq_, ep_q_;
+  std::vector<int> ep_len_;
+  int64_t interactions_ = 0, episodes_ = 0, since_update_ = 0;
+  double success_sum_ = 0, return_sum_ = 0, last_loss_ = 0;
+  std::vector<EpisodeRow> rows_;
+  double start_time_ = 0;
+};
+
+}  // namespace rodcarry
