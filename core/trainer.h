@@ -55,6 +55,7 @@ class Trainer {
   std::vector<std::unique_ptr<DoubleDqn>>& learners() { return learners_; }
   std::vector<std::unique_ptr<ReplayBuffer>>& memories() { return memories_; }
   void save(const std::string& dir);
+  const VecEnv& env() const { return *vec_; }
 
  private:
   struct Pending;  // n-step accumulator of one controller in one env

@@ -14,6 +14,7 @@ target_compile_definitions(rodcarry_tests PRIVATE RODCARRY_SOURCE_DIR="${PROJECT
 
 add_executable(rodcarry_learn_tests
   test_dqn.cpp
+  test_trainer.cpp
 )
 target_link_libraries(rodcarry_learn_tests PRIVATE rodcarry_learn GTest::gtest_main)
 target_compile_definitions(rodcarry_learn_tests PRIVATE RODCARRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,213 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "core/checkpoint.h"
+#include "core/error.h"
+#include "core/model_policy.h"
+#include "core/shaping.h"
+#include "core/trainer.h"
+
+using namespace rodcarry;
+
+namespace {
+Config small(const std::string& algo) {
+  Config c;
+  c.train.algo = algo;
+  c.train.num_envs = 4;
+  c.train.batch = 32;
+  c.train.learning_starts = 200;
+  c.train.replay_size = 20000;
+  c.train.n_step = 1;
+  c.train.shaping = 0;
+  c.train.torch_threads = 1;
+  return c;
+}
+std::string tmpdir(const std::string& name) {
+  auto p = std::filesystem::temp_directory_path() / ("rodcarry_trainer_" + name);
+  std::filesystem::remove_all(p);
+  return p.string();
+}
+}  // namespace
+
+TEST(Trainer, HomogeneousStoresBothRobotsTransitionsInOneMemory) {
+  Trainer t(small("homogeneous"), 1);
+  ASSERT_EQ(t.memories().size(), 1u);
+  for (int k = 0; k < 10; ++k) t.step();
+  EXPECT_EQ(t.memories()[0]->pushed(), 2 * 4 * 10);
+  EXPECT_EQ(t.interactions(), 40);
+}
+
+TEST(Trainer, HeterogeneousKeepsEachRobotsMemoryApart) {
+  Config c = small("heterogeneous");
+  c.train.num_envs = 1;
+  Trainer t(c, 2);
+  ASSERT_EQ(t.memories().size(), 2u);
+  ASSERT_EQ(t.learners().size(), 2u);
+  const std::vector<float> before = t.env().obs();
+  t.step();
+  ASSERT_EQ(t.memories()[0]->pushed(), 1);
+  ASSERT_EQ(t.memories()[1]->pushed(), 1);
+  Rng rng(1);
+  TransitionBatch b0, b1;
+  t.memories()[0]->sample(1, rng, b0);
+  t.memories()[1]->sample(1, rng, b1);
+  for (int k = 0; k < kObsSize; ++k) {
+    EXPECT_EQ(b0.obs[k], before[k]);             // robot 1's view only
+    EXPECT_EQ(b1.obs[k], before[kObsSize + k]);  // robot 2's view only
+  }
+}
+
+TEST(Trainer, CentralizedStoresOneJointTransitionPerStep) {
+  Trainer t(small("centralized"), 3);
+  for (int k = 0; k < 50; ++k) t.step();
+  EXPECT_EQ(t.memories()[0]->pushed(), 4 * 50);
+  Rng rng(2);
+  TransitionBatch b;
+  t.memories()[0]->sample(200, rng, b);
+  int high = 0;
+  for (auto a : b.action) {
+    EXPECT_GE(a, 0);
+    EXPECT_LT(a, 16);
+    high += a >= 4;
+  }
+  EXPECT_GT(high, 100);  // joint actions, not per-robot ones
+}
+
+TEST(Trainer, NStepReturnsAndTruncationBootstrap) {
+  Config c = small("homogeneous");
+  c.train.n_step = 3;
+  c.task.horizon = 20;  // many truncations
+  Trainer t(c, 4);
+  for (int k = 0; k < 60; ++k) t.step();
+  const double g = 0.99;
+  const float full = float(-0.1 * (1 + g + g * g));
+  Rng rng(3);
+  TransitionBatch b;
+  t.memories()[0]->sample(500, rng, b);
+  int n_full = 0, n_trunc_tail = 0;
+  for (int i = 0; i < b.size; ++i) {
+    if (b.discount[i] == 0.f) continue;  // a wall contact: terminal
+    if (std::abs(b.reward[i] - full) < 1e-5) {
+      EXPECT_NEAR(b.discount[i], g * g * g, 1e-6);
+      ++n_full;
+    } else {
+      // The last one or two steps before a truncation: shorter returns that
+      // still bootstrap (discount γ or γ²).
+      const bool one = std::abs(b.reward[i] + 0.1f) < 1e-5 && std::abs(b.discount[i] - g) < 1e-6;
+      const bool two = std::abs(b.reward[i] - float(-0.1 * (1 + g))) < 1e-5 && std::abs(b.discount[i] - g * g) < 1e-6;
+      EXPECT_TRUE(one || two) << b.reward[i] << " " << b.discount[i];
+      ++n_trunc_tail;
+    }
+  }
+  EXPECT_GT(n_full, 100);
+  EXPECT_GT(n_trunc_tail, 10);
+}
+
+TEST(Trainer, SameSeedGivesTheSameProgressForFiftyEpisodes) {
+  auto run = [] {
+    Config c = small("homogeneous");
+    c.train.episodes = 50;
+    c.task.horizon = 200;
+    c.train.shaping = 10;
+    c.train.n_step = 3;
+    Trainer t(c, 9);
+    std::vector<std::string> lines;
+    t.run(nullptr, [&](const EpisodeRow& r) {
+      EpisodeRow x = r;
+      x.wall_time = 0;  // the only column allowed to differ
+      lines.push_back(progress_line(x));
+    });
+    return lines;
+  };
+  const auto a = run(), b = run();
+  ASSERT_GE(a.size(), 50u);
+  EXPECT_EQ(a, b);
+  // Learning happened in that window (the loss column is not constant zero).
+  EXPECT_NE(a.back().find(",0,"), 0u);
+}
+
+TEST(Trainer, ShapingPotentialFallsTowardsTheDoor) {
+  TaskConfig t;
+  EXPECT_NEAR(distance_to_go(t, 0, -6.25), 0, 1e-12);
+  EXPECT_NEAR(distance_to_go(t, 0, -5.0), 1.25, 1e-12);
+  EXPECT_NEAR(distance_to_go(t, 0.75, -3.0), 2.0 + 1.25, 1e-12);
+  EXPECT_NEAR(distance_to_go(t, 3.75, -5.0 + 4.0), 5.0 + 1.25, 1e-12);
+  EXPECT_GT(distance_to_go(t, 4, 4), distance_to_go(t, 0, 0));
+}
+
+TEST(Model, SaveLoadRoundTripGivesTheSameQValues) {
+  Trainer t(small("heterogeneous"), 5);
+  for (int k = 0; k < 100; ++k) t.step();
+  const std::string dir = tmpdir("hetero");
+  t.save(dir + "/final");
+  LoadedModel m = load_model(dir);  // a run directory: its final/ model
+  EXPECT_EQ(m.meta.algorithm, "heterogeneous");
+  EXPECT_EQ(m.meta.interactions, 400);
+  ASSERT_EQ(m.nets.size(), 2u);
+  std::vector<float> x(kObsSize, 0.3f), qa(4), qb(4);
+  for (int r = 0; r < 2; ++r) {
+    t.learners()[size_t(r)]->q_values(x.data(), 1, qa.data());
+    torch::NoGradGuard g;
+    auto q = m.nets[size_t(r)]->forward(torch::from_blob(x.data(), {1, kObsSize}));
+    for (int a = 0; a < 4; ++a) EXPECT_FLOAT_EQ(qa[size_t(a)], q[0][a].item<float>());
+  }
+}
+
+TEST(Model, BadModelFilesAreRefusedWithTheirPath) {
+  Trainer t(small("homogeneous"), 6);
+  const std::string dir = tmpdir("bad");
+  t.save(dir);
+  auto message = [](const std::string& p) {
+    try {
+      load_model(p);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message(dir + "/nope").find("no such file"), std::string::npos);
+  // Truncated weights.
+  std::filesystem::resize_file(dir + "/weights.pt", 100);
+  EXPECT_NE(message(dir).find("truncated"), std::string::npos) << message(dir);
+  // Wrong observation size.
+  t.save(dir);
+  std::string meta;
+  {
+    std::ifstream in(dir + "/model.json");
+    meta.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const auto at = meta.find("\"obs_size\": 18");
+  ASSERT_NE(at, std::string::npos);
+  meta.replace(at, 14, "\"obs_size\": 20");
+  std::ofstream(dir + "/model.json") << meta;
+  EXPECT_NE(message(dir).find("obs_size 20"), std::string::npos) << message(dir);
+  std::filesystem::remove(dir + "/model.json");
+  EXPECT_NE(message(dir).find("no model.json"), std::string::npos);
+}
+
+TEST(Model, PythonTorchLoadsTheSavedStateDict) {
+  // Debian's python3-torch is the same 1.13.1 as libtorch: a saved model must
+  // load with torch.load as a state dict and give the same Q-values.
+  Trainer t(small("homogeneous"), 7);
+  for (int k = 0; k < 100; ++k) t.step();
+  const std::string dir = tmpdir("python");
+  t.save(dir);
+  std::vector<float> x(kObsSize);
+  for (int k = 0; k < kObsSize; ++k) x[size_t(k)] = 0.1f * float(k) - 0.7f;
+  std::vector<float> q(4);
+  t.learners()[0]->q_values(x.data(), 1, q.data());
+  std::ofstream ref(dir + "/ref.txt");
+  ref.precision(9);
+  for (float v : x) ref << v << " ";
+  ref << "\n";
+  for (float v : q) ref << v << " ";
+  ref << "\n";
+  ref.close();
+  // Debian's interpreter, where python3-torch is installed (not whatever python3 is on PATH).
+  const std::string cmd = "/usr/bin/python3 " + std::string(RODCARRY_SOURCE_DIR) + "/tests/load_model.py " + dir;
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+}
