@@ -104,6 +104,9 @@ std::vector<Field> schema(Config& c) {
       num("train.eps_decay_episodes", &r.eps_decay_episodes, 1, 10000000, "episodes of linear ε decay after the warm-up"),
       num("train.shaping", &r.shaping, 0.0, 1000.0,
           "scale k of the team potential Φ = -k·(d1 + d2), d = a robot's distance to go through the door; 0 = off"),
+      num("train.demo_envs", &r.demo_envs, 0, 1024,
+          "how many of the envs the scripted controller drives, filling the replay memory with demonstrations"),
+      num("train.demo_steps", &r.demo_steps, 0, 1e11, "interactions during which those envs demonstrate (0: never)"),
       num("train.checkpoint_every", &r.checkpoint_every, 1000, 1e11, "interactions between checkpoints"),
       num("train.torch_threads", &r.torch_threads, 1, 64, "LibTorch intra-op threads"),
   };
@@ -278,6 +281,10 @@ void validate(const Config& config) {
   if (t.door_width >= 2 * t.room_half_size)
     throw InputError("config: task.door_width = " + format_double(t.door_width) +
                      " must be narrower than the room (2 × task.room_half_size)");
+  if (config.train.demo_envs >= config.train.num_envs)
+    throw InputError("config: train.demo_envs = " + std::to_string(config.train.demo_envs) +
+                     " must be less than train.num_envs = " + std::to_string(config.train.num_envs) +
+                     " (at least one env runs the learner)");
   if (t.rod_length + 2 * (t.robot_radius + t.start_clearance) >= 2 * t.room_half_size)
     throw InputError("config: task.rod_length = " + format_double(t.rod_length) +
                      " does not fit in the room with the robots and task.start_clearance");

@@ -2,6 +2,7 @@
 // A small, fully specified random generator (xoshiro256** seeded by splitmix64),
 // so that a seed gives the same numbers with any standard library: the
 // determinism tests pin hashes of rollouts.
+#include <array>
 #include <cmath>
 #include <cstdint>
 
@@ -14,6 +15,12 @@ class Rng {
   void reseed(uint64_t seed, uint64_t stream = 0) {
     uint64_t x = seed ^ (stream * 0x9E3779B97F4A7C15ULL + 0xD1B54A32D192ED03ULL);
     for (auto& s : s_) s = splitmix(x);
+  }
+
+  // The full state, for checkpoints.
+  std::array<uint64_t, 4> state() const { return {s_[0], s_[1], s_[2], s_[3]}; }
+  void set_state(const std::array<uint64_t, 4>& s) {
+    for (int i = 0; i < 4; ++i) s_[i] = s[size_t(i)];
   }
 
   uint64_t next() {

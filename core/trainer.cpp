@@ -5,7 +5,14 @@
 #include <cmath>
 #include <cstdio>
 
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/atomic_file.h"
 #include "core/checkpoint.h"
+#include "core/error.h"
 #include "core/shaping.h"
 
 namespace rodcarry {
@@ -48,7 +55,7 @@ struct Trainer::Pending {
   std::vector<Item> items;
 };
 
-Trainer::Trainer(const Config& config, uint64_t seed) : cfg_(config), rng_(seed, 0x7a11) {
+Trainer::Trainer(const Config& config, uint64_t seed) : cfg_(config), seed_(seed), rng_(seed, 0x7a11) {
   const TrainConfig& t = cfg_.train;
   centralized_ = t.algo == "centralized";
   heterogeneous_ = t.algo == "heterogeneous";
@@ -73,7 +80,14 @@ Trainer::Trainer(const Config& config, uint64_t seed) : cfg_(config), rng_(seed,
   ep_q_.assign(t.num_envs, 0);
   ep_len_.assign(t.num_envs, 0);
   actions_.assign(size_t(t.num_envs) * 2, 0);
+  for (int e = 0; e < t.demo_envs; ++e) demo_.emplace_back(cfg_.task);
+  demo_flag_.assign(t.num_envs, 0);
+  for (int e = 0; e < t.num_envs; ++e) demo_flag_[e] = demonstrating(e);
   start_time_ = now_seconds();
+}
+
+bool Trainer::demonstrating(int env) const {
+  return env < int(demo_.size()) && interactions_ < cfg_.train.demo_steps;
 }
 
 Trainer::~Trainer() = default;
@@ -97,6 +111,7 @@ void Trainer::push(int memory, Pending& p, const float* next_obs, bool terminal,
 }
 
 void Trainer::step() {
+  const double t_start = now_seconds();
   const TrainConfig& t = cfg_.train;
   const int E = vec_->size();
   const std::vector<float>& obs = vec_->obs();
@@ -118,7 +133,9 @@ void Trainer::step() {
         rows.push_back(e * controllers_ + c);
       }
     out.resize(rows.size() * A);
+    const double t0 = now_seconds();
     learners_[l]->q_values(in.data(), int(rows.size()), out.data());
+    times_.act_forward += now_seconds() - t0;
     for (size_t k = 0; k < rows.size(); ++k)
       std::copy_n(out.begin() + k * A, A, q_.begin() + size_t(rows[k]) * A);
   }
@@ -133,7 +150,15 @@ void Trainer::step() {
       maxq[c] = q[greedy] + phi;  // on the paper's reward scale
       chosen[size_t(e * controllers_ + c)] = rng_.uniform() < eps ? rng_.below(A) : greedy;
     }
-    if (centralized_) {
+    if (demo_flag_[e]) {
+      // A scripted-controller demonstration: its actions go into the memory
+      // like the learner's own (the learner is off-policy).
+      const std::array<int, 2> a = demo_[size_t(e)].act(vec_->env(e).state());
+      actions_[size_t(e) * 2] = a[0];
+      actions_[size_t(e) * 2 + 1] = a[1];
+      if (centralized_) chosen[size_t(e)] = a[0] * kActions + a[1];
+      else chosen[size_t(e) * 2] = a[0], chosen[size_t(e) * 2 + 1] = a[1];
+    } else if (centralized_) {
       actions_[size_t(e) * 2] = chosen[size_t(e)] / kActions;
       actions_[size_t(e) * 2 + 1] = chosen[size_t(e)] % kActions;
       ep_q_[e] += maxq[0];
@@ -171,7 +196,17 @@ void Trainer::step() {
     }
     ep_return_[e] += r;
     ++ep_len_[e];
-    if (term || trunc) {
+    if (!(term || trunc)) continue;
+    const bool was_demo = demo_flag_[e];
+    demo_flag_[e] = demonstrating(e);  // decided per episode, at its start
+    if (e < int(demo_.size())) demo_[size_t(e)].reset();
+    if (was_demo) {
+      ++demo_episodes_;  // demonstrations are not the learner's episodes
+      ep_return_[e] = ep_dq_[e] = ep_q_[e] = 0;
+      ep_len_[e] = 0;
+      continue;
+    }
+    {
       ++episodes_;
       EpisodeRow row;
       row.episode = episodes_;
@@ -198,9 +233,17 @@ void Trainer::step() {
     for (size_t l = 0; l < learners_.size(); ++l) {
       if (memories_[l]->size() < std::max<int64_t>(t.learning_starts, t.batch)) continue;
       memories_[l]->sample(t.batch, rng_, batch_);
-      last_loss_ = learners_[l]->update(batch_);
+      const double t0 = now_seconds();
+      const float loss = learners_[l]->update(batch_);
+      times_.update += now_seconds() - t0;
+      ++times_.updates;
+      if (!std::isfinite(loss))
+        throw TrainingDiverged("the TD loss became " + std::to_string(loss) + " at interaction " +
+                               std::to_string(interactions_) + "; the last checkpoint is kept");
+      last_loss_ = loss;
     }
   }
+  times_.total += now_seconds() - t_start;
 }
 
 void Trainer::run(const std::atomic<bool>* stop, const std::function<void(const EpisodeRow&)>& on_episode,
@@ -228,6 +271,89 @@ void Trainer::save(const std::string& dir) {
   std::vector<QNetwork> nets;
   for (auto& l : learners_) nets.push_back(l->online());
   save_model(dir, meta, nets);
+}
+
+}  // namespace rodcarry
+
+namespace rodcarry {
+
+void Trainer::save_checkpoint(const std::string& dir) {
+  save(dir);
+  namespace fs = std::filesystem;
+  torch::serialize::OutputArchive archive;
+  for (size_t l = 0; l < learners_.size(); ++l) {
+    torch::serialize::OutputArchive target, optim;
+    learners_[l]->target()->save(target);
+    learners_[l]->optimizer().save(optim);
+    archive.write("target" + std::to_string(l), target);
+    archive.write("adam" + std::to_string(l), optim);
+  }
+  const std::string pt = (fs::path(dir) / "trainer.pt").string();
+  archive.save_to(pt + ".tmp");
+  fs::rename(pt + ".tmp", pt);
+  nlohmann::ordered_json j;
+  j["interactions"] = interactions_;
+  j["episodes"] = episodes_;
+  j["demo_episodes"] = demo_episodes_;
+  j["return_sum"] = return_sum_;
+  j["last_loss"] = last_loss_;
+  j["updates"] = learners_[0]->updates();
+  j["rng"] = rng_.state();
+  j["seed"] = seed_;
+  j["algo"] = cfg_.train.algo;
+  write_file_atomically((fs::path(dir) / "trainer.json").string(), j.dump(2) + "\n");
+}
+
+void Trainer::load_checkpoint(const std::string& dir) {
+  namespace fs = std::filesystem;
+  const fs::path p(dir);
+  if (!fs::exists(p / "trainer.json") || !fs::exists(p / "trainer.pt"))
+    throw InputError("checkpoint " + dir + " has no trainer state (trainer.json, trainer.pt)");
+  nlohmann::json j;
+  try {
+    std::ifstream in(p / "trainer.json");
+    j = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    throw InputError("checkpoint " + dir + ": trainer.json is malformed");
+  }
+  if (j.value("algo", std::string()) != cfg_.train.algo)
+    throw InputError("checkpoint " + dir + " is of algorithm '" + j.value("algo", std::string()) + "', not '" +
+                     cfg_.train.algo + "'");
+  LoadedModel m = load_model(dir);
+  if (m.nets.size() != learners_.size()) throw InputError("checkpoint " + dir + " has the wrong number of networks");
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from((p / "trainer.pt").string());
+    for (size_t l = 0; l < learners_.size(); ++l) {
+      copy_parameters(m.nets[l], learners_[l]->online());
+      torch::serialize::InputArchive target, optim;
+      archive.read("target" + std::to_string(l), target);
+      archive.read("adam" + std::to_string(l), optim);
+      learners_[l]->target()->load(target);
+      learners_[l]->optimizer().load(optim);
+      learners_[l]->set_updates(j.at("updates").get<int64_t>());
+    }
+    interactions_ = j.at("interactions").get<int64_t>();
+    episodes_ = j.at("episodes").get<int64_t>();
+    demo_episodes_ = j.at("demo_episodes").get<int64_t>();
+    return_sum_ = j.at("return_sum").get<double>();
+    last_loss_ = j.at("last_loss").get<double>();
+    rng_.set_state(j.at("rng").get<std::array<uint64_t, 4>>());
+    seed_ = j.at("seed").get<uint64_t>();
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError("checkpoint " + dir + ": trainer state is unreadable (" + std::string(e.what()) + ")");
+  }
+  // Fresh episodes from streams that depend on where the run resumes.
+  vec_ = std::make_unique<VecEnv>(cfg_.task, cfg_.train.num_envs, seed_ ^ (uint64_t(interactions_) * 0x9E37ULL));
+  for (auto& p : pending_) p.items.clear();
+  for (auto& d : demo_) d.reset();
+  for (int e = 0; e < vec_->size(); ++e) {
+    demo_flag_[size_t(e)] = demonstrating(e);
+    ep_return_[size_t(e)] = ep_dq_[size_t(e)] = ep_q_[size_t(e)] = 0;
+    ep_len_[size_t(e)] = 0;
+  }
 }
 
 }  // namespace rodcarry

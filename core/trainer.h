@@ -7,6 +7,7 @@
 // per robot, each trained on its own; centralized: one network over the 16
 // joint actions, one transition per step.
 #include <atomic>
+#include <stdexcept>
 #include <functional>
 #include <memory>
 #include <string>
@@ -14,6 +15,7 @@
 
 #include "core/config.h"
 #include "core/dqn.h"
+#include "core/scripted.h"
 #include "core/vec_env.h"
 
 namespace rodcarry {
@@ -27,6 +29,20 @@ struct EpisodeRow {
 };
 std::string progress_header();
 std::string progress_line(const EpisodeRow& r);
+
+// Where the loop's time goes (seconds), for `rodcarry bench learner`.
+struct LoopTimes {
+  double act_forward = 0;  // network forward passes that choose actions
+  double update = 0;       // gradient updates (target forward, forward, backward, Adam)
+  double total = 0;        // the whole step() including the above
+  int64_t updates = 0;
+};
+
+// The loss became NaN or infinite: training stops, the last checkpoint stands.
+class TrainingDiverged : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 // ε after `episode` episodes: 1 during warm-up, then linear to eps_end.
 double linear_schedule(const TrainConfig& c, int64_t episode);
@@ -47,6 +63,7 @@ class Trainer {
   void step();
 
   int64_t interactions() const { return interactions_; }
+  int64_t demo_episodes() const { return demo_episodes_; }
   int64_t episodes() const { return episodes_; }
   double epsilon() const { return linear_schedule(cfg_.train, episodes_); }
   bool done() const;
@@ -54,30 +71,44 @@ class Trainer {
 
   std::vector<std::unique_ptr<DoubleDqn>>& learners() { return learners_; }
   std::vector<std::unique_ptr<ReplayBuffer>>& memories() { return memories_; }
+  // The model only (weights.pt + model.json).
   void save(const std::string& dir);
+  // A resumable checkpoint: the model plus trainer.pt (target networks, Adam
+  // state) and trainer.json (counters, RNG). The replay memory is not saved:
+  // after a resume it refills (no updates until train.learning_starts
+  // transitions are stored again) and the envs start fresh episodes.
+  void save_checkpoint(const std::string& dir);
+  // Throws InputError if `dir` is not a checkpoint of this configuration.
+  void load_checkpoint(const std::string& dir);
   const VecEnv& env() const { return *vec_; }
+  const LoopTimes& times() const { return times_; }
 
  private:
   struct Pending;  // n-step accumulator of one controller in one env
   void push(int memory, Pending& p, const float* next_obs, bool terminal, bool flush_all);
 
   Config cfg_;
+  uint64_t seed_;
   bool centralized_, heterogeneous_;
   int controllers_;  // per env: 2, or 1 for centralized
   std::unique_ptr<VecEnv> vec_;
   std::vector<std::unique_ptr<DoubleDqn>> learners_;
   std::vector<std::unique_ptr<ReplayBuffer>> memories_;
   std::vector<Pending> pending_;
+  std::vector<ScriptedController> demo_;  // one per demonstrating env
+  std::vector<uint8_t> demo_flag_;        // the episode running in env e is a demonstration
+  bool demonstrating(int env) const;
   Rng rng_;
   TransitionBatch batch_;
   std::vector<float> q_, shaped_obs_;
   std::vector<int> actions_;
   std::vector<double> ep_return_, ep_dq_, ep_q_;
   std::vector<int> ep_len_;
-  int64_t interactions_ = 0, episodes_ = 0, since_update_ = 0;
+  int64_t interactions_ = 0, episodes_ = 0, demo_episodes_ = 0, since_update_ = 0;
   double success_sum_ = 0, return_sum_ = 0, last_loss_ = 0;
   std::vector<EpisodeRow> rows_;
   double start_time_ = 0;
+  LoopTimes times_;
 };
 
 }  // namespace rodcarry

@@ -68,5 +68,50 @@ fi
 "$bin" config >"$tmp/resolved.toml" && "$bin" config --config "$tmp/resolved.toml" | cmp -s - "$tmp/resolved.toml" && ok || bad "config round trip"
 "$bin" config --reference | cmp -s - <(sed -n '/^| key/,/^$/p' "$root/docs/config.md" | sed '/^$/d') && ok || bad "docs/config.md is out of date: regenerate with rodcarry config --reference"
 
+# Training: a short run, resumed, interrupted; bad learner input.
+fast=(--set train.learning_starts=300 --set train.batch=32 --set train.replay_size=20000 --set train.num_envs=4 --set train.demo_envs=1
+      --set train.checkpoint_every=2000 --set task.horizon=100)
+if "$bin" train --algo homogeneous --seed 3 --steps 2400 --out "$tmp/run" "${fast[@]}" >"$tmp/train.out" 2>&1 &&
+   [ -f "$tmp/run/final/weights.pt" ] && [ -f "$tmp/run/checkpoints/step_2000/model.json" ] &&
+   [ "$(head -1 "$tmp/run/progress.csv")" = "episode,step,return,avg_return,success,epsilon,loss,mean_max_q,delta_q,wall_time" ]; then
+  ok
+else
+  bad "train: $(cat "$tmp/train.out")"
+fi
+rows_before=$(($(wc -l <"$tmp/run/progress.csv") - 1))
+if "$bin" train --resume "$tmp/run" --steps 4800 >"$tmp/resume.out" 2>&1 && grep -q "resuming" "$tmp/resume.out" &&
+   python3 -c 'import json,sys; assert json.load(open(sys.argv[1]))["interactions"] >= 4800' "$tmp/run/final/model.json" &&
+   [ "$(($(wc -l <"$tmp/run/progress.csv") - 1))" -gt "$rows_before" ] &&
+   python3 - "$tmp/run/progress.csv" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+eps = [int(r["episode"]) for r in rows]
+assert eps == list(range(1, len(eps) + 1)), "episodes must continue without gaps or repeats"
+PY
+then ok; else bad "resume: $(cat "$tmp/resume.out")"; fi
+expect_error 2 "not a run directory" train --resume "$tmp"
+expect_error 2 "differs from the run's algorithm" train --resume "$tmp/run" --algo centralized --steps 9000
+expect_error 2 "already holds a run" train --algo homogeneous --steps 100 --out "$tmp/run"
+expect_error 2 "greedy" train --algo greedy
+# Ctrl-C mid-training: exits cleanly and leaves a checkpoint.
+"$bin" train --algo centralized --steps 100000000 --out "$tmp/intr" "${fast[@]}" >"$tmp/intr.out" 2>&1 &
+pid=$!
+sleep 3
+kill -INT $pid
+if wait $pid && grep -q "interrupted" "$tmp/intr.out" && ls "$tmp"/intr/checkpoints/step_*/trainer.json >/dev/null 2>&1 &&
+   [ -f "$tmp/intr/final/weights.pt" ]; then ok; else bad "Ctrl-C: $(cat "$tmp/intr.out")"; fi
+# Bad models: missing, truncated, of the wrong size.
+expect_error 2 "no such file" eval --model "$tmp/nothing"
+cp -r "$tmp/run/final" "$tmp/trunc" && head -c 300 "$tmp/run/final/weights.pt" >"$tmp/trunc/weights.pt"
+expect_error 2 "truncated" eval --model "$tmp/trunc" --trials 1
+cp -r "$tmp/run/final" "$tmp/wrong" && sed -i 's/"obs_size": 18/"obs_size": 20/' "$tmp/wrong/model.json"
+expect_error 2 "obs_size 20" eval --model "$tmp/wrong" --trials 1
+if out=$("$bin" eval --model "$tmp/run" --trials 20 --json) &&
+   python3 -c 'import json,sys; j=json.loads(sys.argv[1]); assert j["trials"]==20 and "delta_q" in j' "$out"; then
+  ok
+else
+  bad "eval --model: $out"
+fi
+
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]

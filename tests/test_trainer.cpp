@@ -24,6 +24,7 @@ Config small(const std::string& algo) {
   c.train.n_step = 1;
   c.train.shaping = 0;
   c.train.torch_threads = 1;
+  c.train.demo_envs = 0;
   return c;
 }
 std::string tmpdir(const std::string& name) {
@@ -210,4 +211,53 @@ TEST(Model, PythonTorchLoadsTheSavedStateDict) {
   // Debian's interpreter, where python3-torch is installed (not whatever python3 is on PATH).
   const std::string cmd = "/usr/bin/python3 " + std::string(RODCARRY_SOURCE_DIR) + "/tests/load_model.py " + dir;
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+}
+
+TEST(Trainer, NonFiniteLossStopsTraining) {
+  Config c = small("homogeneous");
+  Trainer t(c, 8);
+  while (t.memories()[0]->size() < c.train.learning_starts) t.step();
+  {
+    torch::NoGradGuard g;
+    t.learners()[0]->online()->fc1->weight[0][0] = std::numeric_limits<float>::quiet_NaN();
+  }
+  EXPECT_THROW(
+      {
+        for (int k = 0; k < 10; ++k) t.step();
+      },
+      TrainingDiverged);
+}
+
+TEST(Trainer, ResumeRestoresNetworksOptimizerCountersAndRng) {
+  Config c = small("heterogeneous");
+  c.task.horizon = 50;
+  Trainer a(c, 10);
+  while (a.episodes() < 5 || a.learners()[0]->updates() < 20) a.step();
+  const std::string dir = tmpdir("resume");
+  a.save_checkpoint(dir);
+  Trainer b(c, 999);  // a different seed: everything must come from the checkpoint
+  b.load_checkpoint(dir);
+  EXPECT_EQ(b.interactions(), a.interactions());
+  EXPECT_EQ(b.episodes(), a.episodes());
+  EXPECT_DOUBLE_EQ(b.epsilon(), a.epsilon());
+  for (int l = 0; l < 2; ++l) {
+    auto pa = a.learners()[size_t(l)]->target()->parameters(), pb = b.learners()[size_t(l)]->target()->parameters();
+    for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i]));
+    auto oa = a.learners()[size_t(l)]->online()->parameters(), ob = b.learners()[size_t(l)]->online()->parameters();
+    for (size_t i = 0; i < oa.size(); ++i) EXPECT_TRUE(torch::equal(oa[i], ob[i]));
+    EXPECT_EQ(b.learners()[size_t(l)]->updates(), a.learners()[size_t(l)]->updates());
+  }
+  // Adam's moments came along: one identical update moves both alike.
+  TransitionBatch batch;
+  Rng r1(4);
+  a.memories()[0]->sample(32, r1, batch);
+  a.learners()[0]->update(batch);
+  b.learners()[0]->update(batch);
+  auto pa = a.learners()[0]->online()->parameters(), pb = b.learners()[0]->online()->parameters();
+  for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::allclose(pa[i], pb[i], 1e-6, 1e-7));
+  // And it trains on from there.
+  const int64_t before = b.interactions();
+  for (int k = 0; k < 10; ++k) b.step();
+  EXPECT_EQ(b.interactions(), before + 40);
+  EXPECT_THROW(Trainer(small("homogeneous"), 1).load_checkpoint(dir), InputError);
 }
