@@ -39,6 +39,7 @@ void save_model(const std::string& dir, const ModelMeta& meta, std::vector<QNetw
   j["interactions"] = meta.interactions;
   j["episodes"] = meta.episodes;
   j["shaping"] = meta.shaping;
+  j["reward_scale"] = meta.reward_scale;
   j["version"] = meta.version;
   write_file_atomically((fs::path(dir) / "model.json").string(), j.dump(2) + "\n");
 }
@@ -60,6 +61,8 @@ LoadedModel load_model(const std::string& path) {
     m.meta.interactions = j.at("interactions").get<int64_t>();
     m.meta.episodes = j.value("episodes", int64_t(0));
     m.meta.shaping = j.value("shaping", 0.0);
+    m.meta.reward_scale = j.value("reward_scale", 1.0);
+    if (!(m.meta.reward_scale > 0)) throw std::runtime_error("reward_scale must be positive");
     m.meta.version = j.at("version").get<int>();
   } catch (const std::exception& e) {
     throw InputError("model " + path + ": model.json is malformed (" + std::string(e.what()) + ")");

@@ -19,7 +19,8 @@ struct ModelMeta {
   int hidden = 256;
   int64_t interactions = 0;
   int64_t episodes = 0;
-  double shaping = 0;     // Φ scale the model was trained with (to show Q on the paper's scale)
+  double shaping = 0;       // Φ scale the model was trained with (to show Q on the paper's scale)
+  double reward_scale = 1;  // reward factor it was trained with: paper-scale Q = Q / reward_scale + Φ
   int version = 1;
 };
 

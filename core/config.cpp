@@ -104,6 +104,8 @@ std::vector<Field> schema(Config& c) {
       num("train.eps_decay_episodes", &r.eps_decay_episodes, 1, 10000000, "episodes of linear ε decay after the warm-up"),
       num("train.shaping", &r.shaping, 0.0, 1000.0,
           "scale k of the team potential Φ = -k·(d1 + d2), d = a robot's distance to go through the door; 0 = off"),
+      num("train.reward_scale", &r.reward_scale, 1e-6, 1e6,
+          "factor on every reward (and Φ) the learner sees; Q-values are shown divided by it, on the paper's scale"),
       num("train.demo_envs", &r.demo_envs, 0, 1024,
           "how many of the envs the scripted controller drives, filling the replay memory with demonstrations"),
       num("train.demo_steps", &r.demo_steps, 0, 1e11, "interactions during which those envs demonstrate (0: never)"),

@@ -60,6 +60,7 @@ struct TrainConfig {
   int warmup_episodes = 0;           // episodes of purely random actions first
   int eps_decay_episodes = 1500;     // episodes of linear ε decay after warm-up
   double shaping = 10.0;             // scale of the team potential Φ = -scale·(d1 + d2); 0 = off
+  double reward_scale = 0.01;        // the learner sees reward · scale (and Φ · scale); Q is shown unscaled
   int demo_envs = 4;                 // envs driven by the scripted controller (demonstrations)
   int64_t demo_steps = 500000;       // interactions during which those envs demonstrate
   int64_t checkpoint_every = 1000000;  // interactions between checkpoints

@@ -51,12 +51,13 @@ void ModelPolicy::act(const float* obs, int n, Rng*, Decision* out) {
         if (algo != "homogeneous" && c != r) continue;
         const float* row = qp + size_t(k++) * A;
         const int best = int(std::max_element(row, row + A) - row);
+        const double value = row[best] / model_.meta.reward_scale + phi;
         if (algo == "centralized") {
           out[e].actions = {best / kActions, best % kActions};
-          out[e].max_q = {float(row[best] + phi), float(row[best] + phi)};
+          out[e].max_q = {float(value), float(value)};
         } else {
           out[e].actions[size_t(c)] = best;
-          out[e].max_q[size_t(c)] = float(row[best] + phi);
+          out[e].max_q[size_t(c)] = float(value);
         }
       }
     }

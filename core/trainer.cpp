@@ -147,7 +147,7 @@ void Trainer::step() {
     for (int c = 0; c < controllers_; ++c) {
       const float* q = q_.data() + size_t(e * controllers_ + c) * A;
       const int greedy = int(std::max_element(q, q + A) - q);
-      maxq[c] = q[greedy] + phi;  // on the paper's reward scale
+      maxq[c] = q[greedy] / t.reward_scale + phi;  // on the paper's reward scale
       chosen[size_t(e * controllers_ + c)] = rng_.uniform() < eps ? rng_.below(A) : greedy;
     }
     if (demo_flag_[e]) {
@@ -182,7 +182,7 @@ void Trainer::step() {
     const float* after = vec_->final_obs().data() + size_t(e) * 2 * kObsSize;
     const double phi = team_potential(cfg_.task, t.shaping, before);
     const double phi_next = term ? 0.0 : team_potential(cfg_.task, t.shaping, after);
-    const float shaped = float(r + t.gamma * phi_next - phi);
+    const float shaped = float(t.reward_scale * (r + t.gamma * phi_next - phi));
     for (int c = 0; c < controllers_; ++c) {
       Pending& p = pending_[size_t(e * controllers_ + c)];
       Pending::Item item;
@@ -268,6 +268,7 @@ void Trainer::save(const std::string& dir) {
   meta.interactions = interactions_;
   meta.episodes = episodes_;
   meta.shaping = cfg_.train.shaping;
+  meta.reward_scale = cfg_.train.reward_scale;
   std::vector<QNetwork> nets;
   for (auto& l : learners_) nets.push_back(l->online());
   save_model(dir, meta, nets);

@@ -25,6 +25,7 @@ Config small(const std::string& algo) {
   c.train.shaping = 0;
   c.train.torch_threads = 1;
   c.train.demo_envs = 0;
+  c.train.reward_scale = 1;
   return c;
 }
 std::string tmpdir(const std::string& name) {
