@@ -19,6 +19,10 @@ target_link_libraries(rodcarry_core
   PUBLIC Threads::Threads
   PRIVATE box2d::box2d tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 
+if(NOT RODCARRY_WITH_TORCH)
+  return()
+endif()
+
 # The learners: LibTorch (CPU). A separate library so the task itself builds
 # and tests without Torch headers in every file.
 add_library(rodcarry_learn STATIC

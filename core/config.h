@@ -42,7 +42,7 @@ struct TaskConfig {
 struct TrainConfig {
   std::string algo = "homogeneous";  // homogeneous | heterogeneous | centralized
   int num_envs = 16;                 // environments stepped together
-  int64_t steps = 1500000;           // interactions to train for (when episodes is 0)
+  int64_t steps = 2000000;           // interactions to train for (when episodes is 0)
   int64_t episodes = 0;              // episodes to train for instead (0: use steps)
   int batch = 256;                   // transitions per gradient update
   int update_every = 16;             // interactions per gradient update

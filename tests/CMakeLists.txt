@@ -12,16 +12,22 @@ add_executable(rodcarry_tests
 target_link_libraries(rodcarry_tests PRIVATE rodcarry_core GTest::gtest_main)
 target_compile_definitions(rodcarry_tests PRIVATE RODCARRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-add_executable(rodcarry_learn_tests
-  test_dqn.cpp
-  test_trainer.cpp
-)
-target_link_libraries(rodcarry_learn_tests PRIVATE rodcarry_learn GTest::gtest_main)
-target_compile_definitions(rodcarry_learn_tests PRIVATE RODCARRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-
 include(GoogleTest)
 gtest_discover_tests(rodcarry_tests DISCOVERY_TIMEOUT 60)
-gtest_discover_tests(rodcarry_learn_tests DISCOVERY_TIMEOUT 120)
+if(RODCARRY_WITH_TORCH)
+  add_executable(rodcarry_learn_tests
+    test_dqn.cpp
+    test_trainer.cpp
+  )
+  target_link_libraries(rodcarry_learn_tests PRIVATE rodcarry_learn GTest::gtest_main)
+  target_compile_definitions(rodcarry_learn_tests PRIVATE RODCARRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(rodcarry_learn_tests DISCOVERY_TIMEOUT 120)
+
+  # Google Benchmark of the hot paths (run by hand: build/tests/rodcarry_benchmarks).
+  find_package(benchmark REQUIRED)
+  add_executable(rodcarry_benchmarks bench_hot_paths.cpp)
+  target_link_libraries(rodcarry_benchmarks PRIVATE rodcarry_learn box2d::box2d benchmark::benchmark)
+endif()
 
 if(RODCARRY_BUILD_APP)
   # The command line as a user runs it: exit codes and messages (tests/cli_test.sh).

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Copies a finished run into assets/models/NAME as a small run directory:
+# config.toml, progress.csv, final/ and checkpoints/step_<N>/ with weights.pt +
+# model.json only (the resumable trainer state is left out to keep it small).
+# Usage: scripts/ship-model.sh RUN_DIR NAME
+set -euo pipefail
+run="$1"
+name="$2"
+cd "$(dirname "$0")/.."
+dst="assets/models/$name"
+rm -rf "$dst"
+mkdir -p "$dst/final"
+cp "$run/config.toml" "$run/progress.csv" "$dst/"
+cp "$run/final/weights.pt" "$run/final/model.json" "$dst/final/"
+for c in "$run"/checkpoints/step_*; do
+  [ -d "$c" ] || continue
+  cmp -s "$c/weights.pt" "$run/final/weights.pt" && continue  # the same model as final/
+  mkdir -p "$dst/checkpoints/$(basename "$c")"
+  cp "$c/weights.pt" "$c/model.json" "$dst/checkpoints/$(basename "$c")/"
+done
+du -sh "$dst"
