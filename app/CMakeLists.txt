@@ -4,7 +4,8 @@ add_executable(rodcarry
   cmd_bench.cpp
   cmd_config.cpp
   cmd_eval.cpp
+  cmd_render.cpp
   cmd_train.cpp
 )
 target_include_directories(rodcarry PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(rodcarry PRIVATE rodcarry_learn CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(rodcarry PRIVATE rodcarry_learn rodcarry_ui CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -18,6 +18,7 @@ std::vector<std::unique_ptr<Command>> make_commands(CLI::App& app) {
   std::vector<std::unique_ptr<Command>> out;
   out.push_back(make_train(app));
   out.push_back(make_eval(app));
+  out.push_back(make_render(app));
   out.push_back(make_bench(app));
   out.push_back(make_config(app));
   return out;

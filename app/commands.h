@@ -36,5 +36,6 @@ std::unique_ptr<Command> make_eval(CLI::App& app);
 std::unique_ptr<Command> make_bench(CLI::App& app);
 std::unique_ptr<Command> make_config(CLI::App& app);
 std::unique_ptr<Command> make_train(CLI::App& app);
+std::unique_ptr<Command> make_render(CLI::App& app);
 
 }  // namespace rodcarry

@@ -30,6 +30,10 @@ if(RODCARRY_WITH_TORCH)
 endif()
 
 if(RODCARRY_BUILD_APP)
+  add_executable(rodcarry_ui_tests test_render.cpp)
+  target_link_libraries(rodcarry_ui_tests PRIVATE rodcarry_ui GTest::gtest_main)
+  gtest_discover_tests(rodcarry_ui_tests DISCOVERY_TIMEOUT 60)
+
   # The command line as a user runs it: exit codes and messages (tests/cli_test.sh).
   add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:rodcarry>)
 endif()

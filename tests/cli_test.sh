@@ -113,5 +113,19 @@ else
   bad "eval --model: $out"
 fi
 
+# Headless trajectory images: a real PNG, and bad sizes / outputs leave no file.
+if "$bin" render --model "$tmp/run" --pose 0,0,1.5707963 --out "$tmp/fig.png" --size 800x600 >/dev/null &&
+   python3 -c 'import sys; d=open(sys.argv[1],"rb").read(24); assert d[:8]==b"\x89PNG\r\n\x1a\n"; import struct; w,h=struct.unpack(">II", d[16:24]); assert (w,h)==(800,600)' "$tmp/fig.png"; then
+  ok
+else
+  bad "render"
+fi
+expect_error 2 "--size 0x0" render --policy random --case 1 --out "$tmp/a.png" --size 0x0
+expect_error 2 "--size 100000x100000" render --policy random --case 1 --out "$tmp/a.png" --size 100000x100000
+expect_error 2 "not exist" render --policy random --case 1 --out "$tmp/no/such/dir/a.png"
+expect_error 2 "cases 1 to 9" render --policy random --case 12 --out "$tmp/a.png"
+expect_error 2 "obs_size 20" render --model "$tmp/wrong" --case 1 --out "$tmp/a.png"
+[ ! -e "$tmp/a.png" ] && ! ls "$tmp"/*.tmp.* >/dev/null 2>&1 && ok || bad "a refused render left a file behind"
+
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]

@@ -1,0 +1,87 @@
+// `rodcarry render`: runs one episode and writes its trajectory figure as a
+// PNG, headless (OSMesa), with no display needed.
+#include <cstdio>
+
+#include "app/commands.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/evaluator.h"
+#include "core/model_policy.h"
+#include "core/presets.h"
+#include "ui/offscreen.h"
+#include "ui/trajectory_figure.h"
+
+namespace rodcarry {
+namespace {
+
+class RenderCommand : public Command {
+ public:
+  explicit RenderCommand(CLI::App& app)
+      : Command(app.add_subcommand("render", "run one episode and write its trajectory figure (PNG)")) {
+    auto* model = sub_->add_option("--model", model_, "a run directory (its final model) or a model directory");
+    auto* policy = sub_->add_option("--policy", policy_, "built-in policy: random")->check(CLI::IsMember({"random"}));
+    model->excludes(policy);
+    auto* kase = sub_->add_option("--case", case_, "the K-th start (1-based) of the shipped presets")->check(CLI::PositiveNumber);
+    auto* pose = sub_->add_option("--pose", pose_, "start x,y,phi[,th1,th2]");
+    kase->excludes(pose);
+    sub_->add_option("--presets", presets_, "presets file for --case (default: the shipped cases)");
+    sub_->add_option("--out", out_, "PNG file to write")->required();
+    sub_->add_option("--size", size_, "image size WxH");
+    sub_->add_option("--seed", seed_, "seed of the random policy")->check(CLI::NonNegativeNumber);
+    flags_.add_to(sub_);
+  }
+
+  int run() override {
+    if (model_.empty() && policy_.empty()) throw InputError("render: give --model PATH or --policy random");
+    if (case_ == 0 && pose_.empty()) throw InputError("render: give --case K or --pose x,y,phi[,th1,th2]");
+    int w = 0, h = 0;
+    ui::parse_size(size_, w, h);
+    if (out_.size() < 4 || out_.substr(out_.size() - 4) != ".png") throw InputError("--out " + out_ + ": expected a .png file");
+    check_writable(out_);
+    const Config config = flags_.resolve();
+    InitialCondition start;
+    std::string where;
+    if (case_ > 0) {
+      const std::string file = presets_.empty() ? asset_path("presets/cases.toml") : presets_;
+      const auto presets = load_presets(file, config.task);
+      if (case_ > int(presets.size()))
+        throw InputError("--case " + std::to_string(case_) + ": " + file + " has cases 1 to " + std::to_string(presets.size()));
+      start = presets[size_t(case_ - 1)].start;
+      where = "case " + std::to_string(case_) + " (" + presets[size_t(case_ - 1)].name + ")";
+    } else {
+      start = parse_pose(pose_);
+      if (auto problem = check_start(config.task, start)) throw InputError("--pose " + pose_ + ": " + problem->message);
+      where = "pose " + pose_;
+    }
+    torch::set_num_threads(1);
+    std::unique_ptr<Policy> policy;
+    if (!model_.empty()) policy = std::make_unique<ModelPolicy>(load_model(model_), config.task);
+    else policy = std::make_unique<RandomPolicy>();
+    EvalOptions opt;
+    opt.trials = 1;
+    opt.seed = seed_;
+    opt.threads = 1;
+    opt.starts = {start};
+    opt.keep_trajectories = true;
+    const EvalResult r = evaluate(config.task, *policy, opt);
+    const TrialResult& trial = r.per_trial.front();
+    const std::string title = policy->name() + " policy, " + where + ": " + ui::trial_summary(trial, policy->has_q() && policy->controllers() == 2);
+    ui::OffscreenRenderer renderer(w, h);
+    const auto& pixels = renderer.render([&] { ui::draw_trajectory_figure(config.task, trial, title); });
+    ui::write_png(out_, w, h, pixels);
+    std::printf("%s\nwrote %s (%dx%d)\n", title.c_str(), out_.c_str(), w, h);
+    return 0;
+  }
+
+ private:
+  std::string model_, policy_, pose_, presets_, out_, size_ = "1200x1000";
+  int case_ = 0;
+  unsigned long long seed_ = 1;
+  ConfigFlags flags_;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> make_render(CLI::App& app) { return std::make_unique<RenderCommand>(app); }
+
+}  // namespace rodcarry

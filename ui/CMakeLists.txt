@@ -1,0 +1,10 @@
+# ui: Dear ImGui drawing of the task and the plots; depends on core, never the
+# reverse. Headless rendering goes through OSMesa with the OpenGL2 backend.
+add_library(rodcarry_ui STATIC
+  offscreen.cpp
+  plot.cpp
+  scene_view.cpp
+  trajectory_figure.cpp
+)
+target_include_directories(rodcarry_ui PUBLIC ${PROJECT_SOURCE_DIR} ${IMGUI_INCLUDE_DIRS} /usr/include/stb)
+target_link_libraries(rodcarry_ui PUBLIC rodcarry_core ${IMGUI_LIBRARIES} OSMesa)

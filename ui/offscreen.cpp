@@ -1,0 +1,89 @@
+#include "ui/offscreen.h"
+
+#define GL_GLEXT_PROTOTYPES
+#include <GL/osmesa.h>
+#include <backends/imgui_impl_opengl2.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#include <stb_image_write.h>
+
+namespace rodcarry::ui {
+
+void parse_size(const std::string& text, int& width, int& height) {
+  int w = 0, h = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w < kMinImageSide || h < kMinImageSide ||
+      w > kMaxImageSide || h > kMaxImageSide)
+    throw InputError("--size " + text + ": expected WxH with each side in [" + std::to_string(kMinImageSide) + ", " +
+                     std::to_string(kMaxImageSide) + "], for example 1200x900");
+  width = w;
+  height = h;
+}
+
+OffscreenRenderer::OffscreenRenderer(int width, int height) : width_(width), height_(height) {
+  OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
+  if (!ctx) throw std::runtime_error("OSMesa could not create a context");
+  context_ = ctx;
+  buffer_.assign(size_t(width) * height * 4, 0);
+  if (!OSMesaMakeCurrent(ctx, buffer_.data(), GL_UNSIGNED_BYTE, width, height)) {
+    OSMesaDestroyContext(ctx);
+    throw std::runtime_error("OSMesa could not make its context current");
+  }
+  OSMesaPixelStore(OSMESA_Y_UP, 0);  // row 0 is the top row, as in a PNG
+  IMGUI_CHECKVERSION();
+  imgui_ = ImGui::CreateContext();
+  ImGui::SetCurrentContext(imgui_);
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr;
+  io.DisplaySize = ImVec2(float(width), float(height));
+  ImGui::StyleColorsLight();
+  ImGui_ImplOpenGL2_Init();
+}
+
+OffscreenRenderer::~OffscreenRenderer() {
+  ImGui::SetCurrentContext(imgui_);
+  ImGui_ImplOpenGL2_Shutdown();
+  ImGui::DestroyContext(imgui_);
+  OSMesaDestroyContext(static_cast<OSMesaContext>(context_));
+}
+
+const std::vector<uint8_t>& OffscreenRenderer::render(const std::function<void()>& draw) {
+  ImGui::SetCurrentContext(imgui_);
+  OSMesaMakeCurrent(static_cast<OSMesaContext>(context_), buffer_.data(), GL_UNSIGNED_BYTE, width_, height_);
+  ImGui_ImplOpenGL2_NewFrame();
+  ImGui::GetIO().DeltaTime = 1.f / 60.f;
+  ImGui::NewFrame();
+  draw();
+  ImGui::Render();
+  glViewport(0, 0, width_, height_);
+  glClearColor(1, 1, 1, 1);
+  glClear(GL_COLOR_BUFFER_BIT);
+  ImGui_ImplOpenGL2_RenderDrawData(ImGui::GetDrawData());
+  glFinish();
+  // OSMesa with Y_UP = 0 writes row 0 at the top of the buffer.
+  image_ = buffer_;
+  return image_;
+}
+
+void write_png(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba) {
+  check_writable(path);
+  const std::string tmp = path + ".tmp." + std::to_string(getpid()) + ".png";
+  if (!stbi_write_png(tmp.c_str(), width, height, 4, rgba.data(), width * 4)) {
+    std::remove(tmp.c_str());
+    throw InputError(path + ": could not write the PNG");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw InputError(path + ": could not rename the PNG into place");
+  }
+}
+
+}  // namespace rodcarry::ui

@@ -1,0 +1,43 @@
+#pragma once
+// Headless rendering: an OSMesa context (Mesa's software GL, no display) with
+// Dear ImGui's OpenGL2 backend (its OpenGL3 loader does not work under OSMesa).
+// The same drawing code as the window app renders into an RGBA buffer.
+#include <imgui.h>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace rodcarry::ui {
+
+// Sizes `rodcarry render` and `gui --headless` accept.
+constexpr int kMinImageSide = 64, kMaxImageSide = 8192;
+// Parses "WxH"; throws InputError naming the value and the accepted range.
+void parse_size(const std::string& text, int& width, int& height);
+
+class OffscreenRenderer {
+ public:
+  OffscreenRenderer(int width, int height);  // throws std::runtime_error if OSMesa fails
+  ~OffscreenRenderer();
+  OffscreenRenderer(const OffscreenRenderer&) = delete;
+  OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;
+
+  // Draws one ImGui frame with `draw` (called between NewFrame and Render) and
+  // returns the pixels, RGBA, top row first.
+  const std::vector<uint8_t>& render(const std::function<void()>& draw);
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+ private:
+  int width_, height_;
+  void* context_ = nullptr;  // OSMesaContext
+  std::vector<uint8_t> buffer_, image_;
+  ImGuiContext* imgui_ = nullptr;
+};
+
+// Writes RGBA pixels as a PNG: to a temporary name, then renamed, so no
+// partial PNG is ever left. Throws InputError if the path is not writable.
+void write_png(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba);
+
+}  // namespace rodcarry::ui

@@ -1,0 +1,101 @@
+#include "ui/scene_view.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rodcarry::ui {
+
+SceneTransform fit_scene(const TaskConfig& t, ImVec2 min, ImVec2 max) {
+  const double outer = t.room_half_size + t.wall_thickness;
+  const double below = 2.5;  // floor shown south of the doorway
+  const double w = 2 * outer, h = 2 * outer + below;
+  SceneTransform tf;
+  tf.scale = float(std::min((max.x - min.x) / w, (max.y - min.y) / h));
+  const float cx = 0.5f * (min.x + max.x);
+  const float top = 0.5f * (min.y + max.y) - 0.5f * float(h) * tf.scale;
+  tf.centre = ImVec2(cx, top + float(outer) * tf.scale);
+  return tf;
+}
+
+void draw_room(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t) {
+  const double h = t.room_half_size, o = h + t.wall_thickness;
+  dl->AddRectFilled(tf.to_screen(-o, o), tf.to_screen(o, -o - 2.5), colors::kFloor);
+  for (const auto& w : wall_rects(t)) dl->AddRectFilled(tf.to_screen(w.x0, w.y1), tf.to_screen(w.x1, w.y0), colors::kWall);
+  // The line a robot must cross to count as out.
+  const double out_y = -o - t.robot_radius;
+  dl->AddLine(tf.to_screen(-o, out_y), tf.to_screen(o, out_y), colors::with_alpha(colors::kWall, 90), 1.f);
+}
+
+void draw_robot(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t, const Pose2& p, ImU32 color,
+                bool fill) {
+  const ImVec2 c = tf.to_screen(p.x, p.y);
+  const float r = float(t.robot_radius) * tf.scale;
+  const double ct = std::cos(p.theta), st = std::sin(p.theta);
+  // Wheels: two short bars on the axle, either side of the centre.
+  const double half_b = 0.5 * t.wheel_separation + 0.02, wr = t.wheel_radius;
+  for (int side : {-1, 1}) {
+    const double wx = p.x - st * half_b * side, wy = p.y + ct * half_b * side;
+    dl->AddLine(tf.to_screen(wx - ct * wr, wy - st * wr), tf.to_screen(wx + ct * wr, wy + st * wr),
+                colors::kRod, std::max(2.f, 0.05f * tf.scale));
+  }
+  if (fill) dl->AddCircleFilled(c, r, color, 32);
+  dl->AddCircle(c, r, fill ? colors::kRod : color, 32, 1.5f);
+  const ImVec2 nose = tf.to_screen(p.x + ct * t.robot_radius, p.y + st * t.robot_radius);
+  dl->AddLine(c, nose, fill ? IM_COL32(255, 255, 255, 255) : color, 2.f);
+}
+
+void draw_rod(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t, const Pose2& rod, ImU32 color,
+              float thickness) {
+  const double hx = 0.5 * t.rod_length * std::cos(rod.theta), hy = 0.5 * t.rod_length * std::sin(rod.theta);
+  dl->AddLine(tf.to_screen(rod.x - hx, rod.y - hy), tf.to_screen(rod.x + hx, rod.y + hy), color, thickness);
+}
+
+namespace {
+void draw_path(ImDrawList* dl, const SceneTransform& tf, const std::vector<Frame>& frames, int robot, ImU32 color,
+               size_t from) {
+  for (size_t k = std::max<size_t>(from, 1); k < frames.size(); ++k) {
+    const Pose2& a = frames[k - 1].robots[size_t(robot)];
+    const Pose2& b = frames[k].robots[size_t(robot)];
+    dl->AddLine(tf.to_screen(a.x, a.y), tf.to_screen(b.x, b.y), color, 2.f);
+  }
+}
+}  // namespace
+
+void draw_episode(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t, const std::vector<Frame>& frames,
+                  int rod_every) {
+  if (frames.empty()) return;
+  for (size_t k = 0; k < frames.size(); k += size_t(std::max(1, rod_every)))
+    draw_rod(dl, tf, t, frames[k].rod, colors::with_alpha(colors::kRod, 70), 1.5f);
+  draw_path(dl, tf, frames, 0, colors::with_alpha(colors::kRobot1, 200), 0);
+  draw_path(dl, tf, frames, 1, colors::with_alpha(colors::kRobot2, 200), 0);
+  const Frame& s = frames.front();
+  draw_rod(dl, tf, t, s.rod, colors::with_alpha(colors::kRod, 160));
+  draw_robot(dl, tf, t, s.robots[0], colors::with_alpha(colors::kRobot1, 110));
+  draw_robot(dl, tf, t, s.robots[1], colors::with_alpha(colors::kRobot2, 110));
+  const Frame& e = frames.back();
+  draw_rod(dl, tf, t, e.rod, colors::kRod);
+  draw_robot(dl, tf, t, e.robots[0], colors::kRobot1);
+  draw_robot(dl, tf, t, e.robots[1], colors::kRobot2);
+}
+
+void draw_live(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t, const std::vector<Frame>& frames,
+               size_t fade_frames) {
+  if (frames.empty()) return;
+  const size_t n = frames.size();
+  const size_t from = n > fade_frames ? n - fade_frames : 0;
+  for (size_t k = std::max<size_t>(from, 1); k < n; ++k) {
+    const int alpha = int(40 + 200 * double(k - from) / double(std::max<size_t>(1, n - from)));
+    for (int r = 0; r < 2; ++r) {
+      const Pose2& a = frames[k - 1].robots[size_t(r)];
+      const Pose2& b = frames[k].robots[size_t(r)];
+      dl->AddLine(tf.to_screen(a.x, a.y), tf.to_screen(b.x, b.y),
+                  colors::with_alpha(r == 0 ? colors::kRobot1 : colors::kRobot2, alpha), 2.f);
+    }
+  }
+  const Frame& e = frames.back();
+  draw_rod(dl, tf, t, e.rod, colors::kRod);
+  draw_robot(dl, tf, t, e.robots[0], colors::kRobot1);
+  draw_robot(dl, tf, t, e.robots[1], colors::kRobot2);
+}
+
+}  // namespace rodcarry::ui

@@ -1,0 +1,55 @@
+#pragma once
+// Drawing of the task on an ImDrawList: room, walls, doorway, robots (disc,
+// heading, wheels), rod, trajectories. The same code draws the live app and
+// the headless PNGs. World metres map to screen pixels through SceneTransform
+// (y up in the world, down on the screen).
+#include <imgui.h>
+
+#include <vector>
+
+#include "core/config.h"
+#include "core/env.h"
+
+namespace rodcarry::ui {
+
+namespace colors {
+constexpr ImU32 kBackground = IM_COL32(250, 250, 246, 255);
+constexpr ImU32 kFloor = IM_COL32(236, 234, 224, 255);
+constexpr ImU32 kWall = IM_COL32(72, 74, 86, 255);
+constexpr ImU32 kRobot1 = IM_COL32(38, 110, 220, 255);
+constexpr ImU32 kRobot2 = IM_COL32(232, 118, 28, 255);
+constexpr ImU32 kRod = IM_COL32(60, 60, 60, 255);
+constexpr ImU32 kInvalid = IM_COL32(220, 30, 40, 255);
+constexpr ImU32 kText = IM_COL32(30, 30, 34, 255);
+// A colour with another alpha.
+inline ImU32 with_alpha(ImU32 c, int a) { return (c & 0x00FFFFFF) | (ImU32(a) << 24); }
+}  // namespace colors
+
+struct SceneTransform {
+  ImVec2 centre;       // screen position of the world origin
+  float scale = 40.f;  // pixels per metre
+  ImVec2 to_screen(double x, double y) const {
+    return ImVec2(centre.x + float(x) * scale, centre.y - float(y) * scale);
+  }
+  double to_world_x(float sx) const { return (sx - centre.x) / scale; }
+  double to_world_y(float sy) const { return (centre.y - sy) / scale; }
+};
+
+// Fits the room, its walls and 2.5 m of floor beyond the doorway into a rectangle.
+SceneTransform fit_scene(const TaskConfig& task, ImVec2 min, ImVec2 max);
+
+void draw_room(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task);
+// A robot: disc, two wheels, a heading tick. `fill` false draws an outline only.
+void draw_robot(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task, const Pose2& p,
+                ImU32 color, bool fill = true);
+void draw_rod(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task, const Pose2& rod,
+              ImU32 color, float thickness = 3.f);
+// A finished episode as in the paper's figures: both robots' paths, the rod
+// every `rod_every` steps, the start (pale robots) and the end (solid robots).
+void draw_episode(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task,
+                  const std::vector<Frame>& frames, int rod_every = 10);
+// The episode in progress: paths fading towards the past, robots at the last frame.
+void draw_live(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task,
+               const std::vector<Frame>& frames, size_t fade_frames = 200);
+
+}  // namespace rodcarry::ui
