@@ -5,7 +5,6 @@
 #include "app/commands.h"
 #include "core/error.h"
 #include "core/evaluator.h"
-#include "core/model_policy.h"
 #include "core/presets.h"
 
 namespace rodcarry {
@@ -36,7 +35,6 @@ class EvalCommand : public Command {
   }
 
   int run() override {
-    if (policy_.empty() && model_.empty()) throw InputError("eval: give --model PATH or --policy random");
     const Config config = flags_.resolve();
     EvalOptions opt;
     opt.seed = seed_;
@@ -51,17 +49,11 @@ class EvalCommand : public Command {
       }
       if (trials_opt_->count() == 0) opt.trials = int(opt.starts.size());
     } else if (!pose_.empty()) {
-      InitialCondition ic = parse_pose(pose_);
-      if (auto problem = check_start(config.task, ic))
-        throw InputError("--pose " + pose_ + ": " + problem->message);
-      opt.starts.push_back(ic);
+      opt.starts.push_back(checked_pose(pose_, config.task));
       names.push_back("pose " + pose_);
       if (trials_opt_->count() == 0) opt.trials = 1;
     }
-    std::unique_ptr<Policy> policy;
-    torch::set_num_threads(1);  // one torch thread per evaluation thread: both cores, no oversubscription
-    if (!model_.empty()) policy = std::make_unique<ModelPolicy>(load_model(model_), config.task);
-    else policy = std::make_unique<RandomPolicy>();
+    const std::unique_ptr<Policy> policy = make_policy(model_, policy_, config.task);
     const EvalResult r = evaluate(config.task, *policy, opt);
     if (json_) {
       std::cout << eval_json(r, names) << "\n";

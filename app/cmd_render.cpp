@@ -6,7 +6,6 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/evaluator.h"
-#include "core/model_policy.h"
 #include "core/presets.h"
 #include "ui/offscreen.h"
 #include "ui/trajectory_figure.h"
@@ -32,7 +31,6 @@ class RenderCommand : public Command {
   }
 
   int run() override {
-    if (model_.empty() && policy_.empty()) throw InputError("render: give --model PATH or --policy random");
     if (case_ == 0 && pose_.empty()) throw InputError("render: give --case K or --pose x,y,phi[,th1,th2]");
     int w = 0, h = 0;
     ui::parse_size(size_, w, h);
@@ -49,14 +47,10 @@ class RenderCommand : public Command {
       start = presets[size_t(case_ - 1)].start;
       where = "case " + std::to_string(case_) + " (" + presets[size_t(case_ - 1)].name + ")";
     } else {
-      start = parse_pose(pose_);
-      if (auto problem = check_start(config.task, start)) throw InputError("--pose " + pose_ + ": " + problem->message);
+      start = checked_pose(pose_, config.task);
       where = "pose " + pose_;
     }
-    torch::set_num_threads(1);
-    std::unique_ptr<Policy> policy;
-    if (!model_.empty()) policy = std::make_unique<ModelPolicy>(load_model(model_), config.task);
-    else policy = std::make_unique<RandomPolicy>();
+    const std::unique_ptr<Policy> policy = make_policy(model_, policy_, config.task);
     EvalOptions opt;
     opt.trials = 1;
     opt.seed = seed_;

@@ -1,5 +1,9 @@
 #include "app/commands.h"
 
+#include "core/error.h"
+#include "core/model_policy.h"
+#include "core/presets.h"
+
 namespace rodcarry {
 
 void ConfigFlags::add_to(CLI::App* sub) {
@@ -12,6 +16,19 @@ Config ConfigFlags::resolve() const {
   for (const auto& s : sets) apply_override(c, s);
   validate(c);
   return c;
+}
+
+std::unique_ptr<Policy> make_policy(const std::string& model, const std::string& policy, const TaskConfig& task) {
+  if (model.empty() && policy.empty()) throw InputError("give --model PATH or --policy random");
+  torch::set_num_threads(1);
+  if (!model.empty()) return std::make_unique<ModelPolicy>(load_model(model), task);
+  return std::make_unique<RandomPolicy>();
+}
+
+InitialCondition checked_pose(const std::string& pose, const TaskConfig& task) {
+  const InitialCondition ic = parse_pose(pose);
+  if (auto problem = check_start(task, ic)) throw InputError("--pose " + pose + ": " + problem->message);
+  return ic;
 }
 
 std::vector<std::unique_ptr<Command>> make_commands(CLI::App& app) {

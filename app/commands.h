@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/config.h"
+#include "core/evaluator.h"
 
 namespace rodcarry {
 
@@ -29,6 +30,13 @@ struct ConfigFlags {
   void add_to(CLI::App* sub);
   Config resolve() const;
 };
+
+// --model PATH or --policy random as an evaluation policy (one torch thread
+// per evaluation thread, so both cores are used without oversubscription).
+std::unique_ptr<Policy> make_policy(const std::string& model, const std::string& policy, const TaskConfig& task);
+
+// A --pose, parsed and checked like a random start.
+InitialCondition checked_pose(const std::string& pose, const TaskConfig& task);
 
 std::vector<std::unique_ptr<Command>> make_commands(CLI::App& app);
 

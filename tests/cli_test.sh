@@ -32,7 +32,7 @@ expect_error 2 "--frobnicate" eval --policy random --frobnicate
 expect_error 2 "robot 2.*west wall" eval --policy random --pose -4.0,0,0
 expect_error 2 "robot 1.*overlaps the east wall" eval --policy random --pose 4.9,0,1.5707963
 expect_error 2 "not a number" eval --policy random --pose 1,zz,0
-expect_error 2 "--policy" eval --trials 3
+expect_error 2 "--model PATH or --policy random" eval --trials 3
 expect_error 2 "greedy" eval --policy greedy
 expect_error 2 "unknown key 'task.nope'" eval --policy random --set task.nope=1
 expect_error 2 "task.horizon" eval --policy random --set task.horizon=-1
