@@ -202,11 +202,7 @@ void Trainer::step() {
     if (e < int(demo_.size())) demo_[size_t(e)].reset();
     if (was_demo) {
       ++demo_episodes_;  // demonstrations are not the learner's episodes
-      ep_return_[e] = ep_dq_[e] = ep_q_[e] = 0;
-      ep_len_[e] = 0;
-      continue;
-    }
-    {
+    } else {
       ++episodes_;
       EpisodeRow row;
       row.episode = episodes_;
@@ -221,9 +217,9 @@ void Trainer::step() {
       row.delta_q = centralized_ ? NAN : ep_dq_[e] / ep_len_[e];
       row.wall_time = now_seconds() - start_time_;
       rows_.push_back(row);
-      ep_return_[e] = ep_dq_[e] = ep_q_[e] = 0;
-      ep_len_[e] = 0;
     }
+    ep_return_[e] = ep_dq_[e] = ep_q_[e] = 0;
+    ep_len_[e] = 0;
   }
 
   since_update_ += E;
