@@ -4,6 +4,7 @@ add_executable(rodcarry
   cmd_bench.cpp
   cmd_config.cpp
   cmd_eval.cpp
+  cmd_gui.cpp
   cmd_render.cpp
   cmd_train.cpp
 )

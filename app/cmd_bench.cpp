@@ -7,7 +7,14 @@
 
 #include <chrono>
 
+#include <cstdlib>
+#include <filesystem>
+#include <thread>
+
+#include "app/gui_common.h"
 #include "core/bench.h"
+#include "core/presets.h"
+#include "core/session.h"
 #include "core/trainer.h"
 
 namespace rodcarry {
@@ -17,7 +24,7 @@ class BenchCommand : public Command {
  public:
   explicit BenchCommand(CLI::App& app)
       : Command(app.add_subcommand("bench", "measure simulation and learning throughput")) {
-    sub_->add_option("what", what_, "env | learner")->required()->check(CLI::IsMember({"env", "learner"}));
+    sub_->add_option("what", what_, "env | learner | gui")->required()->check(CLI::IsMember({"env", "learner", "gui"}));
     sub_->add_option("--algo", algo_, "learner to measure (bench learner)")
         ->check(CLI::IsMember({"homogeneous", "heterogeneous", "centralized"}));
     sub_->add_option("--seconds", seconds_, "measuring time")->check(CLI::Range(0.1, 600.0));
@@ -28,6 +35,7 @@ class BenchCommand : public Command {
   int run() override {
     Config config = flags_.resolve();
     if (what_ == "learner") return learner(config);
+    if (what_ == "gui") return gui(config);
     const EnvBench b = bench_env(config.task, seconds_);
     if (json_) {
       std::cout << bench_env_json(b) << "\n";
@@ -76,6 +84,65 @@ class BenchCommand : public Command {
       std::printf("  gradient updates/s:         %.1f\n", j["updates_per_s"].get<double>());
       std::printf("  time outside forward/backward (simulation, memory, glue): %.1f %%\n",
                   100 * j["share_outside_network"].get<double>());
+    }
+    return 0;
+  }
+
+  // Training throughput of the app's Session alone, then with the UI drawing
+  // off-screen at 60 frames/s on this thread: the ratio and the frame times.
+  int gui(const Config& config) {
+    namespace fs = std::filesystem;
+    setenv("LP_NUM_THREADS", "0", 0);
+    const fs::path tmp = fs::temp_directory_path() / ("rodcarry-bench-gui-" + std::to_string(getpid()));
+    fs::remove_all(tmp);
+    auto measure = [&](bool with_ui, FrameStats* stats) {
+      SessionOptions so;
+      so.run_dir = (tmp / (with_ui ? "ui" : "plain")).string();
+      Session session(config, so);
+      session.load_model(asset_path("models/homogeneous"));
+      session.start();
+      const std::string algo = algo_;
+      session.command([&](PendingCommands& c) { c.start_training = algo; });
+      // Past the replay warm-up, so that every step learns.
+      while (session.snapshot()->interactions < 2 * config.train.learning_starts)
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      const int64_t i0 = session.snapshot()->interactions;
+      const auto t0 = std::chrono::steady_clock::now();
+      if (with_ui) {
+        ui::OffscreenRenderer renderer(1280, 800);
+        ui::App app(session, config, ui::AppOptions{});
+        *stats = run_headless(app, renderer, int(seconds_ * 60), 60, nullptr).stats;
+      } else {
+        std::this_thread::sleep_for(std::chrono::duration<double>(seconds_));
+      }
+      const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double rate = double(session.snapshot()->interactions - i0) / dt;
+      session.stop();
+      return rate;
+    };
+    FrameStats stats;
+    const double plain = measure(false, nullptr);
+    const double with_ui = measure(true, &stats);
+    fs::remove_all(tmp);
+    nlohmann::ordered_json j;
+    j["algo"] = algo_;
+    j["train_steps_per_s_headless"] = plain;
+    j["train_steps_per_s_with_ui"] = with_ui;
+    j["ratio"] = with_ui / plain;
+    j["frames"] = stats.frames;
+    j["frame_ms_mean"] = stats.mean;
+    j["frame_ms_p50"] = stats.p50;
+    j["frame_ms_p95"] = stats.p95;
+    j["frame_ms_max"] = stats.max;
+    j["size"] = "1280x800";
+    if (json_) {
+      std::cout << j.dump() << "\n";
+    } else {
+      std::printf("%s training in the app's learner thread:\n", algo_.c_str());
+      std::printf("  env steps/s, no UI:              %.0f\n", plain);
+      std::printf("  env steps/s, UI drawing at 60/s: %.0f (ratio %.2f, target >= 0.80)\n", with_ui, with_ui / plain);
+      std::printf("  UI frame time ms: mean %.2f  p50 %.2f  p95 %.2f  max %.2f over %d frames (target p95 <= 33)\n",
+                  stats.mean, stats.p50, stats.p95, stats.max, stats.frames);
     }
     return 0;
   }

@@ -13,6 +13,8 @@
 #include "app/commands.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/evaluator.h"
+#include "core/model_policy.h"
 #include "core/trainer.h"
 
 #include <nlohmann/json.hpp>
@@ -120,12 +122,56 @@ class TrainCommand : public Command {
                   (total - done) / std::max(1e-9, done) * s, tty ? "   " : "\n");
       std::fflush(stdout);
     };
+    // Validation: greedy success on starts of train.select_seed (not the
+    // seeds success is reported on); the best model so far goes to best/.
+    const TrainConfig& tc = config.train;
+    double best_rate = -1;
+    int64_t best_at = 0, next_select = tc.select_every;
+    if (tc.select_every > 0 && !checkpoint_dir.empty()) {
+      std::ifstream in(fs::path(out_) / "best" / "selection.json");
+      try {
+        const auto j = nlohmann::json::parse(in);
+        best_rate = j.at("success_rate").get<double>();
+        best_at = j.at("interactions").get<int64_t>();
+      } catch (const std::exception&) {
+      }
+      next_select = (trainer.interactions() / tc.select_every + 1) * tc.select_every;
+    }
+    auto select = [&] {
+      ModelPolicy policy(trainer.model_copy(), config.task);
+      EvalOptions opt;
+      opt.trials = tc.select_trials;
+      opt.seed = uint64_t(tc.select_seed);
+      const EvalResult r = evaluate(config.task, policy, opt);
+      const bool better = r.success_rate > best_rate;
+      if (better) {
+        best_rate = r.success_rate;
+        best_at = trainer.interactions();
+        const fs::path dir = fs::path(out_) / "best";
+        trainer.save(dir.string());
+        nlohmann::ordered_json j;
+        j["interactions"] = best_at;
+        j["success_rate"] = best_rate;
+        j["trials"] = tc.select_trials;
+        j["seed"] = tc.select_seed;
+        write_file_atomically((dir / "selection.json").string(), j.dump(2) + "\n");
+      }
+      std::printf("%svalidation at step %lld: greedy success %.3f on %d starts (seed %lld)%s\n", tty ? "\n" : "",
+                  (long long)trainer.interactions(), r.success_rate, tc.select_trials, (long long)tc.select_seed,
+                  better ? ", best so far" : "");
+      std::fflush(stdout);
+    };
     auto checkpoint = [&](int64_t n) {
       csv.flush();
       trainer.save_checkpoint((fs::path(out_) / "checkpoints" / ("step_" + std::to_string(n))).string());
     };
     try {
-      trainer.run(&g_stop, report, checkpoint);
+      trainer.run(&g_stop, report, checkpoint, [&] {
+        if (tc.select_every > 0 && trainer.interactions() >= next_select) {
+          select();
+          next_select += tc.select_every;
+        }
+      });
     } catch (const TrainingDiverged& e) {
       csv.flush();
       std::fprintf(stderr, "%srodcarry: training stopped: %s in %s/checkpoints\n", tty ? "\n" : "", e.what(),
@@ -138,6 +184,10 @@ class TrainCommand : public Command {
       std::printf("\ninterrupted: checkpoint at step %lld saved in %s\n", (long long)trainer.interactions(), out_.c_str());
     }
     trainer.save_checkpoint((fs::path(out_) / "final").string());
+    if (tc.select_every > 0 && !g_stop && trainer.interactions() != best_at) select();
+    if (tc.select_every > 0 && best_rate >= 0)
+      std::printf("best validation model: step %lld, greedy success %.3f, in %s/best\n", (long long)best_at, best_rate,
+                  out_.c_str());
     std::printf("%strained %s for %lld interactions, %lld episodes in %.1f s; model in %s/final\n", tty ? "\n" : "",
                 algo_.c_str(), (long long)trainer.interactions(), (long long)trainer.episodes(), seconds(), out_.c_str());
     return 0;

@@ -33,6 +33,7 @@ InitialCondition checked_pose(const std::string& pose, const TaskConfig& task) {
 
 std::vector<std::unique_ptr<Command>> make_commands(CLI::App& app) {
   std::vector<std::unique_ptr<Command>> out;
+  out.push_back(make_gui(app));
   out.push_back(make_train(app));
   out.push_back(make_eval(app));
   out.push_back(make_render(app));

@@ -3,6 +3,7 @@
 // lives in core/.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -18,8 +19,13 @@ int main(int argc, char** argv) {
   app.fallthrough(false);
   std::vector<std::unique_ptr<Command>> commands = make_commands(app);
 
+  // `rodcarry` alone, or with gui flags only, is `rodcarry gui`.
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty() || (args[0].size() > 1 && args[0][0] == '-' && args[0] != "-h" && args[0] != "--help"))
+    args.insert(args.begin(), "gui");
+  std::reverse(args.begin(), args.end());  // CLI11 takes the arguments reversed
   try {
-    app.parse(argc, argv);
+    app.parse(args);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {

@@ -8,6 +8,7 @@ add_library(rodcarry_core STATIC
   env.cpp
   evaluator.cpp
   geometry.cpp
+  placement.cpp
   presets.cpp
   scripted.cpp
   vec_env.cpp
@@ -31,6 +32,7 @@ add_library(rodcarry_learn STATIC
   model_policy.cpp
   q_network.cpp
   replay_buffer.cpp
+  session.cpp
   shaping.cpp
   trainer.cpp
 )

@@ -91,7 +91,9 @@ std::vector<Field> schema(Config& c) {
       num("train.replay_size", &r.replay_size, 1000, 1e8, "replay memory capacity (per memory)"),
       num("train.learning_starts", &r.learning_starts, 1, 1e9, "transitions stored before the first update"),
       num("train.gamma", &r.gamma, 0.0, 1.0, "discount rate"),
-      num("train.lr", &r.lr, 1e-7, 1.0, "Adam learning rate"),
+      num("train.lr", &r.lr, 1e-7, 1.0, "Adam learning rate at the start of training"),
+      num("train.lr_end", &r.lr_end, 1e-7, 1.0,
+          "Adam learning rate at train.steps interactions, reached linearly from train.lr"),
       num("train.n_step", &r.n_step, 1, 100, "n-step returns (1 = the paper's one-step target)"),
       str("train.loss", &r.loss, {"huber", "mse"}, "TD loss"),
       str("train.target", &r.target, {"polyak", "hard"},
@@ -111,6 +113,11 @@ std::vector<Field> schema(Config& c) {
       num("train.demo_steps", &r.demo_steps, 0, 1e11, "interactions during which those envs demonstrate (0: never)"),
       num("train.checkpoint_every", &r.checkpoint_every, 1000, 1e11, "interactions between checkpoints"),
       num("train.torch_threads", &r.torch_threads, 1, 64, "LibTorch intra-op threads"),
+      num("train.select_every", &r.select_every, 0, 1e11,
+          "interactions between greedy validation runs; the best model so far is kept in best/ (0: off)"),
+      num("train.select_trials", &r.select_trials, 1, 100000, "trials per validation run"),
+      num("train.select_seed", &r.select_seed, 0, 1e15,
+          "seed of the validation starts (keep it apart from the seeds used to report success)"),
   };
 }
 

@@ -49,7 +49,8 @@ struct TrainConfig {
   int64_t replay_size = 1000000;     // replay memory capacity (per memory)
   int64_t learning_starts = 10000;   // transitions stored before the first update
   double gamma = 0.99;               // discount
-  double lr = 3e-4;                  // Adam learning rate
+  double lr = 3e-4;                  // Adam learning rate at the start
+  double lr_end = 3e-4;              // learning rate at train.steps (linear decay in between)
   int n_step = 3;                    // n-step returns (1 = the paper's one-step target)
   std::string loss = "huber";        // huber | mse
   std::string target = "polyak";     // polyak | hard
@@ -65,6 +66,9 @@ struct TrainConfig {
   int64_t demo_steps = 500000;       // interactions during which those envs demonstrate
   int64_t checkpoint_every = 1000000;  // interactions between checkpoints
   int torch_threads = 1;             // LibTorch intra-op threads
+  int64_t select_every = 0;          // interactions between validation evaluations (0: off)
+  int select_trials = 200;           // greedy trials per validation evaluation
+  int64_t select_seed = 990001;      // seed of the validation starts (disjoint from eval's)
 };
 
 struct Config {

@@ -26,6 +26,10 @@ DoubleDqn::DoubleDqn(const DqnConfig& config, uint64_t seed) : cfg_(config) {
 
 void DoubleDqn::sync_target() { copy_parameters(online_, target_); }
 
+void DoubleDqn::set_lr(double lr) {
+  for (auto& group : opt_->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+}
+
 torch::Tensor DoubleDqn::td_target(const TransitionBatch& b) {
   torch::NoGradGuard no_grad;
   const torch::Tensor next = rows(b.next_obs, b.size, cfg_.obs_size);

@@ -43,6 +43,8 @@ class DoubleDqn {
   void set_updates(int64_t u) { updates_ = u; }
   const DqnConfig& config() const { return cfg_; }
   void sync_target();
+  // Sets Adam's learning rate (for a schedule).
+  void set_lr(double lr);
 
  private:
   DqnConfig cfg_;

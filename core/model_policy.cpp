@@ -23,6 +23,22 @@ std::unique_ptr<Policy> ModelPolicy::clone() const {
   return std::make_unique<ModelPolicy>(std::move(copy), task_);
 }
 
+std::vector<float> ModelPolicy::action_values(const float* obs) {
+  torch::NoGradGuard g;
+  const std::string& algo = model_.meta.algorithm;
+  const double phi = team_potential(task_, model_.meta.shaping, obs);
+  const int rows = algo == "centralized" ? 1 : 2;
+  std::vector<float> out;
+  for (int r = 0; r < rows; ++r) {
+    QNetwork& net = model_.nets[size_t(algo == "heterogeneous" ? r : 0)];
+    const torch::Tensor q =
+        net->forward(torch::from_blob(const_cast<float*>(obs + size_t(r) * kObsSize), {1, kObsSize})).contiguous();
+    const float* qp = q.data_ptr<float>();
+    for (int a = 0; a < model_.meta.actions; ++a) out.push_back(float(qp[a] / model_.meta.reward_scale + phi));
+  }
+  return out;
+}
+
 void ModelPolicy::act(const float* obs, int n, Rng*, Decision* out) {
   torch::NoGradGuard g;
   const int A = model_.meta.actions;

@@ -17,6 +17,10 @@ class ModelPolicy : public Policy {
   void act(const float* obs, int n, Rng* rngs, Decision* out) override;
   std::unique_ptr<Policy> clone() const override;
   const ModelMeta& meta() const { return model_.meta; }
+  LoadedModel& model() { return model_; }
+  // Q of every action for one env's observation (2 × 18 floats) on the paper's
+  // reward scale: 2 × 4 values (robot 1 then robot 2), or 16 for centralized.
+  std::vector<float> action_values(const float* obs);
 
  private:
   LoadedModel model_;

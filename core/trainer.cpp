@@ -112,6 +112,7 @@ void Trainer::push(int memory, Pending& p, const float* next_obs, bool terminal,
 
 void Trainer::step() {
   const double t_start = now_seconds();
+  rows_.clear();
   const TrainConfig& t = cfg_.train;
   const int E = vec_->size();
   const std::vector<float>& obs = vec_->obs();
@@ -140,7 +141,8 @@ void Trainer::step() {
       std::copy_n(out.begin() + k * A, A, q_.begin() + size_t(rows[k]) * A);
   }
 
-  std::vector<int> chosen(size_t(E) * controllers_);
+  std::vector<int>& chosen = chosen_;
+  chosen.assign(size_t(E) * controllers_, 0);
   for (int e = 0; e < E; ++e) {
     const double phi = team_potential(cfg_.task, t.shaping, obs.data() + size_t(e) * 2 * kObsSize);
     std::array<double, 2> maxq{};
@@ -223,6 +225,10 @@ void Trainer::step() {
   }
 
   since_update_ += E;
+  if (t.lr_end != t.lr) {
+    const double lr = learning_rate();
+    for (auto& l : learners_) l->set_lr(lr);
+  }
   while (since_update_ >= t.update_every) {
     since_update_ -= t.update_every;
     if (episodes_ < t.warmup_episodes) continue;
@@ -243,10 +249,9 @@ void Trainer::step() {
 }
 
 void Trainer::run(const std::atomic<bool>* stop, const std::function<void(const EpisodeRow&)>& on_episode,
-                  const std::function<void(int64_t)>& on_checkpoint) {
+                  const std::function<void(int64_t)>& on_checkpoint, const std::function<void()>& after_step) {
   int64_t next_checkpoint = (interactions_ / cfg_.train.checkpoint_every + 1) * cfg_.train.checkpoint_every;
   while (!done() && !(stop && stop->load())) {
-    rows_.clear();
     step();
     if (on_episode)
       for (const auto& r : rows_) on_episode(r);
@@ -254,7 +259,45 @@ void Trainer::run(const std::atomic<bool>* stop, const std::function<void(const 
       if (on_checkpoint) on_checkpoint(next_checkpoint);
       next_checkpoint += cfg_.train.checkpoint_every;
     }
+    if (after_step) after_step();
   }
+}
+
+std::vector<float> Trainer::paper_q(int e) const {
+  const int A = actions();
+  std::vector<float> out(size_t(controllers_) * A, 0.f);
+  if (q_.empty() || shaped_obs_.empty()) return out;
+  const double phi = team_potential(cfg_.task, cfg_.train.shaping, shaped_obs_.data() + size_t(e) * 2 * kObsSize);
+  for (int k = 0; k < controllers_ * A; ++k)
+    out[size_t(k)] = float(q_[size_t(e * controllers_) * A + size_t(k)] / cfg_.train.reward_scale + phi);
+  return out;
+}
+
+std::vector<int> Trainer::chosen(int e) const {
+  if (chosen_.empty()) return std::vector<int>(size_t(controllers_), 0);
+  return std::vector<int>(chosen_.begin() + e * controllers_, chosen_.begin() + (e + 1) * controllers_);
+}
+
+double Trainer::learning_rate() const {
+  const TrainConfig& t = cfg_.train;
+  const double f = std::min(1.0, double(interactions_) / double(std::max<int64_t>(1, t.steps)));
+  return t.lr + f * (t.lr_end - t.lr);
+}
+
+LoadedModel Trainer::model_copy() {
+  LoadedModel m;
+  m.meta.algorithm = cfg_.train.algo;
+  m.meta.actions = centralized_ ? kJointActions : kActions;
+  m.meta.interactions = interactions_;
+  m.meta.episodes = episodes_;
+  m.meta.shaping = cfg_.train.shaping;
+  m.meta.reward_scale = cfg_.train.reward_scale;
+  for (auto& l : learners_) {
+    QNetwork net(kObsSize, m.meta.actions, m.meta.hidden);
+    copy_parameters(l->online(), net);
+    m.nets.push_back(net);
+  }
+  return m;
 }
 
 void Trainer::save(const std::string& dir) {

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "core/checkpoint.h"
 #include "core/config.h"
 #include "core/dqn.h"
 #include "core/scripted.h"
@@ -54,10 +55,12 @@ class Trainer {
 
   // Runs until the configured steps / episodes, or until `stop` is set.
   // `on_episode` sees every finished episode; `on_checkpoint` every
-  // checkpoint_every interactions (with the interaction count).
+  // checkpoint_every interactions (with the interaction count); `after_step`
+  // runs after every vector step.
   void run(const std::atomic<bool>* stop = nullptr,
            const std::function<void(const EpisodeRow&)>& on_episode = nullptr,
-           const std::function<void(int64_t)>& on_checkpoint = nullptr);
+           const std::function<void(int64_t)>& on_checkpoint = nullptr,
+           const std::function<void()>& after_step = nullptr);
 
   // One vector step (num_envs interactions) and its updates.
   void step();
@@ -67,10 +70,15 @@ class Trainer {
   int64_t episodes() const { return episodes_; }
   double epsilon() const { return linear_schedule(cfg_.train, episodes_); }
   bool done() const;
+  // The episodes that ended in the last step().
   const std::vector<EpisodeRow>& recent() const { return rows_; }
 
   std::vector<std::unique_ptr<DoubleDqn>>& learners() { return learners_; }
   std::vector<std::unique_ptr<ReplayBuffer>>& memories() { return memories_; }
+  // Adam's learning rate now: train.lr to train.lr_end, linear in interactions.
+  double learning_rate() const;
+  // A copy of the current model, independent of further training.
+  LoadedModel model_copy();
   // The model only (weights.pt + model.json).
   void save(const std::string& dir);
   // A resumable checkpoint: the model plus trainer.pt (target networks, Adam
@@ -81,6 +89,16 @@ class Trainer {
   // Throws InputError if `dir` is not a checkpoint of this configuration.
   void load_checkpoint(const std::string& dir);
   const VecEnv& env() const { return *vec_; }
+  VecEnv& env() { return *vec_; }
+  // The last step, for display: Q-values of env e on the paper's reward scale
+  // (controllers × actions, at the observation the step acted on), and the
+  // actions taken (per controller). Valid after one step().
+  std::vector<float> paper_q(int e) const;
+  std::vector<int> chosen(int e) const;
+  bool demonstration(int e) const { return demo_flag_[size_t(e)] != 0; }
+  int controllers() const { return controllers_; }
+  int actions() const { return centralized_ ? kJointActions : kActions; }
+  const Config& config() const { return cfg_; }
   const LoopTimes& times() const { return times_; }
 
  private:
@@ -101,7 +119,7 @@ class Trainer {
   Rng rng_;
   TransitionBatch batch_;
   std::vector<float> q_, shaped_obs_;
-  std::vector<int> actions_;
+  std::vector<int> actions_, chosen_;
   std::vector<double> ep_return_, ep_dq_, ep_q_;
   std::vector<int> ep_len_;
   int64_t interactions_ = 0, episodes_ = 0, demo_episodes_ = 0, since_update_ = 0;

@@ -17,6 +17,7 @@ VecEnv::VecEnv(const TaskConfig& task, int n, uint64_t seed, StartSampler sample
   truncated_.assign(n, 0);
   infos_.assign(n, StepInfo{});
   ended_steps_.assign(n, 0);
+  ended_frames_.assign(size_t(n), Frame{});
   for (int e = 0; e < n; ++e) reset_env(e);
 }
 
@@ -43,6 +44,8 @@ void VecEnv::step(const std::vector<int>& actions) {
     write_obs(final_obs_, e, r.obs);
     if (r.terminated || r.truncated) {
       ended_steps_[e] = env.steps();
+      const WorldState st = env.state();
+      ended_frames_[size_t(e)] = {{st.robots[0].pose, st.robots[1].pose}, st.rod.pose};
       reset_env(e);
     } else {
       write_obs(obs_, e, r.obs);

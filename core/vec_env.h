@@ -34,6 +34,8 @@ class VecEnv {
   const std::vector<float>& final_obs() const { return final_obs_; }
   // Steps of the episode that just ended in env e (valid where it ended).
   int episode_steps(int e) const { return ended_steps_[e]; }
+  // The last frame of the episode that just ended in env e (before its reset).
+  const Frame& ended_frame(int e) const { return ended_frames_[size_t(e)]; }
 
   Env& env(int e) { return *envs_[e]; }
 
@@ -49,6 +51,7 @@ class VecEnv {
   std::vector<uint8_t> terminated_, truncated_;
   std::vector<StepInfo> infos_;
   std::vector<int> ended_steps_;
+  std::vector<Frame> ended_frames_;
 };
 
 }  // namespace rodcarry

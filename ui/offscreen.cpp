@@ -55,7 +55,12 @@ OffscreenRenderer::~OffscreenRenderer() {
   OSMesaDestroyContext(static_cast<OSMesaContext>(context_));
 }
 
-const std::vector<uint8_t>& OffscreenRenderer::render(const std::function<void()>& draw) {
+ImGuiIO& OffscreenRenderer::io() {
+  ImGui::SetCurrentContext(imgui_);
+  return ImGui::GetIO();
+}
+
+const std::vector<uint8_t>& OffscreenRenderer::render(const std::function<void()>& draw, bool read_back) {
   ImGui::SetCurrentContext(imgui_);
   OSMesaMakeCurrent(static_cast<OSMesaContext>(context_), buffer_.data(), GL_UNSIGNED_BYTE, width_, height_);
   ImGui_ImplOpenGL2_NewFrame();
@@ -64,12 +69,13 @@ const std::vector<uint8_t>& OffscreenRenderer::render(const std::function<void()
   draw();
   ImGui::Render();
   glViewport(0, 0, width_, height_);
-  glClearColor(1, 1, 1, 1);
+  const ImVec4 bg = ImGui::GetStyle().Colors[ImGuiCol_WindowBg];
+  glClearColor(bg.x, bg.y, bg.z, 1);
   glClear(GL_COLOR_BUFFER_BIT);
   ImGui_ImplOpenGL2_RenderDrawData(ImGui::GetDrawData());
   glFinish();
   // OSMesa with Y_UP = 0 writes row 0 at the top of the buffer.
-  image_ = buffer_;
+  if (read_back) image_ = buffer_;
   return image_;
 }
 

@@ -25,7 +25,11 @@ class OffscreenRenderer {
 
   // Draws one ImGui frame with `draw` (called between NewFrame and Render) and
   // returns the pixels, RGBA, top row first.
-  const std::vector<uint8_t>& render(const std::function<void()>& draw);
+  // With `read_back` false the pixels are left in the GL buffer (the frame is
+  // still drawn and finished), and the returned image is the last one read.
+  const std::vector<uint8_t>& render(const std::function<void()>& draw, bool read_back = true);
+  // Makes this renderer's ImGui context current (to feed it input before render()).
+  ImGuiIO& io();
   int width() const { return width_; }
   int height() const { return height_; }
 

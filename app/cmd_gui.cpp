@@ -1,0 +1,190 @@
+// `rodcarry gui` (also `rodcarry` alone): the desktop app. The learner runs in
+// a Session thread; this thread draws the UI in a GLFW window, or off-screen
+// through OSMesa with --headless (which also reports frame times).
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <thread>
+
+#include "app/commands.h"
+#include "app/gui_common.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/presets.h"
+#include "core/session.h"
+#include "ui/app.h"
+#include "ui/offscreen.h"
+#include "ui/window.h"
+
+namespace rodcarry {
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+}  // namespace
+
+FrameStats frame_stats(std::vector<double> ms) {
+  FrameStats f;
+  if (ms.empty()) return f;
+  std::sort(ms.begin(), ms.end());
+  double sum = 0;
+  for (double v : ms) sum += v;
+  f.frames = int(ms.size());
+  f.mean = sum / double(ms.size());
+  f.p50 = ms[ms.size() / 2];
+  f.p95 = ms[std::min(ms.size() - 1, size_t(double(ms.size()) * 0.95))];
+  f.max = ms.back();
+  return f;
+}
+
+HeadlessResult run_headless(ui::App& app, ui::OffscreenRenderer& renderer, int frames, double fps,
+                            const std::atomic<bool>* stop) {
+  HeadlessResult r;
+  std::vector<double> ms;
+  const double period = fps > 0 ? 1.0 / fps : 0;
+  auto next = std::chrono::steady_clock::now();
+  for (int i = 0; i < frames && !(stop && stop->load()) && !app.quit_requested(); ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    renderer.render([&] { app.frame(); }, /*read_back=*/i == frames - 1);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    if (period > 0) {
+      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period));
+      std::this_thread::sleep_until(next);
+    }
+  }
+  // The last frame's pixels (read back even when the loop ended early).
+  if (int(ms.size()) < frames) renderer.render([&] { app.frame(); }, true);
+  r.stats = frame_stats(ms);
+  return r;
+}
+
+namespace {
+
+class GuiCommand : public Command {
+ public:
+  explicit GuiCommand(CLI::App& app) : Command(app.add_subcommand("gui", "the desktop app (the default command)")) {
+    sub_->add_option("--model", model_, "model or run directory to load at start (default: the shipped homogeneous model)");
+    sub_->add_flag("--headless", headless_, "draw off-screen (OSMesa) instead of in a window");
+    sub_->add_option("--frames", frames_, "frames to draw with --headless")->check(CLI::Range(1, 1000000));
+    sub_->add_option("--screenshot", screenshot_, "PNG of the last frame (--headless)");
+    sub_->add_option("--size", size_, "window or image size WxH");
+    sub_->add_option("--train", train_, "start training this algorithm at launch (--headless default: homogeneous)")
+        ->check(CLI::IsMember({"homogeneous", "heterogeneous", "centralized", "none"}));
+    sub_->add_option("--out", out_, "directory of the training run (default runs/gui__<algo>__<time>)");
+    sub_->add_option("--pose", pose_, "open in placement mode at x,y,phi[,th1,th2] (may be invalid: it is shown so)");
+    sub_->add_option("--fps", fps_, "frame rate cap of the headless loop (0: none)")->check(CLI::Range(0.0, 1000.0));
+    sub_->add_option("--seed", seed_, "seed of training and of the shown starts")->check(CLI::NonNegativeNumber);
+    flags_.add_to(sub_);
+  }
+
+  int run() override {
+    namespace fs = std::filesystem;
+    int w = 1280, h = 800;
+    ui::parse_size(size_, w, h);
+    if (headless_) {
+      if (w < 1280 || h < 720) throw InputError("--size " + size_ + ": the app needs at least 1280x720");
+      if (!screenshot_.empty()) {
+        if (screenshot_.size() < 4 || screenshot_.substr(screenshot_.size() - 4) != ".png")
+          throw InputError("--screenshot " + screenshot_ + ": expected a .png file");
+        check_writable(screenshot_);
+      }
+    } else {
+      if (!screenshot_.empty() || frames_ > 0) throw InputError("--frames and --screenshot need --headless");
+      if (!ui::display_available())
+        throw InputError("no display (DISPLAY is not set): run `rodcarry gui --headless --frames N --screenshot FILE.png`, or under xvfb-run");
+    }
+    const Config config = flags_.resolve();
+    std::optional<InitialCondition> place;
+    if (!pose_.empty()) place = parse_pose(pose_);  // shown even when invalid: that is the point
+    std::string train = train_;
+    if (train.empty()) train = headless_ && !place ? "homogeneous" : "none";
+    if (!out_.empty() && train != "none" && fs::exists(fs::path(out_) / "progress.csv"))
+      throw InputError("--out " + out_ + " already holds a run");
+    SessionOptions so;
+    so.seed = seed_;
+    so.run_dir = out_;
+    Session session(config, so);
+    const std::string model = model_.empty() ? asset_path("models/homogeneous") : model_;
+    session.load_model(model);  // InputError (exit 2) for a bad model
+    ui::AppOptions ao;
+    ao.default_algo = train == "none" ? "homogeneous" : train;
+    session.start();
+    if (train != "none") session.command([&](PendingCommands& c) { c.start_training = train; });
+
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    int frames_drawn = 0;
+    if (headless_) {
+      setenv("LP_NUM_THREADS", "0", 0);  // llvmpipe rasterizes on this thread: the other core is the learner's
+      ui::OffscreenRenderer renderer(w, h);
+      ui::App app(session, config, ao);
+      if (place) app.enter_placement(*place);
+      const int frames = frames_ > 0 ? frames_ : 120;
+      const HeadlessResult r = run_headless(app, renderer, frames, fps_, &g_stop);
+      frames_drawn = r.stats.frames;
+      const auto snap = session.snapshot();
+      std::printf("frames %d  frame time ms: mean %.2f  p50 %.2f  p95 %.2f  max %.2f  (%dx%d, OSMesa)\n", r.stats.frames,
+                  r.stats.mean, r.stats.p50, r.stats.p95, r.stats.max, w, h);
+      std::printf("%s: %lld interactions, %lld episodes, %.0f env steps/s\n", activity_name(snap->activity),
+                  (long long)snap->interactions, (long long)snap->episodes, snap->steps_per_s);
+      if (!screenshot_.empty()) {
+        ui::write_png(screenshot_, w, h, renderer.render([&] { app.frame(); }, true));
+        std::printf("wrote %s (%dx%d)\n", screenshot_.c_str(), w, h);
+      }
+    } else {
+      ui::App* app_ptr = nullptr;
+      ui::WindowResult r;
+      try {
+        std::unique_ptr<ui::App> app;
+        r = ui::run_window(
+            "rodcarry", w, h,
+            [&] {
+              if (!app) {
+                app = std::make_unique<ui::App>(session, config, ao);
+                if (place) app->enter_placement(*place);
+                app_ptr = app.get();
+              }
+              app->frame();
+              return !app->quit_requested();
+            },
+            g_stop);
+      } catch (const std::runtime_error& e) {
+        session.stop();
+        std::fprintf(stderr, "rodcarry: %s\n", e.what());
+        return 1;
+      }
+      (void)app_ptr;
+      frames_drawn = r.frames;
+      std::printf("window closed after %d frames (%.1f s, %.1f frames/s)\n", r.frames, r.seconds,
+                  r.seconds > 0 ? r.frames / r.seconds : 0.0);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    session.stop();  // saves a checkpoint and final/ of a training run
+    const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto snap = session.snapshot();
+    std::printf("learner stopped in %.2f s%s%s\n", stop_s, snap->run_dir.empty() ? "" : "; run in ",
+                snap->run_dir.c_str());
+    (void)frames_drawn;
+    return 0;
+  }
+
+ private:
+  std::string model_, screenshot_, size_ = "1280x800", train_, out_, pose_;
+  bool headless_ = false;
+  int frames_ = 0;
+  double fps_ = 60;
+  unsigned long long seed_ = 1;
+  ConfigFlags flags_;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> make_gui(CLI::App& app) { return std::make_unique<GuiCommand>(app); }
+
+}  // namespace rodcarry

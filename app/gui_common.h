@@ -1,0 +1,27 @@
+#pragma once
+// The headless app loop, shared by `rodcarry gui --headless` and `bench gui`.
+#include <atomic>
+#include <vector>
+
+#include "ui/app.h"
+#include "ui/offscreen.h"
+
+namespace rodcarry {
+
+struct FrameStats {
+  int frames = 0;
+  double mean = 0, p50 = 0, p95 = 0, max = 0;  // milliseconds of UI-thread work per frame
+};
+FrameStats frame_stats(std::vector<double> ms);
+
+struct HeadlessResult {
+  FrameStats stats;
+};
+
+// Draws `frames` frames of the app off-screen, at most `fps` a second (0: no
+// cap); each frame's time is the UI thread's work: building the UI, drawing
+// it and waiting for the GL to finish.
+HeadlessResult run_headless(ui::App& app, ui::OffscreenRenderer& renderer, int frames, double fps,
+                            const std::atomic<bool>* stop);
+
+}  // namespace rodcarry
