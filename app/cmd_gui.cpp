@@ -115,7 +115,14 @@ class GuiCommand : public Command {
     ui::AppOptions ao;
     ao.default_algo = train == "none" ? "homogeneous" : train;
     session.start();
-    if (train != "none") session.command([&](PendingCommands& c) { c.start_training = train; });
+    if (train != "none") {
+      session.command([&](PendingCommands& c) { c.start_training = train; });
+      // Until the run is set up (its replay memory is allocated), so the frames show training.
+      for (int i = 0; i < 2000 && !session.snapshot()->has_trainer && session.snapshot()->status.rfind("error", 0) != 0; ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      const auto s = session.snapshot();
+      if (!s->has_trainer) throw InputError("training could not start: " + s->status);
+    }
 
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
@@ -164,12 +171,13 @@ class GuiCommand : public Command {
       std::printf("window closed after %d frames (%.1f s, %.1f frames/s)\n", r.frames, r.seconds,
                   r.seconds > 0 ? r.frames / r.seconds : 0.0);
     }
+    const Activity last_activity = session.snapshot()->activity;
     const auto t0 = std::chrono::steady_clock::now();
     session.stop();  // saves a checkpoint and final/ of a training run
     const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto snap = session.snapshot();
-    std::printf("learner stopped in %.2f s%s%s\n", stop_s, snap->run_dir.empty() ? "" : "; run in ",
-                snap->run_dir.c_str());
+    std::printf("learner stopped in %.2f s (it was %s)%s%s\n", stop_s, activity_name(last_activity),
+                snap->run_dir.empty() ? "" : "; run saved in ", snap->run_dir.c_str());
     (void)frames_drawn;
     return 0;
   }

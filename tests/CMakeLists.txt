@@ -3,6 +3,7 @@ add_executable(rodcarry_tests
   test_drive.cpp
   test_env.cpp
   test_geometry.cpp
+  test_placement.cpp
   test_presets.cpp
   test_scripted.cpp
   test_vec_env.cpp
@@ -17,6 +18,7 @@ gtest_discover_tests(rodcarry_tests DISCOVERY_TIMEOUT 60)
 if(RODCARRY_WITH_TORCH)
   add_executable(rodcarry_learn_tests
     test_dqn.cpp
+    test_session.cpp
     test_trainer.cpp
   )
   target_link_libraries(rodcarry_learn_tests PRIVATE rodcarry_learn GTest::gtest_main)
@@ -30,10 +32,13 @@ if(RODCARRY_WITH_TORCH)
 endif()
 
 if(RODCARRY_BUILD_APP)
-  add_executable(rodcarry_ui_tests test_render.cpp)
+  add_executable(rodcarry_ui_tests test_render.cpp test_app.cpp)
+  target_compile_definitions(rodcarry_ui_tests PRIVATE RODCARRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(rodcarry_ui_tests PRIVATE rodcarry_ui GTest::gtest_main)
   gtest_discover_tests(rodcarry_ui_tests DISCOVERY_TIMEOUT 60)
 
   # The command line as a user runs it: exit codes and messages (tests/cli_test.sh).
   add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:rodcarry>)
+  # The real window under Xvfb, with input (tests/gui_smoke.sh).
+  add_test(NAME gui_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gui_smoke.sh $<TARGET_FILE:rodcarry>)
 endif()

@@ -127,5 +127,36 @@ expect_error 2 "cases 1 to 9" render --policy random --case 12 --out "$tmp/a.png
 expect_error 2 "obs_size 20" render --model "$tmp/wrong" --case 1 --out "$tmp/a.png"
 [ ! -e "$tmp/a.png" ] && ! ls "$tmp"/*.tmp.* >/dev/null 2>&1 && ok || bad "a refused render left a file behind"
 
+# The app off-screen: the real loop with training running, a PNG of the last
+# frame, frame-time figures; bad sizes, outputs and models refused.
+if env -u DISPLAY "$bin" gui --headless --frames 20 --screenshot "$tmp/app.png" --out "$tmp/guirun" >"$tmp/gui.out" 2>&1 &&
+   grep -q "frame time ms" "$tmp/gui.out" && grep -q "^training" "$tmp/gui.out" &&
+   [ -f "$tmp/guirun/final/model.json" ] &&
+   python3 -c 'import sys,struct; d=open(sys.argv[1],"rb").read(24); assert d[:8]==b"\x89PNG\r\n\x1a\n"; w,h=struct.unpack(">II", d[16:24]); assert w>=1280 and h>=720' "$tmp/app.png"; then
+  ok
+else
+  bad "gui --headless: $(cat "$tmp/gui.out")"
+fi
+# Ctrl-C mid-training: the learner stops within a second and saves the run.
+env -u DISPLAY "$bin" gui --headless --frames 100000 --out "$tmp/guiint" >"$tmp/guiint.out" 2>&1 &
+pid=$!
+for i in $(seq 100); do grep -q . "$tmp/guiint/progress.csv" 2>/dev/null && break; sleep 0.1; done
+sleep 1
+kill -INT $pid
+if wait $pid && [ -f "$tmp/guiint/final/trainer.json" ] &&
+   awk '/learner stopped in/ { s = $4 } END { exit !(s != "" && s < 1.0) }' "$tmp/guiint.out"; then
+  ok
+else
+  bad "gui Ctrl-C: $(cat "$tmp/guiint.out")"
+fi
+DISPLAY= WAYLAND_DISPLAY= expect_error 2 "no display" gui
+expect_error 2 "--size 0x0" gui --headless --frames 2 --size 0x0 --screenshot "$tmp/b.png"
+expect_error 2 "--size 100000x100000" gui --headless --frames 2 --size 100000x100000 --screenshot "$tmp/b.png"
+expect_error 2 "at least 1280x720" gui --headless --frames 2 --size 640x480 --screenshot "$tmp/b.png"
+expect_error 2 "not exist" gui --headless --frames 2 --screenshot "$tmp/no/such/dir/b.png"
+expect_error 2 "obs_size 20" gui --headless --frames 2 --model "$tmp/wrong" --screenshot "$tmp/b.png"
+expect_error 2 "truncated" gui --headless --frames 2 --model "$tmp/trunc" --screenshot "$tmp/b.png"
+[ ! -e "$tmp/b.png" ] && ok || bad "a refused gui run left a PNG behind"
+
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]

@@ -108,11 +108,12 @@ void App::scene_input(const ImVec2& min, const ImVec2& max) {
     if (hovered && ImGui::IsMouseClicked(ImGuiMouseButton_Left) && under != Part::None) {
       dragging_ = under;
       drag_from_ = mouse;
+      drag_start_ = place_;
     }
     if (dragging_ != Part::None) {
       if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
-        place_ = drag(config_.task, place_, dragging_, drag_from_, mouse);
-        drag_from_ = mouse;
+        // From the pose at the press, so the grabbed point follows the mouse exactly.
+        place_ = drag(config_.task, drag_start_, dragging_, drag_from_, mouse);
       } else {
         dragging_ = Part::None;
       }

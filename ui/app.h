@@ -58,6 +58,7 @@ class App {
   InitialCondition place_;
   Part dragging_ = Part::None;
   Vec2 drag_from_;
+  InitialCondition drag_start_;
   std::string preset_name_ = "my start";
   std::string preset_message_;
   std::vector<Preset> user_presets_;

@@ -73,7 +73,8 @@ void draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<Series>
     dl->AddText(ImVec2(a.x - 6 - ImGui::CalcTextSize(t.c_str()).x, sy(v) - 0.5f * lh), axis, t.c_str());
   }
   const double xmax = double(n > 0 ? n - 1 : 0) * opt.x_scale;
-  for (double v : nice_ticks(0, std::max(1e-9, xmax), 5)) {
+  for (double v : nice_ticks(0, std::max(double(opt.x_scale), xmax), 5)) {
+    if (v > xmax + 1e-9) break;
     const float x = sx(v / opt.x_scale);
     dl->AddLine(ImVec2(x, b.y), ImVec2(x, b.y + 4), axis);
     const std::string t = fmt(v);

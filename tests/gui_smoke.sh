@@ -1,0 +1,39 @@
+#!/bin/bash
+# The real window under Xvfb: GLFW + OpenGL3, training running, a mouse click
+# on "Pause" and Ctrl+Q to close; the learner must stop and save the run.
+# usage: gui_smoke.sh path/to/rodcarry
+set -u
+bin=$(readlink -f "$1")
+for t in xvfb-run xdotool; do command -v $t > /dev/null || { echo "FAIL: $t is not installed"; exit 1; }; done
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+xvfb-run -a -s "-screen 0 1400x900x24" bash -c '
+  bin=$1; tmp=$2
+  "$bin" gui --train homogeneous --out "$tmp/run" --size 1280x800 > "$tmp/out.txt" 2>&1 &
+  pid=$!
+  win=""
+  for i in $(seq 100); do
+    win=$(xdotool search --name "^rodcarry$" 2>/dev/null | head -1)
+    [ -n "$win" ] && break
+    sleep 0.1
+  done
+  if [ -z "$win" ]; then echo "FAIL: no window appeared"; kill $pid; cat "$tmp/out.txt"; exit 1; fi
+  sleep 3
+  xdotool mousemove --window "$win" 968 120 click 1   # the Pause button of the Training panel
+  sleep 1
+  xdotool mousemove --window "$win" 400 300 key ctrl+q
+  for i in $(seq 50); do kill -0 $pid 2> /dev/null || break; sleep 0.1; done
+  if kill -0 $pid 2> /dev/null; then echo "FAIL: the app did not close on Ctrl+Q"; kill -9 $pid; exit 1; fi
+  wait $pid
+  echo "exit $?" >> "$tmp/out.txt"
+' _ "$bin" "$tmp"
+cat "$tmp/out.txt"
+fail=0
+grep -q "^exit 0$" "$tmp/out.txt" || { echo "FAIL: exit status"; fail=1; }
+grep -q "window closed after" "$tmp/out.txt" || { echo "FAIL: no frames report"; fail=1; }
+grep -q "it was paused" "$tmp/out.txt" || { echo "FAIL: the click on Pause did not reach the app"; fail=1; }
+[ -f "$tmp/run/final/model.json" ] || { echo "FAIL: no final/ model saved"; fail=1; }
+s=$(sed -n 's/.*learner stopped in \([0-9.]*\) s.*/\1/p' "$tmp/out.txt")
+awk -v s="${s:-9}" 'BEGIN { exit !(s < 1.0) }' || { echo "FAIL: the learner took ${s:-?} s to stop"; fail=1; }
+[ $fail = 0 ] && echo "gui smoke test passed"
+exit $fail

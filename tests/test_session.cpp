@@ -1,0 +1,142 @@
+// The app's learner thread (core/session): commands in, snapshots out, a real
+// trainer and a real model, and a clean stop that saves the run. These tests
+// also run under ThreadSanitizer (test.sh).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "core/presets.h"
+#include "core/session.h"
+
+using namespace rodcarry;
+namespace fs = std::filesystem;
+
+namespace {
+Config small() {
+  Config c;
+  c.train.num_envs = 4;
+  c.train.batch = 32;
+  c.train.learning_starts = 200;
+  c.train.replay_size = 20000;
+  c.train.demo_envs = 1;
+  c.train.checkpoint_every = 2000;
+  c.train.torch_threads = 1;
+  return c;
+}
+std::string tmpdir(const std::string& name) {
+  auto p = fs::temp_directory_path() / ("rodcarry_session_" + name);
+  fs::remove_all(p);
+  return p.string();
+}
+// Waits (up to `seconds`) until the predicate holds on a snapshot.
+template <class P>
+std::shared_ptr<const Snapshot> wait_for(const Session& s, P pred, double seconds = 20) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  auto snap = s.snapshot();
+  while (!pred(*snap) && std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    snap = s.snapshot();
+  }
+  return snap;
+}
+std::string model_dir() { return std::string(RODCARRY_SOURCE_DIR) + "/assets/models/homogeneous"; }
+}  // namespace
+
+TEST(Session, WatchesTheLoadedModelAndRunsFromAPlacedStart) {
+  Session s(small(), SessionOptions{});
+  s.load_model(model_dir());
+  s.start();
+  auto snap = wait_for(s, [](const Snapshot& x) { return x.live.frames.size() > 3; });
+  EXPECT_EQ(snap->activity, Activity::Watching);
+  EXPECT_EQ(snap->algo, "homogeneous");
+  ASSERT_GT(snap->live.max_q.size(), 0u);
+  EXPECT_EQ(snap->live.action_q.size(), snap->live.max_q.size() * 8);  // 2 robots × 4 actions per step
+  // An invalid start is refused with the reason; the session keeps going.
+  s.command([](PendingCommands& c) { c.run_from = perpendicular_start(4.9, 0, kPi / 2); });
+  snap = wait_for(s, [](const Snapshot& x) { return x.status.rfind("error", 0) == 0; });
+  EXPECT_NE(snap->status.find("robot"), std::string::npos) << snap->status;
+  // Case 6 (the centre) as fast as possible: the greedy run ends and stays on screen.
+  const auto cases = load_presets(asset_path("presets/cases.toml"), TaskConfig{});
+  s.command([&](PendingCommands& c) {
+    c.speed = 0;
+    c.run_from = cases[5].start;
+  });
+  snap = wait_for(s, [](const Snapshot& x) { return x.activity == Activity::Paused && !x.recorded.empty(); });
+  ASSERT_EQ(snap->activity, Activity::Paused);
+  const EpisodeRecord& r = *snap->recorded.back();
+  EXPECT_NEAR(r.frames.front().rod.x, cases[5].start.x, 1e-6);
+  EXPECT_NEAR(r.frames.front().rod.y, cases[5].start.y, 1e-6);
+  EXPECT_EQ(r.steps, int(r.max_q.size()));
+  EXPECT_EQ(r.frames.size(), r.max_q.size() + 1);
+  EXPECT_NE(r.outcome, Outcome::Running);
+  EXPECT_NE(snap->status.find("ended in"), std::string::npos) << snap->status;
+  s.stop();
+}
+
+TEST(Session, TrainsPausesStepsAndSavesTheRunOnStop) {
+  const std::string dir = tmpdir("train");
+  SessionOptions o;
+  o.run_dir = dir;
+  Session s(small(), o);
+  s.load_model(model_dir());
+  s.start();
+  s.command([](PendingCommands& c) { c.start_training = "heterogeneous"; });
+  auto snap = wait_for(s, [](const Snapshot& x) { return x.interactions > 2400 && x.episodes > 0; });
+  ASSERT_TRUE(snap->has_trainer);
+  EXPECT_EQ(snap->algo, "heterogeneous");
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "config.toml"));
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "checkpoints" / "step_2000" / "weights.pt"));
+  EXPECT_EQ(snap->avg_return.size(), size_t(snap->episodes));
+  EXPECT_EQ(snap->success100.size(), size_t(snap->episodes));
+
+  s.command([](PendingCommands& c) { c.pause = true; });
+  snap = wait_for(s, [](const Snapshot& x) { return x.activity == Activity::Paused; });
+  ASSERT_EQ(snap->activity, Activity::Paused);
+  const int64_t paused_at = snap->interactions;
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(s.snapshot()->interactions, paused_at);
+  s.command([](PendingCommands& c) { c.single_step = true; });
+  snap = wait_for(s, [&](const Snapshot& x) { return x.interactions != paused_at; });
+  EXPECT_EQ(snap->interactions, paused_at + 4);  // one vector step of 4 envs
+  EXPECT_EQ(snap->activity, Activity::Paused);
+
+  // The learner never waits on the UI: it trains on while the UI holds the
+  // command lock.
+  s.command([](PendingCommands& c) { c.resume = true; });
+  wait_for(s, [](const Snapshot& x) { return x.activity == Activity::Training; });
+  const int64_t before = s.snapshot()->interactions;
+  s.command([](PendingCommands&) { std::this_thread::sleep_for(std::chrono::milliseconds(300)); });
+  EXPECT_GT(s.snapshot()->interactions, before);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  s.stop();
+  const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(stop_s, 1.0);
+  snap = s.snapshot();
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "final" / "model.json"));
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "final" / "trainer.json"));
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "checkpoints" / ("step_" + std::to_string(snap->interactions))));
+  // progress.csv: a header and one row per episode.
+  std::ifstream csv(fs::path(dir) / "progress.csv");
+  int lines = 0;
+  for (std::string l; std::getline(csv, l);) ++lines;
+  EXPECT_EQ(lines, snap->episodes + 1);
+}
+
+TEST(Session, BadCommandsLeaveItRunning) {
+  Session s(small(), SessionOptions{});
+  s.start();  // no model
+  auto snap = wait_for(s, [](const Snapshot& x) { return x.version > 0; });
+  EXPECT_EQ(snap->activity, Activity::Idle);
+  s.command([](PendingCommands& c) { c.run_from = perpendicular_start(0, 0, 0); });
+  snap = wait_for(s, [](const Snapshot& x) { return !x.status.empty(); });
+  EXPECT_NE(snap->status.find("no policy"), std::string::npos) << snap->status;
+  s.command([](PendingCommands& c) { c.load_model = "/nonexistent/model"; });
+  snap = wait_for(s, [](const Snapshot& x) { return x.status.find("nonexistent") != std::string::npos; });
+  EXPECT_EQ(snap->status.rfind("error", 0), 0u) << snap->status;
+  EXPECT_FALSE(snap->has_policy);
+  s.stop();
+}
