@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The test job: installs what is missing, builds, runs the whole suite, then
-# builds and runs the core tests again under AddressSanitizer + UBSan.
+# builds and runs the core tests again under AddressSanitizer + UBSan, and the
+# app's threading tests (core/session) under ThreadSanitizer.
 set -euo pipefail
 cd "$(dirname "$0")"
 scripts/install-deps.sh
@@ -12,3 +13,8 @@ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRODCARRY_SANITIZE="
   -DRODCARRY_BUILD_APP=OFF -DRODCARRY_WITH_TORCH=OFF >/dev/null
 cmake --build build-asan -j"$jobs"
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j"$jobs")
+# ThreadSanitizer: the learner thread, its snapshots and commands. LibTorch is
+# not instrumented; it only ever runs on the worker thread here.
+cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRODCARRY_SANITIZE=thread -DRODCARRY_BUILD_APP=OFF >/dev/null
+cmake --build build-tsan -j"$jobs" --target rodcarry_learn_tests
+TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ./build-tsan/tests/rodcarry_learn_tests --gtest_filter='Session.*'

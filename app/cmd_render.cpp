@@ -23,6 +23,9 @@ class RenderCommand : public Command {
     auto* kase = sub_->add_option("--case", case_, "the K-th start (1-based) of the shipped presets")->check(CLI::PositiveNumber);
     auto* pose = sub_->add_option("--pose", pose_, "start x,y,phi[,th1,th2]");
     kase->excludes(pose);
+    auto* all = sub_->add_flag("--all-cases", all_cases_, "every start of the presets file, as a grid");
+    all->excludes(kase);
+    all->excludes(pose);
     sub_->add_option("--presets", presets_, "presets file for --case (default: the shipped cases)");
     sub_->add_option("--out", out_, "PNG file to write")->required();
     sub_->add_option("--size", size_, "image size WxH");
@@ -31,12 +34,14 @@ class RenderCommand : public Command {
   }
 
   int run() override {
-    if (case_ == 0 && pose_.empty()) throw InputError("render: give --case K or --pose x,y,phi[,th1,th2]");
+    if (case_ == 0 && pose_.empty() && !all_cases_)
+      throw InputError("render: give --case K, --all-cases or --pose x,y,phi[,th1,th2]");
     int w = 0, h = 0;
-    ui::parse_size(size_, w, h);
+    ui::parse_size(size_.empty() ? (all_cases_ ? "1500x1560" : "1200x1000") : size_, w, h);
     if (out_.size() < 4 || out_.substr(out_.size() - 4) != ".png") throw InputError("--out " + out_ + ": expected a .png file");
     check_writable(out_);
     const Config config = flags_.resolve();
+    if (all_cases_) return grid(config, w, h);
     InitialCondition start;
     std::string where;
     if (case_ > 0) {
@@ -68,7 +73,31 @@ class RenderCommand : public Command {
   }
 
  private:
-  std::string model_, policy_, pose_, presets_, out_, size_ = "1200x1000";
+  // Every preset in a grid of three columns, each cell titled with its outcome.
+  int grid(const Config& config, int w, int h) {
+    const std::string file = presets_.empty() ? asset_path("presets/cases.toml") : presets_;
+    const auto presets = load_presets(file, config.task);
+    const std::unique_ptr<Policy> policy = make_policy(model_, policy_, config.task);
+    EvalOptions opt;
+    opt.trials = int(presets.size());
+    opt.seed = seed_;
+    for (const auto& p : presets) opt.starts.push_back(p.start);
+    opt.keep_trajectories = true;
+    const EvalResult r = evaluate(config.task, *policy, opt);
+    std::vector<ui::GridCell> cells;
+    const bool q = policy->has_q() && policy->controllers() == 2;
+    for (size_t i = 0; i < presets.size(); ++i)
+      cells.push_back({&r.per_trial[i], std::to_string(i + 1) + ". " + presets[i].name + "\n" + ui::trial_summary(r.per_trial[i], q)});
+    const std::string title = policy->name() + " policy on the " + std::to_string(presets.size()) + " cases of " + file +
+                              ": " + std::to_string(r.success) + " successes";
+    ui::OffscreenRenderer renderer(w, h);
+    ui::write_png(out_, w, h, renderer.render([&] { ui::draw_grid_figure(config.task, cells, 3, title); }));
+    std::printf("%s\nwrote %s (%dx%d)\n", title.c_str(), out_.c_str(), w, h);
+    return 0;
+  }
+
+  std::string model_, policy_, pose_, presets_, out_, size_;
+  bool all_cases_ = false;
   int case_ = 0;
   unsigned long long seed_ = 1;
   ConfigFlags flags_;

@@ -2,6 +2,7 @@
 
 #include <imgui.h>
 
+#include <algorithm>
 #include <cstdio>
 
 #include "ui/plot.h"
@@ -45,6 +46,40 @@ void draw_trajectory_figure(const TaskConfig& task, const TrialResult& trial, co
     opt.title = "max-Q along the episode (paper's reward scale)";
     opt.x_label = "step";
     draw_plot(dl, ImVec2(10, size.y - plot_h - 4), ImVec2(size.x - 10, size.y - 6), s, opt);
+  }
+}
+
+void draw_grid_figure(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, const std::string& title,
+                      const std::vector<std::string>& column_titles) {
+  ImDrawList* dl = ImGui::GetBackgroundDrawList();
+  const ImVec2 size = ImGui::GetIO().DisplaySize;
+  const float lh = ImGui::GetTextLineHeight();
+  dl->AddRectFilled(ImVec2(0, 0), size, colors::kBackground);
+  dl->AddText(ImVec2(10, 6), colors::kText, title.c_str());
+  const int rows = (int(cells.size()) + cols - 1) / std::max(1, cols);
+  const float top = lh + 14 + (column_titles.empty() ? 0.f : lh + 6);
+  const float cw = (size.x - 10) / float(cols), ch = (size.y - top - 4) / float(std::max(1, rows));
+  for (size_t c = 0; c < column_titles.size() && int(c) < cols; ++c)
+    dl->AddText(ImVec2(10 + float(c) * cw + 0.5f * (cw - ImGui::CalcTextSize(column_titles[c].c_str()).x), lh + 12),
+                colors::kText, column_titles[c].c_str());
+  // One borderless window per cell: each has its own draw list, so the
+  // vertex count of a list stays within the 16-bit indices of the OpenGL2 backend.
+  for (size_t i = 0; i < cells.size(); ++i) {
+    const float x0 = 10 + float(int(i) % cols) * cw, y0 = top + float(int(i) / cols) * ch;
+    ImGui::SetNextWindowPos(ImVec2(x0, y0));
+    ImGui::SetNextWindowSize(ImVec2(cw, ch));
+    ImGui::Begin(("##cell" + std::to_string(i)).c_str(), nullptr,
+                 ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoBackground | ImGuiWindowFlags_NoInputs |
+                     ImGuiWindowFlags_NoSavedSettings);
+    ImDrawList* cl = ImGui::GetWindowDrawList();
+    cl->PushClipRect(ImVec2(x0, y0), ImVec2(x0 + cw, y0 + ch));
+    cl->AddText(ImVec2(x0 + 2, y0), colors::kText, cells[i].label.c_str());
+    const float lines = float(1 + std::count(cells[i].label.begin(), cells[i].label.end(), '\n'));
+    const SceneTransform tf = fit_scene(task, ImVec2(x0, y0 + lines * lh + 2), ImVec2(x0 + cw - 8, y0 + ch - 6));
+    draw_room(cl, tf, task);
+    if (cells[i].trial) draw_episode(cl, tf, task, cells[i].trial->trajectory, 10);
+    cl->PopClipRect();
+    ImGui::End();
   }
 }
 
