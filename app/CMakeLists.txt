@@ -6,6 +6,7 @@ add_executable(rodcarry
   cmd_eval.cpp
   cmd_gui.cpp
   cmd_render.cpp
+  cmd_reproduce.cpp
   cmd_train.cpp
 )
 target_include_directories(rodcarry PRIVATE ${PROJECT_SOURCE_DIR})

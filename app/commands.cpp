@@ -39,6 +39,7 @@ std::vector<std::unique_ptr<Command>> make_commands(CLI::App& app) {
   out.push_back(make_render(app));
   out.push_back(make_bench(app));
   out.push_back(make_config(app));
+  out.push_back(make_reproduce(app));
   return out;
 }
 

@@ -46,5 +46,6 @@ std::unique_ptr<Command> make_config(CLI::App& app);
 std::unique_ptr<Command> make_train(CLI::App& app);
 std::unique_ptr<Command> make_render(CLI::App& app);
 std::unique_ptr<Command> make_gui(CLI::App& app);
+std::unique_ptr<Command> make_reproduce(CLI::App& app);
 
 }  // namespace rodcarry

@@ -66,7 +66,7 @@ struct TrainConfig {
   int64_t demo_steps = 500000;       // interactions during which those envs demonstrate
   int64_t checkpoint_every = 1000000;  // interactions between checkpoints
   int torch_threads = 1;             // LibTorch intra-op threads
-  int64_t select_every = 0;          // interactions between validation evaluations (0: off)
+  int64_t select_every = 250000;     // interactions between validation evaluations (0: off)
   int select_trials = 200;           // greedy trials per validation evaluation
   int64_t select_seed = 990001;      // seed of the validation starts (disjoint from eval's)
 };

@@ -65,6 +65,10 @@ void run_worker(const TaskConfig& task, Policy& policy, const EvalOptions& opt,
     for (size_t k = 0; k < active.size(); ++k) {
       Slot& s = slots[active[k]];
       auto o = s.env->observe();
+      if (opt.keep_trajectories) {
+        s.result.observations.insert(s.result.observations.end(), o[0].begin(), o[0].end());
+        s.result.observations.insert(s.result.observations.end(), o[1].begin(), o[1].end());
+      }
       float* p = obs.data() + k * 2 * kObsSize;
       for (int r = 0; r < 2; ++r)
         for (int j = 0; j < kObsSize; ++j) {

@@ -66,6 +66,7 @@ struct TrialResult {
   Wall wall = Wall::East;
   std::vector<Frame> trajectory;          // if keep_trajectories
   std::vector<std::array<float, 2>> q;    // max-Q per step, if keep_trajectories
+  std::vector<float> observations;        // per step both robots' 2 × 18 (noise-free), if keep_trajectories
 };
 
 struct EvalResult {

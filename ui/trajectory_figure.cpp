@@ -22,31 +22,39 @@ std::string trial_summary(const TrialResult& t, bool has_q) {
   return s;
 }
 
-void draw_trajectory_figure(const TaskConfig& task, const TrialResult& trial, const std::string& title) {
+void draw_trajectory_curves(const TaskConfig& task, const TrialResult& trial, const std::vector<Series>& curves,
+                            const std::string& title, const std::string& plot_title) {
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
   const ImVec2 size = ImGui::GetIO().DisplaySize;
   const float lh = ImGui::GetTextLineHeight();
   dl->AddRectFilled(ImVec2(0, 0), size, colors::kBackground);
   dl->AddText(ImVec2(10, 6), colors::kText, title.c_str());
-  const bool has_q = !trial.q.empty();
+  const bool has_q = !curves.empty();
   const float plot_h = has_q ? std::max(120.f, 0.24f * size.y) : 0.f;
   const ImVec2 scene_min(10, lh + 14), scene_max(size.x - 10, size.y - plot_h - 14);
   const SceneTransform tf = fit_scene(task, scene_min, scene_max);
   draw_room(dl, tf, task);
   draw_episode(dl, tf, task, trial.trajectory, 10);
   if (has_q) {
-    std::vector<Series> s(2);
+    PlotOptions opt;
+    opt.title = plot_title;
+    opt.x_label = "step";
+    draw_plot(dl, ImVec2(10, size.y - plot_h - 4), ImVec2(size.x - 10, size.y - 6), curves, opt);
+  }
+}
+
+void draw_trajectory_figure(const TaskConfig& task, const TrialResult& trial, const std::string& title) {
+  std::vector<Series> s;
+  if (!trial.q.empty()) {
+    s.resize(2);
     s[0] = {"robot 1 max Q", {}, colors::kRobot1};
     s[1] = {"robot 2 max Q", {}, colors::kRobot2};
     for (const auto& q : trial.q) {
       s[0].y.push_back(q[0]);
       s[1].y.push_back(q[1]);
     }
-    PlotOptions opt;
-    opt.title = "max-Q along the episode (paper's reward scale)";
-    opt.x_label = "step";
-    draw_plot(dl, ImVec2(10, size.y - plot_h - 4), ImVec2(size.x - 10, size.y - 6), s, opt);
   }
+  draw_trajectory_curves(task, trial, s, title, "max-Q along the episode (paper's reward scale)");
 }
 
 void draw_grid_figure(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, const std::string& title,

@@ -7,12 +7,17 @@
 
 #include "core/config.h"
 #include "core/evaluator.h"
+#include "ui/plot.h"
 
 namespace rodcarry::ui {
 
 // Draws into the current ImGui frame's background draw list, filling
 // the display.
 void draw_trajectory_figure(const TaskConfig& task, const TrialResult& trial, const std::string& title);
+
+// The same layout with any curves beneath the scene (one value per step).
+void draw_trajectory_curves(const TaskConfig& task, const TrialResult& trial, const std::vector<Series>& curves,
+                            const std::string& title, const std::string& plot_title);
 
 // A grid of finished episodes (the case-study figures): `cols` columns,
 // each cell the room with one episode and its label, under a title line.
