@@ -105,10 +105,10 @@ struct Cell {
 
 class Reproduce {
  public:
-  Reproduce(std::string out, std::string budget, std::string self)
+  Reproduce(std::string out, std::string budget, std::string self, int trials)
       : out_(std::move(out)), budget_(std::move(budget)), self_(std::move(self)) {
     full_ = budget_ == "full";
-    trials_ = full_ ? 1000 : 200;
+    trials_ = trials > 0 ? trials : full_ ? 1000 : 200;
   }
 
   int run() {
@@ -590,6 +590,7 @@ class ReproduceCommand : public Command {
     sub_->add_option("--out", out_, "report directory")->required();
     sub_->add_option("--budget", budget_, "quick (shipped models, 200 trials per cell) | full (train all, 1000 trials)")
         ->check(CLI::IsMember({"quick", "full"}));
+    sub_->add_option("--trials", trials_, "trials per cell instead of the budget's 200 / 1000")->check(CLI::Range(1, 100000));
   }
   int run() override {
     if (fs::exists(out_) && !fs::is_directory(out_)) throw InputError("--out " + out_ + " is a file, not a directory");
@@ -600,12 +601,13 @@ class ReproduceCommand : public Command {
     const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
     if (n <= 0) throw std::runtime_error("cannot find the rodcarry binary (/proc/self/exe)");
     setenv("LP_NUM_THREADS", "0", 0);
-    Reproduce r(out_, budget_, std::string(self, size_t(n)));
+    Reproduce r(out_, budget_, std::string(self, size_t(n)), trials_);
     return r.run();
   }
 
  private:
   std::string out_, budget_ = "quick";
+  int trials_ = 0;
 };
 
 }  // namespace

@@ -158,5 +158,27 @@ expect_error 2 "obs_size 20" gui --headless --frames 2 --model "$tmp/wrong" --sc
 expect_error 2 "truncated" gui --headless --frames 2 --model "$tmp/trunc" --screenshot "$tmp/b.png"
 [ ! -e "$tmp/b.png" ] && ok || bad "a refused gui run left a PNG behind"
 
+# reproduce: a report with every table and at least 4 figures, whose cells are
+# what eval gives for the same model and seed.
+if "$bin" reproduce --budget quick --trials 20 --out "$tmp/rep" >"$tmp/rep.out" 2>&1 &&
+   [ "$(ls "$tmp"/rep/*.png | wc -l)" -ge 4 ] &&
+   for h in "## Training" "## Success rate" "## Robustness" "## Cooperation" "## Case study: the 9 presets" "## Findings"; do
+     grep -q "^$h" "$tmp/rep/report.md" || exit 1; done; then
+  ok
+else
+  bad "reproduce quick: $(tail -3 "$tmp/rep.out")"
+fi
+want=$("$bin" eval --model "$root/assets/models/heterogeneous" --trials 20 --seed 7 --json |
+       python3 -c 'import json,sys; j=json.load(sys.stdin); print("%.3f" % j["success_rate"])')
+got=$(awk '/^## Success rate/ { on = 1 } on && /^\| heterogeneous \|/ { print $4; exit }' "$tmp/rep/report.md")
+[ -n "$want" ] && [ "$want" = "$got" ] && ok || bad "reproduce's heterogeneous success $got differs from eval's $want"
+# A rerun takes every cell from the cache.
+"$bin" reproduce --budget quick --trials 20 --out "$tmp/rep" >"$tmp/rep2.out" 2>&1 &&
+  grep -q "0 cells run" "$tmp/rep/report.md" && ok || bad "reproduce rerun did not reuse its cells"
+touch "$tmp/afile"
+expect_error 2 "is a file" reproduce --out "$tmp/afile"
+expect_error 2 "not writable" reproduce --out /proc/rodcarry
+expect_error 2 "budget" reproduce --out "$tmp/rep3" --budget huge
+
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]
