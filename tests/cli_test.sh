@@ -70,9 +70,12 @@ fi
 
 # Training: a short run, resumed, interrupted; bad learner input.
 fast=(--set train.learning_starts=300 --set train.batch=32 --set train.replay_size=20000 --set train.num_envs=4 --set train.demo_envs=1
-      --set train.checkpoint_every=2000 --set task.horizon=100)
+      --set train.checkpoint_every=2000 --set task.horizon=100 --set train.select_every=1000 --set train.select_trials=8)
 if "$bin" train --algo homogeneous --seed 3 --steps 2400 --out "$tmp/run" "${fast[@]}" >"$tmp/train.out" 2>&1 &&
    [ -f "$tmp/run/final/weights.pt" ] && [ -f "$tmp/run/checkpoints/step_2000/model.json" ] &&
+   grep -q "validation at step 1000: greedy success" "$tmp/train.out" &&
+   python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["trials"]==8 and 0<=j["success_rate"]<=1 and j["interactions"]>=1000' "$tmp/run/best/selection.json" &&
+   [ -f "$tmp/run/best/weights.pt" ] &&
    [ "$(head -1 "$tmp/run/progress.csv")" = "episode,step,return,avg_return,success,epsilon,loss,mean_max_q,delta_q,wall_time" ]; then
   ok
 else

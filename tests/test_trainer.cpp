@@ -262,3 +262,19 @@ TEST(Trainer, ResumeRestoresNetworksOptimizerCountersAndRng) {
   EXPECT_EQ(b.interactions(), before + 40);
   EXPECT_THROW(Trainer(small("homogeneous"), 1).load_checkpoint(dir), InputError);
 }
+
+TEST(Trainer, LearningRateFallsLinearlyToLrEnd) {
+  Config c = small("homogeneous");
+  c.train.lr = 1e-3;
+  c.train.lr_end = 1e-4;
+  c.train.steps = 400;
+  Trainer t(c, 1);
+  EXPECT_DOUBLE_EQ(t.learning_rate(), 1e-3);
+  for (int i = 0; i < 50; ++i) t.step();  // 200 interactions: half way
+  EXPECT_NEAR(t.learning_rate(), 5.5e-4, 1e-12);
+  // Adam really uses it once updates run.
+  const auto& opts = static_cast<const torch::optim::AdamOptions&>(t.learners()[0]->optimizer().param_groups()[0].options());
+  EXPECT_NEAR(opts.get_lr(), 5.5e-4, 1e-12);
+  for (int i = 0; i < 100; ++i) t.step();
+  EXPECT_DOUBLE_EQ(t.learning_rate(), 1e-4);
+}
