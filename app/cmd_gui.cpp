@@ -79,6 +79,7 @@ class GuiCommand : public Command {
     sub_->add_option("--out", out_, "directory of the training run (default runs/gui__<algo>__<time>)");
     sub_->add_option("--pose", pose_, "open in placement mode at x,y,phi[,th1,th2] (may be invalid: it is shown so)");
     sub_->add_option("--fps", fps_, "frame rate cap of the headless loop (0: none)")->check(CLI::Range(0.0, 1000.0));
+    sub_->add_option("--presets", presets_, "presets file for the one-click cases (default: the shipped 9)");
     sub_->add_option("--seed", seed_, "seed of training and of the shown starts")->check(CLI::NonNegativeNumber);
     flags_.add_to(sub_);
   }
@@ -113,6 +114,8 @@ class GuiCommand : public Command {
     const std::string model = model_.empty() ? asset_path("models/homogeneous") : model_;
     session.load_model(model);  // InputError (exit 2) for a bad model
     ui::AppOptions ao;
+    ao.presets_file = presets_.empty() ? asset_path("presets/cases.toml") : presets_;
+    (void)load_presets(ao.presets_file, config.task);  // a broken file: exit 2 before anything starts
     ao.default_algo = train == "none" ? "homogeneous" : train;
     session.start();
     if (train != "none") {
@@ -183,7 +186,7 @@ class GuiCommand : public Command {
   }
 
  private:
-  std::string model_, screenshot_, size_ = "1280x800", train_, out_, pose_;
+  std::string model_, screenshot_, size_ = "1280x800", train_, out_, pose_, presets_;
   bool headless_ = false;
   int frames_ = 0;
   double fps_ = 60;

@@ -159,6 +159,8 @@ expect_error 2 "at least 1280x720" gui --headless --frames 2 --size 640x480 --sc
 expect_error 2 "not exist" gui --headless --frames 2 --screenshot "$tmp/no/such/dir/b.png"
 expect_error 2 "obs_size 20" gui --headless --frames 2 --model "$tmp/wrong" --screenshot "$tmp/b.png"
 expect_error 2 "truncated" gui --headless --frames 2 --model "$tmp/trunc" --screenshot "$tmp/b.png"
+expect_error 2 "broken.toml" gui --headless --frames 2 --presets "$tmp/broken.toml" --screenshot "$tmp/b.png"
+expect_error 2 "broken.toml" render --policy random --case 1 --presets "$tmp/broken.toml" --out "$tmp/b.png"
 [ ! -e "$tmp/b.png" ] && ok || bad "a refused gui run left a PNG behind"
 
 # reproduce: a report with every table and at least 4 figures, whose cells are

@@ -398,8 +398,10 @@ void App::draw_controls(const Snapshot& s) {
       changed |= ImGui::SliderAngle("robot 2 heading", &v[4], -180, 180);
       if (changed) place_ = {v[0], v[1], v[2], v[3], v[4]};
       const auto problem = placement_problem(config_.task, place_);
-      if (problem) ImGui::TextColored(ImVec4(0.85f, 0.1f, 0.15f, 1), "invalid: %s", problem->message.c_str());
-      else ImGui::TextColored(ImVec4(0.15f, 0.6f, 0.25f, 1), "valid start");
+      ImGui::PushStyleColor(ImGuiCol_Text, problem ? ImVec4(0.85f, 0.1f, 0.15f, 1) : ImVec4(0.15f, 0.6f, 0.25f, 1));
+      if (problem) ImGui::TextWrapped("invalid: %s", problem->message.c_str());
+      else ImGui::TextUnformatted("valid start");
+      ImGui::PopStyleColor();
       ImGui::BeginDisabled(problem.has_value() || !(s.has_policy || s.has_trainer));
       if (ImGui::Button("Run the policy from here")) {
         const InitialCondition ic = place_;
