@@ -442,7 +442,8 @@ class Reproduce {
     for (int a = 0; a < 3; ++a)
       r << "| " << kAlgos[a] << " | " << train_[a].interactions << " | " << train_[a].episodes << " | "
         << f1(train_[a].seconds / 60) << " min | " << f2(train_[a].last100) << " | " << kPaperInteractions[a] << " |\n";
-    r << "\nWall-clock is the run's own `progress.csv` time (with the shipped models, two trainings may have shared the two cores).\n\n";
+    r << "\nWall-clock is the run's own `progress.csv` time"
+      << (full_ ? " (one training at a time).\n\n" : " (the shipped runs were trained one at a time by `reproduce --budget full`).\n\n");
 
     r << "## Success rate\n\n| learner | ours | 95 % interval | wall / timeout | paper |\n|---|---|---|---|---|\n";
     for (int a = 0; a < 3; ++a) {
