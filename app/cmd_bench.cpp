@@ -95,17 +95,20 @@ class BenchCommand : public Command {
     setenv("LP_NUM_THREADS", "0", 0);
     const fs::path tmp = fs::temp_directory_path() / ("rodcarry-bench-gui-" + std::to_string(getpid()));
     fs::remove_all(tmp);
+    int run_no = 0;
     auto measure = [&](bool with_ui, FrameStats* stats) {
       SessionOptions so;
-      so.run_dir = (tmp / (with_ui ? "ui" : "plain")).string();
+      so.run_dir = (tmp / ("run" + std::to_string(++run_no))).string();
       Session session(config, so);
       session.load_model(asset_path("models/homogeneous"));
       session.start();
       const std::string algo = algo_;
       session.command([&](PendingCommands& c) { c.start_training = algo; });
       // Past the replay warm-up, so that every step learns.
-      while (session.snapshot()->interactions < 2 * config.train.learning_starts)
+      for (auto s = session.snapshot(); s->interactions < 2 * config.train.learning_starts; s = session.snapshot()) {
+        if (s->status.rfind("error", 0) == 0) throw std::runtime_error("bench gui: " + s->status);
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
       const int64_t i0 = session.snapshot()->interactions;
       const auto t0 = std::chrono::steady_clock::now();
       if (with_ui) {
@@ -120,13 +123,19 @@ class BenchCommand : public Command {
       session.stop();
       return rate;
     };
+    single_threaded_blas();  // as the app does
+    // Headless before and after the UI run, so a drift of the machine shows
+    // in neither direction; the ratio is against their mean.
     FrameStats stats;
-    const double plain = measure(false, nullptr);
+    const double plain1 = measure(false, nullptr);
     const double with_ui = measure(true, &stats);
+    const double plain2 = measure(false, nullptr);
+    const double plain = 0.5 * (plain1 + plain2);
     fs::remove_all(tmp);
     nlohmann::ordered_json j;
     j["algo"] = algo_;
     j["train_steps_per_s_headless"] = plain;
+    j["train_steps_per_s_headless_runs"] = {plain1, plain2};
     j["train_steps_per_s_with_ui"] = with_ui;
     j["ratio"] = with_ui / plain;
     j["frames"] = stats.frames;
@@ -139,7 +148,7 @@ class BenchCommand : public Command {
       std::cout << j.dump() << "\n";
     } else {
       std::printf("%s training in the app's learner thread:\n", algo_.c_str());
-      std::printf("  env steps/s, no UI:              %.0f\n", plain);
+      std::printf("  env steps/s, no UI:              %.0f (runs before and after: %.0f, %.0f)\n", plain, plain1, plain2);
       std::printf("  env steps/s, UI drawing at 60/s: %.0f (ratio %.2f, target >= 0.80)\n", with_ui, with_ui / plain);
       std::printf("  UI frame time ms: mean %.2f  p50 %.2f  p95 %.2f  max %.2f over %d frames (target p95 <= 33)\n",
                   stats.mean, stats.p50, stats.p95, stats.max, stats.frames);

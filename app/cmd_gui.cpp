@@ -101,6 +101,7 @@ class GuiCommand : public Command {
         throw InputError("no display (DISPLAY is not set): run `rodcarry gui --headless --frames N --screenshot FILE.png`, or under xvfb-run");
     }
     const Config config = flags_.resolve();
+    single_threaded_blas();
     std::optional<InitialCondition> place;
     if (!pose_.empty()) place = parse_pose(pose_);  // shown even when invalid: that is the point
     std::string train = train_;

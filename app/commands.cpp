@@ -1,5 +1,7 @@
 #include "app/commands.h"
 
+#include <dlfcn.h>
+
 #include "core/error.h"
 #include "core/model_policy.h"
 #include "core/presets.h"
@@ -23,6 +25,11 @@ std::unique_ptr<Policy> make_policy(const std::string& model, const std::string&
   torch::set_num_threads(1);
   if (!model.empty()) return std::make_unique<ModelPolicy>(load_model(model), task);
   return std::make_unique<RandomPolicy>();
+}
+
+void single_threaded_blas() {
+  using SetThreads = void (*)(int);
+  if (auto f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(1);
 }
 
 InitialCondition checked_pose(const std::string& pose, const TaskConfig& task) {
