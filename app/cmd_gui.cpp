@@ -130,7 +130,6 @@ class GuiCommand : public Command {
 
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    int frames_drawn = 0;
     if (headless_) {
       setenv("LP_NUM_THREADS", "0", 0);  // llvmpipe rasterizes on this thread: the other core is the learner's
       ui::OffscreenRenderer renderer(w, h);
@@ -138,7 +137,6 @@ class GuiCommand : public Command {
       if (place) app.enter_placement(*place);
       const int frames = frames_ > 0 ? frames_ : 120;
       const HeadlessResult r = run_headless(app, renderer, frames, fps_, &g_stop);
-      frames_drawn = r.stats.frames;
       const auto snap = session.snapshot();
       std::printf("frames %d  frame time ms: mean %.2f  p50 %.2f  p95 %.2f  max %.2f  (%dx%d, OSMesa)\n", r.stats.frames,
                   r.stats.mean, r.stats.p50, r.stats.p95, r.stats.max, w, h);
@@ -149,7 +147,6 @@ class GuiCommand : public Command {
         std::printf("wrote %s (%dx%d)\n", screenshot_.c_str(), w, h);
       }
     } else {
-      ui::App* app_ptr = nullptr;
       ui::WindowResult r;
       try {
         std::unique_ptr<ui::App> app;
@@ -159,7 +156,6 @@ class GuiCommand : public Command {
               if (!app) {
                 app = std::make_unique<ui::App>(session, config, ao);
                 if (place) app->enter_placement(*place);
-                app_ptr = app.get();
               }
               app->frame();
               return !app->quit_requested();
@@ -170,8 +166,6 @@ class GuiCommand : public Command {
         std::fprintf(stderr, "rodcarry: %s\n", e.what());
         return 1;
       }
-      (void)app_ptr;
-      frames_drawn = r.frames;
       std::printf("window closed after %d frames (%.1f s, %.1f frames/s)\n", r.frames, r.seconds,
                   r.seconds > 0 ? r.frames / r.seconds : 0.0);
     }
@@ -182,7 +176,6 @@ class GuiCommand : public Command {
     const auto snap = session.snapshot();
     std::printf("learner stopped in %.2f s (it was %s)%s%s\n", stop_s, activity_name(last_activity),
                 snap->run_dir.empty() ? "" : "; run saved in ", snap->run_dir.c_str());
-    (void)frames_drawn;
     return 0;
   }
 

@@ -150,7 +150,6 @@ class Reproduce {
         const auto j = nlohmann::json::parse(in);
         if (j.at("interactions").get<int64_t>() >= def.train.steps) {
           std::printf("[train] %s: complete in %s\n", kAlgos[a], run.c_str());
-          read_train_time(a, run);
           continue;
         }
       }
@@ -161,10 +160,8 @@ class Reproduce {
       const int rc = std::system(cmd.c_str());
       if (rc != 0) throw std::runtime_error("training " + std::string(kAlgos[a]) + " failed (status " + std::to_string(rc) + ")");
       timings_.push_back({std::string("training ") + kAlgos[a], now_s() - t0});
-      read_train_time(a, run);
     }
   }
-  void read_train_time(int a, const fs::path& run) { (void)a, (void)run; }
 
   // --- evaluation ---------------------------------------------------------
   std::string version_path(int a, const std::string& version) const {
@@ -285,7 +282,6 @@ class Reproduce {
   void png(const std::string& name, int w, int h, const std::function<void()>& draw) {
     ui::OffscreenRenderer r(w, h);
     ui::write_png((fs::path(out_) / name).string(), w, h, r.render(draw));
-    figures_.push_back(name);
   }
 
   static std::vector<float> column(const std::string& csv, const std::string& name) {
@@ -580,7 +576,6 @@ class Reproduce {
   TrainInfo train_[3];
   CaseStudy case_study_[2];
   int cells_run_ = 0, cells_cached_ = 0;
-  std::vector<std::string> figures_;
   std::vector<std::pair<std::string, double>> timings_;
 };
 

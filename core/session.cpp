@@ -134,13 +134,8 @@ void Session::apply(PendingCommands& c) {
     if (c.stop && trainer_) stop_training();
     if (c.reset) {
       if (trainer_) stop_training();
-      state_.avg_return.clear();
-      state_.success100.clear();
-      state_.loss_hist.clear();
-      state_.epsilon_hist.clear();
-      state_.delta_q.clear();
+      clear_history();
       state_.recorded.clear();
-      last100_.clear();
       state_.interactions = state_.episodes = 0;
       if (policy_) {
         Rng rng(watch_seed_++, 0);
@@ -241,17 +236,21 @@ void Session::start_training(const std::string& algo) {
   state_.has_trainer = true;
   state_.activity = Activity::Training;
   state_.speed = 0;  // a new run trains as fast as it can; the speed control slows it
+  clear_history();
+  display_env_ = trainer_->env().size() - 1;  // the demonstrating envs come first
+  state_.live = EpisodeRecord{};
+  rate_t0_ = now_s();
+  rate_i0_ = 0;
+  state_.status = "training " + algo + " in " + dir;
+}
+
+void Session::clear_history() {
   state_.avg_return.clear();
   state_.success100.clear();
   state_.loss_hist.clear();
   state_.epsilon_hist.clear();
   state_.delta_q.clear();
   last100_.clear();
-  display_env_ = trainer_->env().size() - 1;  // the demonstrating envs come first
-  state_.live = EpisodeRecord{};
-  rate_t0_ = now_s();
-  rate_i0_ = 0;
-  state_.status = "training " + algo + " in " + dir;
 }
 
 void Session::save_run_checkpoint(bool final_too) {

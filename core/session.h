@@ -107,6 +107,7 @@ class Session {
   void apply(PendingCommands& c);
   void start_training(const std::string& algo);
   void stop_training();
+  void clear_history();  // the per-episode plots and the success window
   void save_run_checkpoint(bool final_too);
   void train_step();
   void watch_step();
