@@ -1,5 +1,6 @@
 #include "core/env.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
@@ -43,11 +44,16 @@ Env::Env(const TaskConfig& task, bool record_trajectory) : task_(task), record_(
 Env::~Env() = default;
 
 InitialCondition Env::random_start(const TaskConfig& task, Rng& rng) {
+  return random_start_near_door(task, rng, 2 * task.room_half_size);
+}
+
+InitialCondition Env::random_start_near_door(const TaskConfig& task, Rng& rng, double depth) {
   // Uniform over (x_s, y_s, φ) subject to both discs having the clearance: draw
   // the rod centre where a disc could be at all, keep the draw if both fit.
   const double lim = task.room_half_size - task.robot_radius - task.start_clearance;
+  const double y_max = std::min(lim, -task.room_half_size + depth);
   for (;;) {
-    const double x = rng.uniform(-lim, lim), y = rng.uniform(-lim, lim);
+    const double x = rng.uniform(-lim, lim), y = rng.uniform(-lim, y_max);
     const double phi = rng.uniform(-kPi, kPi);
     const int side = rng.uniform() < 0.5 ? 1 : -1;
     InitialCondition ic = perpendicular_start(x, y, phi, side);

@@ -76,6 +76,9 @@ class Env {
 
   // A uniformly random valid start from `rng` (rejection sampling).
   static InitialCondition random_start(const TaskConfig& task, Rng& rng);
+  // The same, with the rod centre drawn within `depth` of the south wall's
+  // inner face (a training curriculum; evaluation always uses random_start).
+  static InitialCondition random_start_near_door(const TaskConfig& task, Rng& rng, double depth);
 
  private:
   void begin(const InitialCondition& start);

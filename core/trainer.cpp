@@ -61,7 +61,7 @@ Trainer::Trainer(const Config& config, uint64_t seed) : cfg_(config), seed_(seed
   heterogeneous_ = t.algo == "heterogeneous";
   controllers_ = centralized_ ? 1 : 2;
   torch::set_num_threads(t.torch_threads);
-  vec_ = std::make_unique<VecEnv>(cfg_.task, t.num_envs, seed);
+  vec_ = std::make_unique<VecEnv>(cfg_.task, t.num_envs, seed, start_sampler());
   DqnConfig d;
   d.actions = centralized_ ? kJointActions : kActions;
   d.lr = t.lr;
@@ -84,6 +84,17 @@ Trainer::Trainer(const Config& config, uint64_t seed) : cfg_(config), seed_(seed
   demo_flag_.assign(t.num_envs, 0);
   for (int e = 0; e < t.num_envs; ++e) demo_flag_[e] = demonstrating(e);
   start_time_ = now_seconds();
+}
+
+VecEnv::StartSampler Trainer::start_sampler() const {
+  // Uniform starts unless train.door_starts asks for a share near the door
+  // (nullptr keeps the env's random streams exactly as without the option).
+  const double share = cfg_.train.door_starts, depth = cfg_.train.door_start_depth;
+  if (share <= 0) return nullptr;
+  const TaskConfig task = cfg_.task;
+  return [task, share, depth](Rng& rng, int) {
+    return rng.uniform() < share ? Env::random_start_near_door(task, rng, depth) : Env::random_start(task, rng);
+  };
 }
 
 bool Trainer::demonstrating(int env) const {
@@ -386,7 +397,8 @@ void Trainer::load_checkpoint(const std::string& dir) {
     throw InputError("checkpoint " + dir + ": trainer state is unreadable (" + std::string(e.what()) + ")");
   }
   // Fresh episodes from streams that depend on where the run resumes.
-  vec_ = std::make_unique<VecEnv>(cfg_.task, cfg_.train.num_envs, seed_ ^ (uint64_t(interactions_) * 0x9E37ULL));
+  vec_ = std::make_unique<VecEnv>(cfg_.task, cfg_.train.num_envs, seed_ ^ (uint64_t(interactions_) * 0x9E37ULL),
+                                  start_sampler());
   for (auto& p : pending_) p.items.clear();
   for (auto& d : demo_) d.reset();
   for (int e = 0; e < vec_->size(); ++e) {

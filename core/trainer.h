@@ -116,6 +116,7 @@ class Trainer {
   std::vector<ScriptedController> demo_;  // one per demonstrating env
   std::vector<uint8_t> demo_flag_;        // the episode running in env e is a demonstration
   bool demonstrating(int env) const;
+  VecEnv::StartSampler start_sampler() const;
   Rng rng_;
   TransitionBatch batch_;
   std::vector<float> q_, shaped_obs_;

@@ -89,6 +89,31 @@ TEST(Env, RandomStartsAreValidPerpendicularAndSpread) {
   EXPECT_GT(sides[1], 800);
 }
 
+TEST(Env, NearDoorStartsStayInTheSouthBandAndAreValid) {
+  TaskConfig t;
+  Rng rng(5);
+  double ymin = 9, ymax = -9, xmin = 9, xmax = -9;
+  for (int i = 0; i < 2000; ++i) {
+    InitialCondition ic = Env::random_start_near_door(t, rng, 3.0);
+    ASSERT_FALSE(check_start(t, ic));
+    ASSERT_LE(ic.y, -t.room_half_size + 3.0);
+    ymin = std::min(ymin, ic.y), ymax = std::max(ymax, ic.y);
+    xmin = std::min(xmin, ic.x), xmax = std::max(xmax, ic.x);
+  }
+  EXPECT_GT(ymax, -2.1);  // the band is filled up to its edge...
+  EXPECT_LT(ymin, -4.3);  // ...and down to the wall's clearance
+  EXPECT_LT(xmin, -3.4);
+  EXPECT_GT(xmax, 3.4);
+  // The full depth is the uniform start, draw for draw.
+  Rng a(11), b(11);
+  for (int i = 0; i < 50; ++i) {
+    InitialCondition u = Env::random_start(t, a), v = Env::random_start_near_door(t, b, 2 * t.room_half_size);
+    ASSERT_EQ(u.x, v.x);
+    ASSERT_EQ(u.y, v.y);
+    ASSERT_EQ(u.phi, v.phi);
+  }
+}
+
 TEST(Env, InvalidStartIsRefusedAndLeavesTheEnvAsItWas) {
   TaskConfig t;
   Env env(t);

@@ -43,6 +43,38 @@ TEST(Trainer, HomogeneousStoresBothRobotsTransitionsInOneMemory) {
   EXPECT_EQ(t.interactions(), 40);
 }
 
+TEST(Trainer, DoorStartsDrawTrainingStartsNearTheSouthWall) {
+  // Count the episodes that start with the rod centre within 3 m of the south
+  // wall (y <= -2) for share 0 and share 1, over a few hundred random-action episodes.
+  auto near_share = [](double share) {
+    Config c = small("homogeneous");
+    c.train.num_envs = 16;
+    c.train.learning_starts = 1000000;  // no updates: only the starts matter
+    c.train.door_starts = share;
+    c.task.horizon = 20;
+    Trainer t(c, 3);
+    int near = 0, total = 0;
+    auto count = [&] {
+      for (int e = 0; e < t.env().size(); ++e)
+        if (t.interactions() == 0 || t.env().terminated()[e] || t.env().truncated()[e]) {
+          ++total;
+          near += t.env().env(e).state().rod.pose.y <= -2.0;
+        }
+    };
+    count();
+    for (int k = 0; k < 200; ++k) {
+      t.step();
+      count();
+    }
+    EXPECT_GT(total, 150);
+    return double(near) / total;
+  };
+  EXPECT_EQ(near_share(1.0), 1.0);
+  const double uniform = near_share(0.0);
+  EXPECT_GT(uniform, 0.15);  // the band is ≈ 28 % of the uniform starts' area
+  EXPECT_LT(uniform, 0.45);
+}
+
 TEST(Trainer, HeterogeneousKeepsEachRobotsMemoryApart) {
   Config c = small("heterogeneous");
   c.train.num_envs = 1;
