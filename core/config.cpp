@@ -111,6 +111,9 @@ std::vector<Field> schema(Config& c) {
       num("train.demo_envs", &r.demo_envs, 0, 1024,
           "how many of the envs the scripted controller drives, filling the replay memory with demonstrations"),
       num("train.demo_steps", &r.demo_steps, 0, 1e11, "interactions during which those envs demonstrate (0: never)"),
+      num("train.average_over", &r.average_over, 0, 1e11,
+          "the saved model is an exponential moving average of the online network's weights over about this many "
+          "interactions (0: the online network itself)"),
       num("train.door_starts", &r.door_starts, 0.0, 1.0,
           "share of training episodes whose start is drawn near the south wall (the door side) instead of uniformly"),
       num("train.door_start_depth", &r.door_start_depth, 0.5, 40.0,

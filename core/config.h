@@ -51,7 +51,7 @@ struct TrainConfig {
   double gamma = 0.99;               // discount
   double lr = 3e-4;                  // Adam learning rate at the start
   double lr_end = 3e-4;              // learning rate at train.steps (linear decay in between)
-  int n_step = 3;                    // n-step returns (1 = the paper's one-step target)
+  int n_step = 5;                    // n-step returns (1 = the paper's one-step target)
   std::string loss = "huber";        // huber | mse
   std::string target = "polyak";     // polyak | hard
   double tau = 0.005;                // Polyak factor per update
@@ -64,7 +64,8 @@ struct TrainConfig {
   double reward_scale = 0.01;        // the learner sees reward · scale (and Φ · scale); Q is shown unscaled
   int demo_envs = 4;                 // envs driven by the scripted controller (demonstrations)
   int64_t demo_steps = 500000;       // interactions during which those envs demonstrate
-  double door_starts = 0.0;          // share of training episodes started near the south wall
+  int64_t average_over = 250000;         // interactions the saved model's weight average spans (0: off)
+  double door_starts = 0.5;          // share of training episodes started near the south wall
   double door_start_depth = 3.0;     // those starts: rod centre within this distance of the south wall (m)
   int64_t checkpoint_every = 1000000;  // interactions between checkpoints
   int torch_threads = 1;             // LibTorch intra-op threads

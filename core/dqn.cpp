@@ -1,5 +1,7 @@
 #include "core/dqn.h"
 
+#include <algorithm>
+
 namespace rodcarry {
 
 namespace {
@@ -20,6 +22,11 @@ DoubleDqn::DoubleDqn(const DqnConfig& config, uint64_t seed) : cfg_(config) {
   target_ = QNetwork(cfg_.obs_size, cfg_.actions, cfg_.hidden);
   copy_parameters(online_, target_);
   for (auto& p : target_->parameters()) p.set_requires_grad(false);
+  if (cfg_.average_tau > 0) {
+    average_ = QNetwork(cfg_.obs_size, cfg_.actions, cfg_.hidden);
+    copy_parameters(online_, average_);
+    for (auto& p : average_->parameters()) p.set_requires_grad(false);
+  }
   opt_ = std::make_unique<torch::optim::Adam>(online_->parameters(),
                                               torch::optim::AdamOptions(cfg_.lr));
 }
@@ -58,6 +65,12 @@ float DoubleDqn::update(const TransitionBatch& b) {
     for (size_t i = 0; i < src.size(); ++i) dst[i].mul_(1 - cfg_.tau).add_(src[i], cfg_.tau);
   } else if (updates_ % cfg_.target_period == 0) {
     sync_target();
+  }
+  if (cfg_.average_tau > 0) {
+    torch::NoGradGuard no_grad;
+    const double f = std::max(cfg_.average_tau, 1.0 / double(updates_));
+    auto src = online_->parameters(), dst = average_->parameters();
+    for (size_t i = 0; i < src.size(); ++i) dst[i].mul_(1 - f).add_(src[i], f);
   }
   return loss.item<float>();
 }

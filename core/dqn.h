@@ -22,6 +22,7 @@ struct DqnConfig {
   std::string target = "polyak";  // "polyak" (soft, every update) or "hard" (copy every period)
   double tau = 0.005;           // Polyak factor
   int target_period = 8000;     // updates between hard copies
+  double average_tau = 0;       // factor of the averaged network's update (0: no averaged network)
 };
 
 class DoubleDqn {
@@ -37,6 +38,13 @@ class DoubleDqn {
   void q_values(const float* obs, int n, float* out);
 
   QNetwork& online() { return online_; }
+  // The exponential moving average of the online network's weights, updated
+  // after every gradient step with factor max(average_tau, 1/updates) (so it
+  // starts as the plain mean of the weights so far). It is the model that is
+  // saved and evaluated; the online network keeps acting during training.
+  // Without averaging (average_tau = 0) it is the online network itself.
+  QNetwork& model() { return cfg_.average_tau > 0 ? average_ : online_; }
+  bool averaging() const { return cfg_.average_tau > 0; }
   QNetwork& target() { return target_; }
   torch::optim::Adam& optimizer() { return *opt_; }
   int64_t updates() const { return updates_; }
@@ -48,7 +56,7 @@ class DoubleDqn {
 
  private:
   DqnConfig cfg_;
-  QNetwork online_{nullptr}, target_{nullptr};
+  QNetwork online_{nullptr}, target_{nullptr}, average_{nullptr};
   std::unique_ptr<torch::optim::Adam> opt_;
   int64_t updates_ = 0;
 };

@@ -69,6 +69,8 @@ Trainer::Trainer(const Config& config, uint64_t seed) : cfg_(config), seed_(seed
   d.target = t.target;
   d.tau = t.tau;
   d.target_period = t.target_period;
+  // One update per learner every update_every interactions.
+  d.average_tau = t.average_over > 0 ? std::min(1.0, double(t.update_every) / double(t.average_over)) : 0.0;
   const int n = heterogeneous_ ? 2 : 1;
   for (int i = 0; i < n; ++i) {
     learners_.push_back(std::make_unique<DoubleDqn>(d, seed * 7919 + uint64_t(i)));
@@ -305,7 +307,7 @@ LoadedModel Trainer::model_copy() {
   m.meta.reward_scale = cfg_.train.reward_scale;
   for (auto& l : learners_) {
     QNetwork net(kObsSize, m.meta.actions, m.meta.hidden);
-    copy_parameters(l->online(), net);
+    copy_parameters(l->model(), net);
     m.nets.push_back(net);
   }
   return m;
@@ -320,7 +322,7 @@ void Trainer::save(const std::string& dir) {
   meta.shaping = cfg_.train.shaping;
   meta.reward_scale = cfg_.train.reward_scale;
   std::vector<QNetwork> nets;
-  for (auto& l : learners_) nets.push_back(l->online());
+  for (auto& l : learners_) nets.push_back(l->model());
   save_model(dir, meta, nets);
 }
 
@@ -338,6 +340,11 @@ void Trainer::save_checkpoint(const std::string& dir) {
     learners_[l]->optimizer().save(optim);
     archive.write("target" + std::to_string(l), target);
     archive.write("adam" + std::to_string(l), optim);
+    if (learners_[l]->averaging()) {  // weights.pt holds the average; the online network goes here
+      torch::serialize::OutputArchive online;
+      learners_[l]->online()->save(online);
+      archive.write("online" + std::to_string(l), online);
+    }
   }
   const std::string pt = (fs::path(dir) / "trainer.pt").string();
   archive.save_to(pt + ".tmp");
@@ -376,7 +383,13 @@ void Trainer::load_checkpoint(const std::string& dir) {
   try {
     archive.load_from((p / "trainer.pt").string());
     for (size_t l = 0; l < learners_.size(); ++l) {
-      copy_parameters(m.nets[l], learners_[l]->online());
+      copy_parameters(m.nets[l], learners_[l]->model());
+      if (learners_[l]->averaging()) {
+        torch::serialize::InputArchive online;
+        if (!archive.try_read("online" + std::to_string(l), online))
+          throw InputError("checkpoint " + dir + " has no online network (it was saved without train.average_over)");
+        learners_[l]->online()->load(online);
+      }
       torch::serialize::InputArchive target, optim;
       archive.read("target" + std::to_string(l), target);
       archive.read("adam" + std::to_string(l), optim);
