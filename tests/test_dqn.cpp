@@ -95,6 +95,36 @@ TEST(Dqn, TerminalStepsDoNotBootstrapAndTruncatedOnesDo) {
   EXPECT_NEAR(y[1].item<float>(), -0.1f + 0.99f * qt[best], 1e-5);
 }
 
+TEST(Dqn, AveragedNetworkIsTheMeanThenTheMovingAverageOfTheOnlineWeights) {
+  DqnConfig cfg;
+  cfg.hidden = 16;
+  cfg.lr = 1e-2;
+  cfg.average_tau = 0.25;  // factor max(0.25, 1/k): the plain mean for 4 updates, then EMA
+  DoubleDqn dqn(cfg, 5);
+  ASSERT_TRUE(dqn.averaging());
+  TransitionBatch b;
+  add(b, 0, 0, 1.f, 0, 0.f);
+  add(b, 1, 1, -1.f, 2, 0.9f);
+  std::vector<std::vector<torch::Tensor>> online;  // after each update
+  for (int k = 0; k < 6; ++k) {
+    dqn.update(b);
+    online.emplace_back();
+    for (auto& p : dqn.online()->parameters()) online.back().push_back(p.detach().clone());
+  }
+  auto avg = dqn.model()->parameters();
+  for (size_t i = 0; i < avg.size(); ++i) {
+    torch::Tensor want = (online[0][i] + online[1][i] + online[2][i] + online[3][i]) / 4;
+    want = want * 0.75 + online[4][i] * 0.25;
+    want = want * 0.75 + online[5][i] * 0.25;
+    EXPECT_TRUE(torch::allclose(avg[i], want, 1e-5, 1e-6)) << "parameter " << i;
+    EXPECT_FALSE(torch::allclose(avg[i], online[5][i], 1e-5, 1e-6)) << "parameter " << i;
+  }
+  // Without averaging the model is the online network itself.
+  DoubleDqn plain(DqnConfig{}, 5);
+  EXPECT_FALSE(plain.averaging());
+  EXPECT_EQ(plain.model().get(), plain.online().get());
+}
+
 TEST(ReplayBuffer, RingOverwritesOldestAndSamplesStoredTransitions) {
   ReplayBuffer rb(3, 2);
   for (int i = 0; i < 5; ++i) {

@@ -182,12 +182,13 @@ TEST(Model, SaveLoadRoundTripGivesTheSameQValues) {
   EXPECT_EQ(m.meta.algorithm, "heterogeneous");
   EXPECT_EQ(m.meta.interactions, 400);
   ASSERT_EQ(m.nets.size(), 2u);
-  std::vector<float> x(kObsSize, 0.3f), qa(4), qb(4);
+  std::vector<float> x(kObsSize, 0.3f);
   for (int r = 0; r < 2; ++r) {
-    t.learners()[size_t(r)]->q_values(x.data(), 1, qa.data());
+    // The saved model is the averaged network (train.average_over, on by default).
     torch::NoGradGuard g;
+    auto want = t.learners()[size_t(r)]->model()->forward(torch::from_blob(x.data(), {1, kObsSize}));
     auto q = m.nets[size_t(r)]->forward(torch::from_blob(x.data(), {1, kObsSize}));
-    for (int a = 0; a < 4; ++a) EXPECT_FLOAT_EQ(qa[size_t(a)], q[0][a].item<float>());
+    for (int a = 0; a < 4; ++a) EXPECT_FLOAT_EQ(want[0][a].item<float>(), q[0][a].item<float>());
   }
 }
 
@@ -233,7 +234,11 @@ TEST(Model, PythonTorchLoadsTheSavedStateDict) {
   std::vector<float> x(kObsSize);
   for (int k = 0; k < kObsSize; ++k) x[size_t(k)] = 0.1f * float(k) - 0.7f;
   std::vector<float> q(4);
-  t.learners()[0]->q_values(x.data(), 1, q.data());
+  {
+    torch::NoGradGuard g;  // the saved network is the averaged one
+    auto out = t.learners()[0]->model()->forward(torch::from_blob(x.data(), {1, kObsSize}));
+    for (int a = 0; a < 4; ++a) q[size_t(a)] = out[0][a].item<float>();
+  }
   std::ofstream ref(dir + "/ref.txt");
   ref.precision(9);
   for (float v : x) ref << v << " ";
@@ -264,6 +269,7 @@ TEST(Trainer, NonFiniteLossStopsTraining) {
 TEST(Trainer, ResumeRestoresNetworksOptimizerCountersAndRng) {
   Config c = small("heterogeneous");
   c.task.horizon = 50;
+  c.train.average_over = 320;  // averaging factor 0.05 per update: the model and the online network differ
   Trainer a(c, 10);
   while (a.episodes() < 5 || a.learners()[0]->updates() < 20) a.step();
   const std::string dir = tmpdir("resume");
@@ -278,6 +284,11 @@ TEST(Trainer, ResumeRestoresNetworksOptimizerCountersAndRng) {
     for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i]));
     auto oa = a.learners()[size_t(l)]->online()->parameters(), ob = b.learners()[size_t(l)]->online()->parameters();
     for (size_t i = 0; i < oa.size(); ++i) EXPECT_TRUE(torch::equal(oa[i], ob[i]));
+    auto ma = a.learners()[size_t(l)]->model()->parameters(), mb = b.learners()[size_t(l)]->model()->parameters();
+    for (size_t i = 0; i < ma.size(); ++i) {
+      EXPECT_TRUE(torch::equal(ma[i], mb[i]));
+      EXPECT_FALSE(torch::equal(ma[i], oa[i]));
+    }
     EXPECT_EQ(b.learners()[size_t(l)]->updates(), a.learners()[size_t(l)]->updates());
   }
   // Adam's moments came along: one identical update moves both alike.
