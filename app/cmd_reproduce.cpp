@@ -439,7 +439,10 @@ class Reproduce {
       r << "| " << kAlgos[a] << " | " << train_[a].interactions << " | " << train_[a].episodes << " | "
         << f1(train_[a].seconds / 60) << " min | " << f2(train_[a].last100) << " | " << kPaperInteractions[a] << " |\n";
     r << "\nWall-clock is the run's own `progress.csv` time"
-      << (full_ ? " (one training at a time).\n\n" : " (the shipped runs were trained one at a time by `reproduce --budget full`).\n\n");
+      << (full_ ? ": the trainings this command starts run one at a time; a run already complete in `runs/` is "
+                  "taken as it is, with the time it recorded (`assets/models/README.md` says how the shipped runs shared "
+                  "the machine).\n\n"
+                : " (`assets/models/README.md` says how the shipped runs were trained).\n\n");
 
     r << "## Success rate\n\n| learner | ours | 95 % interval | wall / timeout | paper |\n|---|---|---|---|---|\n";
     for (int a = 0; a < 3; ++a) {
@@ -551,9 +554,16 @@ class Reproduce {
     f << "- *No loss of success up to 20 % action randomness*: " << holds(rand_ok) << ": homogeneous " << f3(random_[0][0].rate)
       << " → " << f3(random_[0][1].rate) << " → " << f3(random_[0][2].rate) << ", heterogeneous " << f3(random_[1][0].rate)
       << " → " << f3(random_[1][1].rate) << " → " << f3(random_[1][2].rate) << ".\n";
-    f << "- Absolute success: the paper's 0.966 / 0.955 / 0.941 against ours " << f3(h) << " / " << f3(e) << " / " << f3(c)
-      << (h >= 0.966 && e >= 0.955 && c >= 0.941 ? ": matched or beaten." : ": below the paper's (docs/learning.md has the tuning record).")
-      << "\n";
+    f << "- Absolute success against the paper's, learner by learner (its value inside our 95 % interval counts as a "
+         "match):";
+    for (int a = 0; a < 3; ++a) {
+      const Cell& cell = noise_[a][0];
+      const auto ci = wilson(cell.success, cell.trials);
+      const double paper = kPaperSuccess[a];
+      f << (a ? "," : "") << " " << kAlgos[a] << " " << f3(cell.rate) << " against " << f3(paper) << " "
+        << (paper < ci.first ? "(above)" : paper > ci.second ? "(below)" : "(match)");
+    }
+    f << (h >= 0.966 && e >= 0.955 && c >= 0.941 ? "." : "; docs/learning.md has the tuning record.") << "\n";
     return f.str();
   }
 

@@ -81,7 +81,8 @@ class Trainer {
   LoadedModel model_copy();
   // The model only (weights.pt + model.json).
   void save(const std::string& dir);
-  // A resumable checkpoint: the model plus trainer.pt (target networks, Adam
+  // A resumable checkpoint: the model (the averaged networks when averaging)
+  // plus trainer.pt (target networks, the online networks when averaging, Adam
   // state) and trainer.json (counters, RNG). The replay memory is not saved:
   // after a resume it refills (no updates until train.learning_starts
   // transitions are stored again) and the envs start fresh episodes.

@@ -12,7 +12,7 @@ xvfb-run -a -s "-screen 0 1400x900x24" bash -c '
   "$bin" gui --train homogeneous --out "$tmp/run" --size 1280x800 > "$tmp/out.txt" 2>&1 &
   pid=$!
   win=""
-  for i in $(seq 100); do
+  for i in $(seq 300); do  # up to 30 s: a cold start under load (libtorch from disk) is slow
     win=$(xdotool search --name "^rodcarry$" 2>/dev/null | head -1)
     [ -n "$win" ] && break
     sleep 0.1
@@ -22,7 +22,7 @@ xvfb-run -a -s "-screen 0 1400x900x24" bash -c '
   xdotool mousemove --window "$win" 968 120 click 1   # the Pause button of the Training panel
   sleep 1
   xdotool mousemove --window "$win" 400 300 key ctrl+q
-  for i in $(seq 50); do kill -0 $pid 2> /dev/null || break; sleep 0.1; done
+  for i in $(seq 150); do kill -0 $pid 2> /dev/null || break; sleep 0.1; done
   if kill -0 $pid 2> /dev/null; then echo "FAIL: the app did not close on Ctrl+Q"; kill -9 $pid; exit 1; fi
   wait $pid
   echo "exit $?" >> "$tmp/out.txt"
