@@ -386,9 +386,11 @@ void Trainer::load_checkpoint(const std::string& dir) {
       copy_parameters(m.nets[l], learners_[l]->model());
       if (learners_[l]->averaging()) {
         torch::serialize::InputArchive online;
-        if (!archive.try_read("online" + std::to_string(l), online))
-          throw InputError("checkpoint " + dir + " has no online network (it was saved without train.average_over)");
-        learners_[l]->online()->load(online);
+        // A checkpoint saved without averaging (before train.average_over
+        // existed, or with it 0): its network is the online one, and the
+        // average starts from it.
+        if (archive.try_read("online" + std::to_string(l), online)) learners_[l]->online()->load(online);
+        else copy_parameters(m.nets[l], learners_[l]->online());
       }
       torch::serialize::InputArchive target, optim;
       archive.read("target" + std::to_string(l), target);

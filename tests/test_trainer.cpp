@@ -306,6 +306,30 @@ TEST(Trainer, ResumeRestoresNetworksOptimizerCountersAndRng) {
   EXPECT_THROW(Trainer(small("homogeneous"), 1).load_checkpoint(dir), InputError);
 }
 
+TEST(Trainer, CheckpointWithoutAveragingResumesWithTheAverageStartingFromIt) {
+  // A run saved before train.average_over existed (or with it 0) resumes under
+  // averaging: the online network and the average both start from its weights.
+  Config c = small("homogeneous");
+  c.task.horizon = 50;
+  c.train.average_over = 0;
+  Trainer a(c, 3);
+  while (a.learners()[0]->updates() < 10) a.step();
+  const std::string dir = tmpdir("resume_plain");
+  a.save_checkpoint(dir);
+  c.train.average_over = 320;
+  Trainer b(c, 3);
+  b.load_checkpoint(dir);
+  auto pa = a.learners()[0]->online()->parameters(), po = b.learners()[0]->online()->parameters(),
+       pm = b.learners()[0]->model()->parameters();
+  for (size_t i = 0; i < pa.size(); ++i) {
+    EXPECT_TRUE(torch::equal(pa[i], po[i]));
+    EXPECT_TRUE(torch::equal(pa[i], pm[i]));
+  }
+  const int64_t updates = b.learners()[0]->updates();
+  while (b.learners()[0]->updates() < updates + 5) b.step();  // the memory refills first
+  EXPECT_FALSE(torch::equal(b.learners()[0]->online()->parameters()[0], b.learners()[0]->model()->parameters()[0]));
+}
+
 TEST(Trainer, LearningRateFallsLinearlyToLrEnd) {
   Config c = small("homogeneous");
   c.train.lr = 1e-3;
