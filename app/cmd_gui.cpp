@@ -108,6 +108,9 @@ class GuiCommand : public Command {
     if (train.empty()) train = headless_ && !place ? "homogeneous" : "none";
     if (!out_.empty() && train != "none" && fs::exists(fs::path(out_) / "progress.csv"))
       throw InputError("--out " + out_ + " already holds a run");
+    // From here on Ctrl-C / SIGTERM stop cleanly (and save a training run).
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
     SessionOptions so;
     so.seed = seed_;
     so.run_dir = out_;
@@ -122,14 +125,14 @@ class GuiCommand : public Command {
     if (train != "none") {
       session.command([&](PendingCommands& c) { c.start_training = train; });
       // Until the run is set up (its replay memory is allocated), so the frames show training.
-      for (int i = 0; i < 2000 && !session.snapshot()->has_trainer && session.snapshot()->status.rfind("error", 0) != 0; ++i)
+      for (int i = 0; i < 2000 && !g_stop && !session.snapshot()->has_trainer &&
+                      session.snapshot()->status.rfind("error", 0) != 0;
+           ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
       const auto s = session.snapshot();
-      if (!s->has_trainer) throw InputError("training could not start: " + s->status);
+      if (!s->has_trainer && !g_stop) throw InputError("training could not start: " + s->status);
     }
 
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
     if (headless_) {
       setenv("LP_NUM_THREADS", "0", 0);  // llvmpipe rasterizes on this thread: the other core is the learner's
       ui::OffscreenRenderer renderer(w, h);

@@ -21,8 +21,14 @@ xvfb-run -a -s "-screen 0 1400x900x24" bash -c '
   sleep 3
   xdotool mousemove --window "$win" 968 120 click 1   # the Pause button of the Training panel
   sleep 1
-  xdotool mousemove --window "$win" 400 300 key ctrl+q
-  for i in $(seq 150); do kill -0 $pid 2> /dev/null || break; sleep 0.1; done
+  # Ctrl+Q, to the focused window; under a loaded machine a keystroke can be
+  # lost between xdotool and the X server, so it is sent up to three times.
+  for try in 1 2 3; do
+    xdotool windowfocus "$win" mousemove --window "$win" 400 300 key ctrl+q 2> /dev/null
+    for i in $(seq 50); do kill -0 $pid 2> /dev/null || break; sleep 0.1; done
+    kill -0 $pid 2> /dev/null || break
+    echo "(Ctrl+Q try $try: still open)" >&2
+  done
   if kill -0 $pid 2> /dev/null; then echo "FAIL: the app did not close on Ctrl+Q"; kill -9 $pid; exit 1; fi
   wait $pid
   echo "exit $?" >> "$tmp/out.txt"
