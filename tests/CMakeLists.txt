@@ -41,4 +41,7 @@ if(RODCARRY_BUILD_APP)
   add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:rodcarry>)
   # The real window under Xvfb, with input (tests/gui_smoke.sh).
   add_test(NAME gui_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gui_smoke.sh $<TARGET_FILE:rodcarry>)
+  # Alone: beside the CLI test's trainings on a 2-core machine, keystrokes sent
+  # with xdotool were lost (docs/app.md).
+  set_tests_properties(gui_smoke PROPERTIES RUN_SERIAL TRUE)
 endif()

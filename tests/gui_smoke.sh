@@ -29,7 +29,11 @@ xvfb-run -a -s "-screen 0 1400x900x24" bash -c '
     kill -0 $pid 2> /dev/null || break
     echo "(Ctrl+Q try $try: still open)" >&2
   done
-  if kill -0 $pid 2> /dev/null; then echo "FAIL: the app did not close on Ctrl+Q"; kill -9 $pid; exit 1; fi
+  if kill -0 $pid 2> /dev/null; then
+    echo "FAIL: the app did not close on Ctrl+Q"
+    kill -TERM $pid; sleep 3; kill -9 $pid 2> /dev/null; cat "$tmp/out.txt"  # what it says when stopped by SIGTERM
+    exit 1
+  fi
   wait $pid
   echo "exit $?" >> "$tmp/out.txt"
 ' _ "$bin" "$tmp"
