@@ -22,6 +22,7 @@ class EvalCommand : public Command {
                       ->check(CLI::Range(1, 10000000));
     sub_->add_option("--seed", seed_, "seed of the trials' starts and random streams")
         ->check(CLI::NonNegativeNumber);
+    sub_->add_option("--starts", starts_, "start distribution of the random trials: paper (default) | any | tight");
     sub_->add_option("--state-noise", noise_, "σ of Gaussian noise on every controller input")
         ->check(CLI::Range(0.0, 10.0));
     sub_->add_option("--action-random", action_random_,
@@ -41,6 +42,7 @@ class EvalCommand : public Command {
     opt.state_noise = noise_;
     opt.action_random = action_random_;
     opt.trials = trials_;
+    opt.distribution = parse_start_distribution(starts_);
     std::vector<std::string> names;
     if (!presets_.empty()) {
       for (const auto& p : load_presets(presets_, config.task)) {
@@ -75,7 +77,7 @@ class EvalCommand : public Command {
   }
 
  private:
-  std::string policy_, model_, presets_, pose_;
+  std::string policy_, model_, presets_, pose_, starts_ = "paper";
   int trials_ = 1000;
   unsigned long long seed_ = 1;
   double noise_ = 0, action_random_ = 0;

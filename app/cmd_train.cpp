@@ -142,6 +142,7 @@ class TrainCommand : public Command {
       EvalOptions opt;
       opt.trials = tc.select_trials;
       opt.seed = uint64_t(tc.select_seed);
+      opt.distribution = parse_start_distribution(tc.starts, "train.starts");
       const EvalResult r = evaluate(config.task, policy, opt);
       const bool better = r.success_rate > best_rate;
       if (better) {

@@ -11,6 +11,7 @@ add_library(rodcarry_core STATIC
   placement.cpp
   presets.cpp
   scripted.cpp
+  starts.cpp
   vec_env.cpp
   world.cpp
 )

@@ -1,3 +1,4 @@
+#include "core/starts.h"
 #include "core/bench.h"
 
 #include <box2d/box2d.h>
@@ -39,7 +40,7 @@ double time_raw(const TaskConfig& task, Rng& rng, double seconds) {
   long steps = 0;
   double elapsed = 0;
   while (elapsed < seconds) {
-    World world(task, Env::random_start(task, rng));
+    World world(task, draw_start(task, StartDistribution::Paper, rng));
     b2World& w = world.box2d();
     for (b2Body* b = w.GetBodyList(); b; b = b->GetNext())
       if (b->GetType() == b2_dynamicBody)

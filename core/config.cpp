@@ -114,6 +114,10 @@ std::vector<Field> schema(Config& c) {
       num("train.average_over", &r.average_over, 0, 1e11,
           "the saved model is an exponential moving average of the online network's weights over about this many "
           "interactions (0: the online network itself)"),
+      str("train.starts", &r.starts, {"paper", "any", "tight"},
+          "start distribution of training episodes and validation runs (docs/design.md, Starts)"),
+      num("train.paper_starts", &r.paper_starts, 0.0, 1.0,
+          "share of training episodes drawn from the paper distribution instead of train.starts"),
       num("train.door_starts", &r.door_starts, 0.0, 1.0,
           "share of training episodes whose start is drawn near the south wall (the door side) instead of uniformly"),
       num("train.door_start_depth", &r.door_start_depth, 0.5, 40.0,

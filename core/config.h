@@ -65,6 +65,8 @@ struct TrainConfig {
   int demo_envs = 4;                 // envs driven by the scripted controller (demonstrations)
   int64_t demo_steps = 500000;       // interactions during which those envs demonstrate
   int64_t average_over = 250000;     // interactions the saved model's weight average spans (0: off)
+  std::string starts = "paper";      // start distribution of training and validation: paper | any | tight
+  double paper_starts = 0;           // share of training episodes drawn from the paper distribution instead
   double door_starts = 0.5;          // share of training episodes started near the south wall
   double door_start_depth = 3.0;     // those starts: rod centre within this distance of the south wall (m)
   int64_t checkpoint_every = 1000000;  // interactions between checkpoints

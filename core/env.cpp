@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/starts.h"
 
 namespace rodcarry {
 
@@ -38,32 +39,14 @@ Obs observation(const WorldState& s, int self) {
 
 Env::Env(const TaskConfig& task, bool record_trajectory) : task_(task), record_(record_trajectory) {
   Rng rng(0);
-  begin(random_start(task_, rng));
+  begin(draw_start(task_, StartDistribution::Paper, rng));
 }
 
 Env::~Env() = default;
 
-InitialCondition Env::random_start(const TaskConfig& task, Rng& rng) {
-  return random_start_near_door(task, rng, 2 * task.room_half_size);
-}
-
-InitialCondition Env::random_start_near_door(const TaskConfig& task, Rng& rng, double depth) {
-  // Uniform over (x_s, y_s, φ) subject to both discs having the clearance: draw
-  // the rod centre where a disc could be at all, keep the draw if both fit.
-  const double lim = task.room_half_size - task.robot_radius - task.start_clearance;
-  const double y_max = std::min(lim, -task.room_half_size + depth);
-  for (;;) {
-    const double x = rng.uniform(-lim, lim), y = rng.uniform(-lim, y_max);
-    const double phi = rng.uniform(-kPi, kPi);
-    const int side = rng.uniform() < 0.5 ? 1 : -1;
-    InitialCondition ic = perpendicular_start(x, y, phi, side);
-    if (!check_start(task, ic)) return ic;
-  }
-}
-
 std::array<Obs, 2> Env::reset(uint64_t seed) {
   Rng rng(seed, 0x5eed);
-  begin(random_start(task_, rng));
+  begin(draw_start(task_, StartDistribution::Paper, rng));
   return observe();
 }
 

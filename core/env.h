@@ -47,7 +47,7 @@ class Env {
   explicit Env(const TaskConfig& task, bool record_trajectory = true);
   ~Env();
 
-  // A random start (SPEC §1) drawn from `seed`.
+  // A random start of the paper distribution (core/starts.h) drawn from `seed`.
   std::array<Obs, 2> reset(uint64_t seed);
   // A given start; throws InputError (and leaves the env as it was) if invalid.
   std::array<Obs, 2> reset(const InitialCondition& start);
@@ -74,11 +74,6 @@ class Env {
   // Both robot discs wholly south of the doorway's outer face.
   static bool is_out(const TaskConfig& task, const WorldState& s);
 
-  // A uniformly random valid start from `rng` (rejection sampling).
-  static InitialCondition random_start(const TaskConfig& task, Rng& rng);
-  // The same, with the rod centre drawn within `depth` of the south wall's
-  // inner face (a training curriculum; evaluation always uses random_start).
-  static InitialCondition random_start_near_door(const TaskConfig& task, Rng& rng, double depth);
 
  private:
   void begin(const InitialCondition& start);

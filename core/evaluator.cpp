@@ -1,3 +1,4 @@
+#include "core/starts.h"
 #include "core/evaluator.h"
 
 #include <nlohmann/json.hpp>
@@ -14,9 +15,9 @@ void RandomPolicy::act(const float*, int n, Rng* rngs, Decision* out) {
   for (int e = 0; e < n; ++e) out[e].actions = {rngs[e].below(kActions), rngs[e].below(kActions)};
 }
 
-InitialCondition trial_start(const TaskConfig& task, uint64_t seed, int trial) {
+InitialCondition trial_start(const TaskConfig& task, uint64_t seed, int trial, StartDistribution dist) {
   Rng rng(seed, 0x7a1a1000ULL + uint64_t(trial));
-  return Env::random_start(task, rng);
+  return draw_start(task, dist, rng);
 }
 
 namespace {
@@ -47,7 +48,7 @@ void run_worker(const TaskConfig& task, Policy& policy, const EvalOptions& opt,
       return;
     }
     const InitialCondition ic = opt.starts.empty()
-                                    ? trial_start(task, opt.seed, s.trial)
+                                    ? trial_start(task, opt.seed, s.trial, opt.distribution)
                                     : opt.starts[size_t(s.trial) % opt.starts.size()];
     s.env->reset(ic);
     s.policy_rng.reseed(opt.seed, 0xA000000ULL + uint64_t(s.trial));

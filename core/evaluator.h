@@ -13,6 +13,7 @@
 #include "core/config.h"
 #include "core/env.h"
 #include "core/rng.h"
+#include "core/starts.h"
 
 namespace rodcarry {
 
@@ -50,6 +51,7 @@ struct EvalOptions {
   uint64_t seed = 1;
   double state_noise = 0;     // σ of Gaussian noise on every controller input
   double action_random = 0;   // probability that a controller acts at random
+  StartDistribution distribution = StartDistribution::Paper;  // of the random starts
   std::vector<InitialCondition> starts;  // when non-empty, trial i starts from starts[i % size]
   std::vector<std::string> start_names;  // names for the per-trial report (presets)
   int threads = 0;            // 0: every core
@@ -80,8 +82,10 @@ struct EvalResult {
   double seconds = 0;
 };
 
-// The start of trial i for a seed: a uniform random start (SPEC §1).
-InitialCondition trial_start(const TaskConfig& task, uint64_t seed, int trial);
+// The start of trial i for a seed, drawn from a start distribution: it
+// depends only on (seed, i, distribution).
+InitialCondition trial_start(const TaskConfig& task, uint64_t seed, int trial,
+                             StartDistribution dist = StartDistribution::Paper);
 
 EvalResult evaluate(const TaskConfig& task, const Policy& policy, const EvalOptions& options);
 

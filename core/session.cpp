@@ -1,3 +1,4 @@
+#include "core/starts.h"
 #include "core/session.h"
 
 #include <algorithm>
@@ -53,7 +54,7 @@ void Session::start() {
   quit_ = false;
   if (policy_) {
     Rng rng(watch_seed_++, 0);
-    begin_watch(Env::random_start(config_.task, rng), false);
+    begin_watch(draw_start(config_.task, StartDistribution::Any, rng), false);
   }
   publish(true);
   thread_ = std::thread([this] { loop(); });
@@ -139,7 +140,7 @@ void Session::apply(PendingCommands& c) {
       state_.interactions = state_.episodes = 0;
       if (policy_) {
         Rng rng(watch_seed_++, 0);
-        begin_watch(Env::random_start(config_.task, rng), false);
+        begin_watch(draw_start(config_.task, StartDistribution::Any, rng), false);
       } else {
         state_.activity = Activity::Idle;
       }
@@ -149,7 +150,7 @@ void Session::apply(PendingCommands& c) {
       if (trainer_) throw InputError("stop the training run before loading a model");
       load_model(*c.load_model);
       Rng rng(watch_seed_++, 0);
-      begin_watch(Env::random_start(config_.task, rng), false);
+      begin_watch(draw_start(config_.task, StartDistribution::Any, rng), false);
     }
     if (c.start_training) {
       if (trainer_) throw InputError("a training run is already going; stop it first");
@@ -188,7 +189,7 @@ void Session::apply(PendingCommands& c) {
       } else if (policy_) {
         if (!watch_ || watch_->done()) {
           Rng rng(watch_seed_++, 0);
-          begin_watch(Env::random_start(config_.task, rng), false);
+          begin_watch(draw_start(config_.task, StartDistribution::Any, rng), false);
         }
         state_.activity = Activity::Watching;
         state_.status = "watching the greedy policy";
@@ -276,7 +277,7 @@ void Session::stop_training() {
   state_.has_trainer = false;
   state_.status = "training stopped; model saved in " + state_.run_dir + "/final";
   Rng rng(watch_seed_++, 0);
-  begin_watch(Env::random_start(config_.task, rng), false);
+  begin_watch(draw_start(config_.task, StartDistribution::Any, rng), false);
 }
 
 void Session::train_step() {
@@ -410,7 +411,7 @@ void Session::watch_step() {
                       " after " + std::to_string(state_.recorded.back()->steps) + " steps";
     } else {
       Rng rng(watch_seed_++, 0);
-      begin_watch(Env::random_start(config_.task, rng), false);
+      begin_watch(draw_start(config_.task, StartDistribution::Any, rng), false);
     }
   }
   dirty_ = true;

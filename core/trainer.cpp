@@ -14,6 +14,7 @@
 #include "core/checkpoint.h"
 #include "core/error.h"
 #include "core/shaping.h"
+#include "core/starts.h"
 
 namespace rodcarry {
 
@@ -89,13 +90,19 @@ Trainer::Trainer(const Config& config, uint64_t seed) : cfg_(config), seed_(seed
 }
 
 VecEnv::StartSampler Trainer::start_sampler() const {
-  // Uniform starts unless train.door_starts asks for a share near the door
-  // (nullptr keeps the env's random streams exactly as without the option).
-  const double share = cfg_.train.door_starts, depth = cfg_.train.door_start_depth;
-  if (share <= 0) return nullptr;
+  // train.starts, with a share of paper starts (train.paper_starts) and a
+  // share near the door (train.door_starts). Plain paper starts return
+  // nullptr, which keeps the env's random streams exactly as without options.
+  const TrainConfig& t = cfg_.train;
+  const StartDistribution main = parse_start_distribution(t.starts, "train.starts");
+  const double paper = t.paper_starts, door = t.door_starts, depth = t.door_start_depth;
+  if (main == StartDistribution::Paper && door <= 0) return nullptr;
   const TaskConfig task = cfg_.task;
-  return [task, share, depth](Rng& rng, int) {
-    return rng.uniform() < share ? Env::random_start_near_door(task, rng, depth) : Env::random_start(task, rng);
+  return [task, main, paper, door, depth](Rng& rng, int) {
+    StartDistribution d = main;
+    if (paper > 0 && rng.uniform() < paper) d = StartDistribution::Paper;
+    const bool near_door = door > 0 && rng.uniform() < door;
+    return near_door ? draw_start(task, d, rng, depth) : draw_start(task, d, rng);
   };
 }
 

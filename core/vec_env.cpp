@@ -1,3 +1,4 @@
+#include "core/starts.h"
 #include "core/vec_env.h"
 
 #include <algorithm>
@@ -29,7 +30,7 @@ void VecEnv::write_obs(std::vector<float>& dst, int e, const std::array<Obs, 2>&
 
 void VecEnv::reset_env(int e) {
   const InitialCondition ic =
-      sampler_ ? sampler_(rngs_[e], e) : Env::random_start(task_, rngs_[e]);
+      sampler_ ? sampler_(rngs_[e], e) : draw_start(task_, StartDistribution::Paper, rngs_[e]);
   write_obs(obs_, e, envs_[e]->reset(ic));
 }
 

@@ -9,6 +9,7 @@ add_executable(rodcarry_tests
   test_vec_env.cpp
   test_world.cpp
   test_evaluator.cpp
+  test_starts.cpp
 )
 target_link_libraries(rodcarry_tests PRIVATE rodcarry_core GTest::gtest_main)
 target_compile_definitions(rodcarry_tests PRIVATE RODCARRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

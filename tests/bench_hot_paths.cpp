@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 #include <box2d/box2d.h>
 
+#include "core/starts.h"
 #include "core/dqn.h"
 #include "core/env.h"
 #include "core/vec_env.h"
@@ -27,7 +28,7 @@ BENCHMARK(BM_EnvStep);
 static void BM_RawSubsteps(benchmark::State& state) {
   TaskConfig t;
   Rng rng(2);
-  World w(t, Env::random_start(t, rng));
+  World w(t, draw_start(t, StartDistribution::Paper, rng));
   const float dt = float(t.control_period / t.substeps);
   for (auto _ : state)
     for (int k = 0; k < t.substeps; ++k) w.box2d().Step(dt, t.velocity_iterations, t.position_iterations);

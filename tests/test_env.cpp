@@ -5,6 +5,7 @@
 
 #include "core/env.h"
 #include "core/error.h"
+#include "core/starts.h"
 
 using namespace rodcarry;
 
@@ -72,7 +73,7 @@ TEST(Env, RandomStartsAreValidPerpendicularAndSpread) {
   double xmin = 9, xmax = -9, ymin = 9, ymax = -9;
   int sides[2] = {0, 0};
   for (int i = 0; i < 2000; ++i) {
-    InitialCondition ic = Env::random_start(t, rng);
+    InitialCondition ic = draw_start(t, StartDistribution::Paper, rng);
     ASSERT_FALSE(check_start(t, ic));
     EXPECT_DOUBLE_EQ(ic.theta1, ic.theta2);
     const double d = wrap_angle(ic.theta1 - ic.phi);
@@ -94,7 +95,7 @@ TEST(Env, NearDoorStartsStayInTheSouthBandAndAreValid) {
   Rng rng(5);
   double ymin = 9, ymax = -9, xmin = 9, xmax = -9;
   for (int i = 0; i < 2000; ++i) {
-    InitialCondition ic = Env::random_start_near_door(t, rng, 3.0);
+    InitialCondition ic = draw_start(t, StartDistribution::Paper, rng, 3.0);
     ASSERT_FALSE(check_start(t, ic));
     ASSERT_LE(ic.y, -t.room_half_size + 3.0);
     ymin = std::min(ymin, ic.y), ymax = std::max(ymax, ic.y);
@@ -107,7 +108,7 @@ TEST(Env, NearDoorStartsStayInTheSouthBandAndAreValid) {
   // The full depth is the uniform start, draw for draw.
   Rng a(11), b(11);
   for (int i = 0; i < 50; ++i) {
-    InitialCondition u = Env::random_start(t, a), v = Env::random_start_near_door(t, b, 2 * t.room_half_size);
+    InitialCondition u = draw_start(t, StartDistribution::Paper, a), v = draw_start(t, StartDistribution::Paper, b, 2 * t.room_half_size);
     ASSERT_EQ(u.x, v.x);
     ASSERT_EQ(u.y, v.y);
     ASSERT_EQ(u.phi, v.phi);
