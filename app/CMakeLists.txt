@@ -10,4 +10,4 @@ add_executable(rodcarry
   cmd_train.cpp
 )
 target_include_directories(rodcarry PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(rodcarry PRIVATE rodcarry_learn rodcarry_ui CLI11::CLI11 nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_link_libraries(rodcarry PRIVATE rodcarry_learn rodcarry_ui ${TORCH_LIBRARIES} CLI11::CLI11 nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})

@@ -12,10 +12,11 @@
 #include <thread>
 
 #include "app/gui_common.h"
-#include "core/bench.h"
-#include "core/presets.h"
-#include "core/session.h"
-#include "core/trainer.h"
+#include "core/sim/bench.h"
+#include "core/sim/presets.h"
+#include "core/learn/session.h"
+#include "core/learn/snapshot.h"
+#include "core/learn/trainer.h"
 
 namespace rodcarry {
 namespace {
@@ -25,9 +26,9 @@ class BenchCommand : public Command {
   explicit BenchCommand(CLI::App& app)
       : Command(app.add_subcommand("bench", "measure simulation and learning throughput")) {
     sub_->add_option("what", what_, "env | learner | gui")->required()->check(CLI::IsMember({"env", "learner", "gui"}));
-    sub_->add_option("--algo", algo_, "learner to measure (bench learner)")
-        ->check(CLI::IsMember({"homogeneous", "heterogeneous", "centralized"}));
-    sub_->add_option("--seconds", seconds_, "measuring time")->check(CLI::Range(0.1, 600.0));
+    sub_->add_option("--algo", algo_, "learner to measure (bench learner, bench gui)")
+        ->check(CLI::IsMember(names_vector<Algo>()));
+    sub_->add_option("--seconds", seconds_, "measuring time")->check(number_in(0.1, 600));
     sub_->add_flag("--json", json_, "print one JSON object");
     flags_.add_to(sub_);
   }
@@ -52,8 +53,8 @@ class BenchCommand : public Command {
   // A real training loop (default profile), timed after its memory holds
   // train.learning_starts transitions so that every step includes learning.
   int learner(Config config) {
-    config.train.algo = algo_;
-    config.train.steps = int64_t(1) << 40;
+    config.train.algo = parse_or_throw<Algo>(algo_, "--algo");
+    config.train.steps = int64_t(1) << 36;
     Trainer trainer(config, 1);
     while (trainer.memories()[0]->size() < std::max<int64_t>(config.train.learning_starts, config.train.batch))
       trainer.step();
@@ -102,11 +103,11 @@ class BenchCommand : public Command {
       Session session(config, so);
       session.load_model(asset_path("models/homogeneous"));
       session.start();
-      const std::string algo = algo_;
+      const Algo algo = parse_or_throw<Algo>(algo_, "--algo");
       session.command([&](PendingCommands& c) { c.start_training = algo; });
       // Past the replay warm-up, so that every step learns.
       for (auto s = session.snapshot(); s->interactions < 2 * config.train.learning_starts; s = session.snapshot()) {
-        if (s->status.rfind("error", 0) == 0) throw std::runtime_error("bench gui: " + s->status);
+        if (s->error) throw std::runtime_error("bench gui: " + s->error.message);
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
       const int64_t i0 = session.snapshot()->interactions;
@@ -132,6 +133,8 @@ class BenchCommand : public Command {
     const double plain2 = measure(false, nullptr);
     const double plain = 0.5 * (plain1 + plain2);
     fs::remove_all(tmp);
+    // What one publish costs (a Snapshot copy) with a short and a long history.
+    const double publish_10k = publish_us(10000), publish_500k = publish_us(500000);
     nlohmann::ordered_json j;
     j["algo"] = algo_;
     j["train_steps_per_s_headless"] = plain;
@@ -144,6 +147,9 @@ class BenchCommand : public Command {
     j["frame_ms_p95"] = stats.p95;
     j["frame_ms_max"] = stats.max;
     j["size"] = "1280x800";
+    j["publish_us_10k_episodes"] = publish_10k;
+    j["publish_us_500k_episodes"] = publish_500k;
+    j["publish_ratio"] = publish_500k / publish_10k;
     if (json_) {
       std::cout << j.dump() << "\n";
     } else {
@@ -152,8 +158,34 @@ class BenchCommand : public Command {
       std::printf("  env steps/s, UI drawing at 60/s: %.0f (ratio %.2f, target >= 0.80)\n", with_ui, with_ui / plain);
       std::printf("  UI frame time ms: mean %.2f  p50 %.2f  p95 %.2f  max %.2f over %d frames (target p95 <= 33)\n",
                   stats.mean, stats.p50, stats.p95, stats.max, stats.frames);
+      std::printf("  one snapshot publish: %.1f us with 10 k episodes of history, %.1f us with 500 k (ratio %.2f, target <= 2)\n",
+                  publish_10k, publish_500k, publish_500k / publish_10k);
     }
     return 0;
+  }
+
+  // Microseconds per Snapshot copy (what the learner does at every publish),
+  // with `episodes` points of synthetic history, a 500-step live episode and
+  // 8 recorded ones.
+  static double publish_us(size_t episodes) {
+    Snapshot s;
+    for (size_t i = 0; i < episodes; ++i)
+      s.history.push({int64_t(i) * 160, float(i % 97), 0.5f, 0.01f, 0.05f, 3.0f});
+    EpisodeRecord live;
+    live.frames.assign(501, Frame{});
+    live.max_q.assign(500, {1.f, 2.f});
+    live.action_q.assign(500 * 8, 1.f);
+    s.live = live;
+    for (int k = 0; k < 8; ++k) s.recorded.push_back(std::make_shared<const EpisodeRecord>(live));
+    const int reps = 2000;
+    const auto t0 = std::chrono::steady_clock::now();
+    size_t sink = 0;
+    for (int r = 0; r < reps; ++r) {
+      auto copy = std::make_shared<Snapshot>(s);
+      sink += copy->history.size();
+    }
+    const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / reps;
+    return sink > 0 ? us : 0.0;
   }
 
   std::string algo_ = "homogeneous";

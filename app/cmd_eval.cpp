@@ -2,10 +2,13 @@
 #include <cstdio>
 #include <iostream>
 
+#include <nlohmann/json.hpp>
+
 #include "app/commands.h"
-#include "core/error.h"
-#include "core/evaluator.h"
-#include "core/presets.h"
+#include "core/learn/model_file.h"
+#include "core/sim/error.h"
+#include "core/sim/evaluator.h"
+#include "core/sim/presets.h"
 
 namespace rodcarry {
 namespace {
@@ -16,20 +19,16 @@ class EvalCommand : public Command {
       : Command(app.add_subcommand("eval", "evaluate a policy over seeded random starts or presets")) {
     auto* policy = sub_->add_option("--policy", policy_, "built-in policy: random")
                        ->check(CLI::IsMember({"random"}));
-    auto* model = sub_->add_option("--model", model_, "a run directory (its final model) or a model directory");
+    auto* model = sub_->add_option("--model", model_, "a run directory (its final model) or a model directory")
+                      ->check(non_empty());
     policy->excludes(model);
     trials_opt_ = sub_->add_option("--trials", trials_, "number of trials (default 1000; 1 with --pose)")
-                      ->check(CLI::Range(1, 10000000));
-    sub_->add_option("--seed", seed_, "seed of the trials' starts and random streams")
-        ->check(CLI::NonNegativeNumber);
-    sub_->add_option("--starts", starts_, "start distribution of the random trials: paper (default) | any | tight");
-    sub_->add_option("--state-noise", noise_, "σ of Gaussian noise on every controller input")
-        ->check(CLI::Range(0.0, 10.0));
-    sub_->add_option("--action-random", action_random_,
-                     "probability that a controller takes a uniformly random action")
-        ->check(CLI::Range(0.0, 1.0));
-    auto* presets = sub_->add_option("--presets", presets_, "run every start of a presets file");
-    auto* pose = sub_->add_option("--pose", pose_, "start x,y,phi[,th1,th2] (rod centre, rod angle, headings)");
+                      ->check(integer_in(1, 10000000));
+    sub_->add_option("--seed", seed_, "seed of the trials' starts and random streams")->check(seed_value());
+    run_flags_.add_to(sub_);
+    auto* presets = sub_->add_option("--presets", presets_, "run every start of a presets file")->check(non_empty());
+    auto* pose = sub_->add_option("--pose", pose_, "start x,y,phi[,th1,th2] (rod centre, rod angle, headings)")
+                     ->check(non_empty());
     presets->excludes(pose);
     sub_->add_flag("--json", json_, "print one JSON object");
     flags_.add_to(sub_);
@@ -39,10 +38,8 @@ class EvalCommand : public Command {
     const Config config = flags_.resolve();
     EvalOptions opt;
     opt.seed = seed_;
-    opt.state_noise = noise_;
-    opt.action_random = action_random_;
     opt.trials = trials_;
-    opt.distribution = parse_start_distribution(starts_);
+    run_flags_.apply(opt);
     std::vector<std::string> names;
     if (!presets_.empty()) {
       for (const auto& p : load_presets(presets_, config.task)) {
@@ -56,13 +53,25 @@ class EvalCommand : public Command {
       if (trials_opt_->count() == 0) opt.trials = 1;
     }
     const std::unique_ptr<Policy> policy = make_policy(model_, policy_, config.task);
+    opt.stop = &stop_requested();
     const EvalResult r = evaluate(config.task, *policy, opt);
+    if (r.stopped) {
+      std::fprintf(stderr, "rodcarry: eval interrupted before its trials ended; no result\n");
+      return 130;
+    }
     if (json_) {
-      std::cout << eval_json(r, names) << "\n";
+      auto j = nlohmann::ordered_json::parse(eval_json(r, names));
+      // What it ran with: the model, the starts and the perturbations.
+      j["model"] = model_.empty() ? "random" : resolve_model_dir(model_);
+      j["starts"] = presets_.empty() && pose_.empty() ? name_of(opt.distribution) : presets_.empty() ? "pose" : "presets";
+      j["state_noise"] = opt.state_noise;
+      j["action_random"] = opt.action_random;
+      std::cout << j.dump() << "\n";
       return 0;
     }
-    std::printf("%s policy, %d trials (seed %llu): success rate %.3f (success %d, wall %d, timeout %d)\n",
-                policy->name().c_str(), r.trials, (unsigned long long)r.seed, r.success_rate, r.success,
+    std::printf("%s policy, %d trials (seed %llu, %s starts): success rate %.3f (success %d, wall %d, timeout %d)\n",
+                policy->name().c_str(), r.trials, (unsigned long long)r.seed,
+                presets_.empty() && pose_.empty() ? name_of(opt.distribution) : "given", r.success_rate, r.success,
                 r.wall, r.timeout);
     if (r.mean_steps_success) std::printf("mean steps to success: %.1f\n", *r.mean_steps_success);
     if (r.delta_q_mean) std::printf("delta Q: %.2f ± %.2f\n", *r.delta_q_mean, *r.delta_q_std);
@@ -77,12 +86,12 @@ class EvalCommand : public Command {
   }
 
  private:
-  std::string policy_, model_, presets_, pose_, starts_ = "paper";
+  std::string policy_, model_, presets_, pose_;
   int trials_ = 1000;
   unsigned long long seed_ = 1;
-  double noise_ = 0, action_random_ = 0;
   bool json_ = false;
   CLI::Option* trials_opt_ = nullptr;
+  RunFlags run_flags_;
   ConfigFlags flags_;
 };
 

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -14,20 +13,15 @@
 
 #include "app/commands.h"
 #include "app/gui_common.h"
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/presets.h"
-#include "core/session.h"
+#include "core/learn/session.h"
+#include "core/sim/error.h"
+#include "core/sim/files.h"
+#include "core/sim/presets.h"
 #include "ui/app.h"
 #include "ui/offscreen.h"
 #include "ui/window.h"
 
 namespace rodcarry {
-
-namespace {
-std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop = true; }
-}  // namespace
 
 FrameStats frame_stats(std::vector<double> ms) {
   FrameStats f;
@@ -69,26 +63,31 @@ namespace {
 class GuiCommand : public Command {
  public:
   explicit GuiCommand(CLI::App& app) : Command(app.add_subcommand("gui", "the desktop app (the default command)")) {
-    sub_->add_option("--model", model_, "model or run directory to load at start (default: the shipped homogeneous model)");
+    sub_->add_option("--model", model_, "model or run directory to load at start (default: the shipped homogeneous model)")
+        ->check(non_empty());
     sub_->add_flag("--headless", headless_, "draw off-screen (OSMesa) instead of in a window");
-    sub_->add_option("--frames", frames_, "frames to draw with --headless")->check(CLI::Range(1, 1000000));
-    sub_->add_option("--screenshot", screenshot_, "PNG of the last frame (--headless)");
-    sub_->add_option("--size", size_, "window or image size WxH");
-    sub_->add_option("--train", train_, "start training this algorithm at launch (--headless default: homogeneous)")
+    sub_->add_option("--frames", frames_, "frames to draw with --headless")->check(integer_in(1, 1000000));
+    sub_->add_option("--screenshot", screenshot_, "PNG of the last frame (--headless)")->check(non_empty());
+    sub_->add_option("--size", size_, "window or image size WxH (default: fits the screen; 1280x800 headless)")
+        ->check(non_empty());
+    sub_->add_option("--train", train_, "start training this algorithm at launch (default: none)")
         ->check(CLI::IsMember({"homogeneous", "heterogeneous", "centralized", "none"}));
-    sub_->add_option("--out", out_, "directory of the training run (default runs/gui__<algo>__<time>)");
-    sub_->add_option("--pose", pose_, "open in placement mode at x,y,phi[,th1,th2] (may be invalid: it is shown so)");
-    sub_->add_option("--fps", fps_, "frame rate cap of the headless loop (0: none)")->check(CLI::Range(0.0, 1000.0));
-    sub_->add_option("--presets", presets_, "presets file for the one-click cases (default: the shipped 9)");
-    sub_->add_option("--seed", seed_, "seed of training and of the shown starts")->check(CLI::NonNegativeNumber);
+    sub_->add_option("--out", out_, "directory of the training run (default runs/gui__<algo>__<time>)")->check(non_empty());
+    sub_->add_option("--pose", pose_, "open in placement mode at x,y,phi[,th1,th2] (may be invalid: it is shown so)")
+        ->check(non_empty());
+    sub_->add_option("--fps", fps_, "frame rate cap of the headless loop (0: none)")->check(number_in(0, 1000));
+    sub_->add_option("--presets", presets_, "presets file for the one-click cases (default: the shipped 9)")
+        ->check(non_empty());
+    sub_->add_option("--seed", seed_, "seed of training and of the shown starts")->check(seed_value());
     flags_.add_to(sub_);
   }
 
   int run() override {
     namespace fs = std::filesystem;
-    int w = 1280, h = 800;
-    ui::parse_size(size_, w, h);
+    int w = 0, h = 0;  // the window fits the screen unless --size says otherwise
+    if (!size_.empty()) ui::parse_size(size_, w, h);
     if (headless_) {
+      if (size_.empty()) w = 1280, h = 800;
       if (w < 1280 || h < 720) throw InputError("--size " + size_ + ": the app needs at least 1280x720");
       if (!screenshot_.empty()) {
         if (screenshot_.size() < 4 || screenshot_.substr(screenshot_.size() - 4) != ".png")
@@ -104,13 +103,9 @@ class GuiCommand : public Command {
     single_threaded_blas();
     std::optional<InitialCondition> place;
     if (!pose_.empty()) place = parse_pose(pose_);  // shown even when invalid: that is the point
-    std::string train = train_;
-    if (train.empty()) train = headless_ && !place ? "homogeneous" : "none";
-    if (!out_.empty() && train != "none" && fs::exists(fs::path(out_) / "progress.csv"))
-      throw InputError("--out " + out_ + " already holds a run");
-    // From here on Ctrl-C / SIGTERM stop cleanly (and save a training run).
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
+    const std::optional<Algo> train =
+        train_.empty() || train_ == "none" ? std::nullopt : std::optional<Algo>(parse_or_throw<Algo>(train_, "--train"));
+    if (!out_.empty() && !train) throw InputError("--out " + out_ + " needs --train ALGO (the directory of its run)");
     SessionOptions so;
     so.seed = seed_;
     so.run_dir = out_;
@@ -120,17 +115,18 @@ class GuiCommand : public Command {
     ui::AppOptions ao;
     ao.presets_file = presets_.empty() ? asset_path("presets/cases.toml") : presets_;
     (void)load_presets(ao.presets_file, config.task);  // a broken file: exit 2 before anything starts
-    ao.default_algo = train == "none" ? "homogeneous" : train;
+    ao.default_algo = train.value_or(Algo::Homogeneous);
+    ao.model_dir = model;
     session.start();
-    if (train != "none") {
-      session.command([&](PendingCommands& c) { c.start_training = train; });
+    std::atomic<bool>& stop = stop_requested();
+    if (train) {
+      const Algo algo = *train;
+      session.command([&](PendingCommands& c) { c.start_training = algo; });
       // Until the run is set up (its replay memory is allocated), so the frames show training.
-      for (int i = 0; i < 2000 && !g_stop && !session.snapshot()->has_trainer &&
-                      session.snapshot()->status.rfind("error", 0) != 0;
-           ++i)
+      for (int i = 0; i < 2000 && !stop && !session.snapshot()->has_trainer && !session.snapshot()->error; ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
       const auto s = session.snapshot();
-      if (!s->has_trainer && !g_stop) throw InputError("training could not start: " + s->status);
+      if (!s->has_trainer && !stop) throw InputError("training could not start: " + s->error.message);
     }
 
     if (headless_) {
@@ -139,12 +135,13 @@ class GuiCommand : public Command {
       ui::App app(session, config, ao);
       if (place) app.enter_placement(*place);
       const int frames = frames_ > 0 ? frames_ : 120;
-      const HeadlessResult r = run_headless(app, renderer, frames, fps_, &g_stop);
+      const HeadlessResult r = run_headless(app, renderer, frames, fps_, &stop);
       const auto snap = session.snapshot();
       std::printf("frames %d  frame time ms: mean %.2f  p50 %.2f  p95 %.2f  max %.2f  (%dx%d, OSMesa)\n", r.stats.frames,
                   r.stats.mean, r.stats.p50, r.stats.p95, r.stats.max, w, h);
-      std::printf("%s: %lld interactions, %lld episodes, %.0f env steps/s\n", activity_name(snap->activity),
-                  (long long)snap->interactions, (long long)snap->episodes, snap->steps_per_s);
+      std::string rate = snap->steps_per_s ? std::to_string(int(*snap->steps_per_s + 0.5)) + " env steps/s" : "no steps/s figure yet";
+      std::printf("%s: %lld interactions, %lld episodes, %s\n", activity_name(snap->activity),
+                  (long long)snap->interactions, (long long)snap->episodes, rate.c_str());
       if (!screenshot_.empty()) {
         ui::write_png(screenshot_, w, h, renderer.render([&] { app.frame(); }, true));
         std::printf("wrote %s (%dx%d)\n", screenshot_.c_str(), w, h);
@@ -155,15 +152,17 @@ class GuiCommand : public Command {
         std::unique_ptr<ui::App> app;
         r = ui::run_window(
             "rodcarry", w, h,
-            [&] {
+            [&](ui::WindowFrame& f) {
               if (!app) {
                 app = std::make_unique<ui::App>(session, config, ao);
                 if (place) app->enter_placement(*place);
               }
               app->frame();
+              if (app->wants_pixels())
+                f.on_pixels = [&](const std::vector<uint8_t>& rgba, int pw, int ph) { app->take_pixels(rgba, pw, ph); };
               return !app->quit_requested();
             },
-            g_stop);
+            stop);
       } catch (const std::runtime_error& e) {
         session.stop();
         std::fprintf(stderr, "rodcarry: %s\n", e.what());
@@ -183,7 +182,7 @@ class GuiCommand : public Command {
   }
 
  private:
-  std::string model_, screenshot_, size_ = "1280x800", train_, out_, pose_, presets_;
+  std::string model_, screenshot_, size_, train_, out_, pose_, presets_;
   bool headless_ = false;
   int frames_ = 0;
   double fps_ = 60;

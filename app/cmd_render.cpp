@@ -3,10 +3,10 @@
 #include <cstdio>
 
 #include "app/commands.h"
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/evaluator.h"
-#include "core/presets.h"
+#include "core/sim/files.h"
+#include "core/sim/error.h"
+#include "core/sim/evaluator.h"
+#include "core/sim/presets.h"
 #include "ui/offscreen.h"
 #include "ui/trajectory_figure.h"
 
@@ -17,19 +17,21 @@ class RenderCommand : public Command {
  public:
   explicit RenderCommand(CLI::App& app)
       : Command(app.add_subcommand("render", "run one episode and write its trajectory figure (PNG)")) {
-    auto* model = sub_->add_option("--model", model_, "a run directory (its final model) or a model directory");
+    auto* model = sub_->add_option("--model", model_, "a run directory (its final model) or a model directory")
+                      ->check(non_empty());
     auto* policy = sub_->add_option("--policy", policy_, "built-in policy: random")->check(CLI::IsMember({"random"}));
     model->excludes(policy);
-    auto* kase = sub_->add_option("--case", case_, "the K-th start (1-based) of the shipped presets")->check(CLI::PositiveNumber);
-    auto* pose = sub_->add_option("--pose", pose_, "start x,y,phi[,th1,th2]");
+    auto* kase = sub_->add_option("--case", case_, "the K-th start (1-based) of the shipped presets")->check(integer_in(1, 1000000));
+    auto* pose = sub_->add_option("--pose", pose_, "start x,y,phi[,th1,th2]")->check(non_empty());
     kase->excludes(pose);
     auto* all = sub_->add_flag("--all-cases", all_cases_, "every start of the presets file, as a grid");
     all->excludes(kase);
     all->excludes(pose);
-    sub_->add_option("--presets", presets_, "presets file for --case (default: the shipped cases)");
-    sub_->add_option("--out", out_, "PNG file to write")->required();
-    sub_->add_option("--size", size_, "image size WxH");
-    sub_->add_option("--seed", seed_, "seed of the random policy")->check(CLI::NonNegativeNumber);
+    sub_->add_option("--presets", presets_, "presets file for --case (default: the shipped cases)")->check(non_empty());
+    sub_->add_option("--out", out_, "PNG file to write")->required()->check(non_empty());
+    sub_->add_option("--size", size_, "image size WxH")->check(non_empty());
+    sub_->add_option("--seed", seed_, "seed of the random policy and of the perturbations")->check(seed_value());
+    run_flags_.add_to(sub_);
     flags_.add_to(sub_);
   }
 
@@ -62,6 +64,7 @@ class RenderCommand : public Command {
     opt.threads = 1;
     opt.starts = {start};
     opt.keep_trajectories = true;
+    run_flags_.apply(opt);
     const EvalResult r = evaluate(config.task, *policy, opt);
     const TrialResult& trial = r.per_trial.front();
     const std::string title = policy->name() + " policy, " + where + ": " + ui::trial_summary(trial, policy->has_q() && policy->controllers() == 2);
@@ -83,6 +86,7 @@ class RenderCommand : public Command {
     opt.seed = seed_;
     for (const auto& p : presets) opt.starts.push_back(p.start);
     opt.keep_trajectories = true;
+    run_flags_.apply(opt);
     const EvalResult r = evaluate(config.task, *policy, opt);
     std::vector<ui::GridCell> cells;
     const bool q = policy->has_q() && policy->controllers() == 2;
@@ -100,6 +104,7 @@ class RenderCommand : public Command {
   bool all_cases_ = false;
   int case_ = 0;
   unsigned long long seed_ = 1;
+  RunFlags run_flags_;
   ConfigFlags flags_;
 };
 

@@ -20,11 +20,12 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
-#include "core/atomic_file.h"
-#include "core/checkpoint.h"
-#include "core/error.h"
-#include "core/model_policy.h"
-#include "core/presets.h"
+#include "core/sim/files.h"
+#include "core/learn/model_file.h"
+#include "core/sim/error.h"
+#include "core/learn/model_policy.h"
+#include "core/learn/run.h"
+#include "core/sim/presets.h"
 #include "ui/offscreen.h"
 #include "ui/plot.h"
 #include "ui/scene_view.h"
@@ -144,21 +145,15 @@ class Reproduce {
     for (int a = 0; a < 3; ++a) {
       const fs::path run = fs::path(out_) / "runs" / kAlgos[a];
       const double t0 = now_s();
-      std::string cmd;
-      if (fs::exists(run / "final" / "model.json") && fs::exists(run / "final" / "trainer.json")) {
-        std::ifstream in(run / "final" / "trainer.json");
-        const auto j = nlohmann::json::parse(in);
-        if (j.at("interactions").get<int64_t>() >= def.train.steps) {
-          std::printf("[train] %s: complete in %s\n", kAlgos[a], run.c_str());
-          continue;
-        }
-      }
-      if (fs::exists(run / "progress.csv")) cmd = "'" + self_ + "' train --resume '" + run.string() + "'";
-      else cmd = "'" + self_ + "' train --algo " + kAlgos[a] + " --seed 1 --out '" + run.string() + "'";
-      std::printf("[train] %s: %s\n", kAlgos[a], cmd.c_str());
+      Config config;
+      config.train.algo = Algo(a);
+      RunSetup setup;
+      setup.dir = run.string();
+      setup.stop = &stop_requested();
+      setup.say = [](const std::string& text) { std::printf("[train] %s\n", text.c_str()); };
+      std::printf("[train] %s in %s\n", kAlgos[a], run.c_str());
       std::fflush(stdout);
-      const int rc = std::system(cmd.c_str());
-      if (rc != 0) throw std::runtime_error("training " + std::string(kAlgos[a]) + " failed (status " + std::to_string(rc) + ")");
+      if (!train_run(config, 1, setup)) throw InputError("reproduce: interrupted; rerun the same command to continue");
       timings_.push_back({std::string("training ") + kAlgos[a], now_s() - t0});
     }
   }

@@ -1,15 +1,77 @@
 #include "app/commands.h"
 
 #include <dlfcn.h>
+#include <torch/torch.h>
 
-#include "core/error.h"
-#include "core/model_policy.h"
-#include "core/presets.h"
+#include <csignal>
+
+#include "core/learn/model_policy.h"
+#include "core/sim/error.h"
+#include "core/sim/parse.h"
+#include "core/sim/presets.h"
 
 namespace rodcarry {
 
+std::atomic<bool>& stop_requested() {
+  static std::atomic<bool> flag{false};
+  return flag;
+}
+
+namespace {
+void on_signal(int) { stop_requested() = true; }
+
+std::string range_text(double lo, double hi) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "[%g, %g]", lo, hi);
+  return buf;
+}
+}  // namespace
+
+void install_signal_handlers() {
+  struct sigaction sa = {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);  // also undoes the SIG_IGN a background job starts with
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+CLI::Validator number_in(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        const auto v = parse_double(text);
+        if (!v || *v < lo || *v > hi) return "'" + text + "' is not a number in " + range_text(lo, hi);
+        return "";
+      },
+      "NUMBER in " + range_text(lo, hi));
+}
+
+CLI::Validator integer_in(long long lo, long long hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        const auto v = parse_integer<long long>(text);
+        if (!v || *v < lo || *v > hi)
+          return "'" + text + "' is not an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+        return "";
+      },
+      "INT in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+CLI::Validator seed_value() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        if (!parse_integer<unsigned long long>(text)) return "'" + text + "' is not an integer in [0, 18446744073709551615]";
+        return "";
+      },
+      "SEED");
+}
+
+CLI::Validator non_empty() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string { return text.empty() ? "an empty value is not accepted" : ""; }, "");
+}
+
 void ConfigFlags::add_to(CLI::App* sub) {
-  sub->add_option("--config", file, "TOML config file (every key: docs/config.md)");
+  sub->add_option("--config", file, "TOML config file (every key: docs/config.md)")->check(non_empty());
   sub->add_option("--set", sets, "override one config key, key=value (repeatable)");
 }
 
@@ -18,6 +80,21 @@ Config ConfigFlags::resolve() const {
   for (const auto& s : sets) apply_override(c, s);
   validate(c);
   return c;
+}
+
+void RunFlags::add_to(CLI::App* sub) {
+  sub->add_option("--starts", starts, "start distribution of random starts: paper (default) | any | tight")
+      ->check(non_empty());
+  sub->add_option("--state-noise", state_noise, "σ of Gaussian noise on every controller input")
+      ->check(number_in(0, 10));
+  sub->add_option("--action-random", action_random, "probability that a controller takes a uniformly random action")
+      ->check(number_in(0, 1));
+}
+
+void RunFlags::apply(EvalOptions& options) const {
+  options.distribution = parse_or_throw<StartDistribution>(starts, "--starts");
+  options.state_noise = state_noise;
+  options.action_random = action_random;
 }
 
 std::unique_ptr<Policy> make_policy(const std::string& model, const std::string& policy, const TaskConfig& task) {

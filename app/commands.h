@@ -1,14 +1,16 @@
 #pragma once
 // The subcommands of `rodcarry`. Each registers its flags on the CLI11 app and
-// runs when parsed; bad input throws InputError (exit 2).
+// runs when parsed; bad input throws InputError (exit 2), a failure of the
+// machine (a full disk) IoError (exit 1).
 #include <CLI/CLI.hpp>
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "core/config.h"
-#include "core/evaluator.h"
+#include "core/sim/config.h"
+#include "core/sim/evaluator.h"
 
 namespace rodcarry {
 
@@ -22,6 +24,18 @@ class Command {
  protected:
   CLI::App* sub_;
 };
+
+// Set by SIGINT / SIGTERM (handlers installed first thing in main): every
+// long-running command stops cleanly when it sees it.
+std::atomic<bool>& stop_requested();
+void install_signal_handlers();
+
+// Strict validators for flags: the whole text must be a finite number in the
+// range (integers: no fraction, no overflow); strings must not be empty.
+CLI::Validator number_in(double lo, double hi);
+CLI::Validator integer_in(long long lo, long long hi);
+CLI::Validator seed_value();  // any unsigned 64-bit integer
+CLI::Validator non_empty();
 
 // --config FILE and --set key=value, shared by the subcommands that take them.
 struct ConfigFlags {
@@ -43,6 +57,15 @@ void single_threaded_blas();
 // A --pose, parsed and checked like a random start.
 InitialCondition checked_pose(const std::string& pose, const TaskConfig& task);
 
+// --starts, --state-noise and --action-random: how eval and render run a
+// policy (the same flags, the same meaning).
+struct RunFlags {
+  std::string starts = "paper";
+  double state_noise = 0, action_random = 0;
+  void add_to(CLI::App* sub);
+  void apply(EvalOptions& options) const;
+};
+
 std::vector<std::unique_ptr<Command>> make_commands(CLI::App& app);
 
 std::unique_ptr<Command> make_eval(CLI::App& app);
@@ -52,5 +75,6 @@ std::unique_ptr<Command> make_train(CLI::App& app);
 std::unique_ptr<Command> make_render(CLI::App& app);
 std::unique_ptr<Command> make_gui(CLI::App& app);
 std::unique_ptr<Command> make_reproduce(CLI::App& app);
+std::unique_ptr<Command> make_sweep(CLI::App& app);
 
 }  // namespace rodcarry

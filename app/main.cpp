@@ -1,19 +1,46 @@
-// rodcarry: one binary, one subcommand per job (SPEC §4). Each subcommand
-// parses its flags, builds core objects and prints results; the work itself
-// lives in core/.
+// rodcarry: one binary, one subcommand per job (docs/design.md §6). Each
+// subcommand parses its flags, builds core objects and prints results; the
+// work itself lives in core/.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <cstdio>
-#include <iostream>
 #include <string>
 #include <vector>
 
 #include "app/commands.h"
-#include "core/error.h"
+#include "core/sim/error.h"
+#include "core/sim/files.h"
+
+namespace {
+// Every message is one line: control characters are escaped, a message is cut
+// to its first line when it has several (LibTorch appends stack traces), and a
+// very long value is shortened in the middle.
+std::string one_line(const std::string& text, bool first_line_only) {
+  std::string s = first_line_only ? text.substr(0, text.find('\n')) : text;
+  std::string out;
+  for (unsigned char c : s) {
+    if (c == '\n') out += "\\n";
+    else if (c == '\t') out += ' ';
+    else if (c < 0x20 || c == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    } else {
+      out += char(c);
+    }
+  }
+  constexpr size_t kMax = 400;
+  if (out.size() > kMax) out = out.substr(0, kMax / 2) + " … " + out.substr(out.size() - kMax / 2);
+  return out;
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace rodcarry;
+  // First: a Ctrl-C or SIGTERM from here on stops cleanly, and a background
+  // job's inherited SIG_IGN for SIGINT is replaced.
+  install_signal_handlers();
   CLI::App app{"rodcarry: two robots carry a rod through a doorway, learned with decentralized DQN"};
   app.require_subcommand(1);
   app.fallthrough(false);
@@ -33,7 +60,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::string msg = e.what();
     if (msg.empty()) msg = e.get_name();
-    std::fprintf(stderr, "rodcarry: %s (see rodcarry --help)\n", msg.c_str());
+    std::fprintf(stderr, "rodcarry: %s (see rodcarry --help)\n", one_line(msg, false).c_str());
     return 2;
   }
 
@@ -41,10 +68,13 @@ int main(int argc, char** argv) {
     for (auto& c : commands)
       if (c->parsed()) return c->run();
   } catch (const InputError& e) {
-    std::fprintf(stderr, "rodcarry: %s\n", e.what());
+    std::fprintf(stderr, "rodcarry: %s\n", one_line(e.what(), false).c_str());
     return 2;
+  } catch (const IoError& e) {
+    std::fprintf(stderr, "rodcarry: %s\n", one_line(e.what(), false).c_str());
+    return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "rodcarry: internal error: %s\n", e.what());
+    std::fprintf(stderr, "rodcarry: internal error: %s\n", one_line(e.what(), true).c_str());
     return 1;
   }
   return 2;

@@ -1,40 +1,50 @@
-# core: the task, learners and metrics. Links Box2D, LibTorch and the standard
-# library only: no ImGui, GL or GLFW header is ever included here.
-add_library(rodcarry_core STATIC
-  atomic_file.cpp
-  bench.cpp
-  config.cpp
-  drive.cpp
-  env.cpp
-  evaluator.cpp
-  geometry.cpp
-  placement.cpp
-  presets.cpp
-  scripted.cpp
-  starts.cpp
-  vec_env.cpp
-  world.cpp
+# core: the task, learners and metrics. No ImGui, GL or GLFW header is ever
+# included here; the UI depends on core, never the reverse.
+
+# core/sim: the task, its starts, evaluation and file formats. Box2D, Eigen and
+# the standard library only: no LibTorch.
+add_library(rodcarry_sim STATIC
+  sim/bench.cpp
+  sim/config.cpp
+  sim/drive.cpp
+  sim/env.cpp
+  sim/evaluator.cpp
+  sim/files.cpp
+  sim/geometry.cpp
+  sim/placement.cpp
+  sim/presets.cpp
+  sim/scripted.cpp
+  sim/shaping.cpp
+  sim/starts.cpp
+  sim/stats.cpp
+  sim/progress.cpp
+  sim/vec_env.cpp
+  sim/world.cpp
 )
-target_include_directories(rodcarry_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(rodcarry_core PRIVATE RODCARRY_SOURCE_ASSETS="${PROJECT_SOURCE_DIR}/assets")
-target_link_libraries(rodcarry_core
-  PUBLIC Threads::Threads
+target_include_directories(rodcarry_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(rodcarry_sim PRIVATE RODCARRY_SOURCE_ASSETS="${PROJECT_SOURCE_DIR}/assets")
+target_link_libraries(rodcarry_sim
+  PUBLIC Threads::Threads Eigen3::Eigen
   PRIVATE box2d::box2d tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 
 if(NOT RODCARRY_WITH_TORCH)
   return()
 endif()
 
-# The learners: LibTorch (CPU). A separate library so the task itself builds
-# and tests without Torch headers in every file.
+# core/learn: the learners, model files, runs, sweeps and the app's worker
+# thread (LibTorch, CPU). Torch is a PRIVATE dependency: its include
+# directories do not reach the targets that link this library, so the UI
+# cannot include a Torch header even by accident (the build fails). The
+# headers the UI reads (session.h, snapshot.h) include none.
 add_library(rodcarry_learn STATIC
-  checkpoint.cpp
-  dqn.cpp
-  model_policy.cpp
-  q_network.cpp
-  replay_buffer.cpp
-  session.cpp
-  shaping.cpp
-  trainer.cpp
+  learn/dqn.cpp
+  learn/model_file.cpp
+  learn/model_policy.cpp
+  learn/q_network.cpp
+  learn/replay_buffer.cpp
+  learn/run.cpp
+  learn/session.cpp
+  learn/snapshot.cpp
+  learn/trainer.cpp
 )
-target_link_libraries(rodcarry_learn PUBLIC rodcarry_core ${TORCH_LIBRARIES} PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(rodcarry_learn PUBLIC rodcarry_sim PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json)

@@ -11,7 +11,7 @@ add_executable(rodcarry_tests
   test_evaluator.cpp
   test_starts.cpp
 )
-target_link_libraries(rodcarry_tests PRIVATE rodcarry_core GTest::gtest_main)
+target_link_libraries(rodcarry_tests PRIVATE rodcarry_sim GTest::gtest_main)
 target_compile_definitions(rodcarry_tests PRIVATE RODCARRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 include(GoogleTest)
@@ -22,14 +22,14 @@ if(RODCARRY_WITH_TORCH)
     test_session.cpp
     test_trainer.cpp
   )
-  target_link_libraries(rodcarry_learn_tests PRIVATE rodcarry_learn GTest::gtest_main)
+  target_link_libraries(rodcarry_learn_tests PRIVATE rodcarry_learn ${TORCH_LIBRARIES} GTest::gtest_main)
   target_compile_definitions(rodcarry_learn_tests PRIVATE RODCARRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(rodcarry_learn_tests DISCOVERY_TIMEOUT 120)
 
   # Google Benchmark of the hot paths (run by hand: build/tests/rodcarry_benchmarks).
   find_package(benchmark REQUIRED)
   add_executable(rodcarry_benchmarks bench_hot_paths.cpp)
-  target_link_libraries(rodcarry_benchmarks PRIVATE rodcarry_learn box2d::box2d benchmark::benchmark)
+  target_link_libraries(rodcarry_benchmarks PRIVATE rodcarry_learn ${TORCH_LIBRARIES} box2d::box2d benchmark::benchmark)
 endif()
 
 if(RODCARRY_BUILD_APP)
@@ -44,5 +44,6 @@ if(RODCARRY_BUILD_APP)
   add_test(NAME gui_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gui_smoke.sh $<TARGET_FILE:rodcarry>)
   # Alone: beside the CLI test's trainings on a 2-core machine, keystrokes sent
   # with xdotool were lost (docs/app.md).
-  set_tests_properties(gui_smoke PROPERTIES RUN_SERIAL TRUE)
+  set_tests_properties(gui_smoke PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+  set_tests_properties(cli PROPERTIES TIMEOUT 900)
 endif()

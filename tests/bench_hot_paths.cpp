@@ -4,11 +4,11 @@
 #include <benchmark/benchmark.h>
 #include <box2d/box2d.h>
 
-#include "core/starts.h"
-#include "core/dqn.h"
-#include "core/env.h"
-#include "core/vec_env.h"
-#include "core/world.h"
+#include "core/sim/starts.h"
+#include "core/learn/dqn.h"
+#include "core/sim/env.h"
+#include "core/sim/vec_env.h"
+#include "core/sim/world.h"
 
 using namespace rodcarry;
 

@@ -10,6 +10,19 @@ pass=0
 fail=0
 
 ok() { pass=$((pass + 1)); }
+# wait_bounded PID SECONDS: waits for a background process, at most SECONDS;
+# kills it (and fails) past that. Returns the process's exit status.
+wait_bounded() {
+  local pid="$1" limit="$2" i
+  for ((i = 0; i < limit * 10; i++)); do
+    kill -0 "$pid" 2>/dev/null || { wait "$pid"; return $?; }
+    sleep 0.1
+  done
+  echo "FAIL: process $pid still running after ${limit} s; killed"
+  kill -9 "$pid" 2>/dev/null
+  wait "$pid" 2>/dev/null
+  return 124
+}
 bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
 
 # expect_error STATUS PATTERN ARGS...: exit STATUS, one stderr line matching PATTERN.
@@ -101,7 +114,7 @@ expect_error 2 "greedy" train --algo greedy
 pid=$!
 sleep 3
 kill -INT $pid
-if wait $pid && grep -q "interrupted" "$tmp/intr.out" && ls "$tmp"/intr/checkpoints/step_*/trainer.json >/dev/null 2>&1 &&
+if wait_bounded $pid 60 && grep -q "interrupted" "$tmp/intr.out" && ls "$tmp"/intr/checkpoints/step_*/trainer.json >/dev/null 2>&1 &&
    [ -f "$tmp/intr/final/weights.pt" ]; then ok; else bad "Ctrl-C: $(cat "$tmp/intr.out")"; fi
 # Bad models: missing, truncated, of the wrong size.
 expect_error 2 "no such file" eval --model "$tmp/nothing"
@@ -132,7 +145,7 @@ expect_error 2 "obs_size 20" render --model "$tmp/wrong" --case 1 --out "$tmp/a.
 
 # The app off-screen: the real loop with training running, a PNG of the last
 # frame, frame-time figures; bad sizes, outputs and models refused.
-if env -u DISPLAY "$bin" gui --headless --frames 20 --screenshot "$tmp/app.png" --out "$tmp/guirun" >"$tmp/gui.out" 2>&1 &&
+if env -u DISPLAY "$bin" gui --headless --frames 20 --screenshot "$tmp/app.png" --train homogeneous --out "$tmp/guirun" >"$tmp/gui.out" 2>&1 &&
    grep -q "frame time ms" "$tmp/gui.out" && grep -q "^training" "$tmp/gui.out" &&
    [ -f "$tmp/guirun/final/model.json" ] &&
    python3 -c 'import sys,struct; d=open(sys.argv[1],"rb").read(24); assert d[:8]==b"\x89PNG\r\n\x1a\n"; w,h=struct.unpack(">II", d[16:24]); assert w>=1280 and h>=720' "$tmp/app.png"; then
@@ -141,12 +154,12 @@ else
   bad "gui --headless: $(cat "$tmp/gui.out")"
 fi
 # Ctrl-C mid-training: the learner stops within a second and saves the run.
-env -u DISPLAY "$bin" gui --headless --frames 100000 --out "$tmp/guiint" >"$tmp/guiint.out" 2>&1 &
+env -u DISPLAY "$bin" gui --headless --frames 100000 --train homogeneous --out "$tmp/guiint" >"$tmp/guiint.out" 2>&1 &
 pid=$!
 for i in $(seq 100); do grep -q . "$tmp/guiint/progress.csv" 2>/dev/null && break; sleep 0.1; done
 sleep 1
 kill -INT $pid
-if wait $pid && [ -f "$tmp/guiint/final/trainer.json" ] &&
+if wait_bounded $pid 60 && [ -f "$tmp/guiint/final/trainer.json" ] &&
    awk '/learner stopped in/ { s = $4 } END { exit !(s != "" && s < 1.0) }' "$tmp/guiint.out"; then
   ok
 else

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "core/presets.h"
-#include "core/session.h"
+#include "core/sim/presets.h"
+#include "core/learn/session.h"
 #include "ui/app.h"
 #include "ui/offscreen.h"
 

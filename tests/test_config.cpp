@@ -4,8 +4,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/config.h"
-#include "core/error.h"
+#include "core/sim/config.h"
+#include "core/sim/error.h"
 
 using namespace rodcarry;
 
@@ -32,7 +32,7 @@ TEST(Config, DefaultsAreTheSpecNumbers) {
   EXPECT_EQ(c.task.rod_length, 2.0);
   EXPECT_EQ(c.task.horizon, 1000);
   EXPECT_DOUBLE_EQ(c.task.control_period, 0.05);
-  EXPECT_EQ(c.task.reward, "dense");
+  EXPECT_EQ(c.task.reward, RewardForm::Dense);
 }
 
 TEST(Config, ResolvedTomlRoundTrips) {
@@ -43,7 +43,7 @@ TEST(Config, ResolvedTomlRoundTrips) {
   const std::string path = write_temp("round.toml", to_toml(c));
   Config back = load_config(path);
   EXPECT_EQ(back.task.horizon, 321);
-  EXPECT_EQ(back.task.reward, "sparse");
+  EXPECT_EQ(back.task.reward, RewardForm::Sparse);
   EXPECT_DOUBLE_EQ(back.task.turn_rate, 0.9);
   EXPECT_EQ(to_toml(back), to_toml(c));
 }
@@ -67,7 +67,7 @@ TEST(Config, BadKeysAndValuesNameTheKeyAndTheRange) {
   EXPECT_NE(m.find("key=value"), std::string::npos) << m;
   m = message([&] { apply_override(c, "task.door_width=12"); });
   EXPECT_NE(m.find("task.door_width"), std::string::npos) << m;
-  EXPECT_EQ(c.task.reward, "dense") << "a refused override must not be half-applied";
+  EXPECT_EQ(c.task.reward, RewardForm::Dense) << "a refused override must not be half-applied";
 }
 
 TEST(Config, EveryKeyIsDocumented) {

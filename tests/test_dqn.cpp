@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "core/dqn.h"
+#include "core/learn/dqn.h"
 
 using namespace rodcarry;
 
@@ -35,8 +35,8 @@ TEST(Dqn, ConvergesToTheKnownQValuesOfATinyMdp) {
   DqnConfig cfg;
   cfg.hidden = 32;
   cfg.lr = 3e-3;
-  cfg.loss = "mse";
-  cfg.target = "hard";
+  cfg.loss = Loss::Mse;
+  cfg.target = TargetUpdate::Hard;
   cfg.target_period = 50;
   DoubleDqn dqn(cfg, 1);
   TransitionBatch b;

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "core/drive.h"
-#include "core/geometry.h"
+#include "core/sim/drive.h"
+#include "core/sim/geometry.h"
 
 using namespace rodcarry;
 

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <cstring>
 
-#include "core/env.h"
-#include "core/error.h"
-#include "core/starts.h"
+#include "core/sim/env.h"
+#include "core/sim/error.h"
+#include "core/sim/starts.h"
 
 using namespace rodcarry;
 
@@ -140,7 +140,7 @@ TEST(Env, TimeCostRewardAndSparseForm) {
   EXPECT_FLOAT_EQ(Env::reward_for(t, Outcome::Timeout), -0.1f);
   EXPECT_FLOAT_EQ(Env::reward_for(t, Outcome::Wall), -100.0f);
   EXPECT_FLOAT_EQ(Env::reward_for(t, Outcome::Success), 400.0f);
-  t.reward = "sparse";
+  t.reward = RewardForm::Sparse;
   EXPECT_FLOAT_EQ(Env::reward_for(t, Outcome::Running), 0.0f);
   EXPECT_FLOAT_EQ(Env::reward_for(t, Outcome::Wall), 0.0f);
   EXPECT_FLOAT_EQ(Env::reward_for(t, Outcome::Success), 1.0f);

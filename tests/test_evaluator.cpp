@@ -2,7 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/evaluator.h"
+#include "core/sim/evaluator.h"
 
 using namespace rodcarry;
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "core/geometry.h"
+#include "core/sim/geometry.h"
 
 using namespace rodcarry;
 

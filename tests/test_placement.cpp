@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "core/placement.h"
+#include "core/sim/placement.h"
 
 using namespace rodcarry;
 

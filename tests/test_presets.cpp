@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/error.h"
-#include "core/presets.h"
+#include "core/sim/error.h"
+#include "core/sim/presets.h"
 
 using namespace rodcarry;
 

@@ -2,9 +2,9 @@
 
 #include <filesystem>
 
-#include "core/env.h"
-#include "core/error.h"
-#include "core/scripted.h"
+#include "core/sim/env.h"
+#include "core/sim/error.h"
+#include "core/sim/scripted.h"
 #include "ui/offscreen.h"
 #include "ui/plot.h"
 #include "ui/scene_view.h"

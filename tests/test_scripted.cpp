@@ -1,9 +1,9 @@
 #include <gtest/gtest.h>
 
-#include "core/env.h"
-#include "core/evaluator.h"
-#include "core/presets.h"
-#include "core/scripted.h"
+#include "core/sim/env.h"
+#include "core/sim/evaluator.h"
+#include "core/sim/presets.h"
+#include "core/sim/scripted.h"
 
 using namespace rodcarry;
 

@@ -8,8 +8,8 @@
 #include <fstream>
 #include <thread>
 
-#include "core/presets.h"
-#include "core/session.h"
+#include "core/sim/presets.h"
+#include "core/learn/session.h"
 
 using namespace rodcarry;
 namespace fs = std::filesystem;
@@ -51,13 +51,14 @@ TEST(Session, WatchesTheLoadedModelAndRunsFromAPlacedStart) {
   s.start();
   auto snap = wait_for(s, [](const Snapshot& x) { return x.live.frames.size() > 3; });
   EXPECT_EQ(snap->activity, Activity::Watching);
-  EXPECT_EQ(snap->algo, "homogeneous");
+  EXPECT_EQ(snap->algo, Algo::Homogeneous);
   ASSERT_GT(snap->live.max_q.size(), 0u);
   EXPECT_EQ(snap->live.action_q.size(), snap->live.max_q.size() * 8);  // 2 robots × 4 actions per step
   // An invalid start is refused with the reason; the session keeps going.
   s.command([](PendingCommands& c) { c.run_from = perpendicular_start(4.9, 0, kPi / 2); });
-  snap = wait_for(s, [](const Snapshot& x) { return x.status.rfind("error", 0) == 0; });
-  EXPECT_NE(snap->status.find("robot"), std::string::npos) << snap->status;
+  snap = wait_for(s, [](const Snapshot& x) { return bool(x.error); });
+  EXPECT_EQ(snap->error.kind, SessionError::Kind::Input);
+  EXPECT_NE(snap->error.message.find("robot"), std::string::npos) << snap->error.message;
   // Case 6 (the centre) as fast as possible: the greedy run ends and stays on screen.
   const auto cases = load_presets(asset_path("presets/cases.toml"), TaskConfig{});
   s.command([&](PendingCommands& c) {
@@ -83,14 +84,13 @@ TEST(Session, TrainsPausesStepsAndSavesTheRunOnStop) {
   Session s(small(), o);
   s.load_model(model_dir());
   s.start();
-  s.command([](PendingCommands& c) { c.start_training = "heterogeneous"; });
+  s.command([](PendingCommands& c) { c.start_training = Algo::Heterogeneous; });
   auto snap = wait_for(s, [](const Snapshot& x) { return x.interactions > 2400 && x.episodes > 0; });
   ASSERT_TRUE(snap->has_trainer);
-  EXPECT_EQ(snap->algo, "heterogeneous");
+  EXPECT_EQ(snap->algo, Algo::Heterogeneous);
   EXPECT_TRUE(fs::exists(fs::path(dir) / "config.toml"));
   EXPECT_TRUE(fs::exists(fs::path(dir) / "checkpoints" / "step_2000" / "weights.pt"));
-  EXPECT_EQ(snap->avg_return.size(), size_t(snap->episodes));
-  EXPECT_EQ(snap->success100.size(), size_t(snap->episodes));
+  EXPECT_EQ(snap->history.size(), size_t(snap->episodes));
 
   s.command([](PendingCommands& c) { c.pause = true; });
   snap = wait_for(s, [](const Snapshot& x) { return x.activity == Activity::Paused; });
@@ -132,11 +132,11 @@ TEST(Session, BadCommandsLeaveItRunning) {
   auto snap = wait_for(s, [](const Snapshot& x) { return x.version > 0; });
   EXPECT_EQ(snap->activity, Activity::Idle);
   s.command([](PendingCommands& c) { c.run_from = perpendicular_start(0, 0, 0); });
-  snap = wait_for(s, [](const Snapshot& x) { return !x.status.empty(); });
-  EXPECT_NE(snap->status.find("no policy"), std::string::npos) << snap->status;
+  snap = wait_for(s, [](const Snapshot& x) { return bool(x.error); });
+  EXPECT_NE(snap->error.message.find("no policy"), std::string::npos) << snap->error.message;
   s.command([](PendingCommands& c) { c.load_model = "/nonexistent/model"; });
-  snap = wait_for(s, [](const Snapshot& x) { return x.status.find("nonexistent") != std::string::npos; });
-  EXPECT_EQ(snap->status.rfind("error", 0), 0u) << snap->status;
+  snap = wait_for(s, [](const Snapshot& x) { return x.error.message.find("nonexistent") != std::string::npos; });
+  EXPECT_EQ(snap->error.kind, SessionError::Kind::Input) << snap->error.message;
   EXPECT_FALSE(snap->has_policy);
   s.stop();
 }

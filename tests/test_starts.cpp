@@ -2,9 +2,9 @@
 
 #include <cmath>
 
-#include "core/error.h"
-#include "core/evaluator.h"
-#include "core/starts.h"
+#include "core/sim/error.h"
+#include "core/sim/evaluator.h"
+#include "core/sim/starts.h"
 
 using namespace rodcarry;
 
@@ -84,13 +84,13 @@ TEST(Starts, TrialIDependsOnlyOnSeedAndIndex) {
 }
 
 TEST(Starts, NamesParseAndUnknownOnesAreRefusedWithTheAcceptedValues) {
-  EXPECT_EQ(parse_start_distribution("any"), StartDistribution::Any);
-  EXPECT_EQ(parse_start_distribution("tight"), StartDistribution::Tight);
-  EXPECT_STREQ(start_distribution_name(StartDistribution::Paper), "paper");
+  EXPECT_EQ(parse_or_throw<StartDistribution>("any", "--starts"), StartDistribution::Any);
+  EXPECT_EQ(parse_or_throw<StartDistribution>("tight", "--starts"), StartDistribution::Tight);
+  EXPECT_STREQ(name_of(StartDistribution::Paper), "paper");
   try {
-    parse_start_distribution("anywhere");
+    parse_or_throw<StartDistribution>("anywhere", "--starts");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "--starts anywhere: unknown start distribution (expected paper, any or tight)");
+    EXPECT_STREQ(e.what(), "--starts anywhere: expected paper, any or tight");
   }
 }

@@ -5,16 +5,18 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/checkpoint.h"
-#include "core/error.h"
-#include "core/model_policy.h"
-#include "core/shaping.h"
-#include "core/trainer.h"
+#include <nlohmann/json.hpp>
+
+#include "core/learn/model_file.h"
+#include "core/sim/error.h"
+#include "core/learn/model_policy.h"
+#include "core/sim/shaping.h"
+#include "core/learn/trainer.h"
 
 using namespace rodcarry;
 
 namespace {
-Config small(const std::string& algo) {
+Config small(Algo algo) {
   Config c;
   c.train.algo = algo;
   c.train.num_envs = 4;
@@ -36,7 +38,7 @@ std::string tmpdir(const std::string& name) {
 }  // namespace
 
 TEST(Trainer, HomogeneousStoresBothRobotsTransitionsInOneMemory) {
-  Trainer t(small("homogeneous"), 1);
+  Trainer t(small(Algo::Homogeneous), 1);
   ASSERT_EQ(t.memories().size(), 1u);
   for (int k = 0; k < 10; ++k) t.step();
   EXPECT_EQ(t.memories()[0]->pushed(), 2 * 4 * 10);
@@ -47,7 +49,7 @@ TEST(Trainer, DoorStartsDrawTrainingStartsNearTheSouthWall) {
   // Count the episodes that start with the rod centre within 3 m of the south
   // wall (y <= -2) for share 0 and share 1, over a few hundred random-action episodes.
   auto near_share = [](double share) {
-    Config c = small("homogeneous");
+    Config c = small(Algo::Homogeneous);
     c.train.num_envs = 16;
     c.train.learning_starts = 1000000;  // no updates: only the starts matter
     c.train.door_starts = share;
@@ -76,7 +78,7 @@ TEST(Trainer, DoorStartsDrawTrainingStartsNearTheSouthWall) {
 }
 
 TEST(Trainer, HeterogeneousKeepsEachRobotsMemoryApart) {
-  Config c = small("heterogeneous");
+  Config c = small(Algo::Heterogeneous);
   c.train.num_envs = 1;
   Trainer t(c, 2);
   ASSERT_EQ(t.memories().size(), 2u);
@@ -96,7 +98,7 @@ TEST(Trainer, HeterogeneousKeepsEachRobotsMemoryApart) {
 }
 
 TEST(Trainer, CentralizedStoresOneJointTransitionPerStep) {
-  Trainer t(small("centralized"), 3);
+  Trainer t(small(Algo::Centralized), 3);
   for (int k = 0; k < 50; ++k) t.step();
   EXPECT_EQ(t.memories()[0]->pushed(), 4 * 50);
   Rng rng(2);
@@ -112,7 +114,7 @@ TEST(Trainer, CentralizedStoresOneJointTransitionPerStep) {
 }
 
 TEST(Trainer, NStepReturnsAndTruncationBootstrap) {
-  Config c = small("homogeneous");
+  Config c = small(Algo::Homogeneous);
   c.train.n_step = 3;
   c.task.horizon = 20;  // many truncations
   Trainer t(c, 4);
@@ -143,25 +145,25 @@ TEST(Trainer, NStepReturnsAndTruncationBootstrap) {
 
 TEST(Trainer, SameSeedGivesTheSameProgressForFiftyEpisodes) {
   auto run = [] {
-    Config c = small("homogeneous");
+    Config c = small(Algo::Homogeneous);
     c.train.episodes = 50;
     c.task.horizon = 200;
     c.train.shaping = 10;
     c.train.n_step = 3;
     Trainer t(c, 9);
     std::vector<std::string> lines;
-    t.run(nullptr, [&](const EpisodeRow& r) {
-      EpisodeRow x = r;
-      x.wall_time = 0;  // the only column allowed to differ
-      lines.push_back(progress_line(x));
-    });
+    while (!t.done()) {
+      t.step();
+      for (EpisodeRow x : t.recent()) {
+        x.wall_time = 0;  // the only column allowed to differ
+        lines.push_back(progress_line(x));
+      }
+    }
     return lines;
   };
   const auto a = run(), b = run();
   ASSERT_GE(a.size(), 50u);
   EXPECT_EQ(a, b);
-  // Learning happened in that window (the loss column is not constant zero).
-  EXPECT_NE(a.back().find(",0,"), 0u);
 }
 
 TEST(Trainer, ShapingPotentialFallsTowardsTheDoor) {
@@ -174,12 +176,12 @@ TEST(Trainer, ShapingPotentialFallsTowardsTheDoor) {
 }
 
 TEST(Model, SaveLoadRoundTripGivesTheSameQValues) {
-  Trainer t(small("heterogeneous"), 5);
+  Trainer t(small(Algo::Heterogeneous), 5);
   for (int k = 0; k < 100; ++k) t.step();
   const std::string dir = tmpdir("hetero");
   t.save(dir + "/final");
   LoadedModel m = load_model(dir);  // a run directory: its final/ model
-  EXPECT_EQ(m.meta.algorithm, "heterogeneous");
+  EXPECT_EQ(m.meta.algorithm, Algo::Heterogeneous);
   EXPECT_EQ(m.meta.interactions, 400);
   ASSERT_EQ(m.nets.size(), 2u);
   std::vector<float> x(kObsSize, 0.3f);
@@ -193,7 +195,7 @@ TEST(Model, SaveLoadRoundTripGivesTheSameQValues) {
 }
 
 TEST(Model, BadModelFilesAreRefusedWithTheirPath) {
-  Trainer t(small("homogeneous"), 6);
+  Trainer t(small(Algo::Homogeneous), 6);
   const std::string dir = tmpdir("bad");
   t.save(dir);
   auto message = [](const std::string& p) {
@@ -227,7 +229,7 @@ TEST(Model, BadModelFilesAreRefusedWithTheirPath) {
 TEST(Model, PythonTorchLoadsTheSavedStateDict) {
   // Debian's python3-torch is the same 1.13.1 as libtorch: a saved model must
   // load with torch.load as a state dict and give the same Q-values.
-  Trainer t(small("homogeneous"), 7);
+  Trainer t(small(Algo::Homogeneous), 7);
   for (int k = 0; k < 100; ++k) t.step();
   const std::string dir = tmpdir("python");
   t.save(dir);
@@ -252,7 +254,7 @@ TEST(Model, PythonTorchLoadsTheSavedStateDict) {
 }
 
 TEST(Trainer, NonFiniteLossStopsTraining) {
-  Config c = small("homogeneous");
+  Config c = small(Algo::Homogeneous);
   Trainer t(c, 8);
   while (t.memories()[0]->size() < c.train.learning_starts) t.step();
   {
@@ -267,7 +269,7 @@ TEST(Trainer, NonFiniteLossStopsTraining) {
 }
 
 TEST(Trainer, ResumeRestoresNetworksOptimizerCountersAndRng) {
-  Config c = small("heterogeneous");
+  Config c = small(Algo::Heterogeneous);
   c.task.horizon = 50;
   c.train.average_over = 320;  // averaging factor 0.05 per update: the model and the online network differ
   Trainer a(c, 10);
@@ -303,19 +305,26 @@ TEST(Trainer, ResumeRestoresNetworksOptimizerCountersAndRng) {
   const int64_t before = b.interactions();
   for (int k = 0; k < 10; ++k) b.step();
   EXPECT_EQ(b.interactions(), before + 40);
-  EXPECT_THROW(Trainer(small("homogeneous"), 1).load_checkpoint(dir), InputError);
+  EXPECT_THROW(Trainer(small(Algo::Homogeneous), 1).load_checkpoint(dir), InputError);
 }
 
 TEST(Trainer, CheckpointWithoutAveragingResumesWithTheAverageStartingFromIt) {
   // A run saved before train.average_over existed (or with it 0) resumes under
   // averaging: the online network and the average both start from its weights.
-  Config c = small("homogeneous");
+  Config c = small(Algo::Homogeneous);
   c.task.horizon = 50;
   c.train.average_over = 0;
   Trainer a(c, 3);
   while (a.learners()[0]->updates() < 10) a.step();
   const std::string dir = tmpdir("resume_plain");
   a.save_checkpoint(dir);
+  {
+    // A checkpoint from before trainer.json recorded its config.
+    std::ifstream in(dir + "/trainer.json");
+    nlohmann::json j = nlohmann::json::parse(in);
+    j.erase("config");
+    std::ofstream(dir + "/trainer.json") << j.dump(2);
+  }
   c.train.average_over = 320;
   Trainer b(c, 3);
   b.load_checkpoint(dir);
@@ -331,7 +340,7 @@ TEST(Trainer, CheckpointWithoutAveragingResumesWithTheAverageStartingFromIt) {
 }
 
 TEST(Trainer, LearningRateFallsLinearlyToLrEnd) {
-  Config c = small("homogeneous");
+  Config c = small(Algo::Homogeneous);
   c.train.lr = 1e-3;
   c.train.lr_end = 1e-4;
   c.train.steps = 400;

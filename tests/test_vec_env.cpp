@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "core/vec_env.h"
+#include "core/sim/vec_env.h"
 
 using namespace rodcarry;
 

@@ -2,9 +2,9 @@
 
 #include <cmath>
 
-#include "core/env.h"
-#include "core/rng.h"
-#include "core/world.h"
+#include "core/sim/env.h"
+#include "core/sim/rng.h"
+#include "core/sim/world.h"
 
 using namespace rodcarry;
 

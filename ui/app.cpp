@@ -5,13 +5,13 @@
 #include <cstdio>
 #include <cstring>
 
-#include "core/error.h"
+#include "core/sim/error.h"
+#include "ui/offscreen.h"
 #include "ui/plot.h"
 
 namespace rodcarry::ui {
 
 namespace {
-const char* kAlgos[] = {"homogeneous", "heterogeneous", "centralized"};
 const char* kActionNames[] = {"fwd-left", "fwd-right", "back-left", "back-right"};
 constexpr ImU32 kDq = IM_COL32(120, 60, 170, 255);
 constexpr ImU32 kGreen = IM_COL32(40, 150, 70, 255);
@@ -37,8 +37,7 @@ App::App(Session& session, const Config& config, AppOptions options)
   } catch (const std::exception& e) {
     cases_error_ = e.what();
   }
-  for (int i = 0; i < 3; ++i)
-    if (options_.default_algo == kAlgos[i]) algo_ = i;
+  algo_ = int(options_.default_algo);
   std::snprintf(save_path_, sizeof save_path_, "%s", "my_model");
   std::snprintf(presets_path_, sizeof presets_path_, "%s", options_.user_presets.c_str());
   place_ = cases_.empty() ? perpendicular_start(0, 2, 0) : cases_.front().start;
@@ -193,7 +192,7 @@ void App::draw_scene(const Snapshot& s) {
     } else if (ep && !ep->frames.empty()) {
       if (s.activity == Activity::Paused && ep->outcome != Outcome::Running) draw_episode(dl, tf, config_.task, ep->frames, 10);
       else draw_live(dl, tf, config_.task, ep->frames, 200);
-      caption = std::string(activity_name(s.activity)) + (s.algo.empty() ? "" : " · " + s.algo) + " · step " +
+      caption = std::string(activity_name(s.activity)) + (s.algo ? std::string(" · ") + name_of(*s.algo) : std::string()) + " · step " +
                 std::to_string(ep->frames.size() - 1);
     } else {
       caption = "no policy: load a model or start training";
@@ -254,11 +253,16 @@ void App::draw_plots(const Snapshot& s) {
     opt.hover = plot_hover_index(a, b, y.size(), mouse);
     draw_plot(dl, a, b, one, opt);
   };
-  history(1, "averaged total reward R_m", s.avg_return, colors::kRobot1, "R_m");
-  history(2, "success rate, last 100 episodes", s.success100, kGreen, "success", true);
-  history(3, "dQ per training episode", s.delta_q, kDq, "dQ");
-  history(4, "TD loss", s.loss_hist, colors::kRobot2, "loss");
-  history(5, "exploration epsilon", s.epsilon_hist, kGrey, "eps", true);
+  auto column = [&](HistoryField f) {
+    std::vector<float> y(s.history.size());
+    for (size_t i = 0; i < y.size(); ++i) y[i] = history_value(s.history[i], f);
+    return y;
+  };
+  history(1, "averaged total reward R_m", column(HistoryField::AvgReturn), colors::kRobot1, "R_m");
+  history(2, "success rate, last 100 episodes", column(HistoryField::Success100), kGreen, "success", true);
+  history(3, "dQ per training episode", column(HistoryField::DeltaQ), kDq, "dQ");
+  history(4, "TD loss", column(HistoryField::Loss), colors::kRobot2, "loss");
+  history(5, "exploration epsilon", column(HistoryField::Epsilon), kGrey, "eps", true);
   ImGui::Dummy(avail);
 }
 
@@ -312,9 +316,9 @@ void App::draw_action_q(const Snapshot& s, const EpisodeRecord& ep, int step) {
 
 void App::draw_controls(const Snapshot& s) {
   // Status line.
-  ImGui::Text("%s%s%s", activity_name(s.activity), s.algo.empty() ? "" : " · ", s.algo.c_str());
+  ImGui::Text("%s%s%s", activity_name(s.activity), s.algo ? " · " : "", s.algo ? name_of(*s.algo) : "");
   if (!s.status.empty()) {
-    const bool err = s.status.rfind("error", 0) == 0 || s.status.rfind("training stopped:", 0) == 0;
+    const bool err = bool(s.error);
     if (err) ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(0.8f, 0.1f, 0.1f, 1));
     ImGui::TextWrapped("%s", s.status.c_str());
     if (err) ImGui::PopStyleColor();
@@ -323,11 +327,11 @@ void App::draw_controls(const Snapshot& s) {
   if (ImGui::CollapsingHeader("Training", ImGuiTreeNodeFlags_DefaultOpen)) {
     ImGui::BeginDisabled(s.has_trainer);
     ImGui::SetNextItemWidth(160);
-    ImGui::Combo("algorithm", &algo_, kAlgos, 3);
+    ImGui::Combo("algorithm", &algo_, EnumNames<Algo>::names.data(), int(EnumNames<Algo>::names.size()));
     ImGui::EndDisabled();
     if (!s.has_trainer) {
       if (ImGui::Button("Start training")) {
-        const std::string a = kAlgos[algo_];
+        const Algo a = Algo(algo_);
         session_.command([&](PendingCommands& c) { c.start_training = a; });
         speed_ = int(app_speeds().size()) - 1;
       }
@@ -362,8 +366,10 @@ void App::draw_controls(const Snapshot& s) {
       ImGui::EndCombo();
     }
     ImGui::Text("interactions %lld   episodes %lld", (long long)s.interactions, (long long)s.episodes);
-    ImGui::Text("epsilon %.3f   loss %.4g", s.epsilon, s.loss);
-    ImGui::Text("%.0f env steps/s", s.steps_per_s);
+    if (s.epsilon) ImGui::Text("epsilon %.3f   loss %.4g", *s.epsilon, s.loss.value_or(0));
+    else ImGui::TextDisabled("epsilon -   loss -");
+    if (s.steps_per_s) ImGui::Text("%.0f env steps/s", *s.steps_per_s);
+    else ImGui::TextDisabled("- env steps/s");
     if (!s.run_dir.empty()) ImGui::TextWrapped("run: %s", s.run_dir.c_str());
   }
   if (ImGui::CollapsingHeader("Model", ImGuiTreeNodeFlags_DefaultOpen)) {
@@ -485,6 +491,17 @@ void App::draw_controls(const Snapshot& s) {
         ImGui::Text("%s in %d steps, %.1f m, dQ %.2f", outcome_name(r.outcome), r.steps, r.distance, r.delta_q);
       }
     }
+  }
+}
+
+void App::take_pixels(const std::vector<uint8_t>& rgba, int width, int height) {
+  const std::string path = screenshot_path_;
+  screenshot_path_.clear();
+  try {
+    write_png(path, width, height, rgba);
+    screenshot_message_ = "wrote " + path;
+  } catch (const std::exception& e) {
+    screenshot_message_ = e.what();
   }
 }
 

@@ -1,5 +1,5 @@
 #pragma once
-// The desktop app's UI (SPEC §6), drawn with Dear ImGui each frame on the UI
+// The desktop app's UI (docs/design.md §8), drawn with Dear ImGui each frame on the UI
 // thread. It reads the Session's snapshot and sends it commands; it never
 // touches the learner. The same App runs in a GLFW window and off-screen.
 #include <imgui.h>
@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "core/placement.h"
-#include "core/presets.h"
-#include "core/session.h"
+#include "core/learn/session.h"
+#include "core/sim/placement.h"
+#include "core/sim/presets.h"
 #include "ui/scene_view.h"
 
 namespace rodcarry::ui {
@@ -19,7 +19,8 @@ namespace rodcarry::ui {
 struct AppOptions {
   std::string presets_file;  // the 9 shipped cases (empty: assets/presets/cases.toml)
   std::string user_presets = "presets.toml";  // where "save presets" writes
-  std::string default_algo = "homogeneous";
+  Algo default_algo = Algo::Homogeneous;
+  std::string model_dir;      // the model loaded at start (shown in the Load field)
 };
 
 class App {
@@ -37,6 +38,10 @@ class App {
   const SceneTransform& scene_transform() const { return scene_tf_; }
   // Set when the user asked to quit (menu or Ctrl+Q).
   bool quit_requested() const { return quit_; }
+  // The screenshot button asks for the next frame's pixels; the window (or
+  // the headless loop) hands them over with take_pixels().
+  bool wants_pixels() const { return !screenshot_path_.empty(); }
+  void take_pixels(const std::vector<uint8_t>& rgba, int width, int height);
 
  private:
   void draw_scene(const Snapshot& s);
@@ -74,6 +79,7 @@ class App {
   char save_path_[512] = {};
   char presets_path_[512] = {};
   bool quit_ = false;
+  std::string screenshot_path_, screenshot_message_;
 };
 
 // The speeds the app offers: × real time, 0 = as fast as possible.

@@ -9,8 +9,8 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "core/sim/files.h"
+#include "core/sim/error.h"
 
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb_image_write.h>

@@ -7,8 +7,8 @@
 
 #include <vector>
 
-#include "core/config.h"
-#include "core/env.h"
+#include "core/sim/config.h"
+#include "core/sim/env.h"
 
 namespace rodcarry::ui {
 

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "core/config.h"
-#include "core/evaluator.h"
+#include "core/sim/config.h"
+#include "core/sim/evaluator.h"
 #include "ui/plot.h"
 
 namespace rodcarry::ui {

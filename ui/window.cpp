@@ -10,7 +10,9 @@
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 #include <vector>
@@ -59,9 +61,29 @@ bool display_available() {
   return (d && *d) || (w && *w);
 }
 
-WindowResult run_window(const std::string& title, int width, int height, const std::function<bool()>& draw,
-                        const std::atomic<bool>& stop) {
+void fit_window(int& width, int& height, int work_w, int work_h) {
+  if (width > 0 && height > 0) return;
+  width = 1280, height = 800;
+  if (work_w <= 0 || work_h <= 0) return;
+  // Leave room for the window's own title bar and frame.
+  const int max_w = work_w - 16, max_h = work_h - 48;
+  width = std::max(640, std::min(width, max_w));
+  height = std::max(480, std::min(height, max_h));
+}
+
+namespace {
+void on_glfw_error(int code, const char* text) { std::fprintf(stderr, "rodcarry: GLFW error %d: %s\n", code, text); }
+}  // namespace
+
+WindowResult run_window(const std::string& title, int width, int height,
+                        const std::function<bool(WindowFrame&)>& draw, const std::atomic<bool>& stop) {
+  glfwSetErrorCallback(on_glfw_error);
   if (!glfwInit()) throw std::runtime_error("GLFW could not start (no usable display?)");
+  {
+    int wx = 0, wy = 0, ww = 0, wh = 0;
+    if (GLFWmonitor* m = glfwGetPrimaryMonitor()) glfwGetMonitorWorkarea(m, &wx, &wy, &ww, &wh);
+    fit_window(width, height, ww, wh);
+  }
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 2);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
@@ -96,15 +118,27 @@ WindowResult run_window(const std::string& title, int width, int height, const s
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
-    go = draw();
-    ImGui::Render();
     int w = 0, h = 0;
     glfwGetFramebufferSize(window, &w, &h);
+    WindowFrame frame;
+    frame.width = w;
+    frame.height = h;
+    go = draw(frame);
+    ImGui::Render();
     glViewport(0, 0, w, h);
     const ImVec4 bg = ImGui::GetStyle().Colors[ImGuiCol_WindowBg];
     glClearColor(bg.x, bg.y, bg.z, 1);
     glClear(GL_COLOR_BUFFER_BIT);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    if (frame.on_pixels) {
+      // The back buffer, bottom row first in GL: flip to top row first.
+      std::vector<uint8_t> raw(size_t(w) * h * 4), rgba(raw.size());
+      glPixelStorei(GL_PACK_ALIGNMENT, 1);
+      glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, raw.data());
+      for (int y = 0; y < h; ++y)
+        std::copy_n(raw.begin() + size_t(h - 1 - y) * w * 4, size_t(w) * 4, rgba.begin() + size_t(y) * w * 4);
+      frame.on_pixels(rgba, w, h);
+    }
     glfwSwapBuffers(window);
     taps.after_frame(window);
     ++result.frames;

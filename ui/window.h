@@ -1,8 +1,10 @@
 #pragma once
 // The real window: GLFW with Dear ImGui's GLFW and OpenGL3 backends.
 #include <atomic>
+#include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace rodcarry::ui {
 
@@ -11,13 +13,26 @@ struct WindowResult {
   double seconds = 0;
 };
 
+// What a frame callback may ask of the window it draws in.
+struct WindowFrame {
+  int width = 0, height = 0;  // framebuffer pixels
+  // Set by the callback to receive this frame's pixels once it is rendered
+  // (RGBA, top row first), e.g. for a screenshot or a recording.
+  std::function<void(const std::vector<uint8_t>& rgba, int width, int height)> on_pixels;
+};
+
 // True when a display is available to open a window on.
 bool display_available();
 
+// The first window size: `width` × `height` when both are set, else
+// 1280 × 800 shrunk to fit the monitor's work area (0 × 0: no monitor known).
+void fit_window(int& width, int& height, int work_w, int work_h);
+
 // Opens a window and calls `draw` every frame (between NewFrame and Render)
-// until it returns false, the window is closed or `stop` is set. Throws
+// until it returns false, the window is closed or `stop` is set. Width and
+// height 0 fit the window to the primary monitor's work area. Throws
 // std::runtime_error when GLFW or OpenGL cannot start.
-WindowResult run_window(const std::string& title, int width, int height, const std::function<bool()>& draw,
-                        const std::atomic<bool>& stop);
+WindowResult run_window(const std::string& title, int width, int height,
+                        const std::function<bool(WindowFrame&)>& draw, const std::atomic<bool>& stop);
 
 }  // namespace rodcarry::ui

@@ -1,0 +1,70 @@
+#pragma once
+// Double DQN (docs/design.md §4): an online and a target Q-network, Adam, and the
+// update y = G + discount · Q_target(s', argmax_a Q_online(s', a)), where the
+// replay memory stores discount = γⁿ (1 − terminal): a truncated step
+// bootstraps, success and wall contact do not.
+#include <torch/torch.h>
+
+#include <string>
+
+#include "core/learn/q_network.h"
+#include "core/learn/replay_buffer.h"
+
+namespace rodcarry {
+
+struct DqnConfig {
+  int obs_size = kObsSize;
+  int actions = 4;
+  int hidden = kHidden;
+  double lr = 3e-4;             // Adam learning rate
+  Loss loss = Loss::Huber;      // Huber (smooth L1) or MSE
+  double grad_clip = 10.0;      // max gradient norm; 0 disables
+  TargetUpdate target = TargetUpdate::Polyak;  // soft every update, or a hard copy every period
+  double tau = 0.005;           // Polyak factor
+  int target_period = 8000;     // updates between hard copies
+  double average_tau = 0;       // factor of the averaged network's update (0: no averaged network)
+};
+
+class DoubleDqn {
+ public:
+  // The networks' initial weights come from torch's global generator seeded
+  // with `seed`, under a process-wide lock, so learners built in parallel
+  // threads (a sweep) get the same weights as one built alone.
+  DoubleDqn(const DqnConfig& config, uint64_t seed);
+
+  // One gradient step on a batch; returns the TD loss.
+  float update(const TransitionBatch& batch);
+  // The Double DQN targets of a batch (no gradient), for tests and update().
+  torch::Tensor td_target(const TransitionBatch& batch);
+
+  // Q-values of n observations (no gradient): n × actions, row-major.
+  void q_values(const float* obs, int n, float* out);
+
+  QNetwork& online() { return online_; }
+  // The exponential moving average of the online network's weights, updated
+  // after every gradient step with factor max(average_tau, 1/updates) (so it
+  // starts as the plain mean of the weights so far). It is the model that is
+  // saved and evaluated; the online network keeps acting during training.
+  // Without averaging (average_tau = 0) it is the online network itself.
+  QNetwork& model() { return cfg_.average_tau > 0 ? average_ : online_; }
+  bool averaging() const { return cfg_.average_tau > 0; }
+  QNetwork& target() { return target_; }
+  torch::optim::Adam& optimizer() { return *opt_; }
+  int64_t updates() const { return updates_; }
+  void set_updates(int64_t u) { updates_ = u; }
+  const DqnConfig& config() const { return cfg_; }
+  void sync_target();
+  // Sets Adam's learning rate (for a schedule).
+  void set_lr(double lr);
+
+ private:
+  DqnConfig cfg_;
+  QNetwork online_{nullptr}, target_{nullptr}, average_{nullptr};
+  std::unique_ptr<torch::optim::Adam> opt_;
+  int64_t updates_ = 0;
+};
+
+// Copies parameters of one network into another of the same shape.
+void copy_parameters(QNetwork& from, QNetwork& to);
+
+}  // namespace rodcarry

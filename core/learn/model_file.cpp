@@ -1,0 +1,149 @@
+#include "core/learn/model_file.h"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+
+#include "core/sim/error.h"
+#include "core/sim/files.h"
+
+namespace rodcarry {
+
+namespace fs = std::filesystem;
+
+namespace {
+// weights.pt of the largest accepted model (hidden 4096, 16 actions) is about
+// 70 MB; anything far bigger is not a model.
+constexpr int64_t kMaxWeightsBytes = int64_t(256) << 20;
+constexpr int64_t kMaxMetaBytes = 1 << 20;
+
+std::string prefix(const ModelMeta& m, size_t i) {
+  return network_count(m.algorithm) == 2 ? "robot" + std::to_string(i + 1) + "." : "";
+}
+
+bool is_dir(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_directory(p, ec);
+}
+bool is_file(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec);
+}
+}  // namespace
+
+void save_model(const std::string& dir, const ModelMeta& meta, std::vector<QNetwork>& nets) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(dir + ": cannot create the model directory: " + ec.message());
+  c10::Dict<std::string, at::Tensor> dict;
+  for (size_t i = 0; i < nets.size(); ++i)
+    for (const auto& p : nets[i]->named_parameters())
+      dict.insert(prefix(meta, i) + p.key(), p.value().detach().clone());
+  const std::vector<char> bytes = torch::pickle_save(dict);
+  write_file_atomically((fs::path(dir) / "weights.pt").string(), std::string_view(bytes.data(), bytes.size()));
+  nlohmann::ordered_json j;
+  j["algorithm"] = name_of(meta.algorithm);
+  j["obs_size"] = meta.obs_size;
+  j["actions"] = meta.actions;
+  j["hidden"] = meta.hidden;
+  j["interactions"] = meta.interactions;
+  j["episodes"] = meta.episodes;
+  j["shaping"] = meta.shaping;
+  j["reward_scale"] = meta.reward_scale;
+  j["version"] = meta.version;
+  write_file_atomically((fs::path(dir) / "model.json").string(), j.dump(2) + "\n");
+}
+
+std::string resolve_model_dir(const std::string& path) {
+  std::error_code ec;
+  const auto st = fs::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw InputError("model " + path + ": " + ec.message());
+  if (!fs::exists(st)) throw InputError("model " + path + ": no such file or directory");
+  fs::path dir(path);
+  if (is_file(dir / "final" / "model.json")) dir /= "final";
+  if (!is_file(dir / "model.json")) throw InputError("model " + path + ": not a model or run directory (no model.json)");
+  return dir.string();
+}
+
+LoadedModel load_model(const std::string& path) {
+  const fs::path dir = resolve_model_dir(path);
+  LoadedModel m;
+  const std::string where = "model " + path + ": ";
+  std::string algorithm;
+  try {
+    const auto j = nlohmann::json::parse(read_file((dir / "model.json").string(), kMaxMetaBytes, "model.json of"));
+    algorithm = j.at("algorithm").get<std::string>();
+    m.meta.obs_size = j.at("obs_size").get<int>();
+    m.meta.actions = j.at("actions").get<int>();
+    m.meta.hidden = j.at("hidden").get<int>();
+    m.meta.interactions = j.at("interactions").get<int64_t>();
+    m.meta.episodes = j.value("episodes", int64_t(0));
+    m.meta.shaping = j.value("shaping", 0.0);
+    m.meta.reward_scale = j.value("reward_scale", 1.0);
+    m.meta.version = j.at("version").get<int>();
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(where + "model.json is malformed (" + std::string(e.what()) + ")");
+  }
+  const auto algo = parse_name<Algo>(algorithm);
+  if (!algo) throw InputError(where + "unknown algorithm '" + algorithm + "' (expected " + names_list<Algo>() + ")");
+  m.meta.algorithm = *algo;
+  if (m.meta.version != kModelVersion)
+    throw InputError(where + "model.json version " + std::to_string(m.meta.version) + " is not known (this build reads " +
+                     std::to_string(kModelVersion) + ")");
+  const int want_actions = network_actions(*algo);
+  if (m.meta.obs_size != kObsSize || m.meta.actions != want_actions)
+    throw InputError(where + algorithm + " model has obs_size " + std::to_string(m.meta.obs_size) + " and " +
+                     std::to_string(m.meta.actions) + " actions; expected " + std::to_string(kObsSize) + " and " +
+                     std::to_string(want_actions));
+  if (m.meta.hidden < 1 || m.meta.hidden > kMaxHidden)
+    throw InputError(where + "hidden " + std::to_string(m.meta.hidden) + " is out of range: expected an integer in [1, " +
+                     std::to_string(kMaxHidden) + "]");
+  if (!(m.meta.reward_scale > 0 && m.meta.reward_scale < 1e12) || !(m.meta.shaping >= 0 && m.meta.shaping < 1e12) ||
+      m.meta.interactions < 0 || m.meta.episodes < 0)
+    throw InputError(where + "model.json has a reward_scale, shaping, interactions or episodes out of range");
+  const std::string bytes = read_file((dir / "weights.pt").string(), kMaxWeightsBytes, "weights.pt of");
+  c10::IValue loaded;
+  try {
+    loaded = torch::pickle_load(std::vector<char>(bytes.begin(), bytes.end()));
+  } catch (const std::exception&) {
+    throw InputError(where + "weights.pt is truncated or not a tensor dictionary");
+  }
+  if (!loaded.isGenericDict()) throw InputError(where + "weights.pt is not a tensor dictionary");
+  const auto dict = loaded.toGenericDict();
+  for (int i = 0; i < network_count(*algo); ++i) {
+    QNetwork net(m.meta.obs_size, m.meta.actions, m.meta.hidden);
+    torch::NoGradGuard g;
+    for (auto& p : net->named_parameters()) {
+      const std::string key = prefix(m.meta, size_t(i)) + p.key();
+      auto it = dict.find(key);
+      if (it == dict.end()) throw InputError(where + "weights.pt lacks '" + key + "'");
+      if (!it->value().isTensor()) throw InputError(where + "'" + key + "' is not a tensor");
+      const at::Tensor t = it->value().toTensor();
+      if (t.sizes() != p.value().sizes() || t.scalar_type() != p.value().scalar_type())
+        throw InputError(where + "'" + key + "' has the wrong shape or type");
+      p.value().copy_(t);
+    }
+    net->eval();
+    m.nets.push_back(net);
+  }
+  return m;
+}
+
+LoadedModel copy_model(const LoadedModel& m) {
+  LoadedModel copy;
+  copy.meta = m.meta;
+  torch::NoGradGuard g;
+  for (const auto& net : m.nets) {
+    QNetwork n(copy.meta.obs_size, copy.meta.actions, copy.meta.hidden);
+    auto src = net->parameters(), dst = n->parameters();
+    for (size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
+    n->eval();
+    copy.nets.push_back(n);
+  }
+  return copy;
+}
+
+}  // namespace rodcarry

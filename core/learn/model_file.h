@@ -1,0 +1,53 @@
+#pragma once
+// Model files (docs/design.md §7): a directory with `weights.pt`, the networks'
+// weights as a name → tensor dictionary saved with torch::pickle_save (Python's
+// torch.load reads it as a state dict; heterogeneous models prefix "robot1." /
+// "robot2."), and `model.json` (algorithm, sizes, interactions, version). Each
+// file is written atomically (core/sim/files.h).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/learn/q_network.h"
+#include "core/sim/config.h"
+#include "core/sim/drive.h"
+
+namespace rodcarry {
+
+struct ModelMeta {
+  Algo algorithm = Algo::Homogeneous;
+  int obs_size = kObsSize;
+  int actions = kActions;
+  int hidden = kHidden;
+  int64_t interactions = 0;
+  int64_t episodes = 0;
+  double shaping = 0;       // Φ scale the model was trained with (to show Q on the paper's scale)
+  double reward_scale = 1;  // reward factor it was trained with: paper-scale Q = Q / reward_scale + Φ
+  int version = 1;
+};
+// The model version this build writes and reads.
+constexpr int kModelVersion = 1;
+// Hidden widths a model file may declare.
+constexpr int kMaxHidden = 4096;
+
+// Actions of one network of an algorithm: 4, or 16 joint actions.
+inline int network_actions(Algo a) { return a == Algo::Centralized ? kJointActions : kActions; }
+
+void save_model(const std::string& dir, const ModelMeta& meta, std::vector<QNetwork>& nets);
+
+struct LoadedModel {
+  ModelMeta meta;
+  std::vector<QNetwork> nets;
+};
+
+// `path` is a model directory, or a run directory (its final/ model).
+// Throws InputError naming the path and what is wrong.
+LoadedModel load_model(const std::string& path);
+
+// The model directory `path` names: itself, or a run directory's final/.
+std::string resolve_model_dir(const std::string& path);
+
+// An independent copy of a model's weights (for another thread or a snapshot).
+LoadedModel copy_model(const LoadedModel& m);
+
+}  // namespace rodcarry

@@ -1,0 +1,86 @@
+#include "core/learn/model_policy.h"
+
+#include <algorithm>
+
+#include "core/sim/shaping.h"
+
+namespace rodcarry {
+
+ModelPolicy::ModelPolicy(LoadedModel model, const TaskConfig& task) : model_(std::move(model)), task_(task) {}
+
+std::unique_ptr<Policy> ModelPolicy::clone() const {
+  // Each thread gets its own copy of the weights (modules are not thread-safe to share).
+  return std::make_unique<ModelPolicy>(copy_model(model_), task_);
+}
+
+std::vector<float> ModelPolicy::action_values(const float* obs) {
+  torch::NoGradGuard g;
+  const double phi = team_potential(task_, model_.meta.shaping, obs);
+  std::vector<float> out;
+  for (int r = 0; r < controllers(); ++r) {
+    const torch::Tensor q =
+        net_for(r)->forward(torch::from_blob(const_cast<float*>(obs + size_t(r) * kObsSize), {1, kObsSize})).contiguous();
+    const float* qp = q.data_ptr<float>();
+    for (int a = 0; a < model_.meta.actions; ++a)
+      out.push_back(float(paper_scale_q(qp[a], model_.meta.reward_scale, phi)));
+  }
+  return out;
+}
+
+void ModelPolicy::action_values(const float* obs, int n, std::vector<float>& out) {
+  torch::NoGradGuard g;
+  const int A = model_.meta.actions, C = controllers();
+  out.assign(size_t(n) * C * A, 0.f);
+  for (int c = 0; c < C; ++c) {
+    in_.resize(size_t(n) * kObsSize);
+    for (int e = 0; e < n; ++e)
+      std::copy_n(obs + (size_t(e) * 2 + c) * kObsSize, kObsSize, in_.begin() + size_t(e) * kObsSize);
+    const torch::Tensor q = net_for(c)->forward(torch::from_blob(in_.data(), {n, kObsSize})).contiguous();
+    const float* qp = q.data_ptr<float>();
+    for (int e = 0; e < n; ++e) {
+      const double phi = team_potential(task_, model_.meta.shaping, obs + size_t(e) * 2 * kObsSize);
+      for (int a = 0; a < A; ++a)
+        out[(size_t(e) * C + c) * A + a] = float(paper_scale_q(qp[size_t(e) * A + a], model_.meta.reward_scale, phi));
+    }
+  }
+}
+
+void ModelPolicy::act(const float* obs, int n, Rng*, Decision* out) {
+  torch::NoGradGuard g;
+  const int A = model_.meta.actions;
+  const Algo algo = model_.meta.algorithm;
+  // homogeneous: every robot of every env in one call; heterogeneous:
+  // network r on robot r; centralized: robot 1's view (only r = 0).
+  const int passes = algo == Algo::Heterogeneous ? 2 : 1;
+  for (int r = 0; r < passes; ++r) {
+    in_.clear();
+    for (int e = 0; e < n; ++e)
+      for (int c = 0; c < 2; ++c) {
+        if (algo != Algo::Homogeneous && c != r) continue;
+        const float* o = obs + (size_t(e) * 2 + c) * kObsSize;
+        in_.insert(in_.end(), o, o + kObsSize);
+      }
+    const int rows = int(in_.size() / kObsSize);
+    const torch::Tensor q = net_for(r)->forward(torch::from_blob(in_.data(), {rows, kObsSize})).contiguous();
+    const float* qp = q.data_ptr<float>();
+    int k = 0;
+    for (int e = 0; e < n; ++e) {
+      const double phi = team_potential(task_, model_.meta.shaping, obs + size_t(e) * 2 * kObsSize);
+      for (int c = 0; c < 2; ++c) {
+        if (algo != Algo::Homogeneous && c != r) continue;
+        const float* row = qp + size_t(k++) * A;
+        const int best = int(std::max_element(row, row + A) - row);
+        const double value = paper_scale_q(row[best], model_.meta.reward_scale, phi);
+        if (algo == Algo::Centralized) {
+          out[e].actions = {best / kActions, best % kActions};
+          out[e].max_q = {float(value), float(value)};
+        } else {
+          out[e].actions[size_t(c)] = best;
+          out[e].max_q[size_t(c)] = float(value);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace rodcarry

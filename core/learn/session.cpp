@@ -1,0 +1,467 @@
+#include "core/learn/session.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "core/learn/model_file.h"
+#include "core/learn/model_policy.h"
+#include "core/learn/run.h"
+#include "core/sim/error.h"
+#include "core/sim/files.h"
+#include "core/sim/starts.h"
+#include "core/sim/stats.h"
+
+namespace rodcarry {
+
+namespace {
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+// Everything the worker thread owns. Only the thread touches it after start(),
+// apart from the two locks and the quit flag.
+struct Session::Worker {
+  Worker(Session& owner, const Config& config, SessionOptions options)
+      : session(owner), config(config), options(std::move(options)) {
+    watch_seed = this->options.seed * 1000003ULL;
+    published = std::make_shared<Snapshot>(state);
+  }
+
+  Session& session;
+  Config config;
+  SessionOptions options;
+  std::thread thread;
+  std::atomic<bool> quit{false};
+
+  mutable std::mutex snapshot_mutex;
+  std::shared_ptr<const Snapshot> published;
+
+  Snapshot state;
+  std::unique_ptr<Run> run;
+  std::unique_ptr<ModelPolicy> policy;
+  std::unique_ptr<Env> watch;
+  bool single_episode = false;
+  uint64_t watch_seed = 0, next_record_id = 1;
+  int display_env = 0;
+  double last_publish = -1, next_tick = 0, rate_t0 = 0;
+  int64_t rate_i0 = 0;
+  bool dirty = true;
+
+  void load_model(const std::string& path);
+  void loop();
+  void take_commands();
+  void apply(const PendingCommands& c);
+  void fail(SessionError::Kind kind, const std::string& message);
+  void start_training(Algo algo);
+  void stop_training(bool finished);
+  void end_run_quietly();
+  void train_step();
+  void watch_step();
+  void begin_watch(const InitialCondition& start, bool single);
+  void watch_new_episode();
+  void finish_live(Outcome outcome, const std::string& source, int64_t training_episode);
+  void publish(bool force);
+  void pace();
+};
+
+Session::Session(const Config& config, SessionOptions options)
+    : worker_(std::make_unique<Worker>(*this, config, std::move(options))) {}
+
+Session::~Session() { stop(); }
+
+void Session::load_model(const std::string& path) { worker_->load_model(path); }
+
+bool Session::running() const { return worker_->thread.joinable(); }
+
+void Session::start() {
+  Worker& w = *worker_;
+  if (w.thread.joinable()) return;
+  w.quit = false;
+  if (w.policy) w.watch_new_episode();
+  w.publish(true);
+  w.thread = std::thread([&w] { w.loop(); });
+}
+
+void Session::stop() {
+  Worker& w = *worker_;
+  if (!w.thread.joinable()) return;
+  w.quit = true;
+  w.thread.join();
+}
+
+std::shared_ptr<const Snapshot> Session::snapshot() const {
+  std::lock_guard<std::mutex> lock(worker_->snapshot_mutex);
+  return worker_->published;
+}
+
+void Session::Worker::load_model(const std::string& path) {
+  LoadedModel m = rodcarry::load_model(path);
+  state.algo = m.meta.algorithm;
+  policy = std::make_unique<ModelPolicy>(std::move(m), config.task);
+  state.has_policy = true;
+  state.model_source = path;
+  state.model_is_run = false;
+  state.status = "loaded " + path + " (" + name_of(*state.algo) + ")";
+}
+
+void Session::Worker::loop() {
+  rate_t0 = now_s();
+  next_tick = now_s();
+  while (!quit) {
+    take_commands();
+    switch (state.activity) {
+      case Activity::Training:
+        try {
+          train_step();
+        } catch (const TrainingDiverged& e) {
+          end_run_quietly();  // the last checkpoint stands; final/ is not written from bad weights
+          fail(SessionError::Kind::Training, std::string("training stopped: ") + e.what());
+        } catch (const IoError& e) {
+          end_run_quietly();  // the last good checkpoint stands
+          fail(SessionError::Kind::Io, std::string("training stopped: ") + e.what());
+        }
+        break;
+      case Activity::Watching: watch_step(); break;
+      case Activity::Idle:
+      case Activity::Paused: std::this_thread::sleep_for(std::chrono::milliseconds(4)); break;
+    }
+    publish(false);
+    if (state.activity == Activity::Training || state.activity == Activity::Watching) pace();
+  }
+  if (run) {
+    try {
+      run->finish(true);
+      state.status = "stopped; checkpoint saved in " + state.run_dir;
+    } catch (const std::exception& e) {
+      fail(SessionError::Kind::Io, std::string("the run could not be saved: ") + e.what());
+    }
+    run.reset();
+  }
+  publish(true);
+}
+
+void Session::Worker::pace() {
+  if (state.speed <= 0) return;  // as fast as possible
+  const double period = config.task.control_period / state.speed;
+  next_tick += period;
+  const double now = now_s();
+  if (next_tick < now - 0.25) next_tick = now;  // fell behind: do not race to catch up
+  // Sleep in short slices so a quit is seen at once.
+  while (!quit && now_s() < next_tick)
+    std::this_thread::sleep_for(std::chrono::duration<double>(std::min(0.01, next_tick - now_s())));
+}
+
+void Session::Worker::take_commands() {
+  PendingCommands c;
+  {
+    std::unique_lock<std::mutex> lock(session.commands_mutex_, std::try_to_lock);
+    if (!lock.owns_lock()) return;  // the UI is writing: take them next time
+    c = session.pending_;
+    session.pending_ = PendingCommands{};
+  }
+  if (c.any()) apply(c);
+}
+
+void Session::Worker::fail(SessionError::Kind kind, const std::string& message) {
+  state.error = {kind, message};
+  state.status = message;
+  dirty = true;
+}
+
+void Session::Worker::end_run_quietly() {
+  run.reset();
+  state.has_trainer = false;
+  state.activity = policy ? Activity::Paused : Activity::Idle;
+  state.epsilon.reset();
+  state.loss.reset();
+  state.steps_per_s.reset();
+}
+
+void Session::Worker::watch_new_episode() {
+  // The watched episodes start anywhere a user could place the robots.
+  Rng rng(watch_seed++, 0);
+  begin_watch(draw_start(config.task, StartDistribution::Any, rng), false);
+}
+
+void Session::Worker::apply(const PendingCommands& c) {
+  state.error = {};
+  try {
+    if (c.speed) {
+      state.speed = std::max(0.0, *c.speed);
+      next_tick = now_s();
+      dirty = true;
+    }
+    if (c.stop && run) stop_training(false);
+    if (c.reset) {
+      if (run) stop_training(false);
+      state.history.clear();
+      state.recorded.clear();
+      state.interactions = state.episodes = 0;
+      if (policy) watch_new_episode();
+      else state.activity = Activity::Idle;
+      state.status = "reset: the plots and the replay list are cleared";
+    }
+    if (c.load_model) {
+      if (run) throw InputError("stop the training run before loading a model");
+      load_model(*c.load_model);
+      watch_new_episode();
+    }
+    if (c.start_training) {
+      if (run) throw InputError("a training run is already going; stop it first");
+      start_training(*c.start_training);
+    }
+    if (c.save_model) {
+      if (run) {
+        run->trainer().save(*c.save_model);
+      } else if (policy) {
+        save_model(*c.save_model, policy->model().meta, policy->model().nets);
+      } else {
+        throw InputError("there is no model to save");
+      }
+      state.status = "saved the model in " + *c.save_model;
+    }
+    if (c.new_episode && !run) {
+      if (!policy) throw InputError("load a model or start training first: no policy to run");
+      watch_new_episode();
+      state.status = "a new episode from a random start (any headings)";
+    }
+    if (c.run_from) {
+      if (!policy && !run) throw InputError("load a model or start training first: no policy to run");
+      if (run) {
+        policy = std::make_unique<ModelPolicy>(run->trainer().model_copy(), config.task);
+        state.has_policy = true;
+        state.model_source = "training run at " + std::to_string(run->trainer().interactions()) + " interactions";
+        state.model_is_run = true;
+      }
+      begin_watch(*c.run_from, true);  // throws InputError for an invalid start
+      state.status = std::string("running the ") + name_of(*state.algo) + " policy greedily from the placed start";
+    }
+    if (c.pause && (state.activity == Activity::Training || state.activity == Activity::Watching)) {
+      state.activity = Activity::Paused;
+      state.steps_per_s.reset();
+      state.status = "paused";
+    }
+    if (c.resume && state.activity != Activity::Training) {
+      if (run) {
+        state.activity = Activity::Training;
+        display_env = run->trainer().env().size() - 1;
+        state.live = EpisodeRecord{};
+        state.status = "training";
+        rate_t0 = now_s();
+        rate_i0 = run->trainer().interactions();
+      } else if (policy) {
+        if (!watch || watch->done()) watch_new_episode();
+        state.activity = Activity::Watching;
+        state.status = "watching the greedy policy";
+      }
+      next_tick = now_s();
+    }
+    if (c.single_step && state.activity == Activity::Paused) {
+      if (run && (!watch || watch->done() || !single_episode)) train_step();
+      else if (watch && !watch->done()) watch_step();
+      if (state.activity != Activity::Idle) state.activity = Activity::Paused;
+    }
+  } catch (const IoError& e) {
+    fail(SessionError::Kind::Io, e.what());
+  } catch (const std::exception& e) {
+    fail(SessionError::Kind::Input, e.what());
+  }
+  dirty = true;
+}
+
+void Session::Worker::start_training(Algo algo) {
+  Config cfg = config;
+  cfg.train.algo = algo;
+  validate(cfg);
+  RunSetup setup;
+  setup.dir = options.run_dir.empty() ? default_run_dir(options.runs_root, "gui__", algo, options.seed) : options.run_dir;
+  setup.stop = &quit;
+  setup.say = [this](const std::string& text) {
+    state.status = text;
+    dirty = true;
+  };
+  run = Run::create(cfg, options.seed, setup);
+  options.run_dir.clear();  // a second run gets its own directory
+  state.run_dir = run->dir();
+  state.algo = algo;
+  state.has_trainer = true;
+  state.activity = Activity::Training;
+  state.speed = 0;  // a new run trains as fast as it can; the speed control slows it
+  state.history.clear();
+  state.interactions = state.episodes = 0;
+  display_env = run->trainer().env().size() - 1;  // the demonstrating envs come first
+  state.live = EpisodeRecord{};
+  rate_t0 = now_s();
+  rate_i0 = 0;
+  state.status = std::string("training ") + name_of(algo) + " in " + run->dir();
+}
+
+void Session::Worker::stop_training(bool finished) {
+  run->finish(!finished);
+  // The trained networks become the greedy policy on screen.
+  policy = std::make_unique<ModelPolicy>(run->trainer().model_copy(), config.task);
+  state.has_policy = true;
+  state.model_source = state.run_dir + "/final";
+  state.model_is_run = true;
+  end_run_quietly();
+  state.status = std::string(finished ? "training finished" : "training stopped") + "; model saved in " +
+                 state.run_dir + "/final. The scene now runs that model.";
+  watch_new_episode();
+}
+
+void Session::Worker::train_step() {
+  Trainer& t = run->trainer();
+  const int d = display_env;
+  if (state.live.frames.empty()) state.live.frames.push_back(frame_of(t.env().env(d).state()));
+  const bool demo = t.demonstration(d);
+  run->step();  // throws TrainingDiverged / IoError: handled in loop()
+  const auto& rows = run->recent();
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const EpisodeRow& r = rows[i];
+    state.history.push({r.step, float(r.avg_return), run->recent_success100()[i], float(r.loss), float(r.epsilon),
+                        float(r.delta_q)});
+  }
+  // The displayed env: its Q-values at the observation it acted on.
+  EpisodeRecord& live = state.live;
+  live.controllers = t.controllers();
+  live.actions = t.actions();
+  live.has_q = true;
+  const std::vector<float> q = t.paper_q(d);
+  const std::vector<int> a = t.chosen(d);
+  live.action_q.insert(live.action_q.end(), q.begin(), q.end());
+  std::array<float, 2> mq{};
+  for (int c = 0; c < live.controllers; ++c)
+    mq[size_t(c)] = *std::max_element(q.begin() + c * live.actions, q.begin() + (c + 1) * live.actions);
+  if (live.controllers == 1) mq[1] = mq[0];
+  live.max_q.push_back(mq);
+  state.running_dq = delta_q(live.max_q);
+  if (live.controllers == 1) state.last_actions = {a[0] / kActions, a[0] % kActions};
+  else state.last_actions = {a[0], a[1]};
+  const VecEnv& v = t.env();
+  const bool ended = v.terminated()[size_t(d)] || v.truncated()[size_t(d)];
+  if (ended) {
+    live.frames.push_back(v.ended_frame(d));
+    const Outcome o = v.infos()[size_t(d)].outcome;
+    const int64_t number = t.ended_episode(d);
+    char source[96];
+    std::snprintf(source, sizeof source, "training episode %lld, ε = %.3f", (long long)number, t.epsilon());
+    finish_live(o == Outcome::Running ? Outcome::Timeout : o, demo ? "scripted demonstration" : source, demo ? 0 : number);
+    state.live.frames.push_back(frame_of(t.env().env(d).state()));
+  } else {
+    live.frames.push_back(frame_of(t.env().env(d).state()));
+  }
+  state.interactions = t.interactions();
+  state.episodes = t.episodes();
+  state.epsilon = t.epsilon();
+  if (!rows.empty()) state.loss = rows.back().loss;
+  const double now = now_s();
+  if (now - rate_t0 > 0.5) {
+    state.steps_per_s = double(t.interactions() - rate_i0) / (now - rate_t0);
+    rate_t0 = now;
+    rate_i0 = t.interactions();
+  }
+  if (run->done()) stop_training(true);
+  dirty = true;
+}
+
+void Session::Worker::begin_watch(const InitialCondition& start, bool single) {
+  auto env = std::make_unique<Env>(config.task, /*record_trajectory=*/true);
+  env->reset(start);  // throws InputError for an invalid start, nothing changed
+  watch = std::move(env);
+  single_episode = single;
+  state.live = EpisodeRecord{};
+  state.live.frames = watch->trajectory();
+  state.running_dq = 0;
+  state.activity = Activity::Watching;
+  if (run) state.status = "training paused while the policy runs from the placed start";
+  next_tick = now_s();
+}
+
+void Session::Worker::watch_step() {
+  if (!watch || !policy) {
+    state.activity = Activity::Idle;
+    return;
+  }
+  const auto o = watch->observe();
+  float obs[2 * kObsSize];
+  std::copy(o[0].begin(), o[0].end(), obs);
+  std::copy(o[1].begin(), o[1].end(), obs + kObsSize);
+  const std::vector<float> q = policy->action_values(obs);
+  EpisodeRecord& live = state.live;
+  live.controllers = policy->controllers();
+  live.actions = policy->meta().actions;
+  live.has_q = true;
+  live.action_q.insert(live.action_q.end(), q.begin(), q.end());
+  std::array<int, 2> best{};
+  std::array<float, 2> mq{};
+  for (int c = 0; c < live.controllers; ++c) {
+    const auto it = std::max_element(q.begin() + c * live.actions, q.begin() + (c + 1) * live.actions);
+    best[size_t(c)] = int(it - (q.begin() + c * live.actions));
+    mq[size_t(c)] = *it;
+  }
+  StepResult r;
+  if (live.controllers == 1) {
+    mq[1] = mq[0];
+    state.last_actions = {best[0] / kActions, best[0] % kActions};
+    r = watch->step_joint(best[0]);
+  } else {
+    state.last_actions = best;
+    r = watch->step(best);
+  }
+  live.max_q.push_back(mq);
+  live.frames = watch->trajectory();
+  state.running_dq = delta_q(live.max_q);
+  if (r.terminated || r.truncated) {
+    finish_live(r.info.outcome == Outcome::Running ? Outcome::Timeout : r.info.outcome,
+                std::string("greedy ") + name_of(*state.algo), 0);
+    if (single_episode) {
+      state.activity = Activity::Paused;  // keep the finished run on screen
+      state.live = *state.recorded.back();
+      state.status = std::string("the placed start ended in ") + outcome_name(state.recorded.back()->outcome) +
+                     " after " + std::to_string(state.recorded.back()->steps) + " steps";
+    } else {
+      watch_new_episode();
+    }
+  }
+  dirty = true;
+}
+
+void Session::Worker::finish_live(Outcome outcome, const std::string& source, int64_t training_episode) {
+  auto rec = std::make_shared<EpisodeRecord>(std::move(state.live));
+  rec->outcome = outcome;
+  rec->steps = int(rec->max_q.size());
+  rec->source = source;
+  rec->training_episode = training_episode;
+  rec->id = next_record_id++;
+  rec->distance = 0;
+  for (size_t i = 1; i < rec->frames.size(); ++i)
+    for (int r = 0; r < 2; ++r)
+      rec->distance += std::hypot(rec->frames[i].robots[size_t(r)].x - rec->frames[i - 1].robots[size_t(r)].x,
+                                  rec->frames[i].robots[size_t(r)].y - rec->frames[i - 1].robots[size_t(r)].y);
+  rec->delta_q = delta_q(rec->max_q);
+  state.recorded.push_back(rec);
+  while (int(state.recorded.size()) > options.keep_recorded) state.recorded.pop_front();
+  state.live = EpisodeRecord{};
+  state.live.controllers = rec->controllers;
+  state.live.actions = rec->actions;
+}
+
+void Session::Worker::publish(bool force) {
+  const double now = now_s();
+  if (!force && (!dirty || now - last_publish < options.publish_period)) return;
+  auto snap = std::make_shared<Snapshot>(state);
+  snap->version = state.version + 1;
+  std::unique_lock<std::mutex> lock(snapshot_mutex, std::defer_lock);
+  if (force) lock.lock();
+  else if (!lock.try_lock()) return;  // the UI is copying the pointer: next time
+  published = std::move(snap);
+  ++state.version;
+  last_publish = now;
+  dirty = false;
+}
+
+}  // namespace rodcarry

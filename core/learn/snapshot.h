@@ -1,0 +1,124 @@
+#pragma once
+// What the app's worker thread publishes for the UI and what the UI sends
+// back (docs/app.md, "Threads"). Plain data: no LibTorch header is included
+// here or in session.h, so the UI compiles without Torch (the build checks
+// it: Torch's include directories do not reach ui/).
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/sim/config.h"
+#include "core/sim/env.h"
+
+namespace rodcarry {
+
+// One finished (or running) episode as the scene and the plots show it.
+struct EpisodeRecord {
+  std::vector<Frame> frames;                // frames[0] is the start
+  std::vector<std::array<float, 2>> max_q;  // per step, robots 1 and 2 (paper scale)
+  std::vector<float> action_q;              // per step: controllers × actions
+  int controllers = 2, actions = 4;
+  Outcome outcome = Outcome::Running;
+  int steps = 0;
+  double distance = 0, delta_q = 0;
+  bool has_q = false;
+  std::string source;            // "greedy homogeneous", "training episode 123, ε = 0.05", ...
+  int64_t training_episode = 0;  // its number among the run's learner episodes (0: not a training episode)
+  uint64_t id = 0;               // unique within a session: a replay slot shows the same record while it lives
+};
+
+// One point per training episode of the curves the app plots.
+struct HistoryPoint {
+  int64_t step = 0;  // interactions at the episode's end
+  float avg_return = 0, success100 = 0, loss = 0, epsilon = 0, delta_q = 0;
+};
+enum class HistoryField { AvgReturn, Success100, Loss, Epsilon, DeltaQ };
+float history_value(const HistoryPoint& p, HistoryField f);
+
+// An append-only log of HistoryPoints whose copy costs the same at episode
+// 10 and at episode 500,000: full chunks are immutable and shared between
+// copies; only the last, partly filled chunk is copied.
+class History {
+ public:
+  static constexpr size_t kChunk = 256;
+  void push(const HistoryPoint& p);
+  void clear();
+  size_t size() const { return sealed_count_ * kChunk + tail_.size(); }
+  bool empty() const { return size() == 0; }
+  const HistoryPoint& operator[](size_t i) const;
+  const HistoryPoint& back() const { return (*this)[size() - 1]; }
+
+  // min, max and sum of a field over points [i0, i1), in O(chunks + kChunk)
+  // through per-chunk summaries: what a plot needs per pixel column.
+  struct Range {
+    float min = 0, max = 0;
+    double sum = 0;
+    size_t count = 0;
+  };
+  Range range(HistoryField f, size_t i0, size_t i1) const;
+
+ private:
+  struct Chunk {
+    std::array<HistoryPoint, kChunk> points;
+    std::array<Range, 5> summary;  // per HistoryField
+  };
+  using Chunks = std::vector<std::shared_ptr<const Chunk>>;
+  std::shared_ptr<const Chunks> sealed_ = std::make_shared<const Chunks>();
+  size_t sealed_count_ = 0;
+  std::vector<HistoryPoint> tail_;
+};
+
+enum class Activity { Idle, Watching, Training, Paused };
+const char* activity_name(Activity a);
+
+// An error from the worker: what kind, and the one-line message.
+struct SessionError {
+  enum class Kind { None, Input, Training, Io };
+  Kind kind = Kind::None;
+  std::string message;
+  explicit operator bool() const { return kind != Kind::None; }
+};
+
+struct Snapshot {
+  uint64_t version = 0;
+  Activity activity = Activity::Idle;
+  bool has_trainer = false;   // a training run exists (running or paused)
+  bool has_policy = false;    // a model is loaded for greedy runs
+  std::optional<Algo> algo;   // of the trainer, else of the loaded model
+  std::string model_source;   // where the loaded model came from
+  bool model_is_run = false;  // the policy is the model of the training run just stopped
+  std::string run_dir;        // the training run's directory
+  std::string status;         // the last message (a command's result)
+  SessionError error;         // the last command's error, if it failed
+  double speed = 2;           // × real time; 0 = as fast as possible
+  // Training counters; epsilon, loss and steps_per_s describe a running
+  // learner and are empty otherwise.
+  int64_t interactions = 0, episodes = 0;
+  std::optional<double> epsilon, loss, steps_per_s;
+  // The episode on screen, in progress.
+  EpisodeRecord live;
+  std::array<int, 2> last_actions{};  // per robot
+  double running_dq = 0;
+  // One point per training episode of the run.
+  History history;
+  // The last finished episodes on screen, oldest first.
+  std::deque<std::shared_ptr<const EpisodeRecord>> recorded;
+};
+
+struct PendingCommands {
+  std::optional<Algo> start_training;  // algorithm of a new run
+  bool pause = false, resume = false, stop = false, single_step = false, reset = false, new_episode = false;
+  std::optional<double> speed;
+  std::optional<std::string> load_model, save_model;
+  std::optional<InitialCondition> run_from;
+  bool any() const {
+    return start_training || pause || resume || stop || single_step || reset || new_episode || speed || load_model ||
+           save_model || run_from;
+  }
+};
+
+}  // namespace rodcarry

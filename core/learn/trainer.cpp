@@ -1,0 +1,442 @@
+#include "core/learn/trainer.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "core/sim/error.h"
+#include "core/sim/files.h"
+#include "core/sim/shaping.h"
+#include "core/sim/starts.h"
+
+namespace rodcarry {
+
+namespace {
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+constexpr int64_t kMaxTrainerJsonBytes = 1 << 20;
+constexpr int64_t kMaxTrainerPtBytes = int64_t(1) << 30;
+constexpr int64_t kMaxInteractions = int64_t(100000000000);  // train.steps' upper bound
+}  // namespace
+
+double linear_schedule(const TrainConfig& c, int64_t episode) {
+  if (episode < c.warmup_episodes) return 1.0;
+  const double t = std::min(1.0, double(episode - c.warmup_episodes) / c.eps_decay_episodes);
+  return c.eps_start + t * (c.eps_end - c.eps_start);
+}
+
+bool resume_may_change(const std::string& key) {
+  for (const char* k : {"train.steps", "train.episodes", "train.checkpoint_every", "train.select_every",
+                        "train.select_trials", "train.torch_threads"})
+    if (key == k) return true;
+  return false;
+}
+
+struct Trainer::Pending {
+  struct Item {
+    Obs obs;
+    int action;
+    float reward;
+  };
+  std::vector<Item> items;
+};
+
+Trainer::Trainer(const Config& config, uint64_t seed) : cfg_(config), seed_(seed), rng_(seed, 0x7a11) {
+  const TrainConfig& t = cfg_.train;
+  centralized_ = t.algo == Algo::Centralized;
+  heterogeneous_ = t.algo == Algo::Heterogeneous;
+  controllers_ = rodcarry::controllers(t.algo);
+  torch::set_num_threads(t.torch_threads);
+  vec_ = std::make_unique<VecEnv>(cfg_.task, t.num_envs, seed, start_sampler());
+  DqnConfig d;
+  d.actions = network_actions(t.algo);
+  d.lr = t.lr;
+  d.loss = t.loss;
+  d.target = t.target;
+  d.tau = t.tau;
+  d.target_period = t.target_period;
+  // One update per learner every update_every interactions.
+  d.average_tau = t.average_over > 0 ? std::min(1.0, double(t.update_every) / double(t.average_over)) : 0.0;
+  for (int i = 0; i < network_count(t.algo); ++i) {
+    learners_.push_back(std::make_unique<DoubleDqn>(d, seed * 7919 + uint64_t(i)));
+    memories_.push_back(std::make_unique<ReplayBuffer>(t.replay_size, kObsSize));
+  }
+  batches_.resize(learners_.size());
+  pending_.resize(size_t(t.num_envs) * controllers_);
+  ep_return_.assign(t.num_envs, 0);
+  ep_dq_.assign(t.num_envs, DeltaQ{});
+  ep_q_.assign(t.num_envs, 0);
+  ep_len_.assign(t.num_envs, 0);
+  ended_episode_.assign(t.num_envs, 0);
+  actions_.assign(size_t(t.num_envs) * 2, 0);
+  for (int e = 0; e < t.demo_envs; ++e) demo_.emplace_back(cfg_.task);
+  demo_flag_.assign(t.num_envs, 0);
+  for (int e = 0; e < t.num_envs; ++e) demo_flag_[e] = demonstrating(e);
+  start_time_ = now_seconds();
+}
+
+VecEnv::StartSampler Trainer::start_sampler() const {
+  // train.starts, with a share of paper starts (train.paper_starts) and a
+  // share near the door (train.door_starts). Plain paper starts return
+  // nullptr, which keeps the env's random streams exactly as without options.
+  const TrainConfig& t = cfg_.train;
+  const StartDistribution main = t.starts;
+  const double paper = t.paper_starts, door = t.door_starts, depth = t.door_start_depth;
+  if (main == StartDistribution::Paper && door <= 0) return nullptr;
+  const TaskConfig task = cfg_.task;
+  return [task, main, paper, door, depth](Rng& rng, int) {
+    StartDistribution d = main;
+    if (paper > 0 && rng.uniform() < paper) d = StartDistribution::Paper;
+    const bool near_door = door > 0 && rng.uniform() < door;
+    return near_door ? draw_start(task, d, rng, depth) : draw_start(task, d, rng);
+  };
+}
+
+bool Trainer::demonstrating(int env) const {
+  return env < int(demo_.size()) && interactions_ < cfg_.train.demo_steps;
+}
+
+Trainer::~Trainer() = default;
+
+bool Trainer::done() const {
+  return cfg_.train.episodes > 0 ? episodes_ >= cfg_.train.episodes : interactions_ >= cfg_.train.steps;
+}
+
+void Trainer::push(int memory, Pending& p, const float* next_obs, bool terminal, bool flush_all) {
+  const double gamma = cfg_.train.gamma;
+  do {
+    double g = 0, discount = 1;
+    for (const auto& it : p.items) {
+      g += discount * it.reward;
+      discount *= gamma;
+    }
+    memories_[size_t(memory)]->push(p.items.front().obs.data(), p.items.front().action, float(g),
+                                    next_obs, terminal ? 0.f : float(discount));
+    p.items.erase(p.items.begin());
+  } while (flush_all && !p.items.empty());
+}
+
+void Trainer::step() {
+  const double t_start = now_seconds();
+  rows_.clear();
+  const TrainConfig& t = cfg_.train;
+  const int E = vec_->size();
+  const std::vector<float>& obs = vec_->obs();
+  const int A = actions();
+  const double eps = epsilon();
+
+  // One forward pass per network for every env (and both robots).
+  q_.assign(size_t(E) * controllers_ * A, 0.f);
+  for (size_t l = 0; l < learners_.size(); ++l) {
+    in_.clear();
+    rows_of_.clear();  // index into q_ rows (e * controllers + c)
+    for (int e = 0; e < E; ++e)
+      for (int c = 0; c < controllers_; ++c) {
+        if (heterogeneous_ && c != int(l)) continue;
+        const float* o = obs.data() + (size_t(e) * 2 + c) * kObsSize;
+        in_.insert(in_.end(), o, o + kObsSize);
+        rows_of_.push_back(e * controllers_ + c);
+      }
+    out_.resize(rows_of_.size() * A);
+    const double t0 = now_seconds();
+    learners_[l]->q_values(in_.data(), int(rows_of_.size()), out_.data());
+    times_.act_forward += now_seconds() - t0;
+    for (size_t k = 0; k < rows_of_.size(); ++k)
+      std::copy_n(out_.begin() + k * A, A, q_.begin() + size_t(rows_of_[k]) * A);
+  }
+
+  chosen_.assign(size_t(E) * controllers_, 0);
+  for (int e = 0; e < E; ++e) {
+    const double phi = team_potential(cfg_.task, t.shaping, obs.data() + size_t(e) * 2 * kObsSize);
+    std::array<double, 2> maxq{};
+    for (int c = 0; c < controllers_; ++c) {
+      const float* q = q_.data() + size_t(e * controllers_ + c) * A;
+      const int greedy = int(std::max_element(q, q + A) - q);
+      maxq[c] = paper_scale_q(q[greedy], t.reward_scale, phi);
+      chosen_[size_t(e * controllers_ + c)] = rng_.uniform() < eps ? rng_.below(A) : greedy;
+    }
+    if (demo_flag_[e]) {
+      // A scripted-controller demonstration: its actions go into the memory
+      // like the learner's own (the learner is off-policy).
+      const std::array<int, 2> a = demo_[size_t(e)].act(vec_->env(e).state());
+      actions_[size_t(e) * 2] = a[0];
+      actions_[size_t(e) * 2 + 1] = a[1];
+      if (centralized_) chosen_[size_t(e)] = a[0] * kActions + a[1];
+      else chosen_[size_t(e) * 2] = a[0], chosen_[size_t(e) * 2 + 1] = a[1];
+    } else if (centralized_) {
+      actions_[size_t(e) * 2] = chosen_[size_t(e)] / kActions;
+      actions_[size_t(e) * 2 + 1] = chosen_[size_t(e)] % kActions;
+      ep_q_[e] += maxq[0];
+    } else {
+      actions_[size_t(e) * 2] = chosen_[size_t(e) * 2];
+      actions_[size_t(e) * 2 + 1] = chosen_[size_t(e) * 2 + 1];
+      ep_q_[e] += 0.5 * (maxq[0] + maxq[1]);
+      ep_dq_[e].add(maxq[0], maxq[1]);
+    }
+  }
+
+  // Keep this step's observations: the vector env overwrites them on reset.
+  shaped_obs_.assign(obs.begin(), obs.end());
+  vec_->step(actions_);
+  interactions_ += E;
+
+  std::fill(ended_episode_.begin(), ended_episode_.end(), 0);
+  for (int e = 0; e < E; ++e) {
+    const bool term = vec_->terminated()[e], trunc = vec_->truncated()[e];
+    const float r = vec_->rewards()[e];
+    const float* before = shaped_obs_.data() + size_t(e) * 2 * kObsSize;
+    const float* after = vec_->final_obs().data() + size_t(e) * 2 * kObsSize;
+    const double phi = team_potential(cfg_.task, t.shaping, before);
+    const double phi_next = term ? 0.0 : team_potential(cfg_.task, t.shaping, after);
+    const float shaped = float(t.reward_scale * (r + t.gamma * phi_next - phi));
+    for (int c = 0; c < controllers_; ++c) {
+      Pending& p = pending_[size_t(e * controllers_ + c)];
+      Pending::Item item;
+      std::copy_n(before + c * kObsSize, kObsSize, item.obs.begin());
+      item.action = chosen_[size_t(e * controllers_ + c)];
+      item.reward = shaped;
+      p.items.push_back(item);
+      const int memory = heterogeneous_ ? c : 0;
+      if (term || trunc) push(memory, p, after + c * kObsSize, term, true);
+      else if (int(p.items.size()) >= t.n_step) push(memory, p, after + c * kObsSize, false, false);
+    }
+    ep_return_[e] += r;
+    ++ep_len_[e];
+    if (!(term || trunc)) continue;
+    const bool was_demo = demo_flag_[e];
+    demo_flag_[e] = demonstrating(e);  // decided per episode, at its start
+    if (e < int(demo_.size())) demo_[size_t(e)].reset();
+    if (was_demo) {
+      ++demo_episodes_;  // demonstrations are not the learner's episodes
+    } else {
+      ++episodes_;
+      ended_episode_[size_t(e)] = episodes_;
+      EpisodeRow row;
+      row.episode = episodes_;
+      row.step = interactions_;
+      row.ret = ep_return_[e];
+      return_sum_ += row.ret;
+      row.avg_return = return_sum_ / double(episodes_);
+      row.success = vec_->infos()[e].outcome == Outcome::Success;
+      row.epsilon = eps;
+      row.loss = last_loss_;
+      row.mean_max_q = ep_q_[e] / ep_len_[e];
+      row.delta_q = centralized_ ? NAN : ep_dq_[e].mean();
+      row.wall_time = now_seconds() - start_time_;
+      rows_.push_back(row);
+    }
+    ep_return_[e] = ep_q_[e] = 0;
+    ep_dq_[e] = DeltaQ{};
+    ep_len_[e] = 0;
+  }
+
+  since_update_ += E;
+  if (t.lr_end != t.lr) {
+    const double lr = learning_rate();
+    for (auto& l : learners_) l->set_lr(lr);
+  }
+  while (since_update_ >= t.update_every) {
+    since_update_ -= t.update_every;
+    if (episodes_ < t.warmup_episodes) continue;
+    for (size_t l = 0; l < learners_.size(); ++l) {
+      if (memories_[l]->size() < std::max<int64_t>(t.learning_starts, t.batch)) continue;
+      memories_[l]->sample(t.batch, rng_, batches_[l]);
+      const double t0 = now_seconds();
+      const float loss = learners_[l]->update(batches_[l]);
+      times_.update += now_seconds() - t0;
+      ++times_.updates;
+      if (!std::isfinite(loss))
+        throw TrainingDiverged("the TD loss became " + std::to_string(loss) + " at interaction " +
+                               std::to_string(interactions_) + "; the last checkpoint is kept");
+      last_loss_ = loss;
+    }
+  }
+  times_.total += now_seconds() - t_start;
+}
+
+std::vector<float> Trainer::paper_q(int e) const {
+  const int A = actions();
+  std::vector<float> out(size_t(controllers_) * A, 0.f);
+  if (q_.empty() || shaped_obs_.empty()) return out;
+  const double phi = team_potential(cfg_.task, cfg_.train.shaping, acted_obs(e));
+  for (int k = 0; k < controllers_ * A; ++k)
+    out[size_t(k)] = float(paper_scale_q(q_[size_t(e * controllers_) * A + size_t(k)], cfg_.train.reward_scale, phi));
+  return out;
+}
+
+std::vector<int> Trainer::chosen(int e) const {
+  if (chosen_.empty()) return std::vector<int>(size_t(controllers_), 0);
+  return std::vector<int>(chosen_.begin() + e * controllers_, chosen_.begin() + (e + 1) * controllers_);
+}
+
+double Trainer::learning_rate() const {
+  const TrainConfig& t = cfg_.train;
+  const double f = std::min(1.0, double(interactions_) / double(std::max<int64_t>(1, t.steps)));
+  return t.lr + f * (t.lr_end - t.lr);
+}
+
+ModelMeta Trainer::meta() const {
+  ModelMeta m;
+  m.algorithm = cfg_.train.algo;
+  m.actions = actions();
+  m.interactions = interactions_;
+  m.episodes = episodes_;
+  m.shaping = cfg_.train.shaping;
+  m.reward_scale = cfg_.train.reward_scale;
+  return m;
+}
+
+LoadedModel Trainer::model_copy() {
+  LoadedModel m;
+  m.meta = meta();
+  for (auto& l : learners_) {
+    QNetwork net(kObsSize, m.meta.actions, m.meta.hidden);
+    copy_parameters(l->model(), net);
+    net->eval();
+    m.nets.push_back(net);
+  }
+  return m;
+}
+
+void Trainer::save(const std::string& dir) {
+  std::vector<QNetwork> nets;
+  for (auto& l : learners_) nets.push_back(l->model());
+  save_model(dir, meta(), nets);
+}
+
+void Trainer::save_checkpoint(const std::string& dir) {
+  namespace fs = std::filesystem;
+  save(dir);
+  torch::serialize::OutputArchive archive;
+  for (size_t l = 0; l < learners_.size(); ++l) {
+    torch::serialize::OutputArchive target, optim;
+    learners_[l]->target()->save(target);
+    learners_[l]->optimizer().save(optim);
+    archive.write("target" + std::to_string(l), target);
+    archive.write("adam" + std::to_string(l), optim);
+    if (learners_[l]->averaging()) {  // weights.pt holds the average; the online network goes here
+      torch::serialize::OutputArchive online;
+      learners_[l]->online()->save(online);
+      archive.write("online" + std::to_string(l), online);
+    }
+  }
+  // Into memory first: torch's file writer cannot report a full disk (it
+  // throws from a destructor); write_file_atomically checks every write.
+  std::ostringstream bytes;
+  archive.save_to(bytes);
+  write_file_atomically((fs::path(dir) / "trainer.pt").string(), bytes.str());
+  nlohmann::ordered_json j;
+  j["interactions"] = interactions_;
+  j["episodes"] = episodes_;
+  j["demo_episodes"] = demo_episodes_;
+  j["return_sum"] = return_sum_;
+  j["last_loss"] = last_loss_;
+  j["updates"] = learners_[0]->updates();
+  j["rng"] = rng_.state();
+  j["seed"] = seed_;
+  j["algo"] = name_of(cfg_.train.algo);
+  j["config"] = to_toml(cfg_);
+  write_file_atomically((fs::path(dir) / "trainer.json").string(), j.dump(2) + "\n");
+}
+
+void Trainer::load_checkpoint(const std::string& dir) {
+  namespace fs = std::filesystem;
+  const fs::path p(dir);
+  const std::string where = "checkpoint " + dir + ": ";
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(read_file((p / "trainer.json").string(), kMaxTrainerJsonBytes, "trainer state"));
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception&) {
+    throw InputError(where + "trainer.json is malformed");
+  }
+  struct Counters {
+    int64_t interactions, episodes, demo_episodes, updates;
+    double return_sum, last_loss;
+    std::array<uint64_t, 4> rng;
+    uint64_t seed;
+    std::string algo;
+  } c{};
+  try {
+    c.interactions = j.at("interactions").get<int64_t>();
+    c.episodes = j.at("episodes").get<int64_t>();
+    c.demo_episodes = j.at("demo_episodes").get<int64_t>();
+    c.updates = j.at("updates").get<int64_t>();
+    c.return_sum = j.at("return_sum").get<double>();
+    c.last_loss = j.at("last_loss").get<double>();
+    c.rng = j.at("rng").get<std::array<uint64_t, 4>>();
+    c.seed = j.at("seed").get<uint64_t>();
+    c.algo = j.value("algo", std::string());
+  } catch (const std::exception&) {
+    throw InputError(where + "trainer.json lacks a field or has one of the wrong type");
+  }
+  if (c.algo != name_of(cfg_.train.algo))
+    throw InputError(where + "it is of algorithm '" + c.algo + "', not '" + name_of(cfg_.train.algo) + "'");
+  // Counters a real run can have: a hand-edited or damaged file is refused.
+  const bool sane = c.interactions >= 0 && c.interactions <= kMaxInteractions + 1024 && c.episodes >= 0 &&
+                    c.episodes <= c.interactions && c.demo_episodes >= 0 && c.demo_episodes <= c.interactions &&
+                    c.updates >= 0 && c.updates <= c.interactions && std::isfinite(c.return_sum) &&
+                    std::isfinite(c.last_loss) && (c.rng[0] | c.rng[1] | c.rng[2] | c.rng[3]) != 0;
+  if (!sane) throw InputError(where + "trainer.json has counters no run can have (interactions, episodes, updates or RNG)");
+  if (j.contains("config") && j["config"].is_string()) {
+    const Config recorded = parse_config(j["config"].get<std::string>(), dir + "/trainer.json");
+    for (const auto& d : config_differences(cfg_, recorded)) {
+      const std::string key = d.substr(0, d.find(' '));
+      if (!resume_may_change(key))
+        throw ConfigContradiction("the run's config.toml contradicts its checkpoint " + dir + ": " + d);
+    }
+  }
+  LoadedModel m = load_model(dir);
+  if (m.nets.size() != learners_.size()) throw InputError(where + "it has the wrong number of networks");
+  const std::string pt = read_file((p / "trainer.pt").string(), kMaxTrainerPtBytes, "trainer state");
+  try {
+    torch::serialize::InputArchive archive;
+    std::istringstream in(pt);
+    archive.load_from(in);
+    for (size_t l = 0; l < learners_.size(); ++l) {
+      torch::serialize::InputArchive target, optim, online;
+      archive.read("target" + std::to_string(l), target);
+      archive.read("adam" + std::to_string(l), optim);
+      const bool has_online = learners_[l]->averaging() && archive.try_read("online" + std::to_string(l), online);
+      copy_parameters(m.nets[l], learners_[l]->model());
+      // A checkpoint saved without averaging (train.average_over 0): its
+      // network is the online one, and the average starts from it.
+      if (learners_[l]->averaging()) {
+        if (has_online) learners_[l]->online()->load(online);
+        else copy_parameters(m.nets[l], learners_[l]->online());
+      }
+      learners_[l]->target()->load(target);
+      learners_[l]->optimizer().load(optim);
+      learners_[l]->set_updates(c.updates);
+    }
+  } catch (const std::exception&) {
+    // Not e.what(): LibTorch's messages carry a stack trace.
+    throw InputError(where + "trainer.pt is unreadable (truncated, empty or not a checkpoint of this learner)");
+  }
+  interactions_ = c.interactions;
+  episodes_ = c.episodes;
+  demo_episodes_ = c.demo_episodes;
+  return_sum_ = c.return_sum;
+  last_loss_ = c.last_loss;
+  rng_.set_state(c.rng);
+  seed_ = c.seed;
+  // Fresh episodes from streams that depend on where the run resumes.
+  vec_ = std::make_unique<VecEnv>(cfg_.task, cfg_.train.num_envs, seed_ ^ (uint64_t(interactions_) * 0x9E37ULL),
+                                  start_sampler());
+  for (auto& pend : pending_) pend.items.clear();
+  for (auto& d : demo_) d.reset();
+  for (int e = 0; e < vec_->size(); ++e) {
+    demo_flag_[size_t(e)] = demonstrating(e);
+    ep_return_[size_t(e)] = ep_q_[size_t(e)] = 0;
+    ep_dq_[size_t(e)] = DeltaQ{};
+    ep_len_[size_t(e)] = 0;
+  }
+}
+
+}  // namespace rodcarry

@@ -1,0 +1,393 @@
+#include "core/sim/config.h"
+
+#include <toml++/toml.h>
+
+#include <unistd.h>
+
+#include <charconv>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <cmath>
+#include <sstream>
+#include <variant>
+
+#include "core/sim/env.h"
+#include "core/sim/error.h"
+#include "core/sim/files.h"
+#include "core/sim/parse.h"
+
+namespace rodcarry {
+namespace {
+
+// A named choice (an enum) of the schema, read and written through its names.
+struct EnumRef {
+  std::function<size_t()> get;
+  std::function<void(size_t)> set;
+  std::vector<std::string> names;
+};
+
+// One key of the schema. `min`/`max` bound numbers. The pointer aims into the
+// Config the schema was built for.
+struct Field {
+  std::string key;
+  std::variant<double*, int*, int64_t*, bool*, EnumRef> value;
+  double min = 0, max = 0;
+  std::string doc;
+};
+
+template <class E>
+EnumRef enum_ref(E* e) {
+  return {[e] { return size_t(*e); }, [e](size_t i) { *e = E(i); }, names_vector<E>()};
+}
+
+std::vector<Field> schema(Config& c) {
+  TaskConfig& t = c.task;
+  TrainConfig& r = c.train;
+  auto num = [](std::string key, auto* v, double lo, double hi, std::string doc) {
+    Field f;
+    f.key = std::move(key);
+    f.value = v;
+    f.min = lo;
+    f.max = hi;
+    f.doc = std::move(doc);
+    return f;
+  };
+  auto choice = [](std::string key, auto* v, std::string doc) {
+    Field f;
+    f.key = std::move(key);
+    f.value = enum_ref(v);
+    f.doc = std::move(doc);
+    return f;
+  };
+  return {
+      num("task.room_half_size", &t.room_half_size, 3.0, 20.0,
+          "half the interior side of the square room (m)"),
+      num("task.wall_thickness", &t.wall_thickness, 0.2, 5.0, "wall thickness (m)"),
+      num("task.door_width", &t.door_width, 0.6, 8.0,
+          "doorway width in the south wall, centred at x = 0 (m)"),
+      num("task.robot_radius", &t.robot_radius, 0.05, 1.0, "robot chassis disc radius (m)"),
+      num("task.robot_mass", &t.robot_mass, 0.1, 100.0, "total robot mass (kg)"),
+      num("task.wheel_radius", &t.wheel_radius, 0.01, 0.5, "drive wheel radius (m)"),
+      num("task.wheel_separation", &t.wheel_separation, 0.05, 1.0,
+          "distance between the two drive wheels (m)"),
+      num("task.wheel_torque_limit", &t.wheel_torque_limit, 0.01, 100.0,
+          "torque limit per wheel (N·m); the wheel force is at most this / wheel_radius"),
+      num("task.lateral_friction", &t.lateral_friction, 0.0, 10.0,
+          "friction coefficient bounding the sideways no-slip impulse"),
+      num("task.rod_length", &t.rod_length, 0.5, 8.0, "rod length between robot centres (m)"),
+      num("task.rod_radius", &t.rod_radius, 0.005, 0.2, "rod half thickness (m)"),
+      num("task.rod_mass", &t.rod_mass, 0.001, 10.0, "rod mass (kg)"),
+      num("task.linear_speed", &t.linear_speed, 0.1, 5.0,
+          "forward speed commanded by an action (m/s)"),
+      num("task.turn_rate", &t.turn_rate, 0.1, 6.0, "turn rate commanded by an action (rad/s)"),
+      num("task.control_period", &t.control_period, 0.005, 0.5,
+          "seconds per environment step"),
+      num("task.substeps", &t.substeps, 1, 50, "physics sub-steps per environment step"),
+      num("task.velocity_iterations", &t.velocity_iterations, 1, 100,
+          "Box2D velocity iterations per sub-step"),
+      num("task.position_iterations", &t.position_iterations, 1, 100,
+          "Box2D position iterations per sub-step"),
+      num("task.horizon", &t.horizon, 1, 1000000, "steps per episode before truncation"),
+      num("task.start_clearance", &t.start_clearance, 0.0, 2.0,
+          "minimum gap between a robot disc and any wall in a start (m)"),
+      choice("task.reward", &t.reward,
+          "reward form: dense (+400 / -100 / -0.1) or sparse (1 on success, else 0)"),
+      num("task.reward_success", &t.reward_success, -1e6, 1e6,
+          "dense reward when both robots are out of the room"),
+      num("task.reward_wall", &t.reward_wall, -1e6, 1e6,
+          "dense reward when a robot touches a wall or door jamb"),
+      num("task.reward_step", &t.reward_step, -1e6, 1e6, "dense reward on every other step"),
+      choice("train.algo", &r.algo,
+          "learner: one shared network, one network per robot, or one over 16 joint actions"),
+      num("train.num_envs", &r.num_envs, 1, 1024, "environments stepped together"),
+      num("train.steps", &r.steps, 1, 1e11, "interactions (env time steps) to train for, when train.episodes is 0"),
+      num("train.episodes", &r.episodes, 0, 1e9, "episodes to train for instead of steps (0: use train.steps)"),
+      num("train.batch", &r.batch, 1, 65536, "transitions per gradient update"),
+      num("train.update_every", &r.update_every, 1, 100000, "interactions per gradient update"),
+      num("train.replay_size", &r.replay_size, 1000, 1e8, "replay memory capacity (per memory)"),
+      num("train.learning_starts", &r.learning_starts, 1, 1e9, "transitions stored before the first update"),
+      num("train.gamma", &r.gamma, 0.0, 1.0, "discount rate"),
+      num("train.lr", &r.lr, 1e-7, 1.0, "Adam learning rate at the start of training"),
+      num("train.lr_end", &r.lr_end, 1e-7, 1.0,
+          "Adam learning rate at train.steps interactions, reached linearly from train.lr"),
+      num("train.n_step", &r.n_step, 1, 100, "n-step returns (1 = the paper's one-step target)"),
+      choice("train.loss", &r.loss, "TD loss"),
+      choice("train.target", &r.target,
+          "target network: soft update every step, or a hard copy every train.target_period updates"),
+      num("train.tau", &r.tau, 1e-6, 1.0, "Polyak factor per update"),
+      num("train.target_period", &r.target_period, 1, 10000000, "updates between hard target copies"),
+      num("train.eps_start", &r.eps_start, 0.0, 1.0, "initial exploration ε"),
+      num("train.eps_end", &r.eps_end, 0.0, 1.0, "final exploration ε"),
+      num("train.warmup_episodes", &r.warmup_episodes, 0, 10000000, "episodes of purely random actions before learning"),
+      num("train.eps_decay_episodes", &r.eps_decay_episodes, 1, 10000000, "episodes of linear ε decay after the warm-up"),
+      num("train.shaping", &r.shaping, 0.0, 1000.0,
+          "scale k of the team potential Φ = -k·(d1 + d2), d = a robot's distance to go through the door; 0 = off"),
+      num("train.reward_scale", &r.reward_scale, 1e-6, 1e6,
+          "factor on every reward (and Φ) the learner sees; Q-values are shown divided by it, on the paper's scale"),
+      num("train.demo_envs", &r.demo_envs, 0, 1024,
+          "how many of the envs the scripted controller drives, filling the replay memory with demonstrations"),
+      num("train.demo_steps", &r.demo_steps, 0, 1e11, "interactions during which those envs demonstrate (0: never)"),
+      num("train.average_over", &r.average_over, 0, 1e11,
+          "the saved model is an exponential moving average of the online network's weights over about this many "
+          "interactions (0: the online network itself)"),
+      choice("train.starts", &r.starts,
+          "start distribution of training episodes and validation runs (docs/design.md, Starts)"),
+      num("train.paper_starts", &r.paper_starts, 0.0, 1.0,
+          "share of training episodes drawn from the paper distribution instead of train.starts"),
+      num("train.door_starts", &r.door_starts, 0.0, 1.0,
+          "share of training episodes whose start is drawn near the south wall (the door side) instead of uniformly"),
+      num("train.door_start_depth", &r.door_start_depth, 0.5, 40.0,
+          "those starts have the rod centre within this distance of the south wall's inner face (m)"),
+      num("train.checkpoint_every", &r.checkpoint_every, 1000, 1e11, "interactions between checkpoints"),
+      num("train.torch_threads", &r.torch_threads, 1, 64, "LibTorch intra-op threads"),
+      num("train.select_every", &r.select_every, 0, 1e11,
+          "interactions between greedy validation runs; the best model so far is kept in best/ (0: off)"),
+      num("train.select_trials", &r.select_trials, 1, 100000, "trials per validation run"),
+      num("train.select_seed", &r.select_seed, 0, 1e15,
+          "seed of the validation starts (keep it apart from the seeds used to report success)"),
+  };
+}
+
+std::string format_double(double v) {
+  char buf[64];
+  auto res = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, res.ptr);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // keep it a TOML float
+  return s;
+}
+
+std::string accepted(const Field& f) {
+  if (auto e = std::get_if<EnumRef>(&f.value)) {
+    std::string out = "one of";
+    for (size_t i = 0; i < e->names.size(); ++i) out += (i ? ", " : " ") + e->names[i];
+    return out;
+  }
+  if (std::holds_alternative<bool*>(f.value)) return "true or false";
+  const char* kind = std::holds_alternative<double*>(f.value) ? "a number" : "an integer";
+  auto bound = [](double v) {
+    if (v == std::floor(v) && std::abs(v) < 1e15) return std::to_string(static_cast<long long>(v));
+    return format_double(v);
+  };
+  return std::string(kind) + " in [" + bound(f.min) + ", " + bound(f.max) + "]";
+}
+
+std::string current(const Field& f) {
+  struct V {
+    std::string operator()(double* d) const { return format_double(*d); }
+    std::string operator()(int* i) const { return std::to_string(*i); }
+    std::string operator()(const EnumRef& e) const { return "\"" + e.names[e.get()] + "\""; }
+    std::string operator()(bool* b) const { return *b ? "true" : "false"; }
+    std::string operator()(int64_t* i) const { return std::to_string(*i); }
+  };
+  return std::visit(V{}, f.value);
+}
+
+void check_range(const Field& f, const std::string& where) {
+  auto bad = [&](const std::string& got) {
+    throw InputError(where + f.key + " = " + got + " is out of range: expected " + accepted(f));
+  };
+  if (auto d = std::get_if<double*>(&f.value)) {
+    if (!std::isfinite(**d) || **d < f.min || **d > f.max) bad(format_double(**d));
+  } else if (auto i = std::get_if<int*>(&f.value)) {
+    if (**i < f.min || **i > f.max) bad(std::to_string(**i));
+  } else if (auto l = std::get_if<int64_t*>(&f.value)) {
+    if (double(**l) < f.min || double(**l) > f.max) bad(std::to_string(**l));
+  }
+}
+
+Field* find(std::vector<Field>& fields, const std::string& key) {
+  for (auto& f : fields)
+    if (f.key == key) return &f;
+  return nullptr;
+}
+
+// Parses `text` into the field; returns false when it is not of the field's type.
+bool parse_into(Field& f, const std::string& text) {
+  if (auto d = std::get_if<double*>(&f.value)) {
+    const auto v = parse_double(text);
+    if (!v) return false;
+    **d = *v;
+  } else if (auto i = std::get_if<int*>(&f.value)) {
+    const auto v = parse_integer<int>(text);
+    if (!v) return false;
+    **i = *v;
+  } else if (auto l = std::get_if<int64_t*>(&f.value)) {
+    const auto v = parse_integer<int64_t>(text);
+    if (!v) return false;
+    **l = *v;
+  } else if (auto e = std::get_if<EnumRef>(&f.value)) {
+    std::string v = text;
+    if (v.size() >= 2 && v.front() == '"' && v.back() == '"') v = v.substr(1, v.size() - 2);
+    bool found = false;
+    for (size_t k = 0; k < e->names.size() && !found; ++k)
+      if (e->names[k] == v) e->set(k), found = true;
+    return found;
+  } else if (auto b = std::get_if<bool*>(&f.value)) {
+    if (text == "true") **b = true;
+    else if (text == "false") **b = false;
+    else return false;
+  }
+  return true;
+}
+
+void load_node(std::vector<Field>& fields, const toml::node& node, const std::string& key,
+               const std::string& where) {
+  if (auto table = node.as_table()) {
+    for (auto&& [k, v] : *table) {
+      std::string sub = key.empty() ? std::string(k.str()) : key + "." + std::string(k.str());
+      load_node(fields, v, sub, where);
+    }
+    return;
+  }
+  Field* f = find(fields, key);
+  if (!f) throw InputError(where + "unknown key '" + key + "' (every key is listed in docs/config.md)");
+  bool ok = true;
+  if (auto d = std::get_if<double*>(&f->value)) {
+    if (auto v = node.value<double>()) **d = *v;
+    else ok = false;
+  } else if (auto i = std::get_if<int*>(&f->value)) {
+    if (node.is_integer()) {
+      int64_t v = *node.value<int64_t>();
+      if (v < -2147483647LL || v > 2147483647LL) ok = false;
+      else **i = static_cast<int>(v);
+    } else {
+      ok = false;
+    }
+  } else if (auto l = std::get_if<int64_t*>(&f->value)) {
+    if (node.is_integer()) **l = *node.value<int64_t>();
+    else ok = false;
+  } else if (auto e = std::get_if<EnumRef>(&f->value)) {
+    ok = false;
+    if (auto v = node.value<std::string>())
+      for (size_t i = 0; i < e->names.size() && !ok; ++i)
+        if (e->names[i] == *v) e->set(i), ok = true;
+  } else if (auto b = std::get_if<bool*>(&f->value)) {
+    if (node.is_boolean()) **b = *node.value<bool>();
+    else ok = false;
+  }
+  if (!ok && std::holds_alternative<EnumRef>(f->value) && node.is_string())
+    throw InputError(where + key + " = \"" + *node.value<std::string>() + "\" is not accepted: expected " + accepted(*f));
+  if (!ok) throw InputError(where + key + " has the wrong type: expected " + accepted(*f));
+  check_range(*f, where);
+}
+
+}  // namespace
+
+Config parse_config(const std::string& text, const std::string& source) {
+  Config config;
+  auto fields = schema(config);
+  toml::table table;
+  try {
+    table = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << "config " << source << ": " << e.description();
+    if (e.source().begin.line) os << " (line " << e.source().begin.line << ")";
+    throw InputError(os.str());
+  }
+  load_node(fields, table, "", "config " + source + ": ");
+  validate(config);
+  return config;
+}
+
+Config load_config(const std::string& path) {
+  constexpr int64_t kMaxConfigBytes = 1 << 20;
+  return parse_config(read_file(path, kMaxConfigBytes, "config"), path);
+}
+
+std::vector<std::string> config_differences(const Config& a, const Config& b) {
+  Config ca = a, cb = b;
+  const auto fa = schema(ca), fb = schema(cb);
+  std::vector<std::string> out;
+  for (size_t i = 0; i < fa.size(); ++i)
+    if (current(fa[i]) != current(fb[i])) out.push_back(fa[i].key + " = " + current(fa[i]) + " (was " + current(fb[i]) + ")");
+  return out;
+}
+
+void apply_override(Config& config, const std::string& assignment) {
+  auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError("--set " + assignment + ": expected key=value, for example task.horizon=500");
+  std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  Config trial = config;  // a refused override leaves `config` untouched
+  auto fields = schema(trial);
+  Field* f = find(fields, key);
+  if (!f) throw InputError("--set " + assignment + ": unknown key '" + key + "' (every key is listed in docs/config.md)");
+  if (!parse_into(*f, text))
+    throw InputError("--set " + assignment + ": '" + text + "' is not " + accepted(*f));
+  check_range(*f, "--set ");
+  config = trial;
+}
+
+void validate(const Config& config) {
+  Config copy = config;
+  for (const auto& f : schema(copy)) check_range(f, "config: ");
+  const TaskConfig& t = config.task;
+  if (t.door_width >= 2 * t.room_half_size)
+    throw InputError("config: task.door_width = " + format_double(t.door_width) +
+                     " must be narrower than the room (2 × task.room_half_size)");
+  if (config.train.demo_envs >= config.train.num_envs)
+    throw InputError("config: train.demo_envs = " + std::to_string(config.train.demo_envs) +
+                     " must be less than train.num_envs = " + std::to_string(config.train.num_envs) +
+                     " (at least one env runs the learner)");
+  if (t.rod_length + 2 * (t.robot_radius + t.start_clearance) >= 2 * t.room_half_size)
+    throw InputError("config: task.rod_length = " + format_double(t.rod_length) +
+                     " does not fit in the room with the robots and task.start_clearance");
+  // The replay memories are allocated up front: refuse what cannot fit
+  // (docs/design.md §7: at most half of the machine's physical memory).
+  const double need = double(replay_memory_bytes(config.train)), limit = 0.5 * physical_memory_bytes();
+  if (limit > 0 && need > limit) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "config: train.replay_size = %lld needs %.1f GB of replay memory (%d memor%s of %d bytes per "
+                  "transition), more than half of this machine's %.1f GB",
+                  (long long)config.train.replay_size, need / 1e9, network_count(config.train.algo),
+                  network_count(config.train.algo) == 1 ? "y" : "ies", kTransitionBytes, 2 * limit / 1e9);
+    throw InputError(buf);
+  }
+}
+
+int64_t replay_memory_bytes(const TrainConfig& train) {
+  return train.replay_size * network_count(train.algo) * kTransitionBytes;
+}
+
+double physical_memory_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? double(pages) * double(page) : 0.0;
+}
+
+std::string to_toml(const Config& config) {
+  Config copy = config;
+  std::ostringstream os;
+  os << "# rodcarry configuration (fully resolved). Every key: docs/config.md\n";
+  std::string section;
+  for (const auto& f : schema(copy)) {
+    auto dot = f.key.find('.');
+    std::string sec = f.key.substr(0, dot), name = f.key.substr(dot + 1);
+    if (sec != section) {
+      os << (section.empty() ? "" : "\n") << "[" << sec << "]\n";
+      section = sec;
+    }
+    os << name << " = " << current(f) << "  # " << f.doc << "\n";
+  }
+  return os.str();
+}
+
+std::string config_reference() {
+  Config defaults;
+  std::ostringstream os;
+  os << "| key | default | accepted | meaning |\n|---|---|---|---|\n";
+  for (const auto& f : schema(defaults))
+    os << "| `" << f.key << "` | `" << current(f) << "` | " << accepted(f) << " | " << f.doc << " |\n";
+  return os.str();
+}
+
+std::vector<std::string> config_keys() {
+  Config defaults;
+  std::vector<std::string> keys;
+  for (const auto& f : schema(defaults)) keys.push_back(f.key);
+  return keys;
+}
+
+}  // namespace rodcarry

@@ -1,0 +1,187 @@
+#pragma once
+// All tunable numbers of rodcarry, as plain structs with defaults. Loading,
+// `--set key=value` overrides, validation and writing the resolved `config.toml`
+// all go through one schema (config.cpp: `schema()`), so a key is declared once
+// with its range and its one-line documentation.
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/sim/error.h"
+
+namespace rodcarry {
+
+// The named choices of the config, parsed once when a config is loaded. Their
+// TOML and command-line spellings are the names in EnumNames below.
+enum class Algo { Homogeneous, Heterogeneous, Centralized };
+enum class RewardForm { Dense, Sparse };
+enum class Loss { Huber, Mse };
+enum class TargetUpdate { Polyak, Hard };
+enum class StartDistribution { Paper, Any, Tight };  // docs/design.md §3, core/sim/starts.h
+
+template <class E>
+struct EnumNames;
+template <>
+struct EnumNames<Algo> {
+  static constexpr std::array<const char*, 3> names = {"homogeneous", "heterogeneous", "centralized"};
+};
+template <>
+struct EnumNames<RewardForm> {
+  static constexpr std::array<const char*, 2> names = {"dense", "sparse"};
+};
+template <>
+struct EnumNames<Loss> {
+  static constexpr std::array<const char*, 2> names = {"huber", "mse"};
+};
+template <>
+struct EnumNames<TargetUpdate> {
+  static constexpr std::array<const char*, 2> names = {"polyak", "hard"};
+};
+template <>
+struct EnumNames<StartDistribution> {
+  static constexpr std::array<const char*, 3> names = {"paper", "any", "tight"};
+};
+
+template <class E>
+const char* name_of(E e) {
+  return EnumNames<E>::names[size_t(e)];
+}
+template <class E>
+std::optional<E> parse_name(std::string_view text) {
+  for (size_t i = 0; i < EnumNames<E>::names.size(); ++i)
+    if (text == EnumNames<E>::names[i]) return E(i);
+  return std::nullopt;
+}
+// "a, b or c".
+template <class E>
+std::string names_list() {
+  std::string out;
+  const auto& n = EnumNames<E>::names;
+  for (size_t i = 0; i < n.size(); ++i) out += (i == 0 ? "" : i + 1 == n.size() ? " or " : ", ") + std::string(n[i]);
+  return out;
+}
+// The names as a vector (CLI11's IsMember, menus).
+template <class E>
+std::vector<std::string> names_vector() {
+  return {EnumNames<E>::names.begin(), EnumNames<E>::names.end()};
+}
+// Parses or throws InputError "<what> <text>: expected a, b or c".
+template <class E>
+E parse_or_throw(const std::string& text, const std::string& what) {
+  if (auto e = parse_name<E>(text)) return *e;
+  throw InputError(what + " " + text + ": expected " + names_list<E>());
+}
+
+// Floats in one robot's observation (docs/design.md §2).
+constexpr int kObsSize = 18;
+
+// Networks (docs/design.md §4): one decision per robot, or one joint decision.
+inline int controllers(Algo a) { return a == Algo::Centralized ? 1 : 2; }
+inline int network_count(Algo a) { return a == Algo::Heterogeneous ? 2 : 1; }
+
+// The task (docs/design.md §1–2). Geometry is in metres, the room interior is [-5, 5]².
+struct TaskConfig {
+  double room_half_size = 5.0;      // half the interior side of the square room
+  double wall_thickness = 1.0;      // walls are this thick; outer faces at ±(half + thickness)
+  double door_width = 2.0;          // doorway in the south wall, centred at x = 0
+  double robot_radius = 0.25;       // chassis disc radius
+  double robot_mass = 3.6;          // whole robot: chassis, wheels, caster and hat
+  double wheel_radius = 0.09;       // drive wheel radius
+  double wheel_separation = 0.25;   // distance between the two drive wheels
+  double wheel_torque_limit = 1.0;  // N·m per wheel; bounds the tracking force
+  double lateral_friction = 1.0;    // μ bounding the sideways (no-slip) friction impulse
+  double rod_length = 2.0;          // between the two robot centres
+  double rod_radius = 0.02;         // half thickness of the rod
+  double rod_mass = 0.04;           // rod mass
+  double linear_speed = 1.5;        // |v| commanded by every action
+  double turn_rate = 1.0471975511965976;  // |ω| commanded by every action (π/3)
+  double control_period = 0.05;     // seconds per environment step (20 Hz)
+  int substeps = 10;                // physics sub-steps per environment step (5 ms each)
+  int velocity_iterations = 12;     // Box2D velocity solver iterations per sub-step
+  int position_iterations = 6;      // Box2D position solver iterations per sub-step
+  int horizon = 1000;               // steps before truncation
+  double start_clearance = 0.2;     // minimum gap between a robot disc and any wall at start
+  RewardForm reward = RewardForm::Dense;  // dense (+400 / -100 / -0.1) or sparse (1 / 0)
+  double reward_success = 400.0;    // dense reward when the assembly is out
+  double reward_wall = -100.0;      // dense reward when a robot touches a wall
+  double reward_step = -0.1;        // dense reward on every other step
+};
+
+// The learners (docs/design.md §4). Defaults are the fast profile; assets/config/paper.toml
+// holds the paper's hyper-parameters. "Interactions" are environment time steps.
+struct TrainConfig {
+  Algo algo = Algo::Homogeneous;     // homogeneous | heterogeneous | centralized
+  int num_envs = 16;                 // environments stepped together
+  int64_t steps = 2000000;           // interactions to train for (when episodes is 0)
+  int64_t episodes = 0;              // episodes to train for instead (0: use steps)
+  int batch = 256;                   // transitions per gradient update
+  int update_every = 16;             // interactions per gradient update
+  int64_t replay_size = 1000000;     // replay memory capacity (per memory)
+  int64_t learning_starts = 10000;   // transitions stored before the first update
+  double gamma = 0.99;               // discount
+  double lr = 3e-4;                  // Adam learning rate at the start
+  double lr_end = 3e-4;              // learning rate at train.steps (linear decay in between)
+  int n_step = 5;                    // n-step returns (1 = the paper's one-step target)
+  Loss loss = Loss::Huber;           // huber | mse
+  TargetUpdate target = TargetUpdate::Polyak;  // polyak | hard
+  double tau = 0.005;                // Polyak factor per update
+  int target_period = 8000;          // updates between hard target copies
+  double eps_start = 1.0;            // initial exploration
+  double eps_end = 0.05;             // final exploration
+  int warmup_episodes = 0;           // episodes of purely random actions first
+  int eps_decay_episodes = 1500;     // episodes of linear ε decay after warm-up
+  double shaping = 10.0;             // scale of the team potential Φ = -scale·(d1 + d2); 0 = off
+  double reward_scale = 0.01;        // the learner sees reward · scale (and Φ · scale); Q is shown unscaled
+  int demo_envs = 4;                 // envs driven by the scripted controller (demonstrations)
+  int64_t demo_steps = 500000;       // interactions during which those envs demonstrate
+  int64_t average_over = 250000;     // interactions the saved model's weight average spans (0: off)
+  StartDistribution starts = StartDistribution::Paper;  // of training and validation: paper | any | tight
+  double paper_starts = 0;           // share of training episodes drawn from the paper distribution instead
+  double door_starts = 0.5;          // share of training episodes started near the south wall
+  double door_start_depth = 3.0;     // those starts: rod centre within this distance of the south wall (m)
+  int64_t checkpoint_every = 1000000;  // interactions between checkpoints
+  int torch_threads = 1;             // LibTorch intra-op threads
+  int64_t select_every = 250000;     // interactions between validation evaluations (0: off)
+  int select_trials = 200;           // greedy trials per validation evaluation
+  int64_t select_seed = 990001;      // seed of the validation starts (disjoint from eval's)
+};
+
+struct Config {
+  TaskConfig task;
+  TrainConfig train;
+};
+
+// Loads a TOML file over the defaults. Unknown keys, wrong types and values out
+// of range throw InputError naming the file, the key and what is accepted.
+Config load_config(const std::string& path);
+// The same from TOML text (`source` names it in errors).
+Config parse_config(const std::string& text, const std::string& source);
+
+// The keys whose values differ, as "key = value (was other)", in schema order.
+std::vector<std::string> config_differences(const Config& now, const Config& before);
+
+// Applies one `key=value` override (the form of `--set`).
+void apply_override(Config& config, const std::string& assignment);
+
+// Checks every field against its range (also run after load and overrides).
+void validate(const Config& config);
+
+// Bytes of one stored transition (s, a, G, s', discount) and of all replay
+// memories of a config; validate() refuses more than half of physical memory.
+constexpr int kTransitionBytes = 2 * kObsSize * 4 + 4 + 4 + 8;
+int64_t replay_memory_bytes(const TrainConfig& train);
+double physical_memory_bytes();
+
+// The fully resolved config as TOML, every key with its comment.
+std::string to_toml(const Config& config);
+
+// Markdown table of every key: name, default, accepted values, meaning.
+std::string config_reference();
+
+// Every key of the schema, dotted ("task.horizon").
+std::vector<std::string> config_keys();
+
+}  // namespace rodcarry

@@ -1,0 +1,198 @@
+#include "core/sim/starts.h"
+#include "core/sim/stats.h"
+#include "core/sim/evaluator.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+namespace rodcarry {
+
+void RandomPolicy::act(const float*, int n, Rng* rngs, Decision* out) {
+  for (int e = 0; e < n; ++e) out[e].actions = {rngs[e].below(kActions), rngs[e].below(kActions)};
+}
+
+InitialCondition trial_start(const TaskConfig& task, uint64_t seed, int trial, StartDistribution dist) {
+  Rng rng(seed, 0x7a1a1000ULL + uint64_t(trial));
+  return draw_start(task, dist, rng);
+}
+
+namespace {
+
+// One slot of a worker's lockstep batch.
+struct Slot {
+  int trial = -1;
+  std::unique_ptr<Env> env;
+  Rng policy_rng, noise_rng;
+  DeltaQ dq;
+  TrialResult result;
+};
+
+void run_worker(const TaskConfig& task, Policy& policy, const EvalOptions& opt,
+                std::atomic<int>& next_trial, std::vector<TrialResult>& results) {
+  const int batch = std::max(1, opt.batch);
+  std::vector<Slot> slots(batch);
+  for (auto& s : slots) s.env = std::make_unique<Env>(task, opt.keep_trajectories);
+  std::vector<float> obs(size_t(batch) * 2 * kObsSize);
+  std::vector<Decision> dec(batch);
+  std::vector<Rng> rngs(batch);
+  std::vector<int> active;
+
+  auto load = [&](Slot& s) {
+    s.trial = (opt.stop && opt.stop->load()) ? opt.trials : next_trial.fetch_add(1);
+    if (s.trial >= opt.trials) {
+      s.trial = -1;
+      return;
+    }
+    const InitialCondition ic = opt.starts.empty()
+                                    ? trial_start(task, opt.seed, s.trial, opt.distribution)
+                                    : opt.starts[size_t(s.trial) % opt.starts.size()];
+    s.env->reset(ic);
+    s.policy_rng.reseed(opt.seed, 0xA000000ULL + uint64_t(s.trial));
+    s.noise_rng.reseed(opt.seed, 0xB000000ULL + uint64_t(s.trial));
+    s.dq = DeltaQ{};
+    s.result = TrialResult{};
+  };
+  for (auto& s : slots) load(s);
+
+  for (;;) {
+    active.clear();
+    for (int i = 0; i < batch; ++i)
+      if (slots[i].trial >= 0) active.push_back(i);
+    if (active.empty()) break;
+    for (size_t k = 0; k < active.size(); ++k) {
+      Slot& s = slots[active[k]];
+      auto o = s.env->observe();
+      if (opt.keep_trajectories) {
+        s.result.observations.insert(s.result.observations.end(), o[0].begin(), o[0].end());
+        s.result.observations.insert(s.result.observations.end(), o[1].begin(), o[1].end());
+      }
+      float* p = obs.data() + k * 2 * kObsSize;
+      for (int r = 0; r < 2; ++r)
+        for (int j = 0; j < kObsSize; ++j) {
+          float v = o[r][j];
+          if (opt.state_noise > 0) v += float(opt.state_noise * s.noise_rng.normal());
+          p[r * kObsSize + j] = v;
+        }
+      rngs[k] = s.policy_rng;
+    }
+    policy.act(obs.data(), int(active.size()), rngs.data(), dec.data());
+    for (size_t k = 0; k < active.size(); ++k) {
+      Slot& s = slots[active[k]];
+      s.policy_rng = rngs[k];
+      Decision d = dec[k];
+      if (opt.action_random > 0) {
+        if (policy.controllers() == 1) {
+          if (s.noise_rng.uniform() < opt.action_random) {
+            const int joint = s.noise_rng.below(kJointActions);
+            d.actions = {joint / kActions, joint % kActions};
+          }
+        } else {
+          for (int r = 0; r < 2; ++r)
+            if (s.noise_rng.uniform() < opt.action_random) d.actions[r] = s.noise_rng.below(kActions);
+        }
+      }
+      if (policy.has_q()) {
+        s.dq.add(d.max_q[0], d.max_q[1]);
+        if (opt.keep_trajectories) s.result.q.push_back(d.max_q);
+      }
+      StepResult r = s.env->step(d.actions);
+      if (r.terminated || r.truncated) {
+        TrialResult& t = s.result;
+        t.outcome = r.info.outcome;
+        t.steps = s.env->steps();
+        t.distance = s.env->total_distance();
+        t.delta_q = s.dq.mean();
+        t.wall_robot = r.info.wall_robot;
+        t.wall = r.info.wall;
+        if (opt.keep_trajectories) t.trajectory = s.env->trajectory();
+        results[size_t(s.trial)] = std::move(t);
+        load(s);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+EvalResult evaluate(const TaskConfig& task, const Policy& policy, const EvalOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  EvalResult out;
+  out.trials = opt.trials;
+  out.seed = opt.seed;
+  out.per_trial.assign(size_t(opt.trials), TrialResult{});
+  int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::max(1, std::min(threads, (opt.trials + std::max(1, opt.batch) - 1) / std::max(1, opt.batch)));
+  std::atomic<int> next{0};
+  std::vector<std::unique_ptr<Policy>> copies;
+  for (int i = 0; i < threads; ++i) copies.push_back(policy.clone());
+  if (threads == 1) {
+    run_worker(task, *copies[0], opt, next, out.per_trial);
+  } else {
+    std::vector<std::thread> pool;
+    for (int i = 0; i < threads; ++i)
+      pool.emplace_back([&, i] { run_worker(task, *copies[i], opt, next, out.per_trial); });
+    for (auto& t : pool) t.join();
+  }
+
+  out.stopped = opt.stop && opt.stop->load();
+  double steps_success = 0;
+  std::vector<double> dq;
+  dq.reserve(out.per_trial.size());
+  for (const auto& t : out.per_trial) {
+    if (t.outcome == Outcome::Success) {
+      ++out.success;
+      steps_success += t.steps;
+    } else if (t.outcome == Outcome::Wall) {
+      ++out.wall;
+    } else {
+      ++out.timeout;
+    }
+    dq.push_back(t.delta_q);
+  }
+  out.success_rate = opt.trials ? double(out.success) / opt.trials : 0;
+  if (out.success) out.mean_steps_success = steps_success / out.success;
+  if (policy.has_q() && policy.controllers() == 2 && opt.trials > 0) {
+    const MeanStd m = mean_std(dq);
+    out.delta_q_mean = m.mean;
+    out.delta_q_std = m.std;
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+std::string eval_json(const EvalResult& r, const std::vector<std::string>& names) {
+  nlohmann::ordered_json j;
+  j["trials"] = r.trials;
+  j["seed"] = r.seed;
+  j["success_rate"] = r.success_rate;
+  j["outcomes"] = {{"success", r.success}, {"wall", r.wall}, {"timeout", r.timeout}};
+  if (r.mean_steps_success) j["mean_steps_success"] = *r.mean_steps_success;
+  if (r.delta_q_mean) j["delta_q"] = {{"mean", *r.delta_q_mean}, {"std", *r.delta_q_std}};
+  if (!names.empty()) {
+    nlohmann::ordered_json cases = nlohmann::ordered_json::array();
+    for (size_t i = 0; i < r.per_trial.size(); ++i) {
+      const auto& t = r.per_trial[i];
+      nlohmann::ordered_json c;
+      c["name"] = names[i % names.size()];
+      c["outcome"] = outcome_name(t.outcome);
+      c["steps"] = t.steps;
+      c["distance"] = t.distance;
+      if (r.delta_q_mean) c["delta_q"] = t.delta_q;
+      if (t.outcome == Outcome::Wall) {
+        c["wall_robot"] = t.wall_robot + 1;
+        c["wall"] = wall_name(t.wall);
+      }
+      cases.push_back(c);
+    }
+    j["cases"] = cases;
+  }
+  j["seconds"] = r.seconds;
+  return j.dump();
+}
+
+}  // namespace rodcarry

@@ -1,0 +1,99 @@
+#pragma once
+// Evaluation of a policy over seeded trials (docs/design.md §5): success rate, outcomes,
+// mean steps to success, ΔQ, under optional state noise and action randomness.
+// Trials run in lockstep batches so a network policy is called once per step
+// for the whole batch, on every core; trial i always starts from the same
+// start and uses the same random streams, whatever the thread count.
+#include <array>
+#include <atomic>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/sim/config.h"
+#include "core/sim/env.h"
+#include "core/sim/rng.h"
+#include "core/sim/starts.h"
+
+namespace rodcarry {
+
+struct Decision {
+  std::array<int, 2> actions{};    // per robot (the centralized joint action split)
+  std::array<float, 2> max_q{};    // max_a Q of each robot's network (valid if has_q)
+};
+
+class Policy {
+ public:
+  virtual ~Policy() = default;
+  virtual std::string name() const = 0;
+  // 2 for decentralized controllers (one decision per robot), 1 for centralized.
+  virtual int controllers() const = 0;
+  virtual bool has_q() const = 0;
+  // obs: n × 2 × 18 floats (robot 1 then robot 2 per env). rngs: one per env,
+  // for a policy that draws random numbers.
+  virtual void act(const float* obs, int n, Rng* rngs, Decision* out) = 0;
+  // An independent copy for another thread.
+  virtual std::unique_ptr<Policy> clone() const = 0;
+};
+
+// Uniformly random actions for each robot (the paper's untrained baseline).
+class RandomPolicy : public Policy {
+ public:
+  std::string name() const override { return "random"; }
+  int controllers() const override { return 2; }
+  bool has_q() const override { return false; }
+  void act(const float* obs, int n, Rng* rngs, Decision* out) override;
+  std::unique_ptr<Policy> clone() const override { return std::make_unique<RandomPolicy>(); }
+};
+
+struct EvalOptions {
+  int trials = 1000;
+  uint64_t seed = 1;
+  double state_noise = 0;     // σ of Gaussian noise on every controller input
+  double action_random = 0;   // probability that a controller acts at random
+  StartDistribution distribution = StartDistribution::Paper;  // of the random starts
+  std::vector<InitialCondition> starts;  // when non-empty, trial i starts from starts[i % size]
+  int threads = 0;            // 0: every core
+  int batch = 64;             // trials stepped together per thread
+  bool keep_trajectories = false;
+  // Checked before each new trial: when set, no trial starts and evaluate()
+  // returns with `stopped` (signals reach a validation within a second).
+  const std::atomic<bool>* stop = nullptr;
+};
+
+struct TrialResult {
+  Outcome outcome = Outcome::Running;
+  int steps = 0;
+  double distance = 0;       // both robots' path lengths
+  double delta_q = 0;        // (1/T) Σ |max Q1 − max Q2|, if the policy has Q
+  int wall_robot = -1;
+  Wall wall = Wall::East;
+  std::vector<Frame> trajectory;          // if keep_trajectories
+  std::vector<std::array<float, 2>> q;    // max-Q per step, if keep_trajectories
+  std::vector<float> observations;        // per step both robots' 2 × 18 (noise-free), if keep_trajectories
+};
+
+struct EvalResult {
+  int trials = 0;
+  uint64_t seed = 0;
+  int success = 0, wall = 0, timeout = 0;
+  double success_rate = 0;
+  std::optional<double> mean_steps_success;
+  std::optional<double> delta_q_mean, delta_q_std;
+  std::vector<TrialResult> per_trial;
+  double seconds = 0;
+  bool stopped = false;  // EvalOptions::stop ended it early: the figures are not valid
+};
+
+// The start of trial i for a seed, drawn from a start distribution: it
+// depends only on (seed, i, distribution).
+InitialCondition trial_start(const TaskConfig& task, uint64_t seed, int trial,
+                             StartDistribution dist = StartDistribution::Paper);
+
+EvalResult evaluate(const TaskConfig& task, const Policy& policy, const EvalOptions& options);
+
+// The JSON object of `eval --json` (docs/design.md §6); per-case rows when names are given.
+std::string eval_json(const EvalResult& r, const std::vector<std::string>& names = {});
+
+}  // namespace rodcarry

@@ -1,0 +1,123 @@
+#include "core/sim/presets.h"
+
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/sim/files.h"
+#include "core/sim/error.h"
+
+#ifndef RODCARRY_SOURCE_ASSETS
+#define RODCARRY_SOURCE_ASSETS "assets"
+#endif
+
+namespace rodcarry {
+
+std::string asset_path(const std::string& relative) {
+  namespace fs = std::filesystem;
+  if (const char* env = std::getenv("RODCARRY_ASSETS")) return (fs::path(env) / relative).string();
+  fs::path src = fs::path(RODCARRY_SOURCE_ASSETS) / relative;
+  if (fs::exists(src)) return src.string();
+  return (fs::path("assets") / relative).string();
+}
+
+std::vector<Preset> load_presets(const std::string& path, const TaskConfig& task) {
+  if (!std::filesystem::is_regular_file(path))
+    throw InputError("presets " + path + ": no such file");
+  toml::table root;
+  try {
+    root = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << "presets " << path << ": " << e.description() << " (line " << e.source().begin.line << ")";
+    throw InputError(os.str());
+  }
+  for (auto&& [k, v] : root)
+    if (k.str() != "case")
+      throw InputError("presets " + path + ": unknown top-level key '" + std::string(k.str()) +
+                       "' (expected [[case]] entries)");
+  const toml::array* cases = root["case"].as_array();
+  if (!cases || cases->empty())
+    throw InputError("presets " + path + ": no [[case]] entries");
+  std::vector<Preset> out;
+  int index = 0;
+  for (const toml::node& node : *cases) {
+    ++index;
+    std::string where = "presets " + path + ": entry " + std::to_string(index);
+    const toml::table* t = node.as_table();
+    if (!t) throw InputError(where + " is not a table");
+    Preset p;
+    p.name = t->get("name") && t->get("name")->is_string() ? *t->get("name")->value<std::string>()
+                                                           : "case " + std::to_string(index);
+    where += " ('" + p.name + "')";
+    for (auto&& [k, v] : *t) {
+      std::string key(k.str());
+      if (key != "name" && key != "x" && key != "y" && key != "phi" && key != "theta1" &&
+          key != "theta2")
+        throw InputError(where + ": unknown key '" + key + "' (accepted: name, x, y, phi, theta1, theta2)");
+    }
+    auto number = [&](const char* key, bool required, double fallback) {
+      const toml::node* n = t->get(key);
+      if (!n) {
+        if (required) throw InputError(where + ": missing '" + key + "' (a number, m or rad)");
+        return fallback;
+      }
+      auto v = n->value<double>();
+      if (!v || !std::isfinite(*v)) throw InputError(where + ": '" + key + "' must be a finite number");
+      return *v;
+    };
+    const double x = number("x", true, 0), y = number("y", true, 0), phi = number("phi", true, 0);
+    p.start = perpendicular_start(x, y, phi);
+    const bool has1 = t->contains("theta1"), has2 = t->contains("theta2");
+    if (has1 != has2) throw InputError(where + ": give both theta1 and theta2, or neither");
+    p.start.theta1 = wrap_angle(number("theta1", false, p.start.theta1));
+    p.start.theta2 = wrap_angle(number("theta2", false, p.start.theta2));
+    if (auto problem = check_start(task, p.start)) throw InputError(where + ": " + problem->message);
+    out.push_back(p);
+  }
+  return out;
+}
+
+void save_presets(const std::string& path, const std::vector<Preset>& presets) {
+  std::ostringstream os;
+  os.precision(17);
+  os << "# rodcarry presets: named initial conditions (m, rad)\n";
+  for (const auto& p : presets) {
+    toml::table t{{"name", p.name}};
+    os << "\n[[case]]\nname = " << t["name"] << "\nx = " << p.start.x << "\ny = " << p.start.y
+       << "\nphi = " << p.start.phi << "\ntheta1 = " << p.start.theta1
+       << "\ntheta2 = " << p.start.theta2 << "\n";
+  }
+  write_file_atomically(path, os.str());
+}
+
+InitialCondition parse_pose(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      size_t used = 0;
+      double d = std::stod(item, &used);
+      if (used != item.size() || !std::isfinite(d)) throw std::invalid_argument(item);
+      v.push_back(d);
+    } catch (const std::exception&) {
+      throw InputError("--pose " + text + ": '" + item +
+                       "' is not a number (expected x,y,phi or x,y,phi,th1,th2)");
+    }
+  }
+  if (v.size() != 3 && v.size() != 5)
+    throw InputError("--pose " + text + ": expected 3 or 5 comma-separated numbers (x,y,phi[,th1,th2])");
+  InitialCondition ic = perpendicular_start(v[0], v[1], v[2]);
+  if (v.size() == 5) {
+    ic.theta1 = wrap_angle(v[3]);
+    ic.theta2 = wrap_angle(v[4]);
+  }
+  return ic;
+}
+
+}  // namespace rodcarry

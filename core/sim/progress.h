@@ -1,0 +1,31 @@
+#pragma once
+// progress.csv of a run directory (docs/design.md §7): one row per learner
+// episode. The format has one owner: this file writes and reads it.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace rodcarry {
+
+struct EpisodeRow {
+  int64_t episode = 0, step = 0;   // 1-based episode; interactions at its end
+  double ret = 0, avg_return = 0;  // paper reward; avg is R̄_m over all episodes so far
+  int success = 0;
+  double epsilon = 0, loss = 0, mean_max_q = 0;
+  double delta_q = 0;              // NaN (an empty field) for the centralized learner
+  double wall_time = 0;            // seconds since the run (or its resume) started
+};
+
+std::string progress_header();
+// One row, without the newline.
+std::string progress_line(const EpisodeRow& r);
+
+// Parses a progress.csv. Throws InputError naming the file and line of a bad row.
+std::vector<EpisodeRow> parse_progress(const std::string& text, const std::string& path);
+std::vector<EpisodeRow> read_progress(const std::string& path);
+
+// Success over the last `window` rows before and including row i (the
+// "success(100)" curve of the app and reports).
+std::vector<float> windowed_success(const std::vector<EpisodeRow>& rows, int window = 100);
+
+}  // namespace rodcarry

@@ -1,0 +1,69 @@
+#pragma once
+// The Box2D world of the task: the room's walls, two differential-drive robots
+// and the rod on two free revolute joints at the robot centres. Box2D stays in
+// world.cpp; callers see plain structs.
+#include <array>
+#include <memory>
+
+#include "core/sim/config.h"
+#include "core/sim/drive.h"
+#include "core/sim/geometry.h"
+
+class b2World;
+class b2Body;
+
+namespace rodcarry {
+
+struct BodyState {
+  Pose2 pose;
+  double vx = 0, vy = 0, omega = 0;  // world-frame linear velocity, turn rate
+};
+
+struct WorldState {
+  std::array<BodyState, 2> robots;  // robot 1, robot 2
+  BodyState rod;
+};
+
+// What touched what since the last clear_contacts().
+struct Contacts {
+  std::array<bool, 2> robot_wall = {false, false};
+  std::array<Wall, 2> wall = {Wall::East, Wall::East};  // valid where robot_wall is set
+  bool rod_wall = false;
+};
+
+class World {
+ public:
+  // Builds the world for a start. The start is not validated here (Env does it).
+  World(const TaskConfig& task, const InitialCondition& start);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  // One physics sub-step: drive impulses for both robots, a Box2D step, then a
+  // scan of touching contacts.
+  void substep(const std::array<DriveCommand, 2>& commands);
+
+  WorldState state() const;
+  const Contacts& contacts() const { return contacts_; }
+  void clear_contacts() { contacts_ = Contacts{}; }
+
+  // Sideways velocity of a robot at its wheel axle (m/s), for tests.
+  double lateral_speed(int robot) const;
+  // Distance between the two robot centres (the rod's length as held by the joints).
+  double rod_span() const;
+
+  // The bare Box2D world, for the physics benchmark.
+  b2World& box2d() { return *world_; }
+
+ private:
+  void scan_contacts();
+
+  TaskConfig task_;
+  double dt_;
+  std::unique_ptr<b2World> world_;
+  std::array<b2Body*, 2> robots_{};
+  b2Body* rod_ = nullptr;
+  Contacts contacts_;
+};
+
+}  // namespace rodcarry
