@@ -14,6 +14,7 @@
 #include "app/gui_common.h"
 #include "core/sim/bench.h"
 #include "core/sim/presets.h"
+#include "core/learn/dqn.h"
 #include "core/learn/session.h"
 #include "core/learn/snapshot.h"
 #include "core/learn/trainer.h"
@@ -124,7 +125,7 @@ class BenchCommand : public Command {
       session.stop();
       return rate;
     };
-    single_threaded_blas();  // as the app does
+    pin_blas_threads();  // as the app does
     // Headless before and after the UI run, so a drift of the machine shows
     // in neither direction; the ratio is against their mean.
     FrameStats stats;

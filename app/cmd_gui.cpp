@@ -13,6 +13,7 @@
 
 #include "app/commands.h"
 #include "app/gui_common.h"
+#include "core/learn/dqn.h"
 #include "core/learn/session.h"
 #include "core/sim/error.h"
 #include "core/sim/files.h"
@@ -100,7 +101,7 @@ class GuiCommand : public Command {
         throw InputError("no display (DISPLAY is not set): run `rodcarry gui --headless --frames N --screenshot FILE.png`, or under xvfb-run");
     }
     const Config config = flags_.resolve();
-    single_threaded_blas();
+    pin_blas_threads();  // its spinning workers would take the UI's core
     std::optional<InitialCondition> place;
     if (!pose_.empty()) place = parse_pose(pose_);  // shown even when invalid: that is the point
     const std::optional<Algo> train =

@@ -1,10 +1,10 @@
 #include "app/commands.h"
 
-#include <dlfcn.h>
 #include <torch/torch.h>
 
 #include <csignal>
 
+#include "core/learn/dqn.h"
 #include "core/learn/model_policy.h"
 #include "core/sim/error.h"
 #include "core/sim/parse.h"
@@ -99,14 +99,13 @@ void RunFlags::apply(EvalOptions& options) const {
 
 std::unique_ptr<Policy> make_policy(const std::string& model, const std::string& policy, const TaskConfig& task) {
   if (model.empty() && policy.empty()) throw InputError("give --model PATH or --policy random");
+  // One thread each for torch and OpenBLAS per evaluation thread: every core
+  // is used without oversubscription, and the numbers do not depend on the
+  // machine's core count (core/learn/dqn.h).
+  pin_blas_threads();
   torch::set_num_threads(1);
   if (!model.empty()) return std::make_unique<ModelPolicy>(load_model(model), task);
   return std::make_unique<RandomPolicy>();
-}
-
-void single_threaded_blas() {
-  using SetThreads = void (*)(int);
-  if (auto f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(1);
 }
 
 InitialCondition checked_pose(const std::string& pose, const TaskConfig& task) {
@@ -124,6 +123,7 @@ std::vector<std::unique_ptr<Command>> make_commands(CLI::App& app) {
   out.push_back(make_bench(app));
   out.push_back(make_config(app));
   out.push_back(make_reproduce(app));
+  out.push_back(make_sweep(app));
   return out;
 }
 

@@ -49,11 +49,6 @@ struct ConfigFlags {
 // per evaluation thread, so both cores are used without oversubscription).
 std::unique_ptr<Policy> make_policy(const std::string& model, const std::string& policy, const TaskConfig& task);
 
-// Limits OpenBLAS (Debian's BLAS behind LibTorch) to the calling thread. Its
-// own worker threads spin-wait on the other core, which the app's UI thread
-// needs; torch::set_num_threads does not reach them. No-op without OpenBLAS.
-void single_threaded_blas();
-
 // A --pose, parsed and checked like a random start.
 InitialCondition checked_pose(const std::string& pose, const TaskConfig& task);
 

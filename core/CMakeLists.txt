@@ -45,6 +45,7 @@ add_library(rodcarry_learn STATIC
   learn/run.cpp
   learn/session.cpp
   learn/snapshot.cpp
+  learn/sweep.cpp
   learn/trainer.cpp
 )
-target_link_libraries(rodcarry_learn PUBLIC rodcarry_sim PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json)
+target_link_libraries(rodcarry_learn PUBLIC rodcarry_sim PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus ${CMAKE_DL_LIBS})

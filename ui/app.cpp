@@ -237,7 +237,7 @@ void App::draw_plots(const Snapshot& s) {
     opt.title = replay_ >= 0 ? "Q along the replayed episode" : "Q along the current episode";
     opt.x_label = "step";
     const size_t n = q[0].y.size();
-    opt.hover = plot_hover_index(a, b, n, mouse);
+    opt.hover = plot_hover_index(a, b, q, opt, n, mouse);
     if (opt.hover < 0 && replay_ >= 0) opt.hover = std::min(step, int(n) - 1);
     draw_plot(dl, a, b, q, opt);
   }
@@ -250,7 +250,7 @@ void App::draw_plots(const Snapshot& s) {
     opt.title = title;
     opt.x_label = "episode";
     opt.fixed_y = unit;
-    opt.hover = plot_hover_index(a, b, y.size(), mouse);
+    opt.hover = plot_hover_index(a, b, one, opt, y.size(), mouse);
     draw_plot(dl, a, b, one, opt);
   };
   auto column = [&](HistoryField f) {

@@ -1,6 +1,10 @@
 #pragma once
-// Line plots on an ImDrawList (Debian has no ImPlot): axes with "nice" ticks
-// and labels, a legend, and an optional hover read-out.
+// Line plots on an ImDrawList (Debian has no ImPlot). The layout keeps every
+// text out of the data: title and hover read-out on the first row, the legend
+// on the rows below it, then the data area with the y tick labels to its left
+// (and a second axis's to its right), the x tick labels under it and the x
+// label under those. draw_plot() returns every box it drew, so tests check
+// that no two overlap.
 #include <imgui.h>
 
 #include <string>
@@ -10,25 +14,50 @@ namespace rodcarry::ui {
 
 struct Series {
   std::string label;
-  std::vector<float> y;  // one value per x = 0, 1, 2, ... (NaN leaves a gap)
-  ImU32 color;
+  std::vector<float> y;   // values (NaN leaves a gap)
+  ImU32 color = IM_COL32(0, 0, 0, 255);
+  std::vector<float> x;   // x of each value; empty: 0, 1, 2, ... times PlotOptions::x_scale
+  std::vector<float> lo, hi;  // an optional band (same length as y), drawn translucent under the line
+  bool dashed = false;    // dashes, to tell a reference line from ours in print
+  bool markers = false;   // a marker on every point (few-point series)
+  int axis = 0;           // 0: the left y axis, 1: the right one (its own range)
+  float width = 1.8f;
 };
 
 struct PlotOptions {
   std::string title, x_label;
-  float x_scale = 1.f;    // x shown = index * x_scale
-  int hover = -1;         // index to read out (-1: none)
-  bool fixed_y = false;   // use [y_min, y_max] instead of the data's range
+  std::string y2_label;   // names the right axis in its legend entries ("right axis: ...")
+  float x_scale = 1.f;    // x shown = index * x_scale (for series without x)
+  int hover = -1;         // index to read out (-1: none); its values go to the title row
+  bool fixed_y = false;   // use [y_min, y_max] for the left axis instead of the data's range
   double y_min = 0, y_max = 1;
+  int smooth = 0;         // centred moving average over this many points (0: none)
+  bool legend = true;
+};
+
+struct PlotBox {
+  ImVec2 min, max;
+  std::string text;  // what was written there
+};
+struct PlotLayout {
+  ImVec2 area_min, area_max;   // the data area
+  std::vector<PlotBox> texts;  // every text drawn (title, legend entries, ticks, labels)
 };
 
 // Tick positions for [lo, hi] at 1, 2 or 5 × 10^k spacing.
 std::vector<double> nice_ticks(double lo, double hi, int target = 5);
+// Compact tick text: 1500 → "1.5k", 2e6 → "2M", 0.25 → "0.25".
+std::string tick_text(double v);
 
-// The data index under screen x `mouse_x` for a plot drawn in [min, max] with
-// n points, or -1 when the mouse is outside the plot area.
-int plot_hover_index(ImVec2 min, ImVec2 max, size_t n, ImVec2 mouse);
+// The data area of a plot drawn in [min, max] with these series and options.
+void plot_area(ImVec2 min, ImVec2 max, const std::vector<Series>& series, const PlotOptions& opt, ImVec2& a, ImVec2& b);
+// The data index under the mouse for n points (-1 outside the data area).
+int plot_hover_index(ImVec2 min, ImVec2 max, const std::vector<Series>& series, const PlotOptions& opt, size_t n,
+                     ImVec2 mouse);
 
-void draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<Series>& series, const PlotOptions& opt);
+PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<Series>& series, const PlotOptions& opt);
+
+// Centred moving average over `window` points, NaN-aware.
+std::vector<float> smoothed(const std::vector<float>& y, int window);
 
 }  // namespace rodcarry::ui

@@ -1,5 +1,7 @@
 #include "core/learn/dqn.h"
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <mutex>
 
@@ -11,6 +13,12 @@ torch::Tensor rows(const std::vector<float>& v, int n, int width) {
 }
 }  // namespace
 
+void pin_blas_threads() {
+  using SetThreads = void (*)(int);
+  static const auto set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  if (set) set(1);
+}
+
 void copy_parameters(QNetwork& from, QNetwork& to) {
   torch::NoGradGuard no_grad;
   auto src = from->parameters(), dst = to->parameters();
@@ -21,12 +29,12 @@ DoubleDqn::DoubleDqn(const DqnConfig& config, uint64_t seed) : cfg_(config) {
   static std::mutex init_mutex;  // torch::manual_seed and the initializers share one global generator
   std::lock_guard<std::mutex> lock(init_mutex);
   torch::manual_seed(seed);
-  online_ = QNetwork(cfg_.obs_size, cfg_.actions, cfg_.hidden);
-  target_ = QNetwork(cfg_.obs_size, cfg_.actions, cfg_.hidden);
+  online_ = QNetwork(cfg_.obs_size, cfg_.actions, cfg_.hidden, cfg_.input);
+  target_ = QNetwork(cfg_.obs_size, cfg_.actions, cfg_.hidden, cfg_.input);
   copy_parameters(online_, target_);
   for (auto& p : target_->parameters()) p.set_requires_grad(false);
   if (cfg_.average_tau > 0) {
-    average_ = QNetwork(cfg_.obs_size, cfg_.actions, cfg_.hidden);
+    average_ = QNetwork(cfg_.obs_size, cfg_.actions, cfg_.hidden, cfg_.input);
     copy_parameters(online_, average_);
     for (auto& p : average_->parameters()) p.set_requires_grad(false);
   }

@@ -16,6 +16,7 @@ struct DqnConfig {
   int obs_size = kObsSize;
   int actions = 4;
   int hidden = kHidden;
+  InputEncoding input = InputEncoding::Raw;
   double lr = 3e-4;             // Adam learning rate
   Loss loss = Loss::Huber;      // Huber (smooth L1) or MSE
   double grad_clip = 10.0;      // max gradient norm; 0 disables
@@ -63,6 +64,12 @@ class DoubleDqn {
   std::unique_ptr<torch::optim::Adam> opt_;
   int64_t updates_ = 0;
 };
+
+// Limits OpenBLAS (Debian's BLAS behind LibTorch) to the calling process's one
+// thread. Its thread count changes the rounding of matrix products, so a
+// training pinned to one thread gives the same numbers on any machine, alone,
+// beside others in a sweep or in the app. No-op without OpenBLAS.
+void pin_blas_threads();
 
 // Copies parameters of one network into another of the same shape.
 void copy_parameters(QNetwork& from, QNetwork& to);

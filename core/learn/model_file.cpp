@@ -46,6 +46,7 @@ void save_model(const std::string& dir, const ModelMeta& meta, std::vector<QNetw
   j["obs_size"] = meta.obs_size;
   j["actions"] = meta.actions;
   j["hidden"] = meta.hidden;
+  if (meta.input != InputEncoding::Raw) j["input"] = name_of(meta.input);
   j["interactions"] = meta.interactions;
   j["episodes"] = meta.episodes;
   j["shaping"] = meta.shaping;
@@ -70,13 +71,14 @@ LoadedModel load_model(const std::string& path) {
   const fs::path dir = resolve_model_dir(path);
   LoadedModel m;
   const std::string where = "model " + path + ": ";
-  std::string algorithm;
+  std::string algorithm, input;
   try {
     const auto j = nlohmann::json::parse(read_file((dir / "model.json").string(), kMaxMetaBytes, "model.json of"));
     algorithm = j.at("algorithm").get<std::string>();
     m.meta.obs_size = j.at("obs_size").get<int>();
     m.meta.actions = j.at("actions").get<int>();
     m.meta.hidden = j.at("hidden").get<int>();
+    input = j.value("input", std::string("raw"));
     m.meta.interactions = j.at("interactions").get<int64_t>();
     m.meta.episodes = j.value("episodes", int64_t(0));
     m.meta.shaping = j.value("shaping", 0.0);
@@ -90,6 +92,9 @@ LoadedModel load_model(const std::string& path) {
   const auto algo = parse_name<Algo>(algorithm);
   if (!algo) throw InputError(where + "unknown algorithm '" + algorithm + "' (expected " + names_list<Algo>() + ")");
   m.meta.algorithm = *algo;
+  const auto enc = parse_name<InputEncoding>(input);
+  if (!enc) throw InputError(where + "unknown input encoding '" + input + "' (expected " + names_list<InputEncoding>() + ")");
+  m.meta.input = *enc;
   if (m.meta.version != kModelVersion)
     throw InputError(where + "model.json version " + std::to_string(m.meta.version) + " is not known (this build reads " +
                      std::to_string(kModelVersion) + ")");
@@ -114,7 +119,7 @@ LoadedModel load_model(const std::string& path) {
   if (!loaded.isGenericDict()) throw InputError(where + "weights.pt is not a tensor dictionary");
   const auto dict = loaded.toGenericDict();
   for (int i = 0; i < network_count(*algo); ++i) {
-    QNetwork net(m.meta.obs_size, m.meta.actions, m.meta.hidden);
+    QNetwork net(m.meta.obs_size, m.meta.actions, m.meta.hidden, m.meta.input);
     torch::NoGradGuard g;
     for (auto& p : net->named_parameters()) {
       const std::string key = prefix(m.meta, size_t(i)) + p.key();
@@ -137,7 +142,7 @@ LoadedModel copy_model(const LoadedModel& m) {
   copy.meta = m.meta;
   torch::NoGradGuard g;
   for (const auto& net : m.nets) {
-    QNetwork n(copy.meta.obs_size, copy.meta.actions, copy.meta.hidden);
+    QNetwork n(copy.meta.obs_size, copy.meta.actions, copy.meta.hidden, copy.meta.input);
     auto src = net->parameters(), dst = n->parameters();
     for (size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
     n->eval();

@@ -19,6 +19,7 @@ struct ModelMeta {
   int obs_size = kObsSize;
   int actions = kActions;
   int hidden = kHidden;
+  InputEncoding input = InputEncoding::Raw;  // model.json "input" (absent: raw)
   int64_t interactions = 0;
   int64_t episodes = 0;
   double shaping = 0;       // Φ scale the model was trained with (to show Q on the paper's scale)

@@ -2,12 +2,27 @@
 
 namespace rodcarry {
 
-QNetworkImpl::QNetworkImpl(int obs_size, int actions, int hidden)
-    : fc1(register_module("fc1", torch::nn::Linear(obs_size, hidden))),
+int network_inputs(int obs_size, InputEncoding input) { return input == InputEncoding::SinCos ? obs_size + 3 : obs_size; }
+
+QNetworkImpl::QNetworkImpl(int obs_size, int actions, int hidden, InputEncoding input_encoding)
+    : input(input_encoding),
+      fc1(register_module("fc1", torch::nn::Linear(network_inputs(obs_size, input_encoding), hidden))),
       fc2(register_module("fc2", torch::nn::Linear(hidden, hidden))),
-      out(register_module("out", torch::nn::Linear(hidden, actions))) {}
+      out(register_module("out", torch::nn::Linear(hidden, actions))) {
+  if (input == InputEncoding::SinCos) {
+    std::vector<int64_t> plain, angles = {2, 8, 14};  // θ of self, rod, teammate
+    for (int64_t k = 0; k < obs_size; ++k)
+      if (k != 2 && k != 8 && k != 14) plain.push_back(k);
+    plain_cols = torch::tensor(plain, torch::kInt64);
+    angle_cols = torch::tensor(angles, torch::kInt64);
+  }
+}
 
 torch::Tensor QNetworkImpl::forward(torch::Tensor x) {
+  if (input == InputEncoding::SinCos) {
+    const torch::Tensor a = x.index_select(1, angle_cols);
+    x = torch::cat({x.index_select(1, plain_cols), torch::cos(a), torch::sin(a)}, 1);
+  }
   x = torch::relu(fc1->forward(x));
   x = torch::relu(fc2->forward(x));
   return out->forward(x);

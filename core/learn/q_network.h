@@ -9,10 +9,17 @@ namespace rodcarry {
 // Width of both hidden layers (the paper's 256).
 constexpr int kHidden = 256;
 
+// Inputs of the first layer for an encoding: 18, or 21 with (cos, sin) of
+// the three angles (observation columns 2, 8 and 14) in place of the angles.
+int network_inputs(int obs_size, InputEncoding input);
+
 struct QNetworkImpl : torch::nn::Module {
-  QNetworkImpl(int obs_size, int actions, int hidden = kHidden);
+  QNetworkImpl(int obs_size, int actions, int hidden = kHidden, InputEncoding input = InputEncoding::Raw);
+  // x: n × obs_size observations, as the env gives them.
   torch::Tensor forward(torch::Tensor x);
 
+  InputEncoding input;
+  torch::Tensor plain_cols, angle_cols;  // for SinCos: the columns kept as they are, and the angles
   torch::nn::Linear fc1{nullptr}, fc2{nullptr}, out{nullptr};
 };
 TORCH_MODULE(QNetwork);

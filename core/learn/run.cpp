@@ -257,6 +257,7 @@ void Run::validate_now() {
   opt.stop = setup_.stop;
   const EvalResult r = evaluate(config_.task, policy, opt);
   if (r.stopped) return;  // a signal: no verdict from a partial validation
+  last_validated_ = trainer_->interactions();
   const bool better = r.success_rate > best_rate_;
   if (better) {
     best_rate_ = r.success_rate;
@@ -317,7 +318,7 @@ void Run::finish(bool interrupted) {
   save_checkpoint_to((fs::path(setup_.dir) / "final").string());
   const TrainConfig& t = config_.train;
   const bool stopping = setup_.stop && setup_.stop->load();
-  if (t.select_every > 0 && !interrupted && !stopping && trainer_->interactions() != best_at_) validate_now();
+  if (t.select_every > 0 && !interrupted && !stopping && trainer_->interactions() != last_validated_) validate_now();
 }
 
 }  // namespace rodcarry

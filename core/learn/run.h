@@ -47,6 +47,7 @@ class Run {
   ~Run();
 
   Trainer& trainer() { return *trainer_; }
+  const Trainer& trainer() const { return *trainer_; }
   const Config& config() const { return config_; }
   const std::string& dir() const { return setup_.dir; }
   uint64_t seed() const { return seed_; }
@@ -94,7 +95,7 @@ class Run {
   std::vector<float> recent_success100_;
   int64_t next_checkpoint_ = 0, next_select_ = 0, last_checkpoint_ = -1;
   double best_rate_ = -1;
-  int64_t best_at_ = -1;
+  int64_t best_at_ = -1, last_validated_ = -1;
 };
 
 // Trains setup.dir to the end of `config`'s length, in this process: a new

@@ -51,10 +51,12 @@ Trainer::Trainer(const Config& config, uint64_t seed) : cfg_(config), seed_(seed
   centralized_ = t.algo == Algo::Centralized;
   heterogeneous_ = t.algo == Algo::Heterogeneous;
   controllers_ = rodcarry::controllers(t.algo);
+  pin_blas_threads();
   torch::set_num_threads(t.torch_threads);
   vec_ = std::make_unique<VecEnv>(cfg_.task, t.num_envs, seed, start_sampler());
   DqnConfig d;
   d.actions = network_actions(t.algo);
+  d.input = t.input;
   d.lr = t.lr;
   d.loss = t.loss;
   d.target = t.target;
@@ -129,6 +131,11 @@ void Trainer::step() {
   const std::vector<float>& obs = vec_->obs();
   const int A = actions();
   const double eps = epsilon();
+  // The last train.greedy_envs envs act greedily once ε has decayed: a
+  // deterministic policy's dead ends (two robots pushing against each other
+  // through the rod) then stay in the memory long enough to be learned away.
+  const bool decayed = episodes_ >= int64_t(t.warmup_episodes) + t.eps_decay_episodes;
+  const int first_greedy = decayed ? E - t.greedy_envs : E;
 
   // One forward pass per network for every env (and both robots).
   q_.assign(size_t(E) * controllers_ * A, 0.f);
@@ -158,7 +165,8 @@ void Trainer::step() {
       const float* q = q_.data() + size_t(e * controllers_ + c) * A;
       const int greedy = int(std::max_element(q, q + A) - q);
       maxq[c] = paper_scale_q(q[greedy], t.reward_scale, phi);
-      chosen_[size_t(e * controllers_ + c)] = rng_.uniform() < eps ? rng_.below(A) : greedy;
+      const double eps_e = e >= first_greedy ? 0.0 : eps;
+      chosen_[size_t(e * controllers_ + c)] = rng_.uniform() < eps_e ? rng_.below(A) : greedy;
     }
     if (demo_flag_[e]) {
       // A scripted-controller demonstration: its actions go into the memory
@@ -284,6 +292,7 @@ ModelMeta Trainer::meta() const {
   ModelMeta m;
   m.algorithm = cfg_.train.algo;
   m.actions = actions();
+  m.input = cfg_.train.input;
   m.interactions = interactions_;
   m.episodes = episodes_;
   m.shaping = cfg_.train.shaping;
@@ -295,7 +304,7 @@ LoadedModel Trainer::model_copy() {
   LoadedModel m;
   m.meta = meta();
   for (auto& l : learners_) {
-    QNetwork net(kObsSize, m.meta.actions, m.meta.hidden);
+    QNetwork net(kObsSize, m.meta.actions, m.meta.hidden, m.meta.input);
     copy_parameters(l->model(), net);
     net->eval();
     m.nets.push_back(net);
@@ -340,6 +349,7 @@ void Trainer::save_checkpoint(const std::string& dir) {
   j["rng"] = rng_.state();
   j["seed"] = seed_;
   j["algo"] = name_of(cfg_.train.algo);
+  j["wall_time"] = now_seconds() - start_time_;  // progress.csv's wall_time goes on from here after a resume
   j["config"] = to_toml(cfg_);
   write_file_atomically((fs::path(dir) / "trainer.json").string(), j.dump(2) + "\n");
 }
@@ -426,6 +436,7 @@ void Trainer::load_checkpoint(const std::string& dir) {
   last_loss_ = c.last_loss;
   rng_.set_state(c.rng);
   seed_ = c.seed;
+  start_time_ = now_seconds() - std::max(0.0, j.value("wall_time", 0.0));
   // Fresh episodes from streams that depend on where the run resumes.
   vec_ = std::make_unique<VecEnv>(cfg_.task, cfg_.train.num_envs, seed_ ^ (uint64_t(interactions_) * 0x9E37ULL),
                                   start_sampler());

@@ -112,6 +112,9 @@ std::vector<Field> schema(Config& c) {
       num("train.lr_end", &r.lr_end, 1e-7, 1.0,
           "Adam learning rate at train.steps interactions, reached linearly from train.lr"),
       num("train.n_step", &r.n_step, 1, 100, "n-step returns (1 = the paper's one-step target)"),
+      choice("train.input", &r.input,
+             "what the Q-network's first layer sees: the raw observation, or each of its three angles as (cos, sin), "
+             "which removes the jump at ±π (21 inputs)"),
       choice("train.loss", &r.loss, "TD loss"),
       choice("train.target", &r.target,
           "target network: soft update every step, or a hard copy every train.target_period updates"),
@@ -121,6 +124,8 @@ std::vector<Field> schema(Config& c) {
       num("train.eps_end", &r.eps_end, 0.0, 1.0, "final exploration ε"),
       num("train.warmup_episodes", &r.warmup_episodes, 0, 10000000, "episodes of purely random actions before learning"),
       num("train.eps_decay_episodes", &r.eps_decay_episodes, 1, 10000000, "episodes of linear ε decay after the warm-up"),
+      num("train.greedy_envs", &r.greedy_envs, 0, 1024,
+          "the last this many envs act greedily (ε = 0) once ε has decayed, so the greedy policy's dead ends are learned"),
       num("train.shaping", &r.shaping, 0.0, 1000.0,
           "scale k of the team potential Φ = -k·(d1 + d2), d = a robot's distance to go through the door; 0 = off"),
       num("train.reward_scale", &r.reward_scale, 1e-6, 1e6,
@@ -331,6 +336,9 @@ void validate(const Config& config) {
     throw InputError("config: train.demo_envs = " + std::to_string(config.train.demo_envs) +
                      " must be less than train.num_envs = " + std::to_string(config.train.num_envs) +
                      " (at least one env runs the learner)");
+  if (config.train.greedy_envs + config.train.demo_envs > config.train.num_envs)
+    throw InputError("config: train.greedy_envs = " + std::to_string(config.train.greedy_envs) +
+                     " plus train.demo_envs is more than train.num_envs = " + std::to_string(config.train.num_envs));
   if (t.rod_length + 2 * (t.robot_radius + t.start_clearance) >= 2 * t.room_half_size)
     throw InputError("config: task.rod_length = " + format_double(t.rod_length) +
                      " does not fit in the room with the robots and task.start_clearance");

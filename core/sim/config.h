@@ -21,6 +21,7 @@ enum class RewardForm { Dense, Sparse };
 enum class Loss { Huber, Mse };
 enum class TargetUpdate { Polyak, Hard };
 enum class StartDistribution { Paper, Any, Tight };  // docs/design.md §3, core/sim/starts.h
+enum class InputEncoding { Raw, SinCos };            // what the Q-network's first layer sees (docs/design.md §4)
 
 template <class E>
 struct EnumNames;
@@ -39,6 +40,10 @@ struct EnumNames<Loss> {
 template <>
 struct EnumNames<TargetUpdate> {
   static constexpr std::array<const char*, 2> names = {"polyak", "hard"};
+};
+template <>
+struct EnumNames<InputEncoding> {
+  static constexpr std::array<const char*, 2> names = {"raw", "sincos"};
 };
 template <>
 struct EnumNames<StartDistribution> {
@@ -125,6 +130,7 @@ struct TrainConfig {
   double lr = 3e-4;                  // Adam learning rate at the start
   double lr_end = 3e-4;              // learning rate at train.steps (linear decay in between)
   int n_step = 5;                    // n-step returns (1 = the paper's one-step target)
+  InputEncoding input = InputEncoding::Raw;  // raw 18 floats | sincos: each angle as (cos, sin)
   Loss loss = Loss::Huber;           // huber | mse
   TargetUpdate target = TargetUpdate::Polyak;  // polyak | hard
   double tau = 0.005;                // Polyak factor per update
@@ -133,6 +139,7 @@ struct TrainConfig {
   double eps_end = 0.05;             // final exploration
   int warmup_episodes = 0;           // episodes of purely random actions first
   int eps_decay_episodes = 1500;     // episodes of linear ε decay after warm-up
+  int greedy_envs = 0;               // the last this many envs act greedily (ε = 0) once ε has decayed
   double shaping = 10.0;             // scale of the team potential Φ = -scale·(d1 + d2); 0 = off
   double reward_scale = 0.01;        // the learner sees reward · scale (and Φ · scale); Q is shown unscaled
   int demo_envs = 4;                 // envs driven by the scripted controller (demonstrations)

@@ -32,8 +32,12 @@ struct Slot {
   TrialResult result;
 };
 
+// Trials go in fixed chunks of `batch` (chunk c is trials c·batch ...), each
+// run in lockstep until its last trial ends. A chunk's forward passes then
+// see the same rows whatever the thread count or timing, so results, ΔQ
+// included, are the same bit for bit from run to run.
 void run_worker(const TaskConfig& task, Policy& policy, const EvalOptions& opt,
-                std::atomic<int>& next_trial, std::vector<TrialResult>& results) {
+                std::atomic<int>& next_chunk, std::vector<TrialResult>& results) {
   const int batch = std::max(1, opt.batch);
   std::vector<Slot> slots(batch);
   for (auto& s : slots) s.env = std::make_unique<Env>(task, opt.keep_trajectories);
@@ -42,8 +46,8 @@ void run_worker(const TaskConfig& task, Policy& policy, const EvalOptions& opt,
   std::vector<Rng> rngs(batch);
   std::vector<int> active;
 
-  auto load = [&](Slot& s) {
-    s.trial = (opt.stop && opt.stop->load()) ? opt.trials : next_trial.fetch_add(1);
+  auto load = [&](Slot& s, int trial) {
+    s.trial = trial;
     if (s.trial >= opt.trials) {
       s.trial = -1;
       return;
@@ -57,13 +61,18 @@ void run_worker(const TaskConfig& task, Policy& policy, const EvalOptions& opt,
     s.dq = DeltaQ{};
     s.result = TrialResult{};
   };
-  for (auto& s : slots) load(s);
-
   for (;;) {
+    if (opt.stop && opt.stop->load()) break;  // the result is marked stopped: no need to finish
     active.clear();
     for (int i = 0; i < batch; ++i)
       if (slots[i].trial >= 0) active.push_back(i);
-    if (active.empty()) break;
+    if (active.empty()) {
+      // The next chunk, unless a stop was asked for.
+      const int chunk = next_chunk.fetch_add(1);
+      if (int64_t(chunk) * batch >= opt.trials) break;
+      for (int i = 0; i < batch; ++i) load(slots[size_t(i)], chunk * batch + i);
+      continue;
+    }
     for (size_t k = 0; k < active.size(); ++k) {
       Slot& s = slots[active[k]];
       auto o = s.env->observe();
@@ -111,7 +120,7 @@ void run_worker(const TaskConfig& task, Policy& policy, const EvalOptions& opt,
         t.wall = r.info.wall;
         if (opt.keep_trajectories) t.trajectory = s.env->trajectory();
         results[size_t(s.trial)] = std::move(t);
-        load(s);
+        s.trial = -1;
       }
     }
   }

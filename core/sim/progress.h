@@ -13,7 +13,7 @@ struct EpisodeRow {
   int success = 0;
   double epsilon = 0, loss = 0, mean_max_q = 0;
   double delta_q = 0;              // NaN (an empty field) for the centralized learner
-  double wall_time = 0;            // seconds since the run (or its resume) started
+  double wall_time = 0;            // seconds of training so far (resumes continue the count)
 };
 
 std::string progress_header();
