@@ -46,4 +46,7 @@ if(RODCARRY_BUILD_APP)
   # with xdotool were lost (docs/app.md).
   set_tests_properties(gui_smoke PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
   set_tests_properties(cli PROPERTIES TIMEOUT 900)
+  # Sweeps: local threads, kill and rerun, and mpirun with three ranks (tests/sweep_test.sh).
+  add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:rodcarry>)
+  set_tests_properties(sweep PROPERTIES TIMEOUT 900)
 endif()

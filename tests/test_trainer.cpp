@@ -354,3 +354,47 @@ TEST(Trainer, LearningRateFallsLinearlyToLrEnd) {
   for (int i = 0; i < 100; ++i) t.step();
   EXPECT_DOUBLE_EQ(t.learning_rate(), 1e-4);
 }
+
+TEST(Trainer, ResumeFromACheckpointContinuesExactlyAsWithoutTheInterruption) {
+  // A run interrupted at a checkpoint and resumed in a new Trainer gives the
+  // same rows and the same weights as the run that went straight through:
+  // the envs' episodes in flight, the n-step accumulators and the replay
+  // memory are in the checkpoint.
+  Config c = small(Algo::Heterogeneous);
+  c.task.horizon = 60;
+  c.train.n_step = 3;
+  c.train.demo_envs = 1;
+  c.train.demo_steps = 400;
+  c.train.average_over = 320;
+  auto rows_of = [](Trainer& t, int steps, std::vector<std::string>& rows) {
+    for (int k = 0; k < steps; ++k) {
+      t.step();
+      for (EpisodeRow r : t.recent()) {
+        r.wall_time = 0;
+        rows.push_back(progress_line(r));
+      }
+    }
+  };
+  std::vector<std::string> straight, split;
+  Trainer a(c, 21);
+  rows_of(a, 300, straight);
+  Trainer b(c, 21);
+  rows_of(b, 137, split);  // mid-episode in every env, mid n-step window
+  const std::string dir = tmpdir("exact");
+  b.save_checkpoint(dir);
+  Trainer resumed(c, 5);
+  EXPECT_TRUE(resumed.load_checkpoint(dir));
+  rows_of(resumed, 300 - 137, split);
+  EXPECT_EQ(straight, split);
+  ASSERT_GT(straight.size(), 10u);
+  for (int l = 0; l < 2; ++l) {
+    auto pa = a.learners()[size_t(l)]->online()->parameters(), pb = resumed.learners()[size_t(l)]->online()->parameters();
+    for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "learner " << l << " tensor " << i;
+  }
+  EXPECT_EQ(a.interactions(), resumed.interactions());
+  // Without its memory file a checkpoint still resumes, inexactly.
+  std::filesystem::remove(dir + "/memory0.bin");
+  Trainer inexact(c, 5);
+  EXPECT_FALSE(inexact.load_checkpoint(dir));
+  EXPECT_EQ(inexact.memories()[0]->size(), 0);
+}

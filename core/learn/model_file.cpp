@@ -21,10 +21,6 @@ std::string prefix(const ModelMeta& m, size_t i) {
   return network_count(m.algorithm) == 2 ? "robot" + std::to_string(i + 1) + "." : "";
 }
 
-bool is_dir(const fs::path& p) {
-  std::error_code ec;
-  return fs::is_directory(p, ec);
-}
 bool is_file(const fs::path& p) {
   std::error_code ec;
   return fs::is_regular_file(p, ec);

@@ -3,6 +3,7 @@
 // (possibly n-step) return and discount = γⁿ · (1 − terminal), so the learner
 // needs no episode bookkeeping: target = G + discount · Q_target(s', a*).
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/sim/rng.h"
@@ -22,6 +23,11 @@ class ReplayBuffer {
   void push(const float* obs, int action, float reward, const float* next_obs, float discount);
   // Uniform sample with replacement.
   void sample(int batch, Rng& rng, TransitionBatch& out) const;
+
+  // The whole memory as bytes (its filled part), and back. load() throws
+  // InputError for bytes of another capacity or observation size, or damaged.
+  std::string save() const;
+  void load(const std::string& bytes);
 
   int64_t size() const { return size_; }
   int64_t capacity() const { return capacity_; }

@@ -139,8 +139,11 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   auto trainer = std::make_unique<Trainer>(config, seed);
   for (const fs::path& cp : checkpoints_newest_first(dir)) {
     try {
-      trainer->load_checkpoint(cp.string());
+      const bool exact = trainer->load_checkpoint(cp.string());
       run->resumed_from_ = cp.string();
+      if (!exact)
+        run->say("resuming from " + cp.string() + " with a refilled replay memory (the checkpoint holds none): " +
+                 "the run goes on, but not exactly as it would have without the interruption");
       break;
     } catch (const ConfigContradiction&) {
       throw;
@@ -245,6 +248,11 @@ void Run::save_checkpoint_to(const std::string& target) {
     fs::remove_all(staged, ec);
     throw;
   }
+  // Only the newest checkpoint keeps the replay memory (it is large): an
+  // older one still resumes, with a refilled memory.
+  for (const fs::path& cp : checkpoints_newest_first(setup_.dir))
+    if (cp != fs::path(target))
+      for (int l = 0; l < 2; ++l) fs::remove(cp / ("memory" + std::to_string(l) + ".bin"), ec);
 }
 
 void Run::validate_now() {

@@ -59,10 +59,6 @@ std::string format_number(double v) {
   return std::string(buf, r.ptr);
 }
 
-std::string cell_key(StartDistribution d, double sigma, double p) {
-  return std::string(name_of(d)) + "/" + format_number(sigma) + "/" + format_number(p);
-}
-
 std::vector<CellResult> spec_cells(const SweepEval& e) {
   std::vector<CellResult> out;
   for (auto d : e.starts)

@@ -32,7 +32,7 @@ double linear_schedule(const TrainConfig& c, int64_t episode) {
 
 bool resume_may_change(const std::string& key) {
   for (const char* k : {"train.steps", "train.episodes", "train.checkpoint_every", "train.select_every",
-                        "train.select_trials", "train.torch_threads"})
+                        "train.select_trials", "train.torch_threads", "train.save_memory"})
     if (key == k) return true;
   return false;
 }
@@ -351,10 +351,45 @@ void Trainer::save_checkpoint(const std::string& dir) {
   j["algo"] = name_of(cfg_.train.algo);
   j["wall_time"] = now_seconds() - start_time_;  // progress.csv's wall_time goes on from here after a resume
   j["config"] = to_toml(cfg_);
-  write_file_atomically((fs::path(dir) / "trainer.json").string(), j.dump(2) + "\n");
+  // Everything in flight, so that a resume is exact.
+  nlohmann::ordered_json st;
+  const VecEnv::State vs = vec_->state();
+  nlohmann::ordered_json tapes = nlohmann::ordered_json::array();
+  for (const auto& t : vs.tapes) {
+    nlohmann::ordered_json a = nlohmann::ordered_json::array();
+    for (const auto& x : t.actions) a.push_back(x[0] * kActions + x[1]);
+    tapes.push_back({{"start", {t.start.x, t.start.y, t.start.phi, t.start.theta1, t.start.theta2}}, {"actions", a}});
+  }
+  st["tapes"] = tapes;
+  st["env_rngs"] = vs.rngs;
+  nlohmann::ordered_json pend = nlohmann::ordered_json::array();
+  for (const auto& p : pending_) {
+    nlohmann::ordered_json items = nlohmann::ordered_json::array();
+    for (const auto& it : p.items)
+      items.push_back({{"obs", std::vector<float>(it.obs.begin(), it.obs.end())}, {"action", it.action}, {"reward", it.reward}});
+    pend.push_back(items);
+  }
+  st["pending"] = pend;
+  st["ep_return"] = ep_return_;
+  st["ep_q"] = ep_q_;
+  nlohmann::ordered_json dq = nlohmann::ordered_json::array();
+  for (const auto& d : ep_dq_) dq.push_back({d.sum, d.steps});
+  st["ep_dq"] = dq;
+  st["ep_len"] = ep_len_;
+  st["demo_flag"] = std::vector<int>(demo_flag_.begin(), demo_flag_.end());
+  nlohmann::ordered_json demo = nlohmann::ordered_json::array();
+  for (const auto& d : demo_) demo.push_back(d.memory());
+  st["demo"] = demo;
+  st["since_update"] = since_update_;
+  st["memory"] = cfg_.train.save_memory;
+  j["state"] = st;
+  if (cfg_.train.save_memory)
+    for (size_t l = 0; l < memories_.size(); ++l)
+      write_file_atomically((fs::path(dir) / ("memory" + std::to_string(l) + ".bin")).string(), memories_[l]->save());
+  write_file_atomically((fs::path(dir) / "trainer.json").string(), j.dump(1) + "\n");
 }
 
-void Trainer::load_checkpoint(const std::string& dir) {
+bool Trainer::load_checkpoint(const std::string& dir) {
   namespace fs = std::filesystem;
   const fs::path p(dir);
   const std::string where = "checkpoint " + dir + ": ";
@@ -437,6 +472,7 @@ void Trainer::load_checkpoint(const std::string& dir) {
   rng_.set_state(c.rng);
   seed_ = c.seed;
   start_time_ = now_seconds() - std::max(0.0, j.value("wall_time", 0.0));
+  if (restore_in_flight(p, j)) return true;
   // Fresh episodes from streams that depend on where the run resumes.
   vec_ = std::make_unique<VecEnv>(cfg_.task, cfg_.train.num_envs, seed_ ^ (uint64_t(interactions_) * 0x9E37ULL),
                                   start_sampler());
@@ -448,6 +484,72 @@ void Trainer::load_checkpoint(const std::string& dir) {
     ep_dq_[size_t(e)] = DeltaQ{};
     ep_len_[size_t(e)] = 0;
   }
+  since_update_ = 0;
+  return false;
+}
+
+bool Trainer::restore_in_flight(const std::filesystem::path& dir, const nlohmann::json& j) {
+  if (!j.contains("state") || !cfg_.train.save_memory) return false;
+  const auto& st = j["state"];
+  if (!st.value("memory", false)) return false;
+  for (size_t l = 0; l < memories_.size(); ++l) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(dir / ("memory" + std::to_string(l) + ".bin"), ec)) return false;
+  }
+  const std::string where = "checkpoint " + dir.string() + ": ";
+  try {
+    VecEnv::State vs;
+    for (const auto& t : st.at("tapes")) {
+      EnvTape tape;
+      const auto s = t.at("start").get<std::vector<double>>();
+      if (s.size() != 5) throw std::runtime_error("start");
+      tape.start = {s[0], s[1], s[2], s[3], s[4]};
+      for (int a : t.at("actions").get<std::vector<int>>()) tape.actions.push_back({a / kActions, a % kActions});
+      vs.tapes.push_back(tape);
+    }
+    vs.rngs = st.at("env_rngs").get<std::vector<std::array<uint64_t, 4>>>();
+    const auto& pend = st.at("pending");
+    const auto ep_return = st.at("ep_return").get<std::vector<double>>();
+    const auto ep_q = st.at("ep_q").get<std::vector<double>>();
+    const auto ep_dq = st.at("ep_dq").get<std::vector<std::pair<double, int>>>();
+    const auto ep_len = st.at("ep_len").get<std::vector<int>>();
+    const auto demo_flag = st.at("demo_flag").get<std::vector<int>>();
+    const auto demo = st.at("demo").get<std::vector<std::array<int, 4>>>();
+    const size_t E = size_t(cfg_.train.num_envs);
+    if (pend.size() != pending_.size() || ep_return.size() != E || ep_q.size() != E || ep_dq.size() != E ||
+        ep_len.size() != E || demo_flag.size() != E || demo.size() != demo_.size())
+      throw std::runtime_error("sizes");
+    vec_->restore(vs);
+    for (size_t k = 0; k < pending_.size(); ++k) {
+      pending_[k].items.clear();
+      for (const auto& it : pend[k]) {
+        Pending::Item item;
+        const auto obs = it.at("obs").get<std::vector<float>>();
+        if (obs.size() != size_t(kObsSize)) throw std::runtime_error("obs");
+        std::copy(obs.begin(), obs.end(), item.obs.begin());
+        item.action = it.at("action").get<int>();
+        item.reward = it.at("reward").get<float>();
+        pending_[k].items.push_back(item);
+      }
+    }
+    for (size_t e = 0; e < E; ++e) {
+      ep_return_[e] = ep_return[e];
+      ep_q_[e] = ep_q[e];
+      ep_dq_[e] = DeltaQ{ep_dq[e].first, ep_dq[e].second};
+      ep_len_[e] = ep_len[e];
+      demo_flag_[e] = uint8_t(demo_flag[e] != 0);
+    }
+    for (size_t d = 0; d < demo_.size(); ++d) demo_[d].set_memory(demo[d]);
+    since_update_ = st.at("since_update").get<int64_t>();
+    for (size_t l = 0; l < memories_.size(); ++l)
+      memories_[l]->load(read_file((dir / ("memory" + std::to_string(l) + ".bin")).string(), int64_t(1) << 40,
+                                   "replay memory"));
+  } catch (const InputError& e) {
+    throw InputError(where + e.what());
+  } catch (const std::exception&) {
+    throw InputError(where + "trainer.json's episodes in flight are damaged");
+  }
+  return true;
 }
 
 }  // namespace rodcarry

@@ -7,11 +7,14 @@
 // per robot, each trained on its own; centralized: one network over the 16
 // joint actions, one transition per step. The run directory around it (files,
 // checkpoints, validation) is core/learn/run.h.
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json_fwd.hpp>
 
 #include "core/learn/dqn.h"
 #include "core/learn/model_file.h"
@@ -80,14 +83,17 @@ class Trainer {
   void save(const std::string& dir);
   // A resumable checkpoint into `dir`: the model (the averaged networks when
   // averaging) plus trainer.pt (target networks, the online networks when
-  // averaging, Adam state) and trainer.json (counters, RNG, the resolved
-  // config). The replay memory is not saved: after a resume it refills (no
-  // updates until train.learning_starts transitions are stored again) and
-  // the envs start fresh episodes.
+  // averaging, Adam state), trainer.json (counters, RNG, the resolved config,
+  // every env's episode so far and the n-step accumulators) and, with
+  // train.save_memory, memory<l>.bin (the replay memories). A resume from
+  // such a checkpoint continues exactly as if never interrupted.
   void save_checkpoint(const std::string& dir);
   // Throws InputError if `dir` is not an intact checkpoint of this
-  // configuration (naming the file, field or config key).
-  void load_checkpoint(const std::string& dir);
+  // configuration (naming the file, field or config key). Returns true when
+  // the resume is exact; false when the checkpoint has no replay memory (it
+  // refills: no updates until train.learning_starts transitions are stored
+  // again) and the envs start fresh episodes.
+  bool load_checkpoint(const std::string& dir);
   const VecEnv& env() const { return *vec_; }
   VecEnv& env() { return *vec_; }
   // The last step, for display: Q-values of env e on the paper's reward scale
@@ -110,6 +116,9 @@ class Trainer {
   struct Pending;  // n-step accumulator of one controller in one env
   void push(int memory, Pending& p, const float* next_obs, bool terminal, bool flush_all);
   bool demonstrating(int env) const;
+  // The envs' episodes, n-step accumulators and replay memories of an exact
+  // checkpoint; false when it has none (an older or memory-less checkpoint).
+  bool restore_in_flight(const std::filesystem::path& dir, const nlohmann::json& j);
   VecEnv::StartSampler start_sampler() const;
 
   Config cfg_;

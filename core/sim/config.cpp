@@ -53,6 +53,13 @@ std::vector<Field> schema(Config& c) {
     f.doc = std::move(doc);
     return f;
   };
+  auto flag = [](std::string key, bool* v, std::string doc) {
+    Field f;
+    f.key = std::move(key);
+    f.value = v;
+    f.doc = std::move(doc);
+    return f;
+  };
   auto choice = [](std::string key, auto* v, std::string doc) {
     Field f;
     f.key = std::move(key);
@@ -145,6 +152,9 @@ std::vector<Field> schema(Config& c) {
       num("train.door_start_depth", &r.door_start_depth, 0.5, 40.0,
           "those starts have the rod centre within this distance of the south wall's inner face (m)"),
       num("train.checkpoint_every", &r.checkpoint_every, 1000, 1e11, "interactions between checkpoints"),
+      flag("train.save_memory", &r.save_memory,
+           "the newest checkpoint holds the replay memory (train.replay_size × 160 bytes per memory), so a resume "
+           "continues exactly as if never interrupted; false: a resume refills the memory"),
       num("train.torch_threads", &r.torch_threads, 1, 64, "LibTorch intra-op threads"),
       num("train.select_every", &r.select_every, 0, 1e11,
           "interactions between greedy validation runs; the best model so far is kept in best/ (0: off)"),

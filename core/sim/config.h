@@ -150,6 +150,7 @@ struct TrainConfig {
   double door_starts = 0.5;          // share of training episodes started near the south wall
   double door_start_depth = 3.0;     // those starts: rod centre within this distance of the south wall (m)
   int64_t checkpoint_every = 1000000;  // interactions between checkpoints
+  bool save_memory = true;           // checkpoints hold the replay memory: a resume is exact
   int torch_threads = 1;             // LibTorch intra-op threads
   int64_t select_every = 250000;     // interactions between validation evaluations (0: off)
   int select_trials = 200;           // greedy trials per validation evaluation

@@ -43,6 +43,8 @@ Env::Env(const TaskConfig& task, bool record_trajectory) : task_(task), record_(
 }
 
 Env::~Env() = default;
+Env::Env(Env&&) noexcept = default;
+Env& Env::operator=(Env&&) noexcept = default;
 
 std::array<Obs, 2> Env::reset(uint64_t seed) {
   Rng rng(seed, 0x5eed);
@@ -65,7 +67,24 @@ void Env::begin(const InitialCondition& start) {
   done_ = false;
   distance_ = {0, 0};
   trajectory_.clear();
+  tape_.start = start;
+  tape_.actions.clear();
   record();
+}
+
+void Env::restore(const EnvTape& tape) {
+  if (auto problem = check_start(task_, tape.start)) throw InputError("invalid start: " + problem->message);
+  for (const auto& a : tape.actions)
+    if (a[0] < 0 || a[0] >= kActions || a[1] < 0 || a[1] >= kActions)
+      throw InputError("a tape action is not in [0, 3]");
+  if (int(tape.actions.size()) > task_.horizon) throw InputError("a tape is longer than the horizon");
+  Env replay(task_, record_);
+  replay.begin(tape.start);
+  for (const auto& a : tape.actions) {
+    replay.step(a);
+    if (replay.done() && &a != &tape.actions.back()) throw InputError("a tape goes on past the end of its episode");
+  }
+  *this = std::move(replay);
 }
 
 Frame frame_of(const WorldState& s) { return {{s.robots[0].pose, s.robots[1].pose}, s.rod.pose}; }
@@ -105,6 +124,7 @@ StepResult Env::step(const std::array<int, 2>& actions) {
       throw InputError("action " + std::to_string(a) + " is not in [0, 3]");
   const std::array<DriveCommand, 2> cmd = {action_command(task_, actions[0]),
                                            action_command(task_, actions[1])};
+  tape_.actions.push_back(actions);
   const WorldState before = world_->state();
   world_->clear_contacts();
   for (int k = 0; k < task_.substeps; ++k) {

@@ -42,10 +42,20 @@ struct Frame {
 };
 Frame frame_of(const WorldState& s);
 
+// Everything an episode's state is made of: its start and the actions
+// taken since. The physics is deterministic, so replaying a tape from a fresh
+// world gives the exact state (poses, velocities, contacts, solver caches).
+struct EnvTape {
+  InitialCondition start;
+  std::vector<std::array<int, 2>> actions;  // per step, both robots'
+};
+
 class Env {
  public:
   explicit Env(const TaskConfig& task, bool record_trajectory = true);
   ~Env();
+  Env(Env&&) noexcept;
+  Env& operator=(Env&&) noexcept;
 
   // A random start of the paper distribution (core/starts.h) drawn from `seed`.
   std::array<Obs, 2> reset(uint64_t seed);
@@ -55,6 +65,11 @@ class Env {
   StepResult step(const std::array<int, 2>& actions);
   // Centralized view: index = 4 · a1 + a2.
   StepResult step_joint(int joint_action);
+
+  // The episode so far, and its exact state back from a tape (InputError for
+  // an invalid start or action; the env is then left as it was).
+  const EnvTape& tape() const { return tape_; }
+  void restore(const EnvTape& tape);
 
   // The observations of the current state.
   std::array<Obs, 2> observe() const;
@@ -87,6 +102,7 @@ class Env {
   bool done_ = false;
   std::array<double, 2> distance_{};
   std::vector<Frame> trajectory_;
+  EnvTape tape_;
 };
 
 // Builds an observation of robot `self`: self, rod, teammate (docs/design.md §2).

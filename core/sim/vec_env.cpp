@@ -3,6 +3,8 @@
 
 #include <algorithm>
 
+#include "core/sim/error.h"
+
 namespace rodcarry {
 
 VecEnv::VecEnv(const TaskConfig& task, int n, uint64_t seed, StartSampler sampler)
@@ -32,6 +34,27 @@ void VecEnv::reset_env(int e) {
   const InitialCondition ic =
       sampler_ ? sampler_(rngs_[e], e) : draw_start(task_, StartDistribution::Paper, rngs_[e]);
   write_obs(obs_, e, envs_[e]->reset(ic));
+}
+
+VecEnv::State VecEnv::state() const {
+  State s;
+  for (size_t e = 0; e < envs_.size(); ++e) {
+    s.tapes.push_back(envs_[e]->tape());
+    s.rngs.push_back(rngs_[e].state());
+  }
+  return s;
+}
+
+void VecEnv::restore(const State& s) {
+  if (s.tapes.size() != envs_.size() || s.rngs.size() != envs_.size())
+    throw InputError("the saved state has " + std::to_string(s.tapes.size()) + " envs, not " +
+                     std::to_string(envs_.size()));
+  for (size_t e = 0; e < envs_.size(); ++e) {
+    envs_[e]->restore(s.tapes[e]);
+    if (envs_[e]->done()) throw InputError("a saved env episode has ended");
+    rngs_[e].set_state(s.rngs[e]);
+    write_obs(obs_, int(e), envs_[e]->observe());
+  }
 }
 
 void VecEnv::step(const std::vector<int>& actions) {

@@ -39,6 +39,16 @@ class VecEnv {
 
   Env& env(int e) { return *envs_[e]; }
 
+  // The exact state of every env (its episode's tape and its start stream),
+  // for a checkpoint that resumes as if never interrupted.
+  struct State {
+    std::vector<EnvTape> tapes;
+    std::vector<std::array<uint64_t, 4>> rngs;
+  };
+  State state() const;
+  // Throws InputError when the state does not fit (env count, tapes).
+  void restore(const State& s);
+
  private:
   void reset_env(int e);
   void write_obs(std::vector<float>& dst, int e, const std::array<Obs, 2>& o);

@@ -1,0 +1,128 @@
+#!/usr/bin/env bash
+# rodcarry sweep as a user runs it: a 2-seed × 2-setting sweep of tiny
+# trainings, its summary against `eval` of each run, a rerun that does no work,
+# a kill midway and a rerun, the same sweep under mpirun (byte-identical
+# summary.csv), and bad sweep files. Usage: sweep_test.sh path/to/rodcarry
+set -u
+bin="$1"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+# A bounded wait: kills the process (and fails) past `limit` seconds.
+wait_bounded() {
+  local pid="$1" limit="$2" i
+  for ((i = 0; i < limit * 10; i++)); do
+    kill -0 "$pid" 2>/dev/null || { wait "$pid"; return $?; }
+    sleep 0.1
+  done
+  echo "FAIL: process $pid still running after ${limit} s; killed"
+  kill -9 "$pid" 2>/dev/null
+  wait "$pid" 2>/dev/null
+  return 124
+}
+expect_error() {
+  local want="$1" pattern="$2"
+  shift 2
+  timeout 120 "$bin" "$@" >"$tmp/out" 2>"$tmp/err" </dev/null
+  local got=$?
+  if [ "$got" != "$want" ]; then bad "$* exited $got, want $want: $(cat "$tmp/err")"; return; fi
+  if [ "$(wc -l <"$tmp/err")" != 1 ]; then bad "$* printed $(wc -l <"$tmp/err") stderr lines: $(cat "$tmp/err")"; return; fi
+  grep -q -- "$pattern" "$tmp/err" && ok || bad "$*: '$(cat "$tmp/err")' lacks '$pattern'"
+}
+
+tiny='[set]
+"train.steps" = 6000
+"train.num_envs" = 4
+"train.demo_envs" = 1
+"train.replay_size" = 10000
+"train.batch" = 32
+"train.learning_starts" = 500
+"train.checkpoint_every" = 2000
+"train.select_every" = 0
+"task.horizon" = 150'
+cat >"$tmp/sweep.toml" <<EOF
+learners = ["homogeneous"]
+seeds = [1, 2]
+$tiny
+[grid]
+"train.n_step" = [1, 3]
+[eval]
+trials = 40
+seed = 7
+starts = ["paper", "any"]
+EOF
+
+# 1. The sweep: four runs and a summary.
+if timeout 600 "$bin" sweep "$tmp/sweep.toml" --out "$tmp/s" --jobs 2 >"$tmp/s.out" 2>&1 &&
+   [ "$(ls -d "$tmp"/s/runs/*/homogeneous__* | wc -l)" = 4 ] && [ -f "$tmp/s/report.md" ] &&
+   [ "$(($(wc -l <"$tmp/s/summary.csv") - 1))" = 4 ] && ls "$tmp"/s/fig_learning_homogeneous.png >/dev/null; then
+  ok
+else
+  bad "sweep: $(tail -5 "$tmp/s.out")"
+fi
+# 2. Its numbers are what eval gives for each run's final model.
+for run in "$tmp"/s/runs/*/homogeneous__*; do
+  for starts in paper any; do
+    want=$("$bin" eval --model "$run" --trials 40 --seed 7 --starts $starts --set task.horizon=150 --json |
+           python3 -c 'import json,sys; print(json.load(sys.stdin)["success_rate"])')
+    got=$(python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); print([c["success_rate"] for c in j["cells"] if c["starts"]==sys.argv[2]][0])' "$run/result.json" $starts)
+    [ -n "$want" ] && [ "$want" = "$got" ] && ok || bad "$run $starts: sweep $got, eval $want"
+  done
+done
+python3 - "$tmp/s/summary.csv" "$tmp/s" <<'PY' && ok || bad "summary means are not the seeds' mean"
+import csv, json, sys, glob
+rows = list(csv.DictReader(open(sys.argv[1])))
+for r in rows:
+    rates = []
+    for seed in (1, 2):
+        j = json.load(open(f"{sys.argv[2]}/runs/{r['config']}/homogeneous__{seed}/result.json"))
+        rates += [c["success_rate"] for c in j["cells"] if c["starts"] == r["starts"]]
+    assert abs(float(r["mean_success"]) - sum(rates) / 2) < 1e-6, (r, rates)
+PY
+# 3. A rerun does no work.
+before=$(find "$tmp/s/runs" -name result.json -newer "$tmp/s/summary.csv" | wc -l)
+if timeout 120 "$bin" sweep "$tmp/sweep.toml" --out "$tmp/s" >"$tmp/r.out" 2>&1 && grep -q "0 to do" "$tmp/r.out" &&
+   [ "$before" = 0 ]; then ok; else bad "rerun: $(cat "$tmp/r.out")"; fi
+# 4. Killed midway (SIGKILL: no clean stop) and run again: the same summary.
+"$bin" sweep "$tmp/sweep.toml" --out "$tmp/k" --jobs 1 >"$tmp/k1.out" 2>&1 &
+pid=$!
+for i in $(seq 300); do [ -f "$tmp/k/runs/train.n_step=1/homogeneous__2/checkpoints/step_2000/trainer.json" ] && break; sleep 0.1; done
+kill -9 $pid 2>/dev/null
+wait $pid 2>/dev/null
+if timeout 600 "$bin" sweep "$tmp/sweep.toml" --out "$tmp/k" --jobs 2 >"$tmp/k2.out" 2>&1 &&
+   cmp -s "$tmp/k/summary.csv" "$tmp/s/summary.csv"; then
+  ok
+else
+  bad "kill and rerun: $(tail -3 "$tmp/k2.out"); $(diff "$tmp/k/summary.csv" "$tmp/s/summary.csv" | head -5)"
+fi
+# 5. Under MPI (3 ranks: one hands out, two train): byte-identical summary.csv.
+if command -v mpirun >/dev/null; then
+  timeout 600 mpirun --allow-run-as-root --oversubscribe -np 3 "$bin" sweep "$tmp/sweep.toml" --out "$tmp/m" >"$tmp/m.out" 2>&1
+  if cmp -s "$tmp/m/summary.csv" "$tmp/s/summary.csv"; then ok; else bad "mpirun: $(tail -5 "$tmp/m.out")"; fi
+else
+  bad "mpirun is not installed (openmpi-bin)"
+fi
+# 6. Bad sweeps: exit 2, one line.
+printf 'learners = ["homogeneous"\n' >"$tmp/broken.toml"
+expect_error 2 "broken.toml" sweep "$tmp/broken.toml" --out "$tmp/x1"
+printf 'learners = ["homogeneous"]\nseeds = [1]\n[grid]\n"train.nope" = [1, 2]\n' >"$tmp/key.toml"
+expect_error 2 "unknown key 'train.nope'" sweep "$tmp/key.toml" --out "$tmp/x2"
+printf 'learners = ["homogeneous"]\nseeds = []\n' >"$tmp/empty.toml"
+expect_error 2 "seeds.*empty" sweep "$tmp/empty.toml" --out "$tmp/x3"
+printf 'learners = ["greedy"]\nseeds = [1]\n' >"$tmp/learner.toml"
+expect_error 2 "greedy" sweep "$tmp/learner.toml" --out "$tmp/x4"
+sed 's/seeds = \[1, 2\]/seeds = [1, 3]/' "$tmp/sweep.toml" >"$tmp/changed.toml"
+expect_error 2 "holds another sweep" sweep "$tmp/changed.toml" --out "$tmp/s"
+# A superset (a third seed) is accepted and runs only the new jobs.
+sed 's/seeds = \[1, 2\]/seeds = [1, 2, 3]/' "$tmp/sweep.toml" >"$tmp/more.toml"
+if timeout 600 "$bin" sweep "$tmp/more.toml" --out "$tmp/s" --jobs 2 >"$tmp/more.out" 2>&1 && grep -q "6 jobs, 2 to do" "$tmp/more.out"; then
+  ok
+else
+  bad "superset: $(head -3 "$tmp/more.out")"
+fi
+
+echo "$pass passed, $fail failed"
+[ "$fail" = 0 ]
