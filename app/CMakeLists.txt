@@ -10,6 +10,8 @@ add_executable(rodcarry
   cmd_sweep.cpp
   cmd_train.cpp
   report_util.cpp
+  reproduce/cells.cpp
+  reproduce/report.cpp
   sweep_runner.cpp
 )
 target_include_directories(rodcarry PRIVATE ${PROJECT_SOURCE_DIR})

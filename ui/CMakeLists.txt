@@ -4,6 +4,7 @@ add_library(rodcarry_ui STATIC
   app.cpp
   offscreen.cpp
   plot.cpp
+  report_figures.cpp
   scene_view.cpp
   trajectory_figure.cpp
   window.cpp
