@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 
 #include "core/sim/env.h"
@@ -206,4 +207,53 @@ TEST(Env, RecordsTheTrajectoryAndDistance) {
                        env.trajectory()[k].robots[0].y - env.trajectory()[k - 1].robots[0].y);
   EXPECT_NEAR(env.distance()[0], path, 1e-4);
   EXPECT_GT(env.total_distance(), 0.5);
+}
+
+TEST(Env, RestoringATapeGivesTheExactStateAndTheSameContinuation) {
+  // An episode with a hand pulling robot 1 for a while: restoring its tape at
+  // step k and stepping the same actions (and pushes) reproduces the
+  // recorded continuation bit for bit; the positions and velocities at k are
+  // equal too, not just the pose.
+  TaskConfig t;
+  Env env(t);
+  env.reset(perpendicular_start(0.5, 1.0, 0.3));
+  Rng rng(4);
+  std::vector<WorldState> states;
+  for (int k = 0; k < 120 && !env.done(); ++k) {
+    if (k == 20) {
+      Push p;
+      p.part = 0;
+      p.anchor = {0.1, 0.0};
+      p.target = {3.0, 3.0};
+      env.set_push(p);
+    }
+    if (k == 45) env.set_push(std::nullopt);
+    env.step({rng.below(4), rng.below(4)});
+    states.push_back(env.state());
+  }
+  const EnvTape full = env.tape();
+  ASSERT_GT(full.actions.size(), 60u);
+  ASSERT_EQ(full.pushes.size(), 25u);
+  for (int k : {10, 30, 50}) {
+    EnvTape head = full;
+    head.actions.resize(size_t(k));
+    head.pushes.erase(std::remove_if(head.pushes.begin(), head.pushes.end(), [&](const auto& p) { return p.first >= k; }),
+                      head.pushes.end());
+    Env branch(t);
+    branch.restore(head);
+    const WorldState at = branch.state();
+    EXPECT_EQ(0, std::memcmp(&at, &states[size_t(k - 1)], sizeof at)) << "state at step " << k;
+    // Continue with the recorded actions and pushes.
+    size_t next = head.pushes.size();
+    for (size_t i = size_t(k); i < full.actions.size(); ++i) {
+      if (next < full.pushes.size() && full.pushes[next].first == int(i)) branch.set_push(full.pushes[next++].second);
+      else branch.set_push(std::nullopt);
+      branch.step(full.actions[i]);
+      const WorldState s = branch.state();
+      ASSERT_EQ(0, std::memcmp(&s, &states[i], sizeof s)) << "branch from " << k << " differs at step " << i;
+    }
+  }
+  // The push moved robot 1 against the policy's random drive: towards (3, 3).
+  EXPECT_GT(states[44].robots[0].pose.x + states[44].robots[0].pose.y,
+            states[19].robots[0].pose.x + states[19].robots[0].pose.y + 0.5);
 }

@@ -69,6 +69,8 @@ void Env::begin(const InitialCondition& start) {
   trajectory_.clear();
   tape_.start = start;
   tape_.actions.clear();
+  tape_.pushes.clear();
+  push_.reset();
   record();
 }
 
@@ -80,10 +82,14 @@ void Env::restore(const EnvTape& tape) {
   if (int(tape.actions.size()) > task_.horizon) throw InputError("a tape is longer than the horizon");
   Env replay(task_, record_);
   replay.begin(tape.start);
-  for (const auto& a : tape.actions) {
-    replay.step(a);
-    if (replay.done() && &a != &tape.actions.back()) throw InputError("a tape goes on past the end of its episode");
+  size_t next_push = 0;
+  for (size_t k = 0; k < tape.actions.size(); ++k) {
+    if (next_push < tape.pushes.size() && tape.pushes[next_push].first == int(k)) replay.set_push(tape.pushes[next_push++].second);
+    else replay.set_push(std::nullopt);
+    replay.step(tape.actions[k]);
+    if (replay.done() && k + 1 != tape.actions.size()) throw InputError("a tape goes on past the end of its episode");
   }
+  replay.set_push(std::nullopt);  // the next step is the caller's: no hand unless set again
   *this = std::move(replay);
 }
 
@@ -125,6 +131,8 @@ StepResult Env::step(const std::array<int, 2>& actions) {
   const std::array<DriveCommand, 2> cmd = {action_command(task_, actions[0]),
                                            action_command(task_, actions[1])};
   tape_.actions.push_back(actions);
+  if (push_) tape_.pushes.push_back({t_, *push_});
+  world_->set_push(push_ ? &*push_ : nullptr);
   const WorldState before = world_->state();
   world_->clear_contacts();
   for (int k = 0; k < task_.substeps; ++k) {

@@ -6,6 +6,8 @@
 // `Env::reward_for` (docs/design.md §2).
 #include <array>
 #include <memory>
+#include <optional>
+#include <utility>
 #include <vector>
 
 #include "core/sim/config.h"
@@ -48,6 +50,7 @@ Frame frame_of(const WorldState& s);
 struct EnvTape {
   InitialCondition start;
   std::vector<std::array<int, 2>> actions;  // per step, both robots'
+  std::vector<std::pair<int, Push>> pushes; // (step, push) for the steps a hand acted, in step order
 };
 
 class Env {
@@ -70,6 +73,10 @@ class Env {
   // an invalid start or action; the env is then left as it was).
   const EnvTape& tape() const { return tape_; }
   void restore(const EnvTape& tape);
+  // A hand pulling a body from the next step on (nullopt: let go). The
+  // policy keeps acting; the tape records it.
+  void set_push(const std::optional<Push>& push) { push_ = push; }
+  const std::optional<Push>& push() const { return push_; }
 
   // The observations of the current state.
   std::array<Obs, 2> observe() const;
@@ -103,6 +110,7 @@ class Env {
   std::array<double, 2> distance_{};
   std::vector<Frame> trajectory_;
   EnvTape tape_;
+  std::optional<Push> push_;
 };
 
 // Builds an observation of robot `self`: self, rod, teammate (docs/design.md §2).

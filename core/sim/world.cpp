@@ -34,6 +34,7 @@ World::World(const TaskConfig& task, const InitialCondition& start)
 
   b2BodyDef wall_def;
   b2Body* walls = world_->CreateBody(&wall_def);
+  ground_ = walls;
   for (const auto& w : wall_rects(task)) {
     b2PolygonShape box;
     const float hx = 0.5f * float(w.x1 - w.x0), hy = 0.5f * float(w.y1 - w.y0);
@@ -94,6 +95,34 @@ World::World(const TaskConfig& task, const InitialCondition& start)
 }
 
 World::~World() = default;
+
+Vec2 World::body_point(int part, Vec2 w) const {
+  const b2Body* b = part == 2 ? rod_ : robots_[size_t(part)];
+  const b2Vec2 p = b->GetLocalPoint(b2Vec2(float(w.x), float(w.y)));
+  return {p.x, p.y};
+}
+
+void World::set_push(const Push* push) {
+  const bool same_grab = push_joint_ && push && push->part == push_.part && push->anchor.x == push_.anchor.x &&
+                         push->anchor.y == push_.anchor.y && push->max_force == push_.max_force;
+  if (push_joint_ && !same_grab) {
+    world_->DestroyJoint(push_joint_);
+    push_joint_ = nullptr;
+  }
+  if (!push || push->part < 0 || push->part > 2) return;
+  push_ = *push;
+  b2Body* body = push->part == 2 ? rod_ : robots_[size_t(push->part)];
+  if (!push_joint_) {
+    b2MouseJointDef def;
+    def.bodyA = ground_;
+    def.bodyB = body;
+    def.target = body->GetWorldPoint(b2Vec2(float(push->anchor.x), float(push->anchor.y)));
+    def.maxForce = float(push->max_force);
+    b2LinearStiffness(def.stiffness, def.damping, 5.0f, 0.7f, def.bodyA, def.bodyB);
+    push_joint_ = static_cast<b2MouseJoint*>(world_->CreateJoint(&def));
+  }
+  push_joint_->SetTarget(b2Vec2(float(push->target.x), float(push->target.y)));
+}
 
 void World::substep(const std::array<DriveCommand, 2>& commands) {
   for (int i = 0; i < 2; ++i) {

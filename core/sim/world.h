@@ -11,6 +11,7 @@
 
 class b2World;
 class b2Body;
+class b2MouseJoint;
 
 namespace rodcarry {
 
@@ -22,6 +23,16 @@ struct BodyState {
 struct WorldState {
   std::array<BodyState, 2> robots;  // robot 1, robot 2
   BodyState rod;
+};
+
+// A hand pulling one body (docs/app.md, "Perturb"): a point of it, given in
+// the body's own frame, is pulled towards a world target by a Box2D mouse
+// joint whose force is bounded.
+struct Push {
+  int part = -1;          // 0 robot 1, 1 robot 2, 2 the rod
+  Vec2 anchor;            // the grabbed point in the body's frame (m)
+  Vec2 target;            // where the hand is, world frame (m)
+  double max_force = 60;  // N: about 1.7 times a robot's weight
 };
 
 // What touched what since the last clear_contacts().
@@ -42,6 +53,10 @@ class World {
   // One physics sub-step: drive impulses for both robots, a Box2D step, then a
   // scan of touching contacts.
   void substep(const std::array<DriveCommand, 2>& commands);
+  // Starts, moves or (nullptr) ends a push; it acts on every later sub-step.
+  void set_push(const Push* push);
+  // The body-frame point of `part` under world point p.
+  Vec2 body_point(int part, Vec2 world) const;
 
   WorldState state() const;
   const Contacts& contacts() const { return contacts_; }
@@ -63,6 +78,9 @@ class World {
   std::unique_ptr<b2World> world_;
   std::array<b2Body*, 2> robots_{};
   b2Body* rod_ = nullptr;
+  b2Body* ground_ = nullptr;
+  b2MouseJoint* push_joint_ = nullptr;
+  Push push_;
   Contacts contacts_;
 };
 
