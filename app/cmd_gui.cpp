@@ -47,6 +47,7 @@ HeadlessResult run_headless(ui::App& app, ui::OffscreenRenderer& renderer, int f
   for (int i = 0; i < frames && !(stop && stop->load()) && !app.quit_requested(); ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     renderer.render([&] { app.frame(); }, /*read_back=*/i == frames - 1);
+    if (app.wants_pixels()) app.take_pixels(renderer.read_back(), renderer.width(), renderer.height());
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     if (period > 0) {
       next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period));
@@ -80,6 +81,7 @@ class GuiCommand : public Command {
     sub_->add_option("--presets", presets_, "presets file for the one-click cases (default: the shipped 9)")
         ->check(non_empty());
     sub_->add_option("--seed", seed_, "seed of training and of the shown starts")->check(seed_value());
+    sub_->add_option("--ui-scale", ui_scale_, "UI scale: 1, 1.25, 1.5 or 2")->check(CLI::IsMember({"1", "1.25", "1.5", "2"}));
     flags_.add_to(sub_);
   }
 
@@ -118,6 +120,7 @@ class GuiCommand : public Command {
     (void)load_presets(ao.presets_file, config.task);  // a broken file: exit 2 before anything starts
     ao.default_algo = train.value_or(Algo::Homogeneous);
     ao.model_dir = model;
+    ao.ui_scale = ui_scale_ == "2" ? 3 : ui_scale_ == "1.5" ? 2 : ui_scale_ == "1.25" ? 1 : 0;
     session.start();
     std::atomic<bool>& stop = stop_requested();
     if (train) {
@@ -137,6 +140,7 @@ class GuiCommand : public Command {
       if (place) app.enter_placement(*place);
       const int frames = frames_ > 0 ? frames_ : 120;
       const HeadlessResult r = run_headless(app, renderer, frames, fps_, &stop);
+      if (!app.message().empty()) std::printf("%s\n", app.message().c_str());
       const auto snap = session.snapshot();
       std::printf("frames %d  frame time ms: mean %.2f  p50 %.2f  p95 %.2f  max %.2f  (%dx%d, OSMesa)\n", r.stats.frames,
                   r.stats.mean, r.stats.p50, r.stats.p95, r.stats.max, w, h);
@@ -183,7 +187,7 @@ class GuiCommand : public Command {
   }
 
  private:
-  std::string model_, screenshot_, size_, train_, out_, pose_, presets_;
+  std::string model_, screenshot_, size_, train_, out_, pose_, presets_, ui_scale_ = "1";
   bool headless_ = false;
   int frames_ = 0;
   double fps_ = 60;

@@ -33,6 +33,7 @@ void install_signal_handlers() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);  // also undoes the SIG_IGN a background job starts with
   sigaction(SIGTERM, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);  // a video's ffmpeg that dies is an error to report, not a reason to die
 }
 
 CLI::Validator number_in(double lo, double hi) {

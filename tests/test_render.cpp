@@ -34,10 +34,13 @@ TEST(Render, TrajectoryFigureShowsWallsAndRobotsWhereTheyAre) {
   trial.trajectory = env.trajectory();
   const int w = 900, h = 700;
   ui::OffscreenRenderer r(w, h);
-  const auto& img = r.render([&] { ui::draw_trajectory_figure(t, trial, "test"); });
+  float lh = 0;
+  const auto& img = r.render([&] {
+    ui::draw_trajectory_figure(t, trial, "test");
+    lh = ImGui::GetTextLineHeight();
+  });
   ASSERT_EQ(img.size(), size_t(w) * h * 4);
   // The same transform the figure uses (no Q plot: the scene fills the image).
-  const float lh = 13.f;  // ImGui's default font line height
   const ui::SceneTransform tf = ui::fit_scene(t, ImVec2(10, lh + 14), ImVec2(w - 10, h - 14));
   expect_near_colour(pixel(img, w, tf.to_screen(5.5, 0)), ui::colors::kWall, 2, "east wall");
   expect_near_colour(pixel(img, w, tf.to_screen(-3.0, -5.5)), ui::colors::kWall, 2, "south wall");

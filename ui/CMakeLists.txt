@@ -2,11 +2,18 @@
 # reverse. Headless rendering goes through OSMesa with the OpenGL2 backend.
 add_library(rodcarry_ui STATIC
   app.cpp
+  controls_panel.cpp
+  fonts.cpp
   offscreen.cpp
   plot.cpp
+  plots_panel.cpp
+  q_panel.cpp
   report_figures.cpp
+  scene_panel.cpp
   scene_view.cpp
   trajectory_figure.cpp
+  value_map_view.cpp
+  video.cpp
   window.cpp
 )
 target_include_directories(rodcarry_ui PUBLIC ${PROJECT_SOURCE_DIR} ${IMGUI_INCLUDE_DIRS} /usr/include/stb)

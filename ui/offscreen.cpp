@@ -3,7 +3,6 @@
 #define GL_GLEXT_PROTOTYPES
 #include <GL/osmesa.h>
 #include <backends/imgui_impl_opengl2.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <cstring>
@@ -11,6 +10,7 @@
 
 #include "core/sim/files.h"
 #include "core/sim/error.h"
+#include "ui/fonts.h"
 
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb_image_write.h>
@@ -45,6 +45,7 @@ OffscreenRenderer::OffscreenRenderer(int width, int height) : width_(width), hei
   io.IniFilename = nullptr;
   io.DisplaySize = ImVec2(float(width), float(height));
   ImGui::StyleColorsLight();
+  add_fonts(io);
   ImGui_ImplOpenGL2_Init();
 }
 
@@ -79,17 +80,18 @@ const std::vector<uint8_t>& OffscreenRenderer::render(const std::function<void()
   return image_;
 }
 
+std::string encode_png(int width, int height, const std::vector<uint8_t>& rgba) {
+  std::string bytes;
+  auto sink = [](void* ctx, void* data, int size) { static_cast<std::string*>(ctx)->append(static_cast<char*>(data), size_t(size)); };
+  if (!stbi_write_png_to_func(sink, &bytes, width, height, 4, rgba.data(), width * 4))
+    throw std::runtime_error("could not encode a " + std::to_string(width) + "x" + std::to_string(height) + " PNG");
+  return bytes;
+}
+
 void write_png(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba) {
-  check_writable(path);
-  const std::string tmp = path + ".tmp." + std::to_string(getpid()) + ".png";
-  if (!stbi_write_png(tmp.c_str(), width, height, 4, rgba.data(), width * 4)) {
-    std::remove(tmp.c_str());
-    throw InputError(path + ": could not write the PNG");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw InputError(path + ": could not rename the PNG into place");
-  }
+  // Encoded in memory, then written like every other file: a unique
+  // temporary name, checked writes, fsync, rename (core/sim/files.h).
+  write_file_atomically(path, encode_png(width, height, rgba));
 }
 
 }  // namespace rodcarry::ui

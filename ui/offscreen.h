@@ -28,6 +28,11 @@ class OffscreenRenderer {
   // With `read_back` false the pixels are left in the GL buffer (the frame is
   // still drawn and finished), and the returned image is the last one read.
   const std::vector<uint8_t>& render(const std::function<void()>& draw, bool read_back = true);
+  // The pixels of the last frame drawn (also when it was drawn without read-back).
+  const std::vector<uint8_t>& read_back() {
+    image_ = buffer_;
+    return image_;
+  }
   // Makes this renderer's ImGui context current (to feed it input before render()).
   ImGuiIO& io();
   int width() const { return width_; }
@@ -40,8 +45,10 @@ class OffscreenRenderer {
   ImGuiContext* imgui_ = nullptr;
 };
 
-// Writes RGBA pixels as a PNG: to a temporary name, then renamed, so no
-// partial PNG is ever left. Throws InputError if the path is not writable.
+// RGBA pixels (top row first) as PNG bytes.
+std::string encode_png(int width, int height, const std::vector<uint8_t>& rgba);
+// Writes them atomically: InputError if the path is not writable, IoError if
+// a write fails (a full disk); the old file is then untouched.
 void write_png(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba);
 
 }  // namespace rodcarry::ui

@@ -78,6 +78,13 @@ void draw_episode(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t,
   draw_robot(dl, tf, t, e.robots[1], colors::kRobot2);
 }
 
+void draw_episode_ghost(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t, const std::vector<Frame>& frames) {
+  if (frames.empty()) return;
+  for (size_t k = 0; k < frames.size(); k += 10) draw_rod(dl, tf, t, frames[k].rod, IM_COL32(60, 60, 60, 35), 1.5f);
+  draw_path(dl, tf, frames, 0, IM_COL32(90, 90, 110, 110), 0);
+  draw_path(dl, tf, frames, 1, IM_COL32(130, 100, 80, 110), 0);
+}
+
 void draw_live(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t, const std::vector<Frame>& frames,
                size_t fade_frames) {
   if (frames.empty()) return;

@@ -5,10 +5,57 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "core/sim/stats.h"
 #include "ui/plot.h"
 #include "ui/scene_view.h"
+#include "ui/value_map_view.h"
 
 namespace rodcarry::ui {
+
+namespace {
+constexpr ImU32 kDq = IM_COL32(120, 60, 170, 255);
+
+std::vector<Series> q_series(const TrialResult& trial) {
+  std::vector<Series> s;
+  if (trial.q.empty()) return s;
+  s.resize(2);
+  s[0].label = "robot 1 max Q", s[0].color = colors::kRobot1;
+  s[1].label = "robot 2 max Q", s[1].color = colors::kRobot2;
+  for (const auto& q : trial.q) s[0].y.push_back(q[0]), s[1].y.push_back(q[1]);
+  return s;
+}
+
+// Two controllers (a decentralized policy): the robots' max-Q differ somewhere.
+bool two_controllers(const TrialResult& trial) {
+  for (const auto& q : trial.q)
+    if (q[0] != q[1]) return true;
+  return false;
+}
+
+Series running_dq(const TrialResult& trial) {
+  Series d;
+  d.label = "running ΔQ", d.color = kDq;
+  DeltaQ acc;
+  for (const auto& q : trial.q) {
+    acc.add(q[0], q[1]);
+    d.y.push_back(float(acc.mean()));
+  }
+  return d;
+}
+
+// A scene fitted into [min, max] with an episode up to `step` (all: -1).
+void scene_at(ImDrawList* dl, const TaskConfig& task, const std::vector<Frame>& frames, ImVec2 min, ImVec2 max, int step) {
+  const SceneTransform tf = fit_scene(task, min, max);
+  draw_room(dl, tf, task);
+  if (frames.empty()) return;
+  if (step < 0 || step >= int(frames.size()) - 1) {
+    draw_episode(dl, tf, task, frames, 10);
+    return;
+  }
+  const std::vector<Frame> head(frames.begin(), frames.begin() + step + 1);
+  draw_live(dl, tf, task, head, 200);
+}
+}  // namespace
 
 std::string trial_summary(const TrialResult& t, bool has_q) {
   char buf[200];
@@ -16,60 +63,82 @@ std::string trial_summary(const TrialResult& t, bool has_q) {
   std::string s = buf;
   if (t.outcome == Outcome::Wall) s += std::string(" (robot ") + std::to_string(t.wall_robot + 1) + ", " + wall_name(t.wall) + ")";
   if (has_q) {
-    std::snprintf(buf, sizeof buf, ", dQ %.2f", t.delta_q);
+    std::snprintf(buf, sizeof buf, ", ΔQ %.2f", t.delta_q);
     s += buf;
   }
   return s;
 }
 
-void draw_trajectory_curves(const TaskConfig& task, const TrialResult& trial, const std::vector<Series>& curves,
-                            const std::string& title, const std::string& plot_title) {
+PlotLayout draw_trajectory_curves(const TaskConfig& task, const TrialResult& trial, const std::vector<Series>& curves,
+                                  const std::string& title, const std::string& plot_title) {
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
   const ImVec2 size = ImGui::GetIO().DisplaySize;
   const float lh = ImGui::GetTextLineHeight();
   dl->AddRectFilled(ImVec2(0, 0), size, colors::kBackground);
   dl->AddText(ImVec2(10, 6), colors::kText, title.c_str());
   const bool has_q = !curves.empty();
-  const float plot_h = has_q ? std::max(120.f, 0.24f * size.y) : 0.f;
-  const ImVec2 scene_min(10, lh + 14), scene_max(size.x - 10, size.y - plot_h - 14);
-  const SceneTransform tf = fit_scene(task, scene_min, scene_max);
-  draw_room(dl, tf, task);
-  draw_episode(dl, tf, task, trial.trajectory, 10);
+  const float plot_h = has_q ? std::max(160.f, 0.28f * size.y) : 0.f;
+  scene_at(dl, task, trial.trajectory, ImVec2(10, lh + 14), ImVec2(size.x - 10, size.y - plot_h - 14), -1);
+  PlotLayout layout;
   if (has_q) {
     PlotOptions opt;
     opt.title = plot_title;
     opt.x_label = "step";
-    draw_plot(dl, ImVec2(10, size.y - plot_h - 4), ImVec2(size.x - 10, size.y - 6), curves, opt);
+    layout = draw_plot(dl, ImVec2(10, size.y - plot_h - 4), ImVec2(size.x - 10, size.y - 6), curves, opt);
   }
+  return layout;
 }
 
-void draw_trajectory_figure(const TaskConfig& task, const TrialResult& trial, const std::string& title) {
-  std::vector<Series> s;
-  if (!trial.q.empty()) {
-    s.resize(2);
-    s[0] = {"robot 1 max Q", {}, colors::kRobot1};
-    s[1] = {"robot 2 max Q", {}, colors::kRobot2};
-    for (const auto& q : trial.q) {
-      s[0].y.push_back(q[0]);
-      s[1].y.push_back(q[1]);
-    }
+PlotLayout draw_trajectory_figure(const TaskConfig& task, const TrialResult& trial, const std::string& title) {
+  ImDrawList* dl = ImGui::GetBackgroundDrawList();
+  const ImVec2 size = ImGui::GetIO().DisplaySize;
+  const float lh = ImGui::GetTextLineHeight();
+  dl->AddRectFilled(ImVec2(0, 0), size, colors::kBackground);
+  dl->AddText(ImVec2(10, 6), colors::kText, title.c_str());
+  const std::vector<Series> q = q_series(trial);
+  const bool two = two_controllers(trial);
+  const float plot_h = q.empty() ? 0.f : std::max(180.f, 0.32f * size.y);
+  scene_at(dl, task, trial.trajectory, ImVec2(10, lh + 14), ImVec2(size.x - 10, size.y - plot_h - 14), -1);
+  PlotLayout layout;
+  if (q.empty()) return layout;
+  const float top = size.y - plot_h - 4, split = two ? std::floor(0.64f * plot_h) : plot_h;
+  PlotOptions opt;
+  opt.title = "max-Q along the episode (the paper's reward scale)";
+  opt.x_label = two ? "" : "step";
+  std::vector<Series> curves = q;
+  if (!two) curves.resize(1), curves[0].label = "max Q (one controller)";
+  layout = draw_plot(dl, ImVec2(10, top), ImVec2(size.x - 10, top + split - 2), curves, opt);
+  if (two) {
+    PlotOptions d;
+    d.title = "ΔQ, running mean along the episode";
+    d.x_label = "step";
+    d.legend = false;
+    draw_plot(dl, ImVec2(10, top + split + 2), ImVec2(size.x - 10, size.y - 6), {running_dq(trial)}, d);
   }
-  draw_trajectory_curves(task, trial, s, title, "max-Q along the episode (paper's reward scale)");
+  return layout;
 }
 
 void draw_grid_figure(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, const std::string& title,
                       const std::vector<std::string>& column_titles) {
+  draw_grid_frame(task, cells, cols, -1, title);
+  if (column_titles.empty()) return;
+  ImDrawList* dl = ImGui::GetForegroundDrawList();
+  const ImVec2 size = ImGui::GetIO().DisplaySize;
+  const float lh = ImGui::GetTextLineHeight(), cw = (size.x - 10) / float(cols);
+  for (size_t c = 0; c < column_titles.size() && int(c) < cols; ++c)
+    dl->AddText(ImVec2(10 + float(c) * cw + 0.5f * (cw - ImGui::CalcTextSize(column_titles[c].c_str()).x), lh + 12),
+                colors::kText, column_titles[c].c_str());
+}
+
+void draw_grid_frame(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, int step, const std::string& title) {
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
   const ImVec2 size = ImGui::GetIO().DisplaySize;
   const float lh = ImGui::GetTextLineHeight();
   dl->AddRectFilled(ImVec2(0, 0), size, colors::kBackground);
   dl->AddText(ImVec2(10, 6), colors::kText, title.c_str());
   const int rows = (int(cells.size()) + cols - 1) / std::max(1, cols);
-  const float top = lh + 14 + (column_titles.empty() ? 0.f : lh + 6);
+  const float top = 2 * lh + 20;
   const float cw = (size.x - 10) / float(cols), ch = (size.y - top - 4) / float(std::max(1, rows));
-  for (size_t c = 0; c < column_titles.size() && int(c) < cols; ++c)
-    dl->AddText(ImVec2(10 + float(c) * cw + 0.5f * (cw - ImGui::CalcTextSize(column_titles[c].c_str()).x), lh + 12),
-                colors::kText, column_titles[c].c_str());
   // One borderless window per cell: each has its own draw list, so the
   // vertex count of a list stays within the 16-bit indices of the OpenGL2 backend.
   for (size_t i = 0; i < cells.size(); ++i) {
@@ -83,12 +152,71 @@ void draw_grid_figure(const TaskConfig& task, const std::vector<GridCell>& cells
     cl->PushClipRect(ImVec2(x0, y0), ImVec2(x0 + cw, y0 + ch));
     cl->AddText(ImVec2(x0 + 2, y0), colors::kText, cells[i].label.c_str());
     const float lines = float(1 + std::count(cells[i].label.begin(), cells[i].label.end(), '\n'));
-    const SceneTransform tf = fit_scene(task, ImVec2(x0, y0 + lines * lh + 2), ImVec2(x0 + cw - 8, y0 + ch - 6));
-    draw_room(cl, tf, task);
-    if (cells[i].trial) draw_episode(cl, tf, task, cells[i].trial->trajectory, 10);
+    if (cells[i].trial)
+      scene_at(cl, task, cells[i].trial->trajectory, ImVec2(x0, y0 + lines * lh + 2), ImVec2(x0 + cw - 8, y0 + ch - 6), step);
     cl->PopClipRect();
     ImGui::End();
   }
+}
+
+void draw_trajectory_frame(const TaskConfig& task, const TrialResult& trial, int step, const std::string& title) {
+  ImDrawList* dl = ImGui::GetBackgroundDrawList();
+  const ImVec2 size = ImGui::GetIO().DisplaySize;
+  const float lh = ImGui::GetTextLineHeight();
+  dl->AddRectFilled(ImVec2(0, 0), size, colors::kBackground);
+  char caption[64];
+  std::snprintf(caption, sizeof caption, "   step %d of %d", step, trial.steps);
+  dl->AddText(ImVec2(10, 6), colors::kText, (title + caption).c_str());
+  // The scene on the left (as tall as the frame), the curves on the right.
+  const float scene_w = std::min(size.x * 0.58f, (size.y - lh - 20) * 0.95f);
+  scene_at(dl, task, trial.trajectory, ImVec2(10, lh + 14), ImVec2(10 + scene_w, size.y - 6), step);
+  std::vector<Series> q = q_series(trial);
+  if (q.empty()) return;
+  const bool two = two_controllers(trial);
+  if (!two) q.resize(1), q[0].label = "max Q (one controller)";
+  // The curves up to the step: the rest stays blank, so the plot's axes do not move.
+  for (auto& s : q)
+    for (size_t i = size_t(std::max(0, step)) + 1; i < s.y.size(); ++i) s.y[i] = NAN;
+  const float x0 = 20 + scene_w, top = lh + 14, h = size.y - top - 6;
+  PlotOptions opt;
+  opt.title = "max-Q (paper scale)";
+  opt.x_label = "step";
+  opt.hover = std::min(step, int(trial.q.size()) - 1);
+  // Fix the range to the whole episode's, so nothing rescales while it plays.
+  float lo = 1e30f, hi = -1e30f;
+  for (const auto& m : trial.q) lo = std::min({lo, m[0], m[1]}), hi = std::max({hi, m[0], m[1]});
+  opt.fixed_y = true, opt.y_min = lo, opt.y_max = hi;
+  Series pad;  // keeps the x axis at the whole episode's length
+  pad.y.assign(trial.q.size(), NAN);
+  q.push_back(pad);
+  draw_plot(dl, ImVec2(x0, top), ImVec2(size.x - 10, top + (two ? 0.62f * h : h)), q, opt);
+  if (two) {
+    Series d = running_dq(trial);
+    float dmax = 0;
+    for (float v : d.y) dmax = std::max(dmax, v);
+    for (size_t i = size_t(std::max(0, step)) + 1; i < d.y.size(); ++i) d.y[i] = NAN;
+    PlotOptions o;
+    o.title = "running ΔQ";
+    o.x_label = "step";
+    o.legend = false;
+    o.fixed_y = true, o.y_min = 0, o.y_max = std::max(1.f, dmax);
+    draw_plot(dl, ImVec2(x0, top + 0.62f * h + 6), ImVec2(size.x - 10, size.y - 6), {d, pad}, o);
+  }
+}
+
+void draw_value_map_figure(const TaskConfig& task, const ValueMap& map, double x, double y, const std::string& title) {
+  ImDrawList* dl = ImGui::GetBackgroundDrawList();
+  const ImVec2 size = ImGui::GetIO().DisplaySize;
+  const float lh = ImGui::GetTextLineHeight();
+  dl->AddRectFilled(ImVec2(0, 0), size, colors::kBackground);
+  dl->AddText(ImVec2(10, 6), colors::kText, title.c_str());
+  const SceneTransform tf = fit_scene(task, ImVec2(10, lh + 14), ImVec2(size.x - 10, size.y - 6));
+  draw_room(dl, tf, task);
+  draw_value_map(dl, tf, map, ImVec2(size.x - 12, lh + 22));
+  const auto c = robot_centres(task, x, y, map.request.phi);
+  draw_rod(dl, tf, task, Pose2{x, y, map.request.phi}, colors::kRod, 4.f);
+  draw_robot(dl, tf, task, Pose2{c[0].x, c[0].y, map.request.theta1}, colors::kRobot1);
+  draw_robot(dl, tf, task, Pose2{c[1].x, c[1].y, map.request.theta2}, colors::kRobot2);
 }
 
 }  // namespace rodcarry::ui

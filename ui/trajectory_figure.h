@@ -1,32 +1,45 @@
 #pragma once
-// The trajectory figure of `rodcarry render` (like the paper's case-study
-// figures): the scene with the finished episode, the max-Q curves of both
-// robots beneath it, and a title line.
+// The figures of `rodcarry render` (like the paper's case-study figures):
+// the scene with a finished episode and the max-Q curves of both robots, a
+// grid of episodes, the frames of a video (the scene at one step beside the
+// curves) and a value map with its scale. Each draws into the current ImGui
+// frame, filling the display.
 #include <string>
 #include <vector>
 
+#include "core/learn/snapshot.h"
 #include "core/sim/config.h"
 #include "core/sim/evaluator.h"
 #include "ui/plot.h"
 
 namespace rodcarry::ui {
 
-// Draws into the current ImGui frame's background draw list, filling
-// the display.
-void draw_trajectory_figure(const TaskConfig& task, const TrialResult& trial, const std::string& title);
+// The finished episode above its max-Q curves (and ΔQ in its own plot when
+// both robots have Q). Returns the Q plot's layout.
+PlotLayout draw_trajectory_figure(const TaskConfig& task, const TrialResult& trial, const std::string& title);
 
 // The same layout with any curves beneath the scene (one value per step).
-void draw_trajectory_curves(const TaskConfig& task, const TrialResult& trial, const std::vector<Series>& curves,
-                            const std::string& title, const std::string& plot_title);
+PlotLayout draw_trajectory_curves(const TaskConfig& task, const TrialResult& trial, const std::vector<Series>& curves,
+                                  const std::string& title, const std::string& plot_title);
 
-// A grid of finished episodes (the case-study figures): `cols` columns,
-// each cell the room with one episode and its label, under a title line.
+// A grid of finished episodes: `cols` columns, each cell the room with one
+// episode and its label, under a title line.
 struct GridCell {
   const TrialResult* trial = nullptr;
   std::string label;
 };
 void draw_grid_figure(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, const std::string& title,
                       const std::vector<std::string>& column_titles = {});
+
+// One video frame: the scene at `step` (the path so far) beside the max-Q
+// curves with a cursor at that step.
+void draw_trajectory_frame(const TaskConfig& task, const TrialResult& trial, int step, const std::string& title);
+// One video frame of a grid: every cell at `step` (an ended episode stays at its end).
+void draw_grid_frame(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, int step, const std::string& title);
+
+// The room with a value map, its legend, and the assembly at the map's pose
+// (rod centre x, y).
+void draw_value_map_figure(const TaskConfig& task, const ValueMap& map, double x, double y, const std::string& title);
 
 // "success in 167 steps, 24.4 m travelled, ΔQ 3.21" (ΔQ left out without Q).
 std::string trial_summary(const TrialResult& trial, bool has_q);

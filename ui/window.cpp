@@ -10,6 +10,8 @@
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
+#include "ui/fonts.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -99,6 +101,7 @@ WindowResult run_window(const std::string& title, int width, int height,
   ImGuiContext* ctx = ImGui::CreateContext();
   ImGui::GetIO().IniFilename = nullptr;
   ImGui::StyleColorsLight();
+  add_fonts(ImGui::GetIO());
   ImGui_ImplGlfw_InitForOpenGL(window, true);
   KeyTaps taps;
   glfwSetWindowUserPointer(window, &taps);

@@ -4,11 +4,14 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <map>
 #include <thread>
 
 #include "core/learn/model_file.h"
 #include "core/learn/model_policy.h"
 #include "core/learn/run.h"
+#include "core/learn/value_map.h"
 #include "core/sim/error.h"
 #include "core/sim/files.h"
 #include "core/sim/starts.h"
@@ -66,6 +69,28 @@ struct Session::Worker {
   void finish_live(Outcome outcome, const std::string& source, int64_t training_episode);
   void publish(bool force);
   void pace();
+  // The policy the probes, value maps and version curves use: the loaded
+  // model, or a copy of the training run's networks (refreshed every second).
+  ModelPolicy* shown_policy();
+  void bump_model() { ++state.model_version; }
+  Env* live_env();
+  void apply_push(const PendingCommands& c);
+  void do_probe(const InitialCondition& ic);
+  void do_value_map(const ValueMapRequest& r);
+  void do_branch(const BranchRequest& b);
+  void do_open_versions(const std::string& run);
+  void do_version_curves(const VersionRequest& r);
+  const EpisodeRecord* find_record(uint64_t id) const;
+
+  std::unique_ptr<ModelPolicy> training_copy;
+  double training_copy_at = -1;
+  std::map<std::string, std::unique_ptr<ModelPolicy>> version_models;
+  std::optional<ValueMapRequest> last_map;
+  uint64_t last_map_model = 0;
+  double last_map_at = -1;
+  bool branch_edited = false;
+  uint64_t branch_of = 0;
+  int branch_step = 0;
 };
 
 Session::Session(const Config& config, SessionOptions options)
@@ -106,6 +131,7 @@ void Session::Worker::load_model(const std::string& path) {
   state.model_source = path;
   state.model_is_run = false;
   state.status = "loaded " + path + " (" + name_of(*state.algo) + ")";
+  bump_model();
 }
 
 void Session::Worker::loop() {
@@ -240,6 +266,12 @@ void Session::Worker::apply(const PendingCommands& c) {
       begin_watch(*c.run_from, true);  // throws InputError for an invalid start
       state.status = std::string("running the ") + name_of(*state.algo) + " policy greedily from the placed start";
     }
+    if (c.push || c.release) apply_push(c);
+    if (c.probe) do_probe(*c.probe);
+    if (c.value_map) do_value_map(*c.value_map);
+    if (c.branch) do_branch(*c.branch);
+    if (c.open_versions) do_open_versions(*c.open_versions);
+    if (c.version_curves) do_version_curves(*c.version_curves);
     if (c.pause && (state.activity == Activity::Training || state.activity == Activity::Watching)) {
       state.activity = Activity::Paused;
       state.steps_per_s.reset();
@@ -298,6 +330,7 @@ void Session::Worker::start_training(Algo algo) {
   rate_t0 = now_s();
   rate_i0 = 0;
   state.status = std::string("training ") + name_of(algo) + " in " + run->dir();
+  bump_model();
 }
 
 void Session::Worker::stop_training(bool finished) {
@@ -307,6 +340,7 @@ void Session::Worker::stop_training(bool finished) {
   state.has_policy = true;
   state.model_source = state.run_dir + "/final";
   state.model_is_run = true;
+  bump_model();
   end_run_quietly();
   state.status = std::string(finished ? "training finished" : "training stopped") + "; model saved in " +
                  state.run_dir + "/final. The scene now runs that model.";
@@ -318,6 +352,7 @@ void Session::Worker::train_step() {
   const int d = display_env;
   if (state.live.frames.empty()) state.live.frames.push_back(frame_of(t.env().env(d).state()));
   const bool demo = t.demonstration(d);
+  const bool pushed = t.env().env(d).push().has_value();  // a hand acts during this step
   run->step();  // throws TrainingDiverged / IoError: handled in loop()
   const auto& rows = run->recent();
   for (size_t i = 0; i < rows.size(); ++i) {
@@ -333,6 +368,8 @@ void Session::Worker::train_step() {
   const std::vector<float> q = t.paper_q(d);
   const std::vector<int> a = t.chosen(d);
   live.action_q.insert(live.action_q.end(), q.begin(), q.end());
+  live.observations.insert(live.observations.end(), t.acted_obs(d), t.acted_obs(d) + 2 * kObsSize);
+  live.perturbed.push_back(uint8_t(pushed));
   std::array<float, 2> mq{};
   for (int c = 0; c < live.controllers; ++c)
     mq[size_t(c)] = *std::max_element(q.begin() + c * live.actions, q.begin() + (c + 1) * live.actions);
@@ -345,6 +382,7 @@ void Session::Worker::train_step() {
   const bool ended = v.terminated()[size_t(d)] || v.truncated()[size_t(d)];
   if (ended) {
     live.frames.push_back(v.ended_frame(d));
+    live.tape = v.ended_tape(d);
     const Outcome o = v.infos()[size_t(d)].outcome;
     const int64_t number = t.ended_episode(d);
     char source[96];
@@ -359,6 +397,7 @@ void Session::Worker::train_step() {
   state.epsilon = t.epsilon();
   if (!rows.empty()) state.loss = rows.back().loss;
   const double now = now_s();
+  if (now - training_copy_at > 1.0) bump_model();  // the networks moved on: maps and probes may be redone
   if (now - rate_t0 > 0.5) {
     state.steps_per_s = double(t.interactions() - rate_i0) / (now - rate_t0);
     rate_t0 = now;
@@ -368,11 +407,176 @@ void Session::Worker::train_step() {
   dirty = true;
 }
 
+ModelPolicy* Session::Worker::shown_policy() {
+  if (run) {
+    const double now = now_s();
+    if (!training_copy || now - training_copy_at > 1.0) {
+      training_copy = std::make_unique<ModelPolicy>(run->trainer().model_copy(), config.task);
+      training_copy_at = now;
+    }
+    return training_copy.get();
+  }
+  return policy.get();
+}
+
+Env* Session::Worker::live_env() {
+  if (state.activity == Activity::Training || (run && (!watch || watch->done()))) return &run->trainer().env().env(display_env);
+  if (watch && !watch->done()) return watch.get();
+  return nullptr;
+}
+
+void Session::Worker::apply_push(const PendingCommands& c) {
+  Env* env = live_env();
+  if (!env) return;
+  if (c.release || !c.push) {
+    env->set_push(std::nullopt);
+    return;
+  }
+  env->set_push(*c.push);
+}
+
+void Session::Worker::do_probe(const InitialCondition& ic) {
+  ModelPolicy* p = shown_policy();
+  if (!p || check_start(config.task, ic)) {
+    state.probe.reset();
+    return;
+  }
+  auto probe = std::make_shared<Probe>();
+  probe->start = ic;
+  const auto o = start_observation(config.task, ic);
+  float obs[2 * kObsSize];
+  std::copy(o[0].begin(), o[0].end(), obs);
+  std::copy(o[1].begin(), o[1].end(), obs + kObsSize);
+  probe->action_q = p->action_values(obs);
+  probe->controllers = p->controllers();
+  probe->actions = p->meta().actions;
+  state.probe = probe;
+}
+
+void Session::Worker::do_value_map(const ValueMapRequest& r) {
+  if (r.kind == MapKind::None) {
+    state.value_map.reset();
+    last_map.reset();
+    return;
+  }
+  // The same request on the same model: nothing to do. While the pose or the
+  // networks change every step, at most four maps a second.
+  const double now = now_s();
+  if (last_map && *last_map == r && last_map_model == state.model_version) return;
+  if (last_map && now - last_map_at < 0.25 && last_map->kind == r.kind) return;
+  ModelPolicy* p = shown_policy();
+  if (!p) return;
+  auto map = std::make_shared<ValueMap>(compute_value_map(*p, config.task, r));
+  map->model = state.model_version;
+  state.value_map = map;
+  last_map = r;
+  last_map_model = state.model_version;
+  last_map_at = now;
+}
+
+const EpisodeRecord* Session::Worker::find_record(uint64_t id) const {
+  for (const auto& r : state.recorded)
+    if (r->id == id) return r.get();
+  return nullptr;
+}
+
+void Session::Worker::do_branch(const BranchRequest& b) {
+  const EpisodeRecord* rec = find_record(b.record);
+  if (!rec) throw InputError("that episode is no longer in the replay list");
+  if (!policy && !run) throw InputError("load a model or start training first: no policy to run");
+  if (run) {
+    policy = std::make_unique<ModelPolicy>(run->trainer().model_copy(), config.task);
+    state.has_policy = true;
+    state.model_source = "training run at " + std::to_string(run->trainer().interactions()) + " interactions";
+    state.model_is_run = true;
+  }
+  const int k = std::clamp(b.step, 0, int(rec->tape.actions.size()));
+  if (b.edited) {
+    begin_watch(*b.edited, true);  // a new start at rest (InputError if invalid)
+    branch_edited = true;
+  } else {
+    EnvTape head = rec->tape;
+    head.actions.resize(size_t(k));
+    head.pushes.erase(std::remove_if(head.pushes.begin(), head.pushes.end(), [&](const auto& p) { return p.first >= k; }),
+                      head.pushes.end());
+    auto env = std::make_unique<Env>(config.task, /*record_trajectory=*/true);
+    env->restore(head);  // the exact state at step k, velocities and all
+    watch = std::move(env);
+    single_episode = true;
+    // The branch carries the original's first k steps, then its own.
+    EpisodeRecord live;
+    live.frames = watch->trajectory();
+    live.controllers = rec->controllers;
+    live.actions = rec->actions;
+    live.has_q = rec->has_q;
+    const size_t per = size_t(rec->controllers * rec->actions);
+    live.max_q.assign(rec->max_q.begin(), rec->max_q.begin() + std::min<size_t>(size_t(k), rec->max_q.size()));
+    live.action_q.assign(rec->action_q.begin(), rec->action_q.begin() + std::min(size_t(k) * per, rec->action_q.size()));
+    live.observations.assign(rec->observations.begin(),
+                             rec->observations.begin() + std::min(size_t(k) * 2 * kObsSize, rec->observations.size()));
+    live.perturbed.assign(rec->perturbed.begin(), rec->perturbed.begin() + std::min<size_t>(size_t(k), rec->perturbed.size()));
+    state.live = std::move(live);
+    state.running_dq = delta_q(state.live.max_q);
+    state.activity = Activity::Watching;
+    branch_edited = false;
+    next_tick = now_s();
+  }
+  branch_of = rec->id;
+  branch_step = k;
+  state.status = "branch of episode #" + std::to_string(rec->id) + " at step " + std::to_string(k) +
+                 (b.edited ? " from the edited placement" : ", from its exact state");
+}
+
+void Session::Worker::do_open_versions(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(path, ec)) throw InputError("versions: " + path + " is not a run directory");
+  std::vector<ModelVersion> list;
+  for (fs::directory_iterator it(fs::path(path) / "checkpoints", ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string n = it->path().filename().string();
+    if (n.rfind("step_", 0) != 0 || n.find(".tmp.") != std::string::npos || !fs::exists(it->path() / "model.json")) continue;
+    list.push_back({n, it->path().string(), std::atoll(n.c_str() + 5)});
+  }
+  std::sort(list.begin(), list.end(), [](const auto& a, const auto& b) { return a.interactions < b.interactions; });
+  for (const char* n : {"best", "final"})
+    if (fs::exists(fs::path(path) / n / "model.json", ec))
+      list.push_back({n, (fs::path(path) / n).string(), rodcarry::load_model((fs::path(path) / n).string()).meta.interactions});
+  if (list.empty()) throw InputError("versions: " + path + " has no checkpoints (checkpoints/step_<N>/, best/, final/)");
+  state.versions = list;
+  state.versions_run = path;
+  state.version_curves.reset();
+  version_models.clear();
+  state.status = "versions of " + path + ": " + std::to_string(list.size()) + " models";
+}
+
+void Session::Worker::do_version_curves(const VersionRequest& r) {
+  const EpisodeRecord* rec = find_record(r.record);
+  if (!rec) return;
+  auto curves = std::make_shared<VersionCurves>();
+  curves->record = r.record;
+  const int n = int(rec->observations.size() / (2 * kObsSize));
+  for (int v : r.versions) {
+    if (v < 0 || v >= int(state.versions.size())) continue;
+    const std::string& path = state.versions[size_t(v)].path;
+    auto& m = version_models[path];
+    if (!m) m = std::make_unique<ModelPolicy>(rodcarry::load_model(path), config.task);
+    std::vector<Decision> d(size_t(std::max(0, n)));
+    if (n > 0) m->act(rec->observations.data(), n, nullptr, d.data());
+    std::vector<std::array<float, 2>> q;
+    for (const auto& x : d) q.push_back(x.max_q);
+    curves->versions.push_back(v);
+    curves->delta_q.push_back(m->controllers() == 2 ? delta_q(q) : 0.0);
+    curves->max_q.push_back(std::move(q));
+  }
+  state.version_curves = curves;
+}
+
 void Session::Worker::begin_watch(const InitialCondition& start, bool single) {
   auto env = std::make_unique<Env>(config.task, /*record_trajectory=*/true);
   env->reset(start);  // throws InputError for an invalid start, nothing changed
   watch = std::move(env);
   single_episode = single;
+  branch_of = 0;
   state.live = EpisodeRecord{};
   state.live.frames = watch->trajectory();
   state.running_dq = 0;
@@ -392,6 +596,8 @@ void Session::Worker::watch_step() {
   std::copy(o[1].begin(), o[1].end(), obs + kObsSize);
   const std::vector<float> q = policy->action_values(obs);
   EpisodeRecord& live = state.live;
+  live.observations.insert(live.observations.end(), obs, obs + 2 * kObsSize);
+  live.perturbed.push_back(uint8_t(watch->push().has_value()));
   live.controllers = policy->controllers();
   live.actions = policy->meta().actions;
   live.has_q = true;
@@ -416,8 +622,16 @@ void Session::Worker::watch_step() {
   live.frames = watch->trajectory();
   state.running_dq = delta_q(live.max_q);
   if (r.terminated || r.truncated) {
-    finish_live(r.info.outcome == Outcome::Running ? Outcome::Timeout : r.info.outcome,
-                std::string("greedy ") + name_of(*state.algo), 0);
+    live.tape = watch->tape();
+    std::string source = std::string("greedy ") + name_of(*state.algo);
+    if (branch_of) {
+      source = "branch of #" + std::to_string(branch_of) + " at step " + std::to_string(branch_step) +
+               (branch_edited ? " (edited start)" : "");
+      live.branch_of = branch_of;
+      live.branch_step = branch_step;
+      branch_of = 0;
+    }
+    finish_live(r.info.outcome == Outcome::Running ? Outcome::Timeout : r.info.outcome, source, 0);
     if (single_episode) {
       state.activity = Activity::Paused;  // keep the finished run on screen
       state.live = *state.recorded.back();

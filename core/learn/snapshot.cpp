@@ -14,6 +14,17 @@ const char* activity_name(Activity a) {
   return "?";
 }
 
+const char* map_kind_name(MapKind k) {
+  switch (k) {
+    case MapKind::None: return "none";
+    case MapKind::Robot1: return "max-Q robot 1";
+    case MapKind::Robot2: return "max-Q robot 2";
+    case MapKind::DeltaQ: return "ΔQ";
+    case MapKind::Action: return "greedy actions";
+  }
+  return "?";
+}
+
 float history_value(const HistoryPoint& p, HistoryField f) {
   switch (f) {
     case HistoryField::AvgReturn: return p.avg_return;

@@ -29,6 +29,52 @@ struct EpisodeRecord {
   std::string source;            // "greedy homogeneous", "training episode 123, ε = 0.05", ...
   int64_t training_episode = 0;  // its number among the run's learner episodes (0: not a training episode)
   uint64_t id = 0;               // unique within a session: a replay slot shows the same record while it lives
+  std::vector<float> observations;  // per step: both robots' 2 × 18 floats (what the policy saw)
+  std::vector<uint8_t> perturbed;   // per step: 1 where a hand pulled a body
+  EnvTape tape;                     // start, actions and pushes: branching restores any step exactly
+  uint64_t branch_of = 0;           // a branch: the record it was branched from, and at which step
+  int branch_step = 0;
+};
+
+// The Q-values at a start placed by hand, for the placement's Q panel.
+struct Probe {
+  InitialCondition start;
+  std::vector<float> action_q;  // controllers × actions, paper scale
+  int controllers = 2, actions = 4;
+};
+
+// A value map over the room (docs/app.md): one cell per rod-centre position
+// of an n × n grid, for the rod angle and headings it was asked for.
+enum class MapKind { None, Robot1, Robot2, DeltaQ, Action };
+const char* map_kind_name(MapKind k);
+struct ValueMapRequest {
+  MapKind kind = MapKind::None;
+  double phi = 0, theta1 = 0, theta2 = 0;  // rod angle and the robots' headings
+  int n = 64;
+  bool operator==(const ValueMapRequest& o) const {
+    return kind == o.kind && phi == o.phi && theta1 == o.theta1 && theta2 == o.theta2 && n == o.n;
+  }
+};
+struct ValueMap {
+  ValueMapRequest request;
+  double x0 = 0, y0 = 0, cell = 0;  // centre of cell (0, 0) and the spacing (m)
+  std::vector<float> value;         // n × n, row-major from the south-west; NaN where the start is not valid
+  std::vector<uint8_t> action;      // the greedy action per cell (Action: robot 1 × 4 + robot 2)
+  float vmin = 0, vmax = 0;
+  double seconds = 0;               // what computing it took
+  uint64_t model = 0;               // the model it was computed with (Snapshot::model_version)
+};
+
+// Checkpoints of a run, to value one episode by each (the paper's case study).
+struct ModelVersion {
+  std::string name, path;  // "step_1000000", "final", "best"
+  int64_t interactions = 0;
+};
+struct VersionCurves {
+  uint64_t record = 0;                               // the episode they value
+  std::vector<int> versions;                         // indices into Snapshot::versions
+  std::vector<std::vector<std::array<float, 2>>> max_q;  // per version, per step
+  std::vector<double> delta_q;                       // per version
 };
 
 // One point per training episode of the curves the app plots.
@@ -107,6 +153,22 @@ struct Snapshot {
   History history;
   // The last finished episodes on screen, oldest first.
   std::deque<std::shared_ptr<const EpisodeRecord>> recorded;
+  uint64_t model_version = 0;  // changes whenever the policy the maps and probes use changes
+  std::shared_ptr<const Probe> probe;
+  std::shared_ptr<const ValueMap> value_map;
+  std::string versions_run;           // the run whose checkpoints are listed
+  std::vector<ModelVersion> versions;
+  std::shared_ptr<const VersionCurves> version_curves;
+};
+
+struct BranchRequest {
+  uint64_t record = 0;  // which recorded episode
+  int step = 0;         // from which of its steps
+  std::optional<InitialCondition> edited;  // a placement edited there: a new start at rest instead of the exact state
+};
+struct VersionRequest {
+  uint64_t record = 0;
+  std::vector<int> versions;
 };
 
 struct PendingCommands {
@@ -115,9 +177,16 @@ struct PendingCommands {
   std::optional<double> speed;
   std::optional<std::string> load_model, save_model;
   std::optional<InitialCondition> run_from;
+  std::optional<InitialCondition> probe;      // Q-values of a placed start
+  std::optional<Push> push;                   // a hand on the running episode (its target moves with the mouse)
+  bool release = false;                       // the hand lets go
+  std::optional<ValueMapRequest> value_map;   // (re)compute the value map
+  std::optional<BranchRequest> branch;
+  std::optional<std::string> open_versions;   // list a run's checkpoints
+  std::optional<VersionRequest> version_curves;
   bool any() const {
     return start_training || pause || resume || stop || single_step || reset || new_episode || speed || load_model ||
-           save_model || run_from;
+           save_model || run_from || probe || push || release || value_map || branch || open_versions || version_curves;
   }
 };
 

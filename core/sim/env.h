@@ -72,6 +72,8 @@ class Env {
   // The episode so far, and its exact state back from a tape (InputError for
   // an invalid start or action; the env is then left as it was).
   const EnvTape& tape() const { return tape_; }
+  // Moves the tape out (the env is about to start a new episode).
+  EnvTape take_tape() { return std::move(tape_); }
   void restore(const EnvTape& tape);
   // A hand pulling a body from the next step on (nullopt: let go). The
   // policy keeps acting; the tape records it.

@@ -21,6 +21,7 @@ VecEnv::VecEnv(const TaskConfig& task, int n, uint64_t seed, StartSampler sample
   infos_.assign(n, StepInfo{});
   ended_steps_.assign(n, 0);
   ended_frames_.assign(size_t(n), Frame{});
+  ended_tapes_.assign(size_t(n), EnvTape{});
   for (int e = 0; e < n; ++e) reset_env(e);
 }
 
@@ -69,6 +70,7 @@ void VecEnv::step(const std::vector<int>& actions) {
     if (r.terminated || r.truncated) {
       ended_steps_[e] = env.steps();
       ended_frames_[size_t(e)] = frame_of(env.state());
+      ended_tapes_[size_t(e)] = env.take_tape();
       reset_env(e);
     } else {
       write_obs(obs_, e, r.obs);

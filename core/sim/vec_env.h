@@ -36,6 +36,8 @@ class VecEnv {
   int episode_steps(int e) const { return ended_steps_[e]; }
   // The last frame of the episode that just ended in env e (before its reset).
   const Frame& ended_frame(int e) const { return ended_frames_[size_t(e)]; }
+  // The tape of the episode that just ended in env e (before its reset).
+  const EnvTape& ended_tape(int e) const { return ended_tapes_[size_t(e)]; }
 
   Env& env(int e) { return *envs_[e]; }
 
@@ -62,6 +64,7 @@ class VecEnv {
   std::vector<StepInfo> infos_;
   std::vector<int> ended_steps_;
   std::vector<Frame> ended_frames_;
+  std::vector<EnvTape> ended_tapes_;
 };
 
 }  // namespace rodcarry

@@ -1,0 +1,408 @@
+// The controls on the right: a status box of fixed height, tabs (Training,
+// Placement, Replay, Model, Runs) whose content never moves what is around
+// it, and the Q-values now at the bottom.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "core/sim/error.h"
+#include "ui/app.h"
+
+namespace rodcarry::ui {
+
+namespace fs = std::filesystem;
+
+namespace {
+constexpr ImGuiInputTextFlags kEnter = ImGuiInputTextFlags_EnterReturnsTrue;
+
+void tooltip(const char* text) {
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);
+}
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+}  // namespace
+
+void App::draw_controls(const Snapshot& s) {
+  const float lh = ImGui::GetTextLineHeightWithSpacing();
+  // Status: always three lines high, whatever it says; the whole text on hover.
+  {
+    const std::string head = std::string(activity_name(s.activity)) + (s.algo ? std::string(" · ") + name_of(*s.algo) : "");
+    ImGui::TextUnformatted(head.c_str());
+    const std::string text = !message_.empty() && !s.error ? message_ : s.status;
+    const ImVec2 p = ImGui::GetCursorScreenPos();
+    const float w = ImGui::GetContentRegionAvail().x;
+    ImGui::PushStyleColor(ImGuiCol_Text, s.error ? ImVec4(0.8f, 0.1f, 0.1f, 1) : ImGui::GetStyle().Colors[ImGuiCol_Text]);
+    ImGui::PushClipRect(p, ImVec2(p.x + w, p.y + 2 * lh), true);
+    ImGui::PushTextWrapPos(p.x + w);
+    ImGui::TextUnformatted(text.c_str());
+    ImGui::PopTextWrapPos();
+    ImGui::PopClipRect();
+    ImGui::PopStyleColor();
+    ImGui::SetCursorScreenPos(ImVec2(p.x, p.y + 2 * lh));
+    ImGui::Dummy(ImVec2(w, 1));
+    if (ImGui::IsMouseHoveringRect(p, ImVec2(p.x + w, p.y + 2 * lh)) && !text.empty()) {
+      ImGui::BeginTooltip();
+      ImGui::PushTextWrapPos(ImGui::GetFontSize() * 30);
+      ImGui::TextUnformatted(text.c_str());
+      ImGui::PopTextWrapPos();
+      ImGui::EndTooltip();
+    }
+  }
+  ImGui::Separator();
+  // Tabs.
+  const char* tabs[] = {"Training", "Placement", "Replay", "Model", "Runs"};
+  for (int i = 0; i < 5; ++i) {
+    if (i) ImGui::SameLine();
+    const bool on = right_tab_ == i;
+    if (on) ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyle().Colors[ImGuiCol_ButtonActive]);
+    if (ImGui::Button(tabs[i])) {
+      right_tab_ = i;
+      if (i == 4) plot_tab_ = 1;
+      if (i == 3 && !s.versions.empty()) plot_tab_ = 2;
+    }
+    if (on) ImGui::PopStyleColor();
+    remember(std::string("tab ") + tabs[i]);
+  }
+  const float q_height = 13 * lh;
+  const float tab_h = std::max(6 * lh, ImGui::GetContentRegionAvail().y - q_height);
+  ImGui::BeginChild("tab", ImVec2(0, tab_h), false);
+  switch (right_tab_) {
+    case 0: draw_training_tab(s); break;
+    case 1: draw_placement_tab(s); break;
+    case 2: draw_replay_tab(s); break;
+    case 3: draw_model_tab(s); break;
+    default: draw_runs_tab(); break;
+  }
+  ImGui::EndChild();
+  ImGui::Separator();
+  draw_q_panel(s, q_height);
+}
+
+void App::draw_training_tab(const Snapshot& s) {
+  ImGui::BeginDisabled(s.has_trainer);
+  ImGui::SetNextItemWidth(ImGui::GetFontSize() * 10);
+  ImGui::Combo("algorithm", &algo_, EnumNames<Algo>::names.data(), int(EnumNames<Algo>::names.size()));
+  ImGui::EndDisabled();
+  if (!s.has_trainer) {
+    if (ImGui::Button("Start training")) {
+      const Algo a = Algo(algo_);
+      session_.command([&](PendingCommands& c) { c.start_training = a; });
+    }
+    tooltip("A new run directory (runs/gui__<algo>__<time>): the same files as `rodcarry train`");
+  } else if (ImGui::Button("Stop")) {
+    session_.command([](PendingCommands& c) { c.stop = true; });
+  }
+  if (s.has_trainer) tooltip("Saves a checkpoint and final/; the scene then runs the model just trained");
+  remember("start");
+  ImGui::SameLine();
+  const bool running = s.activity == Activity::Training || s.activity == Activity::Watching;
+  if (ImGui::Button(running ? "Pause" : "Resume")) pause_or_resume(s);
+  tooltip("Space");
+  remember("pause");
+  ImGui::SameLine();
+  ImGui::BeginDisabled(running);
+  if (ImGui::Button("Step")) session_.command([](PendingCommands& c) { c.single_step = true; });
+  ImGui::EndDisabled();
+  tooltip("One step of the paused episode or training (→)");
+  ImGui::SameLine();
+  if (ImGui::Button("Reset")) confirm_reset_ = true;
+  tooltip("Clears the plots and the replay list (asks first)");
+  remember("reset");
+  if (confirm_reset_) {
+    ImGui::OpenPopup("Reset?");
+    confirm_reset_ = false;
+  }
+  if (ImGui::BeginPopupModal("Reset?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    ImGui::TextUnformatted(s.has_trainer ? "Stop the training run (its checkpoint and final/ are saved)\nand clear the plots and the replay list?"
+                                         : "Clear the plots and the replay list?");
+    if (ImGui::Button("Reset")) {
+      session_.command([](PendingCommands& c) { c.reset = true; });
+      replay_.reset();
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+    ImGui::EndPopup();
+  }
+  ImGui::SameLine();
+  ImGui::BeginDisabled(s.has_trainer || !s.has_policy);
+  if (ImGui::Button("New episode")) session_.command([](PendingCommands& c) { c.new_episode = true; });
+  ImGui::EndDisabled();
+  tooltip("The loaded policy from a random start anywhere in the room");
+  // Speed.
+  const auto& speeds = app_speeds();
+  for (size_t i = 0; i < speeds.size(); ++i)
+    if (speeds[i] == s.speed) speed_ = int(i);
+  const std::string label = speeds[size_t(speed_)] == 0 ? "as fast as possible" : fmt("×%.0f real time", speeds[size_t(speed_)]);
+  ImGui::SetNextItemWidth(ImGui::GetFontSize() * 10);
+  if (ImGui::BeginCombo("speed", label.c_str())) {
+    for (size_t i = 0; i < speeds.size(); ++i) {
+      const std::string l = speeds[i] == 0 ? "as fast as possible" : fmt("×%.0f real time", speeds[i]);
+      if (ImGui::Selectable(l.c_str(), int(i) == speed_)) {
+        const double v = speeds[i];
+        session_.command([v](PendingCommands& c) { c.speed = v; });
+      }
+    }
+    ImGui::EndCombo();
+  }
+  ImGui::Text("interactions %lld   episodes %lld", (long long)s.interactions, (long long)s.episodes);
+  ImGui::Text("ε %s   loss %s", s.epsilon ? fmt("%.3f", *s.epsilon).c_str() : "—", s.loss ? fmt("%.4g", *s.loss).c_str() : "—");
+  ImGui::Text("%s env steps/s", s.steps_per_s ? fmt("%.0f", *s.steps_per_s).c_str() : "—");
+  if (!s.run_dir.empty()) ImGui::TextWrapped("run: %s", s.run_dir.c_str());
+  remember("training end");
+}
+
+void App::draw_placement_tab(const Snapshot& s) {
+  if (ImGui::Checkbox("place the robots by hand", &placing_)) replay_.reset();
+  remember("place checkbox");
+  // The sliders are always there (greyed out when not placing): clicking a
+  // case below moves nothing.
+  ImGui::BeginDisabled(!placing_);
+  float v[5] = {float(place_.x), float(place_.y), float(place_.phi), float(place_.theta1), float(place_.theta2)};
+  bool changed = false;
+  const float w = -ImGui::GetFontSize() * 8;
+  ImGui::SetNextItemWidth(w);
+  changed |= ImGui::DragFloat2("rod centre", v, 0.02f, -6, 6, "%.2f");
+  ImGui::SetNextItemWidth(w);
+  changed |= ImGui::SliderAngle("rod angle φ", &v[2], -180, 180);
+  ImGui::SetNextItemWidth(w);
+  changed |= ImGui::SliderAngle("robot 1 heading", &v[3], -180, 180);
+  ImGui::SetNextItemWidth(w);
+  changed |= ImGui::SliderAngle("robot 2 heading", &v[4], -180, 180);
+  remember("sliders");
+  if (changed) place_ = {v[0], v[1], v[2], v[3], v[4]};
+  ImGui::EndDisabled();
+  // One line for the verdict, whatever its length.
+  const auto problem = placement_problem(config_.task, place_);
+  const std::string verdict = !placing_ ? "" : problem ? "invalid: " + problem->message : "valid start";
+  ImGui::PushStyleColor(ImGuiCol_Text, problem ? ImVec4(0.85f, 0.1f, 0.15f, 1) : ImVec4(0.15f, 0.6f, 0.25f, 1));
+  const ImVec2 p = ImGui::GetCursorScreenPos();
+  ImGui::PushClipRect(p, ImVec2(p.x + ImGui::GetContentRegionAvail().x, p.y + ImGui::GetTextLineHeightWithSpacing()), true);
+  ImGui::TextUnformatted(verdict.c_str());
+  ImGui::PopClipRect();
+  ImGui::PopStyleColor();
+  if (!verdict.empty()) tooltip(verdict.c_str());
+  ImGui::BeginDisabled(!placing_ || problem.has_value() || !(s.has_policy || s.has_trainer));
+  if (ImGui::Button("Run the policy from here")) {
+    const InitialCondition ic = place_;
+    session_.command([ic](PendingCommands& c) { c.run_from = ic; });
+    placing_ = false;
+  }
+  ImGui::EndDisabled();
+  tooltip("Runs the policy greedily from this start; the finished episode stays on screen");
+  remember("run from here");
+  ImGui::TextUnformatted("shipped cases:");
+  if (!cases_error_.empty()) ImGui::TextWrapped("%s", cases_error_.c_str());
+  for (size_t i = 0; i < cases_.size(); ++i) {
+    if (i % 5) ImGui::SameLine();
+    const std::string l = "case " + std::to_string(i + 1);
+    if (ImGui::Button(l.c_str())) enter_placement(cases_[i].start);
+    remember(l);
+    tooltip(cases_[i].name.c_str());
+  }
+  ImGui::SetNextItemWidth(-ImGui::GetFontSize() * 6);
+  const bool enter = ImGui::InputText("presets file", presets_path_, sizeof presets_path_, kEnter);
+  remember("presets file");
+  const bool add = ImGui::Button("Add placement to file");
+  tooltip("Appends this start to the presets file (Enter in the field: load it)");
+  if (add) {
+    try {
+      std::vector<Preset> all;
+      try {
+        all = load_presets(presets_path_, config_.task);
+      } catch (const InputError&) {
+        all.clear();  // a new file
+      }
+      if (auto pr = placement_problem(config_.task, place_)) throw InputError("not saved: " + pr->message);
+      all.push_back({"start " + std::to_string(all.size() + 1), place_});
+      save_presets(presets_path_, all);
+      message_ = "saved " + std::to_string(all.size()) + " presets in " + std::string(presets_path_);
+    } catch (const std::exception& e) {
+      message_ = e.what();
+    }
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Load file") || enter) {
+    try {
+      user_presets_ = load_presets(presets_path_, config_.task);
+      message_ = "loaded " + std::to_string(user_presets_.size()) + " presets from " + std::string(presets_path_);
+    } catch (const std::exception& e) {
+      message_ = e.what();
+    }
+  }
+  remember("load presets");
+  for (size_t i = 0; i < user_presets_.size(); ++i) {
+    if (i % 4) ImGui::SameLine();
+    if (ImGui::Button((user_presets_[i].name + "##u" + std::to_string(i)).c_str())) enter_placement(user_presets_[i].start);
+  }
+}
+
+void App::draw_replay_tab(const Snapshot& s) {
+  if (s.recorded.empty() && !replay_) {
+    ImGui::TextDisabled("no finished episode yet");
+    return;
+  }
+  if (ImGui::Selectable("live", !replay_)) replay_.reset();
+  // Newest first; each row is one record (by id), not a position: it shows
+  // the same episode while training adds newer ones.
+  ImGui::BeginChild("replay list", ImVec2(0, ImGui::GetTextLineHeightWithSpacing() * 9), true);
+  bool pinned_listed = false;
+  for (int i = int(s.recorded.size()) - 1; i >= 0; --i) {
+    const auto& r = s.recorded[size_t(i)];
+    pinned_listed = pinned_listed || (replay_ && replay_->id == r->id);
+    std::string l = "#" + std::to_string(r->id) + "  " + outcome_name(r->outcome) + ", " + std::to_string(r->steps) +
+                    " steps · " + r->source;
+    if (ImGui::Selectable((l + "##" + std::to_string(r->id)).c_str(), replay_ && replay_->id == r->id)) {
+      replay_ = r;
+      replay_step_ = 0;
+      placing_ = false;
+    }
+  }
+  if (replay_ && !pinned_listed)
+    ImGui::TextDisabled("#%llu (no longer in the list, kept while shown)", (unsigned long long)replay_->id);
+  ImGui::EndChild();
+  remember("replay list");
+  if (replay_) {
+    const auto& r = *replay_;
+    ImGui::SetNextItemWidth(-ImGui::GetFontSize() * 3);
+    ImGui::SliderInt("step", &replay_step_, 0, std::max(0, int(r.frames.size()) - 1));
+    tooltip("← and → step through it");
+    ImGui::Text("%s in %d steps, %.1f m, ΔQ %.2f", outcome_name(r.outcome), r.steps, r.distance, r.delta_q);
+    ImGui::Checkbox("edit the placement first", &edit_branch_);
+    tooltip("Off: the exact state at this step (poses and velocities). On: this pose as a new start at rest, to edit "
+            "in the Placement tab before running");
+    ImGui::SameLine();
+    ImGui::BeginDisabled(r.tape.actions.empty() || !(s.has_policy || s.has_trainer));
+    if (ImGui::Button("Branch here")) {
+      if (edit_branch_) {
+        const Frame& f = r.frames[size_t(std::clamp(replay_step_, 0, int(r.frames.size()) - 1))];
+        enter_placement({f.rod.x, f.rod.y, f.rod.theta, f.robots[0].theta, f.robots[1].theta});
+        right_tab_ = 1;
+        message_ = "edit the placement, then Run the policy from here";
+      } else {
+        BranchRequest b{r.id, replay_step_, std::nullopt};
+        session_.command([b](PendingCommands& c) { c.branch = b; });
+        replay_.reset();
+      }
+    }
+    ImGui::EndDisabled();
+    tooltip("Runs the policy on from this step; the branch is drawn beside the original, with both Q-curves");
+    remember("branch");
+  }
+}
+
+void App::draw_model_tab(const Snapshot& s) {
+  ImGui::TextWrapped("policy: %s%s", s.has_policy ? s.model_source.c_str() : "none",
+                     s.model_is_run ? " (the model of the run just trained)" : "");
+  const float w = -ImGui::GetFontSize() * 5;
+  ImGui::SetNextItemWidth(w);
+  bool enter = ImGui::InputText("##model", model_path_, sizeof model_path_, kEnter);
+  ImGui::SameLine();
+  if (ImGui::Button("Load") || enter) {
+    const std::string p = model_path_;
+    session_.command([p](PendingCommands& c) { c.load_model = p; });
+  }
+  tooltip("A model directory, or a run directory (its final/)");
+  remember("load");
+  ImGui::SetNextItemWidth(w);
+  enter = ImGui::InputText("##save", save_path_, sizeof save_path_, kEnter);
+  ImGui::SameLine();
+  if (ImGui::Button("Save") || enter) save_model();
+  tooltip("Saves the current model (Ctrl+S)");
+  remember("save");
+  ImGui::Separator();
+  ImGui::TextUnformatted("model versions of a run (its checkpoints):");
+  ImGui::SetNextItemWidth(w);
+  enter = ImGui::InputText("##versions", versions_path_, sizeof versions_path_, kEnter);
+  ImGui::SameLine();
+  if (ImGui::Button("Open") || enter) {
+    const std::string p = versions_path_;
+    session_.command([p](PendingCommands& c) { c.open_versions = p; });
+    chosen_versions_.clear();
+    plot_tab_ = 2;
+  }
+  tooltip("A run directory: its checkpoints/step_<N>/, best/ and final/ value the replayed episode");
+  if (!s.versions.empty()) {
+    ImGui::TextDisabled("%s", s.versions_run.c_str());
+    for (size_t i = 0; i < s.versions.size(); ++i) {
+      bool on = std::find(chosen_versions_.begin(), chosen_versions_.end(), int(i)) != chosen_versions_.end();
+      const std::string l = s.versions[i].name + " (" + fmt("%.2f", double(s.versions[i].interactions) / 1e6) + " M)";
+      if (ImGui::Checkbox(l.c_str(), &on)) {
+        if (on) chosen_versions_.push_back(int(i));
+        else chosen_versions_.erase(std::remove(chosen_versions_.begin(), chosen_versions_.end(), int(i)), chosen_versions_.end());
+        std::sort(chosen_versions_.begin(), chosen_versions_.end());
+        versions_for_ = 0;
+        plot_tab_ = 2;
+      }
+    }
+    if (!replay_) ImGui::TextDisabled("replay an episode to see its Q-curves by version");
+  }
+}
+
+void App::draw_runs_tab() {
+  ImGui::TextWrapped("Overlay the training curves of runs: a run directory, or a sweep directory (one curve per config, "
+                     "median and quartiles of its seeds).");
+  ImGui::SetNextItemWidth(-ImGui::GetFontSize() * 4);
+  const bool enter = ImGui::InputText("##runs", runs_path_, sizeof runs_path_, kEnter);
+  ImGui::SameLine();
+  if (ImGui::Button("Add") || enter) {
+    try {
+      add_runs(runs_path_);
+      plot_tab_ = 1;
+    } catch (const std::exception& e) {
+      message_ = e.what();
+    }
+  }
+  remember("add runs");
+  for (size_t i = 0; i < loaded_.size(); ++i) {
+    ImGui::PushID(int(i));
+    if (ImGui::SmallButton("remove")) {
+      loaded_.erase(loaded_.begin() + long(i));
+      ImGui::PopID();
+      break;
+    }
+    ImGui::SameLine();
+    ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(loaded_[i].color), "%s (%zu run%s)", loaded_[i].name.c_str(),
+                       loaded_[i].runs.size(), loaded_[i].runs.size() == 1 ? "" : "s");
+    ImGui::PopID();
+  }
+}
+
+void App::add_runs(const std::string& path) {
+  static const ImU32 palette[] = {IM_COL32(38, 110, 220, 255), IM_COL32(232, 118, 28, 255), IM_COL32(40, 150, 70, 255),
+                                  IM_COL32(150, 60, 170, 255), IM_COL32(200, 40, 60, 255),  IM_COL32(20, 150, 160, 255)};
+  std::error_code ec;
+  if (!fs::is_directory(path, ec)) throw InputError("runs: " + path + " is not a directory");
+  auto colour = [&] { return palette[loaded_.size() % 6]; };
+  if (fs::is_regular_file(fs::path(path) / "progress.csv", ec)) {
+    LoadedRun r{fs::path(path).filename().string(), path, {read_progress((fs::path(path) / "progress.csv").string())}, colour()};
+    loaded_.push_back(std::move(r));
+    message_ = "added the run " + path;
+    return;
+  }
+  if (!fs::is_directory(fs::path(path) / "runs", ec)) throw InputError("runs: " + path + " is neither a run (progress.csv) nor a sweep (runs/)");
+  // A sweep: runs/<config>/<learner>__<seed>/ — one group per config and learner.
+  std::map<std::string, std::vector<std::string>> groups;
+  for (fs::directory_iterator c(fs::path(path) / "runs", ec), end; !ec && c != end; c.increment(ec))
+    for (fs::directory_iterator j(c->path(), ec), e2; !ec && j != e2; j.increment(ec)) {
+      const std::string n = j->path().filename().string();
+      const auto cut = n.rfind("__");
+      if (cut == std::string::npos || !fs::is_regular_file(j->path() / "progress.csv", ec)) continue;
+      groups[c->path().filename().string() + " " + n.substr(0, cut)].push_back(j->path().string());
+    }
+  if (groups.empty()) throw InputError("runs: " + path + "/runs holds no run directories");
+  for (auto& [name, dirs] : groups) {
+    LoadedRun r{name, path, {}, colour()};
+    std::sort(dirs.begin(), dirs.end());
+    for (const auto& d : dirs) r.runs.push_back(read_progress((fs::path(d) / "progress.csv").string()));
+    loaded_.push_back(std::move(r));
+  }
+  message_ = "added " + std::to_string(groups.size()) + " groups of the sweep " + path;
+}
+
+}  // namespace rodcarry::ui

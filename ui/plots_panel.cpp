@@ -1,0 +1,269 @@
+// The plots panel: on the left the episode on screen (max-Q of both robots,
+// and ΔQ in its own plot beneath, so it is not a flat line beside Q); on the
+// right, in tabs, the training curves, the overlay of loaded runs and the
+// model versions' Q-curves of the replayed episode.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "core/sim/stats.h"
+#include "ui/app.h"
+
+namespace rodcarry::ui {
+
+namespace {
+constexpr ImU32 kDq = IM_COL32(120, 60, 170, 255);
+constexpr ImU32 kGreen = IM_COL32(40, 150, 70, 255);
+constexpr ImU32 kGrey = IM_COL32(120, 120, 120, 255);
+
+// A History field as at most ~2 points per pixel column: each column's min
+// and max (or its mean when smoothing), so the cost is the same at episode
+// 10 and 500,000.
+Series history_series(const History& h, HistoryField f, float width_px, bool by_interactions, int smooth) {
+  Series s;
+  const size_t n = h.size();
+  if (n == 0) return s;
+  const size_t cols = size_t(std::max(16.f, width_px));
+  if (n <= 2 * cols) {
+    for (size_t i = 0; i < n; ++i) {
+      s.x.push_back(by_interactions ? float(h[i].step) : float(i + 1));
+      s.y.push_back(history_value(h[i], f));
+    }
+  } else {
+    const size_t per = (n + cols - 1) / cols;
+    for (size_t i0 = 0; i0 < n; i0 += per) {
+      const size_t i1 = std::min(n, i0 + per);
+      const History::Range r = h.range(f, i0, i1);
+      const float x = by_interactions ? float(h[(i0 + i1) / 2].step) : float((i0 + i1) / 2 + 1);
+      if (r.count == 0) {
+        s.x.push_back(x), s.y.push_back(NAN);
+      } else if (smooth > 1) {
+        s.x.push_back(x), s.y.push_back(float(r.sum / double(r.count)));
+      } else {
+        s.x.push_back(x), s.y.push_back(r.min);
+        s.x.push_back(x), s.y.push_back(r.max);
+      }
+    }
+  }
+  if (smooth > 1) s.y = smoothed(s.y, n <= 2 * cols ? smooth : std::max(2, smooth * int(cols) / int(n) + 1));
+  return s;
+}
+
+const ImU32 kRunColours[] = {IM_COL32(38, 110, 220, 255), IM_COL32(232, 118, 28, 255), IM_COL32(40, 150, 70, 255),
+                             IM_COL32(150, 60, 170, 255), IM_COL32(200, 40, 60, 255),  IM_COL32(20, 150, 160, 255)};
+}  // namespace
+
+void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  const ImVec2 mouse = ImGui::GetIO().MousePos;
+  int step = 0;
+  const EpisodeRecord* ep = placing_ ? nullptr : shown(s, step);
+  // The branch's original, if any, pale beneath.
+  const EpisodeRecord* original = nullptr;
+  if (ep && ep->branch_of)
+    for (const auto& r : s.recorded)
+      if (r->id == ep->branch_of) original = r.get();
+  std::vector<Series> q;
+  Series q1, q2;
+  q1.label = "robot 1 max Q", q1.color = colors::kRobot1;
+  q2.label = "robot 2 max Q", q2.color = colors::kRobot2;
+  Series d, run;
+  d.label = "|Q1 − Q2| per step", d.color = colors::with_alpha(kDq, 110), d.width = 1.2f;
+  run.label = "running ΔQ", run.color = kDq;
+  if (original) {
+    Series o1, o2;
+    o1.label = "original, robot 1", o1.color = colors::with_alpha(colors::kRobot1, 90), o1.dashed = true;
+    o2.label = "original, robot 2", o2.color = colors::with_alpha(colors::kRobot2, 90), o2.dashed = true;
+    for (const auto& m : original->max_q) o1.y.push_back(m[0]), o2.y.push_back(m[1]);
+    q.push_back(o1), q.push_back(o2);
+  }
+  if (ep) {
+    DeltaQ acc;
+    for (const auto& m : ep->max_q) {
+      q1.y.push_back(m[0]);
+      q2.y.push_back(m[1]);
+      acc.add(m[0], m[1]);
+      d.y.push_back(std::abs(m[0] - m[1]));
+      run.y.push_back(float(acc.mean()));
+    }
+  }
+  q.push_back(q1);
+  if (!(ep && ep->controllers == 1)) q.push_back(q2);
+  const float gap = 4, h = max.y - min.y, qh = std::floor(0.58f * h);
+  const ImVec2 a(min.x, min.y), b(max.x, min.y + qh), c(min.x, min.y + qh + gap);
+  PlotOptions opt;
+  opt.title = replay_ ? "Q along the replayed episode (paper scale)" : "Q along the current episode (paper scale)";
+  const size_t n = q1.y.size();
+  opt.hover = plot_hover_index(a, b, q, opt, n, mouse);
+  if (opt.hover < 0 && replay_) opt.hover = std::min(step, int(n) - 1);
+  episode_plot_ = draw_plot(dl, a, b, q, opt);
+  // Steps where a hand pulled a body: shaded.
+  if (ep && !ep->perturbed.empty() && n > 1) {
+    const ImVec2 pa = episode_plot_.area_min, pb = episode_plot_.area_max;
+    for (size_t k = 0; k < ep->perturbed.size() && k < n; ++k)
+      if (ep->perturbed[k]) {
+        const float x = pa.x + float(k) / float(n - 1) * (pb.x - pa.x);
+        dl->AddRectFilled(ImVec2(x - 1, pa.y + 1), ImVec2(x + 1, pb.y - 1), IM_COL32(200, 30, 120, 60));
+      }
+  }
+  PlotOptions dopt;
+  dopt.title = ep && ep->controllers == 1 ? "ΔQ: not defined for the centralized controller"
+                                          : "ΔQ: running mean (dark), |Q1 − Q2| per step (pale)";
+  dopt.x_label = "step";
+  dopt.legend = false;
+  dopt.hover = opt.hover;
+  std::vector<Series> dq;
+  if (!(ep && ep->controllers == 1)) dq = {d, run};
+  dq_plot_ = draw_plot(dl, c, max, dq, dopt);
+}
+
+void App::draw_training_curves(const Snapshot& s, ImVec2 min, ImVec2 max) {
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  struct Curve {
+    const char* name;
+    HistoryField field;
+    ImU32 color;
+    bool unit;
+  };
+  static const Curve curves[] = {{"averaged total reward R_m", HistoryField::AvgReturn, colors::kRobot1, false},
+                                 {"success rate, last 100 episodes", HistoryField::Success100, kGreen, true},
+                                 {"ΔQ per training episode", HistoryField::DeltaQ, kDq, false},
+                                 {"TD loss", HistoryField::Loss, colors::kRobot2, false},
+                                 {"exploration ε", HistoryField::Epsilon, kGrey, true}};
+  const Curve& cv = curves[std::clamp(curve_, 0, 4)];
+  Series ser = history_series(s.history, cv.field, max.x - min.x, x_interactions_, smooth_);
+  ser.label = "";
+  ser.color = cv.color;
+  PlotOptions o;
+  o.title = std::string(cv.name) + (smooth_ > 1 ? " (smoothed)" : "");
+  o.x_label = x_interactions_ ? "interactions" : "episode";
+  o.fixed_y = cv.unit;
+  o.legend = false;
+  if (s.history.empty()) o.title += ": no training run yet";
+  draw_plot(dl, min, max, {ser}, o);
+}
+
+void App::draw_runs_plot(ImVec2 min, ImVec2 max) {
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  std::vector<Series> series;
+  for (const auto& run : loaded_) {
+    // One line per run; a group of runs (a sweep's config): median and the
+    // interquartile band over a common grid.
+    int64_t longest = 0;
+    size_t most = 0;
+    for (const auto& r : run.runs)
+      if (!r.empty()) longest = std::max(longest, r.back().step), most = std::max(most, r.size());
+    if (longest == 0) continue;
+    const int points = 120;
+    Series m;
+    m.label = run.name;
+    m.color = run.color;
+    std::vector<std::vector<float>> success;
+    for (const auto& r : run.runs) success.push_back(windowed_success(r));
+    for (int k = 1; k <= points; ++k) {
+      const double frac = double(k) / points;
+      std::vector<float> v;
+      for (size_t r = 0; r < run.runs.size(); ++r) {
+        const auto& rows = run.runs[r];
+        if (rows.empty()) continue;
+        size_t i;
+        if (x_interactions_) {
+          const int64_t at = int64_t(frac * double(longest));
+          auto it = std::upper_bound(rows.begin(), rows.end(), at, [](int64_t x, const EpisodeRow& e) { return x < e.step; });
+          if (it == rows.begin()) continue;
+          i = size_t(it - rows.begin()) - 1;
+        } else {
+          i = size_t(frac * double(most)) - 1;
+          if (i >= rows.size()) continue;
+        }
+        v.push_back(success[r][i]);
+      }
+      if (v.empty()) continue;
+      std::sort(v.begin(), v.end());
+      auto q = [&](double p) {
+        const double pos = p * double(v.size() - 1);
+        const size_t i = size_t(pos);
+        return float(i + 1 < v.size() ? v[i] + (pos - double(i)) * (v[i + 1] - v[i]) : v[i]);
+      };
+      m.x.push_back(float(x_interactions_ ? frac * double(longest) : frac * double(most)));
+      m.y.push_back(q(0.5));
+      if (run.runs.size() > 1) m.lo.push_back(q(0.25)), m.hi.push_back(q(0.75));
+    }
+    if (smooth_ > 1) m.y = smoothed(m.y, std::max(2, smooth_ / 10));
+    series.push_back(m);
+  }
+  PlotOptions o;
+  o.title = loaded_.empty() ? "training success of loaded runs: add a run or sweep directory (Runs tab)"
+                            : "training success, last 100 episodes (a group of runs: median, band: quartiles)";
+  o.x_label = x_interactions_ ? "interactions" : "episode";
+  o.fixed_y = true;
+  draw_plot(dl, min, max, series, o);
+}
+
+void App::draw_versions_plot(const Snapshot& s, ImVec2 min, ImVec2 max) {
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  std::vector<Series> series;
+  const VersionCurves* vc = s.version_curves && replay_ && s.version_curves->record == replay_->id ? s.version_curves.get() : nullptr;
+  if (vc)
+    for (size_t k = 0; k < vc->versions.size(); ++k) {
+      const ModelVersion& v = s.versions[size_t(vc->versions[k])];
+      const int shade = 80 + int(175 * (k + 1) / vc->versions.size());
+      Series r1, r2;
+      char label[128];
+      std::snprintf(label, sizeof label, "%s: robot 1 (ΔQ %.2f)", v.name.c_str(), vc->delta_q[k]);
+      r1.label = label;
+      r1.color = colors::with_alpha(colors::kRobot1, shade);
+      r2.label = v.name + ": robot 2";
+      r2.color = colors::with_alpha(colors::kRobot2, shade);
+      r1.dashed = r2.dashed = k % 2 == 1;
+      for (const auto& m : vc->max_q[k]) r1.y.push_back(m[0]), r2.y.push_back(m[1]);
+      series.push_back(r1), series.push_back(r2);
+    }
+  PlotOptions o;
+  o.title = vc ? "max-Q along the replayed episode under each model version"
+               : s.versions.empty() ? "model versions: open a run's checkpoints in the Model tab"
+                                    : "model versions: choose versions (Model tab) and replay an episode";
+  o.x_label = "step";
+  draw_plot(dl, min, max, series, o);
+}
+
+void App::draw_plots(const Snapshot& s) {
+  const ImVec2 min = ImGui::GetCursorScreenPos();
+  const ImVec2 avail = ImGui::GetContentRegionAvail();
+  const float left_w = std::floor(0.44f * avail.x), gap = 6;
+  draw_episode_plots(s, min, ImVec2(min.x + left_w, min.y + avail.y));
+  // The right part: tabs, a row of options, then the plot.
+  ImGui::SetCursorScreenPos(ImVec2(min.x + left_w + gap, min.y));
+  ImGui::BeginGroup();
+  const char* tabs[] = {"Training curves", "Runs", "Model versions"};
+  for (int i = 0; i < 3; ++i) {
+    if (i) ImGui::SameLine();
+    if (ImGui::RadioButton(tabs[i], plot_tab_ == i)) plot_tab_ = i;
+    remember(std::string("plot tab ") + tabs[i]);
+  }
+  if (plot_tab_ == 0) {
+    const char* names[] = {"curve: R_m", "curve: success", "curve: ΔQ", "curve: TD loss", "curve: ε"};
+    ImGui::SetNextItemWidth(ImGui::GetFontSize() * 8);
+    ImGui::Combo("##curve", &curve_, names, 5);
+    remember("curve");
+    ImGui::SameLine();
+  }
+  ImGui::SetNextItemWidth(ImGui::GetFontSize() * 8.5f);
+  int x_axis = x_interactions_ ? 0 : 1;
+  const char* axes[] = {"x: interactions", "x: episodes"};
+  if (ImGui::Combo("##xaxis", &x_axis, axes, 2)) x_interactions_ = x_axis == 0;
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(ImGui::GetFontSize() * 7);
+  ImGui::SliderInt("smoothing", &smooth_, 0, 200, smooth_ > 1 ? "%d episodes" : "off");
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("A centred moving average over this many episodes (training curves and runs)");
+  ImGui::EndGroup();
+  const ImVec2 top(min.x + left_w + gap, ImGui::GetItemRectMax().y + 4);
+  const ImVec2 end(min.x + avail.x, min.y + avail.y);
+  if (plot_tab_ == 0) draw_training_curves(s, top, end);
+  else if (plot_tab_ == 1) draw_runs_plot(top, end);
+  else draw_versions_plot(s, top, end);
+  ImGui::SetCursorScreenPos(min);
+  ImGui::Dummy(avail);
+}
+
+}  // namespace rodcarry::ui

@@ -1,0 +1,239 @@
+// The scene panel: a toolbar (overlay, fit, record, screenshot, UI scale),
+// the room with the episode on screen, placement by mouse, pushing a body of
+// the running episode, zoom and pan, the value map and its colour scale.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "ui/app.h"
+#include "ui/value_map_view.h"
+#include "ui/fonts.h"
+#include "ui/video.h"
+
+namespace rodcarry::ui {
+
+namespace {
+constexpr ImU32 kGreen = IM_COL32(40, 150, 70, 255);
+constexpr ImU32 kGrey = IM_COL32(120, 120, 120, 255);
+constexpr ImU32 kHand = IM_COL32(200, 30, 120, 255);
+
+// The part of the assembly at world point p for a frame (robots first).
+int part_at(const TaskConfig& task, const Frame& f, Vec2 p) {
+  for (int i = 0; i < 2; ++i)
+    if (std::hypot(p.x - f.robots[size_t(i)].x, p.y - f.robots[size_t(i)].y) <= task.robot_radius) return i;
+  const Pose2& r = f.rod;
+  const double c = std::cos(r.theta), s = std::sin(r.theta);
+  const double along = (p.x - r.x) * c + (p.y - r.y) * s, across = -(p.x - r.x) * s + (p.y - r.y) * c;
+  if (std::abs(along) <= 0.5 * task.rod_length && std::abs(across) <= 0.15) return 2;
+  return -1;
+}
+Pose2 pose_of(const Frame& f, int part) { return part == 2 ? f.rod : f.robots[size_t(part)]; }
+}  // namespace
+
+void App::draw_toolbar(const Snapshot& s) {
+  (void)s;
+  const float w_combo = ImGui::GetFontSize() * 9;
+  ImGui::SetNextItemWidth(w_combo);
+  const char* kinds[] = {"no overlay", "max-Q robot 1", "max-Q robot 2", "ΔQ", "greedy actions"};
+  int kind = int(overlay_);
+  if (ImGui::Combo("##overlay", &kind, kinds, 5)) overlay_ = MapKind(kind);
+  remember("overlay");
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("Value map under the scene: the policy's values for every rod-centre position, at the\n"
+                      "rod angle and headings on screen (or of the placement), with its colour scale.");
+  ImGui::SameLine();
+  if (ImGui::Button("Fit view")) zoom_ = 1.f, pan_ = ImVec2(0, 0);
+  remember("fit");
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("Back to the whole room (F)");
+  ImGui::SameLine();
+  if (!video_) {
+    if (ImGui::Button("Record")) start_recording();
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("Record the window as an MP4 (H.264, through ffmpeg): a frame whenever the scene moves on");
+  } else {
+    ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.85f, 0.2f, 0.25f, 1));
+    if (ImGui::Button("Stop rec.")) stop_recording();
+    ImGui::PopStyleColor();
+  }
+  remember("record");
+  ImGui::SameLine();
+  if (ImGui::Button("Screenshot")) screenshot_pending_ = true;
+  remember("screenshot");
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("Write this window as a PNG in the current directory");
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(ImGui::GetFontSize() * 5);
+  char label[16];
+  std::snprintf(label, sizeof label, "%.0f %%", 100 * kUiScales[ui_scale_]);
+  if (ImGui::BeginCombo("##scale", label)) {
+    for (int i = 0; i < kUiScaleCount; ++i) {
+      std::snprintf(label, sizeof label, "%.0f %%", 100 * kUiScales[i]);
+      if (ImGui::Selectable(label, i == ui_scale_)) ui_scale_ = i;
+    }
+    ImGui::EndCombo();
+  }
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("UI scale");
+  remember("scale");
+}
+
+void App::scene_input(const Snapshot& s, const ImVec2& min, const ImVec2& max) {
+  const ImGuiIO& io = ImGui::GetIO();
+  ImGui::SetCursorScreenPos(min);
+  ImGui::InvisibleButton("scene_canvas", ImVec2(max.x - min.x, max.y - min.y),
+                         ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
+                             ImGuiButtonFlags_MouseButtonMiddle);
+  const bool hovered = ImGui::IsItemHovered();
+  const Vec2 mouse{scene_tf_.to_world_x(io.MousePos.x), scene_tf_.to_world_y(io.MousePos.y)};
+  const Part under = placing_ ? hit_test(config_.task, place_, mouse) : Part::None;
+  bool on_body = false;
+  if (placing_) {
+    if (hovered && ImGui::IsMouseClicked(ImGuiMouseButton_Left) && under != Part::None) {
+      dragging_ = under;
+      drag_from_ = mouse;
+      drag_start_ = place_;
+    }
+    if (dragging_ != Part::None) {
+      if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+        // From the pose at the press, so the grabbed point follows the mouse exactly.
+        place_ = drag(config_.task, drag_start_, dragging_, drag_from_, mouse);
+      } else {
+        dragging_ = Part::None;
+      }
+    }
+    on_body = dragging_ != Part::None;
+    // The wheel over a part rotates it (5° a notch, 1° with Shift).
+    if (hovered && io.MouseWheel != 0 && under != Part::None) {
+      place_ = rotate(place_, under, io.MouseWheel * (io.KeyShift ? 1.0 : 5.0) * kPi / 180);
+      return;
+    }
+  } else if (!replay_ && (s.activity == Activity::Watching || s.activity == Activity::Training) && !s.live.frames.empty()) {
+    // A hand on the running episode: press on a body, drag, release.
+    const Frame& f = s.live.frames.back();
+    if (hovered && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
+      const int part = part_at(config_.task, f, mouse);
+      if (part >= 0) {
+        const Pose2 p = pose_of(f, part);
+        const double c = std::cos(p.theta), sn = std::sin(p.theta);
+        push_anchor_ = {(mouse.x - p.x) * c + (mouse.y - p.y) * sn, -(mouse.x - p.x) * sn + (mouse.y - p.y) * c};
+        pushing_ = part;
+      }
+    }
+    if (pushing_ >= 0) {
+      if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+        push_target_ = mouse;
+        Push p;
+        p.part = pushing_;
+        p.anchor = push_anchor_;
+        p.target = push_target_;
+        session_.command([p](PendingCommands& c) { c.push = p; });
+        on_body = true;
+      } else {
+        pushing_ = -1;
+        session_.command([](PendingCommands& c) { c.release = true; });
+      }
+    }
+  }
+  if (pushing_ >= 0 && (placing_ || replay_)) {  // the mode changed under the hand
+    pushing_ = -1;
+    session_.command([](PendingCommands& c) { c.release = true; });
+  }
+  if (hovered && io.MouseWheel != 0) {
+    // Zoom about the mouse.
+    const float f = std::pow(1.15f, io.MouseWheel);
+    const float old = zoom_;
+    zoom_ = std::clamp(zoom_ * f, 0.3f, 8.f);
+    const ImVec2 c((min.x + max.x) * 0.5f + pan_.x, (min.y + max.y) * 0.5f + pan_.y);
+    const float k = zoom_ / old;
+    pan_.x += (io.MousePos.x - c.x) * (1 - k);
+    pan_.y += (io.MousePos.y - c.y) * (1 - k);
+  }
+  if (ImGui::IsItemActive() &&
+      (ImGui::IsMouseDragging(ImGuiMouseButton_Right) || ImGui::IsMouseDragging(ImGuiMouseButton_Middle) ||
+       (!on_body && ImGui::IsMouseDragging(ImGuiMouseButton_Left)))) {
+    pan_.x += io.MouseDelta.x;
+    pan_.y += io.MouseDelta.y;
+  }
+}
+
+void App::draw_value_map(ImDrawList* dl, const Snapshot& s, const ImVec2& min, const ImVec2& max) {
+  (void)min;
+  if (overlay_ == MapKind::None || !s.value_map) return;
+  ui::draw_value_map(dl, scene_tf_, *s.value_map, ImVec2(max.x - 10, min.y + 8));
+}
+
+void App::draw_scene(const Snapshot& s) {
+  const ImVec2 min = ImGui::GetCursorScreenPos();
+  const ImVec2 avail = ImGui::GetContentRegionAvail();
+  const ImVec2 max(min.x + avail.x, min.y + avail.y);
+  SceneTransform tf = fit_scene(config_.task, min, max);
+  // Zoom and pan about the view's centre.
+  const ImVec2 mid((min.x + max.x) * 0.5f, (min.y + max.y) * 0.5f);
+  tf.centre = ImVec2(mid.x + (tf.centre.x - mid.x) * zoom_ + pan_.x, mid.y + (tf.centre.y - mid.y) * zoom_ + pan_.y);
+  tf.scale *= zoom_;
+  scene_tf_ = tf;
+  scene_input(s, min, max);
+  scene_tf_ = tf;
+
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  dl->PushClipRect(min, max, true);
+  dl->AddRectFilled(min, max, colors::kBackground);
+  draw_room(dl, tf, config_.task);
+  draw_value_map(dl, s, min, max);
+  std::string caption;
+  ImU32 caption_colour = colors::kText;
+  if (placing_) {
+    const auto problem = placement_problem(config_.task, place_);
+    const auto c = robot_centres(config_.task, place_.x, place_.y, place_.phi);
+    const Part bad = problem ? Part(problem->part) : Part::None;
+    draw_rod(dl, tf, config_.task, Pose2{place_.x, place_.y, place_.phi}, bad == Part::Rod ? colors::kInvalid : colors::kRod, 4.f);
+    draw_robot(dl, tf, config_.task, Pose2{c[0].x, c[0].y, place_.theta1}, bad == Part::Robot1 ? colors::kInvalid : colors::kRobot1);
+    draw_robot(dl, tf, config_.task, Pose2{c[1].x, c[1].y, place_.theta2}, bad == Part::Robot2 ? colors::kInvalid : colors::kRobot2);
+    if (bad == Part::Robot1 || bad == Part::Robot2) {
+      const Vec2 p = c[size_t(bad == Part::Robot1 ? 0 : 1)];
+      dl->AddCircle(tf.to_screen(p.x, p.y), float(config_.task.robot_radius) * tf.scale + 5, colors::kInvalid, 32, 3.f);
+    }
+    caption = problem ? "invalid start: " + problem->message : "valid start: drag a robot or the rod, wheel to rotate";
+    caption_colour = problem ? colors::kInvalid : kGreen;
+  } else {
+    int step = 0;
+    const EpisodeRecord* ep = shown(s, step);
+    if (replay_ && ep) {
+      // A branch is drawn beside the episode it was branched from.
+      if (ep->branch_of)
+        for (const auto& r : s.recorded)
+          if (r->id == ep->branch_of) draw_episode_ghost(dl, tf, config_.task, r->frames);
+      draw_episode(dl, tf, config_.task, ep->frames, 10);
+      for (size_t k = 0; k < ep->perturbed.size() && k + 1 < ep->frames.size(); ++k)
+        if (ep->perturbed[k])
+          for (int r = 0; r < 2; ++r) {
+            const Pose2& p = ep->frames[k + 1].robots[size_t(r)];
+            dl->AddCircleFilled(tf.to_screen(p.x, p.y), 2.5f, kHand);
+          }
+      if (step >= 0 && step < int(ep->frames.size())) {
+        const Frame& f = ep->frames[size_t(step)];
+        draw_rod(dl, tf, config_.task, f.rod, colors::kRod, 4.f);
+        draw_robot(dl, tf, config_.task, f.robots[0], colors::kRobot1);
+        draw_robot(dl, tf, config_.task, f.robots[1], colors::kRobot2);
+      }
+      caption = "replay #" + std::to_string(ep->id) + ": " + ep->source + ", " + outcome_name(ep->outcome) + " in " +
+                std::to_string(ep->steps) + " steps · step " + std::to_string(step);
+    } else if (ep && !ep->frames.empty()) {
+      if (s.activity == Activity::Paused && ep->outcome != Outcome::Running) draw_episode(dl, tf, config_.task, ep->frames, 10);
+      else draw_live(dl, tf, config_.task, ep->frames, 200);
+      if (pushing_ >= 0) {  // the hand: from the grabbed point to the mouse
+        const Pose2 p = pose_of(ep->frames.back(), pushing_);
+        const double c = std::cos(p.theta), sn = std::sin(p.theta);
+        const Vec2 g{p.x + c * push_anchor_.x - sn * push_anchor_.y, p.y + sn * push_anchor_.x + c * push_anchor_.y};
+        dl->AddLine(tf.to_screen(g.x, g.y), tf.to_screen(push_target_.x, push_target_.y), kHand, 2.5f);
+        dl->AddCircleFilled(tf.to_screen(push_target_.x, push_target_.y), 5.f, kHand);
+      }
+      caption = std::string(activity_name(s.activity)) + (s.algo ? std::string(" · ") + name_of(*s.algo) : "") + " · step " +
+                std::to_string(ep->frames.size() - 1) + "   (drag a robot or the rod to push it)";
+    } else {
+      caption = "no policy: load a model or start training";
+    }
+  }
+  dl->AddText(ImVec2(min.x + 8, max.y - ImGui::GetTextLineHeight() - 6), caption_colour, caption.c_str());
+  dl->PopClipRect();
+}
+
+}  // namespace rodcarry::ui
