@@ -2,10 +2,14 @@
 // rotate the robots in placement mode, and the pixels show the result.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <thread>
 
 #include "core/sim/presets.h"
 #include "core/learn/session.h"
+#include "core/sim/stats.h"
 #include "ui/app.h"
 #include "ui/offscreen.h"
 
@@ -84,4 +88,126 @@ TEST(App, MouseDragsRobotOneAndTheRodInPlacementMode) {
   const InitialCondition before = ic;
   h.frame_at({ic.x - 0.5 * std::cos(ic.phi), ic.y - 0.5 * std::sin(ic.phi)}, false, 2.f);
   EXPECT_NEAR(wrap_angle(h.app->placement().phi - before.phi), 10 * kPi / 180, 1e-6);
+}
+
+namespace {
+// The app with its session running, and clicks on named widgets.
+struct Live {
+  Config config;
+  Session session;
+  ui::OffscreenRenderer renderer{1280, 800};
+  std::unique_ptr<ui::App> app;
+  explicit Live(Config c = Config{}, SessionOptions o = SessionOptions{}) : config(c), session(c, o) {
+    session.load_model(std::string(RODCARRY_SOURCE_DIR) + "/assets/models/homogeneous");
+    session.start();
+    app = std::make_unique<ui::App>(session, config, ui::AppOptions{});
+    frame(ImVec2(-10, -10), false);
+  }
+  ~Live() { session.stop(); }
+  const std::vector<uint8_t>& frame(ImVec2 mouse, bool down) {
+    ImGuiIO& io = renderer.io();
+    io.MousePos = mouse;
+    io.MouseDown[0] = down;
+    io.MouseWheel = 0;
+    return renderer.render([&] { app->frame(); });
+  }
+  void click(const std::string& widget) {
+    const auto& r = app->widget_rects().at(widget);
+    const ImVec2 c(0.5f * (r.min.x + r.max.x), 0.5f * (r.min.y + r.max.y));
+    frame(c, false);
+    frame(c, true);
+    frame(c, false);
+  }
+  template <class P>
+  bool wait(P pred, double seconds) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < end) {
+      frame(ImVec2(-10, -10), false);
+      if (pred(*session.snapshot())) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return false;
+  }
+};
+}  // namespace
+
+TEST(App, ClickingACaseButtonMovesNoWidgetBelowIt) {
+  Live h;
+  h.click("tab Placement");
+  const auto before = h.app->widget_rects();
+  ASSERT_TRUE(before.count("case 3"));
+  const float below = before.at("case 3").max.y;
+  h.click("case 3");
+  EXPECT_TRUE(h.app->placing());
+  h.frame(ImVec2(-10, -10), false);
+  const auto after = h.app->widget_rects();
+  int checked = 0;
+  for (const auto& [name, r] : before) {
+    if (r.min.y < below) continue;
+    ASSERT_TRUE(after.count(name)) << name << " is gone";
+    EXPECT_EQ(after.at(name).min.x, r.min.x) << name;
+    EXPECT_EQ(after.at(name).min.y, r.min.y) << name;
+    ++checked;
+  }
+  EXPECT_GE(checked, 3);
+  // Nor did anything above move.
+  EXPECT_EQ(after.at("sliders").min.y, before.at("sliders").min.y);
+}
+
+TEST(App, AReplaySlotKeepsItsEpisodeWhileTrainingRuns) {
+  Config c;
+  c.train.num_envs = 4;
+  c.train.demo_envs = 0;
+  c.train.batch = 32;
+  c.train.learning_starts = 200;
+  c.train.replay_size = 20000;
+  c.train.select_every = 0;
+  c.task.horizon = 60;  // many short episodes
+  SessionOptions o;
+  o.run_dir = (std::filesystem::temp_directory_path() / "rodcarry_app_replay").string();
+  std::filesystem::remove_all(o.run_dir);
+  Live h(c, o);
+  h.session.command([](PendingCommands& p) { p.start_training = Algo::Homogeneous; });
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.recorded.size() >= 3; }, 30));
+  const auto first = h.session.snapshot()->recorded.front();
+  h.app->select_replay(first->id);
+  ASSERT_EQ(h.app->replayed_record(), first->id);
+  const int64_t episode = first->training_episode;
+  const size_t frames = first->frames.size();
+  EXPECT_GT(episode, 0);
+  // Training goes on and the list turns over (8 kept): the slot still shows that episode.
+  const uint64_t newest = h.session.snapshot()->recorded.back()->id;
+  ASSERT_TRUE(h.wait([&](const Snapshot& s) { return s.recorded.front()->id > newest; }, 60));
+  EXPECT_EQ(h.app->replayed_record(), first->id);
+  ASSERT_NE(h.app->replayed(), nullptr);
+  EXPECT_EQ(h.app->replayed()->training_episode, episode);
+  EXPECT_EQ(h.app->replayed()->frames.size(), frames);
+}
+
+TEST(App, DeltaQHasItsOwnPlotAndSpansItsHeight) {
+  // Running ΔQ (about 5) beside Q (about 300) was a flat line at zero: it has
+  // its own plot and axis now.
+  Live h;
+  h.session.command([](PendingCommands& p) { p.speed = 0; });
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return !s.recorded.empty(); }, 60));
+  const auto rec = h.session.snapshot()->recorded.front();
+  double lo = 1e9, hi = -1e9;
+  DeltaQ acc;
+  for (const auto& q : rec->max_q) {
+    acc.add(q[0], q[1]);
+    lo = std::min(lo, acc.mean()), hi = std::max(hi, acc.mean());
+  }
+  ASSERT_GT(hi - lo, 0.5) << "the episode's ΔQ should vary for this test";
+  h.app->select_replay(rec->id);
+  const auto& img = h.frame(ImVec2(-10, -10), false);
+  const ui::PlotLayout& d = h.app->delta_q_plot();
+  const ImU32 dq = IM_COL32(120, 60, 170, 255);
+  int top = 100000, bottom = -1;
+  for (int y = int(d.area_min.y) + 1; y < int(d.area_max.y); ++y)
+    for (int x = int(d.area_min.x) + 1; x < int(d.area_max.x); ++x) {
+      const ImU32 p = pixel(img, ImVec2(float(x), float(y)));
+      if (near_colour(p, dq, 30)) top = std::min(top, y), bottom = std::max(bottom, y);
+    }
+  ASSERT_GE(bottom, 0) << "no ΔQ curve drawn";
+  EXPECT_GE(float(bottom - top), 0.3f * (d.area_max.y - d.area_min.y));
 }

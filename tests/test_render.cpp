@@ -78,3 +78,150 @@ TEST(Plot, NiceTicks) {
   t = ui::nice_ticks(-0.13, 0.41, 4);
   EXPECT_DOUBLE_EQ(t[1] - t[0], 0.1);
 }
+
+#include "core/learn/model_policy.h"
+#include "core/learn/value_map.h"
+#include "core/sim/evaluator.h"
+#include "core/sim/presets.h"
+#include "ui/value_map_view.h"
+
+namespace {
+std::string shipped(const std::string& algo) { return std::string(RODCARRY_SOURCE_DIR) + "/assets/models/" + algo; }
+bool close_to(ImU32 a, ImU32 b, int tol) {
+  for (int s : {0, 8, 16})
+    if (std::abs(int((a >> s) & 0xFF) - int((b >> s) & 0xFF)) > tol) return false;
+  return true;
+}
+}  // namespace
+
+TEST(Render, QCurvesOfASuccessfulEpisodeAreVisibleToTheirEnd) {
+  // The legend sits outside the data area: in the last 10 % of the Q plot
+  // both robots' curves are drawn in their colours (Q rises to about +400
+  // there, where a legend inside the plot used to hide them).
+  TaskConfig t;
+  ModelPolicy policy(load_model(shipped("homogeneous")), t);
+  const auto cases = load_presets(std::string(RODCARRY_SOURCE_DIR) + "/assets/presets/cases.toml", t);
+  EvalOptions opt;
+  opt.trials = 1;
+  opt.threads = 1;
+  opt.starts = {cases[2].start};
+  opt.keep_trajectories = true;
+  const TrialResult trial = evaluate(t, policy, opt).per_trial[0];
+  ASSERT_EQ(trial.outcome, Outcome::Success);
+  const int w = 1200, h = 1000;
+  ui::OffscreenRenderer r(w, h);
+  ui::PlotLayout layout;
+  const auto& img = r.render([&] { layout = ui::draw_trajectory_figure(t, trial, "case 3"); });
+  // Where each robot's curve passes in its last 10 %, the pixel is a curve's
+  // colour (its own, or the other robot's where the two curves meet), never
+  // the white of a background drawn over it.
+  const size_t n = trial.q.size(), from = n - n / 10;
+  ASSERT_GT(n, 100u);
+  auto at = [&](size_t i, float v) {
+    const float x = layout.area_min.x + float(double(i) / double(n - 1)) * (layout.area_max.x - layout.area_min.x);
+    const float y = layout.area_max.y - float((v - layout.y_min) / (layout.y_max - layout.y_min)) * (layout.area_max.y - layout.area_min.y);
+    return ImVec2(x, y);
+  };
+  for (int robot = 0; robot < 2; ++robot) {
+    int drawn = 0, total = 0;
+    for (size_t i = from; i < n; ++i) {
+      const ImVec2 c = at(i, trial.q[i][size_t(robot)]);
+      bool curve = false;  // within a pixel of the point (the line is 1.8 px wide, anti-aliased)
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy) {
+          const ImU32 p = pixel(img, w, ImVec2(c.x + float(dx), c.y + float(dy)));
+          curve = curve || close_to(p, ui::colors::kRobot1, 50) || close_to(p, ui::colors::kRobot2, 50);
+        }
+      ++total;
+      drawn += curve;
+    }
+    EXPECT_GE(drawn, int(0.9 * total)) << "robot " << robot + 1 << "'s curve is hidden in the last 10 %";
+  }
+  // And nothing of the plot's text is in the data area.
+  for (const auto& box : layout.texts)
+    EXPECT_FALSE(box.min.x < layout.area_max.x && box.max.x > layout.area_min.x && box.min.y < layout.area_max.y &&
+                 box.max.y > layout.area_min.y)
+        << "'" << box.text << "' is drawn over the data";
+}
+
+TEST(Plot, NoTwoTextsOfAPlotOverlap) {
+  // The plot's own layout knows every text box it draws: title, hover
+  // read-out, legend entries, tick labels of both axes, the x label.
+  ui::OffscreenRenderer r(1400, 900);
+  std::vector<ui::PlotLayout> layouts;
+  r.render([&] {
+    ImDrawList* dl = ImGui::GetBackgroundDrawList();
+    auto series = [](int n, float scale, bool right) {
+      std::vector<ui::Series> s(3);
+      const char* names[] = {"robot 1 max Q with a long legend entry", "robot 2 max Q", "running ΔQ"};
+      for (int k = 0; k < 3; ++k) {
+        s[size_t(k)].label = names[k];
+        s[size_t(k)].color = IM_COL32(40 * k, 100, 200, 255);
+        for (int i = 0; i < n; ++i) s[size_t(k)].y.push_back(scale * std::sin(0.01f * float(i * (k + 1))) + float(k));
+      }
+      if (right) s[2].axis = 1;
+      return s;
+    };
+    const ImVec2 boxes[][2] = {{{0, 0}, {300, 170}}, {{310, 0}, {800, 300}}, {{0, 310}, {1390, 600}}, {{810, 0}, {1390, 300}},
+                               {{0, 610}, {420, 890}}};
+    int k = 0;
+    for (const auto& b : boxes) {
+      ui::PlotOptions o;
+      o.title = "a title that says what the plot shows, long enough to meet the read-out";
+      o.x_label = k % 2 ? "interactions" : "step";
+      o.x_scale = k == 2 ? 16000.f : 1.f;  // x ticks up to millions
+      o.hover = 40;
+      layouts.push_back(ui::draw_plot(dl, b[0], b[1], series(k == 2 ? 900 : 120, k == 3 ? 12000.f : 300.f, k % 2 == 1), o));
+      ++k;
+    }
+  });
+  for (size_t p = 0; p < layouts.size(); ++p) {
+    const auto& t = layouts[p].texts;
+    ASSERT_GT(t.size(), 8u);
+    for (size_t i = 0; i < t.size(); ++i)
+      for (size_t j = i + 1; j < t.size(); ++j) {
+        const bool overlap = t[i].min.x < t[j].max.x && t[j].min.x < t[i].max.x && t[i].min.y < t[j].max.y && t[j].min.y < t[i].max.y;
+        EXPECT_FALSE(overlap) << "plot " << p << ": '" << t[i].text << "' overlaps '" << t[j].text << "'";
+      }
+  }
+}
+
+TEST(Render, ValueMapColoursChangeAcrossTheRoomAndItsLegendShowsTheScale) {
+  TaskConfig t;
+  ModelPolicy policy(load_model(shipped("homogeneous")), t);
+  ValueMapRequest req;
+  req.kind = MapKind::Robot1;
+  req.phi = kPi / 2, req.theta1 = kPi, req.theta2 = kPi;
+  const ValueMap m = compute_value_map(policy, t, req);
+  EXPECT_LT(m.vmin + 50, m.vmax) << "a trained model's values differ across the room";
+  const int w = 1100, h = 1000;
+  ui::OffscreenRenderer r(w, h);
+  ImVec4 legend;
+  ui::SceneTransform tf;
+  const auto& img = r.render([&] {
+    legend = ui::draw_value_map_figure(t, m, 0, 0, "map");
+    tf = ui::fit_scene(t, ImVec2(10, ImGui::GetTextLineHeight() + 14), ImVec2(float(w) - 10, float(h) - 6));
+  });
+  // Sample the floor away from the assembly (at the origin) and the walls.
+  std::vector<ImU32> colours;
+  for (double x : {-3.5, 3.5})
+    for (double y : {-3.5, 0.0, 3.5}) colours.push_back(pixel(img, w, tf.to_screen(x, y)));
+  int distinct = 0;
+  for (size_t i = 0; i < colours.size(); ++i) {
+    bool seen = false;
+    for (size_t j = 0; j < i; ++j) seen = seen || close_to(colours[i], colours[j], 12);
+    distinct += !seen;
+  }
+  EXPECT_GE(distinct, 3) << "the map's colours hardly change";
+  // The legend's colour bar: the top is the high end of the scale, the bottom the low end.
+  const float bar_x = legend.z - 12;
+  const float lh = 17.5f;
+  bool top = false, bottom = false;
+  for (float y = legend.y; y < legend.w; y += 1) {
+    const ImU32 p = pixel(img, w, ImVec2(bar_x, y));
+    top = top || close_to(p, ui::map_colour(1.f, 255), 30);
+    bottom = bottom || close_to(p, ui::map_colour(0.f, 255), 30);
+  }
+  EXPECT_TRUE(top && bottom) << "no colour scale in the legend";
+  (void)lh;
+}

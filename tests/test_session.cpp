@@ -140,3 +140,70 @@ TEST(Session, BadCommandsLeaveItRunning) {
   EXPECT_FALSE(snap->has_policy);
   s.stop();
 }
+
+TEST(Session, AHandPullsARobotAgainstThePolicyTheEpisodeGoesOnAndTheStepsAreMarked) {
+  Session s(small(), SessionOptions{});
+  s.load_model(model_dir());
+  s.start();
+  const auto cases = load_presets(asset_path("presets/cases.toml"), TaskConfig{});
+  s.command([&](PendingCommands& c) {
+    c.speed = 1;  // real time: about 20 steps a second
+    c.run_from = cases[5].start;  // the centre
+  });
+  auto snap = wait_for(s, [](const Snapshot& x) { return x.live.frames.size() > 5; });
+  const Pose2 before = snap->live.frames.back().robots[0];
+  // Pull robot 1 by its centre towards a point 3 m north of it, for about 40 steps.
+  Push p;
+  p.part = 0;
+  p.anchor = {0, 0};
+  p.target = {before.x, before.y + 3.0};
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(2000)) {
+    s.command([&](PendingCommands& c) { c.push = p; });
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  snap = s.snapshot();
+  const Pose2 pulled = snap->live.frames.back().robots[0];
+  s.command([](PendingCommands& c) {
+    c.release = true;
+    c.speed = 0;  // the rest as fast as it goes
+  });
+  EXPECT_GT(pulled.y, before.y + 1.0) << "the hand moved robot 1 north, against the policy heading for the door";
+  // The episode goes on after the hand lets go, and the pulled steps are marked.
+  snap = wait_for(s, [](const Snapshot& x) { return !x.recorded.empty(); }, 120);
+  ASSERT_FALSE(snap->recorded.empty());
+  const EpisodeRecord& r = *snap->recorded.back();
+  int marked = 0;
+  for (auto m : r.perturbed) marked += m;
+  EXPECT_GE(marked, 20);
+  EXPECT_LT(marked, r.steps) << "steps after the release are not marked";
+  EXPECT_EQ(r.perturbed.size(), size_t(r.steps));
+  EXPECT_FALSE(r.tape.pushes.empty());
+  s.stop();
+}
+
+TEST(Session, BranchingAReplayedStepRestoresItsExactState) {
+  Session s(small(), SessionOptions{});
+  s.load_model(model_dir());
+  s.start();
+  const auto cases = load_presets(asset_path("presets/cases.toml"), TaskConfig{});
+  s.command([&](PendingCommands& c) {
+    c.speed = 0;
+    c.run_from = cases[2].start;
+  });
+  auto snap = wait_for(s, [](const Snapshot& x) { return x.activity == Activity::Paused && !x.recorded.empty(); });
+  const auto original = snap->recorded.back();
+  ASSERT_GT(original->steps, 60);
+  s.command([&](PendingCommands& c) { c.branch = BranchRequest{original->id, 50, std::nullopt}; });
+  snap = wait_for(s, [&](const Snapshot& x) { return x.recorded.back()->branch_of == original->id; });
+  const auto branch = snap->recorded.back();
+  EXPECT_EQ(branch->branch_step, 50);
+  // The same greedy policy from the exact state of step 50: the same continuation.
+  ASSERT_EQ(branch->frames.size(), original->frames.size());
+  for (size_t k = 0; k < branch->frames.size(); ++k) {
+    ASSERT_EQ(branch->frames[k].robots[0].x, original->frames[k].robots[0].x) << "step " << k;
+    ASSERT_EQ(branch->frames[k].rod.theta, original->frames[k].rod.theta) << "step " << k;
+  }
+  EXPECT_EQ(branch->outcome, original->outcome);
+  s.stop();
+}

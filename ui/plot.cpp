@@ -242,6 +242,7 @@ PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<S
   const Geometry g = geometry(min, max, series, opt);
   layout.area_min = g.a;
   layout.area_max = g.b;
+  layout.x_min = g.x0, layout.x_max = g.x1, layout.y_min = g.y[0].lo, layout.y_max = g.y[0].hi;
   auto text = [&](ImVec2 p, ImU32 color, const std::string& t) {
     dl->AddText(p, color, t.c_str());
     layout.texts.push_back({p, ImVec2(p.x + text_w(t), p.y + lh), t});

@@ -41,6 +41,7 @@ struct PlotBox {
 };
 struct PlotLayout {
   ImVec2 area_min, area_max;   // the data area
+  double x_min = 0, x_max = 1, y_min = 0, y_max = 1;  // what its edges stand for (left axis)
   std::vector<PlotBox> texts;  // every text drawn (title, legend entries, ticks, labels)
 };
 

@@ -69,6 +69,7 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   q2.label = "robot 2 max Q", q2.color = colors::kRobot2;
   Series d, run;
   d.label = "|Q1 − Q2| per step", d.color = colors::with_alpha(kDq, 110), d.width = 1.2f;
+  d.axis = 1;  // its own scale on the right: the running mean keeps the whole left axis
   run.label = "running ΔQ", run.color = kDq;
   if (original) {
     Series o1, o2;
@@ -108,7 +109,7 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   }
   PlotOptions dopt;
   dopt.title = ep && ep->controllers == 1 ? "ΔQ: not defined for the centralized controller"
-                                          : "ΔQ: running mean (dark), |Q1 − Q2| per step (pale)";
+                                          : "ΔQ: running mean (dark, left), |Q1 − Q2| per step (pale, right)";
   dopt.x_label = "step";
   dopt.legend = false;
   dopt.hover = opt.hover;

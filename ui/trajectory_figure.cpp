@@ -204,7 +204,7 @@ void draw_trajectory_frame(const TaskConfig& task, const TrialResult& trial, int
   }
 }
 
-void draw_value_map_figure(const TaskConfig& task, const ValueMap& map, double x, double y, const std::string& title) {
+ImVec4 draw_value_map_figure(const TaskConfig& task, const ValueMap& map, double x, double y, const std::string& title) {
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
   const ImVec2 size = ImGui::GetIO().DisplaySize;
   const float lh = ImGui::GetTextLineHeight();
@@ -212,11 +212,12 @@ void draw_value_map_figure(const TaskConfig& task, const ValueMap& map, double x
   dl->AddText(ImVec2(10, 6), colors::kText, title.c_str());
   const SceneTransform tf = fit_scene(task, ImVec2(10, lh + 14), ImVec2(size.x - 10, size.y - 6));
   draw_room(dl, tf, task);
-  draw_value_map(dl, tf, map, ImVec2(size.x - 12, lh + 22));
+  const ImVec4 legend = draw_value_map(dl, tf, map, ImVec2(size.x - 12, lh + 22));
   const auto c = robot_centres(task, x, y, map.request.phi);
   draw_rod(dl, tf, task, Pose2{x, y, map.request.phi}, colors::kRod, 4.f);
   draw_robot(dl, tf, task, Pose2{c[0].x, c[0].y, map.request.theta1}, colors::kRobot1);
   draw_robot(dl, tf, task, Pose2{c[1].x, c[1].y, map.request.theta2}, colors::kRobot2);
+  return legend;
 }
 
 }  // namespace rodcarry::ui

@@ -39,7 +39,8 @@ void draw_grid_frame(const TaskConfig& task, const std::vector<GridCell>& cells,
 
 // The room with a value map, its legend, and the assembly at the map's pose
 // (rod centre x, y).
-void draw_value_map_figure(const TaskConfig& task, const ValueMap& map, double x, double y, const std::string& title);
+// Returns the legend's rectangle (min x, min y, max x, max y).
+ImVec4 draw_value_map_figure(const TaskConfig& task, const ValueMap& map, double x, double y, const std::string& title);
 
 // "success in 167 steps, 24.4 m travelled, ΔQ 3.21" (ΔQ left out without Q).
 std::string trial_summary(const TrialResult& trial, bool has_q);
