@@ -398,3 +398,30 @@ TEST(Trainer, ResumeFromACheckpointContinuesExactlyAsWithoutTheInterruption) {
   EXPECT_FALSE(inexact.load_checkpoint(dir));
   EXPECT_EQ(inexact.memories()[0]->size(), 0);
 }
+
+TEST(Trainer, TwoLearnerThreadsGiveTheSameNumbersAsOne) {
+  // Heterogeneous: the second robot's network runs on a helper thread; the
+  // batches are drawn in the same order, so the run is the same bit for bit.
+  auto run = [](int threads) {
+    Config c = small(Algo::Heterogeneous);
+    c.task.horizon = 80;
+    c.train.learner_threads = threads;
+    Trainer t(c, 13);
+    std::vector<std::string> rows;
+    for (int k = 0; k < 250; ++k) {
+      t.step();
+      for (EpisodeRow r : t.recent()) {
+        r.wall_time = 0;
+        rows.push_back(progress_line(r));
+      }
+    }
+    std::vector<torch::Tensor> w;
+    for (auto& l : t.learners())
+      for (auto& p : l->online()->parameters()) w.push_back(p.clone());
+    return std::make_pair(rows, w);
+  };
+  const auto a = run(1), b = run(2);
+  EXPECT_EQ(a.first, b.first);
+  ASSERT_EQ(a.second.size(), b.second.size());
+  for (size_t i = 0; i < a.second.size(); ++i) EXPECT_TRUE(torch::equal(a.second[i], b.second[i])) << i;
+}

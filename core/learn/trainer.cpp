@@ -6,7 +6,10 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <condition_variable>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "core/sim/error.h"
 #include "core/sim/files.h"
@@ -32,10 +35,70 @@ double linear_schedule(const TrainConfig& c, int64_t episode) {
 
 bool resume_may_change(const std::string& key) {
   for (const char* k : {"train.steps", "train.episodes", "train.checkpoint_every", "train.select_every",
-                        "train.select_trials", "train.torch_threads", "train.save_memory"})
+                        "train.select_trials", "train.torch_threads", "train.save_memory", "train.learner_threads"})
     if (key == k) return true;
   return false;
 }
+
+// A thread that runs one job at a time for the step loop and waits for the
+// next. Exceptions travel back to the caller of wait().
+class Trainer::Helper {
+ public:
+  Helper() : thread_([this] { loop(); }) {}
+  ~Helper() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      quit_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  void run(std::function<void()> job) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      job_ = std::move(job);
+      busy_ = true;
+    }
+    cv_.notify_all();
+  }
+  void wait() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait(lock, [this] { return !busy_; });
+    if (error_) {
+      auto e = error_;
+      error_ = nullptr;
+      std::rethrow_exception(e);
+    }
+  }
+
+ private:
+  void loop() {
+    torch::set_num_threads(1);  // this thread's own OpenMP setting
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      cv_.wait(lock, [this] { return quit_ || busy_; });
+      if (quit_) return;
+      auto job = std::move(job_);
+      lock.unlock();
+      std::exception_ptr error;
+      try {
+        job();
+      } catch (...) {
+        error = std::current_exception();
+      }
+      lock.lock();
+      error_ = error;
+      busy_ = false;
+      cv_.notify_all();
+    }
+  }
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::function<void()> job_;
+  bool busy_ = false, quit_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;
+};
 
 struct Trainer::Pending {
   struct Item {
@@ -69,6 +132,7 @@ Trainer::Trainer(const Config& config, uint64_t seed) : cfg_(config), seed_(seed
     memories_.push_back(std::make_unique<ReplayBuffer>(t.replay_size, kObsSize));
   }
   batches_.resize(learners_.size());
+  if (learners_.size() > 1 && t.learner_threads > 1) helper_ = std::make_unique<Helper>();
   pending_.resize(size_t(t.num_envs) * controllers_);
   ep_return_.assign(t.num_envs, 0);
   ep_dq_.assign(t.num_envs, DeltaQ{});
@@ -137,25 +201,38 @@ void Trainer::step() {
   const bool decayed = episodes_ >= int64_t(t.warmup_episodes) + t.eps_decay_episodes;
   const int first_greedy = decayed ? E - t.greedy_envs : E;
 
-  // One forward pass per network for every env (and both robots).
+  // One forward pass per network for every env (and both robots); with a
+  // helper thread the second network's runs beside the first.
   q_.assign(size_t(E) * controllers_ * A, 0.f);
+  const double t_act = now_seconds();
+  forward_inputs_.resize(learners_.size());
   for (size_t l = 0; l < learners_.size(); ++l) {
-    in_.clear();
-    rows_of_.clear();  // index into q_ rows (e * controllers + c)
+    auto& in = forward_inputs_[l];
+    in.obs.clear();
+    in.rows.clear();  // index into q_ rows (e * controllers + c)
     for (int e = 0; e < E; ++e)
       for (int c = 0; c < controllers_; ++c) {
         if (heterogeneous_ && c != int(l)) continue;
         const float* o = obs.data() + (size_t(e) * 2 + c) * kObsSize;
-        in_.insert(in_.end(), o, o + kObsSize);
-        rows_of_.push_back(e * controllers_ + c);
+        in.obs.insert(in.obs.end(), o, o + kObsSize);
+        in.rows.push_back(e * controllers_ + c);
       }
-    out_.resize(rows_of_.size() * A);
-    const double t0 = now_seconds();
-    learners_[l]->q_values(in_.data(), int(rows_of_.size()), out_.data());
-    times_.act_forward += now_seconds() - t0;
-    for (size_t k = 0; k < rows_of_.size(); ++k)
-      std::copy_n(out_.begin() + k * A, A, q_.begin() + size_t(rows_of_[k]) * A);
+    in.out.resize(in.rows.size() * A);
   }
+  auto forward = [this](size_t l) {
+    auto& in = forward_inputs_[l];
+    learners_[l]->q_values(in.obs.data(), int(in.rows.size()), in.out.data());
+  };
+  if (helper_) helper_->run([&] { forward(1); });
+  forward(0);
+  for (size_t l = helper_ ? 2 : 1; l < learners_.size(); ++l) forward(l);
+  if (helper_) helper_->wait();
+  for (size_t l = 0; l < learners_.size(); ++l) {
+    const auto& in = forward_inputs_[l];
+    for (size_t k = 0; k < in.rows.size(); ++k)
+      std::copy_n(in.out.begin() + k * A, A, q_.begin() + size_t(in.rows[k]) * A);
+  }
+  times_.act_forward += now_seconds() - t_act;
 
   chosen_.assign(size_t(E) * controllers_, 0);
   for (int e = 0; e < E; ++e) {
@@ -251,17 +328,29 @@ void Trainer::step() {
   while (since_update_ >= t.update_every) {
     since_update_ -= t.update_every;
     if (episodes_ < t.warmup_episodes) continue;
+    // Sample every learner's batch first (the random stream's order is the
+    // same with or without a helper thread), then update; the learners are
+    // independent, so the helper may run the second beside the first.
+    std::vector<size_t> ready;
     for (size_t l = 0; l < learners_.size(); ++l) {
       if (memories_[l]->size() < std::max<int64_t>(t.learning_starts, t.batch)) continue;
       memories_[l]->sample(t.batch, rng_, batches_[l]);
-      const double t0 = now_seconds();
-      const float loss = learners_[l]->update(batches_[l]);
-      times_.update += now_seconds() - t0;
+      ready.push_back(l);
+    }
+    const double t0 = now_seconds();
+    std::vector<float> losses(learners_.size(), 0.f);
+    const bool parallel = helper_ && ready.size() == 2;
+    if (parallel) helper_->run([&] { losses[ready[1]] = learners_[ready[1]]->update(batches_[ready[1]]); });
+    for (size_t k = 0; k < ready.size(); ++k)
+      if (!(parallel && k == 1)) losses[ready[k]] = learners_[ready[k]]->update(batches_[ready[k]]);
+    if (parallel) helper_->wait();
+    times_.update += now_seconds() - t0;
+    for (size_t l : ready) {
       ++times_.updates;
-      if (!std::isfinite(loss))
-        throw TrainingDiverged("the TD loss became " + std::to_string(loss) + " at interaction " +
+      if (!std::isfinite(losses[l]))
+        throw TrainingDiverged("the TD loss became " + std::to_string(losses[l]) + " at interaction " +
                                std::to_string(interactions_) + "; the last checkpoint is kept");
-      last_loss_ = loss;
+      last_loss_ = losses[l];
     }
   }
   times_.total += now_seconds() - t_start;

@@ -133,8 +133,13 @@ class Trainer {
   std::vector<uint8_t> demo_flag_;        // the episode running in env e is a demonstration
   Rng rng_;
   std::vector<TransitionBatch> batches_;  // one per learner
-  std::vector<float> q_, shaped_obs_, in_, out_;
-  std::vector<int> actions_, chosen_, rows_of_;
+  std::vector<float> q_, shaped_obs_;
+  struct ForwardInput {
+    std::vector<float> obs, out;
+    std::vector<int> rows;
+  };
+  std::vector<ForwardInput> forward_inputs_;  // per learner
+  std::vector<int> actions_, chosen_;
   std::vector<double> ep_return_, ep_q_;
   std::vector<DeltaQ> ep_dq_;
   std::vector<int> ep_len_;
@@ -144,6 +149,10 @@ class Trainer {
   std::vector<EpisodeRow> rows_;
   double start_time_ = 0;
   LoopTimes times_;
+  // train.learner_threads: a second thread runs the second learner's
+  // forward passes and updates beside the first (heterogeneous).
+  class Helper;
+  std::unique_ptr<Helper> helper_;
 };
 
 }  // namespace rodcarry

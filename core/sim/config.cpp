@@ -156,6 +156,9 @@ std::vector<Field> schema(Config& c) {
            "the newest checkpoint holds the replay memory (train.replay_size × 160 bytes per memory), so a resume "
            "continues exactly as if never interrupted; false: a resume refills the memory"),
       num("train.torch_threads", &r.torch_threads, 1, 64, "LibTorch intra-op threads"),
+      num("train.learner_threads", &r.learner_threads, 1, 2,
+          "heterogeneous: 2 runs the two robots' networks (forward passes and updates) on two threads; the numbers "
+          "are the same as with 1"),
       num("train.select_every", &r.select_every, 0, 1e11,
           "interactions between greedy validation runs; the best model so far is kept in best/ (0: off)"),
       num("train.select_trials", &r.select_trials, 1, 100000, "trials per validation run"),

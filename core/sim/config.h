@@ -152,6 +152,7 @@ struct TrainConfig {
   int64_t checkpoint_every = 1000000;  // interactions between checkpoints
   bool save_memory = true;           // checkpoints hold the replay memory: a resume is exact
   int torch_threads = 1;             // LibTorch intra-op threads
+  int learner_threads = 2;           // heterogeneous: the two learners update on two threads (same results)
   int64_t select_every = 250000;     // interactions between validation evaluations (0: off)
   int select_trials = 200;           // greedy trials per validation evaluation
   int64_t select_seed = 990001;      // seed of the validation starts (disjoint from eval's)
