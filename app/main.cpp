@@ -30,9 +30,27 @@ std::string one_line(const std::string& text, bool first_line_only) {
       out += char(c);
     }
   }
+  // A user's value can be huge (a 100 kB --set): each overlong word is cut
+  // in its middle, so the words around it that say what is wrong remain.
+  auto cut = [](const std::string& w, size_t keep) {
+    size_t a = keep, b = w.size() - keep;
+    while (a > 0 && (static_cast<unsigned char>(w[a]) & 0xC0) == 0x80) --a;
+    while (b < w.size() && (static_cast<unsigned char>(w[b]) & 0xC0) == 0x80) ++b;
+    return w.substr(0, a) + "…" + w.substr(b);
+  };
+  constexpr size_t kWord = 80;
+  std::string words;
+  for (size_t i = 0; i < out.size();) {
+    size_t j = out.find(' ', i);
+    if (j == std::string::npos) j = out.size();
+    const std::string w = out.substr(i, j - i);
+    words += w.size() > kWord ? cut(w, kWord / 2 - 4) : w;
+    if (j < out.size()) words += ' ';
+    i = j + 1;
+  }
   constexpr size_t kMax = 400;
-  if (out.size() > kMax) out = out.substr(0, kMax / 2) + " … " + out.substr(out.size() - kMax / 2);
-  return out;
+  if (words.size() > kMax) words = cut(words, kMax / 2);
+  return words;
 }
 }  // namespace
 

@@ -49,4 +49,7 @@ if(RODCARRY_BUILD_APP)
   # Sweeps: local threads, kill and rerun, and mpirun with three ranks (tests/sweep_test.sh).
   add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:rodcarry>)
   set_tests_properties(sweep PROPERTIES TIMEOUT 900)
+  # Faults and bad input: full disks, races on one run directory, signals, damaged checkpoints.
+  add_test(NAME fault COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault_test.sh $<TARGET_FILE:rodcarry>)
+  set_tests_properties(fault PROPERTIES TIMEOUT 900)
 endif()

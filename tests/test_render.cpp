@@ -149,6 +149,7 @@ TEST(Plot, NoTwoTextsOfAPlotOverlap) {
   // read-out, legend entries, tick labels of both axes, the x label.
   ui::OffscreenRenderer r(1400, 900);
   std::vector<ui::PlotLayout> layouts;
+  std::vector<float> boxes_min_x, boxes_max_x;
   r.render([&] {
     ImDrawList* dl = ImGui::GetBackgroundDrawList();
     auto series = [](int n, float scale, bool right) {
@@ -167,17 +168,24 @@ TEST(Plot, NoTwoTextsOfAPlotOverlap) {
     int k = 0;
     for (const auto& b : boxes) {
       ui::PlotOptions o;
-      o.title = "a title that says what the plot shows, long enough to meet the read-out";
+      o.title = k == 4 ? "a title far too long for its plot: it says what the plot shows, and then some more, and more"
+                       : "a title that says what the plot shows, long enough to meet the read-out";
       o.x_label = k % 2 ? "interactions" : "step";
       o.x_scale = k == 2 ? 16000.f : 1.f;  // x ticks up to millions
       o.hover = 40;
       layouts.push_back(ui::draw_plot(dl, b[0], b[1], series(k == 2 ? 900 : 120, k == 3 ? 12000.f : 300.f, k % 2 == 1), o));
+      boxes_min_x.push_back(b[0].x);
+      boxes_max_x.push_back(b[1].x);
       ++k;
     }
   });
   for (size_t p = 0; p < layouts.size(); ++p) {
     const auto& t = layouts[p].texts;
     ASSERT_GT(t.size(), 8u);
+    for (const auto& x : t) {  // and none runs out of its plot's box
+      EXPECT_GE(x.min.x, boxes_min_x[p] - 0.5f) << "plot " << p << ": '" << x.text << "'";
+      EXPECT_LE(x.max.x, boxes_max_x[p] + 0.5f) << "plot " << p << ": '" << x.text << "'";
+    }
     for (size_t i = 0; i < t.size(); ++i)
       for (size_t j = i + 1; j < t.size(); ++j) {
         const bool overlap = t[i].min.x < t[j].max.x && t[j].min.x < t[i].max.x && t[i].min.y < t[j].max.y && t[j].min.y < t[i].max.y;

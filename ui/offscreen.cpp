@@ -10,6 +10,7 @@
 
 #include "core/sim/files.h"
 #include "core/sim/error.h"
+#include "core/sim/parse.h"
 #include "ui/fonts.h"
 
 #define STB_IMAGE_WRITE_IMPLEMENTATION
@@ -18,14 +19,14 @@
 namespace rodcarry::ui {
 
 void parse_size(const std::string& text, int& width, int& height) {
-  int w = 0, h = 0;
-  char tail = 0;
-  if (std::sscanf(text.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w < kMinImageSide || h < kMinImageSide ||
-      w > kMaxImageSide || h > kMaxImageSide)
+  const auto x = text.find('x');
+  const auto w = x == std::string::npos ? std::nullopt : parse_integer<int>(std::string_view(text).substr(0, x));
+  const auto h = x == std::string::npos ? std::nullopt : parse_integer<int>(std::string_view(text).substr(x + 1));
+  if (!w || !h || *w < kMinImageSide || *h < kMinImageSide || *w > kMaxImageSide || *h > kMaxImageSide)
     throw InputError("--size " + text + ": expected WxH with each side in [" + std::to_string(kMinImageSide) + ", " +
                      std::to_string(kMaxImageSide) + "], for example 1200x900");
-  width = w;
-  height = h;
+  width = *w;
+  height = *h;
 }
 
 OffscreenRenderer::OffscreenRenderer(int width, int height) : width_(width), height_(height) {

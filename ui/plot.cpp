@@ -73,6 +73,20 @@ constexpr ImU32 kGrid = IM_COL32(225, 225, 225, 255), kAxis = IM_COL32(110, 110,
 float line_height() { return ImGui::GetTextLineHeight(); }
 float text_w(const std::string& s) { return ImGui::CalcTextSize(s.c_str()).x; }
 
+// The longest UTF-8 prefix of s that fits in w pixels with "…" after it (s
+// itself when it fits), so no title runs past its plot.
+std::string elided(const std::string& s, float w) {
+  if (text_w(s) <= w) return s;
+  size_t n = s.size();
+  while (n > 0) {
+    do --n;
+    while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80);
+    const std::string t = s.substr(0, n) + "…";
+    if (text_w(t) <= w) return t;
+  }
+  return "";
+}
+
 struct Range {
   double lo = 1e300, hi = -1e300;
   bool any = false;
@@ -248,7 +262,8 @@ PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<S
     layout.texts.push_back({p, ImVec2(p.x + text_w(t), p.y + lh), t});
   };
   dl->AddRectFilled(min, max, IM_COL32(255, 255, 255, 255));
-  text(ImVec2(min.x + 6, min.y + 3), colors::kText, opt.title);
+  const std::string title = elided(opt.title, max.x - min.x - 12);
+  text(ImVec2(min.x + 6, min.y + 3), colors::kText, title);
   const ImVec2 a = g.a, b = g.b;
   if (b.x - a.x < 10 || b.y - a.y < 10) return layout;
   auto sx = [&](double x) { return a.x + float((x - g.x0) / (g.x1 - g.x0)) * (b.x - a.x); };
@@ -355,10 +370,10 @@ PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<S
         char buf[32];
         std::snprintf(buf, sizeof buf, "%.4g", double(s.y[size_t(opt.hover)]));
         const std::string more = read + "   " + s.label + " " + buf;
-        if (min.x + 6 + text_w(opt.title) + 16 + text_w(more) > max.x - 6) break;
+        if (min.x + 6 + text_w(title) + 16 + text_w(more) > max.x - 6) break;
         read = more;
       }
-      if (min.x + 6 + text_w(opt.title) + 16 + text_w(read) <= max.x - 6)
+      if (min.x + 6 + text_w(title) + 16 + text_w(read) <= max.x - 6)
         text(ImVec2(max.x - 6 - text_w(read), min.y + 3), kAxis, read);
     }
   }

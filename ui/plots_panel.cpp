@@ -109,7 +109,7 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   }
   PlotOptions dopt;
   dopt.title = ep && ep->controllers == 1 ? "ΔQ: not defined for the centralized controller"
-                                          : "ΔQ: running mean (dark, left), |Q1 − Q2| per step (pale, right)";
+                                          : "ΔQ: running mean (dark, left) · |Q1 − Q2| (pale, right)";
   dopt.x_label = "step";
   dopt.legend = false;
   dopt.hover = opt.hover;

@@ -94,11 +94,23 @@ std::unique_ptr<Run> Run::create(const Config& config, uint64_t seed, RunSetup s
   std::unique_ptr<Run> run(new Run(std::move(setup), config, seed));
   run->lock_ = DirLock(run->setup_.dir);  // a second trainer on this directory stops here
   if (holds_run(dir)) {
-    const bool has_checkpoint = !checkpoints_newest_first(dir).empty();
-    if (has_checkpoint || !run->setup_.force)
+    // --force takes over a run none of whose checkpoints loads (killed
+    // before its first, or damaged); one that can be continued is kept.
+    bool intact = false;
+    if (run->setup_.force)
+      for (const fs::path& cp : checkpoints_newest_first(dir)) {
+        try {
+          Trainer probe(config, seed);
+          probe.load_checkpoint(cp.string());
+          intact = true;
+          break;
+        } catch (const InputError&) {
+        }
+      }
+    if (!run->setup_.force || intact)
       throw InputError("--out " + run->setup_.dir + " already holds a run (continue it with --resume" +
-                       std::string(has_checkpoint ? "" : ", or start it over with --force") + ")");
-    run->say(run->setup_.dir + " holds a run with no checkpoint: starting it over (--force)");
+                       std::string(intact ? ": it has an intact checkpoint" : ", or start it over with --force") + ")");
+    run->say(run->setup_.dir + " holds a run with no checkpoint that loads: starting it over (--force)");
     for (const char* part : {"checkpoints", "final", "best"}) fs::remove_all(dir / part, ec);
   }
   remove_stale_temporaries(run->setup_.dir);
@@ -137,7 +149,9 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   std::unique_ptr<Run> run(new Run(std::move(setup), config, seed));
   run->lock_ = std::move(lock);
   auto trainer = std::make_unique<Trainer>(config, seed);
-  for (const fs::path& cp : checkpoints_newest_first(dir)) {
+  const auto candidates = checkpoints_newest_first(dir);
+  std::string first_error;
+  for (const fs::path& cp : candidates) {
     try {
       const bool exact = trainer->load_checkpoint(cp.string());
       run->resumed_from_ = cp.string();
@@ -148,11 +162,15 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
     } catch (const ConfigContradiction&) {
       throw;
     } catch (const InputError& e) {
+      if (first_error.empty()) first_error = e.what();
       run->say(std::string(e.what()) + "; trying the next older checkpoint");
       trainer = std::make_unique<Trainer>(config, seed);  // a failed load may have changed it
     }
   }
   std::vector<EpisodeRow> keep;
+  if (run->resumed_from_.empty() && !candidates.empty())
+    throw InputError("--resume " + run->setup_.dir + ": none of its checkpoints loads (the newest: " + first_error +
+                     "); start it over with --out " + run->setup_.dir + " --force");
   if (run->resumed_from_.empty()) {
     if (!have_seed)
       throw InputError("--resume " + run->setup_.dir + " has no intact checkpoint and no run.json to start over from; " +
@@ -161,7 +179,7 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   } else {
     run->seed_ = trainer->seed();
     // Rows after the checkpoint are dropped: their training state is gone.
-    for (const EpisodeRow& r : read_progress((dir / "progress.csv").string()))
+    for (const EpisodeRow& r : read_progress((dir / "progress.csv").string(), trainer->episodes()))
       if (r.episode <= trainer->episodes()) keep.push_back(r);
   }
   run->trainer_ = std::move(trainer);

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/sim/files.h"
+#include "core/sim/parse.h"
 #include "core/sim/error.h"
 
 #ifndef RODCARRY_SOURCE_ASSETS
@@ -26,11 +27,10 @@ std::string asset_path(const std::string& relative) {
 }
 
 std::vector<Preset> load_presets(const std::string& path, const TaskConfig& task) {
-  if (!std::filesystem::is_regular_file(path))
-    throw InputError("presets " + path + ": no such file");
+  const std::string text = read_file(path, 1 << 20, "presets");  // InputError: missing, a directory, a device, a loop
   toml::table root;
   try {
-    root = toml::parse_file(path);
+    root = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     std::ostringstream os;
     os << "presets " << path << ": " << e.description() << " (line " << e.source().begin.line << ")";
@@ -100,15 +100,9 @@ InitialCondition parse_pose(const std::string& text) {
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
-    try {
-      size_t used = 0;
-      double d = std::stod(item, &used);
-      if (used != item.size() || !std::isfinite(d)) throw std::invalid_argument(item);
-      v.push_back(d);
-    } catch (const std::exception&) {
-      throw InputError("--pose " + text + ": '" + item +
-                       "' is not a number (expected x,y,phi or x,y,phi,th1,th2)");
-    }
+    const auto d = parse_double(item);
+    if (!d) throw InputError("--pose " + text + ": '" + item + "' is not a number (expected x,y,phi or x,y,phi,th1,th2)");
+    v.push_back(*d);
   }
   if (v.size() != 3 && v.size() != 5)
     throw InputError("--pose " + text + ": expected 3 or 5 comma-separated numbers (x,y,phi[,th1,th2])");

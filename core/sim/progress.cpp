@@ -32,8 +32,9 @@ std::string progress_line(const EpisodeRow& r) {
   return s + buf;
 }
 
-std::vector<EpisodeRow> parse_progress(const std::string& text, const std::string& path) {
-  std::istringstream in(text);
+std::vector<EpisodeRow> parse_progress(const std::string& text, const std::string& path, int64_t last_episode) {
+  const auto complete = text.rfind('\n');
+  std::istringstream in(complete == std::string::npos ? text : text.substr(0, complete + 1));
   std::string line;
   if (!std::getline(in, line) || line != progress_header())
     throw InputError("progress " + path + ": the first line is not the header " + progress_header());
@@ -42,6 +43,7 @@ std::vector<EpisodeRow> parse_progress(const std::string& text, const std::strin
   while (std::getline(in, line)) {
     ++number;
     if (line.empty()) continue;
+    if (int64_t(rows.size()) >= last_episode) break;
     std::string f[kColumns];
     int n = 0;
     size_t at = 0;
@@ -79,8 +81,8 @@ std::vector<EpisodeRow> parse_progress(const std::string& text, const std::strin
   return rows;
 }
 
-std::vector<EpisodeRow> read_progress(const std::string& path) {
-  return parse_progress(read_file(path, kMaxProgressBytes, "progress"), path);
+std::vector<EpisodeRow> read_progress(const std::string& path, int64_t last_episode) {
+  return parse_progress(read_file(path, kMaxProgressBytes, "progress"), path, last_episode);
 }
 
 std::vector<float> windowed_success(const std::vector<EpisodeRow>& rows, int window) {

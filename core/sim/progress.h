@@ -21,8 +21,10 @@ std::string progress_header();
 std::string progress_line(const EpisodeRow& r);
 
 // Parses a progress.csv. Throws InputError naming the file and line of a bad row.
-std::vector<EpisodeRow> parse_progress(const std::string& text, const std::string& path);
-std::vector<EpisodeRow> read_progress(const std::string& path);
+// Rows after `last_episode` are not read; nor is a last line without its
+// newline (a write cut short by a full disk or a kill).
+std::vector<EpisodeRow> parse_progress(const std::string& text, const std::string& path, int64_t last_episode = INT64_MAX);
+std::vector<EpisodeRow> read_progress(const std::string& path, int64_t last_episode = INT64_MAX);
 
 // Success over the last `window` rows before and including row i (the
 // "success(100)" curve of the app and reports).

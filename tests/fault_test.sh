@@ -1,0 +1,233 @@
+#!/usr/bin/env bash
+# Faults and bad input, as a careful user meets them: full disks (a small
+# tmpfs; needs root, skipped without), two trainings on one directory, a
+# shell-looking --out, signals during a long validation, kills before the
+# first checkpoint, damaged checkpoints, and input that must be refused with
+# exit 2 and one line. Usage: fault_test.sh path/to/rodcarry
+set -u
+bin="$(readlink -f "$1")"
+root="$(cd "$(dirname "$0")/.." && pwd)"
+tmp="$(mktemp -d)"
+mnt=""
+cleanup() {
+  [ -n "$mnt" ] && umount "$mnt" 2>/dev/null
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+wait_bounded() {
+  local pid="$1" limit="$2" i
+  for ((i = 0; i < limit * 10; i++)); do
+    kill -0 "$pid" 2>/dev/null || { wait "$pid"; return $?; }
+    sleep 0.1
+  done
+  echo "FAIL: process $pid still running after ${limit} s; killed"
+  kill -9 "$pid" 2>/dev/null
+  wait "$pid" 2>/dev/null
+  return 124
+}
+# expect_error STATUS PATTERN ARGS...: exit STATUS and one stderr line matching PATTERN.
+expect_error() {
+  local want="$1" pattern="$2"
+  shift 2
+  timeout 120 "$bin" "$@" >"$tmp/out" 2>"$tmp/err" </dev/null
+  local got=$?
+  local cmd="$*"; cmd="${cmd:0:200}"
+  if [ "$got" != "$want" ]; then bad "$cmd exited $got, want $want: $(head -c 400 "$tmp/err")"; return; fi
+  if [ "$(wc -l <"$tmp/err")" != 1 ]; then bad "$cmd printed $(wc -l <"$tmp/err") stderr lines: $(head -c 400 "$tmp/err")"; return; fi
+  grep -q -- "$pattern" "$tmp/err" && ok || bad "$cmd: '$(head -c 300 "$tmp/err")' lacks '$pattern'"
+}
+tiny=(--set train.learning_starts=300 --set train.batch=32 --set train.replay_size=20000 --set train.num_envs=4
+      --set train.demo_envs=1 --set train.checkpoint_every=2000 --set task.horizon=100 --set train.select_every=0)
+model="$root/assets/models/homogeneous"
+
+# --- 1-3. Full disks --------------------------------------------------------
+if [ "$(id -u)" = 0 ] && mkdir -p "$tmp/full" && mount -t tmpfs -o size=12m tmpfs "$tmp/full" 2>/dev/null; then
+  mnt="$tmp/full"
+  "$bin" render --model "$model" --case 3 --out "$tmp/good.png" >/dev/null
+  fill() { dd if=/dev/zero of="$mnt/filler" bs=64k 2>/dev/null; sync; }
+  unfill() { rm -f "$mnt/filler"; }
+  cp "$tmp/good.png" "$mnt/keep.png"
+  fill
+  for args in "render --model $model --case 3 --out $mnt/keep.png" \
+              "render --model $model --all-cases --out $mnt/keep.png" \
+              "gui --headless --frames 2 --screenshot $mnt/keep.png"; do
+    # shellcheck disable=SC2086
+    env -u DISPLAY timeout 120 "$bin" $args >"$tmp/out" 2>"$tmp/err"
+    st=$?
+    if [ "$st" = 1 ] && [ "$(wc -l <"$tmp/err")" = 1 ] && grep -q "No space left" "$tmp/err" &&
+       cmp -s "$mnt/keep.png" "$tmp/good.png" && ! ls "$mnt"/*.tmp.* >/dev/null 2>&1; then ok
+    else bad "full disk, ${args%% *}: exit $st, $(head -c 300 "$tmp/err"), old PNG intact: $(cmp -s "$mnt/keep.png" "$tmp/good.png" && echo yes || echo no)"; fi
+  done
+  # reproduce on a full disk: fails, and leaves no empty or cut PNG.
+  unfill
+  mkdir -p "$mnt/rep"
+  fill
+  timeout 300 "$bin" reproduce --trials 5 --out "$mnt/rep" >"$tmp/out" 2>"$tmp/err"
+  st=$?
+  bad_png=$(find "$mnt/rep" -name '*.png' -size -100c | wc -l)
+  [ "$st" != 0 ] && [ "$bad_png" = 0 ] && [ "$(wc -l <"$tmp/err")" = 1 ] && ok ||
+    bad "reproduce on a full disk: exit $st, $bad_png broken PNGs, $(head -c 300 "$tmp/err")"
+  unfill
+  rm -rf "$mnt/rep"
+  # Training: the disk fills while it runs. It stops with one line, exit 1,
+  # its last good checkpoint intact; with room again it resumes.
+  "$bin" train --algo homogeneous --steps 400000 --out "$mnt/run2" "${tiny[@]}" --set train.save_memory=false >"$tmp/t.out" 2>"$tmp/t.err" &
+  pid=$!
+  for i in $(seq 200); do [ -f "$mnt/run2/checkpoints/step_2000/trainer.json" ] && break; sleep 0.1; done
+  fill
+  wait_bounded $pid 120
+  st=$?
+  unfill
+  if [ "$st" = 1 ] && [ "$(wc -l <"$tmp/t.err")" = 1 ] && grep -q "No space left" "$tmp/t.err" &&
+     [ "$(head -1 "$mnt/run2/progress.csv")" = "episode,step,return,avg_return,success,epsilon,loss,mean_max_q,delta_q,wall_time" ] &&
+     timeout 300 "$bin" train --resume "$mnt/run2" --steps 6000 >"$tmp/t2.out" 2>&1 && [ -f "$mnt/run2/final/weights.pt" ]; then
+    ok
+  else
+    bad "training on a full disk: exit $st, $(head -c 300 "$tmp/t.err"); resume: $(tail -2 "$tmp/t2.out")"
+  fi
+  umount "$mnt" && mnt=""
+else
+  echo "(full-disk cases skipped: they need root to mount a tmpfs)"
+fi
+
+# --- 4. Two trainings, one directory ----------------------------------------
+"$bin" train --algo homogeneous --steps 100000000 --out "$tmp/busy" "${tiny[@]}" >/dev/null 2>&1 &
+pid=$!
+for i in $(seq 100); do [ -s "$tmp/busy/lock" ] && break; sleep 0.1; done
+expect_error 2 "in use by process $pid" train --algo homogeneous --steps 100 --out "$tmp/busy"
+expect_error 2 "in use by process $pid" train --resume "$tmp/busy"
+kill -INT $pid
+wait_bounded $pid 60 >/dev/null
+
+# --- 5. Nothing a user types reaches a shell -------------------------------
+cd "$tmp" || exit 1
+odd="$tmp/X'\$(touch PWNED) '"
+timeout 300 "$bin" reproduce --trials 5 --out "$odd" >"$tmp/odd.out" 2>&1
+[ ! -e "$tmp/PWNED" ] && [ -f "$odd/report.md" ] && ok || bad "reproduce --out with quotes and \$( ): $(tail -2 "$tmp/odd.out")"
+cd - >/dev/null || exit 1
+
+# --- 6. Signals: SIGINT and SIGTERM during a long validation, within a second
+for sig in INT TERM; do
+  "$bin" train --algo homogeneous --steps 100000000 --out "$tmp/val$sig" "${tiny[@]}" --set train.select_every=1000 \
+    --set train.select_trials=100000 >"$tmp/val.out" 2>&1 &
+  pid=$!
+  for i in $(seq 200); do grep -q . "$tmp/val$sig/progress.csv" 2>/dev/null && [ "$(wc -l <"$tmp/val$sig/progress.csv")" -gt 8 ] && break; sleep 0.1; done
+  sleep 1  # inside the 100,000-trial validation now
+  t0=$(date +%s.%N)
+  kill -$sig $pid
+  wait_bounded $pid 30 >/dev/null
+  st=$?
+  dt=$(echo "$(date +%s.%N) - $t0" | bc)
+  awk -v d="$dt" 'BEGIN { exit !(d < 1.0) }' && [ "$st" = 0 ] && [ -f "$tmp/val$sig/final/trainer.json" ] && ok ||
+    bad "SIG$sig during validation: exit $st after $dt s"
+done
+# A SIGINT in the first moments of a background training (which starts with
+# SIGINT ignored) is not lost: sent as soon as main has installed its handler
+# (SigCgt), before the trainer is set up.
+"$bin" train --algo homogeneous --steps 100000000 --out "$tmp/early" "${tiny[@]}" >/dev/null 2>&1 &
+pid=$!
+for i in $(seq 500); do
+  cgt=$(awk '/^SigCgt/ { print $2 }' /proc/$pid/status 2>/dev/null)
+  [ -n "$cgt" ] && [ $((0x$cgt & 2)) != 0 ] && break
+  sleep 0.01
+done
+kill -INT $pid
+wait_bounded $pid 60 >/dev/null && ok || bad "an early SIGINT was lost"
+
+# --- 7. Killed before its first checkpoint ------------------------------------
+"$bin" train --algo homogeneous --steps 100000000 --out "$tmp/young" "${tiny[@]}" --set train.checkpoint_every=100000000 >/dev/null 2>&1 &
+pid=$!
+for i in $(seq 100); do [ "$(cat "$tmp/young/progress.csv" 2>/dev/null | wc -l)" -gt 3 ] && break; sleep 0.1; done
+kill -9 $pid
+wait $pid 2>/dev/null
+if timeout 120 "$bin" train --resume "$tmp/young" --steps 1200 >"$tmp/y.out" 2>&1 && grep -q "starting it over\|starting the run over\|starting .* over" "$tmp/y.out" &&
+   [ -f "$tmp/young/final/weights.pt" ]; then ok; else bad "resume without a checkpoint: $(tail -2 "$tmp/y.out")"; fi
+"$bin" train --algo homogeneous --steps 100000000 --out "$tmp/young2" "${tiny[@]}" --set train.checkpoint_every=100000000 >/dev/null 2>&1 &
+pid=$!
+for i in $(seq 100); do [ "$(cat "$tmp/young2/progress.csv" 2>/dev/null | wc -l)" -gt 3 ] && break; sleep 0.1; done
+kill -9 $pid
+wait $pid 2>/dev/null
+expect_error 2 "force" train --algo homogeneous --steps 1200 --out "$tmp/young2" "${tiny[@]}"
+timeout 120 "$bin" train --algo homogeneous --steps 1200 --out "$tmp/young2" --force "${tiny[@]}" >/dev/null 2>&1 &&
+  [ -f "$tmp/young2/final/weights.pt" ] && ok || bad "--force over a run with no checkpoint"
+
+# --- 8. A damaged newest checkpoint: the next older one is used ---------------
+timeout 300 "$bin" train --algo homogeneous --steps 4200 --out "$tmp/dmg" "${tiny[@]}" >/dev/null 2>&1
+for damage in truncate empty garbage; do
+  rm -rf "$tmp/d_$damage" && cp -r "$tmp/dmg" "$tmp/d_$damage"
+  f="$tmp/d_$damage/final/trainer.pt"
+  case $damage in
+    truncate) head -c 200 "$tmp/dmg/final/trainer.pt" >"$f" ;;
+    empty) : >"$f" ;;
+    garbage) head -c 5000 /dev/urandom >"$f" ;;
+  esac
+  if timeout 120 "$bin" train --resume "$tmp/d_$damage" --steps 6000 >"$tmp/d.out" 2>&1 &&
+     grep -q "trainer.pt is unreadable" "$tmp/d.out" && grep -q "resuming .* from .*step_4000" "$tmp/d.out" &&
+     ! grep -q "Exception raised from" "$tmp/d.out"; then ok; else bad "damaged trainer.pt ($damage): $(tail -3 "$tmp/d.out")"; fi
+done
+# A config.toml edited to contradict the checkpoint is refused, naming the key.
+rm -rf "$tmp/edit" && cp -r "$tmp/dmg" "$tmp/edit"
+sed -i 's/^reward_scale = .*/reward_scale = 0.5/' "$tmp/edit/config.toml"
+expect_error 2 "train.reward_scale" train --resume "$tmp/edit" --steps 6000
+# A hand-edited trainer.json (counters no run can have) is not trusted.
+for edit in 's/"interactions": [0-9]*/"interactions": 100000000000000/' 's/"episodes": [0-9]*/"episodes": -1/'; do
+  rm -rf "$tmp/ej" && cp -r "$tmp/dmg" "$tmp/ej"
+  for d in "$tmp"/ej/final "$tmp"/ej/checkpoints/*; do sed -i "$edit" "$d/trainer.json"; done
+  expect_error 2 "none of its checkpoints loads" train --resume "$tmp/ej" --steps 6000
+done
+# A progress.csv line that is not numbers.
+rm -rf "$tmp/pc" && cp -r "$tmp/dmg" "$tmp/pc"
+sed -i '3s/^[0-9]*,/x,/' "$tmp/pc/progress.csv"
+expect_error 2 "progress.csv line 3" train --resume "$tmp/pc" --steps 6000
+
+# --- Input that must be refused: exit 2, one line ----------------------------
+expect_error 2 "state-noise" eval --policy random --state-noise nan
+expect_error 2 "action-random" eval --policy random --action-random NaN
+expect_error 2 "fps" gui --headless --frames 1 --fps nan
+expect_error 2 "seconds" bench env --seconds nan
+expect_error 2 "size 4294967360x64" render --policy random --case 1 --size 4294967360x64 --out "$tmp/s.png"
+expect_error 2 "seed" eval --policy random --seed 99999999999999999999999
+expect_error 2 "not a regular file" eval --policy random --config "$tmp"
+expect_error 2 "not a regular file" eval --policy random --config /dev/zero
+expect_error 2 "empty value" train --algo homogeneous --out ""
+expect_error 2 "empty value" render --policy random --case 1 --size "" --out "$tmp/s.png"
+expect_error 2 "empty value" eval --policy random --pose ""
+expect_error 2 "empty value" eval --policy random --config ""
+expect_error 2 "contradicts --algo" train --algo homogeneous --set train.algo=centralized --out "$tmp/c"
+expect_error 2 "replay memory" train --algo heterogeneous --set train.replay_size=100000000 --out "$tmp/m"
+ln -s "$tmp/loop1" "$tmp/loop2" && ln -s "$tmp/loop2" "$tmp/loop1"
+expect_error 2 "loop1" train --algo homogeneous --out "$tmp/loop1"
+expect_error 2 "loop1" train --resume "$tmp/loop1"
+expect_error 2 "loop1" eval --model "$tmp/loop1"
+expect_error 2 "loop1" eval --policy random --presets "$tmp/loop1"
+# Model files: sizes out of range, a version not known, weights that are a directory or /dev/zero.
+for edit in 's/"hidden": 256/"hidden": 0/' 's/"hidden": 256/"hidden": -5/' 's/"hidden": 256/"hidden": 1000000000/' 's/"version": 1/"version": 7/'; do
+  rm -rf "$tmp/mf" && cp -r "$model/final" "$tmp/mf" && sed -i "$edit" "$tmp/mf/model.json"
+  expect_error 2 "model $tmp/mf" eval --model "$tmp/mf" --trials 1
+  expect_error 2 "model $tmp/mf" gui --headless --frames 1 --model "$tmp/mf"
+done
+rm -rf "$tmp/mf" && cp -r "$model/final" "$tmp/mf" && rm "$tmp/mf/weights.pt" && mkdir "$tmp/mf/weights.pt"
+expect_error 2 "not a regular file" eval --model "$tmp/mf" --trials 1
+rm -rf "$tmp/mf" && cp -r "$model/final" "$tmp/mf" && ln -sf /dev/zero "$tmp/mf/weights.pt"
+expect_error 2 "not a regular file" eval --model "$tmp/mf" --trials 1
+# A value with a newline, and a huge one: still one line, shortened.
+expect_error 2 "unknown key" eval --policy random --set "$(printf 'task.no\nkey=1')"
+expect_error 2 "unknown key" eval --policy random --set "$(head -c 100000 /dev/zero | tr '\0' 'a')=1"
+[ "$(wc -c <"$tmp/err")" -lt 1000 ] && ok || bad "a 100 kB value was echoed whole ($(wc -c <"$tmp/err") bytes)"
+{ printf '[train]\nalgo = "'; head -c 5000000 /dev/zero | tr '\0' 'a'; printf '"\n'; } >"$tmp/huge.toml"
+expect_error 2 "huge.toml" eval --policy random --config "$tmp/huge.toml"
+[ "$(wc -c <"$tmp/err")" -lt 1000 ] && ok || bad "a 5 MB config value was echoed whole"
+# Videos and value maps.
+expect_error 2 "not exist" render --model "$model" --case 3 --video "$tmp/no/such/dir/v.mp4"
+expect_error 2 "expected robot1, robot2, dq or action" render --model "$model" --case 3 --value-map robot3 --out "$tmp/v.png"
+env PATH=/nonexistent "$bin" render --model "$model" --case 3 --video "$tmp/v.mp4" >"$tmp/out" 2>"$tmp/err"
+[ $? = 2 ] && [ "$(wc -l <"$tmp/err")" = 1 ] && grep -q "ffmpeg" "$tmp/err" && ok || bad "no ffmpeg: $(cat "$tmp/err")"
+[ ! -e "$tmp/v.mp4" ] && [ ! -e "$tmp/v.png" ] && ! ls "$tmp"/v.mp4.tmp.* >/dev/null 2>&1 && ok || bad "a refused render left a file"
+expect_error 2 "expected paper, any or tight" eval --policy random --starts anywhere
+
+echo "$pass passed, $fail failed"
+[ "$fail" = 0 ]
