@@ -281,10 +281,12 @@ std::string sweep_toml(const SweepSpec& spec) {
 }
 
 std::vector<SweepJob> sweep_jobs(const SweepSpec& spec) {
+  // Seed-major: every learner's first seed comes before any learner's second,
+  // so a sweep stopped part-way already speaks for every learner.
   std::vector<SweepJob> jobs;
   for (const auto& c : spec.configs)
-    for (Algo a : spec.learners)
-      for (uint64_t s : spec.seeds) {
+    for (uint64_t s : spec.seeds)
+      for (Algo a : spec.learners) {
         SweepJob j;
         j.index = int(jobs.size());
         j.config = &c;

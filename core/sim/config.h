@@ -120,15 +120,15 @@ struct TaskConfig {
 struct TrainConfig {
   Algo algo = Algo::Homogeneous;     // homogeneous | heterogeneous | centralized
   int num_envs = 16;                 // environments stepped together
-  int64_t steps = 2000000;           // interactions to train for (when episodes is 0)
+  int64_t steps = 2500000;           // interactions to train for (when episodes is 0)
   int64_t episodes = 0;              // episodes to train for instead (0: use steps)
   int batch = 256;                   // transitions per gradient update
   int update_every = 16;             // interactions per gradient update
   int64_t replay_size = 1000000;     // replay memory capacity (per memory)
   int64_t learning_starts = 10000;   // transitions stored before the first update
-  double gamma = 0.99;               // discount
+  double gamma = 0.995;              // discount
   double lr = 3e-4;                  // Adam learning rate at the start
-  double lr_end = 3e-4;              // learning rate at train.steps (linear decay in between)
+  double lr_end = 1e-4;              // learning rate at train.steps (linear decay in between)
   int n_step = 5;                    // n-step returns (1 = the paper's one-step target)
   InputEncoding input = InputEncoding::Raw;  // raw 18 floats | sincos: each angle as (cos, sin)
   Loss loss = Loss::Huber;           // huber | mse
@@ -145,8 +145,8 @@ struct TrainConfig {
   int demo_envs = 4;                 // envs driven by the scripted controller (demonstrations)
   int64_t demo_steps = 500000;       // interactions during which those envs demonstrate
   int64_t average_over = 250000;     // interactions the saved model's weight average spans (0: off)
-  StartDistribution starts = StartDistribution::Paper;  // of training and validation: paper | any | tight
-  double paper_starts = 0;           // share of training episodes drawn from the paper distribution instead
+  StartDistribution starts = StartDistribution::Any;  // of training and validation: paper | any | tight
+  double paper_starts = 0.3;         // share of training episodes drawn from the paper distribution instead
   double door_starts = 0.5;          // share of training episodes started near the south wall
   double door_start_depth = 3.0;     // those starts: rod centre within this distance of the south wall (m)
   int64_t checkpoint_every = 1000000;  // interactions between checkpoints
