@@ -144,7 +144,7 @@ std::vector<Field> schema(Config& c) {
           "the saved model is an exponential moving average of the online network's weights over about this many "
           "interactions (0: the online network itself)"),
       choice("train.starts", &r.starts,
-          "start distribution of training episodes and validation runs (docs/design.md, Starts)"),
+          "start distribution of training episodes and validation runs (docs/design.md §3)"),
       num("train.paper_starts", &r.paper_starts, 0.0, 1.0,
           "share of training episodes drawn from the paper distribution instead of train.starts"),
       num("train.door_starts", &r.door_starts, 0.0, 1.0,
