@@ -143,6 +143,38 @@ expect_error 2 "cases 1 to 9" render --policy random --case 12 --out "$tmp/a.png
 expect_error 2 "obs_size 20" render --model "$tmp/wrong" --case 1 --out "$tmp/a.png"
 [ ! -e "$tmp/a.png" ] && ! ls "$tmp"/*.tmp.* >/dev/null 2>&1 && ok || bad "a refused render left a file behind"
 
+# An episode as MP4 (through ffmpeg): ffprobe sees H.264 at the asked size and
+# 20 frames/s, one frame per environment step plus the start.
+model="$root/assets/models/homogeneous"
+steps=$("$bin" eval --model "$model" --pose 0,0,1.5707963 --json | python3 -c 'import json,sys; j=json.load(sys.stdin); print(j.get("mean_steps_success", 0))')
+if "$bin" render --model "$model" --pose 0,0,1.5707963 --video "$tmp/ep.mp4" --size 640x480 >/dev/null 2>"$tmp/v.err" &&
+   probe=$(ffprobe -v error -select_streams v:0 -count_frames -show_entries stream=codec_name,width,height,avg_frame_rate,nb_read_frames -of json "$tmp/ep.mp4") &&
+   python3 -c 'import json,sys; s=json.loads(sys.argv[1])["streams"][0]; n=float(sys.argv[2]); assert s["codec_name"]=="h264" and (s["width"],s["height"])==(640,480) and s["avg_frame_rate"]=="20/1" and n>0 and abs(int(s["nb_read_frames"])-(n+1))<=1, (s, n)' "$probe" "$steps"; then
+  ok
+else
+  bad "render --video: $(cat "$tmp/v.err") ${probe:-}"
+fi
+! ls "$tmp"/*.tmp* "$tmp"/.*.tmp* >/dev/null 2>&1 && ok || bad "render --video left a temporary file"
+expect_error 2 "not exist" render --model "$model" --case 1 --video "$tmp/no/such/dir/ep.mp4"
+env PATH=/nonexistent "$bin" render --model "$model" --case 1 --video "$tmp/noff.mp4" >/dev/null 2>"$tmp/err"
+rc=$?
+[ "$rc" != 0 ] && grep -q "ffmpeg" "$tmp/err" && [ ! -e "$tmp/noff.mp4" ] && ok || bad "render --video without ffmpeg: exit $rc, $(cat "$tmp/err")"
+# A value map of the room, and start distributions by name.
+if "$bin" render --model "$model" --pose 0,0,1.5707963 --value-map dq --out "$tmp/vm.png" --size 900x700 >/dev/null &&
+   python3 -c 'import sys,struct; d=open(sys.argv[1],"rb").read(24); assert d[:8]==b"\x89PNG\r\n\x1a\n"; assert struct.unpack(">II", d[16:24])==(900,700)' "$tmp/vm.png"; then
+  ok
+else
+  bad "render --value-map"
+fi
+expect_error 2 "robot1, robot2, dq or action" render --model "$model" --case 1 --value-map speed --out "$tmp/vm2.png"
+expect_error 2 "paper, any or tight" eval --policy random --starts corners
+for d in paper any tight; do
+  out=$("$bin" eval --policy random --trials 30 --seed 3 --starts $d --json) &&
+    python3 -c 'import json,sys; j=json.loads(sys.argv[1]); assert j["starts"]==sys.argv[2] and j["trials"]==30' "$out" $d && ok || bad "eval --starts $d: $out"
+done
+a=$("$bin" eval --policy random --trials 200 --seed 3 --starts paper --json) b=$("$bin" eval --policy random --trials 200 --seed 3 --starts any --json)
+[ "$a" != "" ] && [ "$(echo "$a" | python3 -c 'import json,sys; print(json.load(sys.stdin)["outcomes"])')" != "$(echo "$b" | python3 -c 'import json,sys; print(json.load(sys.stdin)["outcomes"])')" ] && ok || bad "--starts any gave the paper starts' outcomes"
+
 # The app off-screen: the real loop with training running, a PNG of the last
 # frame, frame-time figures; bad sizes, outputs and models refused.
 if env -u DISPLAY "$bin" gui --headless --frames 20 --screenshot "$tmp/app.png" --train homogeneous --out "$tmp/guirun" >"$tmp/gui.out" 2>&1 &&
