@@ -45,5 +45,27 @@ grep -q "it was paused" "$tmp/out.txt" || { echo "FAIL: the click on Pause did n
 [ -f "$tmp/run/final/model.json" ] || { echo "FAIL: no final/ model saved"; fail=1; }
 s=$(sed -n 's/.*learner stopped in \([0-9.]*\) s.*/\1/p' "$tmp/out.txt")
 awk -v s="${s:-9}" 'BEGIN { exit !(s < 1.0) }' || { echo "FAIL: the learner took ${s:-?} s to stop"; fail=1; }
+# On a 1280×720 screen the first window fits the screen's work area.
+xvfb-run -a -s "-screen 0 1280x720x24" bash -c '
+  bin=$1; tmp=$2
+  "$bin" gui > "$tmp/fit.txt" 2>&1 &
+  pid=$!
+  win=""
+  for i in $(seq 300); do
+    win=$(xdotool search --name "^rodcarry$" 2>/dev/null | head -1)
+    [ -n "$win" ] && break
+    sleep 0.1
+  done
+  sleep 1
+  [ -n "$win" ] && xdotool getwindowgeometry --shell "$win" > "$tmp/geom.txt"
+  kill $pid; wait $pid
+' _ "$bin" "$tmp"
+if [ -s "$tmp/geom.txt" ]; then
+  . "$tmp/geom.txt"
+  [ $((X + WIDTH)) -le 1280 ] && [ $((Y + HEIGHT)) -le 720 ] && [ "$WIDTH" -ge 1000 ] ||
+    { echo "FAIL: on a 1280x720 screen the window is ${WIDTH}x${HEIGHT} at $X,$Y"; fail=1; }
+else
+  echo "FAIL: no window on the 1280x720 screen: $(cat "$tmp/fit.txt")"; fail=1
+fi
 [ $fail = 0 ] && echo "gui smoke test passed"
 exit $fail

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "core/sim/error.h"
 #include "ui/app.h"
@@ -25,6 +27,45 @@ std::string fmt(const char* f, double v) {
   std::snprintf(buf, sizeof buf, f, v);
   return buf;
 }
+// `text` in at most `max_lines` lines of `width` pixels: broken at spaces
+// where it can be, inside a word (a long path) where it must, and the last
+// line ending in "…" when text is left over.
+std::vector<std::string> wrapped_lines(const std::string& text, float width, int max_lines) {
+  auto w = [](const std::string& t) { return ImGui::CalcTextSize(t.c_str()).x; };
+  auto next_char = [&](size_t i) {
+    do ++i;
+    while (i < text.size() && (static_cast<unsigned char>(text[i]) & 0xC0) == 0x80);
+    return i;
+  };
+  std::vector<std::string> lines;
+  size_t i = 0;
+  while (i < text.size() && int(lines.size()) < max_lines) {
+    while (i < text.size() && text[i] == ' ') ++i;
+    size_t end = i, last_space = std::string::npos;
+    while (end < text.size()) {
+      const size_t n = next_char(end);
+      if (w(text.substr(i, n - i)) > width) break;
+      if (text[end] == ' ') last_space = end;
+      end = n;
+    }
+    if (end < text.size() && last_space != std::string::npos && last_space > i) end = last_space;
+    if (end == i) end = next_char(i);  // not even one character fits: show it anyway
+    lines.push_back(text.substr(i, end - i));
+    i = end;
+  }
+  while (i < text.size() && text[i] == ' ') ++i;
+  if (i < text.size() && !lines.empty()) {
+    std::string& last = lines.back();
+    while (!last.empty() && w(last + "…") > width) {
+      size_t k = last.size();
+      do --k;
+      while (k > 0 && (static_cast<unsigned char>(last[k]) & 0xC0) == 0x80);
+      last.resize(k);
+    }
+    last += "…";
+  }
+  return lines;
+}
 }  // namespace
 
 void App::draw_controls(const Snapshot& s) {
@@ -38,9 +79,9 @@ void App::draw_controls(const Snapshot& s) {
     const float w = ImGui::GetContentRegionAvail().x;
     ImGui::PushStyleColor(ImGuiCol_Text, s.error ? ImVec4(0.8f, 0.1f, 0.1f, 1) : ImGui::GetStyle().Colors[ImGuiCol_Text]);
     ImGui::PushClipRect(p, ImVec2(p.x + w, p.y + 2 * lh), true);
-    ImGui::PushTextWrapPos(p.x + w);
-    ImGui::TextUnformatted(text.c_str());
-    ImGui::PopTextWrapPos();
+    const std::vector<std::string> lines = wrapped_lines(text, w, 2);
+    for (size_t k = 0; k < lines.size(); ++k)
+      ImGui::GetWindowDrawList()->AddText(ImVec2(p.x, p.y + float(k) * lh), ImGui::GetColorU32(ImGuiCol_Text), lines[k].c_str());
     ImGui::PopClipRect();
     ImGui::PopStyleColor();
     ImGui::SetCursorScreenPos(ImVec2(p.x, p.y + 2 * lh));
