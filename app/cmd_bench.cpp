@@ -5,6 +5,7 @@
 #include "app/commands.h"
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 
 #include <cstdlib>
@@ -18,6 +19,9 @@
 #include "core/learn/session.h"
 #include "core/learn/snapshot.h"
 #include "core/learn/trainer.h"
+#include "core/learn/model_file.h"
+#include "core/learn/model_policy.h"
+#include "core/learn/value_map.h"
 
 namespace rodcarry {
 namespace {
@@ -115,7 +119,9 @@ class BenchCommand : public Command {
       const auto t0 = std::chrono::steady_clock::now();
       if (with_ui) {
         ui::OffscreenRenderer renderer(1280, 800);
-        ui::App app(session, config, ui::AppOptions{});
+        ui::AppOptions options;
+        options.overlay = MapKind::DeltaQ;  // the value map shown, following the live episode's pose
+        ui::App app(session, config, options);
         *stats = run_headless(app, renderer, int(seconds_ * 60), 60, nullptr).stats;
       } else {
         std::this_thread::sleep_for(std::chrono::duration<double>(seconds_));
@@ -136,6 +142,9 @@ class BenchCommand : public Command {
     fs::remove_all(tmp);
     // What one publish costs (a Snapshot copy) with a short and a long history.
     const double publish_10k = publish_us(10000), publish_500k = publish_us(500000);
+    // One 64 × 64 value map of the shipped model (what the learner thread
+    // computes when the pose or the networks change).
+    const double map_ms = value_map_ms(config, 64);
     nlohmann::ordered_json j;
     j["algo"] = algo_;
     j["train_steps_per_s_headless"] = plain;
@@ -151,6 +160,8 @@ class BenchCommand : public Command {
     j["publish_us_10k_episodes"] = publish_10k;
     j["publish_us_500k_episodes"] = publish_500k;
     j["publish_ratio"] = publish_500k / publish_10k;
+    j["value_map_shown"] = "dq";
+    j["value_map_64_ms"] = map_ms;
     if (json_) {
       std::cout << j.dump() << "\n";
     } else {
@@ -161,6 +172,7 @@ class BenchCommand : public Command {
                   stats.mean, stats.p50, stats.p95, stats.max, stats.frames);
       std::printf("  one snapshot publish: %.1f us with 10 k episodes of history, %.1f us with 500 k (ratio %.2f, target <= 2)\n",
                   publish_10k, publish_500k, publish_500k / publish_10k);
+      std::printf("  one 64 x 64 value map: %.1f ms (target <= 100); the UI above showed the ΔQ map\n", map_ms);
     }
     return 0;
   }
@@ -187,6 +199,26 @@ class BenchCommand : public Command {
     }
     const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / reps;
     return sink > 0 ? us : 0.0;
+  }
+
+  // Milliseconds per n × n ΔQ value map of the shipped homogeneous model
+  // (the median of 9).
+  static double value_map_ms(const Config& config, int n) {
+    ModelPolicy policy(load_model(asset_path("models/homogeneous")), config.task);
+    ValueMapRequest r;
+    r.kind = MapKind::DeltaQ;
+    r.n = n;
+    r.phi = 1.2, r.theta1 = 0.3, r.theta2 = -2.0;
+    std::vector<double> ms;
+    for (int k = 0; k < 9; ++k) {
+      r.phi += 0.01;  // a new pose each time, as when the episode moves
+      const auto t0 = std::chrono::steady_clock::now();
+      const ValueMap m = compute_value_map(policy, config.task, r);
+      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      if (m.value.size() != size_t(n) * size_t(n)) throw std::runtime_error("bench gui: value map of the wrong size");
+    }
+    std::nth_element(ms.begin(), ms.begin() + 4, ms.end());
+    return ms[4];
   }
 
   std::string algo_ = "homogeneous";

@@ -158,7 +158,7 @@ fi
 expect_error 2 "not exist" render --model "$model" --case 1 --video "$tmp/no/such/dir/ep.mp4"
 env PATH=/nonexistent "$bin" render --model "$model" --case 1 --video "$tmp/noff.mp4" >/dev/null 2>"$tmp/err"
 rc=$?
-[ "$rc" != 0 ] && grep -q "ffmpeg" "$tmp/err" && [ ! -e "$tmp/noff.mp4" ] && ok || bad "render --video without ffmpeg: exit $rc, $(cat "$tmp/err")"
+[ "$rc" = 2 ] && grep -q "ffmpeg" "$tmp/err" && [ ! -e "$tmp/noff.mp4" ] && ok || bad "render --video without ffmpeg: exit $rc, $(cat "$tmp/err")"
 # A value map of the room, and start distributions by name.
 if "$bin" render --model "$model" --pose 0,0,1.5707963 --value-map dq --out "$tmp/vm.png" --size 900x700 >/dev/null &&
    python3 -c 'import sys,struct; d=open(sys.argv[1],"rb").read(24); assert d[:8]==b"\x89PNG\r\n\x1a\n"; assert struct.unpack(">II", d[16:24])==(900,700)' "$tmp/vm.png"; then

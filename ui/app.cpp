@@ -30,6 +30,7 @@ App::App(Session& session, const Config& config, AppOptions options)
   }
   algo_ = int(options_.default_algo);
   ui_scale_ = std::clamp(options_.ui_scale, 0, kUiScaleCount - 1);
+  overlay_ = options_.overlay;
   std::snprintf(model_path_, sizeof model_path_, "%s", options_.model_dir.c_str());
   std::snprintf(save_path_, sizeof save_path_, "%s", "my_model");
   std::snprintf(presets_path_, sizeof presets_path_, "%s", options_.user_presets.c_str());

@@ -38,6 +38,7 @@ struct AppOptions {
   std::string model_dir;                      // the model loaded at start (shown in the Load field)
   std::string output_dir = ".";               // where screenshots and recordings go
   int ui_scale = 0;                           // index into kUiScales
+  MapKind overlay = MapKind::None;            // the scene's overlay at start (bench gui shows a value map)
 };
 
 // A run (or a sweep's group of runs) whose training curve is overlaid.
