@@ -44,6 +44,7 @@ void App::enter_placement(const InitialCondition& ic) {
   placing_ = true;
   place_ = ic;
   replay_.reset();
+  right_tab_ = 1;  // the Placement tab, with its sliders and the reason a start is refused
 }
 
 void App::select_replay(uint64_t id) {

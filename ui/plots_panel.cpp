@@ -101,11 +101,18 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   // Steps where a hand pulled a body: shaded.
   if (ep && !ep->perturbed.empty() && n > 1) {
     const ImVec2 pa = episode_plot_.area_min, pb = episode_plot_.area_max;
-    for (size_t k = 0; k < ep->perturbed.size() && k < n; ++k)
-      if (ep->perturbed[k]) {
-        const float x = pa.x + float(k) / float(n - 1) * (pb.x - pa.x);
-        dl->AddRectFilled(ImVec2(x - 1, pa.y + 1), ImVec2(x + 1, pb.y - 1), IM_COL32(200, 30, 120, 60));
-      }
+    // One band per run of pushed steps, from half a step before its first to
+    // half a step after its last, so that a long push is one even band.
+    const float dx = (pb.x - pa.x) / float(n - 1);
+    const size_t m = std::min(ep->perturbed.size(), n);
+    for (size_t k = 0; k < m; ++k) {
+      if (!ep->perturbed[k]) continue;
+      size_t e = k;
+      while (e + 1 < m && ep->perturbed[e + 1]) ++e;
+      const float x0 = std::max(pa.x, pa.x + (float(k) - 0.5f) * dx), x1 = std::min(pb.x, pa.x + (float(e) + 0.5f) * dx);
+      dl->AddRectFilled(ImVec2(x0, pa.y + 1), ImVec2(std::max(x1, x0 + 2), pb.y - 1), IM_COL32(200, 30, 120, 60));
+      k = e;
+    }
   }
   PlotOptions dopt;
   dopt.title = ep && ep->controllers == 1 ? "ΔQ: not defined for the centralized controller"

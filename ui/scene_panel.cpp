@@ -232,7 +232,11 @@ void App::draw_scene(const Snapshot& s) {
       caption = "no policy: load a model or start training";
     }
   }
-  dl->AddText(ImVec2(min.x + 8, max.y - ImGui::GetTextLineHeight() - 6), caption_colour, caption.c_str());
+  // On a pale band, so that a robot driven under it leaves it legible.
+  const ImVec2 at(min.x + 8, max.y - ImGui::GetTextLineHeight() - 6);
+  const ImVec2 size = ImGui::CalcTextSize(caption.c_str());
+  dl->AddRectFilled(ImVec2(at.x - 4, at.y - 2), ImVec2(at.x + size.x + 4, at.y + size.y + 2), IM_COL32(250, 250, 245, 210), 3.f);
+  dl->AddText(at, caption_colour, caption.c_str());
   dl->PopClipRect();
 }
 

@@ -80,9 +80,17 @@ void draw_episode(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t,
 
 void draw_episode_ghost(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t, const std::vector<Frame>& frames) {
   if (frames.empty()) return;
+  // Dashed, in the robots' colours: the "original" of the Q plot's legend.
   for (size_t k = 0; k < frames.size(); k += 10) draw_rod(dl, tf, t, frames[k].rod, IM_COL32(60, 60, 60, 35), 1.5f);
-  draw_path(dl, tf, frames, 0, IM_COL32(90, 90, 110, 110), 0);
-  draw_path(dl, tf, frames, 1, IM_COL32(130, 100, 80, 110), 0);
+  for (int r = 0; r < 2; ++r) {
+    const ImU32 c = colors::with_alpha(r == 0 ? colors::kRobot1 : colors::kRobot2, 150);
+    for (size_t k = 1; k < frames.size(); ++k) {
+      if ((k / 3) % 2) continue;  // 3 steps drawn, 3 left out
+      const Pose2& a = frames[k - 1].robots[size_t(r)];
+      const Pose2& b = frames[k].robots[size_t(r)];
+      dl->AddLine(tf.to_screen(a.x, a.y), tf.to_screen(b.x, b.y), c, 2.f);
+    }
+  }
 }
 
 void draw_live(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t, const std::vector<Frame>& frames,

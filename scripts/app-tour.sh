@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# The app's interactive screenshots, taken as a user makes them: a real
+# window under Xvfb, driven with xdotool (clicks at the 1280x800 layout's
+# widget positions), captured with ImageMagick's import.
+#   a hand pulling robot 1 during an episode (the pushed steps shaded),
+#   a branch from that episode beside its original,
+#   the ΔQ value map under a placed start,
+#   the model versions of a run (its checkpoints' curves and replays).
+# Usage: scripts/app-tour.sh BIN OUTDIR RUN_DIR   (RUN_DIR: a run with checkpoints)
+set -euo pipefail
+bin="$(readlink -f "$1")"
+out="$(readlink -f "$2")"
+run="$(readlink -f "$3")"
+mkdir -p "$out"
+for t in xvfb-run xdotool import; do command -v $t >/dev/null || { echo "$t is not installed"; exit 1; }; done
+xvfb-run -a -s "-screen 0 1400x900x24" bash -s "$bin" "$out" "$run" <<'EOF'
+set -u
+bin=$1; out=$2; run=$3
+start() {  # start ARGS...: the app in its own window; sets $pid and $win
+  "$bin" gui --size 1280x800 "$@" >/dev/null 2>&1 &
+  pid=$!
+  win=""
+  for i in $(seq 300); do
+    win=$(xdotool search --name "^rodcarry$" 2>/dev/null | head -1)
+    [ -n "$win" ] && break
+    sleep 0.1
+  done
+  [ -n "$win" ] || { echo "no window"; exit 1; }
+  sleep 3
+}
+shot() { xdotool mousemove 700 620; sleep 0.4; import -window "$win" "$out/$1"; }
+stop() { kill $pid; wait $pid 2>/dev/null || true; }
+
+# 1. A hand pulls robot 1 away from the policy for about 2 s, at real time.
+start --pose 0.5,-1.5,0.3
+xdotool mousemove 918 84 click 1; sleep 0.4                                                   # the Training tab
+xdotool mousemove 959 159 click 1; sleep 0.4; xdotool mousemove 930 185 click 1; sleep 0.4   # speed: ×1 real time
+xdotool mousemove 995 84 click 1; sleep 0.5                                                   # the Placement tab
+xdotool mousemove 970 253 click 1 sleep 0.03 mousemove 481 235 mousedown 1 sleep 0.2 \
+  mousemove 475 225 sleep 0.3 mousemove 465 205 sleep 0.5 mousemove 455 190 sleep 1.0 mouseup 1
+sleep 9
+shot app_perturbation.png
+# 2. Replay that episode and branch from step 3: the policy alone from there.
+xdotool mousemove 1066 84 click 1; sleep 0.5       # the Replay tab
+xdotool mousemove 960 133 click 1; sleep 0.5       # the newest episode
+xdotool mousemove 897 303 click 1; sleep 0.4       # step ≈ 3
+xdotool mousemove 1116 347 click 1; sleep 9        # Branch here
+xdotool mousemove 960 133 click 1; sleep 0.5       # replay the branch
+xdotool mousemove 1180 303 click 1; sleep 0.5      # near its end
+shot app_branch.png
+stop
+# 3. The ΔQ value map under a placed start.
+start --pose 0.5,-1.5,0.3
+xdotool mousemove 66 18 click 1; sleep 0.5; xdotool mousemove 30 102 click 1; sleep 1.5
+shot app_value_map.png
+stop
+# 4. A run's model versions: its checkpoints, their curves on one episode.
+start --model "$run"
+xdotool mousemove 1125 84 click 1; sleep 0.5       # the Model tab
+xdotool mousemove 1040 201 click 1; sleep 0.2      # the versions field: the run, Enter
+xdotool type --delay 5 "$run"; xdotool key Return; sleep 1.5
+for y in 245 270 295 320; do xdotool mousemove 898 $y click 1; sleep 0.2; done   # every version
+xdotool mousemove 603 466 click 1; sleep 0.5       # the Model versions plot
+xdotool mousemove 1066 84 click 1; sleep 0.5       # the Replay tab
+xdotool mousemove 960 133 click 1; sleep 2         # the newest episode, under each version
+shot app_model_versions.png
+stop
+EOF
