@@ -41,9 +41,16 @@ InitialCondition perpendicular_start(double x, double y, double phi, int side) {
   return {x, y, wrap_angle(phi), th, th};
 }
 
+Eigen::Isometry2d rod_frame(double x, double y, double phi) {
+  Eigen::Isometry2d f = Eigen::Isometry2d::Identity();
+  f.translate(Eigen::Vector2d(x, y)).rotate(Eigen::Rotation2Dd(phi));
+  return f;
+}
+
 std::array<Vec2, 2> robot_centres(const TaskConfig& t, double x, double y, double phi) {
-  const double hx = 0.5 * t.rod_length * std::cos(phi), hy = 0.5 * t.rod_length * std::sin(phi);
-  return {Vec2{x + hx, y + hy}, Vec2{x - hx, y - hy}};
+  const Eigen::Isometry2d f = rod_frame(x, y, phi);
+  const Eigen::Vector2d c1 = f * Eigen::Vector2d(0.5 * t.rod_length, 0), c2 = f * Eigen::Vector2d(-0.5 * t.rod_length, 0);
+  return {Vec2{c1.x(), c1.y()}, Vec2{c2.x(), c2.y()}};
 }
 
 double disc_clearance(const TaskConfig& t, Vec2 c, Wall* nearest) {

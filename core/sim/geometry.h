@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "core/sim/config.h"
 
 namespace rodcarry {
@@ -44,6 +46,11 @@ struct InitialCondition {
 // Headings perpendicular to the rod, both facing the same side: `side` +1 turns
 // them to φ + π/2, -1 to φ - π/2.
 InitialCondition perpendicular_start(double x, double y, double phi, int side = 1);
+
+// The rod frame of a rod pose: origin at the rod centre, x axis from robot 2
+// towards robot 1 (angle φ). It maps rod coordinates to room coordinates:
+// robot 1 sits at (L/2, 0), robot 2 at (-L/2, 0).
+Eigen::Isometry2d rod_frame(double x, double y, double phi);
 
 // Centres of robot 1 and robot 2 for a rod pose.
 std::array<Vec2, 2> robot_centres(const TaskConfig& task, double x, double y, double phi);

@@ -8,12 +8,10 @@ Part hit_test(const TaskConfig& task, const InitialCondition& ic, Vec2 p, double
   const auto c = robot_centres(task, ic.x, ic.y, ic.phi);
   for (int i = 0; i < 2; ++i)
     if (std::hypot(p.x - c[size_t(i)].x, p.y - c[size_t(i)].y) <= task.robot_radius) return Part(i);
-  // Distance to the segment between the robot centres.
-  const double dx = c[0].x - c[1].x, dy = c[0].y - c[1].y;
-  const double len2 = dx * dx + dy * dy;
-  double t = len2 > 0 ? ((p.x - c[1].x) * dx + (p.y - c[1].y) * dy) / len2 : 0;
-  t = std::fmin(1.0, std::fmax(0.0, t));
-  const double d = std::hypot(p.x - (c[1].x + t * dx), p.y - (c[1].y + t * dy));
+  // Distance to the segment between the robot centres, in the rod frame:
+  // along the rod beyond its ends, and across it.
+  const Eigen::Vector2d q = rod_frame(ic.x, ic.y, ic.phi).inverse() * Eigen::Vector2d(p.x, p.y);
+  const double d = std::hypot(std::fmax(std::abs(q.x()) - 0.5 * task.rod_length, 0.0), q.y());
   return d <= rod_pick ? Part::Rod : Part::None;
 }
 
@@ -28,16 +26,16 @@ InitialCondition drag(const TaskConfig& task, const InitialCondition& ic, Part p
   const auto c = robot_centres(task, ic.x, ic.y, ic.phi);
   const int moving = int(part), fixed = 1 - moving;
   // Where the grabbed robot would be, then back onto the circle about the other.
-  const Vec2 target{c[size_t(moving)].x + to.x - from.x, c[size_t(moving)].y + to.y - from.y};
-  const Vec2 pivot = c[size_t(fixed)];
-  const double ang = std::atan2(target.y - pivot.y, target.x - pivot.x);
+  const Eigen::Vector2d pivot(c[size_t(fixed)].x, c[size_t(fixed)].y);
+  const Eigen::Vector2d target = Eigen::Vector2d(c[size_t(moving)].x, c[size_t(moving)].y) + Eigen::Vector2d(to.x - from.x, to.y - from.y);
+  const Eigen::Vector2d toward = target - pivot;
+  const double ang = std::atan2(toward.y(), toward.x());
   // The rod's x axis points from robot 2 to robot 1.
   const double phi = moving == 0 ? ang : wrap_angle(ang + kPi);
   const double turn = wrap_angle(phi - ic.phi);
-  const double L = task.rod_length;
-  const Vec2 moved{pivot.x + L * std::cos(ang), pivot.y + L * std::sin(ang)};
-  out.x = 0.5 * (pivot.x + moved.x);
-  out.y = 0.5 * (pivot.y + moved.y);
+  const Eigen::Vector2d centre = pivot + 0.5 * task.rod_length * Eigen::Vector2d(std::cos(ang), std::sin(ang));
+  out.x = centre.x();
+  out.y = centre.y();
   out.phi = phi;
   out.theta1 = wrap_angle(ic.theta1 + turn);
   out.theta2 = wrap_angle(ic.theta2 + turn);
