@@ -5,6 +5,9 @@
 
 #include <algorithm>
 #include <cstdio>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <string>
 #include <vector>
 
@@ -52,6 +55,21 @@ std::string one_line(const std::string& text, bool first_line_only) {
   if (words.size() > kMax) words = cut(words, kMax / 2);
   return words;
 }
+// LibTorch allocates every update's activations and gradients afresh (256 KB
+// and more at batch 256). With glibc's defaults these come from mmap or from
+// heap memory trimmed back to the kernel after each free, so each update
+// page-faults them in again: 391 k page faults in a 60 k-interaction training,
+// which ran at half the speed of the same training started later in the same
+// process. Serving blocks up to 32 MB from the heap and keeping up to 256 MB
+// of freed memory cut that to 73 k faults and the training from 18-21 s to
+// 11 s (docs/learning.md). The numbers computed do not change.
+void keep_freed_memory() {
+#ifdef __GLIBC__
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  mallopt(M_TOP_PAD, 16 << 20);
+#endif
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -59,6 +77,7 @@ int main(int argc, char** argv) {
   // First: a Ctrl-C or SIGTERM from here on stops cleanly, and a background
   // job's inherited SIG_IGN for SIGINT is replaced.
   install_signal_handlers();
+  keep_freed_memory();
   CLI::App app{"rodcarry: two robots carry a rod through a doorway, learned with decentralized DQN"};
   app.require_subcommand(1);
   app.fallthrough(false);
