@@ -119,7 +119,7 @@ TEST(Trainer, NStepReturnsAndTruncationBootstrap) {
   c.task.horizon = 20;  // many truncations
   Trainer t(c, 4);
   for (int k = 0; k < 60; ++k) t.step();
-  const double g = 0.99;
+  const double g = c.train.gamma;
   const float full = float(-0.1 * (1 + g + g * g));
   Rng rng(3);
   TransitionBatch b;
