@@ -6,7 +6,7 @@
 #   a branch from that episode beside its original,
 #   the ΔQ value map under a placed start,
 #   the model versions of a run (its checkpoints' curves and replays).
-# Usage: scripts/app-tour.sh BIN OUTDIR RUN_DIR   (RUN_DIR: a run with checkpoints)
+# Usage: scripts/app-tour.sh BIN OUTDIR RUN_DIR   (a run with checkpoints, e.g. assets/models/homogeneous)
 set -euo pipefail
 bin="$(readlink -f "$1")"
 out="$(readlink -f "$2")"
