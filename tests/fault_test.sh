@@ -16,8 +16,13 @@ cleanup() {
 trap cleanup EXIT
 pass=0
 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+# Per-category tallies, printed at the end as a table.
+declare -A cat_pass cat_fail
+cat="setup"
+section() { cat="$1"; cat_pass[$cat]=0; cat_fail[$cat]=0; order+=("$1"); }
+order=()
+ok() { pass=$((pass + 1)); cat_pass[$cat]=$((${cat_pass[$cat]:-0} + 1)); }
+bad() { fail=$((fail + 1)); cat_fail[$cat]=$((${cat_fail[$cat]:-0} + 1)); echo "FAIL: $*"; }
 wait_bounded() {
   local pid="$1" limit="$2" i
   for ((i = 0; i < limit * 10; i++)); do
@@ -45,6 +50,7 @@ tiny=(--set train.learning_starts=300 --set train.batch=32 --set train.replay_si
 model="$root/assets/models/homogeneous"
 
 # --- 1-3. Full disks --------------------------------------------------------
+section "full disks (PNG, checkpoint, progress)"
 if [ "$(id -u)" = 0 ] && mkdir -p "$tmp/full" && mount -t tmpfs -o size=12m tmpfs "$tmp/full" 2>/dev/null; then
   mnt="$tmp/full"
   "$bin" render --model "$model" --case 3 --out "$tmp/good.png" >/dev/null
@@ -95,6 +101,7 @@ else
 fi
 
 # --- 4. Two trainings, one directory ----------------------------------------
+section "two trainings, one directory"
 "$bin" train --algo homogeneous --steps 100000000 --out "$tmp/busy" "${tiny[@]}" >/dev/null 2>&1 &
 pid=$!
 for i in $(seq 100); do [ -s "$tmp/busy/lock" ] && break; sleep 0.1; done
@@ -104,6 +111,7 @@ kill -INT $pid
 wait_bounded $pid 60 >/dev/null
 
 # --- 5. Nothing a user types reaches a shell -------------------------------
+section "shell-looking paths"
 cd "$tmp" || exit 1
 odd="$tmp/X'\$(touch PWNED) '"
 timeout 300 "$bin" reproduce --trials 5 --out "$odd" >"$tmp/odd.out" 2>&1
@@ -111,6 +119,7 @@ timeout 300 "$bin" reproduce --trials 5 --out "$odd" >"$tmp/odd.out" 2>&1
 cd - >/dev/null || exit 1
 
 # --- 6. Signals: SIGINT and SIGTERM during a long validation, within a second
+section "signals"
 for sig in INT TERM; do
   "$bin" train --algo homogeneous --steps 100000000 --out "$tmp/val$sig" "${tiny[@]}" --set train.select_every=1000 \
     --set train.select_trials=100000 >"$tmp/val.out" 2>&1 &
@@ -139,6 +148,7 @@ kill -INT $pid
 wait_bounded $pid 60 >/dev/null && ok || bad "an early SIGINT was lost"
 
 # --- 7. Killed before its first checkpoint ------------------------------------
+section "killed before the first checkpoint"
 "$bin" train --algo homogeneous --steps 100000000 --out "$tmp/young" "${tiny[@]}" --set train.checkpoint_every=100000000 >/dev/null 2>&1 &
 pid=$!
 for i in $(seq 100); do [ "$(cat "$tmp/young/progress.csv" 2>/dev/null | wc -l)" -gt 3 ] && break; sleep 0.1; done
@@ -156,6 +166,7 @@ timeout 120 "$bin" train --algo homogeneous --steps 1200 --out "$tmp/young2" --f
   [ -f "$tmp/young2/final/weights.pt" ] && ok || bad "--force over a run with no checkpoint"
 
 # --- 8. A damaged newest checkpoint: the next older one is used ---------------
+section "damaged newest checkpoint"
 timeout 300 "$bin" train --algo homogeneous --steps 4200 --out "$tmp/dmg" "${tiny[@]}" >/dev/null 2>&1
 for damage in truncate empty garbage; do
   rm -rf "$tmp/d_$damage" && cp -r "$tmp/dmg" "$tmp/d_$damage"
@@ -185,6 +196,7 @@ sed -i '3s/^[0-9]*,/x,/' "$tmp/pc/progress.csv"
 expect_error 2 "progress.csv line 3" train --resume "$tmp/pc" --steps 6000
 
 # --- Input that must be refused: exit 2, one line ----------------------------
+section "bad input refused (exit 2, one line)"
 expect_error 2 "state-noise" eval --policy random --state-noise nan
 expect_error 2 "action-random" eval --policy random --action-random NaN
 expect_error 2 "fps" gui --headless --frames 1 --fps nan
@@ -229,5 +241,9 @@ env PATH=/nonexistent "$bin" render --model "$model" --case 3 --video "$tmp/v.mp
 [ ! -e "$tmp/v.mp4" ] && [ ! -e "$tmp/v.png" ] && ! ls "$tmp"/v.mp4.tmp.* >/dev/null 2>&1 && ok || bad "a refused render left a file"
 expect_error 2 "expected paper, any or tight" eval --policy random --starts anywhere
 
+printf '%-42s %6s %8s\n' "category" "cases" "handled"
+for c in "${order[@]}"; do
+  printf '%-42s %6d %8d\n' "$c" $((${cat_pass[$c]} + ${cat_fail[$c]})) ${cat_pass[$c]}
+done
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]
