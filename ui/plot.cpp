@@ -73,19 +73,6 @@ constexpr ImU32 kGrid = IM_COL32(225, 225, 225, 255), kAxis = IM_COL32(110, 110,
 float line_height() { return ImGui::GetTextLineHeight(); }
 float text_w(const std::string& s) { return ImGui::CalcTextSize(s.c_str()).x; }
 
-// The longest UTF-8 prefix of s that fits in w pixels with "…" after it (s
-// itself when it fits), so no title runs past its plot.
-std::string elided(const std::string& s, float w) {
-  if (text_w(s) <= w) return s;
-  size_t n = s.size();
-  while (n > 0) {
-    do --n;
-    while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80);
-    const std::string t = s.substr(0, n) + "…";
-    if (text_w(t) <= w) return t;
-  }
-  return "";
-}
 
 struct Range {
   double lo = 1e300, hi = -1e300;
@@ -231,6 +218,20 @@ void marker(ImDrawList* dl, ImVec2 c, int shape, ImU32 color) {
 }
 
 }  // namespace
+
+// The longest UTF-8 prefix of s that fits in w pixels with "…" after it (s
+// itself when it fits), so no title runs past its plot.
+std::string elided(const std::string& s, float w) {
+  if (text_w(s) <= w) return s;
+  size_t n = s.size();
+  while (n > 0) {
+    do --n;
+    while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80);
+    const std::string t = s.substr(0, n) + "…";
+    if (text_w(t) <= w) return t;
+  }
+  return "";
+}
 
 void plot_area(ImVec2 min, ImVec2 max, const std::vector<Series>& series, const PlotOptions& opt, ImVec2& a, ImVec2& b) {
   const Geometry g = geometry(min, max, series, opt);

@@ -56,6 +56,10 @@ void plot_area(ImVec2 min, ImVec2 max, const std::vector<Series>& series, const 
 int plot_hover_index(ImVec2 min, ImVec2 max, const std::vector<Series>& series, const PlotOptions& opt, size_t n,
                      ImVec2 mouse);
 
+// The longest UTF-8 prefix of s that fits in w pixels, with "…" after it
+// (s itself when it fits), in the current font.
+std::string elided(const std::string& s, float w);
+
 PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<Series>& series, const PlotOptions& opt);
 
 // Centred moving average over `window` points, NaN-aware.

@@ -3,6 +3,7 @@
 #include <imgui.h>
 
 #include <algorithm>
+#include <sstream>
 #include <cstdio>
 
 #include "core/sim/stats.h"
@@ -150,7 +151,13 @@ void draw_grid_frame(const TaskConfig& task, const std::vector<GridCell>& cells,
                      ImGuiWindowFlags_NoSavedSettings);
     ImDrawList* cl = ImGui::GetWindowDrawList();
     cl->PushClipRect(ImVec2(x0, y0), ImVec2(x0 + cw, y0 + ch));
-    cl->AddText(ImVec2(x0 + 2, y0), colors::kText, cells[i].label.c_str());
+    // Each line of the label within its cell, so no title runs into the next.
+    {
+      std::string label, line;
+      std::istringstream in(cells[i].label);
+      for (bool first = true; std::getline(in, line); first = false) label += (first ? "" : "\n") + elided(line, cw - 12);
+      cl->AddText(ImVec2(x0 + 2, y0), colors::kText, label.c_str());
+    }
     const float lines = float(1 + std::count(cells[i].label.begin(), cells[i].label.end(), '\n'));
     if (cells[i].trial)
       scene_at(cl, task, cells[i].trial->trajectory, ImVec2(x0, y0 + lines * lh + 2), ImVec2(x0 + cw - 8, y0 + ch - 6), step);
