@@ -6,38 +6,7 @@ bin="$1"
 root="$(cd "$(dirname "$0")/.." && pwd)"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
-pass=0
-fail=0
-
-ok() { pass=$((pass + 1)); }
-# wait_bounded PID SECONDS: waits for a background process, at most SECONDS;
-# kills it (and fails) past that. Returns the process's exit status.
-wait_bounded() {
-  local pid="$1" limit="$2" i
-  for ((i = 0; i < limit * 10; i++)); do
-    kill -0 "$pid" 2>/dev/null || { wait "$pid"; return $?; }
-    sleep 0.1
-  done
-  echo "FAIL: process $pid still running after ${limit} s; killed"
-  kill -9 "$pid" 2>/dev/null
-  wait "$pid" 2>/dev/null
-  return 124
-}
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-
-# expect_error STATUS PATTERN ARGS...: exit STATUS, one stderr line matching PATTERN.
-expect_error() {
-  local want="$1" pattern="$2"
-  shift 2
-  "$bin" "$@" >"$tmp/out" 2>"$tmp/err" </dev/null
-  local got=$?
-  local lines
-  lines=$(wc -l <"$tmp/err")
-  if [ "$got" != "$want" ]; then bad "$* exited $got, want $want: $(cat "$tmp/err")"; return; fi
-  if [ "$lines" != 1 ]; then bad "$* printed $lines stderr lines: $(cat "$tmp/err")"; return; fi
-  if ! grep -q -- "$pattern" "$tmp/err"; then bad "$*: '$(cat "$tmp/err")' lacks '$pattern'"; return; fi
-  ok
-}
+. "$(dirname "$0")/lib.sh"
 
 expect_error 2 "trials" eval --policy random --trials -5
 expect_error 2 "abc" eval --policy random --trials abc

@@ -14,8 +14,7 @@ cleanup() {
   rm -rf "$tmp"
 }
 trap cleanup EXIT
-pass=0
-fail=0
+. "$(dirname "$0")/lib.sh"
 # Per-category tallies, printed at the end as a table.
 declare -A cat_pass cat_fail
 cat="setup"
@@ -23,28 +22,6 @@ section() { cat="$1"; cat_pass[$cat]=0; cat_fail[$cat]=0; order+=("$1"); }
 order=()
 ok() { pass=$((pass + 1)); cat_pass[$cat]=$((${cat_pass[$cat]:-0} + 1)); }
 bad() { fail=$((fail + 1)); cat_fail[$cat]=$((${cat_fail[$cat]:-0} + 1)); echo "FAIL: $*"; }
-wait_bounded() {
-  local pid="$1" limit="$2" i
-  for ((i = 0; i < limit * 10; i++)); do
-    kill -0 "$pid" 2>/dev/null || { wait "$pid"; return $?; }
-    sleep 0.1
-  done
-  echo "FAIL: process $pid still running after ${limit} s; killed"
-  kill -9 "$pid" 2>/dev/null
-  wait "$pid" 2>/dev/null
-  return 124
-}
-# expect_error STATUS PATTERN ARGS...: exit STATUS and one stderr line matching PATTERN.
-expect_error() {
-  local want="$1" pattern="$2"
-  shift 2
-  timeout 120 "$bin" "$@" >"$tmp/out" 2>"$tmp/err" </dev/null
-  local got=$?
-  local cmd="$*"; cmd="${cmd:0:200}"
-  if [ "$got" != "$want" ]; then bad "$cmd exited $got, want $want: $(head -c 400 "$tmp/err")"; return; fi
-  if [ "$(wc -l <"$tmp/err")" != 1 ]; then bad "$cmd printed $(wc -l <"$tmp/err") stderr lines: $(head -c 400 "$tmp/err")"; return; fi
-  grep -q -- "$pattern" "$tmp/err" && ok || bad "$cmd: '$(head -c 300 "$tmp/err")' lacks '$pattern'"
-}
 tiny=(--set train.learning_starts=300 --set train.batch=32 --set train.replay_size=20000 --set train.num_envs=4
       --set train.demo_envs=1 --set train.checkpoint_every=2000 --set task.horizon=100 --set train.select_every=0)
 model="$root/assets/models/homogeneous"

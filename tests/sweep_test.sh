@@ -7,31 +7,7 @@ set -u
 bin="$1"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-# A bounded wait: kills the process (and fails) past `limit` seconds.
-wait_bounded() {
-  local pid="$1" limit="$2" i
-  for ((i = 0; i < limit * 10; i++)); do
-    kill -0 "$pid" 2>/dev/null || { wait "$pid"; return $?; }
-    sleep 0.1
-  done
-  echo "FAIL: process $pid still running after ${limit} s; killed"
-  kill -9 "$pid" 2>/dev/null
-  wait "$pid" 2>/dev/null
-  return 124
-}
-expect_error() {
-  local want="$1" pattern="$2"
-  shift 2
-  timeout 120 "$bin" "$@" >"$tmp/out" 2>"$tmp/err" </dev/null
-  local got=$?
-  if [ "$got" != "$want" ]; then bad "$* exited $got, want $want: $(cat "$tmp/err")"; return; fi
-  if [ "$(wc -l <"$tmp/err")" != 1 ]; then bad "$* printed $(wc -l <"$tmp/err") stderr lines: $(cat "$tmp/err")"; return; fi
-  grep -q -- "$pattern" "$tmp/err" && ok || bad "$*: '$(cat "$tmp/err")' lacks '$pattern'"
-}
+. "$(dirname "$0")/lib.sh"
 
 tiny='[set]
 "train.steps" = 6000
