@@ -294,7 +294,7 @@ int write_sweep_summary(const std::string& out, const SweepSpec& spec, const std
       << fixed(row.success.ci95.lo, 3) << " – " << fixed(row.success.ci95.hi, 3) << " | " << fixed(row.success.min, 3)
       << " (" << row.worst_seed << ") | " << fixed(row.success.max, 3) << " (" << row.best_seed << ") | "
       << (row.delta_q ? fixed(*row.delta_q, 2) : "—") << " | " << fixed(row.interactions / 1e6, 2) << " M | "
-      << fixed(row.train_seconds / 60, 1) << " min |\n";
+      << minutes(row.train_seconds) << " |\n";
   r << "\n## Per seed\n\n";
   for (const auto& c : spec.configs)
     for (Algo a : spec.learners) {
@@ -321,7 +321,7 @@ int write_sweep_summary(const std::string& out, const SweepSpec& spec, const std
           continue;
         }
         for (const auto& cell : res->cells) r << " " << fixed(cell.success_rate, 3) << " |";
-        r << " " << res->interactions << " | " << res->episodes << " | " << fixed(res->train_seconds / 60, 1) << " min |\n";
+        r << " " << res->interactions << " | " << res->episodes << " | " << minutes(res->train_seconds) << " |\n";
       }
       r << "\n";
     }
