@@ -10,6 +10,7 @@
 
 #include "core/sim/error.h"
 #include "ui/app.h"
+#include "ui/plot.h"
 
 namespace rodcarry::ui {
 
@@ -41,6 +42,12 @@ std::vector<std::string> wrapped_lines(const std::string& text, float width, int
   size_t i = 0;
   while (i < text.size() && int(lines.size()) < max_lines) {
     while (i < text.size() && text[i] == ' ') ++i;
+    if (i == text.size()) break;
+    // The last line allowed: all that is left, cut with "…" if it does not fit.
+    if (int(lines.size()) == max_lines - 1) {
+      lines.push_back(elided(text.substr(i), width));
+      break;
+    }
     size_t end = i, last_space = std::string::npos;
     while (end < text.size()) {
       const size_t n = next_char(end);
@@ -52,17 +59,6 @@ std::vector<std::string> wrapped_lines(const std::string& text, float width, int
     if (end == i) end = next_char(i);  // not even one character fits: show it anyway
     lines.push_back(text.substr(i, end - i));
     i = end;
-  }
-  while (i < text.size() && text[i] == ' ') ++i;
-  if (i < text.size() && !lines.empty()) {
-    std::string& last = lines.back();
-    while (!last.empty() && w(last + "…") > width) {
-      size_t k = last.size();
-      do --k;
-      while (k > 0 && (static_cast<unsigned char>(last[k]) & 0xC0) == 0x80);
-      last.resize(k);
-    }
-    last += "…";
   }
   return lines;
 }

@@ -77,6 +77,7 @@ struct Session::Worker {
   void apply_push(const PendingCommands& c);
   void do_probe(const InitialCondition& ic);
   void do_value_map(const ValueMapRequest& r);
+  void use_run_policy();
   void do_branch(const BranchRequest& b);
   void do_open_versions(const std::string& run);
   void do_version_curves(const VersionRequest& r);
@@ -257,12 +258,7 @@ void Session::Worker::apply(const PendingCommands& c) {
     }
     if (c.run_from) {
       if (!policy && !run) throw InputError("load a model or start training first: no policy to run");
-      if (run) {
-        policy = std::make_unique<ModelPolicy>(run->trainer().model_copy(), config.task);
-        state.has_policy = true;
-        state.model_source = "training run at " + std::to_string(run->trainer().interactions()) + " interactions";
-        state.model_is_run = true;
-      }
+      if (run) use_run_policy();
       begin_watch(*c.run_from, true);  // throws InputError for an invalid start
       state.status = std::string("running the ") + name_of(*state.algo) + " policy greedily from the placed start";
     }
@@ -480,16 +476,19 @@ const EpisodeRecord* Session::Worker::find_record(uint64_t id) const {
   return nullptr;
 }
 
+// The policy shown becomes a copy of the training run's current networks.
+void Session::Worker::use_run_policy() {
+  policy = std::make_unique<ModelPolicy>(run->trainer().model_copy(), config.task);
+  state.has_policy = true;
+  state.model_source = "training run at " + std::to_string(run->trainer().interactions()) + " interactions";
+  state.model_is_run = true;
+}
+
 void Session::Worker::do_branch(const BranchRequest& b) {
   const EpisodeRecord* rec = find_record(b.record);
   if (!rec) throw InputError("that episode is no longer in the replay list");
   if (!policy && !run) throw InputError("load a model or start training first: no policy to run");
-  if (run) {
-    policy = std::make_unique<ModelPolicy>(run->trainer().model_copy(), config.task);
-    state.has_policy = true;
-    state.model_source = "training run at " + std::to_string(run->trainer().interactions()) + " interactions";
-    state.model_is_run = true;
-  }
+  if (run) use_run_policy();
   const int k = std::clamp(b.step, 0, int(rec->tape.actions.size()));
   if (b.edited) {
     begin_watch(*b.edited, true);  // a new start at rest (InputError if invalid)
