@@ -45,7 +45,6 @@ using reproduce::across;
 double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 std::string f1(double v) { return fixed(v, 1); }
 std::string f2(double v) { return fixed(v, 2); }
-std::string f3(double v) { return fixed(v, 3); }
 
 class Reproduce {
  public:

@@ -78,3 +78,17 @@ TEST(Config, EveryKeyIsDocumented) {
   for (const auto& key : config_keys())
     EXPECT_NE(ss.str().find("`" + key + "`"), std::string::npos) << key << " is not in docs/config.md";
 }
+
+TEST(Config, StartSharesAddUpToAtMostOne) {
+  Config c;
+  c.train.paper_starts = 0.7;
+  c.train.tight_starts = 0.3;
+  EXPECT_NO_THROW(validate(c));
+  c.train.tight_starts = 0.4;
+  try {
+    validate(c);
+    FAIL() << "paper 0.7 + tight 0.4 accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("train.tight_starts = 0.4"), std::string::npos) << e.what();
+  }
+}

@@ -11,6 +11,7 @@
 #include "core/sim/error.h"
 #include "core/learn/model_policy.h"
 #include "core/sim/shaping.h"
+#include "core/sim/starts.h"
 #include "core/learn/trainer.h"
 
 using namespace rodcarry;
@@ -45,36 +46,64 @@ TEST(Trainer, HomogeneousStoresBothRobotsTransitionsInOneMemory) {
   EXPECT_EQ(t.interactions(), 40);
 }
 
-TEST(Trainer, DoorStartsDrawTrainingStartsNearTheSouthWall) {
-  // Count the episodes that start with the rod centre within 3 m of the south
-  // wall (y <= -2) for share 0 and share 1, over a few hundred random-action episodes.
-  auto near_share = [](double share) {
-    Config c = small(Algo::Homogeneous);
-    c.train.num_envs = 16;
-    c.train.learning_starts = 1000000;  // no updates: only the starts matter
-    c.train.door_starts = share;
-    c.task.horizon = 20;
-    Trainer t(c, 3);
-    int near = 0, total = 0;
-    auto count = [&] {
-      for (int e = 0; e < t.env().size(); ++e)
-        if (t.interactions() == 0 || t.env().terminated()[e] || t.env().truncated()[e]) {
-          ++total;
-          near += t.env().env(e).state().rod.pose.y <= -2.0;
-        }
-    };
+// The share of a few hundred random-action training episodes (horizon 20, no
+// updates) whose start satisfies `near`, with `set` applied to the config.
+template <class Set, class Near>
+double start_share(Set set, Near near) {
+  Config c = small(Algo::Homogeneous);
+  c.train.num_envs = 16;
+  c.train.learning_starts = 1000000;  // no updates: only the starts matter
+  c.task.horizon = 20;
+  set(c);
+  Trainer t(c, 3);
+  int hits = 0, total = 0;
+  auto count = [&] {
+    for (int e = 0; e < t.env().size(); ++e)
+      if (t.interactions() == 0 || t.env().terminated()[e] || t.env().truncated()[e]) {
+        ++total;
+        hits += near(c.task, t.env().env(e).state());
+      }
+  };
+  count();
+  for (int k = 0; k < 200; ++k) {
+    t.step();
     count();
-    for (int k = 0; k < 200; ++k) {
-      t.step();
-      count();
-    }
-    EXPECT_GT(total, 150);
-    return double(near) / total;
+  }
+  EXPECT_GT(total, 150);
+  return double(hits) / total;
+}
+
+TEST(Trainer, DoorStartsDrawTrainingStartsNearTheSouthWall) {
+  // Episodes that start with the rod centre within 3 m of the south wall (y <= -2).
+  auto near_share = [](double share) {
+    return start_share([&](Config& c) { c.train.door_starts = share; },
+                       [](const TaskConfig&, const WorldState& s) { return s.rod.pose.y <= -2.0; });
   };
   EXPECT_EQ(near_share(1.0), 1.0);
   const double uniform = near_share(0.0);
   EXPECT_GT(uniform, 0.15);  // the band is ≈ 28 % of the uniform starts' area
   EXPECT_LT(uniform, 0.45);
+}
+
+TEST(Trainer, TightStartsDrawTrainingStartsNearAWall) {
+  // Episodes whose start has a robot disc within the tight band of a wall,
+  // a corner or the doorway.
+  auto tight_share = [](double share) {
+    return start_share(
+        [&](Config& c) {
+          c.train.door_starts = 0;
+          c.train.paper_starts = 0;
+          c.train.tight_starts = share;
+        },
+        [](const TaskConfig& task, const WorldState& s) {
+          const Pose2& p = s.rod.pose;
+          return start_gap(task, {p.x, p.y, p.theta, s.robots[0].pose.theta, s.robots[1].pose.theta}) <= kTightBand;
+        });
+  };
+  EXPECT_EQ(tight_share(1.0), 1.0);
+  const double none = tight_share(0.0), half = tight_share(0.5);
+  EXPECT_LT(none, 0.6);  // `any` starts put a robot in the band less often than not
+  EXPECT_GT(half, none + 0.2);
 }
 
 TEST(Trainer, HeterogeneousKeepsEachRobotsMemoryApart) {

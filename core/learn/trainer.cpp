@@ -147,17 +147,23 @@ Trainer::Trainer(const Config& config, uint64_t seed) : cfg_(config), seed_(seed
 }
 
 VecEnv::StartSampler Trainer::start_sampler() const {
-  // train.starts, with a share of paper starts (train.paper_starts) and a
-  // share near the door (train.door_starts). Plain paper starts return
+  // train.starts, with shares of paper and tight starts (train.paper_starts,
+  // train.tight_starts) and a share near the door (train.door_starts). Plain paper starts return
   // nullptr, which keeps the env's random streams exactly as without options.
   const TrainConfig& t = cfg_.train;
   const StartDistribution main = t.starts;
-  const double paper = t.paper_starts, door = t.door_starts, depth = t.door_start_depth;
-  if (main == StartDistribution::Paper && door <= 0) return nullptr;
+  const double paper = t.paper_starts, tight = t.tight_starts, door = t.door_starts, depth = t.door_start_depth;
+  if (main == StartDistribution::Paper && door <= 0 && tight <= 0) return nullptr;
   const TaskConfig task = cfg_.task;
-  return [task, main, paper, door, depth](Rng& rng, int) {
+  return [task, main, paper, tight, door, depth](Rng& rng, int) {
     StartDistribution d = main;
-    if (paper > 0 && rng.uniform() < paper) d = StartDistribution::Paper;
+    // One draw picks the distribution: [0, paper) paper, [paper, paper + tight)
+    // tight, the rest train.starts (no draw when both shares are 0).
+    if (paper > 0 || tight > 0) {
+      const double u = rng.uniform();
+      if (u < paper) d = StartDistribution::Paper;
+      else if (u < paper + tight) d = StartDistribution::Tight;
+    }
     const bool near_door = door > 0 && rng.uniform() < door;
     return near_door ? draw_start(task, d, rng, depth) : draw_start(task, d, rng);
   };

@@ -147,6 +147,9 @@ std::vector<Field> schema(Config& c) {
           "start distribution of training episodes and validation runs (docs/design.md §3)"),
       num("train.paper_starts", &r.paper_starts, 0.0, 1.0,
           "share of training episodes drawn from the paper distribution instead of train.starts"),
+      num("train.tight_starts", &r.tight_starts, 0.0, 1.0,
+          "share of training episodes drawn from the tight distribution (a robot near a wall, a corner or the "
+          "doorway) instead of train.starts; with train.paper_starts at most 1"),
       num("train.door_starts", &r.door_starts, 0.0, 1.0,
           "share of training episodes whose start is drawn near the south wall (the door side) instead of uniformly"),
       num("train.door_start_depth", &r.door_start_depth, 0.5, 40.0,
@@ -352,6 +355,10 @@ void validate(const Config& config) {
   if (config.train.greedy_envs + config.train.demo_envs > config.train.num_envs)
     throw InputError("config: train.greedy_envs = " + std::to_string(config.train.greedy_envs) +
                      " plus train.demo_envs is more than train.num_envs = " + std::to_string(config.train.num_envs));
+  if (config.train.paper_starts + config.train.tight_starts > 1)
+    throw InputError("config: train.tight_starts = " + format_double(config.train.tight_starts) +
+                     " plus train.paper_starts = " + format_double(config.train.paper_starts) +
+                     " is more than 1 (they are shares of the training episodes)");
   if (t.rod_length + 2 * (t.robot_radius + t.start_clearance) >= 2 * t.room_half_size)
     throw InputError("config: task.rod_length = " + format_double(t.rod_length) +
                      " does not fit in the room with the robots and task.start_clearance");

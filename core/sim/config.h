@@ -147,6 +147,7 @@ struct TrainConfig {
   int64_t average_over = 250000;     // interactions the saved model's weight average spans (0: off)
   StartDistribution starts = StartDistribution::Any;  // of training and validation: paper | any | tight
   double paper_starts = 0.3;         // share of training episodes drawn from the paper distribution instead
+  double tight_starts = 0.0;         // share of training episodes drawn from the tight distribution instead
   double door_starts = 0.5;          // share of training episodes started near the south wall
   double door_start_depth = 3.0;     // those starts: rod centre within this distance of the south wall (m)
   int64_t checkpoint_every = 1000000;  // interactions between checkpoints
