@@ -143,7 +143,9 @@ class Reproduce {
     r.random[0] = r.noise[0];
     for (int i = 1; i <= 5; ++i) r.random[i] = cell("final", StartDistribution::Paper, 0, 0.1 * i);
     r.cases = cell("final", StartDistribution::Paper, 0, 0, true);
-    r.any = cell("final", StartDistribution::Any, 0, 0);
+    for (int i = 0; i <= 5; ++i) r.any_noise[i] = cell("final", StartDistribution::Any, 0.1 * i, 0);
+    r.any_random[0] = r.any_noise[0];
+    for (int i = 1; i <= 5; ++i) r.any_random[i] = cell("final", StartDistribution::Any, 0, 0.1 * i);
     if (a < 2) r.early = cell("step_1000000", StartDistribution::Paper, 0, 0);
     r.best = cell("best", StartDistribution::Paper, 0, 0);
     const std::string b = version_path(r.root, "best");

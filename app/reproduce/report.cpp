@@ -125,7 +125,7 @@ void write_report(const std::string& out_, const Results& res) {
   r << "\nFrom starts anywhere a user can place the robots (`--starts any`: each heading uniform on its own; the "
        "paper's starts have both headings perpendicular to the rod):\n\n| learner | ours, any starts | 95 % interval |\n|---|---|---|\n";
   for (int a = 0; a < 3; ++a) {
-    const std::string v = rate_with_interval(res, a, [](const SeedRun& x) -> const Cell& { return x.any; });
+    const std::string v = rate_with_interval(res, a, [](const SeedRun& x) -> const Cell& { return x.any_noise[0]; });
     r << "| " << paper::kLearners[a] << " | " << v.substr(0, v.find(' ')) << " | " << v.substr(v.find('[') + 1, v.size() - v.find('[') - 2) << " |\n";
   }
   bool any_best = false;
@@ -156,6 +156,18 @@ void write_report(const std::string& out_, const Results& res) {
   table("noise", true);
   r << "Action randomness (with probability p a controller acts at random):\n\n";
   table("randomness", false);
+  // The paper has no `any` starts: ours only, σ and p side by side.
+  r << "The same on starts anywhere a user can place the robots (`--starts any`; the paper reports none):\n\n"
+       "| σ or p | homogeneous, noise | heterogeneous, noise | centralized, noise | homogeneous, randomness | "
+       "heterogeneous, randomness | centralized, randomness |\n|---|---|---|---|---|---|---|\n";
+  for (int i = 0; i <= 5; ++i) {
+    r << "| " << (i == 0 ? std::string("none") : f1(0.1 * i));
+    for (int sigma = 1; sigma >= 0; --sigma)
+      for (int a = 0; a < 3; ++a)
+        r << " | " << rate_with_interval(res, a, [&](const SeedRun& x) -> const Cell& { return sigma ? x.any_noise[i] : x.any_random[i]; });
+    r << " |\n";
+  }
+  r << "\n";
 
   r << "## Cooperation: ΔQ\n\n| model version | homogeneous | paper | heterogeneous | paper |\n|---|---|---|---|---|\n";
   for (int v = 0; v < 2; ++v) {

@@ -17,7 +17,9 @@ namespace rodcarry::reproduce {
 struct SeedRun {
   uint64_t seed = 1;
   std::string root;  // the run directory
-  Cell noise[6], random[6], cases, early, best, any;
+  Cell noise[6], random[6], cases, early, best;
+  // The same robustness cells on `any` starts; any_noise[0] is success on them.
+  Cell any_noise[6], any_random[6];
   int64_t best_at = 0;
   int64_t interactions = 0, episodes = 0;
   double seconds = 0, last100 = 0;
