@@ -120,7 +120,7 @@ struct TaskConfig {
 struct TrainConfig {
   Algo algo = Algo::Homogeneous;     // homogeneous | heterogeneous | centralized
   int num_envs = 16;                 // environments stepped together
-  int64_t steps = 2500000;           // interactions to train for (when episodes is 0)
+  int64_t steps = 3000000;           // interactions to train for (when episodes is 0)
   int64_t episodes = 0;              // episodes to train for instead (0: use steps)
   int batch = 256;                   // transitions per gradient update
   int update_every = 16;             // interactions per gradient update
