@@ -2,7 +2,7 @@
 # rodcarry sweep as a user runs it: a 2-seed × 2-setting sweep of tiny
 # trainings, its summary against `eval` of each run, a rerun that does no work,
 # a kill midway and a rerun, the same sweep under mpirun (byte-identical
-# summary.csv), and bad sweep files. Usage: sweep_test.sh path/to/rodcarry
+# summary.csv), bad sweep files, and a run trained under another config. Usage: sweep_test.sh path/to/rodcarry
 set -u
 bin="$1"
 tmp="$(mktemp -d)"
@@ -99,6 +99,15 @@ if timeout 600 "$bin" sweep "$tmp/more.toml" --out "$tmp/s" --jobs 2 >"$tmp/more
 else
   bad "superset: $(head -3 "$tmp/more.out")"
 fi
+
+# A run trained under other defaults (here: its config.toml says another γ,
+# as a run of an older rodcarry would) is refused, and nothing is written.
+run="$tmp/k/runs/train.n_step=1/homogeneous__1"
+sed -i 's/^gamma = [0-9.e-]*/gamma = 0.9/' "$run/config.toml"
+sum_before=$(cksum "$tmp/k/sweep.json" "$tmp/k/summary.csv")
+expect_error 2 "run train.n_step=1/homogeneous__1 was trained with another config (train.gamma = 0.9, the job's is 0.995)" \
+  sweep "$tmp/sweep.toml" --out "$tmp/k"
+[ "$(cksum "$tmp/k/sweep.json" "$tmp/k/summary.csv")" = "$sum_before" ] && ok || bad "a refused sweep rewrote sweep.json or summary.csv"
 
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]

@@ -64,6 +64,12 @@ Config job_config(const SweepSpec& spec, const SweepJob& job);
 // evaluation is the same and its jobs are a superset; otherwise the reason.
 std::optional<std::string> sweep_mismatch(const SweepSpec& now, const SweepSpec& old);
 
+// When a job's run directory already holds a run whose config.toml differs
+// from the job's resolved config (the defaults or the base config changed
+// since it was trained), the first difference ("train.steps = 2500000, the
+// job's is 3000000"); nullopt when there is no run yet or they agree.
+std::optional<std::string> job_config_mismatch(const std::string& out, const SweepSpec& spec, const SweepJob& job);
+
 // One evaluation cell of a finished job.
 struct CellResult {
   StartDistribution starts = StartDistribution::Paper;
