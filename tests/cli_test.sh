@@ -137,6 +137,8 @@ else
 fi
 expect_error 2 "robot1, robot2, dq or action" render --model "$model" --case 1 --value-map speed --out "$tmp/vm2.png"
 expect_error 2 "paper, any or tight" eval --policy random --starts corners
+expect_error 2 "train.tight_starts = 0.8 and train.paper_starts = 0.3 add up to more than 1" train --algo homogeneous --out "$tmp/tight_share" --set train.tight_starts=0.8
+[ ! -e "$tmp/tight_share" ] && ok || bad "a refused train --out left a directory"
 for d in paper any tight; do
   out=$("$bin" eval --policy random --trials 30 --seed 3 --starts $d --json) &&
     python3 -c 'import json,sys; j=json.loads(sys.argv[1]); assert j["starts"]==sys.argv[2] and j["trials"]==30' "$out" $d && ok || bad "eval --starts $d: $out"

@@ -89,6 +89,10 @@ TEST(Config, StartSharesAddUpToAtMostOne) {
     validate(c);
     FAIL() << "paper 0.7 + tight 0.4 accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("train.tight_starts = 0.4"), std::string::npos) << e.what();
+    const std::string m = e.what();
+    EXPECT_NE(m.find("train.tight_starts = 0.4"), std::string::npos) << m;
+    EXPECT_NE(m.find("train.paper_starts = 0.7"), std::string::npos) << m;
+    EXPECT_NE(m.find("at most 1"), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
   }
 }

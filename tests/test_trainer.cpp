@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -104,6 +105,30 @@ TEST(Trainer, TightStartsDrawTrainingStartsNearAWall) {
   const double none = tight_share(0.0), half = tight_share(0.5);
   EXPECT_LT(none, 0.6);  // `any` starts put a robot in the band less often than not
   EXPECT_GT(half, none + 0.2);
+}
+
+TEST(Trainer, PaperAndTightSharesSplitTheTrainingStarts) {
+  // Half paper, half tight: every start is one or the other, and both occur.
+  auto perpendicular = [](const WorldState& s) {
+    const double phi = s.rod.pose.theta;
+    const double d1 = std::remainder(s.robots[0].pose.theta - phi, 2 * M_PI);
+    const double d2 = std::remainder(s.robots[1].pose.theta - phi, 2 * M_PI);
+    return std::abs(std::abs(d1) - M_PI / 2) < 1e-4 && std::abs(d1 - d2) < 1e-4;  // Box2D keeps floats
+  };
+  auto tight = [](const TaskConfig& task, const WorldState& s) {
+    const Pose2& p = s.rod.pose;
+    return start_gap(task, {p.x, p.y, p.theta, s.robots[0].pose.theta, s.robots[1].pose.theta}) <= kTightBand;
+  };
+  auto half_and_half = [](Config& c) {
+    c.train.door_starts = 0;
+    c.train.paper_starts = 0.5;
+    c.train.tight_starts = 0.5;
+  };
+  const double paper = start_share(half_and_half, [&](const TaskConfig&, const WorldState& s) { return perpendicular(s); });
+  const double either = start_share(half_and_half, [&](const TaskConfig& t, const WorldState& s) { return perpendicular(s) || tight(t, s); });
+  EXPECT_EQ(either, 1.0);
+  EXPECT_GT(paper, 0.3);
+  EXPECT_LT(paper, 0.7);
 }
 
 TEST(Trainer, HeterogeneousKeepsEachRobotsMemoryApart) {
@@ -453,4 +478,37 @@ TEST(Trainer, TwoLearnerThreadsGiveTheSameNumbersAsOne) {
   EXPECT_EQ(a.first, b.first);
   ASSERT_EQ(a.second.size(), b.second.size());
   for (size_t i = 0; i < a.second.size(); ++i) EXPECT_TRUE(torch::equal(a.second[i], b.second[i])) << i;
+}
+
+TEST(Trainer, DefaultTrainingStartsArePinned) {
+  // The default mix (any starts, 30 % paper, half near the door, no tight
+  // share) over a few hundred episodes: a change to how training starts are
+  // drawn changes this value. Update it only on purpose, and say why.
+  Config c;
+  c.train.replay_size = 20000;
+  c.train.learning_starts = 1000000;  // no updates: only the starts matter
+  c.task.horizon = 20;
+  Trainer t(c, 3);
+  uint64_t h = 1469598103934665603ULL;  // FNV-1a over the starts' bytes
+  auto mix = [&](double v) {
+    unsigned char b[sizeof v];
+    std::memcpy(b, &v, sizeof v);
+    for (unsigned char x : b) h = (h ^ x) * 1099511628211ULL;
+  };
+  int starts = 0;
+  auto take = [&] {
+    for (int e = 0; e < t.env().size(); ++e)
+      if (t.interactions() == 0 || t.env().terminated()[e] || t.env().truncated()[e]) {
+        const InitialCondition& s = t.env().env(e).start();
+        for (double v : {s.x, s.y, s.phi, s.theta1, s.theta2}) mix(v);
+        ++starts;
+      }
+  };
+  take();
+  for (int k = 0; k < 200; ++k) {
+    t.step();
+    take();
+  }
+  EXPECT_GT(starts, 150);
+  EXPECT_EQ(h, 3538885904812309469ULL) << "training start hash is " << h << " over " << starts << " starts";
 }

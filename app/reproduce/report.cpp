@@ -158,10 +158,10 @@ void write_report(const std::string& out_, const Results& res) {
   table("randomness", false);
   // The paper has no `any` starts: ours only, σ and p side by side.
   r << "The same on starts anywhere a user can place the robots (`--starts any`; the paper reports none):\n\n"
-       "| σ or p | homogeneous, noise | heterogeneous, noise | centralized, noise | homogeneous, randomness | "
+       "| σ / p | homogeneous, noise | heterogeneous, noise | centralized, noise | homogeneous, randomness | "
        "heterogeneous, randomness | centralized, randomness |\n|---|---|---|---|---|---|---|\n";
   for (int i = 0; i <= 5; ++i) {
-    r << "| " << (i == 0 ? std::string("none") : f1(0.1 * i));
+    r << "| " << (i == 0 ? std::string("none") : f1(0.1 * i) + " / " + std::to_string(10 * i) + " %");
     for (int sigma = 1; sigma >= 0; --sigma)
       for (int a = 0; a < 3; ++a)
         r << " | " << rate_with_interval(res, a, [&](const SeedRun& x) -> const Cell& { return sigma ? x.any_noise[i] : x.any_random[i]; });

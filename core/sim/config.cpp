@@ -148,8 +148,8 @@ std::vector<Field> schema(Config& c) {
       num("train.paper_starts", &r.paper_starts, 0.0, 1.0,
           "share of training episodes drawn from the paper distribution instead of train.starts"),
       num("train.tight_starts", &r.tight_starts, 0.0, 1.0,
-          "share of training episodes drawn from the tight distribution (a robot near a wall, a corner or the "
-          "doorway) instead of train.starts; with train.paper_starts at most 1"),
+          "share of training episodes drawn from the tight distribution (a robot disc within 0.5 m of a wall, a "
+          "corner or a door jamb) instead of train.starts; train.paper_starts + train.tight_starts is at most 1"),
       num("train.door_starts", &r.door_starts, 0.0, 1.0,
           "share of training episodes whose start is drawn near the south wall (the door side) instead of uniformly"),
       num("train.door_start_depth", &r.door_start_depth, 0.5, 40.0,
@@ -357,8 +357,8 @@ void validate(const Config& config) {
                      " plus train.demo_envs is more than train.num_envs = " + std::to_string(config.train.num_envs));
   if (config.train.paper_starts + config.train.tight_starts > 1)
     throw InputError("config: train.tight_starts = " + format_double(config.train.tight_starts) +
-                     " plus train.paper_starts = " + format_double(config.train.paper_starts) +
-                     " is more than 1 (they are shares of the training episodes)");
+                     " and train.paper_starts = " + format_double(config.train.paper_starts) +
+                     " add up to more than 1: they are shares of the training episodes, and their sum must be at most 1");
   if (t.rod_length + 2 * (t.robot_radius + t.start_clearance) >= 2 * t.room_half_size)
     throw InputError("config: task.rod_length = " + format_double(t.rod_length) +
                      " does not fit in the room with the robots and task.start_clearance");
