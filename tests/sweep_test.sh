@@ -105,7 +105,7 @@ fi
 run="$tmp/k/runs/train.n_step=1/homogeneous__1"
 sed -i 's/^gamma = [0-9.e-]*/gamma = 0.9/' "$run/config.toml"
 sum_before=$(cksum "$tmp/k/sweep.json" "$tmp/k/summary.csv")
-expect_error 2 "run train.n_step=1/homogeneous__1 was trained with another config (train.gamma = 0.9, the job's is 0.995)" \
+expect_error 2 "run train.n_step=1/homogeneous__1 was trained with another config (train.gamma = 0.995 (was 0.9))" \
   sweep "$tmp/sweep.toml" --out "$tmp/k"
 [ "$(cksum "$tmp/k/sweep.json" "$tmp/k/summary.csv")" = "$sum_before" ] && ok || bad "a refused sweep rewrote sweep.json or summary.csv"
 

@@ -320,46 +320,19 @@ std::optional<std::string> sweep_mismatch(const SweepSpec& now, const SweepSpec&
 
 std::string job_dir(const std::string& out, const SweepJob& job) { return (fs::path(out) / "runs" / job.id).string(); }
 
-namespace {
-// "section.key" -> "value" of a to_toml text (comments dropped).
-std::map<std::string, std::string> toml_values(const std::string& text) {
-  std::map<std::string, std::string> v;
-  std::istringstream in(text);
-  std::string line, section;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    if (line[0] == '[') {
-      section = line.substr(1, line.find(']') - 1);
-      continue;
-    }
-    const size_t eq = line.find(" = ");
-    if (eq == std::string::npos) continue;
-    std::string value = line.substr(eq + 3);
-    const size_t comment = value.find("  # ");
-    if (comment != std::string::npos) value.resize(comment);
-    v[section + "." + line.substr(0, eq)] = value;
-  }
-  return v;
-}
-}  // namespace
-
 std::optional<std::string> job_config_mismatch(const std::string& out, const SweepSpec& spec, const SweepJob& job) {
   const fs::path path = fs::path(job_dir(out, job)) / "config.toml";
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return std::nullopt;
-  std::string had;
+  Config had;
   try {
-    had = to_toml(load_config(path.string()));  // today's form of it: only the values can differ
+    had = load_config(path.string());
   } catch (const InputError& e) {
     return std::string("its config.toml does not load here (") + e.what() + ")";
   }
-  const auto old = toml_values(had), now = toml_values(to_toml(job_config(spec, job)));
-  for (const auto& [key, value] : now) {
-    const auto it = old.find(key);
-    if (it == old.end()) return key + " is missing from its config.toml";
-    if (it->second != value) return key + " = " + it->second + ", the job's is " + value;
-  }
-  return std::nullopt;
+  const auto diff = config_differences(job_config(spec, job), had);
+  if (diff.empty()) return std::nullopt;
+  return diff.front();
 }
 
 namespace {

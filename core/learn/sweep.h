@@ -66,8 +66,9 @@ std::optional<std::string> sweep_mismatch(const SweepSpec& now, const SweepSpec&
 
 // When a job's run directory already holds a run whose config.toml differs
 // from the job's resolved config (the defaults or the base config changed
-// since it was trained), the first difference ("train.steps = 2500000, the
-// job's is 3000000"); nullopt when there is no run yet or they agree.
+// since it was trained), the first difference as config_differences gives it
+// ("train.steps = 3000000 (was 2500000)"); nullopt when there is no run yet or
+// they agree.
 std::optional<std::string> job_config_mismatch(const std::string& out, const SweepSpec& spec, const SweepJob& job);
 
 // One evaluation cell of a finished job.
