@@ -1,6 +1,7 @@
 // `rodcarry eval`: success rate, outcomes, mean steps and ΔQ over seeded trials.
 #include <cstdio>
 #include <iostream>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -19,7 +20,9 @@ class EvalCommand : public Command {
       : Command(app.add_subcommand("eval", "evaluate a policy over seeded random starts or presets")) {
     auto* policy = sub_->add_option("--policy", policy_, "built-in policy: random")
                        ->check(CLI::IsMember({"random"}));
-    auto* model = sub_->add_option("--model", model_, "a run directory (its final model) or a model directory")
+    auto* model = sub_->add_option("--model", models_,
+                                   "a run directory (its final model) or a model directory; given more than once, "
+                                   "the ensemble of those models (their mean Q decides)")
                       ->check(non_empty());
     policy->excludes(model);
     trials_opt_ = sub_->add_option("--trials", trials_, "number of trials (default 1000; 1 with --pose)")
@@ -52,7 +55,7 @@ class EvalCommand : public Command {
       names.push_back("pose " + pose_);
       if (trials_opt_->count() == 0) opt.trials = 1;
     }
-    const std::unique_ptr<Policy> policy = make_policy(model_, policy_, config.task);
+    const std::unique_ptr<Policy> policy = make_policy(models_, policy_, config.task);
     opt.stop = &stop_requested();
     const EvalResult r = evaluate(config.task, *policy, opt);
     if (r.stopped) {
@@ -62,7 +65,10 @@ class EvalCommand : public Command {
     if (json_) {
       auto j = nlohmann::ordered_json::parse(eval_json(r, names));
       // What it ran with: the model, the starts and the perturbations.
-      j["model"] = model_.empty() ? "random" : resolve_model_dir(model_);
+      if (models_.empty()) j["model"] = "random";
+      else if (models_.size() == 1) j["model"] = resolve_model_dir(models_[0]);
+      else
+        for (const std::string& m : models_) j["model"].push_back(resolve_model_dir(m));
       j["starts"] = presets_.empty() && pose_.empty() ? name_of(opt.distribution) : presets_.empty() ? "pose" : "presets";
       j["state_noise"] = opt.state_noise;
       j["action_random"] = opt.action_random;
@@ -86,7 +92,8 @@ class EvalCommand : public Command {
   }
 
  private:
-  std::string policy_, model_, presets_, pose_;
+  std::string policy_, presets_, pose_;
+  std::vector<std::string> models_;
   int trials_ = 1000;
   unsigned long long seed_ = 1;
   bool json_ = false;

@@ -109,6 +109,16 @@ std::unique_ptr<Policy> make_policy(const std::string& model, const std::string&
   return std::make_unique<RandomPolicy>();
 }
 
+std::unique_ptr<Policy> make_policy(const std::vector<std::string>& models, const std::string& policy,
+                                    const TaskConfig& task) {
+  if (models.size() <= 1) return make_policy(models.empty() ? std::string() : models[0], policy, task);
+  pin_blas_threads();
+  torch::set_num_threads(1);
+  std::vector<LoadedModel> loaded;
+  for (const std::string& m : models) loaded.push_back(load_model(m));
+  return std::make_unique<ModelPolicy>(ensemble_of(std::move(loaded), models), task);
+}
+
 InitialCondition checked_pose(const std::string& pose, const TaskConfig& task) {
   const InitialCondition ic = parse_pose(pose);
   if (auto problem = check_start(task, ic)) throw InputError("--pose " + pose + ": " + problem->message);

@@ -48,6 +48,9 @@ struct ConfigFlags {
 // --model PATH or --policy random as an evaluation policy (one torch thread
 // per evaluation thread, so both cores are used without oversubscription).
 std::unique_ptr<Policy> make_policy(const std::string& model, const std::string& policy, const TaskConfig& task);
+// Several models: their ensemble (core/learn/model_file.h, ensemble_of).
+std::unique_ptr<Policy> make_policy(const std::vector<std::string>& models, const std::string& policy,
+                                    const TaskConfig& task);
 
 // A --pose, parsed and checked like a random start.
 InitialCondition checked_pose(const std::string& pose, const TaskConfig& task);

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -13,6 +14,7 @@
 #include "core/learn/model_policy.h"
 #include "core/sim/shaping.h"
 #include "core/sim/starts.h"
+#include "core/learn/run.h"
 #include "core/learn/trainer.h"
 
 using namespace rodcarry;
@@ -305,6 +307,159 @@ TEST(Model, PythonTorchLoadsTheSavedStateDict) {
   // Debian's interpreter, where python3-torch is installed (not whatever python3 is on PATH).
   const std::string cmd = "/usr/bin/python3 " + std::string(RODCARRY_SOURCE_DIR) + "/tests/load_model.py " + dir;
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+}
+
+namespace {
+// Q of every output of `net` for one observation.
+std::vector<float> q_of(QNetwork& net, std::vector<float> x) {
+  torch::NoGradGuard g;
+  auto q = net->forward(torch::from_blob(x.data(), {1, kObsSize})).contiguous();
+  return std::vector<float>(q.data_ptr<float>(), q.data_ptr<float>() + q.numel());
+}
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+bool same_weights(QNetwork& a, QNetwork& b) {
+  auto pa = a->parameters(), pb = b->parameters();
+  if (pa.size() != pb.size()) return false;
+  for (size_t i = 0; i < pa.size(); ++i)
+    if (!torch::equal(pa[i], pb[i])) return false;
+  return true;
+}
+}  // namespace
+
+TEST(Model, AnEnsembleKeepsItsMembersAndActsOnTheirMeanQ) {
+  // Two heterogeneous models from different seeds: four networks.
+  Trainer t1(small(Algo::Heterogeneous), 11), t2(small(Algo::Heterogeneous), 12);
+  for (int k = 0; k < 100; ++k) {
+    t1.step();
+    t2.step();
+  }
+  const std::string dir = tmpdir("ensemble");
+  t1.save(dir + "/one");
+  EXPECT_EQ(read_text(dir + "/one/model.json").find("members"), std::string::npos);  // a single model: as before
+  std::vector<LoadedModel> parts;
+  parts.push_back(t1.model_copy());
+  parts.push_back(t2.model_copy());
+  LoadedModel e = ensemble_of(std::move(parts), {"a", "b"});
+  ASSERT_EQ(e.meta.members, 2);
+  save_model(dir + "/ens", e.meta, e.nets);
+  EXPECT_NE(read_text(dir + "/ens/model.json").find("\"members\": 2"), std::string::npos);
+  LoadedModel back = load_model(dir + "/ens");
+  ASSERT_EQ(back.meta.members, 2);
+  ASSERT_EQ(back.nets.size(), 4u);
+  std::vector<float> x(kObsSize);
+  for (int k = 0; k < kObsSize; ++k) x[size_t(k)] = 0.05f * float(k) - 0.4f;
+  // Member by member, robot by robot: the networks come back in their order.
+  for (int r = 0; r < 2; ++r) {
+    EXPECT_EQ(q_of(back.nets[size_t(r)], x), q_of(t1.learners()[size_t(r)]->model(), x));
+    EXPECT_EQ(q_of(back.nets[size_t(2 + r)], x), q_of(t2.learners()[size_t(r)]->model(), x));
+  }
+  // The policy's Q is the members' mean, and it acts greedily on it.
+  ModelPolicy p1(t1.model_copy(), Config().task), p2(t2.model_copy(), Config().task), pe(std::move(back), Config().task);
+  std::vector<float> obs(2 * kObsSize);
+  for (size_t k = 0; k < obs.size(); ++k) obs[k] = 0.03f * float(k % 23) - 0.3f;
+  const auto a = p1.action_values(obs.data()), b = p2.action_values(obs.data()), m = pe.action_values(obs.data());
+  ASSERT_EQ(m.size(), 8u);
+  bool differ = false;
+  for (size_t i = 0; i < m.size(); ++i) {
+    EXPECT_NEAR(m[i], 0.5f * (a[i] + b[i]), 1e-4f * (1 + std::abs(m[i])));
+    differ = differ || std::abs(a[i] - b[i]) > 1e-3f;
+  }
+  EXPECT_TRUE(differ);  // two seeds: a mean that is neither member
+  Decision d;
+  pe.act(obs.data(), 1, nullptr, &d);
+  for (int r = 0; r < 2; ++r) {
+    const auto* row = m.data() + 4 * r;
+    EXPECT_EQ(d.actions[size_t(r)], int(std::max_element(row, row + 4) - row));
+  }
+}
+
+TEST(Model, AnEnsembleOfUnlikeModelsIsRefusedNamingTheField) {
+  Trainer h(small(Algo::Homogeneous), 1), c(small(Algo::Centralized), 1);
+  std::vector<LoadedModel> parts;
+  parts.push_back(h.model_copy());
+  parts.push_back(c.model_copy());
+  try {
+    ensemble_of(std::move(parts), {"runs/h", "runs/c"});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("model runs/c: its algorithm differs from runs/h's"), std::string::npos)
+        << e.what();
+  }
+  // A model file declaring more members than it holds, or too many.
+  const std::string dir = tmpdir("members");
+  h.save(dir);
+  std::string meta = read_text(dir + "/model.json");
+  meta.replace(meta.find("\"version\""), 0, "\"members\": 2,\n  ");
+  std::ofstream(dir + "/model.json") << meta;
+  try {
+    load_model(dir);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("weights.pt lacks 'member1."), std::string::npos) << e.what();
+  }
+  meta.replace(meta.find("\"members\": 2"), 12, "\"members\": 17");
+  std::ofstream(dir + "/model.json") << meta;
+  try {
+    load_model(dir);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("members 17 is out of range: expected an integer in [1, 16]"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Run, EnsembleLagMakesFinalTheFinalNetworkAndAnOlderCheckpoints) {
+  Config c = small(Algo::Homogeneous);
+  c.train.steps = 3000;  // 4 envs: 750 steps
+  c.train.checkpoint_every = 1000;
+  c.train.select_every = 0;
+  c.train.save_memory = false;
+  c.train.ensemble_lag = 1500;  // the newest checkpoint at or before 1500: step_1000
+  const std::string dir = tmpdir("lag");
+  std::vector<std::string> said;
+  RunSetup setup;
+  setup.dir = dir;
+  setup.say = [&](const std::string& s) { said.push_back(s); };
+  ASSERT_TRUE(train_run(c, 3, setup));
+  LoadedModel fin = load_model(dir);
+  ASSERT_EQ(fin.meta.members, 2);
+  ASSERT_EQ(fin.nets.size(), 2u);
+  EXPECT_EQ(fin.meta.interactions, 3000);
+  LoadedModel at3 = load_model(dir + "/checkpoints/step_3000"), at1 = load_model(dir + "/checkpoints/step_1000"),
+              at2 = load_model(dir + "/checkpoints/step_2000");
+  EXPECT_TRUE(same_weights(fin.nets[0], at3.nets[0]));
+  EXPECT_TRUE(same_weights(fin.nets[1], at1.nets[0]));
+  EXPECT_FALSE(same_weights(fin.nets[1], at2.nets[0]));
+  EXPECT_EQ(at3.meta.members, 1);  // checkpoints stay single networks
+  ASSERT_FALSE(said.empty());
+  EXPECT_NE(said.back().find("final/ is the ensemble of the final network and the one of"), std::string::npos)
+      << said.back();
+  // Training on from the ensemble final/: it resumes from its member 0, and
+  // the new final/ pairs the new network with step_2000 (the newest at or before 2500).
+  c.train.steps = 4000;
+  ASSERT_TRUE(train_run(c, 3, setup));
+  LoadedModel fin2 = load_model(dir);
+  ASSERT_EQ(fin2.meta.members, 2);
+  EXPECT_EQ(fin2.meta.interactions, 4000);
+  EXPECT_TRUE(same_weights(fin2.nets[0], load_model(dir + "/checkpoints/step_4000").nets[0]));
+  EXPECT_TRUE(same_weights(fin2.nets[1], at2.nets[0]));
+  // No checkpoint that old: final/ is the network alone, and the run says so.
+  Config d = small(Algo::Homogeneous);
+  d.train.steps = 1000;
+  d.train.checkpoint_every = 1000;
+  d.train.select_every = 0;
+  d.train.ensemble_lag = 5000;
+  RunSetup s2 = setup;
+  s2.dir = tmpdir("lag_none");
+  said.clear();
+  ASSERT_TRUE(train_run(d, 3, s2));
+  EXPECT_EQ(load_model(s2.dir).meta.members, 1);
+  ASSERT_FALSE(said.empty());
+  EXPECT_NE(said.back().find("no checkpoint is that much older"), std::string::npos) << said.back();
 }
 
 TEST(Trainer, NonFiniteLossStopsTraining) {

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <stdexcept>
 
 #include "core/sim/error.h"
 #include "core/sim/files.h"
@@ -17,8 +18,11 @@ namespace {
 constexpr int64_t kMaxWeightsBytes = int64_t(256) << 20;
 constexpr int64_t kMaxMetaBytes = 1 << 20;
 
+// Weight-name prefix of network i of the member-by-member list.
 std::string prefix(const ModelMeta& m, size_t i) {
-  return network_count(m.algorithm) == 2 ? "robot" + std::to_string(i + 1) + "." : "";
+  const size_t per = size_t(network_count(m.algorithm)), member = i / per;
+  return (member > 0 ? "member" + std::to_string(member) + "." : std::string()) +
+         (per == 2 ? "robot" + std::to_string(i % per + 1) + "." : "");
 }
 
 bool is_file(const fs::path& p) {
@@ -28,6 +32,8 @@ bool is_file(const fs::path& p) {
 }  // namespace
 
 void save_model(const std::string& dir, const ModelMeta& meta, std::vector<QNetwork>& nets) {
+  if (meta.members < 1 || nets.size() != size_t(meta.members * network_count(meta.algorithm)))
+    throw std::logic_error("save_model: the networks do not match the model's members");
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw InputError(dir + ": cannot create the model directory: " + ec.message());
@@ -47,6 +53,7 @@ void save_model(const std::string& dir, const ModelMeta& meta, std::vector<QNetw
   j["episodes"] = meta.episodes;
   j["shaping"] = meta.shaping;
   j["reward_scale"] = meta.reward_scale;
+  if (meta.members > 1) j["members"] = meta.members;
   j["version"] = meta.version;
   write_file_atomically((fs::path(dir) / "model.json").string(), j.dump(2) + "\n");
 }
@@ -79,6 +86,7 @@ LoadedModel load_model(const std::string& path) {
     m.meta.episodes = j.value("episodes", int64_t(0));
     m.meta.shaping = j.value("shaping", 0.0);
     m.meta.reward_scale = j.value("reward_scale", 1.0);
+    m.meta.members = j.value("members", 1);
     m.meta.version = j.at("version").get<int>();
   } catch (const InputError&) {
     throw;
@@ -105,6 +113,9 @@ LoadedModel load_model(const std::string& path) {
   if (!(m.meta.reward_scale > 0 && m.meta.reward_scale < 1e12) || !(m.meta.shaping >= 0 && m.meta.shaping < 1e12) ||
       m.meta.interactions < 0 || m.meta.episodes < 0)
     throw InputError(where + "model.json has a reward_scale, shaping, interactions or episodes out of range");
+  if (m.meta.members < 1 || m.meta.members > kMaxMembers)
+    throw InputError(where + "members " + std::to_string(m.meta.members) + " is out of range: expected an integer in [1, " +
+                     std::to_string(kMaxMembers) + "]");
   const std::string bytes = read_file((dir / "weights.pt").string(), kMaxWeightsBytes, "weights.pt of");
   c10::IValue loaded;
   try {
@@ -114,7 +125,7 @@ LoadedModel load_model(const std::string& path) {
   }
   if (!loaded.isGenericDict()) throw InputError(where + "weights.pt is not a tensor dictionary");
   const auto dict = loaded.toGenericDict();
-  for (int i = 0; i < network_count(*algo); ++i) {
+  for (int i = 0; i < network_count(*algo) * m.meta.members; ++i) {
     QNetwork net(m.meta.obs_size, m.meta.actions, m.meta.hidden, m.meta.input);
     torch::NoGradGuard g;
     for (auto& p : net->named_parameters()) {
@@ -145,6 +156,32 @@ LoadedModel copy_model(const LoadedModel& m) {
     copy.nets.push_back(n);
   }
   return copy;
+}
+
+LoadedModel ensemble_of(std::vector<LoadedModel> models, const std::vector<std::string>& names) {
+  if (models.empty()) throw std::logic_error("ensemble_of: no models");
+  LoadedModel out;
+  out.meta = models[0].meta;
+  out.meta.members = 0;
+  for (size_t i = 0; i < models.size(); ++i) {
+    const ModelMeta& a = models[0].meta;
+    const ModelMeta& b = models[i].meta;
+    const char* differs = b.algorithm != a.algorithm     ? "algorithm"
+                          : b.hidden != a.hidden         ? "hidden width"
+                          : b.input != a.input           ? "input encoding"
+                          : b.shaping != a.shaping       ? "shaping"
+                          : b.reward_scale != a.reward_scale ? "reward scale"
+                                                         : nullptr;
+    if (differs)
+      throw InputError("model " + names[i] + ": its " + differs + " differs from " + names[0] +
+                       "'s (an ensemble's models must share algorithm, sizes, input, shaping and reward scale)");
+    out.meta.members += b.members;
+    for (auto& n : models[i].nets) out.nets.push_back(std::move(n));
+  }
+  if (out.meta.members > kMaxMembers)
+    throw InputError("an ensemble of " + std::to_string(out.meta.members) + " members is too large: at most " +
+                     std::to_string(kMaxMembers));
+  return out;
 }
 
 }  // namespace rodcarry

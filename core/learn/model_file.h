@@ -24,21 +24,27 @@ struct ModelMeta {
   int64_t episodes = 0;
   double shaping = 0;       // Φ scale the model was trained with (to show Q on the paper's scale)
   double reward_scale = 1;  // reward factor it was trained with: paper-scale Q = Q / reward_scale + Φ
+  int members = 1;          // an ensemble's networks per controller: their mean Q decides (model.json "members", absent: 1)
   int version = 1;
 };
 // The model version this build writes and reads.
 constexpr int kModelVersion = 1;
 // Hidden widths a model file may declare.
 constexpr int kMaxHidden = 4096;
+// Members an ensemble model may have.
+constexpr int kMaxMembers = 16;
 
 // Actions of one network of an algorithm: 4, or 16 joint actions.
 inline int network_actions(Algo a) { return a == Algo::Centralized ? kJointActions : kActions; }
 
+// `nets` holds meta.members × network_count(algorithm) networks, member by
+// member. Member 0's weights are stored as a single model's are; member m ≥ 1's
+// names are prefixed "member<m>.", so a one-member file is today's format.
 void save_model(const std::string& dir, const ModelMeta& meta, std::vector<QNetwork>& nets);
 
 struct LoadedModel {
   ModelMeta meta;
-  std::vector<QNetwork> nets;
+  std::vector<QNetwork> nets;  // member by member (see save_model)
 };
 
 // `path` is a model directory, or a run directory (its final/ model).
@@ -50,5 +56,11 @@ std::string resolve_model_dir(const std::string& path);
 
 // An independent copy of a model's weights (for another thread or a snapshot).
 LoadedModel copy_model(const LoadedModel& m);
+
+// One ensemble of several models of the same algorithm, sizes, input,
+// shaping and reward scale (their members in order; interactions and
+// episodes are the first's). Throws InputError naming `names[i]` and the
+// field that differs.
+LoadedModel ensemble_of(std::vector<LoadedModel> models, const std::vector<std::string>& names);
 
 }  // namespace rodcarry

@@ -13,14 +13,26 @@ std::unique_ptr<Policy> ModelPolicy::clone() const {
   return std::make_unique<ModelPolicy>(copy_model(model_), task_);
 }
 
+const float* ModelPolicy::mean_q(int controller, const float* rows_obs, int rows) {
+  const int A = model_.meta.actions, M = model_.meta.members;
+  for (int m = 0; m < M; ++m) {
+    q_ = net_for(controller, m)->forward(torch::from_blob(const_cast<float*>(rows_obs), {rows, kObsSize})).contiguous();
+    if (M == 1) return q_.data_ptr<float>();
+    const float* qp = q_.data_ptr<float>();
+    if (m == 0) sum_.assign(qp, qp + size_t(rows) * A);
+    else
+      for (size_t i = 0; i < sum_.size(); ++i) sum_[i] += qp[i];
+  }
+  for (float& v : sum_) v /= float(M);
+  return sum_.data();
+}
+
 std::vector<float> ModelPolicy::action_values(const float* obs) {
   torch::NoGradGuard g;
   const double phi = team_potential(task_, model_.meta.shaping, obs);
   std::vector<float> out;
   for (int r = 0; r < controllers(); ++r) {
-    const torch::Tensor q =
-        net_for(r)->forward(torch::from_blob(const_cast<float*>(obs + size_t(r) * kObsSize), {1, kObsSize})).contiguous();
-    const float* qp = q.data_ptr<float>();
+    const float* qp = mean_q(r, obs + size_t(r) * kObsSize, 1);
     for (int a = 0; a < model_.meta.actions; ++a)
       out.push_back(float(paper_scale_q(qp[a], model_.meta.reward_scale, phi)));
   }
@@ -35,8 +47,7 @@ void ModelPolicy::action_values(const float* obs, int n, std::vector<float>& out
     in_.resize(size_t(n) * kObsSize);
     for (int e = 0; e < n; ++e)
       std::copy_n(obs + (size_t(e) * 2 + c) * kObsSize, kObsSize, in_.begin() + size_t(e) * kObsSize);
-    const torch::Tensor q = net_for(c)->forward(torch::from_blob(in_.data(), {n, kObsSize})).contiguous();
-    const float* qp = q.data_ptr<float>();
+    const float* qp = mean_q(c, in_.data(), n);
     for (int e = 0; e < n; ++e) {
       const double phi = team_potential(task_, model_.meta.shaping, obs + size_t(e) * 2 * kObsSize);
       for (int a = 0; a < A; ++a)
@@ -61,8 +72,7 @@ void ModelPolicy::act(const float* obs, int n, Rng*, Decision* out) {
         in_.insert(in_.end(), o, o + kObsSize);
       }
     const int rows = int(in_.size() / kObsSize);
-    const torch::Tensor q = net_for(r)->forward(torch::from_blob(in_.data(), {rows, kObsSize})).contiguous();
-    const float* qp = q.data_ptr<float>();
+    const float* qp = mean_q(r, in_.data(), rows);
     int k = 0;
     for (int e = 0; e < n; ++e) {
       const double phi = team_potential(task_, model_.meta.shaping, obs + size_t(e) * 2 * kObsSize);

@@ -1,6 +1,7 @@
 #pragma once
 // A trained model as an evaluation policy: greedy on its networks, one batched
 // forward pass per network per step, max-Q reported on the paper's reward scale.
+// An ensemble model (several members) acts on its members' mean Q.
 #include <string>
 
 #include "core/learn/model_file.h"
@@ -26,12 +27,19 @@ class ModelPolicy : public Policy {
   void action_values(const float* obs, int n, std::vector<float>& out);
 
  private:
-  // Network of controller c, and the rows of `obs` it sees.
-  QNetwork& net_for(int controller) { return model_.nets[size_t(model_.meta.algorithm == Algo::Heterogeneous ? controller : 0)]; }
+  // Network of controller c in ensemble member m.
+  QNetwork& net_for(int controller, int member = 0) {
+    const int per = network_count(model_.meta.algorithm);
+    return model_.nets[size_t(member * per + (model_.meta.algorithm == Algo::Heterogeneous ? controller : 0))];
+  }
+  // Raw Q of `rows` observations (rows × kObsSize floats) under controller c's
+  // network: the mean over the ensemble's members (one member: its output).
+  const float* mean_q(int controller, const float* rows_obs, int rows);
 
   LoadedModel model_;
   TaskConfig task_;
-  std::vector<float> in_;
+  std::vector<float> in_, sum_;
+  torch::Tensor q_;  // the output mean_q points into (one member)
 };
 
 }  // namespace rodcarry

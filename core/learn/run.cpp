@@ -254,13 +254,14 @@ void Run::checkpoint() {
   checkpoint_named(trainer_->interactions());
 }
 
-void Run::save_checkpoint_to(const std::string& target) {
+void Run::save_checkpoint_to(const std::string& target, bool final_model) {
   std::error_code ec;
   fs::create_directories(fs::path(target).parent_path(), ec);
   const std::string staged = target + ".tmp." + std::to_string(::getpid());
   fs::remove_all(staged, ec);
   try {
     trainer_->save_checkpoint(staged);
+    if (final_model && config_.train.ensemble_lag > 0) add_ensemble_member(staged);
     replace_directory(staged, target);
   } catch (...) {
     fs::remove_all(staged, ec);
@@ -271,6 +272,38 @@ void Run::save_checkpoint_to(const std::string& target) {
   for (const fs::path& cp : checkpoints_newest_first(setup_.dir))
     if (cp != fs::path(target))
       for (int l = 0; l < 2; ++l) fs::remove(cp / ("memory" + std::to_string(l) + ".bin"), ec);
+}
+
+void Run::add_ensemble_member(const std::string& staged) {
+  const int64_t lag = config_.train.ensemble_lag;
+  const int64_t want = trainer_->interactions() - lag;
+  fs::path member;
+  int64_t at = -1;
+  for (const fs::path& cp : checkpoints_newest_first(setup_.dir)) {
+    if (cp.filename() == "final") continue;
+    const int64_t n = checkpoint_interactions(cp);
+    if (n >= 0 && n <= want && n > at) {
+      at = n;
+      member = cp;
+    }
+  }
+  const std::string why = "train.ensemble_lag " + std::to_string(lag) + ": ";
+  if (at < 0) {
+    say(why + "no checkpoint is that much older than the final network (" + std::to_string(trainer_->interactions()) +
+        " interactions), so final/ is the final network alone");
+    return;
+  }
+  try {
+    std::vector<LoadedModel> parts;
+    parts.push_back(load_model(staged));
+    parts.push_back(load_model(member.string()));
+    LoadedModel e = ensemble_of(std::move(parts), {"final/", member.string()});
+    save_model(staged, e.meta, e.nets);
+    say("final/ is the ensemble of the final network and the one of " + member.string() + " (" + std::to_string(at) +
+        " interactions)");
+  } catch (const InputError& err) {
+    say(why + std::string(err.what()) + "; final/ is the final network alone");
+  }
 }
 
 void Run::validate_now() {
@@ -341,7 +374,7 @@ bool train_run(const Config& config, uint64_t seed, RunSetup setup, const std::f
 void Run::finish(bool interrupted) {
   progress_.sync();
   if (interrupted) checkpoint();
-  save_checkpoint_to((fs::path(setup_.dir) / "final").string());
+  save_checkpoint_to((fs::path(setup_.dir) / "final").string(), /*final_model=*/true);
   const TrainConfig& t = config_.train;
   const bool stopping = setup_.stop && setup_.stop->load();
   if (t.select_every > 0 && !interrupted && !stopping && trainer_->interactions() != last_validated_) validate_now();

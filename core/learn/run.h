@@ -80,7 +80,10 @@ class Run {
   Run(RunSetup setup, Config config, uint64_t seed);
   void open_progress(const std::vector<EpisodeRow>& keep);
   void checkpoint_named(int64_t n);
-  void save_checkpoint_to(const std::string& target);
+  void save_checkpoint_to(const std::string& target, bool final_model = false);
+  // train.ensemble_lag: the staged final/ becomes the ensemble of its network
+  // and the newest checkpoint's at least that many interactions older.
+  void add_ensemble_member(const std::string& staged);
   void validate_now();
   void say(const std::string& text) const;
 

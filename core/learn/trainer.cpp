@@ -35,7 +35,8 @@ double linear_schedule(const TrainConfig& c, int64_t episode) {
 
 bool resume_may_change(const std::string& key) {
   for (const char* k : {"train.steps", "train.episodes", "train.checkpoint_every", "train.select_every",
-                        "train.select_trials", "train.torch_threads", "train.save_memory", "train.learner_threads"})
+                        "train.select_trials", "train.torch_threads", "train.save_memory", "train.learner_threads",
+                        "train.ensemble_lag"})
     if (key == k) return true;
   return false;
 }
@@ -533,7 +534,9 @@ bool Trainer::load_checkpoint(const std::string& dir) {
     }
   }
   LoadedModel m = load_model(dir);
-  if (m.nets.size() != learners_.size()) throw InputError(where + "it has the wrong number of networks");
+  // An ensemble final/ (train.ensemble_lag) resumes from its member 0, the network trained last.
+  if (m.nets.size() != learners_.size() * size_t(m.meta.members))
+    throw InputError(where + "it has the wrong number of networks");
   const std::string pt = read_file((p / "trainer.pt").string(), kMaxTrainerPtBytes, "trainer state");
   try {
     torch::serialize::InputArchive archive;

@@ -143,6 +143,9 @@ std::vector<Field> schema(Config& c) {
       num("train.average_over", &r.average_over, 0, 1e11,
           "the saved model is an exponential moving average of the online network's weights over about this many "
           "interactions (0: the online network itself)"),
+      num("train.ensemble_lag", &r.ensemble_lag, 0, 1e11,
+          "final/ is the ensemble of the final network and the newest checkpoint's network at least this many "
+          "interactions older (their mean Q decides; docs/learning.md); 0: the final network alone"),
       choice("train.starts", &r.starts,
           "start distribution of training episodes and validation runs (docs/design.md §3)"),
       num("train.paper_starts", &r.paper_starts, 0.0, 1.0,

@@ -145,6 +145,7 @@ struct TrainConfig {
   int demo_envs = 4;                 // envs driven by the scripted controller (demonstrations)
   int64_t demo_steps = 500000;       // interactions during which those envs demonstrate
   int64_t average_over = 250000;     // interactions the saved model's weight average spans (0: off)
+  int64_t ensemble_lag = 0;          // final/ also holds the newest checkpoint at least this much older (0: off)
   StartDistribution starts = StartDistribution::Any;  // of training and validation: paper | any | tight
   double paper_starts = 0.3;         // share of training episodes drawn from the paper distribution instead
   double tight_starts = 0.0;         // share of training episodes drawn from the tight distribution instead
