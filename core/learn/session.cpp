@@ -127,11 +127,13 @@ std::shared_ptr<const Snapshot> Session::snapshot() const {
 void Session::Worker::load_model(const std::string& path) {
   LoadedModel m = rodcarry::load_model(path);
   state.algo = m.meta.algorithm;
+  const int members = m.meta.members;
   policy = std::make_unique<ModelPolicy>(std::move(m), config.task);
   state.has_policy = true;
   state.model_source = path;
   state.model_is_run = false;
-  state.status = "loaded " + path + " (" + name_of(*state.algo) + ")";
+  state.status = "loaded " + path + " (" + name_of(*state.algo) +
+                 (members > 1 ? ", an ensemble of " + std::to_string(members) : std::string()) + ")";
   bump_model();
 }
 
