@@ -7,6 +7,7 @@
 
 #include "app/commands.h"
 #include "core/learn/model_file.h"
+#include "core/learn/model_policy.h"
 #include "core/sim/error.h"
 #include "core/sim/evaluator.h"
 #include "core/sim/presets.h"
@@ -65,6 +66,8 @@ class EvalCommand : public Command {
     if (json_) {
       auto j = nlohmann::ordered_json::parse(eval_json(r, names));
       // What it ran with: the model, the starts and the perturbations.
+      const auto* mp = dynamic_cast<const ModelPolicy*>(policy.get());
+      if (mp) j["members"] = mp->meta().members;
       if (models_.empty()) j["model"] = "random";
       else if (models_.size() == 1) j["model"] = resolve_model_dir(models_[0]);
       else
@@ -75,8 +78,11 @@ class EvalCommand : public Command {
       std::cout << j.dump() << "\n";
       return 0;
     }
+    const auto* mp = dynamic_cast<const ModelPolicy*>(policy.get());
+    const std::string label =
+        policy->name() + (mp && mp->meta().members > 1 ? " (an ensemble of " + std::to_string(mp->meta().members) + ")" : "");
     std::printf("%s policy, %d trials (seed %llu, %s starts): success rate %.3f (success %d, wall %d, timeout %d)\n",
-                policy->name().c_str(), r.trials, (unsigned long long)r.seed,
+                label.c_str(), r.trials, (unsigned long long)r.seed,
                 presets_.empty() && pose_.empty() ? name_of(opt.distribution) : "given", r.success_rate, r.success,
                 r.wall, r.timeout);
     if (r.mean_steps_success) std::printf("mean steps to success: %.1f\n", *r.mean_steps_success);

@@ -112,6 +112,9 @@ std::unique_ptr<Policy> make_policy(const std::string& model, const std::string&
 std::unique_ptr<Policy> make_policy(const std::vector<std::string>& models, const std::string& policy,
                                     const TaskConfig& task) {
   if (models.size() <= 1) return make_policy(models.empty() ? std::string() : models[0], policy, task);
+  if (models.size() > size_t(kMaxMembers))  // before loading any of them
+    throw InputError("--model is given " + std::to_string(models.size()) + " times: an ensemble has at most " +
+                     std::to_string(kMaxMembers) + " members");
   pin_blas_threads();
   torch::set_num_threads(1);
   std::vector<LoadedModel> loaded;

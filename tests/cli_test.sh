@@ -104,7 +104,7 @@ a=$("$bin" eval --model "$tmp/run" --trials 40 --seed 2 --json) &&
   b=$("$bin" eval --model "$tmp/run" --model "$tmp/run/final" --trials 40 --seed 2 --json) &&
   python3 -c 'import json,sys; a,b=map(json.loads,sys.argv[1:]); assert a["success_rate"]==b["success_rate"] and a["outcomes"]==b["outcomes"] and len(b["model"])==2, (a,b)' "$a" "$b" &&
   ok || bad "eval of a model with itself: $a / $b"
-expect_error 2 "its algorithm differs from" eval --model "$tmp/run" --model "$root/assets/models/centralized" --trials 1
+expect_error 2 "its algorithm centralized differs from .*homogeneous" eval --model "$tmp/run" --model "$root/assets/models/centralized" --trials 1
 
 # Headless trajectory images: a real PNG, and bad sizes / outputs leave no file.
 if "$bin" render --model "$tmp/run" --pose 0,0,1.5707963 --out "$tmp/fig.png" --size 800x600 >/dev/null &&

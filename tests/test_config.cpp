@@ -96,3 +96,21 @@ TEST(Config, StartSharesAddUpToAtMostOne) {
     EXPECT_EQ(m.find('\n'), std::string::npos) << m;
   }
 }
+
+TEST(Config, AnEnsembleLagNeedsACheckpointThatOld) {
+  Config c;  // 3 M steps, a checkpoint every 1 M
+  c.train.ensemble_lag = 2000000;
+  EXPECT_NO_THROW(validate(c));  // pairs with step_1000000
+  c.train.ensemble_lag = 2000001;
+  try {
+    validate(c);
+    FAIL() << "a lag with no checkpoint that old accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("train.ensemble_lag = 2000001"), std::string::npos) << m;
+    EXPECT_NE(m.find("at most train.steps - train.checkpoint_every = 3000000 - 1000000"), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+  c.train.episodes = 100;  // the end is not known in advance: the run says so at the end instead
+  EXPECT_NO_THROW(validate(c));
+}

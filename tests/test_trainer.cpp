@@ -385,7 +385,8 @@ TEST(Model, AnEnsembleOfUnlikeModelsIsRefusedNamingTheField) {
     ensemble_of(std::move(parts), {"runs/h", "runs/c"});
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("model runs/c: its algorithm differs from runs/h's"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("model runs/c: its algorithm centralized differs from runs/h's homogeneous"),
+              std::string::npos)
         << e.what();
   }
   // A model file declaring more members than it holds, or too many.
@@ -400,15 +401,18 @@ TEST(Model, AnEnsembleOfUnlikeModelsIsRefusedNamingTheField) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("weights.pt lacks 'member1."), std::string::npos) << e.what();
   }
-  meta.replace(meta.find("\"members\": 2"), 12, "\"members\": 17");
-  std::ofstream(dir + "/model.json") << meta;
-  try {
-    load_model(dir);
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("members 17 is out of range: expected an integer in [1, 16]"),
-              std::string::npos)
-        << e.what();
+  // Anything but an integer in [1, 16] is refused by name, not rounded or wrapped.
+  for (const std::string bad : {"17", "0", "2.5", "\"two\"", "true", "4294967298", "1e20"}) {
+    std::string m = meta;
+    m.replace(m.find("\"members\": 2"), 12, "\"members\": " + bad);
+    std::ofstream(dir + "/model.json") << m;
+    try {
+      load_model(dir);
+      ADD_FAILURE() << bad << ": no error";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("model.json \"members\" is "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(": expected an integer in [1, 16]"), std::string::npos) << e.what();
+    }
   }
 }
 
@@ -447,7 +451,9 @@ TEST(Run, EnsembleLagMakesFinalTheFinalNetworkAndAnOlderCheckpoints) {
   EXPECT_EQ(fin2.meta.interactions, 4000);
   EXPECT_TRUE(same_weights(fin2.nets[0], load_model(dir + "/checkpoints/step_4000").nets[0]));
   EXPECT_TRUE(same_weights(fin2.nets[1], at2.nets[0]));
-  // No checkpoint that old: final/ is the network alone, and the run says so.
+  // No checkpoint that old (config validation refuses such a lag for a run of
+  // train.steps; a run that ends early can still meet it): final/ is the
+  // network alone, and the run says so.
   Config d = small(Algo::Homogeneous);
   d.train.steps = 1000;
   d.train.checkpoint_every = 1000;

@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 
@@ -23,6 +25,26 @@ std::string prefix(const ModelMeta& m, size_t i) {
   const size_t per = size_t(network_count(m.algorithm)), member = i / per;
   return (member > 0 ? "member" + std::to_string(member) + "." : std::string()) +
          (per == 2 ? "robot" + std::to_string(i % per + 1) + "." : "");
+}
+
+// An integer field of model.json in [lo, hi] (absent: `fallback`); anything
+// else (a fraction, a string, a boolean, out of range) is refused by name.
+int int_field(const nlohmann::json& j, const char* key, int fallback, int lo, int hi, const std::string& where) {
+  if (!j.contains(key)) return fallback;
+  const auto& v = j[key];
+  bool ok = false;
+  if (v.is_number_unsigned()) ok = v.get<uint64_t>() <= uint64_t(hi) && int64_t(v.get<uint64_t>()) >= lo;
+  else if (v.is_number_integer()) ok = v.get<int64_t>() >= lo && v.get<int64_t>() <= hi;
+  if (!ok)
+    throw InputError(where + "model.json \"" + key + "\" is " + v.dump() + ": expected an integer in [" +
+                     std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return int(v.get<int64_t>());
+}
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
 }
 
 bool is_file(const fs::path& p) {
@@ -80,13 +102,14 @@ LoadedModel load_model(const std::string& path) {
     algorithm = j.at("algorithm").get<std::string>();
     m.meta.obs_size = j.at("obs_size").get<int>();
     m.meta.actions = j.at("actions").get<int>();
-    m.meta.hidden = j.at("hidden").get<int>();
+    if (!j.contains("hidden")) throw InputError(where + "model.json lacks \"hidden\"");
+    m.meta.hidden = int_field(j, "hidden", 0, 1, kMaxHidden, where);
     input = j.value("input", std::string("raw"));
     m.meta.interactions = j.at("interactions").get<int64_t>();
     m.meta.episodes = j.value("episodes", int64_t(0));
     m.meta.shaping = j.value("shaping", 0.0);
     m.meta.reward_scale = j.value("reward_scale", 1.0);
-    m.meta.members = j.value("members", 1);
+    m.meta.members = int_field(j, "members", 1, 1, kMaxMembers, where);
     m.meta.version = j.at("version").get<int>();
   } catch (const InputError&) {
     throw;
@@ -113,9 +136,6 @@ LoadedModel load_model(const std::string& path) {
   if (!(m.meta.reward_scale > 0 && m.meta.reward_scale < 1e12) || !(m.meta.shaping >= 0 && m.meta.shaping < 1e12) ||
       m.meta.interactions < 0 || m.meta.episodes < 0)
     throw InputError(where + "model.json has a reward_scale, shaping, interactions or episodes out of range");
-  if (m.meta.members < 1 || m.meta.members > kMaxMembers)
-    throw InputError(where + "members " + std::to_string(m.meta.members) + " is out of range: expected an integer in [1, " +
-                     std::to_string(kMaxMembers) + "]");
   const std::string bytes = read_file((dir / "weights.pt").string(), kMaxWeightsBytes, "weights.pt of");
   c10::IValue loaded;
   try {
@@ -166,15 +186,16 @@ LoadedModel ensemble_of(std::vector<LoadedModel> models, const std::vector<std::
   for (size_t i = 0; i < models.size(); ++i) {
     const ModelMeta& a = models[0].meta;
     const ModelMeta& b = models[i].meta;
-    const char* differs = b.algorithm != a.algorithm     ? "algorithm"
-                          : b.hidden != a.hidden         ? "hidden width"
-                          : b.input != a.input           ? "input encoding"
-                          : b.shaping != a.shaping       ? "shaping"
-                          : b.reward_scale != a.reward_scale ? "reward scale"
-                                                         : nullptr;
-    if (differs)
-      throw InputError("model " + names[i] + ": its " + differs + " differs from " + names[0] +
-                       "'s (an ensemble's models must share algorithm, sizes, input, shaping and reward scale)");
+    std::string differs, mine, theirs;
+    if (b.algorithm != a.algorithm) differs = "algorithm", mine = name_of(b.algorithm), theirs = name_of(a.algorithm);
+    else if (b.hidden != a.hidden) differs = "hidden width", mine = std::to_string(b.hidden), theirs = std::to_string(a.hidden);
+    else if (b.input != a.input) differs = "input encoding", mine = name_of(b.input), theirs = name_of(a.input);
+    else if (b.shaping != a.shaping) differs = "shaping", mine = number_text(b.shaping), theirs = number_text(a.shaping);
+    else if (b.reward_scale != a.reward_scale)
+      differs = "reward scale", mine = number_text(b.reward_scale), theirs = number_text(a.reward_scale);
+    if (!differs.empty())
+      throw InputError("model " + names[i] + ": its " + differs + " " + mine + " differs from " + names[0] + "'s " +
+                       theirs + " (an ensemble's models must share algorithm, sizes, input, shaping and reward scale)");
     out.meta.members += b.members;
     for (auto& n : models[i].nets) out.nets.push_back(std::move(n));
   }

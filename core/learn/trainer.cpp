@@ -35,8 +35,7 @@ double linear_schedule(const TrainConfig& c, int64_t episode) {
 
 bool resume_may_change(const std::string& key) {
   for (const char* k : {"train.steps", "train.episodes", "train.checkpoint_every", "train.select_every",
-                        "train.select_trials", "train.torch_threads", "train.save_memory", "train.learner_threads",
-                        "train.ensemble_lag"})
+                        "train.select_trials", "train.torch_threads", "train.save_memory", "train.learner_threads"})
     if (key == k) return true;
   return false;
 }

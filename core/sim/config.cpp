@@ -362,6 +362,12 @@ void validate(const Config& config) {
     throw InputError("config: train.tight_starts = " + format_double(config.train.tight_starts) +
                      " and train.paper_starts = " + format_double(config.train.paper_starts) +
                      " add up to more than 1: they are shares of the training episodes, and their sum must be at most 1");
+  const TrainConfig& tr = config.train;
+  if (tr.ensemble_lag > 0 && tr.episodes == 0 && tr.ensemble_lag > tr.steps - tr.checkpoint_every)
+    throw InputError("config: train.ensemble_lag = " + std::to_string(tr.ensemble_lag) +
+                     " leaves no checkpoint to pair the final network with: it must be at most train.steps - "
+                     "train.checkpoint_every = " + std::to_string(tr.steps) + " - " +
+                     std::to_string(tr.checkpoint_every) + " (or 0)");
   if (t.rod_length + 2 * (t.robot_radius + t.start_clearance) >= 2 * t.room_half_size)
     throw InputError("config: task.rod_length = " + format_double(t.rod_length) +
                      " does not fit in the room with the robots and task.start_clearance");
