@@ -109,7 +109,11 @@ class Reproduce {
     const double t0 = now_s();
     const bool ok = todo.empty() || run_sweep_locally(dir.string(), spec, jobs, todo, int(std::thread::hardware_concurrency()));
     write_sweep_summary(dir.string(), spec, jobs);
-    timings_.push_back({"training (" + std::to_string(todo.size()) + " runs, two at a time)", now_s() - t0});
+    const int at_once = std::max(1, int(std::thread::hardware_concurrency()));
+    timings_.push_back({todo.empty() ? std::string("training (none left: every run was complete)")
+                                     : "training (" + std::to_string(todo.size()) + " runs, " + std::to_string(at_once) +
+                                           " at a time)",
+                        now_s() - t0});
     return ok;
   }
 

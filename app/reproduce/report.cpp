@@ -109,7 +109,10 @@ void write_report(const std::string& out_, const Results& res) {
       << f2(across(runs, [](const SeedRun& x) { return x.last100; }).mean) << " | " << paper::kInteractions[a] << " |\n";
   }
   r << "\n" << (multi ? "Means over the seeds. " : "")
-    << "Wall-clock is each run's own `progress.csv` time" << (res.full ? " (two trainings at a time on this machine)" : "")
+    << "Wall-clock is each run's own `progress.csv` time"
+    << (res.full ? " (the trainings this command starts run one per core at a time; a run that was already complete "
+                   "keeps the time it recorded, however it was run)"
+                 : "")
     << "; the figure shows seed 1.\n\n";
 
   r << "## Success rate\n\n| learner | ours | 95 % interval | " << (multi ? "worst / best seed" : "wall / timeout")
