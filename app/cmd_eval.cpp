@@ -57,6 +57,8 @@ class EvalCommand : public Command {
       if (trials_opt_->count() == 0) opt.trials = 1;
     }
     const std::unique_ptr<Policy> policy = make_policy(models_, policy_, config.task);
+    const auto* model_policy = dynamic_cast<const ModelPolicy*>(policy.get());
+    const int members = model_policy ? model_policy->meta().members : 0;
     opt.stop = &stop_requested();
     const EvalResult r = evaluate(config.task, *policy, opt);
     if (r.stopped) {
@@ -66,8 +68,7 @@ class EvalCommand : public Command {
     if (json_) {
       auto j = nlohmann::ordered_json::parse(eval_json(r, names));
       // What it ran with: the model, the starts and the perturbations.
-      const auto* mp = dynamic_cast<const ModelPolicy*>(policy.get());
-      if (mp) j["members"] = mp->meta().members;
+      if (members > 0) j["members"] = members;
       if (models_.empty()) j["model"] = "random";
       else if (models_.size() == 1) j["model"] = resolve_model_dir(models_[0]);
       else
@@ -78,9 +79,8 @@ class EvalCommand : public Command {
       std::cout << j.dump() << "\n";
       return 0;
     }
-    const auto* mp = dynamic_cast<const ModelPolicy*>(policy.get());
     const std::string label =
-        policy->name() + (mp && mp->meta().members > 1 ? " (an ensemble of " + std::to_string(mp->meta().members) + ")" : "");
+        policy->name() + (members > 1 ? " (an ensemble of " + std::to_string(members) + ")" : "");
     std::printf("%s policy, %d trials (seed %llu, %s starts): success rate %.3f (success %d, wall %d, timeout %d)\n",
                 label.c_str(), r.trials, (unsigned long long)r.seed,
                 presets_.empty() && pose_.empty() ? name_of(opt.distribution) : "given", r.success_rate, r.success,

@@ -103,13 +103,13 @@ class Reproduce {
     DirLock lock = lock_sweep_dir(dir.string());
     const auto todo = prepare_sweep(dir.string(), spec, jobs);
     Config def;
+    const int at_once = std::max(1, int(std::thread::hardware_concurrency()));
     std::printf("[train] %zu trainings of %lld interactions each (%zu left), %d at once; the sweep is in %s\n", jobs.size(),
-                (long long)def.train.steps, todo.size(), std::max(1, int(std::thread::hardware_concurrency())), dir.c_str());
+                (long long)def.train.steps, todo.size(), at_once, dir.c_str());
     std::fflush(stdout);
     const double t0 = now_s();
-    const bool ok = todo.empty() || run_sweep_locally(dir.string(), spec, jobs, todo, int(std::thread::hardware_concurrency()));
+    const bool ok = todo.empty() || run_sweep_locally(dir.string(), spec, jobs, todo, at_once);
     write_sweep_summary(dir.string(), spec, jobs);
-    const int at_once = std::max(1, int(std::thread::hardware_concurrency()));
     timings_.push_back({todo.empty() ? std::string("training (none left: every run was complete)")
                                      : "training (" + std::to_string(todo.size()) + " runs, " + std::to_string(at_once) +
                                            " at a time)",

@@ -98,28 +98,25 @@ void RunFlags::apply(EvalOptions& options) const {
   options.action_random = action_random;
 }
 
-std::unique_ptr<Policy> make_policy(const std::string& model, const std::string& policy, const TaskConfig& task) {
-  if (model.empty() && policy.empty()) throw InputError("give --model PATH or --policy random");
+std::unique_ptr<Policy> make_policy(const std::vector<std::string>& models, const std::string& policy,
+                                    const TaskConfig& task) {
+  if (models.empty() && policy.empty()) throw InputError("give --model PATH or --policy random");
+  if (models.size() > size_t(kMaxMembers))  // before loading any of them
+    throw InputError("--model is given " + std::to_string(models.size()) + " times: an ensemble has at most " +
+                     std::to_string(kMaxMembers) + " members");
   // One thread each for torch and OpenBLAS per evaluation thread: every core
   // is used without oversubscription, and the numbers do not depend on the
   // machine's core count (core/learn/dqn.h).
   pin_blas_threads();
   torch::set_num_threads(1);
-  if (!model.empty()) return std::make_unique<ModelPolicy>(load_model(model), task);
-  return std::make_unique<RandomPolicy>();
-}
-
-std::unique_ptr<Policy> make_policy(const std::vector<std::string>& models, const std::string& policy,
-                                    const TaskConfig& task) {
-  if (models.size() <= 1) return make_policy(models.empty() ? std::string() : models[0], policy, task);
-  if (models.size() > size_t(kMaxMembers))  // before loading any of them
-    throw InputError("--model is given " + std::to_string(models.size()) + " times: an ensemble has at most " +
-                     std::to_string(kMaxMembers) + " members");
-  pin_blas_threads();
-  torch::set_num_threads(1);
+  if (models.empty()) return std::make_unique<RandomPolicy>();
   std::vector<LoadedModel> loaded;
   for (const std::string& m : models) loaded.push_back(load_model(m));
-  return std::make_unique<ModelPolicy>(ensemble_of(std::move(loaded), models), task);
+  return std::make_unique<ModelPolicy>(ensemble_of(std::move(loaded), models), task);  // one model: itself
+}
+
+std::unique_ptr<Policy> make_policy(const std::string& model, const std::string& policy, const TaskConfig& task) {
+  return make_policy(model.empty() ? std::vector<std::string>{} : std::vector<std::string>{model}, policy, task);
 }
 
 InitialCondition checked_pose(const std::string& pose, const TaskConfig& task) {

@@ -130,9 +130,6 @@ LoadedModel load_model(const std::string& path) {
     throw InputError(where + algorithm + " model has obs_size " + std::to_string(m.meta.obs_size) + " and " +
                      std::to_string(m.meta.actions) + " actions; expected " + std::to_string(kObsSize) + " and " +
                      std::to_string(want_actions));
-  if (m.meta.hidden < 1 || m.meta.hidden > kMaxHidden)
-    throw InputError(where + "hidden " + std::to_string(m.meta.hidden) + " is out of range: expected an integer in [1, " +
-                     std::to_string(kMaxHidden) + "]");
   if (!(m.meta.reward_scale > 0 && m.meta.reward_scale < 1e12) || !(m.meta.shaping >= 0 && m.meta.shaping < 1e12) ||
       m.meta.interactions < 0 || m.meta.episodes < 0)
     throw InputError(where + "model.json has a reward_scale, shaping, interactions or episodes out of range");
@@ -183,8 +180,8 @@ LoadedModel ensemble_of(std::vector<LoadedModel> models, const std::vector<std::
   LoadedModel out;
   out.meta = models[0].meta;
   out.meta.members = 0;
+  const ModelMeta& a = models[0].meta;
   for (size_t i = 0; i < models.size(); ++i) {
-    const ModelMeta& a = models[0].meta;
     const ModelMeta& b = models[i].meta;
     std::string differs, mine, theirs;
     if (b.algorithm != a.algorithm) differs = "algorithm", mine = name_of(b.algorithm), theirs = name_of(a.algorithm);

@@ -279,12 +279,12 @@ void Run::add_ensemble_member(const std::string& staged) {
   const int64_t want = trainer_->interactions() - lag;
   fs::path member;
   int64_t at = -1;
-  for (const fs::path& cp : checkpoints_newest_first(setup_.dir)) {
-    if (cp.filename() == "final") continue;
+  for (const fs::path& cp : checkpoints_newest_first(setup_.dir)) {  // the first old enough is the newest such
     const int64_t n = checkpoint_interactions(cp);
-    if (n >= 0 && n <= want && n > at) {
+    if (cp.filename() != "final" && n >= 0 && n <= want) {
       at = n;
       member = cp;
+      break;
     }
   }
   const std::string why = "train.ensemble_lag " + std::to_string(lag) + ": ";
