@@ -108,6 +108,12 @@ sum_before=$(cksum "$tmp/k/sweep.json" "$tmp/k/summary.csv")
 expect_error 2 "run train.n_step=1/homogeneous__1 was trained with another config (train.gamma = 0.995 (was 0.9))" \
   sweep "$tmp/sweep.toml" --out "$tmp/k"
 [ "$(cksum "$tmp/k/sweep.json" "$tmp/k/summary.csv")" = "$sum_before" ] && ok || bad "a refused sweep rewrote sweep.json or summary.csv"
+# A run whose config.toml predates a key (here train.ensemble_lag, whose
+# default is not what runs did before it) reads as that key's old behaviour,
+# so it is not taken for a run of today's default.
+sed -i 's/^gamma = 0.9 /gamma = 0.995 /; /^ensemble_lag = /d' "$run/config.toml"
+expect_error 2 "homogeneous__1 was trained with another config (train.ensemble_lag = 1000000 (was 0))" \
+  sweep "$tmp/sweep.toml" --out "$tmp/k"
 
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]

@@ -97,20 +97,29 @@ TEST(Config, StartSharesAddUpToAtMostOne) {
   }
 }
 
-TEST(Config, AnEnsembleLagNeedsACheckpointThatOld) {
-  Config c;  // 3 M steps, a checkpoint every 1 M
-  c.train.ensemble_lag = 2000000;
-  EXPECT_NO_THROW(validate(c));  // pairs with step_1000000
-  c.train.ensemble_lag = 2000001;
-  try {
-    validate(c);
-    FAIL() << "a lag with no checkpoint that old accepted";
-  } catch (const InputError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("train.ensemble_lag = 2000001"), std::string::npos) << m;
-    EXPECT_NE(m.find("at most train.steps - train.checkpoint_every = 3000000 - 1000000"), std::string::npos) << m;
-    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
-  }
-  c.train.episodes = 100;  // the end is not known in advance: the run says so at the end instead
-  EXPECT_NO_THROW(validate(c));
+TEST(Config, AnEnsembleLagLongerThanTheRunIsAccepted) {
+  Config c;  // the default: a 1 M lag, so a short run has no checkpoint that old
+  EXPECT_EQ(c.train.ensemble_lag, 1000000);
+  c.train.steps = 100000;
+  EXPECT_NO_THROW(validate(c));  // the run ends with the final network alone, and says so (test_trainer)
+}
+
+TEST(Config, ARunFileWithoutAKeyGetsItsLegacyValueAUserFileItsDefault) {
+  // A run directory's config.toml written before train.ensemble_lag existed:
+  // its final/ is the network alone, so it reads as lag 0. The same text as a
+  // user's config file gets today's default.
+  const std::string text = "[train]\nsteps = 2000000\n";
+  EXPECT_EQ(parse_run_config(text, "old run").train.ensemble_lag, 0);
+  EXPECT_EQ(parse_run_config(text, "old run").train.steps, 2000000);
+  EXPECT_EQ(parse_config(text, "user").train.ensemble_lag, 1000000);
+  // A key the file has is read as written, in both.
+  const std::string with = text + "ensemble_lag = 500000\n";
+  EXPECT_EQ(parse_run_config(with, "run").train.ensemble_lag, 500000);
+  EXPECT_EQ(parse_config(with, "user").train.ensemble_lag, 500000);
+  // Today's fully resolved file reads back as itself.
+  Config now;
+  EXPECT_TRUE(config_differences(parse_run_config(to_toml(now), "now"), now).empty());
+  // A run file is checked like any other.
+  EXPECT_THROW(parse_run_config("[train]\nensemble_lag = -1\n", "bad run"), InputError);
+  EXPECT_THROW(parse_run_config("[train]\nnot_a_key = 1\n", "bad run"), InputError);
 }

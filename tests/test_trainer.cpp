@@ -451,9 +451,8 @@ TEST(Run, EnsembleLagMakesFinalTheFinalNetworkAndAnOlderCheckpoints) {
   EXPECT_EQ(fin2.meta.interactions, 4000);
   EXPECT_TRUE(same_weights(fin2.nets[0], load_model(dir + "/checkpoints/step_4000").nets[0]));
   EXPECT_TRUE(same_weights(fin2.nets[1], at2.nets[0]));
-  // No checkpoint that old (config validation refuses such a lag for a run of
-  // train.steps; a run that ends early can still meet it): final/ is the
-  // network alone, and the run says so.
+  // No checkpoint that old (a run shorter than the lag, as a short run is
+  // under the default lag): final/ is the network alone, and the run says so.
   Config d = small(Algo::Homogeneous);
   d.train.steps = 1000;
   d.train.checkpoint_every = 1000;

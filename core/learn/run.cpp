@@ -135,7 +135,7 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   DirLock lock(setup.dir);
   remove_stale_temporaries(setup.dir);
   if (fs::is_directory(dir / "checkpoints", ec)) remove_stale_temporaries((dir / "checkpoints").string());
-  Config config = load_config((dir / "config.toml").string());
+  Config config = load_run_config((dir / "config.toml").string());
   if (edit) edit(config);
   validate(config);
   uint64_t seed = 0;

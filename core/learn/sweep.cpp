@@ -326,7 +326,7 @@ std::optional<std::string> job_config_mismatch(const std::string& out, const Swe
   if (!fs::is_regular_file(path, ec)) return std::nullopt;
   Config had;
   try {
-    had = load_config(path.string());
+    had = load_run_config(path.string());
   } catch (const InputError& e) {
     return std::string("its config.toml does not load here (") + e.what() + ")";
   }

@@ -525,7 +525,7 @@ bool Trainer::load_checkpoint(const std::string& dir) {
                     std::isfinite(c.last_loss) && (c.rng[0] | c.rng[1] | c.rng[2] | c.rng[3]) != 0;
   if (!sane) throw InputError(where + "trainer.json has counters no run can have (interactions, episodes, updates or RNG)");
   if (j.contains("config") && j["config"].is_string()) {
-    const Config recorded = parse_config(j["config"].get<std::string>(), dir + "/trainer.json");
+    const Config recorded = parse_run_config(j["config"].get<std::string>(), dir + "/trainer.json");
     for (const auto& d : config_differences(cfg_, recorded)) {
       const std::string key = d.substr(0, d.find(' '));
       if (!resume_may_change(key))

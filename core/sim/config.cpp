@@ -145,7 +145,8 @@ std::vector<Field> schema(Config& c) {
           "interactions (0: the online network itself)"),
       num("train.ensemble_lag", &r.ensemble_lag, 0, 1e11,
           "final/ is the ensemble of the final network and the newest checkpoint's network at least this many "
-          "interactions older (their mean Q decides; docs/learning.md); 0: the final network alone"),
+          "interactions older (their mean Q decides; docs/learning.md); 0, or a run too short to have a checkpoint that "
+          "old: the final network alone"),
       choice("train.starts", &r.starts,
           "start distribution of training episodes and validation runs (docs/design.md §3)"),
       num("train.paper_starts", &r.paper_starts, 0.0, 1.0,
@@ -298,26 +299,58 @@ void load_node(std::vector<Field>& fields, const toml::node& node, const std::st
 
 }  // namespace
 
-Config parse_config(const std::string& text, const std::string& source) {
-  Config config;
-  auto fields = schema(config);
-  toml::table table;
+namespace {
+
+// Keys added after run directories were first written whose default is not
+// the behaviour before them: a run file without the key gets this value.
+struct Legacy {
+  const char* key;
+  const char* value;
+};
+constexpr Legacy kLegacy[] = {
+    {"train.ensemble_lag", "0"},  // before it, final/ was the final network alone
+};
+
+toml::table parse_table(const std::string& text, const std::string& source) {
   try {
-    table = toml::parse(text, source);
+    return toml::parse(text, source);
   } catch (const toml::parse_error& e) {
     std::ostringstream os;
     os << "config " << source << ": " << e.description();
     if (e.source().begin.line) os << " (line " << e.source().begin.line << ")";
     throw InputError(os.str());
   }
+}
+
+Config parse_over(Config config, const toml::table& table, const std::string& source) {
+  auto fields = schema(config);
   load_node(fields, table, "", "config " + source + ": ");
   validate(config);
   return config;
 }
 
-Config load_config(const std::string& path) {
-  constexpr int64_t kMaxConfigBytes = 1 << 20;
-  return parse_config(read_file(path, kMaxConfigBytes, "config"), path);
+}  // namespace
+
+Config parse_config(const std::string& text, const std::string& source) {
+  return parse_over(Config{}, parse_table(text, source), source);
+}
+
+Config parse_run_config(const std::string& text, const std::string& source) {
+  const toml::table table = parse_table(text, source);
+  Config config;
+  for (const Legacy& l : kLegacy)
+    if (!table.at_path(l.key)) apply_override(config, std::string(l.key) + "=" + l.value);
+  return parse_over(config, table, source);
+}
+
+namespace {
+constexpr int64_t kMaxConfigBytes = 1 << 20;
+}
+
+Config load_config(const std::string& path) { return parse_config(read_file(path, kMaxConfigBytes, "config"), path); }
+
+Config load_run_config(const std::string& path) {
+  return parse_run_config(read_file(path, kMaxConfigBytes, "config"), path);
 }
 
 std::vector<std::string> config_differences(const Config& a, const Config& b) {
@@ -362,12 +395,6 @@ void validate(const Config& config) {
     throw InputError("config: train.tight_starts = " + format_double(config.train.tight_starts) +
                      " and train.paper_starts = " + format_double(config.train.paper_starts) +
                      " add up to more than 1: they are shares of the training episodes, and their sum must be at most 1");
-  const TrainConfig& tr = config.train;
-  if (tr.ensemble_lag > 0 && tr.episodes == 0 && tr.ensemble_lag > tr.steps - tr.checkpoint_every)
-    throw InputError("config: train.ensemble_lag = " + std::to_string(tr.ensemble_lag) +
-                     " leaves no checkpoint to pair the final network with: it must be at most train.steps - "
-                     "train.checkpoint_every = " + std::to_string(tr.steps) + " - " +
-                     std::to_string(tr.checkpoint_every) + " (or 0)");
   if (t.rod_length + 2 * (t.robot_radius + t.start_clearance) >= 2 * t.room_half_size)
     throw InputError("config: task.rod_length = " + format_double(t.rod_length) +
                      " does not fit in the room with the robots and task.start_clearance");

@@ -145,7 +145,7 @@ struct TrainConfig {
   int demo_envs = 4;                 // envs driven by the scripted controller (demonstrations)
   int64_t demo_steps = 500000;       // interactions during which those envs demonstrate
   int64_t average_over = 250000;     // interactions the saved model's weight average spans (0: off)
-  int64_t ensemble_lag = 0;          // final/ also holds the newest checkpoint at least this much older (0: off)
+  int64_t ensemble_lag = 1000000;    // final/ also holds the newest checkpoint at least this much older (0: off)
   StartDistribution starts = StartDistribution::Any;  // of training and validation: paper | any | tight
   double paper_starts = 0.3;         // share of training episodes drawn from the paper distribution instead
   double tight_starts = 0.0;         // share of training episodes drawn from the tight distribution instead
@@ -170,6 +170,13 @@ struct Config {
 Config load_config(const std::string& path);
 // The same from TOML text (`source` names it in errors).
 Config parse_config(const std::string& text, const std::string& source);
+// A run's own record of its configuration (a run directory's config.toml, a
+// checkpoint's trainer.json): the same, except that a key the file lacks was
+// written before that key existed, so it takes the value that reproduces the
+// behaviour of then (its legacy value), not today's default. A key whose
+// default never changed has its default as legacy value.
+Config load_run_config(const std::string& path);
+Config parse_run_config(const std::string& text, const std::string& source);
 
 // The keys whose values differ, as "key = value (was other)", in schema order.
 std::vector<std::string> config_differences(const Config& now, const Config& before);
