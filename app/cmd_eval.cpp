@@ -79,8 +79,7 @@ class EvalCommand : public Command {
       std::cout << j.dump() << "\n";
       return 0;
     }
-    const std::string label =
-        policy->name() + (members > 1 ? " (an ensemble of " + std::to_string(members) + ")" : "");
+    const std::string label = policy_label(*policy);
     std::printf("%s policy, %d trials (seed %llu, %s starts): success rate %.3f (success %d, wall %d, timeout %d)\n",
                 label.c_str(), r.trials, (unsigned long long)r.seed,
                 presets_.empty() && pose_.empty() ? name_of(opt.distribution) : "given", r.success_rate, r.success,

@@ -88,7 +88,7 @@ class RenderCommand : public Command {
     const EvalResult r = evaluate(config.task, *policy, opt);
     const TrialResult& trial = r.per_trial.front();
     const bool q = policy->has_q() && policy->controllers() == 2;
-    const std::string title = policy->name() + " policy, " + where + ": " + ui::trial_summary(trial, q);
+    const std::string title = policy_label(*policy) + " policy, " + where + ": " + ui::trial_summary(trial, q);
     ui::OffscreenRenderer renderer(w, h);
     if (video) {
       for (int step = 0; step <= trial.steps && !stop_requested(); ++step)
@@ -123,7 +123,9 @@ class RenderCommand : public Command {
       cells.push_back({&r.per_trial[i], std::to_string(i + 1) + ". " + presets[i].name + "\n" + ui::trial_summary(r.per_trial[i], q)});
       longest = std::max(longest, r.per_trial[i].steps);
     }
-    const std::string title = policy->name() + " policy on the " + std::to_string(presets.size()) + " cases of " + file +
+    // The shipped cases by their name, not by where this machine keeps them; a user's file as given.
+    const std::string of = presets_.empty() ? "case-study starts" : "starts of " + presets_;
+    const std::string title = policy_label(*policy) + " policy on the " + std::to_string(presets.size()) + " " + of +
                               ": " + std::to_string(r.success) + " successes";
     ui::OffscreenRenderer renderer(w, h);
     if (video) {
@@ -167,7 +169,7 @@ class RenderCommand : public Command {
     const ValueMap m = compute_value_map(mp, config.task, req);
     char title[256];
     std::snprintf(title, sizeof title, "%s model: %s over the rod centre, at rod angle %.0f°, headings %.0f° and %.0f° (%.0f ms)",
-                  mp.name().c_str(), map_kind_name(kind), ic.phi * 180 / kPi, ic.theta1 * 180 / kPi, ic.theta2 * 180 / kPi,
+                  policy_label(mp).c_str(), map_kind_name(kind), ic.phi * 180 / kPi, ic.theta1 * 180 / kPi, ic.theta2 * 180 / kPi,
                   m.seconds * 1000);
     ui::OffscreenRenderer renderer(w, h);
     ui::write_png(out_, w, h, renderer.render([&] { ui::draw_value_map_figure(config.task, m, ic.x, ic.y, title); }));

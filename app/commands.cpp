@@ -115,6 +115,12 @@ std::unique_ptr<Policy> make_policy(const std::vector<std::string>& models, cons
   return std::make_unique<ModelPolicy>(ensemble_of(std::move(loaded), models), task);  // one model: itself
 }
 
+std::string policy_label(const Policy& policy) {
+  const auto* m = dynamic_cast<const ModelPolicy*>(&policy);
+  const int members = m ? m->meta().members : 1;
+  return policy.name() + (members > 1 ? " (an ensemble of " + std::to_string(members) + ")" : "");
+}
+
 std::unique_ptr<Policy> make_policy(const std::string& model, const std::string& policy, const TaskConfig& task) {
   return make_policy(model.empty() ? std::vector<std::string>{} : std::vector<std::string>{model}, policy, task);
 }
