@@ -10,7 +10,7 @@
 set -euo pipefail
 bin="$(readlink -f "$1")"
 out="$(readlink -f "$2")"
-run="$(readlink -f "$3")"
+run="$3"  # typed into the app as given (relative to the current directory)
 mkdir -p "$out"
 for t in xvfb-run xdotool import; do command -v $t >/dev/null || { echo "$t is not installed"; exit 1; }; done
 xvfb-run -a -s "-screen 0 1400x900x24" bash -s "$bin" "$out" "$run" <<'EOF'
@@ -59,7 +59,7 @@ start --model "$run"
 xdotool mousemove 1125 84 click 1; sleep 0.5       # the Model tab
 xdotool mousemove 1040 201 click 1; sleep 0.2      # the versions field: the run, Enter
 xdotool type --delay 5 "$run"; xdotool key Return; sleep 1.5
-for y in 245 270 295 320; do xdotool mousemove 898 $y click 1; sleep 0.2; done   # every version
+for y in 245 270 295 320 345; do xdotool mousemove 898 $y click 1; sleep 0.2; done   # every version
 xdotool mousemove 603 466 click 1; sleep 0.5       # the Model versions plot
 xdotool mousemove 1066 84 click 1; sleep 0.5       # the Replay tab
 xdotool mousemove 960 133 click 1; sleep 2         # the newest episode, under each version
