@@ -124,8 +124,8 @@ class RenderCommand : public Command {
       longest = std::max(longest, r.per_trial[i].steps);
     }
     // The shipped cases by their name, not by where this machine keeps them; a user's file as given.
-    const std::string of = presets_.empty() ? "case-study starts" : "starts of " + presets_;
-    const std::string title = policy_label(*policy) + " policy on the " + std::to_string(presets.size()) + " " + of +
+    const std::string which = presets_.empty() ? "case-study starts" : "starts of " + presets_;
+    const std::string title = policy_label(*policy) + " policy on the " + std::to_string(presets.size()) + " " + which +
                               ": " + std::to_string(r.success) + " successes";
     ui::OffscreenRenderer renderer(w, h);
     if (video) {

@@ -114,6 +114,7 @@ expect_error 2 "run train.n_step=1/homogeneous__1 was trained with another confi
 sed -i 's/^gamma = 0.9 /gamma = 0.995 /; /^ensemble_lag = /d' "$run/config.toml"
 expect_error 2 "homogeneous__1 was trained with another config (train.ensemble_lag = 1000000 (was 0))" \
   sweep "$tmp/sweep.toml" --out "$tmp/k"
+[ "$(cksum "$tmp/k/sweep.json" "$tmp/k/summary.csv")" = "$sum_before" ] && ok || bad "a refused sweep (old run) rewrote sweep.json or summary.csv"
 
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]

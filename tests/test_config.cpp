@@ -108,18 +108,60 @@ TEST(Config, ARunFileWithoutAKeyGetsItsLegacyValueAUserFileItsDefault) {
   // A run directory's config.toml written before train.ensemble_lag existed:
   // its final/ is the network alone, so it reads as lag 0. The same text as a
   // user's config file gets today's default.
-  const std::string text = "[train]\nsteps = 2000000\n";
-  EXPECT_EQ(parse_run_config(text, "old run").train.ensemble_lag, 0);
-  EXPECT_EQ(parse_run_config(text, "old run").train.steps, 2000000);
-  EXPECT_EQ(parse_config(text, "user").train.ensemble_lag, 1000000);
-  // A key the file has is read as written, in both.
-  const std::string with = text + "ensemble_lag = 500000\n";
-  EXPECT_EQ(parse_run_config(with, "run").train.ensemble_lag, 500000);
-  EXPECT_EQ(parse_config(with, "user").train.ensemble_lag, 500000);
-  // Today's fully resolved file reads back as itself.
   Config now;
+  now.train.steps = 2000000;
+  std::string full = to_toml(now);
+  auto without = [&](const std::string& key) {  // the text without the line "key = ..."
+    std::istringstream in(full);
+    std::string out, line;
+    while (std::getline(in, line))
+      if (line.rfind(key + " = ", 0) != 0) out += line + "\n";
+    return out;
+  };
+  const std::string old = without("ensemble_lag");
+  ASSERT_NE(old, full);
+  EXPECT_EQ(parse_run_config(old, "old run").train.ensemble_lag, 0);
+  EXPECT_EQ(parse_run_config(old, "old run").train.steps, 2000000);
+  EXPECT_EQ(parse_config(old, "user").train.ensemble_lag, 1000000);
+  // Older still: before start distributions and the averaged model.
+  full = without("starts");
+  full = without("average_over");  // (of the text without starts)
+  const Config o2 = parse_run_config(full, "older run");
+  EXPECT_EQ(o2.train.starts, StartDistribution::Paper);
+  EXPECT_EQ(o2.train.average_over, 0);
+  EXPECT_EQ(parse_config(full, "user").train.starts, StartDistribution::Any);
+  // Today's fully resolved file reads back as itself.
   EXPECT_TRUE(config_differences(parse_run_config(to_toml(now), "now"), now).empty());
+  // A key with no known legacy value, missing: refused, naming it.
+  full = to_toml(now);
+  try {
+    parse_run_config(without("gamma"), "run");
+    FAIL() << "a run file without train.gamma accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("train.gamma is missing"), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+  EXPECT_EQ(parse_config(without("gamma"), "user").train.gamma, Config{}.train.gamma);
   // A run file is checked like any other.
-  EXPECT_THROW(parse_run_config("[train]\nensemble_lag = -1\n", "bad run"), InputError);
-  EXPECT_THROW(parse_run_config("[train]\nnot_a_key = 1\n", "bad run"), InputError);
+  EXPECT_THROW(parse_run_config(full + "[nonsense]\n", "bad run"), InputError);
+}
+
+TEST(Config, ATableWhereAValueBelongsOrUnderNoKeyIsRefused) {
+  for (const char* text : {"[train.ensemble_lag]\n", "[train.bogus]\n", "[nonsense]\n", "train = 3\n"}) {
+    try {
+      parse_config(text, "t");
+      FAIL() << text << " accepted";
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    }
+  }
+  EXPECT_NO_THROW(parse_config("[train]\n[task]\n", "t"));  // empty tables of real keys are fine
+  try {
+    parse_config("[train]\nensemble_lag = \"2000\"\n", "t");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("ensemble_lag = '2000' has the wrong type"), std::string::npos) << e.what();
+  }
 }

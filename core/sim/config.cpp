@@ -4,10 +4,12 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <set>
 #include <cmath>
 #include <sstream>
 #include <variant>
@@ -256,17 +258,33 @@ bool parse_into(Field& f, const std::string& text) {
   return true;
 }
 
-void load_node(std::vector<Field>& fields, const toml::node& node, const std::string& key,
-               const std::string& where) {
+// The TOML text of a value, for error messages.
+std::string toml_text(const toml::node& node) {
+  std::ostringstream os;
+  node.visit([&](auto&& v) { os << v; });
+  return os.str();
+}
+
+// Loads `node` (at dotted path `key`) into the fields; `seen` collects the
+// keys it sets. A table where a key's value belongs, or a table no key is
+// under, is an error, like an unknown key.
+void load_node(std::vector<Field>& fields, const toml::node& node, const std::string& key, const std::string& where,
+               std::set<std::string>& seen) {
   if (auto table = node.as_table()) {
+    if (!key.empty()) {
+      if (find(fields, key)) throw InputError(where + key + " must be a value, not a table: expected " + accepted(*find(fields, key)));
+      const bool under = std::any_of(fields.begin(), fields.end(), [&](const Field& f) { return f.key.rfind(key + ".", 0) == 0; });
+      if (!under) throw InputError(where + "unknown table '[" + key + "]' (every key is listed in docs/config.md)");
+    }
     for (auto&& [k, v] : *table) {
       std::string sub = key.empty() ? std::string(k.str()) : key + "." + std::string(k.str());
-      load_node(fields, v, sub, where);
+      load_node(fields, v, sub, where, seen);
     }
     return;
   }
   Field* f = find(fields, key);
   if (!f) throw InputError(where + "unknown key '" + key + "' (every key is listed in docs/config.md)");
+  seen.insert(key);
   bool ok = true;
   if (auto d = std::get_if<double*>(&f->value)) {
     if (auto v = node.value<double>()) **d = *v;
@@ -293,22 +311,32 @@ void load_node(std::vector<Field>& fields, const toml::node& node, const std::st
   }
   if (!ok && std::holds_alternative<EnumRef>(f->value) && node.is_string())
     throw InputError(where + key + " = \"" + *node.value<std::string>() + "\" is not accepted: expected " + accepted(*f));
-  if (!ok) throw InputError(where + key + " has the wrong type: expected " + accepted(*f));
+  if (!ok) throw InputError(where + key + " = " + toml_text(node) + " has the wrong type: expected " + accepted(*f));
   check_range(*f, where);
 }
 
-}  // namespace
-
-namespace {
-
-// Keys added after run directories were first written whose default is not
-// the behaviour before them: a run file without the key gets this value.
+// A run file (a run directory's config.toml, a checkpoint's config) is
+// written fully resolved, so a key it lacks was added after it was written.
+// These are the keys added since run files existed, each with what runs did
+// before it (its legacy value). A run file without any other key is refused:
+// what that run did without it is not known.
 struct Legacy {
   const char* key;
   const char* value;
 };
 constexpr Legacy kLegacy[] = {
-    {"train.ensemble_lag", "0"},  // before it, final/ was the final network alone
+    {"train.reward_scale", "1"},        // the learner saw the paper's rewards
+    {"train.demo_envs", "0"},           // no demonstrations
+    {"train.average_over", "0"},        // the saved model was the online network
+    {"train.door_starts", "0"},         // no door-side training starts
+    {"train.starts", "\"paper\""},      // training and validation on the paper's starts
+    {"train.paper_starts", "0"},
+    {"train.input", "\"raw\""},
+    {"train.greedy_envs", "0"},
+    {"train.save_memory", "false"},     // checkpoints held no replay memory
+    {"train.learner_threads", "1"},     // (the numbers do not depend on it)
+    {"train.tight_starts", "0"},
+    {"train.ensemble_lag", "0"},        // final/ was the final network alone
 };
 
 toml::table parse_table(const std::string& text, const std::string& source) {
@@ -322,30 +350,33 @@ toml::table parse_table(const std::string& text, const std::string& source) {
   }
 }
 
-Config parse_over(Config config, const toml::table& table, const std::string& source) {
+constexpr int64_t kMaxConfigBytes = 1 << 20;
+
+Config parse_over(const std::string& text, const std::string& source, bool run_file) {
+  const toml::table table = parse_table(text, source);
+  Config config;
   auto fields = schema(config);
-  load_node(fields, table, "", "config " + source + ": ");
+  const std::string where = "config " + source + ": ";
+  std::set<std::string> seen;
+  load_node(fields, table, "", where, seen);
+  if (run_file)
+    for (Field& f : fields) {
+      if (seen.count(f.key)) continue;
+      const auto l = std::find_if(std::begin(kLegacy), std::end(kLegacy), [&](const Legacy& x) { return f.key == x.key; });
+      if (l == std::end(kLegacy))
+        throw InputError(where + f.key + " is missing: the run was written by an older rodcarry, from before a change " +
+                         "this one does not know how to undo; train it again");
+      parse_into(f, l->value);
+    }
   validate(config);
   return config;
 }
 
 }  // namespace
 
-Config parse_config(const std::string& text, const std::string& source) {
-  return parse_over(Config{}, parse_table(text, source), source);
-}
+Config parse_config(const std::string& text, const std::string& source) { return parse_over(text, source, false); }
 
-Config parse_run_config(const std::string& text, const std::string& source) {
-  const toml::table table = parse_table(text, source);
-  Config config;
-  for (const Legacy& l : kLegacy)
-    if (!table.at_path(l.key)) apply_override(config, std::string(l.key) + "=" + l.value);
-  return parse_over(config, table, source);
-}
-
-namespace {
-constexpr int64_t kMaxConfigBytes = 1 << 20;
-}
+Config parse_run_config(const std::string& text, const std::string& source) { return parse_over(text, source, true); }
 
 Config load_config(const std::string& path) { return parse_config(read_file(path, kMaxConfigBytes, "config"), path); }
 

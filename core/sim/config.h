@@ -171,10 +171,10 @@ Config load_config(const std::string& path);
 // The same from TOML text (`source` names it in errors).
 Config parse_config(const std::string& text, const std::string& source);
 // A run's own record of its configuration (a run directory's config.toml, a
-// checkpoint's trainer.json): the same, except that a key the file lacks was
-// written before that key existed, so it takes the value that reproduces the
-// behaviour of then (its legacy value), not today's default. A key whose
-// default never changed has its default as legacy value.
+// checkpoint's trainer.json), written fully resolved: a key it lacks did not
+// exist when it was written, so it takes the value that gives what runs did
+// before the key (its legacy value, config.cpp kLegacy), not today's default;
+// a missing key with no known legacy value is an InputError.
 Config load_run_config(const std::string& path);
 Config parse_run_config(const std::string& text, const std::string& source);
 
