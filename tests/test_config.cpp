@@ -110,39 +110,37 @@ TEST(Config, ARunFileWithoutAKeyGetsItsLegacyValueAUserFileItsDefault) {
   // user's config file gets today's default.
   Config now;
   now.train.steps = 2000000;
-  std::string full = to_toml(now);
-  auto without = [&](const std::string& key) {  // the text without the line "key = ..."
-    std::istringstream in(full);
+  const std::string full = to_toml(now);
+  auto without = [](const std::string& text, const std::string& key) {  // text without the line "key = ..."
+    std::istringstream in(text);
     std::string out, line;
     while (std::getline(in, line))
       if (line.rfind(key + " = ", 0) != 0) out += line + "\n";
     return out;
   };
-  const std::string old = without("ensemble_lag");
+  const std::string old = without(full, "ensemble_lag");
   ASSERT_NE(old, full);
   EXPECT_EQ(parse_run_config(old, "old run").train.ensemble_lag, 0);
   EXPECT_EQ(parse_run_config(old, "old run").train.steps, 2000000);
   EXPECT_EQ(parse_config(old, "user").train.ensemble_lag, 1000000);
   // Older still: before start distributions and the averaged model.
-  full = without("starts");
-  full = without("average_over");  // (of the text without starts)
-  const Config o2 = parse_run_config(full, "older run");
+  const std::string older = without(without(full, "starts"), "average_over");
+  const Config o2 = parse_run_config(older, "older run");
   EXPECT_EQ(o2.train.starts, StartDistribution::Paper);
   EXPECT_EQ(o2.train.average_over, 0);
-  EXPECT_EQ(parse_config(full, "user").train.starts, StartDistribution::Any);
+  EXPECT_EQ(parse_config(older, "user").train.starts, StartDistribution::Any);
   // Today's fully resolved file reads back as itself.
   EXPECT_TRUE(config_differences(parse_run_config(to_toml(now), "now"), now).empty());
   // A key with no known legacy value, missing: refused, naming it.
-  full = to_toml(now);
   try {
-    parse_run_config(without("gamma"), "run");
+    parse_run_config(without(full, "gamma"), "run");
     FAIL() << "a run file without train.gamma accepted";
   } catch (const InputError& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find("train.gamma is missing"), std::string::npos) << m;
     EXPECT_EQ(m.find('\n'), std::string::npos) << m;
   }
-  EXPECT_EQ(parse_config(without("gamma"), "user").train.gamma, Config{}.train.gamma);
+  EXPECT_EQ(parse_config(without(full, "gamma"), "user").train.gamma, Config{}.train.gamma);
   // A run file is checked like any other.
   EXPECT_THROW(parse_run_config(full + "[nonsense]\n", "bad run"), InputError);
 }

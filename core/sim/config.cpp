@@ -272,7 +272,8 @@ void load_node(std::vector<Field>& fields, const toml::node& node, const std::st
                std::set<std::string>& seen) {
   if (auto table = node.as_table()) {
     if (!key.empty()) {
-      if (find(fields, key)) throw InputError(where + key + " must be a value, not a table: expected " + accepted(*find(fields, key)));
+      if (const Field* leaf = find(fields, key))
+        throw InputError(where + key + " must be a value, not a table: expected " + accepted(*leaf));
       const bool under = std::any_of(fields.begin(), fields.end(), [&](const Field& f) { return f.key.rfind(key + ".", 0) == 0; });
       if (!under) throw InputError(where + "unknown table '[" + key + "]' (every key is listed in docs/config.md)");
     }
