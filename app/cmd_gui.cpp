@@ -106,8 +106,10 @@ class GuiCommand : public Command {
     pin_blas_threads();  // its spinning workers would take the UI's core
     std::optional<InitialCondition> place;
     if (!pose_.empty()) place = parse_pose(pose_);  // shown even when invalid: that is the point
-    const std::optional<Algo> train =
-        train_.empty() || train_ == "none" ? std::nullopt : std::optional<Algo>(parse_or_throw<Algo>(train_, "--train"));
+    // --train: whether to train at launch, and which learner (also the
+    // default of the app's training panel).
+    const bool train = !(train_.empty() || train_ == "none");
+    const Algo train_algo = train ? parse_or_throw<Algo>(train_, "--train") : Algo::Homogeneous;
     if (!out_.empty() && !train) throw InputError("--out " + out_ + " needs --train ALGO (the directory of its run)");
     SessionOptions so;
     so.seed = seed_;
@@ -118,14 +120,13 @@ class GuiCommand : public Command {
     ui::AppOptions ao;
     ao.presets_file = presets_.empty() ? asset_path("presets/cases.toml") : presets_;
     (void)load_presets(ao.presets_file, config.task);  // a broken file: exit 2 before anything starts
-    ao.default_algo = train.value_or(Algo::Homogeneous);
+    ao.default_algo = train_algo;
     ao.model_dir = model;
     ao.ui_scale = ui_scale_ == "2" ? 3 : ui_scale_ == "1.5" ? 2 : ui_scale_ == "1.25" ? 1 : 0;
     session.start();
     std::atomic<bool>& stop = stop_requested();
     if (train) {
-      const Algo algo = *train;
-      session.command([&](PendingCommands& c) { c.start_training = algo; });
+      session.command([train_algo](PendingCommands& c) { c.start_training = train_algo; });
       // Until the run is set up (its replay memory is allocated), so the frames show training.
       for (int i = 0; i < 2000 && !stop && !session.snapshot()->has_trainer && !session.snapshot()->error; ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(5));

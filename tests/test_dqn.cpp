@@ -1,6 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <set>
+
 #include "core/learn/dqn.h"
+#include "core/learn/replay_buffer.h"
+#include "core/sim/error.h"
 
 using namespace rodcarry;
 
@@ -123,6 +128,58 @@ TEST(Dqn, AveragedNetworkIsTheMeanThenTheMovingAverageOfTheOnlineWeights) {
   DoubleDqn plain(DqnConfig{}, 5);
   EXPECT_FALSE(plain.averaging());
   EXPECT_EQ(plain.model().get(), plain.online().get());
+}
+
+TEST(ReplayBuffer, MarkedShareIsDrawnFromMarkedTransitionsStillStored) {
+  ReplayBuffer rb(10, 1);
+  for (int i = 0; i < 10; ++i) {
+    const float o = float(i);
+    EXPECT_EQ(rb.push(&o, 0, float(i), &o, 1.f), i);
+  }
+  rb.mark(2);
+  rb.mark(7);
+  rb.mark(7);   // once only
+  rb.mark(12);  // never pushed
+  EXPECT_EQ(rb.marked(), 2);
+  Rng rng(3);
+  TransitionBatch b;
+  rb.sample(100, rng, b, 25);
+  int from_marks = 0;
+  for (int k = 75; k < 100; ++k) {
+    EXPECT_TRUE(b.reward[k] == 2.f || b.reward[k] == 7.f) << b.reward[k];
+    ++from_marks;
+  }
+  EXPECT_EQ(from_marks, 25);
+  EXPECT_GT(std::count_if(b.reward.begin(), b.reward.begin() + 75, [](float r) { return r != 2.f && r != 7.f; }), 50);
+  // Overwriting slot 2 (sequence 12) drops its mark; a new mark of it counts.
+  for (int i = 10; i < 13; ++i) {
+    const float o = float(i);
+    rb.push(&o, 0, float(i), &o, 1.f);
+  }
+  rb.mark(1);  // overwritten (sequence 11 holds its slot now)
+  EXPECT_EQ(rb.marked(), 1);
+  rb.sample(50, rng, b, 50);
+  for (float r : b.reward) EXPECT_EQ(r, 7.f);
+  rb.mark(12);
+  // Saved and loaded with the marks; then only the marked ones are drawn.
+  ReplayBuffer copy(10, 1);
+  copy.load(rb.save());
+  EXPECT_EQ(copy.marked(), 2);
+  copy.sample(200, rng, b, 200);
+  EXPECT_GT(std::count(b.reward.begin(), b.reward.end(), 12.f), 60);
+  EXPECT_EQ(std::count(b.reward.begin(), b.reward.end(), 12.f) + std::count(b.reward.begin(), b.reward.end(), 7.f), 200);
+  // With no marks the marked share is drawn uniformly.
+  ReplayBuffer plain(10, 1);
+  for (int i = 0; i < 10; ++i) {
+    const float o = float(i);
+    plain.push(&o, 0, float(i), &o, 1.f);
+  }
+  plain.sample(200, rng, b, 100);
+  EXPECT_GT(std::set<float>(b.reward.begin(), b.reward.end()).size(), 8u);
+  // A file cut inside its marks is refused.
+  std::string bytes = rb.save();
+  bytes.pop_back();
+  EXPECT_THROW(copy.load(bytes), InputError);
 }
 
 TEST(ReplayBuffer, RingOverwritesOldestAndSamplesStoredTransitions) {

@@ -580,6 +580,8 @@ TEST(Trainer, ResumeFromACheckpointContinuesExactlyAsWithoutTheInterruption) {
   c.train.demo_envs = 1;
   c.train.demo_steps = 400;
   c.train.average_over = 320;
+  c.train.hard_replay = 0.25;  // the marks and each controller's recent steps are in the checkpoint too
+  c.train.hard_steps = 4;
   auto rows_of = [](Trainer& t, int steps, std::vector<std::string>& rows) {
     for (int k = 0; k < steps; ++k) {
       t.step();
@@ -606,11 +608,56 @@ TEST(Trainer, ResumeFromACheckpointContinuesExactlyAsWithoutTheInterruption) {
     for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "learner " << l << " tensor " << i;
   }
   EXPECT_EQ(a.interactions(), resumed.interactions());
+  for (int l = 0; l < 2; ++l) {
+    EXPECT_GT(a.memories()[size_t(l)]->marked(), 0);
+    EXPECT_EQ(a.memories()[size_t(l)]->marked(), resumed.memories()[size_t(l)]->marked());
+  }
   // Without its memory file a checkpoint still resumes, inexactly.
   std::filesystem::remove(dir + "/memory0.bin");
   Trainer inexact(c, 5);
   EXPECT_FALSE(inexact.load_checkpoint(dir));
   EXPECT_EQ(inexact.memories()[0]->size(), 0);
+}
+
+TEST(Trainer, HardReplayMarksTheLastStepsOfEpisodesThatEndOnAWallOrTimeOut) {
+  // train.hard_steps 1 with one-step returns: each failed episode marks its
+  // last transition of each robot, and no successful one marks any.
+  Config c = small(Algo::Homogeneous);
+  c.task.horizon = 40;
+  c.train.hard_replay = 0.5;
+  c.train.hard_steps = 1;
+  c.train.learning_starts = 1000000;  // random actions throughout: walls and timeouts
+  Trainer t(c, 4);
+  int64_t failed = 0, succeeded = 0;
+  for (int k = 0; k < 400; ++k) {
+    t.step();
+    for (const EpisodeRow& r : t.recent()) (r.success ? succeeded : failed) += 1;
+  }
+  ASSERT_GT(failed, 20);
+  ReplayBuffer& m = *t.memories()[0];
+  EXPECT_EQ(m.marked(), 2 * failed);
+  // Drawn from the marks only: each is an episode's last step, either on a
+  // wall (terminal: discount 0, reward -100) or at the horizon (bootstrapped:
+  // discount γ, reward -0.1).
+  Rng rng(9);
+  TransitionBatch b;
+  m.sample(400, rng, b, 400);
+  int walls = 0, timeouts = 0;
+  for (int k = 0; k < b.size; ++k) {
+    if (b.discount[k] == 0.f) {
+      EXPECT_FLOAT_EQ(b.reward[k], float(c.task.reward_wall));
+      ++walls;
+    } else {
+      EXPECT_FLOAT_EQ(b.discount[k], float(c.train.gamma));
+      EXPECT_FLOAT_EQ(b.reward[k], float(c.task.reward_step));
+      ++timeouts;
+    }
+  }
+  EXPECT_GT(walls, 0);
+  EXPECT_GT(timeouts, 0);
+  // A uniform batch is mostly unmarked steps, which are neither.
+  m.sample(400, rng, b);
+  EXPECT_GT(std::count(b.discount.begin(), b.discount.end(), float(c.train.gamma)), 300);
 }
 
 TEST(Trainer, TwoLearnerThreadsGiveTheSameNumbersAsOne) {

@@ -14,11 +14,13 @@ ReplayBuffer::ReplayBuffer(int64_t capacity, int obs_size)
       next_obs_(size_t(capacity) * obs_size),
       reward_(size_t(capacity)),
       discount_(size_t(capacity)),
-      action_(size_t(capacity)) {}
+      action_(size_t(capacity)),
+      is_marked_(size_t(capacity), 0) {}
 
-void ReplayBuffer::push(const float* obs, int action, float reward, const float* next_obs,
-                        float discount) {
+int64_t ReplayBuffer::push(const float* obs, int action, float reward, const float* next_obs,
+                           float discount) {
   const size_t at = size_t(next_);
+  is_marked_[at] = 0;  // a mark of what this slot held is stale from now
   std::copy(obs, obs + obs_size_, obs_.begin() + at * obs_size_);
   std::copy(next_obs, next_obs + obs_size_, next_obs_.begin() + at * obs_size_);
   action_[at] = action;
@@ -26,11 +28,37 @@ void ReplayBuffer::push(const float* obs, int action, float reward, const float*
   discount_[at] = discount;
   next_ = (next_ + 1) % capacity_;
   size_ = std::min(size_ + 1, capacity_);
-  ++pushed_;
+  return pushed_++;
+}
+
+void ReplayBuffer::drop_overwritten() {
+  marks_.erase(std::remove_if(marks_.begin(), marks_.end(), [this](int64_t q) { return !stored(q); }),
+               marks_.end());
+}
+
+void ReplayBuffer::mark(int64_t seq) {
+  if (!stored(seq)) return;
+  const size_t slot = size_t(seq % capacity_);
+  if (is_marked_[slot]) return;
+  is_marked_[slot] = 1;
+  // Overwritten marks are dropped when sampling meets them, and all at once
+  // whenever the list has doubled, so it stays within twice the live ones.
+  if (marks_.size() >= compact_at_) {
+    drop_overwritten();
+    compact_at_ = std::max<size_t>(1024, 2 * marks_.size());
+  }
+  marks_.push_back(seq);
+}
+
+int64_t ReplayBuffer::marked() {
+  drop_overwritten();
+  return int64_t(marks_.size());
 }
 
 namespace {
-constexpr char kMagic[8] = {'R', 'C', 'R', 'B', 'U', 'F', '0', '1'};
+// Version 02 adds the marks after the transitions; 01 (no marks) still loads.
+constexpr char kMagic[8] = {'R', 'C', 'R', 'B', 'U', 'F', '0', '2'};
+constexpr char kMagic01[8] = {'R', 'C', 'R', 'B', 'U', 'F', '0', '1'};
 template <class T>
 void put(std::string& out, const T* p, size_t n) {
   out.append(reinterpret_cast<const char*>(p), sizeof(T) * n);
@@ -54,39 +82,83 @@ std::string ReplayBuffer::save() const {
   put(out, reward_.data(), n);
   put(out, discount_.data(), n);
   put(out, action_.data(), n);
+  std::vector<int64_t> live;
+  for (int64_t q : marks_)
+    if (stored(q)) live.push_back(q);
+  const int64_t count = int64_t(live.size());
+  put(out, &count, 1);
+  put(out, live.data(), live.size());
   return out;
 }
 
 void ReplayBuffer::load(const std::string& in) {
   size_t at = sizeof kMagic;
   int64_t head[5];
-  if (in.size() < sizeof kMagic || std::memcmp(in.data(), kMagic, sizeof kMagic) != 0 || !take(in, at, head, 5))
+  const bool v01 = in.size() >= sizeof kMagic && std::memcmp(in.data(), kMagic01, sizeof kMagic) == 0;
+  const bool v02 = in.size() >= sizeof kMagic && std::memcmp(in.data(), kMagic, sizeof kMagic) == 0;
+  if (!(v01 || v02) || !take(in, at, head, 5))
     throw InputError("the replay memory file is not one (damaged or of another version)");
   if (head[0] != capacity_ || head[1] != obs_size_ || head[3] < 0 || head[3] > capacity_ || head[2] < 0 ||
       head[2] >= capacity_ || head[4] < head[3])
     throw InputError("the replay memory file is of another capacity or observation size");
   const size_t n = size_t(head[3]);
-  if (in.size() != at + n * (2 * size_t(obs_size_) * 4 + 4 + 4 + 8))
+  const size_t body = n * (2 * size_t(obs_size_) * 4 + 4 + 4 + 8);
+  if (in.size() - at < body || (v01 && in.size() - at != body))
     throw InputError("the replay memory file is truncated");
   take(in, at, obs_.data(), n * obs_size_);
   take(in, at, next_obs_.data(), n * obs_size_);
   take(in, at, reward_.data(), n);
   take(in, at, discount_.data(), n);
   take(in, at, action_.data(), n);
+  std::vector<int64_t> marks;
+  if (v02) {
+    int64_t count = -1;
+    if (!take(in, at, &count, 1) || count < 0 || count > head[3] || in.size() - at != size_t(count) * 8)
+      throw InputError("the replay memory file is truncated");
+    marks.resize(size_t(count));
+    take(in, at, marks.data(), marks.size());
+  }
   next_ = head[2];
   size_ = head[3];
   pushed_ = head[4];
+  std::fill(is_marked_.begin(), is_marked_.end(), 0);
+  marks_.clear();
+  for (int64_t q : marks) {
+    if (!stored(q) || is_marked_[size_t(q % capacity_)])
+      throw InputError("the replay memory file's marks are not of stored transitions");
+    is_marked_[size_t(q % capacity_)] = 1;
+    marks_.push_back(q);
+  }
+  compact_at_ = std::max<size_t>(1024, 2 * marks_.size());
 }
 
-void ReplayBuffer::sample(int batch, Rng& rng, TransitionBatch& out) const {
+void ReplayBuffer::sample(int batch, Rng& rng, TransitionBatch& out, int marked) {
   out.size = batch;
   out.obs.resize(size_t(batch) * obs_size_);
   out.next_obs.resize(size_t(batch) * obs_size_);
   out.reward.resize(batch);
   out.discount.resize(batch);
   out.action.resize(batch);
+  const int uniform = batch - std::clamp(marked, 0, batch);
   for (int b = 0; b < batch; ++b) {
-    const size_t i = size_t(rng.next() % uint64_t(size_));
+    size_t i = 0;
+    if (b < uniform) {
+      i = size_t(rng.next() % uint64_t(size_));
+    } else {
+      // A marked transition; an overwritten mark met here is dropped (swapped
+      // with the last) and another drawn.
+      int64_t seq = -1;
+      while (!marks_.empty()) {
+        const size_t k = size_t(rng.next() % uint64_t(marks_.size()));
+        if (stored(marks_[k])) {
+          seq = marks_[k];
+          break;
+        }
+        marks_[k] = marks_.back();
+        marks_.pop_back();
+      }
+      i = seq >= 0 ? size_t(seq % capacity_) : size_t(rng.next() % uint64_t(size_));
+    }
     std::copy_n(obs_.begin() + i * obs_size_, obs_size_, out.obs.begin() + size_t(b) * obs_size_);
     std::copy_n(next_obs_.begin() + i * obs_size_, obs_size_, out.next_obs.begin() + size_t(b) * obs_size_);
     out.reward[b] = reward_[i];

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <deque>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -107,6 +108,9 @@ struct Trainer::Pending {
     float reward;
   };
   std::vector<Item> items;
+  // train.hard_replay: the sequence numbers of the last train.hard_steps
+  // transitions this controller stored in this episode (oldest first).
+  std::deque<int64_t> recent;
 };
 
 Trainer::Trainer(const Config& config, uint64_t seed) : cfg_(config), seed_(seed), rng_(seed, 0x7a11) {
@@ -187,8 +191,12 @@ void Trainer::push(int memory, Pending& p, const float* next_obs, bool terminal,
       g += discount * it.reward;
       discount *= gamma;
     }
-    memories_[size_t(memory)]->push(p.items.front().obs.data(), p.items.front().action, float(g),
-                                    next_obs, terminal ? 0.f : float(discount));
+    const int64_t seq = memories_[size_t(memory)]->push(p.items.front().obs.data(), p.items.front().action,
+                                                        float(g), next_obs, terminal ? 0.f : float(discount));
+    if (cfg_.train.hard_replay > 0) {
+      p.recent.push_back(seq);
+      if (int(p.recent.size()) > cfg_.train.hard_steps) p.recent.pop_front();
+    }
     p.items.erase(p.items.begin());
   } while (flush_all && !p.items.empty());
 }
@@ -295,6 +303,14 @@ void Trainer::step() {
       const int memory = heterogeneous_ ? c : 0;
       if (term || trunc) push(memory, p, after + c * kObsSize, term, true);
       else if (int(p.items.size()) >= t.n_step) push(memory, p, after + c * kObsSize, false, false);
+      if (term || trunc) {
+        // train.hard_replay: an episode that ended on a wall or timed out
+        // marks its last steps, and a share of every batch is drawn from them.
+        const Outcome o = vec_->infos()[e].outcome;
+        if (o == Outcome::Wall || o == Outcome::Timeout)
+          for (int64_t seq : p.recent) memories_[size_t(memory)]->mark(seq);
+        p.recent.clear();
+      }
     }
     ep_return_[e] += r;
     ++ep_len_[e];
@@ -340,7 +356,7 @@ void Trainer::step() {
     std::vector<size_t> ready;
     for (size_t l = 0; l < learners_.size(); ++l) {
       if (memories_[l]->size() < std::max<int64_t>(t.learning_starts, t.batch)) continue;
-      memories_[l]->sample(t.batch, rng_, batches_[l]);
+      memories_[l]->sample(t.batch, rng_, batches_[l], int(std::lround(t.hard_replay * t.batch)));
       ready.push_back(l);
     }
     const double t0 = now_seconds();
@@ -465,6 +481,9 @@ void Trainer::save_checkpoint(const std::string& dir) {
     pend.push_back(items);
   }
   st["pending"] = pend;
+  nlohmann::ordered_json recent = nlohmann::ordered_json::array();
+  for (const auto& p : pending_) recent.push_back(std::vector<int64_t>(p.recent.begin(), p.recent.end()));
+  st["recent"] = recent;
   st["ep_return"] = ep_return_;
   st["ep_q"] = ep_q_;
   nlohmann::ordered_json dq = nlohmann::ordered_json::array();
@@ -573,7 +592,7 @@ bool Trainer::load_checkpoint(const std::string& dir) {
   // Fresh episodes from streams that depend on where the run resumes.
   vec_ = std::make_unique<VecEnv>(cfg_.task, cfg_.train.num_envs, seed_ ^ (uint64_t(interactions_) * 0x9E37ULL),
                                   start_sampler());
-  for (auto& pend : pending_) pend.items.clear();
+  for (auto& pend : pending_) pend.items.clear(), pend.recent.clear();
   for (auto& d : demo_) d.reset();
   for (int e = 0; e < vec_->size(); ++e) {
     demo_flag_[size_t(e)] = demonstrating(e);
@@ -627,6 +646,14 @@ bool Trainer::restore_in_flight(const std::filesystem::path& dir, const nlohmann
         item.action = it.at("action").get<int>();
         item.reward = it.at("reward").get<float>();
         pending_[k].items.push_back(item);
+      }
+      // A checkpoint from before train.hard_replay has no "recent" (and was
+      // not trained with it).
+      pending_[k].recent.clear();
+      if (st.contains("recent")) {
+        const auto r = st.at("recent").at(k).get<std::vector<int64_t>>();
+        if (int(r.size()) > cfg_.train.hard_steps) throw std::runtime_error("recent");
+        pending_[k].recent.assign(r.begin(), r.end());
       }
     }
     for (size_t e = 0; e < E; ++e) {
