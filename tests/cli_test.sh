@@ -74,6 +74,16 @@ eps = [int(r["episode"]) for r in rows]
 assert eps == list(range(1, len(eps) + 1)), "episodes must continue without gaps or repeats"
 PY
 then ok; else bad "resume: $(cat "$tmp/resume.out")"; fi
+# A resume that changes nothing (the run is done) leaves config.toml as it
+# was, a note of the user's in it included; one that changes a key rewrites it.
+echo "# lr sweep, second try" >>"$tmp/run/config.toml"
+sum_before=$(cksum <"$tmp/run/config.toml")
+if "$bin" train --resume "$tmp/run" >"$tmp/noop.out" 2>&1 && [ "$(cksum <"$tmp/run/config.toml")" = "$sum_before" ] &&
+   grep -q '^steps = 4800 ' "$tmp/run/config.toml"; then
+  ok
+else
+  bad "a resume that changes nothing rewrote config.toml: $(cat "$tmp/noop.out")"
+fi
 expect_error 2 "not a run directory" train --resume "$tmp"
 expect_error 2 "differs from the run's algorithm" train --resume "$tmp/run" --algo centralized --steps 9000
 expect_error 2 "already holds a run" train --algo homogeneous --steps 100 --out "$tmp/run"

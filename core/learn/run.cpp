@@ -136,6 +136,7 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   remove_stale_temporaries(setup.dir);
   if (fs::is_directory(dir / "checkpoints", ec)) remove_stale_temporaries((dir / "checkpoints").string());
   Config config = load_run_config((dir / "config.toml").string());
+  const Config as_recorded = config;
   if (edit) edit(config);
   validate(config);
   uint64_t seed = 0;
@@ -183,7 +184,10 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
       if (r.episode <= trainer->episodes()) keep.push_back(r);
   }
   run->trainer_ = std::move(trainer);
-  write_file_atomically((dir / "config.toml").string(), to_toml(config));
+  // Rewritten only when the resume changed a key (train.steps, say): a
+  // resume that changes nothing leaves the file as it was.
+  if (!config_differences(as_recorded, config).empty())
+    write_file_atomically((dir / "config.toml").string(), to_toml(config));
   run->open_progress(keep);
   const TrainConfig& t = config.train;
   try {
