@@ -84,6 +84,8 @@ if "$bin" train --resume "$tmp/run" >"$tmp/noop.out" 2>&1 && [ "$(cksum <"$tmp/r
 else
   bad "a resume that changes nothing rewrote config.toml: $(cat "$tmp/noop.out")"
 fi
+expect_error 2 "cannot change train.lr = 0.001 (was 3e-04): a resume may change only train.steps" \
+  train --resume "$tmp/run" --set train.lr=0.001
 expect_error 2 "not a run directory" train --resume "$tmp"
 expect_error 2 "differs from the run's algorithm" train --resume "$tmp/run" --algo centralized --steps 9000
 expect_error 2 "already holds a run" train --algo homogeneous --steps 100 --out "$tmp/run"

@@ -138,6 +138,12 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   Config config = load_run_config((dir / "config.toml").string());
   const Config as_recorded = config;
   if (edit) edit(config);
+  // A key given now (--set) that a resume may not change is refused here, by
+  // name: the checkpoint's networks were trained with the recorded value.
+  for (const std::string& d : config_differences(config, as_recorded))
+    if (!resume_may_change(d.substr(0, d.find(' '))))
+      throw InputError("--resume " + setup.dir + " cannot change " + d + ": a resume may change only " +
+                       resumable_keys() + "; train a new run (--out) for the other value");
   validate(config);
   uint64_t seed = 0;
   bool have_seed = false;

@@ -34,11 +34,22 @@ double linear_schedule(const TrainConfig& c, int64_t episode) {
   return c.eps_start + t * (c.eps_end - c.eps_start);
 }
 
+namespace {
+constexpr const char* kResumable[] = {"train.steps",        "train.episodes",     "train.checkpoint_every",
+                                      "train.select_every", "train.select_trials", "train.torch_threads",
+                                      "train.save_memory",  "train.learner_threads"};
+}  // namespace
+
 bool resume_may_change(const std::string& key) {
-  for (const char* k : {"train.steps", "train.episodes", "train.checkpoint_every", "train.select_every",
-                        "train.select_trials", "train.torch_threads", "train.save_memory", "train.learner_threads"})
+  for (const char* k : kResumable)
     if (key == k) return true;
   return false;
+}
+
+std::string resumable_keys() {
+  std::string out;
+  for (const char* k : kResumable) out += (out.empty() ? "" : ", ") + std::string(k);
+  return out;
 }
 
 // A thread that runs one job at a time for the step loop and waits for the

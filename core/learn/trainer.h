@@ -54,6 +54,8 @@ class ConfigContradiction : public InputError {
 // Config keys a resumed run may change against its checkpoint (how long to
 // train, how often to save and validate, threads); every other key must match.
 bool resume_may_change(const std::string& key);
+// Those keys, "train.steps, train.episodes, ...".
+std::string resumable_keys();
 
 class Trainer {
  public:
