@@ -580,8 +580,8 @@ TEST(Trainer, ResumeFromACheckpointContinuesExactlyAsWithoutTheInterruption) {
   c.train.demo_envs = 1;
   c.train.demo_steps = 400;
   c.train.average_over = 320;
-  c.train.hard_replay = 0.25;  // the marks and each controller's recent steps are in the checkpoint too
-  c.train.hard_steps = 4;
+  c.train.stall_replay = 0.25;  // the marks and each controller's recent steps are in the checkpoint too
+  c.train.stall_steps = 4;
   auto rows_of = [](Trainer& t, int steps, std::vector<std::string>& rows) {
     for (int k = 0; k < steps; ++k) {
       t.step();
@@ -619,45 +619,38 @@ TEST(Trainer, ResumeFromACheckpointContinuesExactlyAsWithoutTheInterruption) {
   EXPECT_EQ(inexact.memories()[0]->size(), 0);
 }
 
-TEST(Trainer, HardReplayMarksTheLastStepsOfEpisodesThatEndOnAWallOrTimeOut) {
-  // train.hard_steps 1 with one-step returns: each failed episode marks its
-  // last transition of each robot, and no successful one marks any.
+TEST(Trainer, StallReplayMarksTheLastStepsOfEpisodesThatTimeOut) {
+  // train.stall_steps 1 with one-step returns: each timed-out episode marks
+  // the last transition of each robot; an episode that ends on a wall, or
+  // succeeds, marks none.
   Config c = small(Algo::Homogeneous);
   c.task.horizon = 40;
-  c.train.hard_replay = 0.5;
-  c.train.hard_steps = 1;
+  c.train.stall_replay = 0.5;
+  c.train.stall_steps = 1;
   c.train.learning_starts = 1000000;  // random actions throughout: walls and timeouts
   Trainer t(c, 4);
-  int64_t failed = 0, succeeded = 0;
-  for (int k = 0; k < 400; ++k) {
+  int64_t timeouts = 0, others = 0;
+  for (int k = 0; k < 1500; ++k) {
     t.step();
-    for (const EpisodeRow& r : t.recent()) (r.success ? succeeded : failed) += 1;
+    // A timeout's return is 40 steps of -0.1; a wall's includes the -100.
+    for (const EpisodeRow& r : t.recent()) (std::abs(r.ret - 40 * c.task.reward_step) < 1e-3 ? timeouts : others) += 1;
   }
-  ASSERT_GT(failed, 20);
+  ASSERT_GT(timeouts, 10);
+  ASSERT_GT(others, 10);
   ReplayBuffer& m = *t.memories()[0];
-  EXPECT_EQ(m.marked(), 2 * failed);
-  // Drawn from the marks only: each is an episode's last step, either on a
-  // wall (terminal: discount 0, reward -100) or at the horizon (bootstrapped:
-  // discount γ, reward -0.1).
+  EXPECT_EQ(m.marked(), 2 * timeouts);
+  // Drawn from the marks only: each is the last step before the horizon
+  // (bootstrapped: discount γ, reward -0.1), none a wall's (discount 0).
   Rng rng(9);
   TransitionBatch b;
   m.sample(400, rng, b, 400);
-  int walls = 0, timeouts = 0;
   for (int k = 0; k < b.size; ++k) {
-    if (b.discount[k] == 0.f) {
-      EXPECT_FLOAT_EQ(b.reward[k], float(c.task.reward_wall));
-      ++walls;
-    } else {
-      EXPECT_FLOAT_EQ(b.discount[k], float(c.train.gamma));
-      EXPECT_FLOAT_EQ(b.reward[k], float(c.task.reward_step));
-      ++timeouts;
-    }
+    EXPECT_FLOAT_EQ(b.discount[k], float(c.train.gamma));
+    EXPECT_FLOAT_EQ(b.reward[k], float(c.task.reward_step));
   }
-  EXPECT_GT(walls, 0);
-  EXPECT_GT(timeouts, 0);
-  // A uniform batch is mostly unmarked steps, which are neither.
+  // A uniform batch holds the walls too.
   m.sample(400, rng, b);
-  EXPECT_GT(std::count(b.discount.begin(), b.discount.end(), float(c.train.gamma)), 300);
+  EXPECT_GT(std::count(b.discount.begin(), b.discount.end(), 0.f), 0);
 }
 
 TEST(Trainer, TwoLearnerThreadsGiveTheSameNumbersAsOne) {

@@ -2,8 +2,8 @@
 // A preallocated ring of transitions (s, a, G, s', discount). G is the
 // (possibly n-step) return and discount = γⁿ · (1 − terminal), so the learner
 // needs no episode bookkeeping: target = G + discount · Q_target(s', a*).
-// Transitions may be marked (train.hard_replay: the steps before a wall or a
-// timeout); a share of each batch can then be drawn from the marked ones.
+// Transitions may be marked (train.stall_replay: the last steps of episodes
+// that timed out); a share of each batch can then be drawn from the marked ones.
 #include <cstdint>
 #include <string>
 #include <vector>

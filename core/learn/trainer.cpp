@@ -119,7 +119,7 @@ struct Trainer::Pending {
     float reward;
   };
   std::vector<Item> items;
-  // train.hard_replay: the sequence numbers of the last train.hard_steps
+  // train.stall_replay: the sequence numbers of the last train.stall_steps
   // transitions this controller stored in this episode (oldest first).
   std::deque<int64_t> recent;
 };
@@ -204,9 +204,9 @@ void Trainer::push(int memory, Pending& p, const float* next_obs, bool terminal,
     }
     const int64_t seq = memories_[size_t(memory)]->push(p.items.front().obs.data(), p.items.front().action,
                                                         float(g), next_obs, terminal ? 0.f : float(discount));
-    if (cfg_.train.hard_replay > 0) {
+    if (cfg_.train.stall_replay > 0) {
       p.recent.push_back(seq);
-      if (int(p.recent.size()) > cfg_.train.hard_steps) p.recent.pop_front();
+      if (int(p.recent.size()) > cfg_.train.stall_steps) p.recent.pop_front();
     }
     p.items.erase(p.items.begin());
   } while (flush_all && !p.items.empty());
@@ -315,10 +315,9 @@ void Trainer::step() {
       if (term || trunc) push(memory, p, after + c * kObsSize, term, true);
       else if (int(p.items.size()) >= t.n_step) push(memory, p, after + c * kObsSize, false, false);
       if (term || trunc) {
-        // train.hard_replay: an episode that ended on a wall or timed out
-        // marks its last steps, and a share of every batch is drawn from them.
-        const Outcome o = vec_->infos()[e].outcome;
-        if (o == Outcome::Wall || o == Outcome::Timeout)
+        // train.stall_replay: an episode that timed out marks its last steps,
+        // and a share of every batch is drawn from them (docs/learning.md).
+        if (vec_->infos()[e].outcome == Outcome::Timeout)
           for (int64_t seq : p.recent) memories_[size_t(memory)]->mark(seq);
         p.recent.clear();
       }
@@ -367,7 +366,7 @@ void Trainer::step() {
     std::vector<size_t> ready;
     for (size_t l = 0; l < learners_.size(); ++l) {
       if (memories_[l]->size() < std::max<int64_t>(t.learning_starts, t.batch)) continue;
-      memories_[l]->sample(t.batch, rng_, batches_[l], int(std::lround(t.hard_replay * t.batch)));
+      memories_[l]->sample(t.batch, rng_, batches_[l], int(std::lround(t.stall_replay * t.batch)));
       ready.push_back(l);
     }
     const double t0 = now_seconds();
@@ -658,12 +657,12 @@ bool Trainer::restore_in_flight(const std::filesystem::path& dir, const nlohmann
         item.reward = it.at("reward").get<float>();
         pending_[k].items.push_back(item);
       }
-      // A checkpoint from before train.hard_replay has no "recent" (and was
+      // A checkpoint from before train.stall_replay has no "recent" (and was
       // not trained with it).
       pending_[k].recent.clear();
       if (st.contains("recent")) {
         const auto r = st.at("recent").at(k).get<std::vector<int64_t>>();
-        if (int(r.size()) > cfg_.train.hard_steps) throw std::runtime_error("recent");
+        if (int(r.size()) > cfg_.train.stall_steps) throw std::runtime_error("recent");
         pending_[k].recent.assign(r.begin(), r.end());
       }
     }

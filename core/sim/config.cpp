@@ -135,11 +135,11 @@ std::vector<Field> schema(Config& c) {
       num("train.eps_decay_episodes", &r.eps_decay_episodes, 1, 10000000, "episodes of linear ε decay after the warm-up"),
       num("train.greedy_envs", &r.greedy_envs, 0, 1024,
           "the last this many envs act greedily (ε = 0) once ε has decayed, so the greedy policy's dead ends are learned"),
-      num("train.hard_replay", &r.hard_replay, 0.0, 0.9,
-          "share of each batch drawn from the marked transitions: the last train.hard_steps of every episode that "
-          "ended on a wall or timed out (0: uniform batches)"),
-      num("train.hard_steps", &r.hard_steps, 1, 100000,
-          "how many of an episode's last transitions (per robot) are marked when it ends on a wall or times out"),
+      num("train.stall_replay", &r.stall_replay, 0.0, 0.9,
+          "share of each batch drawn from the marked transitions, the last train.stall_steps of every episode that "
+          "timed out (the policy stalled), so that its cycles are learned away (0: uniform batches)"),
+      num("train.stall_steps", &r.stall_steps, 1, 100000,
+          "how many of a timed-out episode's last transitions (per robot) are marked"),
       num("train.shaping", &r.shaping, 0.0, 1000.0,
           "scale k of the team potential Φ = -k·(d1 + d2), d = a robot's distance to go through the door; 0 = off"),
       num("train.reward_scale", &r.reward_scale, 1e-6, 1e6,
@@ -343,8 +343,8 @@ constexpr Legacy kLegacy[] = {
     {"train.learner_threads", "1"},     // (the numbers do not depend on it)
     {"train.tight_starts", "0"},
     {"train.ensemble_lag", "0"},        // final/ was the final network alone
-    {"train.hard_replay", "0"},         // uniform batches
-    {"train.hard_steps", "20"},         // (unused without train.hard_replay)
+    {"train.stall_replay", "0"},        // uniform batches
+    {"train.stall_steps", "50"},        // (unused without train.stall_replay)
 };
 
 toml::table parse_table(const std::string& text, const std::string& source) {

@@ -140,8 +140,8 @@ struct TrainConfig {
   int warmup_episodes = 0;           // episodes of purely random actions first
   int eps_decay_episodes = 1500;     // episodes of linear ε decay after warm-up
   int greedy_envs = 0;               // the last this many envs act greedily (ε = 0) once ε has decayed
-  double hard_replay = 0.0;          // share of each batch drawn from the steps before a wall or a timeout
-  int hard_steps = 20;               // those steps: the last this many of such an episode (per robot)
+  double stall_replay = 0.0;         // share of each batch drawn from the last steps of timed-out episodes
+  int stall_steps = 50;              // those steps: the last this many of such an episode (per robot)
   double shaping = 10.0;             // scale of the team potential Φ = -scale·(d1 + d2); 0 = off
   double reward_scale = 0.01;        // the learner sees reward · scale (and Φ · scale); Q is shown unscaled
   int demo_envs = 4;                 // envs driven by the scripted controller (demonstrations)
