@@ -140,7 +140,8 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   if (edit) edit(config);
   // A key given now (--set) that a resume may not change is refused here, by
   // name: the checkpoint's networks were trained with the recorded value.
-  for (const std::string& d : config_differences(config, as_recorded))
+  const std::vector<std::string> changed = config_differences(config, as_recorded);
+  for (const std::string& d : changed)
     if (!resume_may_change(d.substr(0, d.find(' '))))
       throw InputError("--resume " + setup.dir + " cannot change " + d + ": a resume may change only " +
                        resumable_keys() + "; train a new run (--out) for the other value");
@@ -192,7 +193,7 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   run->trainer_ = std::move(trainer);
   // Rewritten only when the resume changed a key (train.steps, say): a
   // resume that changes nothing leaves the file as it was.
-  if (!config_differences(as_recorded, config).empty())
+  if (!changed.empty())
     write_file_atomically((dir / "config.toml").string(), to_toml(config));
   run->open_progress(keep);
   const TrainConfig& t = config.train;

@@ -3,9 +3,9 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <deque>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <filesystem>
 #include <condition_variable>
 #include <mutex>
@@ -312,14 +312,15 @@ void Trainer::step() {
       item.reward = shaped;
       p.items.push_back(item);
       const int memory = heterogeneous_ ? c : 0;
-      if (term || trunc) push(memory, p, after + c * kObsSize, term, true);
-      else if (int(p.items.size()) >= t.n_step) push(memory, p, after + c * kObsSize, false, false);
       if (term || trunc) {
+        push(memory, p, after + c * kObsSize, term, true);
         // train.stall_replay: an episode that timed out marks its last steps,
         // and a share of every batch is drawn from them (docs/learning.md).
         if (vec_->infos()[e].outcome == Outcome::Timeout)
           for (int64_t seq : p.recent) memories_[size_t(memory)]->mark(seq);
         p.recent.clear();
+      } else if (int(p.items.size()) >= t.n_step) {
+        push(memory, p, after + c * kObsSize, false, false);
       }
     }
     ep_return_[e] += r;
@@ -602,7 +603,10 @@ bool Trainer::load_checkpoint(const std::string& dir) {
   // Fresh episodes from streams that depend on where the run resumes.
   vec_ = std::make_unique<VecEnv>(cfg_.task, cfg_.train.num_envs, seed_ ^ (uint64_t(interactions_) * 0x9E37ULL),
                                   start_sampler());
-  for (auto& pend : pending_) pend.items.clear(), pend.recent.clear();
+  for (auto& pend : pending_) {
+    pend.items.clear();
+    pend.recent.clear();
+  }
   for (auto& d : demo_) d.reset();
   for (int e = 0; e < vec_->size(); ++e) {
     demo_flag_[size_t(e)] = demonstrating(e);
