@@ -76,8 +76,8 @@ std::vector<SweepJob> prepare_sweep(const std::string& out, const SweepSpec& spe
   // config would be mixed into the summary: refuse before anything is written.
   for (const auto& job : jobs)
     if (auto why = job_config_mismatch(out, spec, job))
-      throw InputError("--out " + out + ": run " + job.id + " was trained with another config (" + *why +
-                       "); use a new --out for this sweep");
+      throw InputError("--out " + out + ": run " + job.id + " was trained with another config (" + why->difference +
+                       "); " + why->remedy);
   nlohmann::ordered_json j;
   j["source"] = spec.source;
   j["base_dir"] = fs::path(spec.source).parent_path().string();

@@ -84,6 +84,28 @@ if "$bin" train --resume "$tmp/run" >"$tmp/noop.out" 2>&1 && [ "$(cksum <"$tmp/r
 else
   bad "a resume that changes nothing rewrote config.toml: $(cat "$tmp/noop.out")"
 fi
+# train.ensemble_lag shapes only final/: resuming a complete run with another
+# lag rebuilds final/ without training (the final network with the newest
+# checkpoint at least that much older), and with 0 the network alone again.
+cp -r "$tmp/run/final" "$tmp/alone"
+cp "$tmp/run/progress.csv" "$tmp/progress.before"
+ens_eval() { "$bin" eval "$@" --trials 30 --seed 4 --starts any --json | python3 -c 'import json,sys; j=json.load(sys.stdin); print(j["success_rate"], j["outcomes"])'; }
+if "$bin" train --resume "$tmp/run" --set train.ensemble_lag=2000 >"$tmp/lag.out" 2>&1 &&
+   grep -q "final/ is the ensemble of the final network and the one of .*step_2000 (2000 interactions)" "$tmp/lag.out" &&
+   grep -q "final/ rebuilt for train.ensemble_lag = 2000, nothing trained" "$tmp/lag.out" &&
+   grep -q '"members": 2' "$tmp/run/final/model.json" && grep -q '^ensemble_lag = 2000 ' "$tmp/run/config.toml" &&
+   cmp -s "$tmp/run/progress.csv" "$tmp/progress.before" &&
+   [ "$(ens_eval --model "$tmp/run")" = "$(ens_eval --model "$tmp/alone" --model "$tmp/run/checkpoints/step_2000")" ]; then
+  ok
+else
+  bad "resume with another train.ensemble_lag: $(cat "$tmp/lag.out")"
+fi
+if "$bin" train --resume "$tmp/run" --set train.ensemble_lag=0 >"$tmp/lag0.out" 2>&1 && ! grep -q '"members"' "$tmp/run/final/model.json" &&
+   [ "$(ens_eval --model "$tmp/run")" = "$(ens_eval --model "$tmp/alone")" ]; then
+  ok
+else
+  bad "resume back to train.ensemble_lag 0: $(cat "$tmp/lag0.out")"
+fi
 expect_error 2 "cannot change train.lr = 0.001 (was 3e-04): a resume may change only train.steps" \
   train --resume "$tmp/run" --set train.lr=0.001
 expect_error 2 "not a run directory" train --resume "$tmp"
@@ -216,6 +238,21 @@ got=$(awk '/^## Success rate/ { on = 1 } on && /^\| heterogeneous \|/ { print $4
 # A rerun takes every cell from the cache.
 "$bin" reproduce --budget quick --trials 20 --out "$tmp/rep" >"$tmp/rep2.out" 2>&1 &&
   grep -q "0 cells run" "$tmp/rep/report.md" && ok || bad "reproduce rerun did not reuse its cells"
+# A model that changed since its cells were made (here the shipped
+# homogeneous model swapped for the short run above) has its cells made again,
+# and only its: the report shows the new model's success.
+mkdir "$tmp/assets" && cp -r "$root/assets/config" "$root/assets/presets" "$root/assets/models" "$tmp/assets/" &&
+  rm -rf "$tmp/assets/models/homogeneous" && cp -r "$tmp/run" "$tmp/assets/models/homogeneous" && rm -f "$tmp/assets/models/homogeneous/lock"
+total=$(ls "$tmp/rep/cells" | wc -l)
+mine=$(ls "$tmp/rep/cells" | grep -c '^homogeneous_')
+want=$("$bin" eval --model "$tmp/run" --trials 20 --seed 7 --json | python3 -c 'import json,sys; print("%.3f" % json.load(sys.stdin)["success_rate"])')
+if RODCARRY_ASSETS="$tmp/assets" "$bin" reproduce --budget quick --trials 20 --out "$tmp/rep" >"$tmp/rep3.out" 2>&1 &&
+   grep -q "($mine cells run, $((total - mine)) from the cache" "$tmp/rep/report.md" && [ "$mine" -gt 0 ] &&
+   [ "$(awk '/^## Success rate/ { on = 1 } on && /^\| homogeneous \|/ { print $4; exit }' "$tmp/rep/report.md")" = "$want" ]; then
+  ok
+else
+  bad "reproduce after a model changed: $(grep -o '([0-9]* cells run[^)]*' "$tmp/rep/report.md"), $mine of $total expected; $(tail -2 "$tmp/rep3.out")"
+fi
 touch "$tmp/afile"
 expect_error 2 "is a file" reproduce --out "$tmp/afile"
 expect_error 2 "not writable" reproduce --out /proc/rodcarry

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # rodcarry sweep as a user runs it: a 2-seed × 2-setting sweep of tiny
 # trainings, its summary against `eval` of each run, a rerun that does no work,
-# a kill midway and a rerun, the same sweep under mpirun (byte-identical
-# summary.csv), bad sweep files, and a run trained under another config. Usage: sweep_test.sh path/to/rodcarry
+# a changed final/ evaluated again, a kill midway and a rerun, the same sweep under mpirun (byte-identical
+# summary.csv), bad sweep files, and a run trained under another config (and
+# one upgraded to today's train.ensemble_lag). Usage: sweep_test.sh path/to/rodcarry
 set -u
 bin="$1"
 tmp="$(mktemp -d)"
@@ -62,6 +63,20 @@ PY
 before=$(find "$tmp/s/runs" -name result.json -newer "$tmp/s/summary.csv" | wc -l)
 if timeout 120 "$bin" sweep "$tmp/sweep.toml" --out "$tmp/s" >"$tmp/r.out" 2>&1 && grep -q "0 to do" "$tmp/r.out" &&
    [ "$before" = 0 ]; then ok; else bad "rerun: $(cat "$tmp/r.out")"; fi
+# A run whose final/ changed since it was evaluated (here its model.json,
+# the same but for a trailing space) is evaluated again, and only it: the
+# same numbers, under the new model's fingerprint.
+run1="$tmp/s/runs/train.n_step=3/homogeneous__1"
+cp "$tmp/s/summary.csv" "$tmp/summary.before"
+fp() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["model"])' "$1/result.json"; }
+fp_before=$(fp "$run1")
+sed -i '$ s/$/ /' "$run1/final/model.json"
+if timeout 300 "$bin" sweep "$tmp/sweep.toml" --out "$tmp/s" >"$tmp/r2.out" 2>&1 && grep -q "4 jobs, 1 to do" "$tmp/r2.out" &&
+   cmp -s "$tmp/s/summary.csv" "$tmp/summary.before" && [ -n "$fp_before" ] && [ "$(fp "$run1")" != "$fp_before" ]; then
+  ok
+else
+  bad "a changed final/ was not evaluated again: $(head -3 "$tmp/r2.out"), fingerprint $fp_before -> $(fp "$run1")"
+fi
 # 4. Killed midway (SIGKILL: no clean stop) and run again: the same summary.
 "$bin" sweep "$tmp/sweep.toml" --out "$tmp/k" --jobs 1 >"$tmp/k1.out" 2>&1 &
 pid=$!
@@ -105,6 +120,7 @@ fi
 run="$tmp/k/runs/train.n_step=1/homogeneous__1"
 sed -i 's/^gamma = [0-9.e-]*/gamma = 0.9/' "$run/config.toml"
 sum_before=$(cksum "$tmp/k/sweep.json" "$tmp/k/summary.csv")
+cp "$tmp/k/summary.csv" "$tmp/k.summary"
 expect_error 2 "run train.n_step=1/homogeneous__1 was trained with another config (train.gamma = 0.995 (was 0.9))" \
   sweep "$tmp/sweep.toml" --out "$tmp/k"
 [ "$(cksum "$tmp/k/sweep.json" "$tmp/k/summary.csv")" = "$sum_before" ] && ok || bad "a refused sweep rewrote sweep.json or summary.csv"
@@ -115,6 +131,17 @@ sed -i 's/^gamma = 0.9 /gamma = 0.995 /; /^ensemble_lag = /d' "$run/config.toml"
 expect_error 2 "homogeneous__1 was trained with another config (train.ensemble_lag = 1000000 (was 0))" \
   sweep "$tmp/sweep.toml" --out "$tmp/k"
 [ "$(cksum "$tmp/k/sweep.json" "$tmp/k/summary.csv")" = "$sum_before" ] && ok || bad "a refused sweep (old run) rewrote sweep.json or summary.csv"
+# The refusal names the resume that upgrades such a run (the key shapes only
+# final/); after it the sweep takes the run, with the same numbers.
+expect_error 2 "only its final/ depends on that key: rodcarry train --resume $run --set train.ensemble_lag=1000000 rebuilds it without training" \
+  sweep "$tmp/sweep.toml" --out "$tmp/k"
+if timeout 120 "$bin" train --resume "$run" --set train.ensemble_lag=1000000 >"$tmp/up.out" 2>&1 &&
+   grep -q "final/ rebuilt for train.ensemble_lag = 1000000, nothing trained" "$tmp/up.out" &&
+   timeout 300 "$bin" sweep "$tmp/sweep.toml" --out "$tmp/k" >"$tmp/k3.out" 2>&1 && cmp -s "$tmp/k/summary.csv" "$tmp/k.summary"; then
+  ok
+else
+  bad "upgrading an old run: $(cat "$tmp/up.out"; tail -2 "$tmp/k3.out")"
+fi
 
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]

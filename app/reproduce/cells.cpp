@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "app/commands.h"
+#include "core/learn/model_file.h"
 #include "core/sim/files.h"
 #include "core/sim/presets.h"
 
@@ -65,12 +66,18 @@ Cell CellCache::get(const CellKey& key) {
                 name_of(key.starts), key.sigma, key.p, key.presets ? "cases" : "random", key.presets ? 9 : trials_,
                 (unsigned long long)seed_);
   const fs::path file = fs::path(dir_) / name;
+  const std::string model = model_fingerprint(key.model);
   std::error_code ec;
   if (fs::is_regular_file(file, ec)) {
     try {
-      Cell c = from_json(json::parse(read_file(file.string(), 1 << 20, "cell")));
-      ++cached_;
-      return c;
+      const json j = json::parse(read_file(file.string(), 1 << 20, "cell"));
+      // A cell of another model in the same place (a rebuilt final/, a
+      // retrained run; or none recorded, by an older build) is evaluated again.
+      if (j.contains("model") && j["model"].get<std::string>() == model) {
+        Cell c = from_json(j);
+        ++cached_;
+        return c;
+      }
     } catch (const std::exception&) {
       // a damaged cache entry is evaluated again
     }
@@ -107,7 +114,9 @@ Cell CellCache::get(const CellKey& key) {
   if (key.presets)
     for (const auto& t : r.per_trial)
       c.cases.push_back({outcome_name(t.outcome), t.steps, t.distance, decentralized ? t.delta_q : NAN});
-  write_file_atomically(file.string(), to_json(c).dump(1) + "\n");
+  json out = to_json(c);
+  out["model"] = model;
+  write_file_atomically(file.string(), out.dump(1) + "\n");
   ++run_;
   std::printf("[eval] %-28s %s starts  sigma %.1f  p %.1f  %s: success %.3f (%.1f s)\n", key.tag.c_str(),
               name_of(key.starts), key.sigma, key.p,

@@ -1,7 +1,8 @@
 #pragma once
 // One evaluated cell of the reproduction report: a model version of one run
 // under one setting (starts, σ, p, or the 9 presets), cached as JSON in
-// DIR/cells/ so a rerun takes it from there.
+// DIR/cells/ with the model's fingerprint (model_fingerprint), so a rerun
+// takes it from there while that model is unchanged.
 #include <cmath>
 #include <string>
 #include <vector>

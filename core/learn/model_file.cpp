@@ -92,6 +92,23 @@ std::string resolve_model_dir(const std::string& path) {
   return dir.string();
 }
 
+std::string model_fingerprint(const std::string& path) {
+  const fs::path dir = resolve_model_dir(path);
+  uint64_t h = 14695981039346656037ull;  // FNV-1a, 64 bits
+  auto mix = [&h](const std::string& bytes) {
+    for (unsigned char c : bytes) {
+      h ^= c;
+      h *= 1099511628211ull;
+    }
+  };
+  mix(read_file((dir / "model.json").string(), kMaxMetaBytes, "model.json of"));
+  mix(std::string(1, '\0'));  // model.json never holds a NUL: this marks where it ends
+  mix(read_file((dir / "weights.pt").string(), kMaxWeightsBytes, "weights.pt of"));
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", (unsigned long long)h);
+  return hex;
+}
+
 LoadedModel load_model(const std::string& path) {
   const fs::path dir = resolve_model_dir(path);
   LoadedModel m;

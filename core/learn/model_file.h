@@ -54,6 +54,13 @@ LoadedModel load_model(const std::string& path);
 // The model directory `path` names: itself, or a run directory's final/.
 std::string resolve_model_dir(const std::string& path);
 
+// What a model directory holds, as 16 hex digits: a 64-bit FNV-1a hash of its
+// model.json and weights.pt. A cached evaluation (a sweep's result.json, a
+// reproduction's cells) records it, and is used again only while the model
+// is the same (a rebuilt final/, say, is evaluated again). `path` as for
+// load_model; throws InputError when a file is missing or unreadable.
+std::string model_fingerprint(const std::string& path);
+
 // An independent copy of a model's weights (for another thread or a snapshot).
 LoadedModel copy_model(const LoadedModel& m);
 

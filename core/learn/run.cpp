@@ -195,6 +195,8 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   // resume that changes nothing leaves the file as it was.
   if (!changed.empty())
     write_file_atomically((dir / "config.toml").string(), to_toml(config));
+  for (const std::string& d : changed)
+    if (d.rfind("train.ensemble_lag ", 0) == 0) run->lag_changed_ = true;
   run->open_progress(keep);
   const TrainConfig& t = config.train;
   try {
@@ -380,6 +382,16 @@ bool train_run(const Config& config, uint64_t seed, RunSetup setup, const std::f
   const bool stopped = setup.stop && setup.stop->load();
   run->finish(stopped);
   return !stopped;
+}
+
+bool Run::final_outdated() const {
+  const fs::path final_dir = fs::path(setup_.dir) / "final";
+  return lag_changed_ && done() && path_exists(final_dir / "trainer.json") &&
+         checkpoint_interactions(final_dir) == trainer_->interactions();
+}
+
+void Run::rewrite_final() {
+  save_checkpoint_to((fs::path(setup_.dir) / "final").string(), /*final_model=*/true);
 }
 
 void Run::finish(bool interrupted) {

@@ -53,6 +53,11 @@ class Run {
   uint64_t seed() const { return seed_; }
   // Where a resume continued from ("" for a new run or a start-over).
   const std::string& resumed_from() const { return resumed_from_; }
+  // A resume of a complete run that changed train.ensemble_lag: final/ was
+  // made with the old lag. rewrite_final() makes it again, from the final
+  // network and the checkpoints, without training.
+  bool final_outdated() const;
+  void rewrite_final();
 
   // One trainer step and its bookkeeping: the finished episodes' rows are
   // appended to progress.csv, a checkpoint is saved every
@@ -94,6 +99,7 @@ class Run {
   std::unique_ptr<Trainer> trainer_;
   AppendFile progress_;
   std::string resumed_from_;
+  bool lag_changed_ = false;  // a resume changed train.ensemble_lag
   std::vector<int> last100_;
   std::vector<float> recent_success100_;
   int64_t next_checkpoint_ = 0, next_select_ = 0, last_checkpoint_ = -1;

@@ -320,19 +320,26 @@ std::optional<std::string> sweep_mismatch(const SweepSpec& now, const SweepSpec&
 
 std::string job_dir(const std::string& out, const SweepJob& job) { return (fs::path(out) / "runs" / job.id).string(); }
 
-std::optional<std::string> job_config_mismatch(const std::string& out, const SweepSpec& spec, const SweepJob& job) {
-  const fs::path path = fs::path(job_dir(out, job)) / "config.toml";
+std::optional<ConfigMismatch> job_config_mismatch(const std::string& out, const SweepSpec& spec, const SweepJob& job) {
+  const std::string dir = job_dir(out, job);
+  const fs::path path = fs::path(dir) / "config.toml";
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return std::nullopt;
+  const std::string new_out = "use a new --out for this sweep";
   Config had;
   try {
     had = load_run_config(path.string());
   } catch (const InputError& e) {
-    return std::string("its config.toml does not load here (") + e.what() + ")";
+    return ConfigMismatch{std::string("its config.toml does not load here (") + e.what() + ")", new_out};
   }
-  const auto diff = config_differences(job_config(spec, job), had);
+  const Config want = job_config(spec, job);
+  const auto diff = config_differences(want, had);
   if (diff.empty()) return std::nullopt;
-  return diff.front();
+  if (diff.size() == 1 && diff.front().rfind("train.ensemble_lag ", 0) == 0)
+    return ConfigMismatch{diff.front(), "only its final/ depends on that key: rodcarry train --resume " + dir +
+                                            " --set train.ensemble_lag=" + std::to_string(want.train.ensemble_lag) +
+                                            " rebuilds it without training, or " + new_out};
+  return ConfigMismatch{diff.front(), new_out};
 }
 
 namespace {
@@ -344,8 +351,9 @@ json result_to_json(const JobResult& r, const SweepEval& e) {
     if (c.delta_q) x["delta_q"] = *c.delta_q;
     cells.push_back(x);
   }
-  return {{"id", r.id}, {"interactions", r.interactions}, {"episodes", r.episodes}, {"train_seconds", r.train_seconds},
-          {"eval", eval_json_of(e)}, {"cells", cells}};
+  return {{"id", r.id},         {"interactions", r.interactions}, {"episodes", r.episodes},
+          {"train_seconds", r.train_seconds}, {"model", r.model}, {"eval", eval_json_of(e)},
+          {"cells", cells}};
 }
 }  // namespace
 
@@ -356,8 +364,12 @@ std::optional<JobResult> finished_job(const std::string& out, const SweepSpec& s
   try {
     const auto j = json::parse(read_file(path, kMaxSweepBytes, "job result"));  // ordered, as written
     if (j.at("eval") != eval_json_of(spec.eval) || j.at("id").get<std::string>() != job.id) return std::nullopt;
+    // Made from another final/ (or, with no "model", by a build that did not record it): evaluated again.
+    const std::string model = model_fingerprint(job_dir(out, job));
+    if (!j.contains("model") || j["model"].get<std::string>() != model) return std::nullopt;
     JobResult r;
     r.id = job.id;
+    r.model = model;
     r.interactions = j.at("interactions").get<int64_t>();
     r.episodes = j.at("episodes").get<int64_t>();
     r.train_seconds = j.at("train_seconds").get<double>();
@@ -399,8 +411,9 @@ std::optional<JobResult> run_job(const std::string& out, const SweepSpec& spec, 
     if (progress) progress->interactions = run.trainer().interactions();
   });
   if (!complete) return std::nullopt;
-  LoadedModel model = load_model(dir);
   JobResult r;
+  r.model = model_fingerprint(dir);
+  LoadedModel model = load_model(dir);
   r.id = job.id;
   r.interactions = model.meta.interactions;
   r.episodes = model.meta.episodes;

@@ -66,10 +66,16 @@ std::optional<std::string> sweep_mismatch(const SweepSpec& now, const SweepSpec&
 
 // When a job's run directory already holds a run whose config.toml differs
 // from the job's resolved config (the defaults or the base config changed
-// since it was trained), the first difference as config_differences gives it
-// ("train.steps = 3000000 (was 2500000)"); nullopt when there is no run yet or
-// they agree.
-std::optional<std::string> job_config_mismatch(const std::string& out, const SweepSpec& spec, const SweepJob& job);
+// since it was trained): the first difference as config_differences gives it
+// ("train.steps = 3000000 (was 2500000)"), and what the user can do. nullopt
+// when there is no run yet or they agree.
+struct ConfigMismatch {
+  std::string difference;
+  // "use a new --out for this sweep"; when train.ensemble_lag is all that
+  // differs (it shapes only final/), the resume that rebuilds final/.
+  std::string remedy;
+};
+std::optional<ConfigMismatch> job_config_mismatch(const std::string& out, const SweepSpec& spec, const SweepJob& job);
 
 // One evaluation cell of a finished job.
 struct CellResult {
@@ -83,12 +89,15 @@ struct JobResult {
   std::string id;
   int64_t interactions = 0, episodes = 0;
   double train_seconds = 0;  // the run's own wall-clock (progress.csv), not part of summary.csv
+  std::string model;         // model_fingerprint of the final/ that was evaluated
   std::vector<CellResult> cells;
 };
 
 // The directory of a job's run.
 std::string job_dir(const std::string& out, const SweepJob& job);
-// The job's result if it is finished (its result.json matches the spec's evaluation).
+// The job's result if it is finished: its result.json matches the spec's
+// evaluation and was made from the final/ the run holds now (a final/ rebuilt
+// since, by `train --resume DIR --set train.ensemble_lag=N`, is evaluated again).
 std::optional<JobResult> finished_job(const std::string& out, const SweepSpec& spec, const SweepJob& job);
 
 // Trains the job (resuming an interrupted run) and evaluates its final model;

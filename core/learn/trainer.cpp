@@ -37,7 +37,7 @@ double linear_schedule(const TrainConfig& c, int64_t episode) {
 namespace {
 constexpr const char* kResumable[] = {"train.steps",        "train.episodes",     "train.checkpoint_every",
                                       "train.select_every", "train.select_trials", "train.torch_threads",
-                                      "train.save_memory",  "train.learner_threads"};
+                                      "train.save_memory",  "train.learner_threads", "train.ensemble_lag"};
 }  // namespace
 
 bool resume_may_change(const std::string& key) {
