@@ -24,6 +24,20 @@
 
 namespace rodcarry {
 
+namespace {
+// A shipped asset's path as a user would type it: relative to the working
+// directory when it lies under it (the status line and the model field show
+// "assets/models/homogeneous", not the clone's absolute path).
+std::string shown_path(const std::string& path) {
+  std::error_code ec;
+  const std::filesystem::path cwd = std::filesystem::current_path(ec);
+  if (ec) return path;
+  const std::filesystem::path rel = std::filesystem::path(path).lexically_proximate(cwd);
+  if (rel.empty() || rel.is_absolute() || *rel.begin() == "..") return path;
+  return rel.string();
+}
+}  // namespace
+
 FrameStats frame_stats(std::vector<double> ms) {
   FrameStats f;
   if (ms.empty()) return f;
@@ -115,10 +129,10 @@ class GuiCommand : public Command {
     so.seed = seed_;
     so.run_dir = out_;
     Session session(config, so);
-    const std::string model = model_.empty() ? asset_path("models/homogeneous") : model_;
+    const std::string model = model_.empty() ? shown_path(asset_path("models/homogeneous")) : model_;
     session.load_model(model);  // InputError (exit 2) for a bad model
     ui::AppOptions ao;
-    ao.presets_file = presets_.empty() ? asset_path("presets/cases.toml") : presets_;
+    ao.presets_file = presets_.empty() ? shown_path(asset_path("presets/cases.toml")) : presets_;
     (void)load_presets(ao.presets_file, config.task);  // a broken file: exit 2 before anything starts
     ao.default_algo = train_algo;
     ao.model_dir = model;

@@ -104,15 +104,28 @@ class Reproduce {
     const auto todo = prepare_sweep(dir.string(), spec, jobs);
     Config def;
     const int at_once = std::max(1, int(std::thread::hardware_concurrency()));
-    std::printf("[train] %zu trainings of %lld interactions each (%zu left), %d at once; the sweep is in %s\n", jobs.size(),
-                (long long)def.train.steps, todo.size(), at_once, dir.c_str());
+    // A job left to do may need its evaluation only (its training complete,
+    // its final/ rebuilt or not yet evaluated): say which, so that the time
+    // below is not read as trainings.
+    size_t to_train = 0;
+    for (const auto& job : todo) {
+      bool trained = false;
+      try {
+        trained = load_model(job_dir(dir.string(), job)).meta.interactions >= job_config(spec, job).train.steps;
+      } catch (const InputError&) {
+      }
+      to_train += trained ? 0 : 1;
+    }
+    std::printf("[train] %zu trainings of %lld interactions each (%zu to train, %zu more to evaluate), %d at once; the sweep is in %s\n",
+                jobs.size(), (long long)def.train.steps, to_train, todo.size() - to_train, at_once, dir.c_str());
     std::fflush(stdout);
     const double t0 = now_s();
     const bool ok = todo.empty() || run_sweep_locally(dir.string(), spec, jobs, todo, at_once);
     write_sweep_summary(dir.string(), spec, jobs);
-    timings_.push_back({todo.empty() ? std::string("training (none left: every run was complete)")
-                                     : "training (" + std::to_string(todo.size()) + " runs, " + std::to_string(at_once) +
-                                           " at a time)",
+    timings_.push_back({todo.empty() ? std::string("training (none left: every run was complete and evaluated)")
+                                     : "training and the sweep's evaluation (" + std::to_string(to_train) + " runs trained, " +
+                                           std::to_string(todo.size() - to_train) + " trained before and evaluated, " +
+                                           std::to_string(at_once) + " at a time)",
                         now_s() - t0});
     return ok;
   }

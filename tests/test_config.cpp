@@ -97,6 +97,23 @@ TEST(Config, StartSharesAddUpToAtMostOne) {
   }
 }
 
+TEST(Config, AReplayMemoryOverHalfThePhysicalMemoryIsRefusedCountingItsMarkFlags) {
+  // Each slot holds a transition (160 bytes) and its one-byte mark flag: the
+  // largest memory that 160 bytes per slot would let through is refused.
+  const double limit = 0.5 * physical_memory_bytes();
+  Config c;
+  c.train.algo = Algo::Heterogeneous;  // two memories
+  const int64_t n = int64_t(limit / (2.0 * kTransitionBytes));
+  if (!(limit > 0) || n > 100000000) GTEST_SKIP() << "physical memory unknown or beyond train.replay_size's range";
+  c.train.replay_size = n;
+  EXPECT_EQ(replay_memory_bytes(c.train), n * 2 * 161);
+  const std::string m = message([&] { validate(c); });
+  EXPECT_NE(m.find("train.replay_size = " + std::to_string(n) + " needs"), std::string::npos) << m;
+  EXPECT_NE(m.find("(2 memories of 161 bytes per transition)"), std::string::npos) << m;
+  c.train.replay_size = int64_t(limit / (2.0 * kSlotBytes));
+  EXPECT_EQ(message([&] { validate(c); }), "");
+}
+
 TEST(Config, AnEnsembleLagLongerThanTheRunIsAccepted) {
   Config c;  // the default: a 1 M lag, so a short run has no checkpoint that old
   EXPECT_EQ(c.train.ensemble_lag, 1000000);

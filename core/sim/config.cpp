@@ -446,13 +446,13 @@ void validate(const Config& config) {
                   "config: train.replay_size = %lld needs %.1f GB of replay memory (%d memor%s of %d bytes per "
                   "transition), more than half of this machine's %.1f GB",
                   (long long)config.train.replay_size, need / 1e9, network_count(config.train.algo),
-                  network_count(config.train.algo) == 1 ? "y" : "ies", kTransitionBytes, 2 * limit / 1e9);
+                  network_count(config.train.algo) == 1 ? "y" : "ies", kSlotBytes, 2 * limit / 1e9);
     throw InputError(buf);
   }
 }
 
 int64_t replay_memory_bytes(const TrainConfig& train) {
-  return train.replay_size * network_count(train.algo) * kTransitionBytes;
+  return train.replay_size * network_count(train.algo) * kSlotBytes;
 }
 
 double physical_memory_bytes() {

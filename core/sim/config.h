@@ -189,9 +189,12 @@ void apply_override(Config& config, const std::string& assignment);
 // Checks every field against its range (also run after load and overrides).
 void validate(const Config& config);
 
-// Bytes of one stored transition (s, a, G, s', discount) and of all replay
-// memories of a config; validate() refuses more than half of physical memory.
+// Bytes of one stored transition (s, a, G, s', discount; what a memory file
+// holds per transition), of its slot in memory (with its one-byte mark flag),
+// and of all replay memories of a config; validate() refuses more than half
+// of physical memory.
 constexpr int kTransitionBytes = 2 * kObsSize * 4 + 4 + 4 + 8;
+constexpr int kSlotBytes = kTransitionBytes + 1;
 int64_t replay_memory_bytes(const TrainConfig& train);
 double physical_memory_bytes();
 
