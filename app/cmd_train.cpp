@@ -60,11 +60,16 @@ class TrainCommand : public Command {
       });
       if (run->resumed_from().empty()) {
         std::printf("starting %s over\n", resume_.c_str());
-      } else if (run->done() && run->final_outdated()) {
+      } else if (run->final_outdated()) {
         run->rewrite_final();  // says what final/ holds now
-        std::printf("%s is complete at %lld interactions: final/ rebuilt for train.ensemble_lag = %lld, nothing trained\n",
-                    resume_.c_str(), (long long)run->trainer().interactions(),
-                    (long long)run->config().train.ensemble_lag);
+        if (run->lag_changed())
+          std::printf("%s is complete at %lld interactions: final/ rebuilt for train.ensemble_lag = %lld, nothing trained\n",
+                      resume_.c_str(), (long long)run->trainer().interactions(),
+                      (long long)run->config().train.ensemble_lag);
+        else
+          std::printf("%s is complete at %lld interactions: final/ rebuilt from %s (final/ was missing, damaged or older), "
+                      "nothing trained\n",
+                      resume_.c_str(), (long long)run->trainer().interactions(), run->resumed_from().c_str());
         return 0;
       } else if (run->done()) {
         std::printf("%s is complete at %lld interactions; give --steps or --episodes to train further\n",

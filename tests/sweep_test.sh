@@ -133,7 +133,7 @@ expect_error 2 "homogeneous__1 was trained with another config (train.ensemble_l
 [ "$(cksum "$tmp/k/sweep.json" "$tmp/k/summary.csv")" = "$sum_before" ] && ok || bad "a refused sweep (old run) rewrote sweep.json or summary.csv"
 # The refusal names the resume that upgrades such a run (the key shapes only
 # final/); after it the sweep takes the run, with the same numbers.
-expect_error 2 "only its final/ depends on that key: rodcarry train --resume $run --set train.ensemble_lag=1000000 rebuilds it without training" \
+expect_error 2 "only its final/ depends on that key: rodcarry train --resume $run --set train.ensemble_lag=1000000 brings the run to it (a complete run's final/ is rebuilt without training)" \
   sweep "$tmp/sweep.toml" --out "$tmp/k"
 if timeout 120 "$bin" train --resume "$run" --set train.ensemble_lag=1000000 >"$tmp/up.out" 2>&1 &&
    grep -q "final/ rebuilt for train.ensemble_lag = 1000000, nothing trained" "$tmp/up.out" &&

@@ -467,6 +467,60 @@ TEST(Run, EnsembleLagMakesFinalTheFinalNetworkAndAnOlderCheckpoints) {
   EXPECT_NE(said.back().find("no checkpoint is that much older"), std::string::npos) << said.back();
 }
 
+TEST(Run, AResumeOfACompleteRunRebuildsAFinalThatIsMissingDamagedOrMadeWithAnotherLag) {
+  Config c = small(Algo::Homogeneous);
+  c.train.steps = 3000;
+  c.train.checkpoint_every = 1000;  // step_3000 is the final network
+  c.train.select_every = 0;
+  c.train.ensemble_lag = 0;
+  const std::string dir = tmpdir("rebuild");
+  RunSetup setup;
+  setup.dir = dir;
+  ASSERT_TRUE(train_run(c, 5, setup));
+  LoadedModel at3 = load_model(dir + "/checkpoints/step_3000"), at2 = load_model(dir + "/checkpoints/step_2000");
+  ASSERT_TRUE(same_weights(load_model(dir).nets[0], at3.nets[0]));
+  {  // intact and unchanged: nothing to rebuild
+    auto run = Run::resume(setup, nullptr);
+    EXPECT_TRUE(run->done());
+    EXPECT_FALSE(run->final_outdated());
+  }
+  {  // another lag: final/ becomes the ensemble with step_2000
+    auto run = Run::resume(setup, [](Config& k) { k.train.ensemble_lag = 1000; });
+    ASSERT_TRUE(run->final_outdated());
+    EXPECT_TRUE(run->lag_changed());
+    run->rewrite_final();
+  }
+  LoadedModel e = load_model(dir);
+  ASSERT_EQ(e.meta.members, 2);
+  EXPECT_TRUE(same_weights(e.nets[0], at3.nets[0]));
+  EXPECT_TRUE(same_weights(e.nets[1], at2.nets[0]));
+  // final/ without its trainer state (a kill mid-write of an older build, a
+  // user's cleanup): the resume comes from step_3000 and rebuilds final/, and
+  // the sweep's path (train_run) does the same.
+  for (int via_train_run = 0; via_train_run < 2; ++via_train_run) {
+    std::filesystem::remove(dir + "/final/trainer.json");
+    if (via_train_run) {
+      Config k = c;
+      k.train.ensemble_lag = 1000;
+      ASSERT_TRUE(train_run(k, 5, setup));
+    } else {
+      auto run = Run::resume(setup, nullptr);
+      ASSERT_TRUE(run->final_outdated());
+      EXPECT_FALSE(run->lag_changed());
+      EXPECT_EQ(run->resumed_from(), (std::filesystem::path(dir) / "checkpoints" / "step_3000").string());
+      run->rewrite_final();
+    }
+    ASSERT_TRUE(std::filesystem::exists(dir + "/final/trainer.json"));
+    LoadedModel f = load_model(dir);
+    ASSERT_EQ(f.meta.members, 2);
+    EXPECT_EQ(f.meta.interactions, 3000);
+    EXPECT_TRUE(same_weights(f.nets[0], at3.nets[0]));
+    EXPECT_TRUE(same_weights(f.nets[1], at2.nets[0]));
+    auto again = Run::resume(setup, nullptr);
+    EXPECT_FALSE(again->final_outdated()) << "resumed from " << again->resumed_from();
+  }
+}
+
 TEST(Trainer, NonFiniteLossStopsTraining) {
   Config c = small(Algo::Homogeneous);
   Trainer t(c, 8);

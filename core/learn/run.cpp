@@ -368,9 +368,7 @@ bool train_run(const Config& config, uint64_t seed, RunSetup setup, const std::f
       c.train.steps = config.train.steps;
       c.train.episodes = config.train.episodes;
     });
-    if (run->done() && path_exists(dir / "final" / "trainer.json") &&
-        checkpoint_interactions(dir / "final") == run->trainer().interactions())
-      return true;  // complete
+    if (run->done() && !run->final_outdated()) return true;  // complete
   } else {
     setup.force = true;  // a run killed before its first checkpoint starts over
     run = Run::create(config, seed, setup);
@@ -385,9 +383,8 @@ bool train_run(const Config& config, uint64_t seed, RunSetup setup, const std::f
 }
 
 bool Run::final_outdated() const {
-  const fs::path final_dir = fs::path(setup_.dir) / "final";
-  return lag_changed_ && done() && path_exists(final_dir / "trainer.json") &&
-         checkpoint_interactions(final_dir) == trainer_->interactions();
+  if (!done() || resumed_from_.empty()) return false;
+  return lag_changed_ || resumed_from_ != (fs::path(setup_.dir) / "final").string();
 }
 
 void Run::rewrite_final() {

@@ -53,10 +53,13 @@ class Run {
   uint64_t seed() const { return seed_; }
   // Where a resume continued from ("" for a new run or a start-over).
   const std::string& resumed_from() const { return resumed_from_; }
-  // A resume of a complete run that changed train.ensemble_lag: final/ was
-  // made with the old lag. rewrite_final() makes it again, from the final
-  // network and the checkpoints, without training.
+  // A resume of a complete run whose final/ is not its final model: the
+  // resume changed train.ensemble_lag (final/ was made with the old lag), or
+  // final/ did not load (missing, damaged, or older than the newest
+  // checkpoint, as after a kill between the two). rewrite_final() makes it
+  // again, from the network resumed and the checkpoints, without training.
   bool final_outdated() const;
+  bool lag_changed() const { return lag_changed_; }
   void rewrite_final();
 
   // One trainer step and its bookkeeping: the finished episodes' rows are

@@ -338,7 +338,8 @@ std::optional<ConfigMismatch> job_config_mismatch(const std::string& out, const 
   if (diff.size() == 1 && diff.front().rfind("train.ensemble_lag ", 0) == 0)
     return ConfigMismatch{diff.front(), "only its final/ depends on that key: rodcarry train --resume " + dir +
                                             " --set train.ensemble_lag=" + std::to_string(want.train.ensemble_lag) +
-                                            " rebuilds it without training, or " + new_out};
+                                            " brings the run to it (a complete run's final/ is rebuilt without "
+                                            "training), or " + new_out};
   return ConfigMismatch{diff.front(), new_out};
 }
 
