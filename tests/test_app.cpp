@@ -122,8 +122,12 @@ struct Live {
   bool wait(P pred, double seconds) {
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
     while (std::chrono::steady_clock::now() < end) {
+      // The snapshot is taken before the frame, so the app (which takes its
+      // own at the start of the frame) has seen at least what `pred` sees:
+      // a record that satisfies it can be selected in the app.
+      const auto seen = session.snapshot();
       frame(ImVec2(-10, -10), false);
-      if (pred(*session.snapshot())) return true;
+      if (pred(*seen)) return true;
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     return false;
@@ -199,6 +203,7 @@ TEST(App, DeltaQHasItsOwnPlotAndSpansItsHeight) {
   }
   ASSERT_GT(hi - lo, 0.5) << "the episode's ΔQ should vary for this test";
   h.app->select_replay(rec->id);
+  ASSERT_EQ(h.app->replayed_record(), rec->id);
   const auto& img = h.frame(ImVec2(-10, -10), false);
   const ui::PlotLayout& d = h.app->delta_q_plot();
   const ImU32 dq = IM_COL32(120, 60, 170, 255);
