@@ -195,8 +195,7 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   // resume that changes nothing leaves the file as it was.
   if (!changed.empty())
     write_file_atomically((dir / "config.toml").string(), to_toml(config));
-  for (const std::string& d : changed)
-    if (d.rfind("train.ensemble_lag ", 0) == 0) run->lag_changed_ = true;
+  run->lag_changed_ = config.train.ensemble_lag != as_recorded.train.ensemble_lag;
   run->open_progress(keep);
   const TrainConfig& t = config.train;
   try {

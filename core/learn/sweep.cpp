@@ -335,7 +335,9 @@ std::optional<ConfigMismatch> job_config_mismatch(const std::string& out, const 
   const Config want = job_config(spec, job);
   const auto diff = config_differences(want, had);
   if (diff.empty()) return std::nullopt;
-  if (diff.size() == 1 && diff.front().rfind("train.ensemble_lag ", 0) == 0)
+  Config same_lag = had;  // does the run differ in train.ensemble_lag only?
+  same_lag.train.ensemble_lag = want.train.ensemble_lag;
+  if (config_differences(want, same_lag).empty())
     return ConfigMismatch{diff.front(), "only its final/ depends on that key: rodcarry train --resume " + dir +
                                             " --set train.ensemble_lag=" + std::to_string(want.train.ensemble_lag) +
                                             " brings the run to it (a complete run's final/ is rebuilt without "
