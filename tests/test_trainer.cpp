@@ -11,6 +11,7 @@
 
 #include "core/learn/model_file.h"
 #include "core/sim/error.h"
+#include "core/sim/files.h"
 #include "core/learn/model_policy.h"
 #include "core/sim/shaping.h"
 #include "core/sim/starts.h"
@@ -519,6 +520,35 @@ TEST(Run, AResumeOfACompleteRunRebuildsAFinalThatIsMissingDamagedOrMadeWithAnoth
     auto again = Run::resume(setup, nullptr);
     EXPECT_FALSE(again->final_outdated()) << "resumed from " << again->resumed_from();
   }
+}
+
+TEST(Run, AResumeToFewerStepsOrEpisodesThanTrainedIsRefusedAndWritesNothing) {
+  Config c = small(Algo::Homogeneous);
+  c.train.steps = 2000;
+  c.train.checkpoint_every = 1000;
+  c.train.select_every = 0;
+  c.train.ensemble_lag = 0;
+  RunSetup setup;
+  setup.dir = tmpdir("shorter");
+  ASSERT_TRUE(train_run(c, 5, setup));
+  const std::string config_before = read_file(setup.dir + "/config.toml", 1 << 20, "config");
+  const std::string progress_before = read_file(setup.dir + "/progress.csv", 1 << 24, "progress");
+  const int64_t episodes = Run::resume(setup, nullptr)->trainer().episodes();
+  ASSERT_GT(episodes, 1);
+  try {
+    Run::resume(setup, [](Config& k) { k.train.steps = 1500; });
+    FAIL() << "a resume to 1500 of 2000 trained interactions was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("train.steps 1500 is fewer than the 2000 interactions"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("accepted: 2000 or more"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(Run::resume(setup, [&](Config& k) { k.train.episodes = episodes - 1; }), InputError);
+  EXPECT_EQ(read_file(setup.dir + "/config.toml", 1 << 20, "config"), config_before);
+  EXPECT_EQ(read_file(setup.dir + "/progress.csv", 1 << 24, "progress"), progress_before);
+  // The same length, or more, is accepted.
+  EXPECT_TRUE(Run::resume(setup, [](Config& k) { k.train.steps = 2000; })->done());
+  EXPECT_FALSE(Run::resume(setup, [&](Config& k) { k.train.episodes = episodes + 1; })->done());
 }
 
 TEST(Trainer, NonFiniteLossStopsTraining) {

@@ -190,6 +190,20 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
     for (const EpisodeRow& r : read_progress((dir / "progress.csv").string(), trainer->episodes()))
       if (r.episode <= trainer->episodes()) keep.push_back(r);
   }
+  // A shorter length than what is already trained would leave config.toml
+  // describing a run that is not the one on disk: refused, nothing written.
+  const TrainConfig& was = as_recorded.train;
+  if (config.train.episodes == 0 && config.train.steps != was.steps && config.train.steps < trainer->interactions())
+    throw InputError("--resume " + run->setup_.dir + ": train.steps " + std::to_string(config.train.steps) +
+                     " is fewer than the " + std::to_string(trainer->interactions()) +
+                     " interactions it has already trained; accepted: " + std::to_string(trainer->interactions()) +
+                     " or more");
+  if (config.train.episodes > 0 && config.train.episodes != was.episodes &&
+      config.train.episodes < trainer->episodes())
+    throw InputError("--resume " + run->setup_.dir + ": train.episodes " + std::to_string(config.train.episodes) +
+                     " is fewer than the " + std::to_string(trainer->episodes()) +
+                     " episodes it has already trained; accepted: " + std::to_string(trainer->episodes()) +
+                     " or more");
   run->trainer_ = std::move(trainer);
   // Rewritten only when the resume changed a key (train.steps, say): a
   // resume that changes nothing leaves the file as it was.
