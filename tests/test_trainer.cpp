@@ -522,7 +522,7 @@ TEST(Run, AResumeOfACompleteRunRebuildsAFinalThatIsMissingDamagedOrMadeWithAnoth
   }
 }
 
-TEST(Run, AResumeToFewerStepsOrEpisodesThanTrainedIsRefusedAndWritesNothing) {
+TEST(Run, AResumeToFewerStepsOrEpisodesThanTrainedIsRefusedAndACompleteOneReportsItsLength) {
   Config c = small(Algo::Homogeneous);
   c.train.steps = 2000;
   c.train.checkpoint_every = 1000;
@@ -546,6 +546,10 @@ TEST(Run, AResumeToFewerStepsOrEpisodesThanTrainedIsRefusedAndWritesNothing) {
   EXPECT_THROW(Run::resume(setup, [&](Config& k) { k.train.episodes = episodes - 1; }), InputError);
   EXPECT_EQ(read_file(setup.dir + "/config.toml", 1 << 20, "config"), config_before);
   EXPECT_EQ(read_file(setup.dir + "/progress.csv", 1 << 24, "progress"), progress_before);
+  // The sweep's path reports a complete run as all done, without training.
+  int64_t seen = -1;
+  ASSERT_TRUE(train_run(c, 5, setup, [&](const rodcarry::Run& r) { seen = r.trainer().interactions(); }));
+  EXPECT_EQ(seen, 2000);
   // The same length, or more, is accepted.
   EXPECT_TRUE(Run::resume(setup, [](Config& k) { k.train.steps = 2000; })->done());
   EXPECT_FALSE(Run::resume(setup, [&](Config& k) { k.train.episodes = episodes + 1; })->done());

@@ -381,6 +381,7 @@ bool train_run(const Config& config, uint64_t seed, RunSetup setup, const std::f
       c.train.steps = config.train.steps;
       c.train.episodes = config.train.episodes;
     });
+    if (progress) progress(*run);  // where it stands before any step (all of it, for a complete run)
     if (run->done() && !run->final_outdated()) return true;  // complete
   } else {
     setup.force = true;  // a run killed before its first checkpoint starts over
