@@ -520,6 +520,22 @@ TEST(Run, AResumeOfACompleteRunRebuildsAFinalThatIsMissingDamagedOrMadeWithAnoth
     auto again = Run::resume(setup, nullptr);
     EXPECT_FALSE(again->final_outdated()) << "resumed from " << again->resumed_from();
   }
+  // The checkpoint the lag picks (step_2000 for 500) is damaged: the next
+  // older one joins the final network, not none.
+  std::filesystem::resize_file(dir + "/checkpoints/step_2000/weights.pt", 100);
+  std::vector<std::string> said;
+  setup.say = [&](const std::string& s) { said.push_back(s); };
+  {
+    auto run = Run::resume(setup, [](Config& k) { k.train.ensemble_lag = 500; });
+    ASSERT_TRUE(run->final_outdated());
+    run->rewrite_final();
+  }
+  LoadedModel g = load_model(dir);
+  ASSERT_EQ(g.meta.members, 2);
+  EXPECT_TRUE(same_weights(g.nets[0], at3.nets[0]));
+  EXPECT_TRUE(same_weights(g.nets[1], load_model(dir + "/checkpoints/step_1000").nets[0]));
+  ASSERT_GE(said.size(), 2u);
+  EXPECT_NE(said[said.size() - 2].find("trying the next older checkpoint"), std::string::npos) << said[said.size() - 2];
 }
 
 TEST(Run, AResumeToFewerStepsOrEpisodesThanTrainedIsRefusedAndACompleteOneReportsItsLength) {

@@ -303,33 +303,32 @@ void Run::save_checkpoint_to(const std::string& target, bool final_model) {
 void Run::add_ensemble_member(const std::string& staged) {
   const int64_t lag = config_.train.ensemble_lag;
   const int64_t want = trainer_->interactions() - lag;
-  fs::path member;
-  int64_t at = -1;
-  for (const fs::path& cp : checkpoints_newest_first(setup_.dir)) {  // the first old enough is the newest such
+  const std::string why = "train.ensemble_lag " + std::to_string(lag) + ": ";
+  bool any_old_enough = false;
+  // The newest checkpoint old enough that loads; a damaged one is reported
+  // and the next older is tried, as a resume does.
+  for (const fs::path& cp : checkpoints_newest_first(setup_.dir)) {
     const int64_t n = checkpoint_interactions(cp);
-    if (cp.filename() != "final" && n >= 0 && n <= want) {
-      at = n;
-      member = cp;
-      break;
+    if (cp.filename() == "final" || n < 0 || n > want) continue;
+    any_old_enough = true;
+    try {
+      std::vector<LoadedModel> parts;
+      parts.push_back(load_model(staged));
+      parts.push_back(load_model(cp.string()));
+      LoadedModel e = ensemble_of(std::move(parts), {"final/", cp.string()});
+      save_model(staged, e.meta, e.nets);
+      say("final/ is the ensemble of the final network and the one of " + cp.string() + " (" + std::to_string(n) +
+          " interactions)");
+      return;
+    } catch (const InputError& err) {
+      say(why + std::string(err.what()) + "; trying the next older checkpoint");
     }
   }
-  const std::string why = "train.ensemble_lag " + std::to_string(lag) + ": ";
-  if (at < 0) {
+  if (any_old_enough)
+    say(why + "none of the checkpoints that much older loads, so final/ is the final network alone");
+  else
     say(why + "no checkpoint is that much older than the final network (" + std::to_string(trainer_->interactions()) +
         " interactions), so final/ is the final network alone");
-    return;
-  }
-  try {
-    std::vector<LoadedModel> parts;
-    parts.push_back(load_model(staged));
-    parts.push_back(load_model(member.string()));
-    LoadedModel e = ensemble_of(std::move(parts), {"final/", member.string()});
-    save_model(staged, e.meta, e.nets);
-    say("final/ is the ensemble of the final network and the one of " + member.string() + " (" + std::to_string(at) +
-        " interactions)");
-  } catch (const InputError& err) {
-    say(why + std::string(err.what()) + "; final/ is the final network alone");
-  }
 }
 
 void Run::validate_now() {
