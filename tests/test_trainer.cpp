@@ -571,6 +571,34 @@ TEST(Run, AResumeToFewerStepsOrEpisodesThanTrainedIsRefusedAndACompleteOneReport
   EXPECT_FALSE(Run::resume(setup, [&](Config& k) { k.train.episodes = episodes + 1; })->done());
 }
 
+TEST(Run, ARefilledMemoryIsReportedOnlyWhenTheRunTrainsOn) {
+  Config c = small(Algo::Homogeneous);
+  c.train.steps = 2000;
+  c.train.checkpoint_every = 1000;
+  c.train.select_every = 0;
+  c.train.ensemble_lag = 0;
+  c.train.save_memory = false;
+  RunSetup setup;
+  setup.dir = tmpdir("refilled");
+  ASSERT_TRUE(train_run(c, 5, setup));
+  std::vector<std::string> said;
+  setup.say = [&](const std::string& s) { said.push_back(s); };
+  auto refilled = [&] {
+    for (const std::string& s : said)
+      if (s.find("refilled replay memory") != std::string::npos) return true;
+    return false;
+  };
+  {  // complete, final/ rebuilt for another lag: nothing is trained, nothing goes on differently
+    auto run = Run::resume(setup, [](Config& k) { k.train.ensemble_lag = 1000; });
+    ASSERT_TRUE(run->final_outdated());
+    run->rewrite_final();
+  }
+  EXPECT_FALSE(refilled());
+  auto run = Run::resume(setup, [](Config& k) { k.train.steps = 3000; });
+  EXPECT_FALSE(run->done());
+  EXPECT_TRUE(refilled());
+}
+
 TEST(Trainer, NonFiniteLossStopsTraining) {
   Config c = small(Algo::Homogeneous);
   Trainer t(c, 8);

@@ -159,13 +159,11 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   auto trainer = std::make_unique<Trainer>(config, seed);
   const auto candidates = checkpoints_newest_first(dir);
   std::string first_error;
+  bool exact = true;
   for (const fs::path& cp : candidates) {
     try {
-      const bool exact = trainer->load_checkpoint(cp.string());
+      exact = trainer->load_checkpoint(cp.string());
       run->resumed_from_ = cp.string();
-      if (!exact)
-        run->say("resuming from " + cp.string() + " with a refilled replay memory (the checkpoint holds none): " +
-                 "the run goes on, but not exactly as it would have without the interruption");
       break;
     } catch (const ConfigContradiction&) {
       throw;
@@ -205,6 +203,10 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
                      " episodes it has already trained; accepted: " + std::to_string(trainer->episodes()) +
                      " or more");
   run->trainer_ = std::move(trainer);
+  // Only a run that trains on goes on differently (a complete one trains nothing).
+  if (!exact && !run->done())
+    run->say("resuming from " + run->resumed_from_ + " with a refilled replay memory (the checkpoint holds none): " +
+             "the run goes on, but not exactly as it would have without the interruption");
   // Rewritten only when the resume changed a key (train.steps, say): a
   // resume that changes nothing leaves the file as it was.
   if (!changed.empty())
