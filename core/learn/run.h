@@ -113,8 +113,9 @@ class Run {
 // Trains setup.dir to the end of `config`'s length, in this process: a new
 // run, or the resume of one that holds a checkpoint (a rerun continues it; a
 // complete one returns at once). `progress` sees a resumed run once before
-// its first step, then every run after every step with finished episodes. Returns false when setup.stop ended it (the run is
-// then checkpointed, resumable). Used by the sweep and by reproduce.
+// its first step, then the run after every step with finished episodes.
+// Returns false when setup.stop ended it (the run is then checkpointed,
+// resumable). Used by the sweep and by reproduce.
 bool train_run(const Config& config, uint64_t seed, RunSetup setup,
                const std::function<void(const Run&)>& progress = nullptr);
 
