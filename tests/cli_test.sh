@@ -109,6 +109,12 @@ fi
 expect_error 2 "cannot change train.lr = 0.001 (was 3e-04): a resume may change only train.steps" \
   train --resume "$tmp/run" --set train.lr=0.001
 expect_error 2 "not a run directory" train --resume "$tmp"
+# A resume to fewer interactions than trained would leave config.toml
+# describing another run: refused, config.toml as it was.
+sum_before=$(cksum <"$tmp/run/config.toml")
+expect_error 2 "train.steps 3000 is fewer than the 4800 interactions it has already trained; accepted: 4800 or more" \
+  train --resume "$tmp/run" --steps 3000
+[ "$(cksum <"$tmp/run/config.toml")" = "$sum_before" ] && ok || bad "a refused shorter resume rewrote config.toml"
 expect_error 2 "differs from the run's algorithm" train --resume "$tmp/run" --algo centralized --steps 9000
 expect_error 2 "already holds a run" train --algo homogeneous --steps 100 --out "$tmp/run"
 expect_error 2 "greedy" train --algo greedy
