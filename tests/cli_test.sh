@@ -121,7 +121,10 @@ expect_error 2 "greedy" train --algo greedy
 # Ctrl-C mid-training: exits cleanly and leaves a checkpoint.
 "$bin" train --algo centralized --steps 100000000 --out "$tmp/intr" "${fast[@]}" >"$tmp/intr.out" 2>&1 &
 pid=$!
-sleep 3
+# Signalled once it trains (an episode in progress.csv): a signal sent while
+# the program is still being loaded finds SIGINT ignored, as a background job
+# of a non-interactive shell starts, before main installs its handler.
+for i in $(seq 600); do [ "$(wc -l 2>/dev/null <"$tmp/intr/progress.csv" || echo 0)" -ge 2 ] && break; sleep 0.1; done
 kill -INT $pid
 if wait_bounded $pid 60 && grep -q "interrupted" "$tmp/intr.out" && ls "$tmp"/intr/checkpoints/step_*/trainer.json >/dev/null 2>&1 &&
    [ -f "$tmp/intr/final/weights.pt" ]; then ok; else bad "Ctrl-C: $(cat "$tmp/intr.out")"; fi
