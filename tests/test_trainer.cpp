@@ -538,15 +538,26 @@ TEST(Run, AResumeOfACompleteRunRebuildsAFinalThatIsMissingDamagedOrMadeWithAnoth
   EXPECT_NE(said[said.size() - 2].find("trying the next older checkpoint"), std::string::npos) << said[said.size() - 2];
 }
 
-TEST(Run, AResumeToFewerStepsOrEpisodesThanTrainedIsRefusedAndACompleteOneReportsItsLength) {
+namespace {
+// A small homogeneous run of 2000 interactions, trained to the end in
+// tmpdir(name), checkpoints at 1000 and 2000, final/ the network alone.
+Config finished_run(const std::string& name, RunSetup& setup, bool save_memory = true) {
   Config c = small(Algo::Homogeneous);
   c.train.steps = 2000;
   c.train.checkpoint_every = 1000;
   c.train.select_every = 0;
   c.train.ensemble_lag = 0;
+  c.train.save_memory = save_memory;
+  setup.dir = tmpdir(name);
+  EXPECT_TRUE(train_run(c, 5, setup));
+  return c;
+}
+}  // namespace
+
+TEST(Run, AResumeToFewerStepsOrEpisodesThanTrainedIsRefusedAndACompleteOneReportsItsLength) {
   RunSetup setup;
-  setup.dir = tmpdir("shorter");
-  ASSERT_TRUE(train_run(c, 5, setup));
+  const Config c = finished_run("shorter", setup);
+  ASSERT_FALSE(HasFailure());
   const std::string config_before = read_file(setup.dir + "/config.toml", 1 << 20, "config");
   const std::string progress_before = read_file(setup.dir + "/progress.csv", 1 << 24, "progress");
   const int64_t episodes = Run::resume(setup, nullptr)->trainer().episodes();
@@ -572,15 +583,9 @@ TEST(Run, AResumeToFewerStepsOrEpisodesThanTrainedIsRefusedAndACompleteOneReport
 }
 
 TEST(Run, ARefilledMemoryIsReportedOnlyWhenTheRunTrainsOn) {
-  Config c = small(Algo::Homogeneous);
-  c.train.steps = 2000;
-  c.train.checkpoint_every = 1000;
-  c.train.select_every = 0;
-  c.train.ensemble_lag = 0;
-  c.train.save_memory = false;
   RunSetup setup;
-  setup.dir = tmpdir("refilled");
-  ASSERT_TRUE(train_run(c, 5, setup));
+  finished_run("refilled", setup, /*save_memory=*/false);
+  ASSERT_FALSE(HasFailure());
   std::vector<std::string> said;
   setup.say = [&](const std::string& s) { said.push_back(s); };
   auto refilled = [&] {

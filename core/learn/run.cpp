@@ -191,17 +191,16 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   // A shorter length than what is already trained would leave config.toml
   // describing a run that is not the one on disk: refused, nothing written.
   const TrainConfig& was = as_recorded.train;
+  const auto refuse_shorter = [&](const char* key, long long asked, long long done, const char* what) {
+    throw InputError("--resume " + run->setup_.dir + ": " + key + " " + std::to_string(asked) + " is fewer than the " +
+                     std::to_string(done) + " " + what + " it has already trained; accepted: " +
+                     std::to_string(done) + " or more");
+  };
   if (config.train.episodes == 0 && config.train.steps != was.steps && config.train.steps < trainer->interactions())
-    throw InputError("--resume " + run->setup_.dir + ": train.steps " + std::to_string(config.train.steps) +
-                     " is fewer than the " + std::to_string(trainer->interactions()) +
-                     " interactions it has already trained; accepted: " + std::to_string(trainer->interactions()) +
-                     " or more");
+    refuse_shorter("train.steps", config.train.steps, trainer->interactions(), "interactions");
   if (config.train.episodes > 0 && config.train.episodes != was.episodes &&
       config.train.episodes < trainer->episodes())
-    throw InputError("--resume " + run->setup_.dir + ": train.episodes " + std::to_string(config.train.episodes) +
-                     " is fewer than the " + std::to_string(trainer->episodes()) +
-                     " episodes it has already trained; accepted: " + std::to_string(trainer->episodes()) +
-                     " or more");
+    refuse_shorter("train.episodes", config.train.episodes, trainer->episodes(), "episodes");
   run->trainer_ = std::move(trainer);
   // Only a run that trains on goes on differently (a complete one trains nothing).
   if (!exact && !run->done())
