@@ -273,7 +273,11 @@ int write_sweep_summary(const std::string& out, const SweepSpec& spec, const std
   char date[64];
   const std::time_t now = std::time(nullptr);
   std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
-  r << "# Sweep " << spec.source << "\n\n";
+  // The sweep file as seen from this report's directory, so that a report
+  // moved with its sweep file (reproduce's, into docs/) still names it.
+  std::error_code rel_ec;
+  const fs::path from_here = fs::relative(fs::absolute(spec.source), fs::absolute(out), rel_ec);
+  r << "# Sweep " << (rel_ec || from_here.empty() ? spec.source : from_here.string()) << "\n\n";
   r << "Written by `rodcarry sweep` on " << date << " (" << machine_description() << ").\n\n";
   r << "- Learners: ";
   for (size_t i = 0; i < spec.learners.size(); ++i) r << (i ? ", " : "") << name_of(spec.learners[i]);

@@ -40,6 +40,8 @@ if timeout 600 "$bin" sweep "$tmp/sweep.toml" --out "$tmp/s" --jobs 2 >"$tmp/s.o
 else
   bad "sweep: $(tail -5 "$tmp/s.out")"
 fi
+# Its report names the sweep file as seen from the report's directory.
+[ "$(head -1 "$tmp/s/report.md")" = "# Sweep ../sweep.toml" ] && ok || bad "report header: $(head -1 "$tmp/s/report.md")"
 # 2. Its numbers are what eval gives for each run's final model.
 for run in "$tmp"/s/runs/*/homogeneous__*; do
   for starts in paper any; do
