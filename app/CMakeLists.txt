@@ -3,6 +3,7 @@ add_executable(rodcarry
   commands.cpp
   cmd_bench.cpp
   cmd_config.cpp
+  cmd_ensemble.cpp
   cmd_eval.cpp
   cmd_gui.cpp
   cmd_render.cpp

@@ -141,6 +141,7 @@ std::vector<std::unique_ptr<Command>> make_commands(CLI::App& app) {
   out.push_back(make_config(app));
   out.push_back(make_reproduce(app));
   out.push_back(make_sweep(app));
+  out.push_back(make_ensemble(app));
   return out;
 }
 

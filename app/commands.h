@@ -76,5 +76,6 @@ std::unique_ptr<Command> make_render(CLI::App& app);
 std::unique_ptr<Command> make_gui(CLI::App& app);
 std::unique_ptr<Command> make_reproduce(CLI::App& app);
 std::unique_ptr<Command> make_sweep(CLI::App& app);
+std::unique_ptr<Command> make_ensemble(CLI::App& app);
 
 }  // namespace rodcarry

@@ -197,6 +197,26 @@ done
 a=$("$bin" eval --policy random --trials 200 --seed 3 --starts paper --json) b=$("$bin" eval --policy random --trials 200 --seed 3 --starts any --json)
 [ "$a" != "" ] && [ "$(echo "$a" | python3 -c 'import json,sys; print(json.load(sys.stdin)["outcomes"])')" != "$(echo "$b" | python3 -c 'import json,sys; print(json.load(sys.stdin)["outcomes"])')" ] && ok || bad "--starts any gave the paper starts' outcomes"
 
+# Several models packed into one: the same policy as eval's ensemble of them.
+if "$bin" ensemble --model "$model" --model "$tmp/run" --out "$tmp/ens" >"$tmp/ens.out" 2>&1 &&
+   python3 -c 'import json,sys; m=json.load(open(sys.argv[1]+"/model.json")); s=json.load(open(sys.argv[1]+"/sources.json"))["sources"]; assert m["members"]==3 and [x["members"] for x in s]==[2,1], (m, s)' "$tmp/ens" &&
+   a=$("$bin" eval --model "$tmp/ens" --trials 30 --seed 7 --starts any --json) &&
+   b=$("$bin" eval --model "$model" --model "$tmp/run" --trials 30 --seed 7 --starts any --json) &&
+   python3 -c 'import json,sys; a,b=(json.loads(x) for x in sys.argv[1:]); k=["success_rate","outcomes","mean_steps_success"]; assert [a.get(x) for x in k]==[b.get(x) for x in k], (a, b)' "$a" "$b"; then
+  ok
+else
+  bad "ensemble: $(cat "$tmp/ens.out") ${a:-} ${b:-}"
+fi
+sum_before=$(cat "$tmp"/ens/* | cksum)
+expect_error 2 "exists; accepted: a directory that does not exist yet" ensemble --model "$model" --model "$model" --out "$tmp/ens"
+[ "$(cat "$tmp"/ens/* | cksum)" = "$sum_before" ] && ok || bad "a refused ensemble changed the existing --out"
+expect_error 2 "at least 2 models" ensemble --model "$model" --out "$tmp/ens1"
+expect_error 2 "its algorithm centralized differs" ensemble --model "$model" --model "$root/assets/models/centralized" --out "$tmp/ens2"
+nine=(); for i in 1 2 3 4 5 6 7 8 9; do nine+=(--model "$model"); done
+expect_error 2 "18 members is too large: at most 16" ensemble "${nine[@]}" --out "$tmp/ens3"
+[ ! -e "$tmp/ens1" ] && [ ! -e "$tmp/ens2" ] && [ ! -e "$tmp/ens3" ] && ! ls -d "$tmp"/ens*.tmp.* >/dev/null 2>&1 && ok ||
+  bad "a refused ensemble left a directory"
+
 # The app off-screen: the real loop with training running, a PNG of the last
 # frame, frame-time figures; bad sizes, outputs and models refused.
 if env -u DISPLAY "$bin" gui --headless --frames 20 --screenshot "$tmp/app.png" --train homogeneous --out "$tmp/guirun" >"$tmp/gui.out" 2>&1 &&
