@@ -36,6 +36,8 @@ class EnsembleCommand : public Command {
     if (models_.size() < 2)
       throw InputError("--model is given once: an ensemble needs at least 2 models (accepted: 2 to " +
                        std::to_string(kMaxMembers) + " members in all)");
+    // "DIR/" names DIR: the staging directory goes beside it, not inside.
+    while (out_.size() > 1 && out_.back() == '/') out_.pop_back();
     std::error_code ec;
     if (fs::exists(fs::symlink_status(out_, ec)))
       throw InputError("--out " + out_ + " exists; accepted: a directory that does not exist yet");
@@ -58,7 +60,8 @@ class EnsembleCommand : public Command {
     const std::string staged = out_ + ".tmp." + std::to_string(::getpid());
     fs::remove_all(staged, ec);
     try {
-      if (!fs::create_directory(staged, ec)) throw IoError(staged + ": cannot create the directory: " + ec.message());
+      if (!fs::create_directory(staged, ec))
+        throw InputError("--out " + out_ + ": cannot create a directory there (" + ec.message() + ")");
       save_model(staged, e.meta, e.nets);
       write_file_atomically((fs::path(staged) / "sources.json").string(),
                             nlohmann::ordered_json{{"sources", sources}}.dump(1) + "\n");

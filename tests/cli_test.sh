@@ -211,6 +211,9 @@ sum_before=$(cat "$tmp"/ens/* | cksum)
 expect_error 2 "exists; accepted: a directory that does not exist yet" ensemble --model "$model" --model "$model" --out "$tmp/ens"
 [ "$(cat "$tmp"/ens/* | cksum)" = "$sum_before" ] && ok || bad "a refused ensemble changed the existing --out"
 expect_error 2 "at least 2 models" ensemble --model "$model" --out "$tmp/ens1"
+expect_error 2 "cannot create a directory there" ensemble --model "$model" --model "$model" --out /proc/rodcarry_ens
+"$bin" ensemble --model "$model" --model "$model" --out "$tmp/ens_slash/" >/dev/null 2>&1 && [ -f "$tmp/ens_slash/model.json" ] &&
+  ! ls -d "$tmp"/ens_slash*.tmp.* "$tmp"/ens_slash/.tmp.* >/dev/null 2>&1 && ok || bad "ensemble --out DIR/ did not write DIR"
 expect_error 2 "its algorithm centralized differs" ensemble --model "$model" --model "$root/assets/models/centralized" --out "$tmp/ens2"
 nine=(); for i in 1 2 3 4 5 6 7 8 9; do nine+=(--model "$model"); done
 expect_error 2 "18 members is too large: at most 16" ensemble "${nine[@]}" --out "$tmp/ens3"
