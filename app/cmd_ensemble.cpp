@@ -1,10 +1,14 @@
 // `rodcarry ensemble`: packs several models (runs of different seeds, say)
 // into one model directory, so that the app, render and eval can load their
 // ensemble as one model (docs/design.md §7).
+#include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -18,6 +22,23 @@ namespace rodcarry {
 namespace {
 
 namespace fs = std::filesystem;
+
+// Staging directories of killed runs ("DIR.tmp.<pid>" whose process is gone).
+void remove_dead_staging(const std::string& out) {
+  const fs::path p(out);
+  const fs::path parent = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+  const std::string prefix = p.filename().string() + ".tmp.";
+  std::error_code ec;
+  for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string n = it->path().filename().string();
+    if (n.rfind(prefix, 0) != 0) continue;
+    char* rest = nullptr;
+    const long pid = std::strtol(n.c_str() + prefix.size(), &rest, 10);
+    if (pid <= 0 || *rest != '\0') continue;
+    std::error_code ignored;
+    if (::kill(pid_t(pid), 0) != 0 && errno == ESRCH) fs::remove_all(it->path(), ignored);
+  }
+}
 
 class EnsembleCommand : public Command {
  public:
@@ -34,22 +55,31 @@ class EnsembleCommand : public Command {
 
   int run() override {
     if (models_.size() < 2)
-      throw InputError("--model is given once: an ensemble needs at least 2 models (accepted: 2 to " +
+      throw InputError("--model is given once: accepted: --model given 2 or more times (at most " +
                        std::to_string(kMaxMembers) + " members in all)");
     // "DIR/" names DIR: the staging directory goes beside it, not inside.
     while (out_.size() > 1 && out_.back() == '/') out_.pop_back();
     std::error_code ec;
     if (fs::exists(fs::symlink_status(out_, ec)))
       throw InputError("--out " + out_ + " exists; accepted: a directory that does not exist yet");
-    check_writable(out_);
+    try {
+      check_writable(out_);
+    } catch (const InputError& why) {
+      throw InputError("--out " + out_ + ": " + why.what() + "; accepted: a new directory in a writable one");
+    }
     // Every model loads and they fit together before anything is written.
     std::vector<LoadedModel> loaded;
     nlohmann::ordered_json sources = nlohmann::ordered_json::array();
+    std::map<std::string, std::string> seen;  // fingerprint -> the first --model with it
     for (const std::string& m : models_) {
       loaded.push_back(load_model(m));
       const ModelMeta& meta = loaded.back().meta;
+      const std::string fingerprint = model_fingerprint(m);
+      if (const auto [it, added] = seen.emplace(fingerprint, m); !added)
+        std::printf("note: --model %s is the same model as --model %s (fingerprint %s): the ensemble counts it twice\n",
+                    m.c_str(), it->second.c_str(), fingerprint.c_str());
       sources.push_back({{"model", m},
-                         {"fingerprint", model_fingerprint(m)},
+                         {"fingerprint", fingerprint},
                          {"members", meta.members},
                          {"interactions", meta.interactions},
                          {"episodes", meta.episodes}});
@@ -58,13 +88,24 @@ class EnsembleCommand : public Command {
     // Written beside the target and renamed into place: a failure leaves no
     // half-written model under --out.
     const std::string staged = out_ + ".tmp." + std::to_string(::getpid());
+    remove_dead_staging(out_);
     fs::remove_all(staged, ec);
     try {
-      if (!fs::create_directory(staged, ec))
-        throw InputError("--out " + out_ + ": cannot create a directory there (" + ec.message() + ")");
+      if (!fs::create_directory(staged, ec)) {
+        const std::string why = "--out " + out_ + ": cannot create a directory there (" + ec.message() + ")";
+        // A full disk or an I/O error is the machine's failure; the rest is the path's.
+        if (ec == std::errc::no_space_on_device || ec == std::errc::io_error || ec.value() == EDQUOT)
+          throw IoError(why);
+        throw InputError(why);
+      }
       save_model(staged, e.meta, e.nets);
       write_file_atomically((fs::path(staged) / "sources.json").string(),
                             nlohmann::ordered_json{{"sources", sources}}.dump(1) + "\n");
+      if (stop_requested()) {  // a Ctrl-C while writing: nothing under --out
+        fs::remove_all(staged, ec);
+        std::fprintf(stderr, "rodcarry: ensemble interrupted; nothing written\n");
+        return 130;
+      }
       fs::rename(staged, out_, ec);
       if (ec) throw IoError(out_ + ": cannot rename " + staged + " into place: " + ec.message());
     } catch (...) {

@@ -79,7 +79,8 @@ namespace {
 class GuiCommand : public Command {
  public:
   explicit GuiCommand(CLI::App& app) : Command(app.add_subcommand("gui", "the desktop app (the default command)")) {
-    sub_->add_option("--model", model_, "model or run directory to load at start (default: the shipped homogeneous pair, assets/models/homogeneous-pair)")
+    sub_->add_option("--model", model_,
+                     "model or run directory to load at start (default: assets/models/homogeneous-pair)")
         ->check(non_empty());
     sub_->add_flag("--headless", headless_, "draw off-screen (OSMesa) instead of in a window");
     sub_->add_option("--frames", frames_, "frames to draw with --headless")->check(integer_in(1, 1000000));

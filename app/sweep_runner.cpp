@@ -273,8 +273,8 @@ int write_sweep_summary(const std::string& out, const SweepSpec& spec, const std
   char date[64];
   const std::time_t now = std::time(nullptr);
   std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
-  // The sweep file as seen from this report's directory, so that a report
-  // moved with its sweep file (reproduce's, into docs/) still names it.
+  // The sweep file as seen from this report's directory (reproduce's report
+  // names ../reproduce_sweep.toml, its OUT's copy, not an absolute path).
   std::error_code rel_ec;
   const fs::path from_here = fs::relative(fs::absolute(spec.source), fs::absolute(out), rel_ec);
   r << "# Sweep " << (rel_ec || from_here.empty() ? spec.source : from_here.string()) << "\n\n";

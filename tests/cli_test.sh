@@ -210,10 +210,13 @@ fi
 sum_before=$(cat "$tmp"/ens/* | cksum)
 expect_error 2 "exists; accepted: a directory that does not exist yet" ensemble --model "$model" --model "$model" --out "$tmp/ens"
 [ "$(cat "$tmp"/ens/* | cksum)" = "$sum_before" ] && ok || bad "a refused ensemble changed the existing --out"
-expect_error 2 "at least 2 models" ensemble --model "$model" --out "$tmp/ens1"
-expect_error 2 "cannot create a directory there" ensemble --model "$model" --model "$model" --out /proc/rodcarry_ens
-"$bin" ensemble --model "$model" --model "$model" --out "$tmp/ens_slash/" >/dev/null 2>&1 && [ -f "$tmp/ens_slash/model.json" ] &&
-  ! ls -d "$tmp"/ens_slash*.tmp.* "$tmp"/ens_slash/.tmp.* >/dev/null 2>&1 && ok || bad "ensemble --out DIR/ did not write DIR"
+expect_error 2 "is given once: accepted: --model given 2 or more times" ensemble --model "$model" --out "$tmp/ens1"
+expect_error 2 "cannot create a directory there\|is not writable" ensemble --model "$model" --model "$model" --out /proc/rodcarry_ens
+# --out DIR/ writes DIR; the same model twice is said; a killed run's staging directory is removed.
+mkdir -p "$tmp/ens_slash.tmp.4000000/final"
+"$bin" ensemble --model "$model" --model "$model" --out "$tmp/ens_slash/" >"$tmp/slash.out" 2>&1 && [ -f "$tmp/ens_slash/model.json" ] &&
+  grep -q "is the same model as --model" "$tmp/slash.out" &&
+  ! ls -d "$tmp"/ens_slash*.tmp.* "$tmp"/ens_slash/.tmp.* >/dev/null 2>&1 && ok || bad "ensemble --out DIR/: $(cat "$tmp/slash.out")"
 expect_error 2 "its algorithm centralized differs" ensemble --model "$model" --model "$root/assets/models/centralized" --out "$tmp/ens2"
 nine=(); for i in 1 2 3 4 5 6 7 8 9; do nine+=(--model "$model"); done
 expect_error 2 "18 members is too large: at most 16" ensemble "${nine[@]}" --out "$tmp/ens3"

@@ -191,7 +191,7 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   // A shorter length than what is already trained would leave config.toml
   // describing a run that is not the one on disk: refused, nothing written.
   const TrainConfig& was = as_recorded.train;
-  const auto refuse_shorter = [&](const char* key, long long asked, long long done, const char* what) {
+  const auto refuse_shorter = [&](const char* key, int64_t asked, int64_t done, const char* what) {
     throw InputError("--resume " + run->setup_.dir + ": " + key + " " + std::to_string(asked) + " is fewer than the " +
                      std::to_string(done) + " " + what + " it has already trained; accepted: " +
                      std::to_string(done) + " or more");
