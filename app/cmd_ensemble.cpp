@@ -1,12 +1,10 @@
 // `rodcarry ensemble`: packs several models (runs of different seeds, say)
 // into one model directory, so that the app, render and eval can load their
 // ensemble as one model (docs/design.md §7).
-#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <vector>
@@ -22,23 +20,6 @@ namespace rodcarry {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Staging directories of killed runs ("DIR.tmp.<pid>" whose process is gone).
-void remove_dead_staging(const std::string& out) {
-  const fs::path p(out);
-  const fs::path parent = p.parent_path().empty() ? fs::path(".") : p.parent_path();
-  const std::string prefix = p.filename().string() + ".tmp.";
-  std::error_code ec;
-  for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
-    const std::string n = it->path().filename().string();
-    if (n.rfind(prefix, 0) != 0) continue;
-    char* rest = nullptr;
-    const long pid = std::strtol(n.c_str() + prefix.size(), &rest, 10);
-    if (pid <= 0 || *rest != '\0') continue;
-    std::error_code ignored;
-    if (::kill(pid_t(pid), 0) != 0 && errno == ESRCH) fs::remove_all(it->path(), ignored);
-  }
-}
 
 class EnsembleCommand : public Command {
  public:
@@ -88,7 +69,10 @@ class EnsembleCommand : public Command {
     // Written beside the target and renamed into place: a failure leaves no
     // half-written model under --out.
     const std::string staged = out_ + ".tmp." + std::to_string(::getpid());
-    remove_dead_staging(out_);
+    {  // a killed run's staging directory, not others' files in that directory
+      const fs::path p(out_);
+      remove_stale_temporaries(p.parent_path().empty() ? "." : p.parent_path().string(), p.filename().string());
+    }
     fs::remove_all(staged, ec);
     try {
       if (!fs::create_directory(staged, ec)) {
@@ -106,8 +90,7 @@ class EnsembleCommand : public Command {
         std::fprintf(stderr, "rodcarry: ensemble interrupted; nothing written\n");
         return 130;
       }
-      fs::rename(staged, out_, ec);
-      if (ec) throw IoError(out_ + ": cannot rename " + staged + " into place: " + ec.message());
+      replace_directory(staged, out_);  // out_ does not exist: a rename, then the directory synced
     } catch (...) {
       std::error_code ignored;
       fs::remove_all(staged, ignored);

@@ -213,9 +213,9 @@ expect_error 2 "exists; accepted: a directory that does not exist yet" ensemble 
 expect_error 2 "is given once: accepted: --model given 2 or more times" ensemble --model "$model" --out "$tmp/ens1"
 expect_error 2 "cannot create a directory there\|is not writable" ensemble --model "$model" --model "$model" --out /proc/rodcarry_ens
 # --out DIR/ writes DIR; the same model twice is said; a killed run's staging directory is removed.
-mkdir -p "$tmp/ens_slash.tmp.4000000/final"
+mkdir -p "$tmp/ens_slash.tmp.4000000/final" && touch "$tmp/ens_other.tmp.4000000"
 "$bin" ensemble --model "$model" --model "$model" --out "$tmp/ens_slash/" >"$tmp/slash.out" 2>&1 && [ -f "$tmp/ens_slash/model.json" ] &&
-  grep -q "is the same model as --model" "$tmp/slash.out" &&
+  grep -q "is the same model as --model" "$tmp/slash.out" && [ -f "$tmp/ens_other.tmp.4000000" ] && rm "$tmp/ens_other.tmp.4000000" &&
   ! ls -d "$tmp"/ens_slash*.tmp.* "$tmp"/ens_slash/.tmp.* >/dev/null 2>&1 && ok || bad "ensemble --out DIR/: $(cat "$tmp/slash.out")"
 expect_error 2 "its algorithm centralized differs" ensemble --model "$model" --model "$root/assets/models/centralized" --out "$tmp/ens2"
 nine=(); for i in 1 2 3 4 5 6 7 8 9; do nine+=(--model "$model"); done

@@ -114,12 +114,12 @@ std::string read_file(const std::string& path, int64_t max_bytes, const std::str
   return out;
 }
 
-void remove_stale_temporaries(const std::string& dir) {
+void remove_stale_temporaries(const std::string& dir, const std::string& only) {
   std::error_code ec;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
     const auto at = name.find(".tmp.");
-    if (at == std::string::npos) continue;
+    if (at == std::string::npos || (!only.empty() && name.substr(0, at) != only)) continue;
     const long pid = std::atol(name.c_str() + at + 5);
     const bool alive = pid > 0 && (pid == ::getpid() || ::kill(pid_t(pid), 0) == 0 || errno == EPERM);
     if (alive) continue;  // a writer that is still at work

@@ -37,8 +37,10 @@ void check_writable(const std::string& path);
 // symlink loop) or larger than the limit.
 std::string read_file(const std::string& path, int64_t max_bytes, const std::string& what);
 
-// Removes `name.tmp.*` leftovers of killed writers in `dir` (not recursive).
-void remove_stale_temporaries(const std::string& dir);
+// Removes `name.tmp.<pid>` leftovers of killed writers in `dir` (not
+// recursive); with `name`, only that name's (in a directory that is not
+// rodcarry's own, say).
+void remove_stale_temporaries(const std::string& dir, const std::string& name = "");
 
 // Replaces directory `target` by `staged` (a complete directory beside it):
 // the old one is moved aside, the new one renamed into place, the old one
