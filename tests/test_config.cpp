@@ -114,6 +114,20 @@ TEST(Config, AReplayMemoryOverHalfThePhysicalMemoryIsRefusedCountingItsMarkFlags
   EXPECT_EQ(message([&] { validate(c); }), "");
 }
 
+TEST(Config, PrioritizedReplayCountsItsSumTreeAndExcludesStallReplay) {
+  Config c;
+  const int64_t plain = replay_memory_bytes(c.train);
+  c.train.priority = 0.6;
+  EXPECT_EQ(replay_memory_bytes(c.train), plain + c.train.replay_size * 32);
+  EXPECT_NO_THROW(validate(c));
+  c.train.stall_replay = 0.1;
+  const std::string m = message([&] { validate(c); });
+  EXPECT_NE(m.find("train.priority = 0.6 and train.stall_replay = 0.1 are both on"), std::string::npos) << m;
+  EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  c.train.priority = 0;
+  EXPECT_EQ(message([&] { validate(c); }), "");
+}
+
 TEST(Config, AnEnsembleLagLongerThanTheRunIsAccepted) {
   Config c;  // the default: a 1 M lag, so a short run has no checkpoint that old
   EXPECT_EQ(c.train.ensemble_lag, 1000000);

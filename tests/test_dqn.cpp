@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "core/learn/dqn.h"
@@ -205,4 +206,55 @@ TEST(ReplayBuffer, RingOverwritesOldestAndSamplesStoredTransitions) {
   EXPECT_GT(seen[2], 30);
   EXPECT_GT(seen[3], 30);
   EXPECT_GT(seen[4], 30);
+}
+
+TEST(ReplayBuffer, PrioritizedDrawsFollowPrioritiesAndWeightsUndoThem) {
+  ReplayBuffer rb(6, 1);
+  for (int i = 0; i < 4; ++i) {
+    const float o = float(i);
+    rb.push(&o, 0, float(i), &o, 1.f);
+  }
+  rb.enable_priorities(1.0);  // what is stored starts at p = 1
+  ASSERT_TRUE(rb.prioritized());
+  // p = |TD error| + 0.001: transition 1 gets 3.001, 2 gets 0.001; 0 and 3 keep 1.
+  rb.set_priorities({1, 2}, {3.f, 0.f});
+  Rng rng(5);
+  TransitionBatch b;
+  int seen[6] = {0, 0, 0, 0, 0, 0};
+  for (int round = 0; round < 50; ++round) {
+    rb.sample_prioritized(100, 0.5, rng, b);
+    ASSERT_EQ(b.slot.size(), 100u);
+    for (int k = 0; k < 100; ++k) {
+      EXPECT_EQ(b.reward[k], float(b.slot[k]));
+      ++seen[b.slot[k]];
+    }
+  }
+  // Expected shares 1 / 5.002, 3.001 / 5.002, 0.001 / 5.002, 1 / 5.002 of 5000.
+  EXPECT_NEAR(seen[0], 1000, 120);
+  EXPECT_NEAR(seen[1], 3000, 120);
+  EXPECT_LE(seen[2], 10);
+  EXPECT_NEAR(seen[3], 1000, 120);
+  // Weights (N·P)^-β over the batch's largest: transition 1 against 0 is (3.001)^-0.5.
+  rb.sample_prioritized(100, 0.5, rng, b);
+  float w0 = 0, w1 = 0;
+  for (int k = 0; k < 100; ++k) {
+    if (b.slot[k] == 0) w0 = b.weight[k];
+    if (b.slot[k] == 1) w1 = b.weight[k];
+    EXPECT_LE(b.weight[k], 1.f);
+  }
+  ASSERT_GT(w0, 0.f);
+  EXPECT_NEAR(w1 / w0, 1.0 / std::sqrt(3.001), 1e-4);
+  // A new transition gets the largest priority so far (3.001), as often as transition 1.
+  const float o = 4.f;
+  rb.push(&o, 0, 4.f, &o, 1.f);
+  std::fill(std::begin(seen), std::end(seen), 0);
+  for (int round = 0; round < 50; ++round) {
+    rb.sample_prioritized(100, 0.5, rng, b);
+    for (int k = 0; k < 100; ++k) ++seen[b.slot[k]];
+  }
+  EXPECT_NEAR(seen[4], seen[1], 250);
+  EXPECT_NEAR(seen[4], 5000 * 3.001 / 8.003, 150);
+  // A uniform batch carries no weights.
+  rb.sample(10, rng, b);
+  EXPECT_TRUE(b.weight.empty());
 }

@@ -706,19 +706,23 @@ TEST(Trainer, LearningRateFallsLinearlyToLrEnd) {
   EXPECT_DOUBLE_EQ(t.learning_rate(), 1e-4);
 }
 
-TEST(Trainer, ResumeFromACheckpointContinuesExactlyAsWithoutTheInterruption) {
-  // A run interrupted at a checkpoint and resumed in a new Trainer gives the
-  // same rows and the same weights as the run that went straight through:
-  // the envs' episodes in flight, the n-step accumulators and the replay
-  // memory are in the checkpoint.
+// A run interrupted at a checkpoint and resumed in a new Trainer gives the
+// same rows and the same weights as the run that went straight through: the
+// envs' episodes in flight, the n-step accumulators and the replay memory
+// (with its marks or its priorities) are in the checkpoint.
+static void expect_exact_resume(bool prioritized) {
   Config c = small(Algo::Heterogeneous);
   c.task.horizon = 60;
   c.train.n_step = 3;
   c.train.demo_envs = 1;
   c.train.demo_steps = 400;
   c.train.average_over = 320;
-  c.train.stall_replay = 0.25;  // the marks and each controller's recent steps are in the checkpoint too
-  c.train.stall_steps = 4;
+  if (prioritized) {
+    c.train.priority = 0.6;  // each slot's priority and the largest so far are in the memory file
+  } else {
+    c.train.stall_replay = 0.25;  // the marks and each controller's recent steps are in the checkpoint too
+    c.train.stall_steps = 4;
+  }
   auto rows_of = [](Trainer& t, int steps, std::vector<std::string>& rows) {
     for (int k = 0; k < steps; ++k) {
       t.step();
@@ -746,14 +750,35 @@ TEST(Trainer, ResumeFromACheckpointContinuesExactlyAsWithoutTheInterruption) {
   }
   EXPECT_EQ(a.interactions(), resumed.interactions());
   for (int l = 0; l < 2; ++l) {
-    EXPECT_GT(a.memories()[size_t(l)]->marked(), 0);
-    EXPECT_EQ(a.memories()[size_t(l)]->marked(), resumed.memories()[size_t(l)]->marked());
+    EXPECT_EQ(a.memories()[size_t(l)]->prioritized(), prioritized);
+    if (prioritized) {
+      EXPECT_EQ(a.memories()[size_t(l)]->save(), resumed.memories()[size_t(l)]->save()) << "learner " << l;
+    } else {
+      EXPECT_GT(a.memories()[size_t(l)]->marked(), 0);
+      EXPECT_EQ(a.memories()[size_t(l)]->marked(), resumed.memories()[size_t(l)]->marked());
+    }
   }
   // Without its memory file a checkpoint still resumes, inexactly.
   std::filesystem::remove(dir + "/memory0.bin");
   Trainer inexact(c, 5);
   EXPECT_FALSE(inexact.load_checkpoint(dir));
   EXPECT_EQ(inexact.memories()[0]->size(), 0);
+}
+
+TEST(Trainer, ResumeFromACheckpointContinuesExactlyAsWithoutTheInterruption) { expect_exact_resume(false); }
+
+TEST(Trainer, ResumeOfPrioritizedReplayContinuesExactly) {
+  expect_exact_resume(true);
+  // And prioritized replay really changes what is learned from the same start.
+  Config c = small(Algo::Homogeneous);
+  c.task.horizon = 60;
+  auto weights = [&](double priority) {
+    c.train.priority = priority;
+    Trainer t(c, 3);
+    for (int k = 0; k < 200; ++k) t.step();
+    return t.learners()[0]->online()->parameters()[0].clone();
+  };
+  EXPECT_FALSE(torch::equal(weights(0.0), weights(0.6)));
 }
 
 TEST(Trainer, StallReplayMarksTheLastStepsOfEpisodesThatTimeOut) {

@@ -64,7 +64,18 @@ float DoubleDqn::update(const TransitionBatch& b) {
   const torch::Tensor action =
       torch::from_blob(const_cast<int64_t*>(b.action.data()), {b.size, 1}, torch::kInt64);
   const torch::Tensor q = online_->forward(obs).gather(1, action).squeeze(1);
-  const torch::Tensor loss = cfg_.loss == Loss::Mse ? torch::mse_loss(q, y) : torch::smooth_l1_loss(q, y);
+  torch::Tensor loss;
+  if (b.weight.empty()) {
+    loss = cfg_.loss == Loss::Mse ? torch::mse_loss(q, y) : torch::smooth_l1_loss(q, y);
+  } else {
+    // A prioritized batch: each sample's loss weighted, and its |TD error| kept for new priorities.
+    const torch::Tensor w = torch::from_blob(const_cast<float*>(b.weight.data()), {b.size});
+    const torch::Tensor each = cfg_.loss == Loss::Mse ? torch::mse_loss(q, y, at::Reduction::None)
+                                                      : torch::smooth_l1_loss(q, y, at::Reduction::None);
+    loss = (w * each).mean();
+    const torch::Tensor err = (q.detach() - y).abs().contiguous();
+    td_errors_.assign(err.data_ptr<float>(), err.data_ptr<float>() + b.size);
+  }
   opt_->zero_grad();
   loss.backward();
   if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(online_->parameters(), cfg_.grad_clip);

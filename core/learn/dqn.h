@@ -33,8 +33,11 @@ class DoubleDqn {
   // threads (a sweep) get the same weights as one built alone.
   DoubleDqn(const DqnConfig& config, uint64_t seed);
 
-  // One gradient step on a batch; returns the TD loss.
+  // One gradient step on a batch; returns the TD loss. A batch with weights
+  // (prioritized replay) weights each sample's loss and leaves the samples'
+  // |TD errors| in td_errors().
   float update(const TransitionBatch& batch);
+  const std::vector<float>& td_errors() const { return td_errors_; }
   // The Double DQN targets of a batch (no gradient), for tests and update().
   torch::Tensor td_target(const TransitionBatch& batch);
 
@@ -63,6 +66,7 @@ class DoubleDqn {
   QNetwork online_{nullptr}, target_{nullptr}, average_{nullptr};
   std::unique_ptr<torch::optim::Adam> opt_;
   int64_t updates_ = 0;
+  std::vector<float> td_errors_;
 };
 
 // Limits OpenBLAS (Debian's BLAS behind LibTorch) to the calling process's one

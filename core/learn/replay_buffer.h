@@ -16,6 +16,10 @@ struct TransitionBatch {
   std::vector<float> obs, next_obs, reward, discount;
   std::vector<int64_t> action;
   int size = 0;
+  // Prioritized batches only: each transition's slot and its importance-
+  // sampling weight (the largest of the batch is 1). Empty for uniform batches.
+  std::vector<int64_t> slot;
+  std::vector<float> weight;
 };
 
 class ReplayBuffer {
@@ -34,8 +38,21 @@ class ReplayBuffer {
   // Marked transitions still stored.
   int64_t marked();
 
-  // The whole memory as bytes (its filled part), and back. load() throws
-  // InputError for bytes of another capacity or observation size, or damaged.
+  // Prioritized replay (train.priority = α > 0): from now on transition i is
+  // drawn with probability P(i) = pᵢ^α / Σ p^α, where pᵢ is its last |TD
+  // error| + 0.001 and a new transition gets the largest p so far (1 at
+  // first). sample_prioritized() draws one transition from each of `batch`
+  // equal slices of Σ p^α and gives each the weight (N·P(i))^-β divided by
+  // the batch's largest; set_priorities() stores the batch's new |TD errors|.
+  void enable_priorities(double alpha);
+  bool prioritized() const { return alpha_ > 0; }
+  void sample_prioritized(int batch, double beta, Rng& rng, TransitionBatch& out);
+  void set_priorities(const std::vector<int64_t>& slots, const std::vector<float>& td_errors);
+
+  // The whole memory as bytes (its filled part, with the priorities when
+  // prioritized), and back. load() throws InputError for bytes of another
+  // capacity or observation size, or damaged; a prioritized memory loaded
+  // from bytes without priorities starts every transition at p = 1.
   std::string save() const;
   void load(const std::string& bytes);
 
@@ -53,6 +70,13 @@ class ReplayBuffer {
   std::vector<int64_t> marks_;      // sequence numbers; overwritten ones are dropped lazily
   std::vector<uint8_t> is_marked_;  // per slot, so that a transition is marked once
   size_t compact_at_ = 1024;
+  double alpha_ = 0, max_priority_ = 1;
+  size_t leaves_ = 0;
+  std::vector<double> tree_;  // sum tree of p^α: node k holds the sum of its children 2k and 2k+1
+  void set_leaf(size_t slot, double value);
+  void rebuild_sums();
+  void resize(int batch, TransitionBatch& out) const;
+  void copy_out(size_t i, int b, TransitionBatch& out) const;
   void drop_overwritten();
   bool stored(int64_t seq) const { return seq < pushed_ && seq >= pushed_ - size_; }
 };

@@ -145,6 +145,7 @@ Trainer::Trainer(const Config& config, uint64_t seed) : cfg_(config), seed_(seed
   for (int i = 0; i < network_count(t.algo); ++i) {
     learners_.push_back(std::make_unique<DoubleDqn>(d, seed * 7919 + uint64_t(i)));
     memories_.push_back(std::make_unique<ReplayBuffer>(t.replay_size, kObsSize));
+    if (t.priority > 0) memories_.back()->enable_priorities(t.priority);
   }
   batches_.resize(learners_.size());
   if (learners_.size() > 1 && t.learner_threads > 1) helper_ = std::make_unique<Helper>();
@@ -367,7 +368,10 @@ void Trainer::step() {
     std::vector<size_t> ready;
     for (size_t l = 0; l < learners_.size(); ++l) {
       if (memories_[l]->size() < std::max<int64_t>(t.learning_starts, t.batch)) continue;
-      memories_[l]->sample(t.batch, rng_, batches_[l], int(std::lround(t.stall_replay * t.batch)));
+      if (memories_[l]->prioritized())
+        memories_[l]->sample_prioritized(t.batch, priority_beta(), rng_, batches_[l]);
+      else
+        memories_[l]->sample(t.batch, rng_, batches_[l], int(std::lround(t.stall_replay * t.batch)));
       ready.push_back(l);
     }
     const double t0 = now_seconds();
@@ -378,6 +382,8 @@ void Trainer::step() {
       if (!(parallel && k == 1)) losses[ready[k]] = learners_[ready[k]]->update(batches_[ready[k]]);
     if (parallel) helper_->wait();
     times_.update += now_seconds() - t0;
+    for (size_t l : ready)
+      if (memories_[l]->prioritized()) memories_[l]->set_priorities(batches_[l].slot, learners_[l]->td_errors());
     for (size_t l : ready) {
       ++times_.updates;
       if (!std::isfinite(losses[l]))
@@ -408,6 +414,12 @@ double Trainer::learning_rate() const {
   const TrainConfig& t = cfg_.train;
   const double f = std::min(1.0, double(interactions_) / double(std::max<int64_t>(1, t.steps)));
   return t.lr + f * (t.lr_end - t.lr);
+}
+
+double Trainer::priority_beta() const {
+  const TrainConfig& t = cfg_.train;
+  const double f = std::min(1.0, double(interactions_) / double(std::max<int64_t>(1, t.steps)));
+  return t.priority_beta + f * (1.0 - t.priority_beta);
 }
 
 ModelMeta Trainer::meta() const {

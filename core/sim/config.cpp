@@ -140,6 +140,11 @@ std::vector<Field> schema(Config& c) {
           "timed out (the policy stalled), so that its cycles are learned away (0: uniform batches)"),
       num("train.stall_steps", &r.stall_steps, 1, 100000,
           "how many of a timed-out episode's last transitions (per robot) are marked"),
+      num("train.priority", &r.priority, 0.0, 1.0,
+          "prioritized replay: a transition is drawn with probability proportional to (its absolute TD error + 0.001)^this, "
+          "new ones at the highest priority so far, and its loss weighted by importance sampling (0: uniform batches)"),
+      num("train.priority_beta", &r.priority_beta, 0.0, 1.0,
+          "prioritized replay's importance-sampling exponent at the start; it rises linearly to 1 at train.steps"),
       num("train.shaping", &r.shaping, 0.0, 1000.0,
           "scale k of the team potential Φ = -k·(d1 + d2), d = a robot's distance to go through the door; 0 = off"),
       num("train.reward_scale", &r.reward_scale, 1e-6, 1e6,
@@ -345,6 +350,8 @@ constexpr Legacy kLegacy[] = {
     {"train.ensemble_lag", "0"},        // final/ was the final network alone
     {"train.stall_replay", "0"},        // uniform batches
     {"train.stall_steps", "50"},        // (unused without train.stall_replay)
+    {"train.priority", "0"},            // uniform batches
+    {"train.priority_beta", "0.4"},     // (unused without train.priority)
 };
 
 toml::table parse_table(const std::string& text, const std::string& source) {
@@ -434,6 +441,10 @@ void validate(const Config& config) {
     throw InputError("config: train.tight_starts = " + format_double(config.train.tight_starts) +
                      " and train.paper_starts = " + format_double(config.train.paper_starts) +
                      " add up to more than 1: they are shares of the training episodes, and their sum must be at most 1");
+  if (config.train.priority > 0 && config.train.stall_replay > 0)
+    throw InputError("config: train.priority = " + format_double(config.train.priority) +
+                     " and train.stall_replay = " + format_double(config.train.stall_replay) +
+                     " are both on: a batch is either prioritized or partly drawn from the marked steps; set one of them to 0");
   if (t.rod_length + 2 * (t.robot_radius + t.start_clearance) >= 2 * t.room_half_size)
     throw InputError("config: task.rod_length = " + format_double(t.rod_length) +
                      " does not fit in the room with the robots and task.start_clearance");
@@ -446,13 +457,16 @@ void validate(const Config& config) {
                   "config: train.replay_size = %lld needs %.1f GB of replay memory (%d memor%s of %d bytes per "
                   "transition), more than half of this machine's %.1f GB",
                   (long long)config.train.replay_size, need / 1e9, network_count(config.train.algo),
-                  network_count(config.train.algo) == 1 ? "y" : "ies", kSlotBytes, 2 * limit / 1e9);
+                  network_count(config.train.algo) == 1 ? "y" : "ies", slot_bytes(config.train), 2 * limit / 1e9);
     throw InputError(buf);
   }
 }
 
+// The sum tree has 2 × (capacity rounded up to a power of 2) doubles: at most 32 bytes a slot.
+int slot_bytes(const TrainConfig& train) { return kSlotBytes + (train.priority > 0 ? 32 : 0); }
+
 int64_t replay_memory_bytes(const TrainConfig& train) {
-  return train.replay_size * network_count(train.algo) * kSlotBytes;
+  return train.replay_size * network_count(train.algo) * slot_bytes(train);
 }
 
 double physical_memory_bytes() {

@@ -142,6 +142,8 @@ struct TrainConfig {
   int greedy_envs = 0;               // the last this many envs act greedily (ε = 0) once ε has decayed
   double stall_replay = 0.0;         // share of each batch drawn from the last steps of timed-out episodes
   int stall_steps = 50;              // those steps: the last this many of such an episode (per robot)
+  double priority = 0.0;             // prioritized replay exponent α (0: uniform batches)
+  double priority_beta = 0.4;        // importance-sampling exponent at the start, rising to 1 at train.steps
   double shaping = 10.0;             // scale of the team potential Φ = -scale·(d1 + d2); 0 = off
   double reward_scale = 0.01;        // the learner sees reward · scale (and Φ · scale); Q is shown unscaled
   int demo_envs = 4;                 // envs driven by the scripted controller (demonstrations)
@@ -195,6 +197,8 @@ void validate(const Config& config);
 // of physical memory.
 constexpr int kTransitionBytes = 2 * kObsSize * 4 + 4 + 4 + 8;
 constexpr int kSlotBytes = kTransitionBytes + 1;
+// Bytes per stored transition, with prioritized replay's share of its sum tree.
+int slot_bytes(const TrainConfig& train);
 int64_t replay_memory_bytes(const TrainConfig& train);
 double physical_memory_bytes();
 
