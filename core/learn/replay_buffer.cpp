@@ -129,10 +129,9 @@ void ReplayBuffer::load(const std::string& in) {
     marks.resize(size_t(count));
     take(in, at, marks.data(), marks.size());
   }
-  std::vector<double> priorities;
+  std::vector<double> priorities(n, 1.0);  // without them in the file, every transition starts at p = 1
   double max_priority = 1;
   if (v03) {
-    priorities.resize(n);
     take(in, at, &max_priority, 1);
     take(in, at, priorities.data(), n);
     const bool sane = std::isfinite(max_priority) && max_priority > 0 &&
@@ -151,12 +150,10 @@ void ReplayBuffer::load(const std::string& in) {
     marks_.push_back(q);
   }
   compact_at_ = std::max<size_t>(1024, 2 * marks_.size());
-  // A prioritized memory takes the file's priorities; from a file without
-  // them, every stored transition starts at p = 1.
   if (alpha_ > 0) {
     std::fill(tree_.begin(), tree_.end(), 0.0);
-    max_priority_ = v03 ? max_priority : 1;
-    for (size_t i = 0; i < n; ++i) tree_[leaves_ + i] = v03 ? priorities[i] : 1.0;
+    max_priority_ = max_priority;
+    std::copy(priorities.begin(), priorities.end(), tree_.begin() + ptrdiff_t(leaves_));
     rebuild_sums();
   }
 }

@@ -410,16 +410,20 @@ std::vector<int> Trainer::chosen(int e) const {
   return std::vector<int>(chosen_.begin() + e * controllers_, chosen_.begin() + (e + 1) * controllers_);
 }
 
+namespace {
+// From `from` at the start to `to` at train.steps interactions, linearly; `to` after.
+double schedule(double from, double to, int64_t interactions, int64_t steps) {
+  const double f = std::min(1.0, double(interactions) / double(std::max<int64_t>(1, steps)));
+  return from + f * (to - from);
+}
+}  // namespace
+
 double Trainer::learning_rate() const {
-  const TrainConfig& t = cfg_.train;
-  const double f = std::min(1.0, double(interactions_) / double(std::max<int64_t>(1, t.steps)));
-  return t.lr + f * (t.lr_end - t.lr);
+  return schedule(cfg_.train.lr, cfg_.train.lr_end, interactions_, cfg_.train.steps);
 }
 
 double Trainer::priority_beta() const {
-  const TrainConfig& t = cfg_.train;
-  const double f = std::min(1.0, double(interactions_) / double(std::max<int64_t>(1, t.steps)));
-  return t.priority_beta + f * (1.0 - t.priority_beta);
+  return schedule(cfg_.train.priority_beta, 1.0, interactions_, cfg_.train.steps);
 }
 
 ModelMeta Trainer::meta() const {
