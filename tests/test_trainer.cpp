@@ -737,7 +737,7 @@ static void expect_exact_resume(bool prioritized) {
   rows_of(a, 300, straight);
   Trainer b(c, 21);
   rows_of(b, 137, split);  // mid-episode in every env, mid n-step window
-  const std::string dir = tmpdir("exact");
+  const std::string dir = tmpdir(prioritized ? "exact_prioritized" : "exact");  // the two tests may run at once
   b.save_checkpoint(dir);
   Trainer resumed(c, 5);
   EXPECT_TRUE(resumed.load_checkpoint(dir));
