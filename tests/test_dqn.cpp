@@ -34,12 +34,14 @@ float q(DoubleDqn& dqn, int s, int a) {
 }
 }  // namespace
 
-TEST(Dqn, ConvergesToTheKnownQValuesOfATinyMdp) {
-  // State A (0): action 0 ends with +1; action 1 moves to B for 0.
-  // State B (1): action 0 ends with +2; action 1 ends with -1.
-  // With γ = 0.9: Q(B,0) = 2, Q(B,1) = -1, Q(A,0) = 1, Q(A,1) = 1.8.
+namespace {
+// State A (0): action 0 ends with +1; action 1 moves to B for 0.
+// State B (1): action 0 ends with +2; action 1 ends with -1.
+// With γ = 0.9: Q(B,0) = 2, Q(B,1) = -1, Q(A,0) = 1, Q(A,1) = 1.8.
+void expect_tiny_mdp_learned(QHead head) {
   DqnConfig cfg;
   cfg.hidden = 32;
+  cfg.head = head;
   cfg.lr = 3e-3;
   cfg.loss = Loss::Mse;
   cfg.target = TargetUpdate::Hard;
@@ -55,6 +57,32 @@ TEST(Dqn, ConvergesToTheKnownQValuesOfATinyMdp) {
   EXPECT_NEAR(q(dqn, 1, 1), -1.0, 0.05);
   EXPECT_NEAR(q(dqn, 0, 0), 1.0, 0.05);
   EXPECT_NEAR(q(dqn, 0, 1), 1.8, 0.05);
+}
+}  // namespace
+
+TEST(Dqn, ConvergesToTheKnownQValuesOfATinyMdp) { expect_tiny_mdp_learned(QHead::Plain); }
+
+TEST(Dqn, DuelingHeadIsTheValuePlusTheCentredAdvantageAndLearnsTheSameValues) {
+  torch::manual_seed(3);
+  QNetwork net(kObs, 16, 64, InputEncoding::Raw, QHead::Dueling);
+  std::vector<std::string> names;
+  for (const auto& p : net->named_parameters()) names.push_back(p.key());
+  EXPECT_EQ(names, (std::vector<std::string>{"fc1.weight", "fc1.bias", "fc2.weight", "fc2.bias",
+                                             "value.weight", "value.bias", "advantage.weight",
+                                             "advantage.bias"}));
+  {
+    torch::NoGradGuard g;
+    const torch::Tensor x = torch::randn({5, kObs});
+    const torch::Tensor h = torch::relu(net->fc2->forward(torch::relu(net->fc1->forward(x))));
+    const torch::Tensor v = net->value->forward(h), a = net->advantage->forward(h);
+    const torch::Tensor q = net->forward(x);
+    ASSERT_EQ(q.sizes(), (std::vector<int64_t>{5, 16}));
+    EXPECT_TRUE(torch::allclose(q, v + a - a.mean(1, true), 1e-5, 1e-6));
+    // Each row's mean Q is the state value, and the greedy action is A's argmax.
+    EXPECT_TRUE(torch::allclose(q.mean(1, true), v, 1e-5, 1e-5));
+    EXPECT_TRUE(torch::equal(q.argmax(1), a.argmax(1)));
+  }
+  expect_tiny_mdp_learned(QHead::Dueling);
 }
 
 TEST(Dqn, TargetUsesTheOnlineArgmaxAndTheTargetValue) {

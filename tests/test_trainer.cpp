@@ -285,29 +285,84 @@ TEST(Model, BadModelFilesAreRefusedWithTheirPath) {
 
 TEST(Model, PythonTorchLoadsTheSavedStateDict) {
   // Debian's python3-torch is the same 1.13.1 as libtorch: a saved model must
-  // load with torch.load as a state dict and give the same Q-values.
-  Trainer t(small(Algo::Homogeneous), 7);
-  for (int k = 0; k < 100; ++k) t.step();
-  const std::string dir = tmpdir("python");
-  t.save(dir);
-  std::vector<float> x(kObsSize);
-  for (int k = 0; k < kObsSize; ++k) x[size_t(k)] = 0.1f * float(k) - 0.7f;
-  std::vector<float> q(4);
-  {
-    torch::NoGradGuard g;  // the saved network is the averaged one
-    auto out = t.learners()[0]->model()->forward(torch::from_blob(x.data(), {1, kObsSize}));
-    for (int a = 0; a < 4; ++a) q[size_t(a)] = out[0][a].item<float>();
+  // load with torch.load as a state dict and give the same Q-values, with
+  // either head.
+  for (const QHead head : {QHead::Plain, QHead::Dueling}) {
+    Config c = small(Algo::Homogeneous);
+    c.train.head = head;
+    Trainer t(c, 7);
+    for (int k = 0; k < 100; ++k) t.step();
+    const std::string dir = tmpdir(std::string("python_") + name_of(head));
+    t.save(dir);
+    std::vector<float> x(kObsSize);
+    for (int k = 0; k < kObsSize; ++k) x[size_t(k)] = 0.1f * float(k) - 0.7f;
+    std::vector<float> q(4);
+    {
+      torch::NoGradGuard g;  // the saved network is the averaged one
+      auto out = t.learners()[0]->model()->forward(torch::from_blob(x.data(), {1, kObsSize}));
+      for (int a = 0; a < 4; ++a) q[size_t(a)] = out[0][a].item<float>();
+    }
+    std::ofstream ref(dir + "/ref.txt");
+    ref.precision(9);
+    for (float v : x) ref << v << " ";
+    ref << "\n";
+    for (float v : q) ref << v << " ";
+    ref << "\n";
+    ref.close();
+    // Debian's interpreter, where python3-torch is installed (not whatever python3 is on PATH).
+    const std::string cmd =
+        "/usr/bin/python3 " + std::string(RODCARRY_SOURCE_DIR) + "/tests/load_model.py " + dir;
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
   }
-  std::ofstream ref(dir + "/ref.txt");
-  ref.precision(9);
-  for (float v : x) ref << v << " ";
-  ref << "\n";
-  for (float v : q) ref << v << " ";
-  ref << "\n";
-  ref.close();
-  // Debian's interpreter, where python3-torch is installed (not whatever python3 is on PATH).
-  const std::string cmd = "/usr/bin/python3 " + std::string(RODCARRY_SOURCE_DIR) + "/tests/load_model.py " + dir;
-  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+}
+
+TEST(Model, ADuelingModelSavesItsHeadAndLoadsWithTheSameQValues) {
+  Config c = small(Algo::Centralized);
+  c.train.head = QHead::Dueling;
+  Trainer t(c, 8);
+  for (int k = 0; k < 100; ++k) t.step();
+  const std::string dir = tmpdir("dueling");
+  t.save(dir);
+  std::string meta;
+  {
+    std::ifstream in(dir + "/model.json");
+    meta.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  EXPECT_NE(meta.find("\"head\": \"dueling\""), std::string::npos) << meta;
+  LoadedModel m = load_model(dir);
+  EXPECT_EQ(m.meta.head, QHead::Dueling);
+  ASSERT_EQ(m.nets.size(), 1u);
+  std::vector<float> x(kObsSize);
+  for (int k = 0; k < kObsSize; ++k) x[size_t(k)] = 0.07f * float(k) - 0.5f;
+  {
+    torch::NoGradGuard g;
+    auto want = t.learners()[0]->model()->forward(torch::from_blob(x.data(), {1, kObsSize}));
+    auto got = m.nets[0]->forward(torch::from_blob(x.data(), {1, kObsSize}));
+    ASSERT_EQ(got.size(1), 16);
+    EXPECT_TRUE(torch::equal(want, got));
+  }
+  // Read as a plain network, its weights do not fit: refused by name.
+  const auto at = meta.find("\"head\": \"dueling\",\n  ");
+  ASSERT_NE(at, std::string::npos);
+  std::ofstream(dir + "/model.json") << meta.substr(0, at) + meta.substr(at + 21);
+  try {
+    load_model(dir);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("weights.pt lacks 'out.weight'"), std::string::npos)
+        << e.what();
+  }
+  std::string bad = meta;
+  bad.replace(bad.find("\"dueling\""), 9, "\"duel\"");
+  std::ofstream(dir + "/model.json") << bad;
+  try {
+    load_model(dir);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown head 'duel' (expected plain or dueling)"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 namespace {
@@ -388,6 +443,21 @@ TEST(Model, AnEnsembleOfUnlikeModelsIsRefusedNamingTheField) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("model runs/c: its algorithm centralized differs from runs/h's homogeneous"),
               std::string::npos)
+        << e.what();
+  }
+  Config dc = small(Algo::Homogeneous);
+  dc.train.head = QHead::Dueling;
+  Trainer d(dc, 1);
+  parts.clear();
+  parts.push_back(h.model_copy());
+  parts.push_back(d.model_copy());
+  try {
+    ensemble_of(std::move(parts), {"runs/h", "runs/d"});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("model runs/d: its head dueling differs from runs/h's plain"),
+        std::string::npos)
         << e.what();
   }
   // A model file declaring more members than it holds, or too many.

@@ -17,6 +17,7 @@ struct DqnConfig {
   int actions = 4;
   int hidden = kHidden;
   InputEncoding input = InputEncoding::Raw;
+  QHead head = QHead::Plain;
   double lr = 3e-4;             // Adam learning rate
   Loss loss = Loss::Huber;      // Huber (smooth L1) or MSE
   double grad_clip = 10.0;      // max gradient norm; 0 disables

@@ -71,6 +71,7 @@ void save_model(const std::string& dir, const ModelMeta& meta, std::vector<QNetw
   j["actions"] = meta.actions;
   j["hidden"] = meta.hidden;
   if (meta.input != InputEncoding::Raw) j["input"] = name_of(meta.input);
+  if (meta.head != QHead::Plain) j["head"] = name_of(meta.head);
   j["interactions"] = meta.interactions;
   j["episodes"] = meta.episodes;
   j["shaping"] = meta.shaping;
@@ -113,7 +114,7 @@ LoadedModel load_model(const std::string& path) {
   const fs::path dir = resolve_model_dir(path);
   LoadedModel m;
   const std::string where = "model " + path + ": ";
-  std::string algorithm, input;
+  std::string algorithm, input, head;
   try {
     const auto j = nlohmann::json::parse(read_file((dir / "model.json").string(), kMaxMetaBytes, "model.json of"));
     algorithm = j.at("algorithm").get<std::string>();
@@ -122,6 +123,7 @@ LoadedModel load_model(const std::string& path) {
     if (!j.contains("hidden")) throw InputError(where + "model.json lacks \"hidden\"");
     m.meta.hidden = int_field(j, "hidden", 0, 1, kMaxHidden, where);
     input = j.value("input", std::string("raw"));
+    head = j.value("head", std::string("plain"));
     m.meta.interactions = j.at("interactions").get<int64_t>();
     m.meta.episodes = j.value("episodes", int64_t(0));
     m.meta.shaping = j.value("shaping", 0.0);
@@ -139,6 +141,9 @@ LoadedModel load_model(const std::string& path) {
   const auto enc = parse_name<InputEncoding>(input);
   if (!enc) throw InputError(where + "unknown input encoding '" + input + "' (expected " + names_list<InputEncoding>() + ")");
   m.meta.input = *enc;
+  const auto q_head = parse_name<QHead>(head);
+  if (!q_head) throw InputError(where + "unknown head '" + head + "' (expected " + names_list<QHead>() + ")");
+  m.meta.head = *q_head;
   if (m.meta.version != kModelVersion)
     throw InputError(where + "model.json version " + std::to_string(m.meta.version) + " is not known (this build reads " +
                      std::to_string(kModelVersion) + ")");
@@ -160,7 +165,7 @@ LoadedModel load_model(const std::string& path) {
   if (!loaded.isGenericDict()) throw InputError(where + "weights.pt is not a tensor dictionary");
   const auto dict = loaded.toGenericDict();
   for (int i = 0; i < network_count(*algo) * m.meta.members; ++i) {
-    QNetwork net(m.meta.obs_size, m.meta.actions, m.meta.hidden, m.meta.input);
+    QNetwork net(m.meta.obs_size, m.meta.actions, m.meta.hidden, m.meta.input, m.meta.head);
     torch::NoGradGuard g;
     for (auto& p : net->named_parameters()) {
       const std::string key = prefix(m.meta, size_t(i)) + p.key();
@@ -183,7 +188,7 @@ LoadedModel copy_model(const LoadedModel& m) {
   copy.meta = m.meta;
   torch::NoGradGuard g;
   for (const auto& net : m.nets) {
-    QNetwork n(copy.meta.obs_size, copy.meta.actions, copy.meta.hidden, copy.meta.input);
+    QNetwork n(copy.meta.obs_size, copy.meta.actions, copy.meta.hidden, copy.meta.input, copy.meta.head);
     auto src = net->parameters(), dst = n->parameters();
     for (size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
     n->eval();
@@ -204,12 +209,13 @@ LoadedModel ensemble_of(std::vector<LoadedModel> models, const std::vector<std::
     if (b.algorithm != a.algorithm) differs = "algorithm", mine = name_of(b.algorithm), theirs = name_of(a.algorithm);
     else if (b.hidden != a.hidden) differs = "hidden width", mine = std::to_string(b.hidden), theirs = std::to_string(a.hidden);
     else if (b.input != a.input) differs = "input encoding", mine = name_of(b.input), theirs = name_of(a.input);
+    else if (b.head != a.head) differs = "head", mine = name_of(b.head), theirs = name_of(a.head);
     else if (b.shaping != a.shaping) differs = "shaping", mine = number_text(b.shaping), theirs = number_text(a.shaping);
     else if (b.reward_scale != a.reward_scale)
       differs = "reward scale", mine = number_text(b.reward_scale), theirs = number_text(a.reward_scale);
     if (!differs.empty())
       throw InputError("model " + names[i] + ": its " + differs + " " + mine + " differs from " + names[0] + "'s " +
-                       theirs + " (an ensemble's models must share algorithm, sizes, input, shaping and reward scale)");
+                       theirs + " (an ensemble's models must share algorithm, sizes, input, head, shaping and reward scale)");
     out.meta.members += b.members;
     for (auto& n : models[i].nets) out.nets.push_back(std::move(n));
   }

@@ -20,6 +20,7 @@ struct ModelMeta {
   int actions = kActions;
   int hidden = kHidden;
   InputEncoding input = InputEncoding::Raw;  // model.json "input" (absent: raw)
+  QHead head = QHead::Plain;                 // model.json "head" (absent: plain)
   int64_t interactions = 0;
   int64_t episodes = 0;
   double shaping = 0;       // Φ scale the model was trained with (to show Q on the paper's scale)
@@ -64,7 +65,7 @@ std::string model_fingerprint(const std::string& path);
 // An independent copy of a model's weights (for another thread or a snapshot).
 LoadedModel copy_model(const LoadedModel& m);
 
-// One ensemble of several models of the same algorithm, sizes, input,
+// One ensemble of several models of the same algorithm, sizes, input, head,
 // shaping and reward scale (their members in order; interactions and
 // episodes are the first's). Throws InputError naming `names[i]` and the
 // field that differs.

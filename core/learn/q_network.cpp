@@ -4,11 +4,17 @@ namespace rodcarry {
 
 int network_inputs(int obs_size, InputEncoding input) { return input == InputEncoding::SinCos ? obs_size + 3 : obs_size; }
 
-QNetworkImpl::QNetworkImpl(int obs_size, int actions, int hidden, InputEncoding input_encoding)
+QNetworkImpl::QNetworkImpl(int obs_size, int actions, int hidden, InputEncoding input_encoding, QHead q_head)
     : input(input_encoding),
+      head(q_head),
       fc1(register_module("fc1", torch::nn::Linear(network_inputs(obs_size, input_encoding), hidden))),
-      fc2(register_module("fc2", torch::nn::Linear(hidden, hidden))),
-      out(register_module("out", torch::nn::Linear(hidden, actions))) {
+      fc2(register_module("fc2", torch::nn::Linear(hidden, hidden))) {
+  if (head == QHead::Dueling) {
+    value = register_module("value", torch::nn::Linear(hidden, 1));
+    advantage = register_module("advantage", torch::nn::Linear(hidden, actions));
+  } else {
+    out = register_module("out", torch::nn::Linear(hidden, actions));
+  }
   if (input == InputEncoding::SinCos) {
     std::vector<int64_t> plain, angles = {2, 8, 14};  // θ of self, rod, teammate
     for (int64_t k = 0; k < obs_size; ++k)
@@ -25,7 +31,11 @@ torch::Tensor QNetworkImpl::forward(torch::Tensor x) {
   }
   x = torch::relu(fc1->forward(x));
   x = torch::relu(fc2->forward(x));
-  return out->forward(x);
+  if (head == QHead::Plain) return out->forward(x);
+  // The mean advantage is taken out so that V and A are identifiable: the
+  // argmax is A's, and V carries what the state is worth whatever is done.
+  const torch::Tensor a = advantage->forward(x);
+  return value->forward(x) + a - a.mean(1, /*keepdim=*/true);
 }
 
 }  // namespace rodcarry

@@ -1,5 +1,6 @@
 #pragma once
-// The Q-network (docs/design.md §4): MLP 18 → 256 → 256 → |A| with ReLU.
+// The Q-network (docs/design.md §4): MLP 18 → 256 → 256 → |A| with ReLU, or
+// with the dueling head 256 → (V, A₁…A_|A|), Q = V + A − mean A.
 #include <torch/torch.h>
 
 #include "core/sim/config.h"
@@ -14,13 +15,17 @@ constexpr int kHidden = 256;
 int network_inputs(int obs_size, InputEncoding input);
 
 struct QNetworkImpl : torch::nn::Module {
-  QNetworkImpl(int obs_size, int actions, int hidden = kHidden, InputEncoding input = InputEncoding::Raw);
+  QNetworkImpl(int obs_size, int actions, int hidden = kHidden, InputEncoding input = InputEncoding::Raw,
+               QHead head = QHead::Plain);
   // x: n × obs_size observations, as the env gives them.
   torch::Tensor forward(torch::Tensor x);
 
   InputEncoding input;
+  QHead head;
   torch::Tensor plain_cols, angle_cols;  // for SinCos: the columns kept as they are, and the angles
-  torch::nn::Linear fc1{nullptr}, fc2{nullptr}, out{nullptr};
+  torch::nn::Linear fc1{nullptr}, fc2{nullptr};
+  torch::nn::Linear out{nullptr};                        // plain: hidden → |A|
+  torch::nn::Linear value{nullptr}, advantage{nullptr};  // dueling: hidden → 1 and hidden → |A|
 };
 TORCH_MODULE(QNetwork);
 

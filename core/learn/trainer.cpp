@@ -135,6 +135,7 @@ Trainer::Trainer(const Config& config, uint64_t seed) : cfg_(config), seed_(seed
   DqnConfig d;
   d.actions = network_actions(t.algo);
   d.input = t.input;
+  d.head = t.head;
   d.lr = t.lr;
   d.loss = t.loss;
   d.target = t.target;
@@ -431,6 +432,7 @@ ModelMeta Trainer::meta() const {
   m.algorithm = cfg_.train.algo;
   m.actions = actions();
   m.input = cfg_.train.input;
+  m.head = cfg_.train.head;
   m.interactions = interactions_;
   m.episodes = episodes_;
   m.shaping = cfg_.train.shaping;
@@ -442,7 +444,7 @@ LoadedModel Trainer::model_copy() {
   LoadedModel m;
   m.meta = meta();
   for (auto& l : learners_) {
-    QNetwork net(kObsSize, m.meta.actions, m.meta.hidden, m.meta.input);
+    QNetwork net(kObsSize, m.meta.actions, m.meta.hidden, m.meta.input, m.meta.head);
     copy_parameters(l->model(), net);
     net->eval();
     m.nets.push_back(net);

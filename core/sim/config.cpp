@@ -124,6 +124,9 @@ std::vector<Field> schema(Config& c) {
       choice("train.input", &r.input,
              "what the Q-network's first layer sees: the raw observation, or each of its three angles as (cos, sin), "
              "which removes the jump at ±π (21 inputs)"),
+      choice("train.head", &r.head,
+             "the Q-network's output: one linear layer giving each action's value, or the dueling form, a state value V "
+             "and an advantage A per action from the same hidden layers, Q = V + A - mean A"),
       choice("train.loss", &r.loss, "TD loss"),
       choice("train.target", &r.target,
           "target network: soft update every step, or a hard copy every train.target_period updates"),
@@ -343,6 +346,7 @@ constexpr Legacy kLegacy[] = {
     {"train.starts", "\"paper\""},      // training and validation on the paper's starts
     {"train.paper_starts", "0"},
     {"train.input", "\"raw\""},
+    {"train.head", "\"plain\""},
     {"train.greedy_envs", "0"},
     {"train.save_memory", "false"},     // checkpoints held no replay memory
     {"train.learner_threads", "1"},     // (the numbers do not depend on it)

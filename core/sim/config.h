@@ -22,6 +22,7 @@ enum class Loss { Huber, Mse };
 enum class TargetUpdate { Polyak, Hard };
 enum class StartDistribution { Paper, Any, Tight };  // docs/design.md §3, core/sim/starts.h
 enum class InputEncoding { Raw, SinCos };            // what the Q-network's first layer sees (docs/design.md §4)
+enum class QHead { Plain, Dueling };                 // how the Q-network's last layer makes the values (docs/design.md §4)
 
 template <class E>
 struct EnumNames;
@@ -44,6 +45,10 @@ struct EnumNames<TargetUpdate> {
 template <>
 struct EnumNames<InputEncoding> {
   static constexpr std::array<const char*, 2> names = {"raw", "sincos"};
+};
+template <>
+struct EnumNames<QHead> {
+  static constexpr std::array<const char*, 2> names = {"plain", "dueling"};
 };
 template <>
 struct EnumNames<StartDistribution> {
@@ -131,6 +136,7 @@ struct TrainConfig {
   double lr_end = 1e-4;              // learning rate at train.steps (linear decay in between)
   int n_step = 5;                    // n-step returns (1 = the paper's one-step target)
   InputEncoding input = InputEncoding::Raw;  // raw 18 floats | sincos: each angle as (cos, sin)
+  QHead head = QHead::Plain;         // plain: one linear layer | dueling: Q = V + A − mean A
   Loss loss = Loss::Huber;           // huber | mse
   TargetUpdate target = TargetUpdate::Polyak;  // polyak | hard
   double tau = 0.005;                // Polyak factor per update
