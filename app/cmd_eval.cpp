@@ -10,6 +10,7 @@
 #include "core/learn/model_policy.h"
 #include "core/sim/error.h"
 #include "core/sim/evaluator.h"
+#include "core/sim/files.h"
 #include "core/sim/presets.h"
 
 namespace rodcarry {
@@ -34,12 +35,21 @@ class EvalCommand : public Command {
     auto* pose = sub_->add_option("--pose", pose_, "start x,y,phi[,th1,th2] (rod centre, rod angle, headings)")
                      ->check(non_empty());
     presets->excludes(pose);
+    sub_->add_option("--failures", failures_,
+                     "write the starts of the trials that did not succeed to this presets file (.toml), "
+                     "to replay with --presets or open in gui --presets")
+        ->check(non_empty());
     sub_->add_flag("--json", json_, "print one JSON object");
     flags_.add_to(sub_);
   }
 
   int run() override {
     const Config config = flags_.resolve();
+    if (!failures_.empty()) {
+      if (failures_.size() < 6 || failures_.substr(failures_.size() - 5) != ".toml")
+        throw InputError("--failures " + failures_ + ": expected a .toml file (a presets file)");
+      check_writable(failures_);
+    }
     EvalOptions opt;
     opt.seed = seed_;
     opt.trials = trials_;
@@ -65,6 +75,12 @@ class EvalCommand : public Command {
       std::fprintf(stderr, "rodcarry: eval interrupted before its trials ended; no result\n");
       return 130;
     }
+    const bool random_starts = presets_.empty() && pose_.empty();
+    std::vector<Preset> failed;
+    if (!failures_.empty()) {
+      failed = failed_trials(r, names, std::string(name_of(opt.distribution)) + " starts, seed " + std::to_string(seed_) + ",");
+      save_presets(failures_, failed);
+    }
     if (json_) {
       auto j = nlohmann::ordered_json::parse(eval_json(r, names));
       // What it ran with: the model, the starts and the perturbations.
@@ -73,16 +89,17 @@ class EvalCommand : public Command {
       else if (models_.size() == 1) j["model"] = resolve_model_dir(models_[0]);
       else
         for (const std::string& m : models_) j["model"].push_back(resolve_model_dir(m));
-      j["starts"] = presets_.empty() && pose_.empty() ? name_of(opt.distribution) : presets_.empty() ? "pose" : "presets";
+      j["starts"] = random_starts ? name_of(opt.distribution) : presets_.empty() ? "pose" : "presets";
       j["state_noise"] = opt.state_noise;
       j["action_random"] = opt.action_random;
+      if (!failures_.empty()) j["failures"] = {{"file", failures_}, {"count", failed.size()}};
       std::cout << j.dump() << "\n";
       return 0;
     }
     const std::string label = policy_label(*policy);
     std::printf("%s policy, %d trials (seed %llu, %s starts): success rate %.3f (success %d, wall %d, timeout %d)\n",
                 label.c_str(), r.trials, (unsigned long long)r.seed,
-                presets_.empty() && pose_.empty() ? name_of(opt.distribution) : "given", r.success_rate, r.success,
+                random_starts ? name_of(opt.distribution) : "given", r.success_rate, r.success,
                 r.wall, r.timeout);
     if (r.mean_steps_success) std::printf("mean steps to success: %.1f\n", *r.mean_steps_success);
     if (r.delta_q_mean) std::printf("delta Q: %.2f ± %.2f\n", *r.delta_q_mean, *r.delta_q_std);
@@ -92,12 +109,15 @@ class EvalCommand : public Command {
         std::printf("  %-40s %-8s %4d steps  %6.2f m\n", names[i % names.size()].c_str(),
                     outcome_name(t.outcome), t.steps, t.distance);
       }
+    if (!failures_.empty())
+      std::printf("wrote the %zu failed starts to %s (replay: eval --presets %s)\n", failed.size(), failures_.c_str(),
+                  failures_.c_str());
     std::printf("%.2f s\n", r.seconds);
     return 0;
   }
 
  private:
-  std::string policy_, presets_, pose_;
+  std::string policy_, presets_, pose_, failures_;
   std::vector<std::string> models_;
   int trials_ = 1000;
   unsigned long long seed_ = 1;

@@ -135,6 +135,7 @@ class GuiCommand : public Command {
     ui::AppOptions ao;
     ao.presets_file = presets_.empty() ? shown_path(asset_path("presets/cases.toml")) : presets_;
     (void)load_presets(ao.presets_file, config.task);  // a broken file: exit 2 before anything starts
+    if (!presets_.empty()) ao.cases_heading = "cases of " + std::filesystem::path(presets_).filename().string() + ":";
     ao.default_algo = train_algo;
     ao.model_dir = model;
     ao.ui_scale = ui_scale_ == "2" ? 3 : ui_scale_ == "1.5" ? 2 : ui_scale_ == "1.25" ? 1 : 0;

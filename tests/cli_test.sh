@@ -197,6 +197,30 @@ done
 a=$("$bin" eval --policy random --trials 200 --seed 3 --starts paper --json) b=$("$bin" eval --policy random --trials 200 --seed 3 --starts any --json)
 [ "$a" != "" ] && [ "$(echo "$a" | python3 -c 'import json,sys; print(json.load(sys.stdin)["outcomes"])')" != "$(echo "$b" | python3 -c 'import json,sys; print(json.load(sys.stdin)["outcomes"])')" ] && ok || bad "--starts any gave the paper starts' outcomes"
 
+# eval --failures: the trials that failed, as a presets file that replays them.
+expect_error 2 "f.txt: expected a .toml file" eval --policy random --trials 3 --failures "$tmp/f.txt"
+expect_error 2 "directory $tmp/none does not exist" eval --policy random --trials 3 --failures "$tmp/none/f.toml"
+[ ! -e "$tmp/f.txt" ] && ok || bad "a refused --failures wrote a file"
+if out=$("$bin" eval --model "$root/assets/models/heterogeneous" --trials 100 --seed 7 --starts any --failures "$tmp/fails.toml" --json) &&
+   again=$("$bin" eval --model "$root/assets/models/heterogeneous" --presets "$tmp/fails.toml" --json) &&
+   python3 - "$out" "$again" "$tmp/fails.toml" <<'PY'
+import json, re, sys
+a, b = json.loads(sys.argv[1]), json.loads(sys.argv[2])
+n = a["failures"]["count"]
+assert a["failures"]["file"] == sys.argv[3], a
+assert n == a["outcomes"]["wall"] + a["outcomes"]["timeout"] and n > 0, a
+assert b["trials"] == n and b["outcomes"]["success"] == 0, b
+for c in b["cases"]:
+    m = re.fullmatch(r"any starts, seed 7, trial \d+: (wall) \(robot (\d), [a-z ]+, step (\d+)\)|"
+                     r"any starts, seed 7, trial \d+: (timeout) \((\d+) steps\)", c["name"])
+    assert m, c["name"]
+    if m.group(1):
+        assert c["outcome"] == "wall" and c["wall_robot"] == int(m.group(2)) and c["steps"] == int(m.group(3)), c
+    else:
+        assert c["outcome"] == "timeout" and c["steps"] == int(m.group(5)), c
+PY
+then ok; else bad "eval --failures did not replay: $out / $again"; fi
+
 # Several models packed into one: the same policy as eval's ensemble of them.
 if "$bin" ensemble --model "$model" --model "$tmp/run" --out "$tmp/ens" >"$tmp/ens.out" 2>&1 &&
    python3 -c 'import json,sys; m=json.load(open(sys.argv[1]+"/model.json")); s=json.load(open(sys.argv[1]+"/sources.json"))["sources"]; assert m["members"]==3 and [x["members"] for x in s]==[2,1], (m, s)' "$tmp/ens" &&

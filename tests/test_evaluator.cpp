@@ -63,3 +63,43 @@ TEST(Evaluator, NoiseAndActionRandomnessChangeTheRunDeterministically) {
   EvalResult rk = evaluate(t, RandomPolicy{}, keep);
   EXPECT_NEAR(rk.per_trial[2].trajectory.front().rod.x, trial_start(t, 4, 2).x, 1e-6);
 }
+
+TEST(Evaluator, FailedTrialsAreTheStartsOfTheTrialsThatDidNotSucceedNamedByHowTheyEnded) {
+  TaskConfig t;
+  EvalOptions opt;
+  opt.trials = 60;
+  opt.seed = 5;
+  opt.distribution = StartDistribution::Any;
+  const EvalResult r = evaluate(t, RandomPolicy{}, opt);
+  const std::vector<Preset> failed = failed_trials(r, {}, "any starts, seed 5,");
+  ASSERT_EQ(int(failed.size()), r.wall + r.timeout);
+  ASSERT_GT(r.wall, 0);
+  size_t k = 0;
+  for (int i = 0; i < opt.trials; ++i) {
+    const TrialResult& tr = r.per_trial[size_t(i)];
+    if (tr.outcome == Outcome::Success) continue;
+    const Preset& p = failed[k++];
+    const InitialCondition s = trial_start(t, 5, i, StartDistribution::Any);
+    EXPECT_EQ(p.start.x, s.x);
+    EXPECT_EQ(p.start.y, s.y);
+    EXPECT_EQ(p.start.phi, s.phi);
+    EXPECT_EQ(p.start.theta1, s.theta1);
+    EXPECT_EQ(p.start.theta2, s.theta2);
+    const std::string head = "any starts, seed 5, trial " + std::to_string(i) + ": ";
+    EXPECT_EQ(p.name.rfind(head, 0), 0u) << p.name;
+    if (tr.outcome == Outcome::Wall)
+      EXPECT_EQ(p.name, head + "wall (robot " + std::to_string(tr.wall_robot + 1) + ", " + wall_name(tr.wall) +
+                            ", step " + std::to_string(tr.steps) + ")");
+    else
+      EXPECT_EQ(p.name, head + "timeout (" + std::to_string(tr.steps) + " steps)");
+  }
+  // Given starts keep their names; a start run more than once also names its trial.
+  EvalOptions given = opt;
+  given.trials = 4;
+  given.starts = {failed[0].start, failed[1].start};
+  const EvalResult g = evaluate(t, RandomPolicy{}, given);
+  const std::vector<Preset> again = failed_trials(g, {"a", "b"}, "unused");
+  ASSERT_FALSE(again.empty());
+  for (const Preset& p : again) EXPECT_TRUE(p.name.rfind("a (trial ", 0) == 0 || p.name.rfind("b (trial ", 0) == 0) << p.name;
+  EXPECT_TRUE(failed_trials(g, {"a", "b", "c", "d"}, "").front().name.find("(trial") == std::string::npos);
+}

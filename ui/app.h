@@ -33,6 +33,7 @@ struct WidgetRect {
 
 struct AppOptions {
   std::string presets_file;                   // the 9 shipped cases (empty: assets/presets/cases.toml)
+  std::string cases_heading = "shipped cases:";  // above the case buttons
   std::string user_presets = "presets.toml";  // where "Add placement to file" writes
   Algo default_algo = Algo::Homogeneous;
   std::string model_dir;                      // the model loaded at start (shown in the Load field)

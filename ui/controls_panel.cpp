@@ -233,7 +233,7 @@ void App::draw_placement_tab(const Snapshot& s) {
   ImGui::EndDisabled();
   tooltip("Runs the policy greedily from this start; the finished episode stays on screen");
   remember("run from here");
-  ImGui::TextUnformatted("shipped cases:");
+  ImGui::TextUnformatted(options_.cases_heading.c_str());
   if (!cases_error_.empty()) ImGui::TextWrapped("%s", cases_error_.c_str());
   for (size_t i = 0; i < cases_.size(); ++i) {
     if (i % 5) ImGui::SameLine();

@@ -60,6 +60,7 @@ void run_worker(const TaskConfig& task, Policy& policy, const EvalOptions& opt,
     s.noise_rng.reseed(opt.seed, 0xB000000ULL + uint64_t(s.trial));
     s.dq = DeltaQ{};
     s.result = TrialResult{};
+    s.result.start = ic;
   };
   for (;;) {
     if (opt.stop && opt.stop->load()) break;  // the result is marked stopped: no need to finish
@@ -171,6 +172,26 @@ EvalResult evaluate(const TaskConfig& task, const Policy& policy, const EvalOpti
     out.delta_q_std = m.std;
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+std::vector<Preset> failed_trials(const EvalResult& r, const std::vector<std::string>& names,
+                                  const std::string& label) {
+  std::vector<Preset> out;
+  for (size_t i = 0; i < r.per_trial.size(); ++i) {
+    const TrialResult& t = r.per_trial[i];
+    if (t.outcome == Outcome::Success || t.outcome == Outcome::Running) continue;
+    std::string name = names.empty() ? label + " trial " + std::to_string(i) : names[i % names.size()];
+    if (!names.empty() && r.per_trial.size() > names.size()) name += " (trial " + std::to_string(i) + ")";
+    name += ": ";
+    name += outcome_name(t.outcome);
+    if (t.outcome == Outcome::Wall)
+      name += " (robot " + std::to_string(t.wall_robot + 1) + ", " + wall_name(t.wall) + ", step " +
+              std::to_string(t.steps) + ")";
+    else
+      name += " (" + std::to_string(t.steps) + " steps)";
+    out.push_back({name, t.start});
+  }
   return out;
 }
 

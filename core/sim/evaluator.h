@@ -13,6 +13,7 @@
 
 #include "core/sim/config.h"
 #include "core/sim/env.h"
+#include "core/sim/presets.h"
 #include "core/sim/rng.h"
 #include "core/sim/starts.h"
 
@@ -63,6 +64,7 @@ struct EvalOptions {
 };
 
 struct TrialResult {
+  InitialCondition start;    // where the trial began
   Outcome outcome = Outcome::Running;
   int steps = 0;
   double distance = 0;       // both robots' path lengths
@@ -92,6 +94,14 @@ InitialCondition trial_start(const TaskConfig& task, uint64_t seed, int trial,
                              StartDistribution dist = StartDistribution::Paper);
 
 EvalResult evaluate(const TaskConfig& task, const Policy& policy, const EvalOptions& options);
+
+// The trials that did not succeed, as presets that start them again (`eval
+// --failures`): each named after its start (`names[i % size]`, else "<label>
+// trial i") and how it ended, e.g. "any starts, seed 7, trial 17: wall (robot 1,
+// north wall, step 42)". Evaluating these starts again with the same policy
+// repeats each outcome, step for step.
+std::vector<Preset> failed_trials(const EvalResult& r, const std::vector<std::string>& names,
+                                  const std::string& label);
 
 // The JSON object of `eval --json` (docs/design.md §6); per-case rows when names are given.
 std::string eval_json(const EvalResult& r, const std::vector<std::string>& names = {});
