@@ -246,23 +246,23 @@ nine=(); for i in 1 2 3 4 5 6 7 8 9; do nine+=(--model "$model"); done
 expect_error 2 "18 members is too large: at most 16" ensemble "${nine[@]}" --out "$tmp/ens3"
 [ ! -e "$tmp/ens1" ] && [ ! -e "$tmp/ens2" ] && [ ! -e "$tmp/ens3" ] && ! ls -d "$tmp"/ens*.tmp.* >/dev/null 2>&1 && ok ||
   bad "a refused ensemble left a directory"
-# Each shipped pair is exactly the ensemble of the shipped runs its
+# Each shipped trio is exactly the ensemble of the shipped runs its
 # sources.json names, made again here from the source tree.
-pairs=0
-for pair in "$root"/assets/models/*-pair; do
-  pairs=$((pairs + 1))
+trios=0
+for trio in "$root"/assets/models/*-trio; do
+  trios=$((trios + 1))
   srcs=()
-  while read -r m; do srcs+=(--model "$m"); done < <(python3 -c 'import json,sys; [print(s["model"]) for s in json.load(open(sys.argv[1]))["sources"]]' "$pair/sources.json")
-  again="$tmp/again_$(basename "$pair")"
+  while read -r m; do srcs+=(--model "$m"); done < <(python3 -c 'import json,sys; [print(s["model"]) for s in json.load(open(sys.argv[1]))["sources"]]' "$trio/sources.json")
+  again="$tmp/again_$(basename "$trio")"
   if (cd "$root" && "$bin" ensemble "${srcs[@]}" --out "$again" >/dev/null) &&
-     cmp -s "$pair/weights.pt" "$again/weights.pt" && cmp -s "$pair/model.json" "$again/model.json" &&
-     cmp -s "$pair/sources.json" "$again/sources.json"; then
+     cmp -s "$trio/weights.pt" "$again/weights.pt" && cmp -s "$trio/model.json" "$again/model.json" &&
+     cmp -s "$trio/sources.json" "$again/sources.json"; then
     ok
   else
-    bad "$pair is not the ensemble of ${srcs[*]}"
+    bad "$trio is not the ensemble of ${srcs[*]}"
   fi
 done
-[ "$pairs" = 3 ] && ok || bad "$pairs shipped pairs, want 3"
+[ "$trios" = 3 ] && ok || bad "$trios shipped trios, want 3"
 
 # The app off-screen: the real loop with training running, a PNG of the last
 # frame, frame-time figures; bad sizes, outputs and models refused.
