@@ -1,5 +1,6 @@
 // `rodcarry eval`: success rate, outcomes, mean steps and ΔQ over seeded trials.
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <vector>
 
@@ -48,6 +49,9 @@ class EvalCommand : public Command {
     if (!failures_.empty()) {
       if (failures_.size() < 6 || failures_.substr(failures_.size() - 5) != ".toml")
         throw InputError("--failures " + failures_ + ": expected a .toml file (a presets file)");
+      std::error_code ec;
+      if (!presets_.empty() && std::filesystem::equivalent(presets_, failures_, ec))
+        throw InputError("--failures " + failures_ + ": that is the --presets file being run (accepted: another path)");
       check_writable(failures_);
     }
     EvalOptions opt;
@@ -109,9 +113,14 @@ class EvalCommand : public Command {
         std::printf("  %-40s %-8s %4d steps  %6.2f m\n", names[i % names.size()].c_str(),
                     outcome_name(t.outcome), t.steps, t.distance);
       }
-    if (!failures_.empty())
-      std::printf("wrote the %zu failed starts to %s (replay: eval --presets %s)\n", failed.size(), failures_.c_str(),
-                  failures_.c_str());
+    if (!failures_.empty() && failed.empty())
+      std::printf("no trial failed: %s holds no starts\n", failures_.c_str());
+    else if (!failures_.empty())
+      std::printf("wrote %zu failed start%s to %s (replay: eval --presets %s%s)\n", failed.size(),
+                  failed.size() == 1 ? "" : "s", failures_.c_str(), failures_.c_str(),
+                  policy_.empty() && opt.state_noise == 0 && opt.action_random == 0
+                      ? ""
+                      : "; with noise or a random policy a replay draws new random numbers, so its outcomes differ");
     std::printf("%.2f s\n", r.seconds);
     return 0;
   }

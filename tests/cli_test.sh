@@ -201,6 +201,12 @@ a=$("$bin" eval --policy random --trials 200 --seed 3 --starts paper --json) b=$
 expect_error 2 "f.txt: expected a .toml file" eval --policy random --trials 3 --failures "$tmp/f.txt"
 expect_error 2 "directory $tmp/none does not exist" eval --policy random --trials 3 --failures "$tmp/none/f.toml"
 [ ! -e "$tmp/f.txt" ] && ok || bad "a refused --failures wrote a file"
+# Root may write everywhere by access(); the file system says otherwise.
+expect_error 2 "cannot be created\|is not writable" eval --policy random --trials 3 --failures /proc/rodcarry_f.toml
+expect_error 2 "cannot be created (File name too long)" eval --policy random --trials 3 --failures "$tmp/$(printf 'a%.0s' $(seq 250)).toml"
+cp "$root/assets/presets/cases.toml" "$tmp/mine.toml"
+expect_error 2 "that is the --presets file being run" eval --policy random --presets "$tmp/mine.toml" --failures "$tmp/./mine.toml"
+cmp -s "$root/assets/presets/cases.toml" "$tmp/mine.toml" && ok || bad "a refused --failures changed the presets file"
 if out=$("$bin" eval --model "$root/assets/models/heterogeneous" --trials 100 --seed 7 --starts any --failures "$tmp/fails.toml" --json) &&
    again=$("$bin" eval --model "$root/assets/models/heterogeneous" --presets "$tmp/fails.toml" --json) &&
    python3 - "$out" "$again" "$tmp/fails.toml" <<'PY'
@@ -235,7 +241,7 @@ sum_before=$(cat "$tmp"/ens/* | cksum)
 expect_error 2 "exists; accepted: a directory that does not exist yet" ensemble --model "$model" --model "$model" --out "$tmp/ens"
 [ "$(cat "$tmp"/ens/* | cksum)" = "$sum_before" ] && ok || bad "a refused ensemble changed the existing --out"
 expect_error 2 "is given once: accepted: --model given 2 or more times" ensemble --model "$model" --out "$tmp/ens1"
-expect_error 2 "cannot create a directory there\|is not writable" ensemble --model "$model" --model "$model" --out /proc/rodcarry_ens
+expect_error 2 "cannot create a directory there\|is not writable\|cannot be created" ensemble --model "$model" --model "$model" --out /proc/rodcarry_ens
 # --out DIR/ writes DIR; the same model twice is said; a killed run's staging directory is removed.
 mkdir -p "$tmp/ens_slash.tmp.4000000/final" && touch "$tmp/ens_other.tmp.4000000"
 "$bin" ensemble --model "$model" --model "$model" --out "$tmp/ens_slash/" >"$tmp/slash.out" 2>&1 && [ -f "$tmp/ens_slash/model.json" ] &&

@@ -102,4 +102,21 @@ TEST(Evaluator, FailedTrialsAreTheStartsOfTheTrialsThatDidNotSucceedNamedByHowTh
   ASSERT_FALSE(again.empty());
   for (const Preset& p : again) EXPECT_TRUE(p.name.rfind("a (trial ", 0) == 0 || p.name.rfind("b (trial ", 0) == 0) << p.name;
   EXPECT_TRUE(failed_trials(g, {"a", "b", "c", "d"}, "").front().name.find("(trial") == std::string::npos);
+  // A failures file run again names each start once, with its new outcome.
+  std::vector<std::string> names;
+  EvalOptions rerun = opt;
+  rerun.trials = int(failed.size());
+  for (const Preset& p : failed) {
+    names.push_back(p.name);
+    rerun.starts.push_back(p.start);
+  }
+  const EvalResult r2 = evaluate(t, RandomPolicy{}, rerun);
+  const std::vector<Preset> twice = failed_trials(r2, names, "unused");
+  ASSERT_FALSE(twice.empty());
+  for (const Preset& p : twice) {
+    const size_t colon = p.name.find(": ", p.name.find("trial "));
+    ASSERT_NE(colon, std::string::npos) << p.name;
+    EXPECT_EQ(p.name.find(": ", colon + 2), std::string::npos) << p.name;
+    EXPECT_EQ(p.name.rfind("any starts, seed 5, trial ", 0), 0u) << p.name;
+  }
 }

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <regex>
 #include <thread>
 
 namespace rodcarry {
@@ -175,13 +176,22 @@ EvalResult evaluate(const TaskConfig& task, const Policy& policy, const EvalOpti
   return out;
 }
 
+namespace {
+// A start's name less the ": wall (...)" or ": timeout (...)" that
+// failed_trials gave it, so a failures file run again is not named twice.
+std::string without_outcome(const std::string& name) {
+  static const std::regex suffix(R"(( \(trial \d+\))?: (wall \(robot \d, [^()]*, step \d+\)|timeout \(\d+ steps\))$)");
+  return std::regex_replace(name, suffix, "");
+}
+}  // namespace
+
 std::vector<Preset> failed_trials(const EvalResult& r, const std::vector<std::string>& names,
                                   const std::string& label) {
   std::vector<Preset> out;
   for (size_t i = 0; i < r.per_trial.size(); ++i) {
     const TrialResult& t = r.per_trial[i];
     if (t.outcome == Outcome::Success || t.outcome == Outcome::Running) continue;
-    std::string name = names.empty() ? label + " trial " + std::to_string(i) : names[i % names.size()];
+    std::string name = names.empty() ? label + " trial " + std::to_string(i) : without_outcome(names[i % names.size()]);
     if (!names.empty() && r.per_trial.size() > names.size()) name += " (trial " + std::to_string(i) + ")";
     name += ": ";
     name += outcome_name(t.outcome);

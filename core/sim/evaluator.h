@@ -96,10 +96,12 @@ InitialCondition trial_start(const TaskConfig& task, uint64_t seed, int trial,
 EvalResult evaluate(const TaskConfig& task, const Policy& policy, const EvalOptions& options);
 
 // The trials that did not succeed, as presets that start them again (`eval
-// --failures`): each named after its start (`names[i % size]`, else "<label>
-// trial i") and how it ended, e.g. "any starts, seed 7, trial 17: wall (robot 1,
-// north wall, step 42)". Evaluating these starts again with the same policy
-// repeats each outcome, step for step.
+// --failures`): each named after its start (`names[i % size]`, less the
+// outcome a failures file gave it, else "<label> trial i") and how it ended,
+// e.g. "any starts, seed 7, trial 17: wall (robot 1, north wall, step 42)".
+// Evaluating these starts again with the same deterministic policy (a greedy
+// model, no noise) repeats each outcome, step for step; noise and random
+// policies are seeded by the trial's index, so a replay draws new numbers.
 std::vector<Preset> failed_trials(const EvalResult& r, const std::vector<std::string>& names,
                                   const std::string& label);
 

@@ -52,9 +52,8 @@ std::string temporary_name(const std::string& path) {
   return path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(g_temp_counter.fetch_add(1));
 }
 
-}  // namespace
-
-void check_writable(const std::string& path) {
+// The checks of a target path that need no file to be made.
+void check_target(const std::string& path) {
   if (path.empty()) throw InputError("an empty path is not a file name");
   const fs::path p(path);
   const std::string dir = parent_of(path);
@@ -64,8 +63,25 @@ void check_writable(const std::string& path) {
   if (::access(dir.c_str(), W_OK) != 0) throw InputError(path + ": directory " + dir + " is not writable");
 }
 
+}  // namespace
+
+void check_writable(const std::string& path) {
+  check_target(path);
+  // access() says yes to root everywhere (/proc, /sys, a read-only mount), and
+  // knows nothing of name lengths: make the temporary a write would make.
+  const std::string tmp = temporary_name(path);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    const int err = errno;
+    if (err == ENOSPC || err == EIO || err == EDQUOT) throw IoError("cannot write " + path + ": " + os_error(err));
+    throw InputError(path + ": cannot be created (" + os_error(err) + ")");
+  }
+  ::close(fd);
+  ::unlink(tmp.c_str());
+}
+
 void write_file_atomically(const std::string& path, std::string_view contents) {
-  check_writable(path);
+  check_target(path);
   const std::string tmp = temporary_name(path);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd < 0) throw IoError("cannot write " + path + ": " + os_error(errno));

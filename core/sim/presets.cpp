@@ -27,7 +27,7 @@ std::string asset_path(const std::string& relative) {
 }
 
 std::vector<Preset> load_presets(const std::string& path, const TaskConfig& task) {
-  const std::string text = read_file(path, 1 << 20, "presets");  // InputError: missing, a directory, a device, a loop
+  const std::string text = read_file(path, 16 << 20, "presets");  // InputError: missing, a directory, a device, a loop
   toml::table root;
   try {
     root = toml::parse(text, path);
