@@ -47,12 +47,10 @@ class EvalCommand : public Command {
   int run() override {
     const Config config = flags_.resolve();
     if (!failures_.empty()) {
-      if (failures_.size() < 6 || failures_.substr(failures_.size() - 5) != ".toml")
-        throw InputError("--failures " + failures_ + ": expected a .toml file (a presets file)");
       std::error_code ec;
       if (!presets_.empty() && std::filesystem::equivalent(presets_, failures_, ec))
         throw InputError("--failures " + failures_ + ": that is the --presets file being run (accepted: another path)");
-      check_writable(failures_);
+      check_output_file("--failures", failures_, ".toml");
     }
     EvalOptions opt;
     opt.seed = seed_;

@@ -107,11 +107,7 @@ class GuiCommand : public Command {
     if (headless_) {
       if (size_.empty()) w = 1280, h = 800;
       if (w < 1280 || h < 720) throw InputError("--size " + size_ + ": the app needs at least 1280x720");
-      if (!screenshot_.empty()) {
-        if (screenshot_.size() < 4 || screenshot_.substr(screenshot_.size() - 4) != ".png")
-          throw InputError("--screenshot " + screenshot_ + ": expected a .png file");
-        check_writable(screenshot_);
-      }
+      if (!screenshot_.empty()) check_output_file("--screenshot", screenshot_, ".png");
     } else {
       if (!screenshot_.empty() || frames_ > 0) throw InputError("--frames and --screenshot need --headless");
       if (!ui::display_available())

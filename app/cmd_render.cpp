@@ -47,10 +47,7 @@ class RenderCommand : public Command {
   int run() override {
     if (out_.empty() == video_.empty())
       throw InputError("render: give --out FILE.png or --video FILE.mp4 (one of them)");
-    if (!out_.empty()) {
-      if (out_.size() < 4 || out_.substr(out_.size() - 4) != ".png") throw InputError("--out " + out_ + ": expected a .png file");
-      check_writable(out_);
-    }
+    if (!out_.empty()) check_output_file("--out", out_, ".png");
     const bool random_start = case_ == 0 && pose_.empty() && !all_cases_;
     if (random_start && sub_->get_option("--starts")->count() == 0)
       throw InputError("render: give --case K, --all-cases, --pose x,y,phi[,th1,th2] or --starts paper|any|tight");

@@ -40,6 +40,20 @@ std::string tmpdir(const std::string& name) {
   std::filesystem::remove_all(p);
   return p.string();
 }
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+// The message of the InputError that `f` throws, or "no error".
+template <class F>
+std::string input_error_of(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
 }  // namespace
 
 TEST(Trainer, HomogeneousStoresBothRobotsTransitionsInOneMemory) {
@@ -255,25 +269,14 @@ TEST(Model, BadModelFilesAreRefusedWithTheirPath) {
   Trainer t(small(Algo::Homogeneous), 6);
   const std::string dir = tmpdir("bad");
   t.save(dir);
-  auto message = [](const std::string& p) {
-    try {
-      load_model(p);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
+  auto message = [](const std::string& p) { return input_error_of([&] { load_model(p); }); };
   EXPECT_NE(message(dir + "/nope").find("no such file"), std::string::npos);
   // Truncated weights.
   std::filesystem::resize_file(dir + "/weights.pt", 100);
   EXPECT_NE(message(dir).find("truncated"), std::string::npos) << message(dir);
   // Wrong observation size.
   t.save(dir);
-  std::string meta;
-  {
-    std::ifstream in(dir + "/model.json");
-    meta.assign(std::istreambuf_iterator<char>(in), {});
-  }
+  std::string meta = read_text(dir + "/model.json");
   const auto at = meta.find("\"obs_size\": 18");
   ASSERT_NE(at, std::string::npos);
   meta.replace(at, 14, "\"obs_size\": 20");
@@ -323,11 +326,7 @@ TEST(Model, ADuelingModelSavesItsHeadAndLoadsWithTheSameQValues) {
   for (int k = 0; k < 100; ++k) t.step();
   const std::string dir = tmpdir("dueling");
   t.save(dir);
-  std::string meta;
-  {
-    std::ifstream in(dir + "/model.json");
-    meta.assign(std::istreambuf_iterator<char>(in), {});
-  }
+  std::string meta = read_text(dir + "/model.json");
   EXPECT_NE(meta.find("\"head\": \"dueling\""), std::string::npos) << meta;
   LoadedModel m = load_model(dir);
   EXPECT_EQ(m.meta.head, QHead::Dueling);
@@ -345,24 +344,13 @@ TEST(Model, ADuelingModelSavesItsHeadAndLoadsWithTheSameQValues) {
   const auto at = meta.find("\"head\": \"dueling\",\n  ");
   ASSERT_NE(at, std::string::npos);
   std::ofstream(dir + "/model.json") << meta.substr(0, at) + meta.substr(at + 21);
-  try {
-    load_model(dir);
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("weights.pt lacks 'out.weight'"), std::string::npos)
-        << e.what();
-  }
+  const std::string lost = input_error_of([&] { load_model(dir); });
+  EXPECT_NE(lost.find("weights.pt lacks 'out.weight'"), std::string::npos) << lost;
   std::string bad = meta;
   bad.replace(bad.find("\"dueling\""), 9, "\"duel\"");
   std::ofstream(dir + "/model.json") << bad;
-  try {
-    load_model(dir);
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("unknown head 'duel' (expected plain or dueling)"),
-              std::string::npos)
-        << e.what();
-  }
+  const std::string unknown = input_error_of([&] { load_model(dir); });
+  EXPECT_NE(unknown.find("unknown head 'duel' (expected plain or dueling)"), std::string::npos) << unknown;
 }
 
 namespace {
@@ -371,10 +359,6 @@ std::vector<float> q_of(QNetwork& net, std::vector<float> x) {
   torch::NoGradGuard g;
   auto q = net->forward(torch::from_blob(x.data(), {1, kObsSize})).contiguous();
   return std::vector<float>(q.data_ptr<float>(), q.data_ptr<float>() + q.numel());
-}
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
 }
 bool same_weights(QNetwork& a, QNetwork& b) {
   auto pa = a->parameters(), pb = b->parameters();
@@ -437,41 +421,26 @@ TEST(Model, AnEnsembleOfUnlikeModelsIsRefusedNamingTheField) {
   std::vector<LoadedModel> parts;
   parts.push_back(h.model_copy());
   parts.push_back(c.model_copy());
-  try {
-    ensemble_of(std::move(parts), {"runs/h", "runs/c"});
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("model runs/c: its algorithm centralized differs from runs/h's homogeneous"),
-              std::string::npos)
-        << e.what();
-  }
+  const std::string algorithm = input_error_of([&] { ensemble_of(std::move(parts), {"runs/h", "runs/c"}); });
+  EXPECT_NE(algorithm.find("model runs/c: its algorithm centralized differs from runs/h's homogeneous"),
+            std::string::npos)
+      << algorithm;
   Config dc = small(Algo::Homogeneous);
   dc.train.head = QHead::Dueling;
   Trainer d(dc, 1);
   parts.clear();
   parts.push_back(h.model_copy());
   parts.push_back(d.model_copy());
-  try {
-    ensemble_of(std::move(parts), {"runs/h", "runs/d"});
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(
-        std::string(e.what()).find("model runs/d: its head dueling differs from runs/h's plain"),
-        std::string::npos)
-        << e.what();
-  }
+  const std::string head = input_error_of([&] { ensemble_of(std::move(parts), {"runs/h", "runs/d"}); });
+  EXPECT_NE(head.find("model runs/d: its head dueling differs from runs/h's plain"), std::string::npos) << head;
   // A model file declaring more members than it holds, or too many.
   const std::string dir = tmpdir("members");
   h.save(dir);
   std::string meta = read_text(dir + "/model.json");
   meta.replace(meta.find("\"version\""), 0, "\"members\": 2,\n  ");
   std::ofstream(dir + "/model.json") << meta;
-  try {
-    load_model(dir);
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("weights.pt lacks 'member1."), std::string::npos) << e.what();
-  }
+  const std::string lacks = input_error_of([&] { load_model(dir); });
+  EXPECT_NE(lacks.find("weights.pt lacks 'member1."), std::string::npos) << lacks;
   // Anything but an integer in [1, 16] is refused by name, not rounded or wrapped.
   for (const std::string bad : {"17", "0", "2.5", "\"two\"", "true", "4294967298", "1e20"}) {
     std::string m = meta;

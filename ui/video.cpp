@@ -37,8 +37,7 @@ std::string find_ffmpeg() {
 
 VideoWriter::VideoWriter(const std::string& path, int width, int height, int fps)
     : path_(path), width_(width), height_(height) {
-  if (path.size() < 4 || path.substr(path.size() - 4) != ".mp4") throw InputError("--video " + path + ": expected a .mp4 file");
-  check_writable(path);
+  check_output_file("--video", path, ".mp4");
   const std::string ffmpeg = find_ffmpeg();
   if (ffmpeg.empty())
     throw InputError("--video " + path + ": the ffmpeg program is not installed (apt-get install ffmpeg)");

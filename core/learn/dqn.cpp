@@ -29,12 +29,13 @@ DoubleDqn::DoubleDqn(const DqnConfig& config, uint64_t seed) : cfg_(config) {
   static std::mutex init_mutex;  // torch::manual_seed and the initializers share one global generator
   std::lock_guard<std::mutex> lock(init_mutex);
   torch::manual_seed(seed);
-  online_ = QNetwork(cfg_.obs_size, cfg_.actions, cfg_.hidden, cfg_.input, cfg_.head);
-  target_ = QNetwork(cfg_.obs_size, cfg_.actions, cfg_.hidden, cfg_.input, cfg_.head);
+  auto network = [&] { return QNetwork(cfg_.obs_size, cfg_.actions, cfg_.hidden, cfg_.input, cfg_.head); };
+  online_ = network();
+  target_ = network();
   copy_parameters(online_, target_);
   for (auto& p : target_->parameters()) p.set_requires_grad(false);
   if (cfg_.average_tau > 0) {
-    average_ = QNetwork(cfg_.obs_size, cfg_.actions, cfg_.hidden, cfg_.input, cfg_.head);
+    average_ = network();
     copy_parameters(online_, average_);
     for (auto& p : average_->parameters()) p.set_requires_grad(false);
   }

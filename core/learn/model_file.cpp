@@ -110,6 +110,10 @@ std::string model_fingerprint(const std::string& path) {
   return hex;
 }
 
+QNetwork network_for(const ModelMeta& meta) {
+  return QNetwork(meta.obs_size, meta.actions, meta.hidden, meta.input, meta.head);
+}
+
 LoadedModel load_model(const std::string& path) {
   const fs::path dir = resolve_model_dir(path);
   LoadedModel m;
@@ -165,7 +169,7 @@ LoadedModel load_model(const std::string& path) {
   if (!loaded.isGenericDict()) throw InputError(where + "weights.pt is not a tensor dictionary");
   const auto dict = loaded.toGenericDict();
   for (int i = 0; i < network_count(*algo) * m.meta.members; ++i) {
-    QNetwork net(m.meta.obs_size, m.meta.actions, m.meta.hidden, m.meta.input, m.meta.head);
+    QNetwork net = network_for(m.meta);
     torch::NoGradGuard g;
     for (auto& p : net->named_parameters()) {
       const std::string key = prefix(m.meta, size_t(i)) + p.key();
@@ -188,7 +192,7 @@ LoadedModel copy_model(const LoadedModel& m) {
   copy.meta = m.meta;
   torch::NoGradGuard g;
   for (const auto& net : m.nets) {
-    QNetwork n(copy.meta.obs_size, copy.meta.actions, copy.meta.hidden, copy.meta.input, copy.meta.head);
+    QNetwork n = network_for(copy.meta);
     auto src = net->parameters(), dst = n->parameters();
     for (size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
     n->eval();

@@ -38,6 +38,9 @@ constexpr int kMaxMembers = 16;
 // Actions of one network of an algorithm: 4, or 16 joint actions.
 inline int network_actions(Algo a) { return a == Algo::Centralized ? kJointActions : kActions; }
 
+// A fresh network of a model's shape (sizes, input encoding, head).
+QNetwork network_for(const ModelMeta& meta);
+
 // `nets` holds meta.members × network_count(algorithm) networks, member by
 // member. Member 0's weights are stored as a single model's are; member m ≥ 1's
 // names are prefixed "member<m>.", so a one-member file is today's format.

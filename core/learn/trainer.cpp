@@ -444,7 +444,7 @@ LoadedModel Trainer::model_copy() {
   LoadedModel m;
   m.meta = meta();
   for (auto& l : learners_) {
-    QNetwork net(kObsSize, m.meta.actions, m.meta.hidden, m.meta.input, m.meta.head);
+    QNetwork net = network_for(m.meta);
     copy_parameters(l->model(), net);
     net->eval();
     m.nets.push_back(net);

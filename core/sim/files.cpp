@@ -80,6 +80,12 @@ void check_writable(const std::string& path) {
   ::unlink(tmp.c_str());
 }
 
+void check_output_file(const std::string& flag, const std::string& path, const std::string& ext) {
+  if (path.size() <= ext.size() || path.compare(path.size() - ext.size(), ext.size(), ext) != 0)
+    throw InputError(flag + " " + path + ": expected a " + ext + " file");
+  check_writable(path);
+}
+
 void write_file_atomically(const std::string& path, std::string_view contents) {
   check_target(path);
   const std::string tmp = temporary_name(path);

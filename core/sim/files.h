@@ -32,6 +32,11 @@ void write_file_atomically(const std::string& path, std::string_view contents);
 // without creating it. Throws InputError naming the path.
 void check_writable(const std::string& path);
 
+// An output file given with `flag`: its name must end in `ext` (".png") after
+// at least one character, else InputError "<flag> <path>: expected a <ext>
+// file"; then as check_writable.
+void check_output_file(const std::string& flag, const std::string& path, const std::string& ext);
+
 // Reads a regular file of at most `max_bytes`. Throws InputError naming the
 // path when it is missing, not a regular file (a directory, a device, a
 // symlink loop) or larger than the limit.
