@@ -52,9 +52,8 @@ class RenderCommand : public Command {
     if (random_start && sub_->get_option("--starts")->count() == 0)
       throw InputError("render: give --case K, --all-cases, --pose x,y,phi[,th1,th2] or --starts paper|any|tight");
     int w = 0, h = 0;
-    const std::string fallback = !map_.empty() ? "1100x1000" : !video_.empty() ? (all_cases_ ? "1200x1240" : "1280x720")
-                                 : all_cases_   ? "1500x1560"
-                                                : "1200x1000";
+    // (--all-cases: the default size depends on how many presets there are, below.)
+    const std::string fallback = !map_.empty() ? "1100x1000" : !video_.empty() ? "1280x720" : "1200x1000";
     ui::parse_size(size_.empty() ? fallback : size_, w, h);
     const Config config = flags_.resolve();
     EvalOptions opt;
@@ -103,10 +102,13 @@ class RenderCommand : public Command {
  private:
   std::string presets_file() const { return presets_.empty() ? asset_path("presets/cases.toml") : presets_; }
 
-  // Every preset in a grid of three columns, each cell titled with its outcome.
+  // Every preset in a grid (3 columns up to 9 presets, else about square), each cell titled with its outcome.
   int grid(const Config& config, int w, int h, EvalOptions opt) {
     const std::string file = presets_file();
     const auto presets = load_presets(file, config.task);
+    const int n = int(presets.size()), cols = ui::grid_columns(n);
+    if (size_.empty()) ui::grid_default_size(n, !video_.empty(), file, w, h);
+    else ui::check_grid_size(n, w, h, size_);
     std::unique_ptr<ui::VideoWriter> video;
     if (!video_.empty()) video = std::make_unique<ui::VideoWriter>(video_, w, h, 20);
     const std::unique_ptr<Policy> policy = make_policy(model_, policy_, config.task);
@@ -127,13 +129,13 @@ class RenderCommand : public Command {
     ui::OffscreenRenderer renderer(w, h);
     if (video) {
       for (int step = 0; step <= longest && !stop_requested(); ++step)
-        video->add(renderer.render([&] { ui::draw_grid_frame(config.task, cells, 3, step, title + "   step " + std::to_string(step)); }));
+        video->add(renderer.render([&] { ui::draw_grid_frame(config.task, cells, cols, step, title + "   step " + std::to_string(step)); }));
       if (stop_requested()) return 130;
       video->finish();
       std::printf("%s\nwrote %s (%dx%d, %d frames at 20 frames/s)\n", title.c_str(), video_.c_str(), w, h, video->frames());
       return 0;
     }
-    ui::write_png(out_, w, h, renderer.render([&] { ui::draw_grid_figure(config.task, cells, 3, title); }));
+    ui::write_png(out_, w, h, renderer.render([&] { ui::draw_grid_figure(config.task, cells, cols, title); }));
     std::printf("%s\nwrote %s (%dx%d)\n", title.c_str(), out_.c_str(), w, h);
     return 0;
   }

@@ -226,6 +226,15 @@ for c in b["cases"]:
         assert c["outcome"] == "timeout" and c["steps"] == int(m.group(5)), c
 PY
 then ok; else bad "eval --failures did not replay: $out / $again"; fi
+# A failures file of more than 9 starts as a grid: about square, the image
+# grown to keep its cells legible, and a --size too small for them refused.
+"$bin" eval --policy random --trials 16 --seed 7 --starts any --failures "$tmp/f16.toml" >/dev/null
+n16=$(grep -c '^\[\[case\]\]' "$tmp/f16.toml")
+expect_error 2 "^rodcarry: --size 600x600: $n16 starts in 4 columns and 4 rows need at least 970x1028" \
+  render --policy random --presets "$tmp/f16.toml" --all-cases --size 600x600 --out "$tmp/g16.png"
+[ ! -e "$tmp/g16.png" ] && ok || bad "a refused grid wrote its PNG"
+"$bin" render --policy random --presets "$tmp/f16.toml" --all-cases --out "$tmp/g16.png" | grep -q "wrote $tmp/g16.png (1610x1788)" &&
+  [ -s "$tmp/g16.png" ] && ok || bad "render --all-cases of $n16 failures: not a 4 by 4 grid of 400 px cells"
 
 # Several models packed into one: the same policy as eval's ensemble of them.
 if "$bin" ensemble --model "$model" --model "$tmp/run" --out "$tmp/ens" >"$tmp/ens.out" 2>&1 &&

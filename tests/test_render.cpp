@@ -233,3 +233,81 @@ TEST(Render, ValueMapColoursChangeAcrossTheRoomAndItsLegendShowsTheScale) {
   EXPECT_TRUE(top && bottom) << "no colour scale in the legend";
   (void)lh;
 }
+
+TEST(Render, AGridOfManyStartsKeepsItsCellsLegible) {
+  // The layout: 3 columns for the shipped 9 cases, about square beyond, and a
+  // default size that keeps cells of 400 px; too many starts or too small a
+  // --size are refused naming what fits.
+  EXPECT_EQ(ui::grid_columns(9), 3);
+  EXPECT_EQ(ui::grid_columns(10), 4);
+  EXPECT_EQ(ui::grid_columns(63), 8);
+  int w = 0, h = 0;
+  ui::grid_default_size(9, false, "cases.toml", w, h);
+  EXPECT_EQ(w, 1500);
+  EXPECT_EQ(h, 1560);
+  ui::grid_default_size(63, false, "f.toml", w, h);
+  EXPECT_EQ(w, 10 + 8 * 400);
+  EXPECT_GE(h, 8 * 430);
+  EXPECT_LE(h, ui::kMaxImageSide);
+  ui::grid_default_size(1000, false, "f.toml", w, h);  // shrunk to fit, still legible
+  EXPECT_LE(std::max(w, h), ui::kMaxImageSide);
+  EXPECT_GE((w - 10) / ui::grid_columns(1000), ui::kGridMinCell);
+  try {
+    ui::grid_default_size(2000, false, "f.toml", w, h);
+    ADD_FAILURE() << "2000 starts accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("f.toml holds 2000 starts; a grid holds at most"), std::string::npos) << e.what();
+  }
+  try {
+    ui::check_grid_size(63, 1500, 1560, "1500x1560");
+    ADD_FAILURE() << "cells of 186 px accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--size 1500x1560: 63 starts in 8 columns and 8 rows need at least 1930x1988"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(ui::check_grid_size(63, 1930, 1988, "1930x1988"));
+
+  // Twelve real episodes with long labels, drawn at the default size: each
+  // label wraps onto a third line inside its cell (not elided onto one), and
+  // every room is drawn whole, under the same number of label lines.
+  TaskConfig t;
+  std::vector<TrialResult> trials(12);
+  std::vector<ui::GridCell> cells;
+  for (int i = 0; i < 12; ++i) {
+    Env env(t);
+    ScriptedController sc(t);
+    env.reset(perpendicular_start(-2.0 + 0.4 * i, 1.0, 0));
+    for (int s = 0; s < 20 && !env.done(); ++s) env.step(sc.act(env.state()));
+    trials[size_t(i)].trajectory = env.trajectory();
+    std::string name = std::to_string(i + 1) + ".";
+    while (name.size() < 300) name += " a start named at length";
+    cells.push_back({&trials[size_t(i)], name + "\nshort"});
+  }
+  ui::grid_default_size(12, false, "f.toml", w, h);
+  ASSERT_EQ(w, 10 + 4 * 400);
+  ui::OffscreenRenderer r(w, h);
+  float lh = 0;
+  const auto& img = r.render([&] {
+    ui::draw_grid_figure(t, cells, 4, "grid");
+    lh = ImGui::GetTextLineHeight();
+  });
+  const float top = 2 * lh + 20, cw = (float(w) - 10) / 4, ch = (float(h) - top - 4) / 3;
+  for (int i = 0; i < 12; ++i) {
+    const float x0 = 10 + float(i % 4) * cw, y0 = top + float(i / 4) * ch;
+    int text_third_line = 0, text_past_cell = 0;
+    for (int y = int(y0 + 2 * lh + 2); y < int(y0 + 3 * lh - 2); ++y) {
+      for (int x = int(x0); x < int(x0 + cw - 12); ++x)
+        if (((pixel(img, w, ImVec2(float(x), float(y))) >> 8) & 0xFF) < 120) ++text_third_line;
+      for (int x = int(x0 + cw - 6); x < int(x0 + cw); ++x)
+        if (((pixel(img, w, ImVec2(float(x), float(y))) >> 8) & 0xFF) < 120) ++text_past_cell;
+    }
+    EXPECT_GT(text_third_line, 20) << "cell " << i + 1 << ": the label's third line";
+    EXPECT_EQ(text_past_cell, 0) << "cell " << i + 1 << ": text at the cell's right edge";
+    // Four label lines (three wrapped, the short one), then the room.
+    const ui::SceneTransform tf = ui::fit_scene(t, ImVec2(x0, y0 + 4 * lh + 2), ImVec2(x0 + cw - 8, y0 + ch - 6));
+    expect_near_colour(pixel(img, w, tf.to_screen(0, 5.5)), ui::colors::kWall, 2, "north wall");
+    expect_near_colour(pixel(img, w, tf.to_screen(-3.0, -5.5)), ui::colors::kWall, 2, "south wall");
+    expect_near_colour(pixel(img, w, tf.to_screen(3.5, 3.5)), ui::colors::kFloor, 40, "the north-east of the room is floor");
+  }
+}

@@ -3,10 +3,13 @@
 #include <imgui.h>
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 #include <cstdio>
 
+#include "core/sim/error.h"
 #include "core/sim/stats.h"
+#include "ui/offscreen.h"
 #include "ui/plot.h"
 #include "ui/scene_view.h"
 #include "ui/value_map_view.h"
@@ -119,6 +122,74 @@ PlotLayout draw_trajectory_figure(const TaskConfig& task, const TrialResult& tri
   return layout;
 }
 
+namespace {
+// Room above the cells: the title line and a line of column titles.
+constexpr int kGridTopMax = 64;  // 2 lines of at most 22 px, plus 20
+constexpr int kGridCellW = 400, kGridCellH = 430;
+
+int grid_rows(int cells, int cols) { return (cells + cols - 1) / std::max(1, cols); }
+int grid_width(int cols, int cell) { return 10 + cols * cell; }
+int grid_height(int rows, int cell) { return kGridTopMax + 4 + rows * cell; }
+bool grid_fits(int cells, int cell) {
+  const int cols = grid_columns(cells), rows = grid_rows(cells, cols);
+  return grid_width(cols, cell) <= kMaxImageSide && grid_height(rows, cell) <= kMaxImageSide;
+}
+
+// `text` word-wrapped to `width` px: at most `max_lines` lines, the last one
+// elided when more remained; a word wider than a line is elided on its own.
+std::vector<std::string> wrapped(const std::string& text, float width, int max_lines) {
+  std::vector<std::string> lines;
+  std::string line, word;
+  std::istringstream words(text);
+  while (words >> word) {
+    const std::string joined = line.empty() ? word : line + " " + word;
+    if (line.empty() || ImGui::CalcTextSize(joined.c_str()).x <= width) {
+      line = joined;
+      continue;
+    }
+    if (int(lines.size()) + 1 == max_lines) {
+      line = joined;  // the rest goes on the last line, elided below
+      continue;
+    }
+    lines.push_back(elided(line, width));
+    line = word;
+  }
+  lines.push_back(elided(line, width));
+  return lines;
+}
+}  // namespace
+
+int grid_columns(int cells) { return cells <= 9 ? 3 : int(std::ceil(std::sqrt(double(cells)))); }
+
+void grid_default_size(int cells, bool video, const std::string& file, int& width, int& height) {
+  if (cells <= 9) {
+    width = video ? 1200 : 1500, height = video ? 1240 : 1560;
+    return;
+  }
+  if (!grid_fits(cells, kGridMinCell)) {
+    int most = 9;
+    while (grid_fits(most + 1, kGridMinCell)) ++most;
+    throw InputError("--all-cases: " + file + " holds " + std::to_string(cells) + " starts; a grid holds at most " +
+                     std::to_string(most) + " (cells of at least " + std::to_string(kGridMinCell) + " px within " +
+                     std::to_string(kMaxImageSide) + " px a side): show one with --case K");
+  }
+  const int cols = grid_columns(cells), rows = grid_rows(cells, cols);
+  // The default cell, or the largest square cell that fits.
+  const int fit_w = (kMaxImageSide - 10) / cols, fit_h = (kMaxImageSide - kGridTopMax - 4) / rows;
+  const int cw = std::min(kGridCellW, fit_w), ch = std::min(kGridCellH, fit_h);
+  width = 10 + cols * cw;
+  height = kGridTopMax + 4 + rows * ch;
+}
+
+void check_grid_size(int cells, int width, int height, const std::string& size_text) {
+  const int cols = grid_columns(cells), rows = grid_rows(cells, cols);
+  if ((width - 10) / cols >= kGridMinCell && (height - kGridTopMax - 4) / rows >= kGridMinCell) return;
+  throw InputError("--size " + size_text + ": " + std::to_string(cells) + " starts in " + std::to_string(cols) +
+                   " columns and " + std::to_string(rows) + " rows need at least " +
+                   std::to_string(grid_width(cols, kGridMinCell)) + "x" + std::to_string(grid_height(rows, kGridMinCell)) +
+                   " (cells of " + std::to_string(kGridMinCell) + " px)");
+}
+
 void draw_grid_figure(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, const std::string& title,
                       const std::vector<std::string>& column_titles) {
   draw_grid_frame(task, cells, cols, -1, title);
@@ -140,6 +211,19 @@ void draw_grid_frame(const TaskConfig& task, const std::vector<GridCell>& cells,
   const int rows = (int(cells.size()) + cols - 1) / std::max(1, cols);
   const float top = 2 * lh + 20;
   const float cw = (size.x - 10) / float(cols), ch = (size.y - top - 4) / float(std::max(1, rows));
+  // Each line of a label wrapped within its cell (at most 3 lines each), so
+  // no label runs into the next cell or is cut at its edge; every room sits
+  // under as many lines as the longest label has, so the rooms line up.
+  std::vector<std::string> labels(cells.size());
+  int most_lines = 1;
+  for (size_t i = 0; i < cells.size(); ++i) {
+    std::string line;
+    std::istringstream in(cells[i].label);
+    int lines = 0;
+    while (std::getline(in, line))
+      for (const std::string& l : wrapped(line, cw - 12, 3)) labels[i] += (lines++ ? "\n" : "") + l;
+    most_lines = std::max(most_lines, lines);
+  }
   // One borderless window per cell: each has its own draw list, so the
   // vertex count of a list stays within the 16-bit indices of the OpenGL2 backend.
   for (size_t i = 0; i < cells.size(); ++i) {
@@ -151,16 +235,10 @@ void draw_grid_frame(const TaskConfig& task, const std::vector<GridCell>& cells,
                      ImGuiWindowFlags_NoSavedSettings);
     ImDrawList* cl = ImGui::GetWindowDrawList();
     cl->PushClipRect(ImVec2(x0, y0), ImVec2(x0 + cw, y0 + ch));
-    // Each line of the label within its cell, so no title runs into the next.
-    {
-      std::string label, line;
-      std::istringstream in(cells[i].label);
-      for (bool first = true; std::getline(in, line); first = false) label += (first ? "" : "\n") + elided(line, cw - 12);
-      cl->AddText(ImVec2(x0 + 2, y0), colors::kText, label.c_str());
-    }
-    const float lines = float(1 + std::count(cells[i].label.begin(), cells[i].label.end(), '\n'));
+    cl->AddText(ImVec2(x0 + 2, y0), colors::kText, labels[i].c_str());
     if (cells[i].trial)
-      scene_at(cl, task, cells[i].trial->trajectory, ImVec2(x0, y0 + lines * lh + 2), ImVec2(x0 + cw - 8, y0 + ch - 6), step);
+      scene_at(cl, task, cells[i].trial->trajectory, ImVec2(x0, y0 + float(most_lines) * lh + 2), ImVec2(x0 + cw - 8, y0 + ch - 6),
+               step);
     cl->PopClipRect();
     ImGui::End();
   }
