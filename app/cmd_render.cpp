@@ -108,7 +108,7 @@ class RenderCommand : public Command {
     const auto presets = load_presets(file, config.task);
     const int n = int(presets.size()), cols = ui::grid_columns(n);
     if (size_.empty()) ui::grid_default_size(n, !video_.empty(), file, w, h);
-    else ui::check_grid_size(n, w, h, size_);
+    else ui::check_grid_size(n, w, h, size_, file);
     std::unique_ptr<ui::VideoWriter> video;
     if (!video_.empty()) video = std::make_unique<ui::VideoWriter>(video_, w, h, 20);
     const std::unique_ptr<Policy> policy = make_policy(model_, policy_, config.task);
@@ -123,9 +123,9 @@ class RenderCommand : public Command {
       longest = std::max(longest, r.per_trial[i].steps);
     }
     // The shipped cases by their name, not by where this machine keeps them; a user's file as given.
-    const std::string which = presets_.empty() ? "case-study starts" : "starts of " + presets_;
+    const std::string which = presets_.empty() ? "case-study starts" : (n == 1 ? "start of " : "starts of ") + presets_;
     const std::string title = policy_label(*policy) + " policy on the " + std::to_string(presets.size()) + " " + which +
-                              ": " + std::to_string(r.success) + " successes";
+                              ": " + std::to_string(r.success) + (r.success == 1 ? " success" : " successes");
     ui::OffscreenRenderer renderer(w, h);
     if (video) {
       for (int step = 0; step <= longest && !stop_requested(); ++step)

@@ -259,18 +259,31 @@ TEST(Render, AGridOfManyStartsKeepsItsCellsLegible) {
     EXPECT_NE(std::string(e.what()).find("f.toml holds 2000 starts; a grid holds at most"), std::string::npos) << e.what();
   }
   try {
-    ui::check_grid_size(63, 1500, 1560, "1500x1560");
+    ui::check_grid_size(63, 1500, 1560, "1500x1560", "f.toml");
     ADD_FAILURE() << "cells of 186 px accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("--size 1500x1560: 63 starts in 8 columns and 8 rows need at least 1930x1988"),
               std::string::npos)
         << e.what();
   }
-  EXPECT_NO_THROW(ui::check_grid_size(63, 1930, 1988, "1930x1988"));
+  EXPECT_NO_THROW(ui::check_grid_size(63, 1930, 1988, "1930x1988", "f.toml"));
+  // Too many for any size: the count is refused, not a size that cannot be given.
+  try {
+    ui::check_grid_size(1123, 8192, 8192, "8192x8192", "f.toml");
+    ADD_FAILURE() << "1123 starts accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("f.toml holds 1123 starts; a grid holds at most 1122"), std::string::npos) << e.what();
+  }
+  // Fewer than 7 starts keep the shipped figure's cells, in fewer rows.
+  ui::grid_default_size(3, false, "f.toml", w, h);
+  EXPECT_EQ(h, 1560 - 2 * 497);
+  ui::grid_default_size(5, true, "f.toml", w, h);
+  EXPECT_EQ(h, 1240 - 390);
 
   // Twelve real episodes with long labels, drawn at the default size: each
   // label wraps onto a third line inside its cell (not elided onto one), and
-  // every room is drawn whole, under the same number of label lines.
+  // every room is drawn whole, under the same number of label lines, however
+  // many lines a name holds.
   TaskConfig t;
   std::vector<TrialResult> trials(12);
   std::vector<ui::GridCell> cells;
@@ -282,6 +295,9 @@ TEST(Render, AGridOfManyStartsKeepsItsCellsLegible) {
     trials[size_t(i)].trajectory = env.trajectory();
     std::string name = std::to_string(i + 1) + ".";
     while (name.size() < 300) name += " a start named at length";
+    // Cell 2's name also holds 40 lines: it is cut to the 5 lines a label shows.
+    if (i == 1)
+      for (int k = 0; k < 40; ++k) name += "\nline";
     cells.push_back({&trials[size_t(i)], name + "\nshort"});
   }
   ui::grid_default_size(12, false, "f.toml", w, h);
@@ -304,8 +320,8 @@ TEST(Render, AGridOfManyStartsKeepsItsCellsLegible) {
     }
     EXPECT_GT(text_third_line, 20) << "cell " << i + 1 << ": the label's third line";
     EXPECT_EQ(text_past_cell, 0) << "cell " << i + 1 << ": text at the cell's right edge";
-    // Four label lines (three wrapped, the short one), then the room.
-    const ui::SceneTransform tf = ui::fit_scene(t, ImVec2(x0, y0 + 4 * lh + 2), ImVec2(x0 + cw - 8, y0 + ch - 6));
+    // At most five label lines (cell 2's), then the room.
+    const ui::SceneTransform tf = ui::fit_scene(t, ImVec2(x0, y0 + 5 * lh + 2), ImVec2(x0 + cw - 8, y0 + ch - 6));
     expect_near_colour(pixel(img, w, tf.to_screen(0, 5.5)), ui::colors::kWall, 2, "north wall");
     expect_near_colour(pixel(img, w, tf.to_screen(-3.0, -5.5)), ui::colors::kWall, 2, "south wall");
     expect_near_colour(pixel(img, w, tf.to_screen(3.5, 3.5)), ui::colors::kFloor, 40, "the north-east of the room is floor");

@@ -126,6 +126,7 @@ namespace {
 // Room above the cells: the title line and a line of column titles.
 constexpr int kGridTopMax = 64;  // 2 lines of at most 22 px, plus 20
 constexpr int kGridCellW = 400, kGridCellH = 430;
+constexpr int kGridLineWraps = 3, kGridLabelLines = 5;  // lines a label line may wrap onto; lines of a label in all
 
 int grid_rows(int cells, int cols) { return (cells + cols - 1) / std::max(1, cols); }
 int grid_width(int cols, int cell) { return 10 + cols * cell; }
@@ -157,22 +158,30 @@ std::vector<std::string> wrapped(const std::string& text, float width, int max_l
   lines.push_back(elided(line, width));
   return lines;
 }
+
+std::string counted(int n, const char* one, const char* many) { return std::to_string(n) + " " + (n == 1 ? one : many); }
+
+// Refuses more cells than any grid within kMaxImageSide holds.
+void check_grid_count(int cells, const std::string& file) {
+  if (grid_fits(cells, kGridMinCell)) return;
+  int most = 9;
+  while (grid_fits(most + 1, kGridMinCell)) ++most;
+  throw InputError("--all-cases: " + file + " holds " + std::to_string(cells) + " starts; a grid holds at most " +
+                   std::to_string(most) + " (cells of at least " + std::to_string(kGridMinCell) + " px within " +
+                   std::to_string(kMaxImageSide) + " px a side): show one with --case K");
+}
 }  // namespace
 
 int grid_columns(int cells) { return cells <= 9 ? 3 : int(std::ceil(std::sqrt(double(cells)))); }
 
 void grid_default_size(int cells, bool video, const std::string& file, int& width, int& height) {
   if (cells <= 9) {
-    width = video ? 1200 : 1500, height = video ? 1240 : 1560;
+    // The shipped cases' figure; fewer starts keep its cells, in fewer rows.
+    const int missing_rows = 3 - grid_rows(std::max(1, cells), 3);
+    width = video ? 1200 : 1500, height = video ? 1240 - missing_rows * 390 : 1560 - missing_rows * 497;
     return;
   }
-  if (!grid_fits(cells, kGridMinCell)) {
-    int most = 9;
-    while (grid_fits(most + 1, kGridMinCell)) ++most;
-    throw InputError("--all-cases: " + file + " holds " + std::to_string(cells) + " starts; a grid holds at most " +
-                     std::to_string(most) + " (cells of at least " + std::to_string(kGridMinCell) + " px within " +
-                     std::to_string(kMaxImageSide) + " px a side): show one with --case K");
-  }
+  check_grid_count(cells, file);
   const int cols = grid_columns(cells), rows = grid_rows(cells, cols);
   // The default cell, or the largest square cell that fits.
   const int fit_w = (kMaxImageSide - 10) / cols, fit_h = (kMaxImageSide - kGridTopMax - 4) / rows;
@@ -181,11 +190,12 @@ void grid_default_size(int cells, bool video, const std::string& file, int& widt
   height = kGridTopMax + 4 + rows * ch;
 }
 
-void check_grid_size(int cells, int width, int height, const std::string& size_text) {
+void check_grid_size(int cells, int width, int height, const std::string& size_text, const std::string& file) {
+  check_grid_count(cells, file);
   const int cols = grid_columns(cells), rows = grid_rows(cells, cols);
   if ((width - 10) / cols >= kGridMinCell && (height - kGridTopMax - 4) / rows >= kGridMinCell) return;
-  throw InputError("--size " + size_text + ": " + std::to_string(cells) + " starts in " + std::to_string(cols) +
-                   " columns and " + std::to_string(rows) + " rows need at least " +
+  throw InputError("--size " + size_text + ": " + counted(cells, "start", "starts") + " in " + std::to_string(cols) +
+                   " columns and " + counted(rows, "row", "rows") + " need at least " +
                    std::to_string(grid_width(cols, kGridMinCell)) + "x" + std::to_string(grid_height(rows, kGridMinCell)) +
                    " (cells of " + std::to_string(kGridMinCell) + " px)");
 }
@@ -211,18 +221,26 @@ void draw_grid_frame(const TaskConfig& task, const std::vector<GridCell>& cells,
   const int rows = (int(cells.size()) + cols - 1) / std::max(1, cols);
   const float top = 2 * lh + 20;
   const float cw = (size.x - 10) / float(cols), ch = (size.y - top - 4) / float(std::max(1, rows));
-  // Each line of a label wrapped within its cell (at most 3 lines each), so
-  // no label runs into the next cell or is cut at its edge; every room sits
+  // Each line of a label wrapped within its cell (at most 3 lines each, 5 in
+  // all), so no label runs into the next cell or is cut at its edge; every room sits
   // under as many lines as the longest label has, so the rooms line up.
   std::vector<std::string> labels(cells.size());
   int most_lines = 1;
   for (size_t i = 0; i < cells.size(); ++i) {
+    std::vector<std::string> lines;
     std::string line;
     std::istringstream in(cells[i].label);
-    int lines = 0;
     while (std::getline(in, line))
-      for (const std::string& l : wrapped(line, cw - 12, 3)) labels[i] += (lines++ ? "\n" : "") + l;
-    most_lines = std::max(most_lines, lines);
+      for (const std::string& l : wrapped(line, cw - 12, kGridLineWraps)) lines.push_back(l);
+    if (int(lines.size()) > kGridLabelLines) {
+      // The last line shown takes the rest, elided: a label never pushes the rooms out.
+      std::string rest = lines[kGridLabelLines - 1];
+      for (size_t k = kGridLabelLines; k < lines.size(); ++k) rest += " " + lines[k];
+      lines.resize(kGridLabelLines);
+      lines.back() = elided(rest, cw - 12);
+    }
+    for (size_t k = 0; k < lines.size(); ++k) labels[i] += (k ? "\n" : "") + lines[k];
+    most_lines = std::max(most_lines, int(lines.size()));
   }
   // One borderless window per cell: each has its own draw list, so the
   // vertex count of a list stays within the 16-bit indices of the OpenGL2 backend.

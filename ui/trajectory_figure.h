@@ -34,17 +34,20 @@ void draw_grid_figure(const TaskConfig& task, const std::vector<GridCell>& cells
 // The grid of `render --all-cases`. Up to 9 cells: 3 columns (the figure of
 // the shipped cases); more: ceil(sqrt(n)) columns, so that a failures file
 // of hundreds of starts still gives every cell a legible room and label
-// (each label line is wrapped to its cell, never run into the next).
+// (each label line is wrapped to its cell, never run into the next; a label
+// shows at most 5 lines, the last elided).
 constexpr int kGridMinCell = 240;  // px a side below which a cell is refused
 int grid_columns(int cells);
 // The image size when --size is not given: up to 9 cells the fixed figure
-// (1500x1560, or 1200x1240 for a video), else cells of 400x430 px, shrunk
+// (1500x1560, or 1200x1240 for a video; one or two rows of its cells for
+// fewer than 7), else cells of 400x430 px, shrunk
 // towards kGridMinCell to stay within kMaxImageSide. Throws InputError
 // (naming `file` and the most a grid holds) when n cells cannot fit.
 void grid_default_size(int cells, bool video, const std::string& file, int& width, int& height);
 // Throws InputError naming `size_text` and the smallest size that fits when a
-// width x height image leaves the n cells less than kGridMinCell px a side.
-void check_grid_size(int cells, int width, int height, const std::string& size_text);
+// width x height image leaves the n cells less than kGridMinCell px a side
+// (or, as grid_default_size, naming `file` when no size fits them).
+void check_grid_size(int cells, int width, int height, const std::string& size_text, const std::string& file);
 
 // One video frame: the scene at `step` (the path so far) beside the max-Q
 // curves with a cursor at that step.
