@@ -16,6 +16,7 @@
 #include "core/sim/shaping.h"
 #include "core/sim/starts.h"
 #include "core/learn/run.h"
+#include "core/learn/sweep.h"
 #include "core/learn/trainer.h"
 
 using namespace rodcarry;
@@ -912,4 +913,27 @@ TEST(Trainer, DefaultTrainingStartsArePinned) {
   }
   EXPECT_GT(starts, 150);
   EXPECT_EQ(h, 3538885904812309469ULL) << "training start hash is " << h << " over " << starts << " starts";
+}
+
+TEST(Sweep, EveryShippedSweepFileLoadsIntoItsJobs) {
+  // The sweep files a user is told to run (docs/sweeps.md, docs/learning.md)
+  // parse, and each job's config takes the file's settings.
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(RODCARRY_SOURCE_DIR) + "/assets/sweeps")) {
+    if (entry.path().extension() != ".toml") continue;
+    SCOPED_TRACE(entry.path().string());
+    const SweepSpec spec = load_sweep(entry.path().string());
+    const auto jobs = sweep_jobs(spec);
+    // smoke.toml: 2 learners x 2 seeds; the others: 3 learners x 5 seeds.
+    EXPECT_EQ(jobs.size(), entry.path().stem() == "smoke" ? 4u : 15u);
+    for (const auto& job : jobs) {
+      const Config c = job_config(spec, job);
+      EXPECT_EQ(c.train.algo, job.learner);
+      if (entry.path().stem() == "door70") {
+        EXPECT_EQ(c.train.door_starts, 0.7);
+      }
+    }
+    ++files;
+  }
+  EXPECT_GE(files, 4);
 }
