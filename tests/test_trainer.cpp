@@ -924,8 +924,10 @@ TEST(Sweep, EveryShippedSweepFileLoadsIntoItsJobs) {
     SCOPED_TRACE(entry.path().string());
     const SweepSpec spec = load_sweep(entry.path().string());
     const auto jobs = sweep_jobs(spec);
-    // smoke.toml: 2 learners x 2 seeds; the others: 3 learners x 5 seeds.
-    EXPECT_EQ(jobs.size(), entry.path().stem() == "smoke" ? 4u : 15u);
+    // smoke.toml: 2 learners x 2 seeds; door70.toml: homogeneous x 5 seeds;
+    // the others: 3 learners x 5 seeds.
+    const std::string stem = entry.path().stem().string();
+    EXPECT_EQ(jobs.size(), stem == "smoke" ? 4u : stem == "door70" ? 5u : 15u);
     for (const auto& job : jobs) {
       const Config c = job_config(spec, job);
       EXPECT_EQ(c.train.algo, job.learner);
