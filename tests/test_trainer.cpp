@@ -931,7 +931,7 @@ TEST(Sweep, EveryShippedSweepFileLoadsIntoItsJobs) {
     for (const auto& job : jobs) {
       const Config c = job_config(spec, job);
       EXPECT_EQ(c.train.algo, job.learner);
-      if (entry.path().stem() == "door70") {
+      if (stem == "door70") {
         EXPECT_EQ(c.train.door_starts, 0.7);
       }
     }

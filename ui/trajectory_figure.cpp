@@ -131,6 +131,9 @@ constexpr int kGridLineWraps = 3, kGridLabelLines = 5;  // lines a label line ma
 int grid_rows(int cells, int cols) { return (cells + cols - 1) / std::max(1, cols); }
 int grid_width(int cols, int cell) { return 10 + cols * cell; }
 int grid_height(int rows, int cell) { return kGridTopMax + 4 + rows * cell; }
+// The largest cell a side of `pixels` gives `count` columns (or rows).
+int cell_width(int pixels, int cols) { return (pixels - 10) / cols; }
+int cell_height(int pixels, int rows) { return (pixels - kGridTopMax - 4) / rows; }
 bool grid_fits(int cells, int cell) {
   const int cols = grid_columns(cells), rows = grid_rows(cells, cols);
   return grid_width(cols, cell) <= kMaxImageSide && grid_height(rows, cell) <= kMaxImageSide;
@@ -184,16 +187,14 @@ void grid_default_size(int cells, bool video, const std::string& file, int& widt
   check_grid_count(cells, file);
   const int cols = grid_columns(cells), rows = grid_rows(cells, cols);
   // The default cell, or the largest square cell that fits.
-  const int fit_w = (kMaxImageSide - 10) / cols, fit_h = (kMaxImageSide - kGridTopMax - 4) / rows;
-  const int cw = std::min(kGridCellW, fit_w), ch = std::min(kGridCellH, fit_h);
-  width = 10 + cols * cw;
-  height = kGridTopMax + 4 + rows * ch;
+  width = grid_width(cols, std::min(kGridCellW, cell_width(kMaxImageSide, cols)));
+  height = grid_height(rows, std::min(kGridCellH, cell_height(kMaxImageSide, rows)));
 }
 
 void check_grid_size(int cells, int width, int height, const std::string& size_text, const std::string& file) {
   check_grid_count(cells, file);
   const int cols = grid_columns(cells), rows = grid_rows(cells, cols);
-  if ((width - 10) / cols >= kGridMinCell && (height - kGridTopMax - 4) / rows >= kGridMinCell) return;
+  if (cell_width(width, cols) >= kGridMinCell && cell_height(height, rows) >= kGridMinCell) return;
   throw InputError("--size " + size_text + ": " + counted(cells, "start", "starts") + " in " + std::to_string(cols) +
                    " columns and " + counted(rows, "row", "rows") + " need at least " +
                    std::to_string(grid_width(cols, kGridMinCell)) + "x" + std::to_string(grid_height(rows, kGridMinCell)) +
@@ -218,7 +219,7 @@ void draw_grid_frame(const TaskConfig& task, const std::vector<GridCell>& cells,
   const float lh = ImGui::GetTextLineHeight();
   dl->AddRectFilled(ImVec2(0, 0), size, colors::kBackground);
   dl->AddText(ImVec2(10, 6), colors::kText, title.c_str());
-  const int rows = (int(cells.size()) + cols - 1) / std::max(1, cols);
+  const int rows = grid_rows(int(cells.size()), cols);
   const float top = 2 * lh + 20;
   const float cw = (size.x - 10) / float(cols), ch = (size.y - top - 4) / float(std::max(1, rows));
   // Each line of a label wrapped within its cell (at most 3 lines each, 5 in
