@@ -129,7 +129,7 @@ class RenderCommand : public Command {
     ui::OffscreenRenderer renderer(w, h);
     if (video) {
       for (int step = 0; step <= longest && !stop_requested(); ++step)
-        video->add(renderer.render([&] { ui::draw_grid_frame(config.task, cells, cols, step, title + "   step " + std::to_string(step)); }));
+        video->add(renderer.render([&] { ui::draw_grid_frame(config.task, cells, cols, step, title); }));
       if (stop_requested()) return 130;
       video->finish();
       std::printf("%s\nwrote %s (%dx%d, %d frames at 20 frames/s)\n", title.c_str(), video_.c_str(), w, h, video->frames());

@@ -327,3 +327,43 @@ TEST(Render, AGridOfManyStartsKeepsItsCellsLegible) {
     expect_near_colour(pixel(img, w, tf.to_screen(3.5, 3.5)), ui::colors::kFloor, 40, "the north-east of the room is floor");
   }
 }
+
+TEST(Render, AGridTitleKeepsItsCountAndAVideoItsStepCounter) {
+  // A long --presets path at a small size: the title wraps onto two lines,
+  // and when that is not enough the path loses its beginning, not the count.
+  const std::string path = "a_rather_long_directory_name/and_another_level_below_it/my_hand_placed_starts.toml";
+  const std::string title = "homogeneous policy on the 9 starts of " + path + ": 9 successes";
+  ui::OffscreenRenderer r(740, 800);
+  std::vector<std::string> wide, narrow, one;
+  float narrow_width = 0, counter_x = 0, lh = 0;
+  const std::vector<uint8_t> img = r.render([&] {  // a copy: the next render reuses the buffer
+    wide = ui::grid_title_lines(title, 1480, 2);
+    narrow_width = ImGui::CalcTextSize(path.c_str()).x * 0.7f;
+    narrow = ui::grid_title_lines(title, narrow_width, 2);
+    one = ui::grid_title_lines("short title", 700, 2);
+    counter_x = 740 - 10 - ImGui::CalcTextSize("step 000000").x;
+    lh = ImGui::GetTextLineHeight();
+    ui::draw_grid_frame(TaskConfig{}, {}, 3, 1234, "t");
+  });
+  ASSERT_EQ(wide.size(), 1u);
+  EXPECT_EQ(wide[0], title);  // it fits: unchanged
+  EXPECT_EQ(one, std::vector<std::string>{"short title"});
+  ASSERT_EQ(narrow.size(), 2u);
+  const std::string last = narrow.back();
+  EXPECT_EQ(last.substr(last.size() - 13), ": 9 successes") << last;
+  EXPECT_NE(last.find("…"), std::string::npos) << last;
+  EXPECT_NE(last.find("my_hand_placed_starts.toml"), std::string::npos) << last;  // the file's name stays
+  EXPECT_EQ(narrow[0], "homogeneous policy on the 9 starts of");
+  // A video frame's counter is drawn by the frame, in its own place at the
+  // top right; a still figure has none.
+  auto counter_pixels = [&](const std::vector<uint8_t>& image) {
+    int n = 0;
+    for (int y = 6; y < int(6 + lh); ++y)
+      for (int x = int(counter_x); x < 730; ++x)
+        if (((pixel(image, 740, ImVec2(float(x), float(y))) >> 8) & 0xFF) < 120) ++n;
+    return n;
+  };
+  EXPECT_GT(counter_pixels(img), 30) << "no step counter at the top right";
+  const auto& still = r.render([&] { ui::draw_grid_frame(TaskConfig{}, {}, 3, -1, "t"); });
+  EXPECT_EQ(counter_pixels(still), 0);
+}

@@ -201,24 +201,55 @@ void check_grid_size(int cells, int width, int height, const std::string& size_t
                    " (cells of " + std::to_string(kGridMinCell) + " px)");
 }
 
-void draw_grid_figure(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, const std::string& title,
-                      const std::vector<std::string>& column_titles) {
-  draw_grid_frame(task, cells, cols, -1, title);
-  if (column_titles.empty()) return;
-  ImDrawList* dl = ImGui::GetForegroundDrawList();
-  const ImVec2 size = ImGui::GetIO().DisplaySize;
-  const float lh = ImGui::GetTextLineHeight(), cw = (size.x - 10) / float(cols);
-  for (size_t c = 0; c < column_titles.size() && int(c) < cols; ++c)
-    dl->AddText(ImVec2(10 + float(c) * cw + 0.5f * (cw - ImGui::CalcTextSize(column_titles[c].c_str()).x), lh + 12),
-                colors::kText, column_titles[c].c_str());
+std::vector<std::string> grid_title_lines(const std::string& title, float width, int lines) {
+  // Too long for its lines: the longest word (a path) loses its beginning
+  // first, so the file's name and the count after it stay.
+  std::vector<std::string> words;
+  std::istringstream in(title);
+  for (std::string w; in >> w;) words.push_back(w);
+  auto joined = [](const std::vector<std::string>& v) {
+    std::string s;
+    for (const auto& w : v) s += (s.empty() ? "" : " ") + w;
+    return s;
+  };
+  std::vector<std::string> shown = wrapped(joined(words), width, lines);
+  while (joined(shown) != joined(words)) {
+    auto longest = std::max_element(words.begin(), words.end(),
+                                    [](const std::string& a, const std::string& b) { return a.size() < b.size(); });
+    const std::string kEllipsis = "…";
+    std::string rest = longest->rfind(kEllipsis, 0) == 0 ? longest->substr(kEllipsis.size()) : *longest;
+    if (rest.size() <= 8) break;  // nothing long left to shorten: the end is elided
+    size_t cut = std::max<size_t>(1, rest.size() / 32);  // a few dozen measurements even for a long path
+    while (cut < rest.size() && (static_cast<unsigned char>(rest[cut]) & 0xC0) == 0x80) ++cut;
+    *longest = kEllipsis + rest.substr(cut);
+    shown = wrapped(joined(words), width, lines);
+  }
+  return shown;
 }
 
-void draw_grid_frame(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, int step, const std::string& title) {
+namespace {
+// A video's step counter sits in a place of its own at the right, wide
+// enough for any step, so it neither covers the title nor moves as it counts.
+void draw_grid_title(ImDrawList* dl, const std::string& title, int lines, int step) {
+  const ImVec2 size = ImGui::GetIO().DisplaySize;
+  const float lh = ImGui::GetTextLineHeight();
+  float width = size.x - 20;
+  if (step >= 0) {
+    const float counter = ImGui::CalcTextSize("step 000000").x;
+    width -= counter + 12;
+    dl->AddText(ImVec2(size.x - 10 - counter, 6), colors::kText, ("step " + std::to_string(step)).c_str());
+  }
+  const std::vector<std::string> shown = grid_title_lines(title, width, lines);
+  for (size_t k = 0; k < shown.size(); ++k) dl->AddText(ImVec2(10, 6 + float(k) * lh), colors::kText, shown[k].c_str());
+}
+
+void draw_grid_cells(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, int step,
+                     const std::string& title, int title_lines) {
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
   const ImVec2 size = ImGui::GetIO().DisplaySize;
   const float lh = ImGui::GetTextLineHeight();
   dl->AddRectFilled(ImVec2(0, 0), size, colors::kBackground);
-  dl->AddText(ImVec2(10, 6), colors::kText, title.c_str());
+  draw_grid_title(dl, title, title_lines, step);
   const int rows = grid_rows(int(cells.size()), cols);
   const float top = 2 * lh + 20;
   const float cw = (size.x - 10) / float(cols), ch = (size.y - top - 4) / float(std::max(1, rows));
@@ -261,6 +292,24 @@ void draw_grid_frame(const TaskConfig& task, const std::vector<GridCell>& cells,
     cl->PopClipRect();
     ImGui::End();
   }
+}
+
+}  // namespace
+
+void draw_grid_figure(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, const std::string& title,
+                      const std::vector<std::string>& column_titles) {
+  draw_grid_cells(task, cells, cols, -1, title, column_titles.empty() ? 2 : 1);
+  if (column_titles.empty()) return;
+  ImDrawList* dl = ImGui::GetForegroundDrawList();
+  const ImVec2 size = ImGui::GetIO().DisplaySize;
+  const float lh = ImGui::GetTextLineHeight(), cw = (size.x - 10) / float(cols);
+  for (size_t c = 0; c < column_titles.size() && int(c) < cols; ++c)
+    dl->AddText(ImVec2(10 + float(c) * cw + 0.5f * (cw - ImGui::CalcTextSize(column_titles[c].c_str()).x), lh + 12),
+                colors::kText, column_titles[c].c_str());
+}
+
+void draw_grid_frame(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, int step, const std::string& title) {
+  draw_grid_cells(task, cells, cols, step, title, 2);
 }
 
 void draw_trajectory_frame(const TaskConfig& task, const TrialResult& trial, int step, const std::string& title) {

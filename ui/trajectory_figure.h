@@ -23,7 +23,8 @@ PlotLayout draw_trajectory_curves(const TaskConfig& task, const TrialResult& tri
                                   const std::string& title, const std::string& plot_title);
 
 // A grid of finished episodes: `cols` columns, each cell the room with one
-// episode and its label, under a title line.
+// episode and its label, under the title (wrapped onto two lines when it is
+// too long, one when column titles take the second).
 struct GridCell {
   const TrialResult* trial = nullptr;
   std::string label;
@@ -52,7 +53,12 @@ void check_grid_size(int cells, int width, int height, const std::string& size_t
 // One video frame: the scene at `step` (the path so far) beside the max-Q
 // curves with a cursor at that step.
 void draw_trajectory_frame(const TaskConfig& task, const TrialResult& trial, int step, const std::string& title);
-// One video frame of a grid: every cell at `step` (an ended episode stays at its end).
+// A grid's title on at most `lines` lines of `width` px (inside an ImGui
+// frame): word-wrapped, and when that is not enough its longest word (a path)
+// loses its beginning, so its end and the count after it stay in view.
+std::vector<std::string> grid_title_lines(const std::string& title, float width, int lines);
+// One video frame of a grid: every cell at `step` (an ended episode stays at its end),
+// with the step counted at the top right.
 void draw_grid_frame(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, int step, const std::string& title);
 
 // The room with a value map, its legend, and the assembly at the map's pose
