@@ -13,6 +13,7 @@
 #include "core/sim/evaluator.h"
 #include "core/sim/files.h"
 #include "core/sim/presets.h"
+#include "core/sim/stats.h"
 
 namespace rodcarry {
 namespace {
@@ -92,6 +93,9 @@ class EvalCommand : public Command {
       else
         for (const std::string& m : models_) j["model"].push_back(resolve_model_dir(m));
       j["starts"] = random_starts ? name_of(opt.distribution) : presets_.empty() ? "pose" : "presets";
+      // How precisely the trials read the rate: the 95 % Wilson interval.
+      const Interval iv = wilson_interval(r.success, r.trials);
+      j["success_interval95"] = {iv.lo, iv.hi};
       j["state_noise"] = opt.state_noise;
       j["action_random"] = opt.action_random;
       if (!failures_.empty()) j["failures"] = {{"file", failures_}, {"count", failed.size()}};
@@ -99,10 +103,12 @@ class EvalCommand : public Command {
       return 0;
     }
     const std::string label = policy_label(*policy);
-    std::printf("%s policy, %d trials (seed %llu, %s starts): success rate %.3f (success %d, wall %d, timeout %d)\n",
+    const Interval iv = wilson_interval(r.success, r.trials);
+    std::printf("%s policy, %d trials (seed %llu, %s starts): success rate %.3f (success %d, wall %d, timeout %d; "
+                "95 %% interval %.3f–%.3f)\n",
                 label.c_str(), r.trials, (unsigned long long)r.seed,
                 random_starts ? name_of(opt.distribution) : "given", r.success_rate, r.success,
-                r.wall, r.timeout);
+                r.wall, r.timeout, iv.lo, iv.hi);
     if (r.mean_steps_success) std::printf("mean steps to success: %.1f\n", *r.mean_steps_success);
     if (r.delta_q_mean) std::printf("delta Q: %.2f ± %.2f\n", *r.delta_q_mean, *r.delta_q_std);
     if (!names.empty())

@@ -32,6 +32,15 @@ if out=$("$bin" eval --policy random --trials 50 --seed 1 --json) &&
 else
   bad "eval --json: $out"
 fi
+# The rate's 95 % Wilson interval, in the JSON and on the text line.
+wilson='import json,math,sys; j=json.loads(sys.argv[1]); k=j["outcomes"]["success"]; n=j["trials"]; z=1.959963984540054; c=(k+z*z/2)/(n+z*z); h=z*math.sqrt(k*(n-k)/n+z*z/4)/(n+z*z); lo,hi=j["success_interval95"]; assert 0<k<n and abs(lo-(c-h))<1e-9 and abs(hi-(c+h))<1e-9 and lo<j["success_rate"]<hi, j; print("%.3f–%.3f" % (lo, hi))'
+if out=$("$bin" eval --model "$root/assets/models/homogeneous" --trials 40 --seed 3 --starts any --json) &&
+   iv=$(python3 -c "$wilson" "$out") &&
+   "$bin" eval --model "$root/assets/models/homogeneous" --trials 40 --seed 3 --starts any | grep -q "; 95 % interval $iv)"; then
+  ok
+else
+  bad "eval: the success rate's 95 % interval: $out"
+fi
 if out=$("$bin" eval --policy random --presets "$root/assets/presets/cases.toml" --json) &&
    python3 -c 'import json,sys; j=json.loads(sys.argv[1]); assert j["trials"]==9 and len(j["cases"])==9' "$out"; then
   ok
