@@ -79,6 +79,11 @@ class EvalCommand : public Command {
       return 130;
     }
     const bool random_starts = presets_.empty() && pose_.empty();
+    // The rate's 95 % Wilson interval, when the trials are random draws: random
+    // starts, noise or a random policy. Given starts replayed by a
+    // deterministic policy give each start one outcome, so their rate is exact.
+    const bool drawn = random_starts || !policy_.empty() || opt.state_noise > 0 || opt.action_random > 0;
+    const Interval iv = wilson_interval(r.success, r.trials);
     std::vector<Preset> failed;
     if (!failures_.empty()) {
       failed = failed_trials(r, names, std::string(name_of(opt.distribution)) + " starts, seed " + std::to_string(seed_) + ",");
@@ -93,9 +98,7 @@ class EvalCommand : public Command {
       else
         for (const std::string& m : models_) j["model"].push_back(resolve_model_dir(m));
       j["starts"] = random_starts ? name_of(opt.distribution) : presets_.empty() ? "pose" : "presets";
-      // How precisely the trials read the rate: the 95 % Wilson interval.
-      const Interval iv = wilson_interval(r.success, r.trials);
-      j["success_interval95"] = {iv.lo, iv.hi};
+      if (drawn) j["success_interval95"] = {iv.lo, iv.hi};
       j["state_noise"] = opt.state_noise;
       j["action_random"] = opt.action_random;
       if (!failures_.empty()) j["failures"] = {{"file", failures_}, {"count", failed.size()}};
@@ -103,12 +106,12 @@ class EvalCommand : public Command {
       return 0;
     }
     const std::string label = policy_label(*policy);
-    const Interval iv = wilson_interval(r.success, r.trials);
-    std::printf("%s policy, %d trials (seed %llu, %s starts): success rate %.3f (success %d, wall %d, timeout %d; "
-                "95 %% interval %.3f–%.3f)\n",
+    char interval[48] = "";
+    if (drawn) std::snprintf(interval, sizeof interval, "; 95 %% interval %.3f–%.3f", iv.lo, iv.hi);
+    std::printf("%s policy, %d trials (seed %llu, %s starts): success rate %.3f (success %d, wall %d, timeout %d%s)\n",
                 label.c_str(), r.trials, (unsigned long long)r.seed,
                 random_starts ? name_of(opt.distribution) : "given", r.success_rate, r.success,
-                r.wall, r.timeout, iv.lo, iv.hi);
+                r.wall, r.timeout, interval);
     if (r.mean_steps_success) std::printf("mean steps to success: %.1f\n", *r.mean_steps_success);
     if (r.delta_q_mean) std::printf("delta Q: %.2f ± %.2f\n", *r.delta_q_mean, *r.delta_q_std);
     if (!names.empty())

@@ -129,13 +129,13 @@ class RenderCommand : public Command {
     ui::OffscreenRenderer renderer(w, h);
     if (video) {
       for (int step = 0; step <= longest && !stop_requested(); ++step)
-        video->add(renderer.render([&] { ui::draw_grid_frame(config.task, cells, cols, step, title); }));
+        video->add(renderer.render([&] { ui::draw_grid_frame(config.task, cells, cols, step, title, presets_); }));
       if (stop_requested()) return 130;
       video->finish();
       std::printf("%s\nwrote %s (%dx%d, %d frames at 20 frames/s)\n", title.c_str(), video_.c_str(), w, h, video->frames());
       return 0;
     }
-    ui::write_png(out_, w, h, renderer.render([&] { ui::draw_grid_figure(config.task, cells, cols, title); }));
+    ui::write_png(out_, w, h, renderer.render([&] { ui::draw_grid_figure(config.task, cells, cols, title, {}, presets_); }));
     std::printf("%s\nwrote %s (%dx%d)\n", title.c_str(), out_.c_str(), w, h);
     return 0;
   }

@@ -41,6 +41,17 @@ if out=$("$bin" eval --model "$root/assets/models/homogeneous" --trials 40 --see
 else
   bad "eval: the success rate's 95 % interval: $out"
 fi
+# A given start replayed by the greedy policy has one outcome: no interval;
+# with state noise its trials are draws again.
+if out=$("$bin" eval --model "$root/assets/models/homogeneous" --pose 0,0,0 --trials 20 --json) &&
+   python3 -c 'import json,sys; assert "success_interval95" not in json.loads(sys.argv[1])' "$out" &&
+   ! "$bin" eval --model "$root/assets/models/homogeneous" --pose 0,0,0 --trials 20 | grep -q "interval" &&
+   out=$("$bin" eval --model "$root/assets/models/homogeneous" --pose 0,0,0 --trials 20 --state-noise 0.3 --json) &&
+   python3 -c 'import json,sys; assert len(json.loads(sys.argv[1])["success_interval95"]) == 2' "$out"; then
+  ok
+else
+  bad "eval: an interval for a replayed start: $out"
+fi
 if out=$("$bin" eval --policy random --presets "$root/assets/presets/cases.toml" --json) &&
    python3 -c 'import json,sys; j=json.loads(sys.argv[1]); assert j["trials"]==9 and len(j["cases"])==9' "$out"; then
   ok

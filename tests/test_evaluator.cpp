@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/sim/evaluator.h"
+#include "core/sim/stats.h"
 
 using namespace rodcarry;
 
@@ -118,5 +119,20 @@ TEST(Evaluator, FailedTrialsAreTheStartsOfTheTrialsThatDidNotSucceedNamedByHowTh
     ASSERT_NE(colon, std::string::npos) << p.name;
     EXPECT_EQ(p.name.find(": ", colon + 2), std::string::npos) << p.name;
     EXPECT_EQ(p.name.rfind("any starts, seed 5, trial ", 0), 0u) << p.name;
+  }
+}
+
+TEST(Evaluator, WilsonIntervalOfASuccessRate) {
+  // 940 of 1000: the textbook 95 % Wilson interval.
+  const Interval a = wilson_interval(940, 1000);
+  EXPECT_NEAR(a.lo, 0.923529, 1e-6);
+  EXPECT_NEAR(a.hi, 0.953104, 1e-6);
+  // No and every success: the bound on that side is exactly 0 or 1, for
+  // every count (in floating point c - h and c + h miss it by a rounding).
+  for (int n = 1; n <= 2000; ++n) {
+    EXPECT_EQ(wilson_interval(0, n).lo, 0.0) << n;
+    EXPECT_EQ(wilson_interval(n, n).hi, 1.0) << n;
+    EXPECT_GT(wilson_interval(0, n).hi, 0.0) << n;
+    EXPECT_LT(wilson_interval(n, n).lo, 1.0) << n;
   }
 }

@@ -334,14 +334,21 @@ TEST(Render, AGridTitleKeepsItsCountAndAVideoItsStepCounter) {
   const std::string path = "a_rather_long_directory_name/and_another_level_below_it/my_hand_placed_starts.toml";
   const std::string title = "homogeneous policy on the 9 starts of " + path + ": 9 successes";
   ui::OffscreenRenderer r(740, 800);
-  std::vector<std::string> wide, narrow, one;
+  std::vector<std::string> wide, narrow, one, spaced, unmarked;
+  // A path of many short words: only the path is shortened, never the policy's name.
+  std::string spaced_path = "/home/maria/Documents";
+  for (int i = 0; i < 30; ++i) spaced_path += "/my dir " + std::to_string(i);
+  spaced_path += "/starts near the door.toml";
+  const std::string spaced_title = "heterogeneous (an ensemble of 2) policy on the 9 starts of " + spaced_path + ": 7 successes";
   float narrow_width = 0, counter_x = 0, lh = 0;
   const std::vector<uint8_t> img = r.render([&] {  // a copy: the next render reuses the buffer
     wide = ui::grid_title_lines(title, 1480, 2);
     narrow_width = ImGui::CalcTextSize(path.c_str()).x * 0.7f;
-    narrow = ui::grid_title_lines(title, narrow_width, 2);
+    narrow = ui::grid_title_lines(title, narrow_width, 2, path);
+    spaced = ui::grid_title_lines(spaced_title, 700, 2, spaced_path);
+    unmarked = ui::grid_title_lines(title, narrow_width, 2);
     one = ui::grid_title_lines("short title", 700, 2);
-    counter_x = 740 - 10 - ImGui::CalcTextSize("step 000000").x;
+    counter_x = 740 - 10 - ImGui::CalcTextSize("step 0000000").x;
     lh = ImGui::GetTextLineHeight();
     ui::draw_grid_frame(TaskConfig{}, {}, 3, 1234, "t");
   });
@@ -354,6 +361,11 @@ TEST(Render, AGridTitleKeepsItsCountAndAVideoItsStepCounter) {
   EXPECT_NE(last.find("…"), std::string::npos) << last;
   EXPECT_NE(last.find("my_hand_placed_starts.toml"), std::string::npos) << last;  // the file's name stays
   EXPECT_EQ(narrow[0], "homogeneous policy on the 9 starts of");
+  ASSERT_EQ(spaced.size(), 2u);
+  EXPECT_EQ(spaced[0].rfind("heterogeneous (an ensemble of 2) policy on the 9 starts of", 0), 0u) << spaced[0];
+  EXPECT_NE(spaced[1].find("/starts near the door.toml: 7 successes"), std::string::npos) << spaced[1];
+  // Without the path marked, the end is elided: the count is lost.
+  EXPECT_EQ(unmarked.back().find("successes"), std::string::npos) << unmarked.back();
   // A video frame's counter is drawn by the frame, in its own place at the
   // top right; a still figure has none.
   auto counter_pixels = [&](const std::vector<uint8_t>& image) {

@@ -201,55 +201,66 @@ void check_grid_size(int cells, int width, int height, const std::string& size_t
                    " (cells of " + std::to_string(kGridMinCell) + " px)");
 }
 
-std::vector<std::string> grid_title_lines(const std::string& title, float width, int lines) {
-  // Too long for its lines: the longest word (a path) loses its beginning
-  // first, so the file's name and the count after it stay.
-  std::vector<std::string> words;
-  std::istringstream in(title);
-  for (std::string w; in >> w;) words.push_back(w);
-  auto joined = [](const std::vector<std::string>& v) {
+std::vector<std::string> grid_title_lines(const std::string& title, float width, int lines, const std::string& path) {
+  auto normal = [](const std::string& text) {  // its words, one space apart, as wrapped() joins them
+    std::istringstream in(text);
     std::string s;
-    for (const auto& w : v) s += (s.empty() ? "" : " ") + w;
+    for (std::string w; in >> w;) s += (s.empty() ? "" : " ") + w;
     return s;
   };
-  std::vector<std::string> shown = wrapped(joined(words), width, lines);
-  while (joined(shown) != joined(words)) {
-    auto longest = std::max_element(words.begin(), words.end(),
-                                    [](const std::string& a, const std::string& b) { return a.size() < b.size(); });
-    const std::string kEllipsis = "…";
-    std::string rest = longest->rfind(kEllipsis, 0) == 0 ? longest->substr(kEllipsis.size()) : *longest;
-    if (rest.size() <= 8) break;  // nothing long left to shorten: the end is elided
-    size_t cut = std::max<size_t>(1, rest.size() / 32);  // a few dozen measurements even for a long path
-    while (cut < rest.size() && (static_cast<unsigned char>(rest[cut]) & 0xC0) == 0x80) ++cut;
-    *longest = kEllipsis + rest.substr(cut);
-    shown = wrapped(joined(words), width, lines);
+  std::vector<std::string> shown;
+  auto fits = [&](const std::string& text) {
+    shown = wrapped(text, width, lines);
+    std::string s;
+    for (const auto& l : shown) s += (s.empty() ? "" : " ") + l;
+    return s == normal(text);
+  };
+  if (fits(title)) return shown;
+  const size_t at = path.empty() ? std::string::npos : title.rfind(path);
+  if (at == std::string::npos) return shown;  // the end elided
+  // Too long: the path loses its beginning, as little of it as makes the
+  // title fit (a binary search over its character boundaries).
+  std::vector<size_t> cuts;
+  for (size_t i = 1; i < path.size(); ++i)
+    if ((static_cast<unsigned char>(path[i]) & 0xC0) != 0x80) cuts.push_back(i);
+  if (cuts.empty()) return shown;
+  auto cut_at = [&](size_t k) {
+    return title.substr(0, at) + "…" + path.substr(cuts[k]) + title.substr(at + path.size());
+  };
+  size_t lo = 0, hi = cuts.size() - 1;
+  if (!fits(cut_at(hi))) return shown;  // not even the path's last character fits: the end elided
+  while (lo < hi) {
+    const size_t mid = (lo + hi) / 2;
+    if (fits(cut_at(mid))) hi = mid;
+    else lo = mid + 1;
   }
+  fits(cut_at(lo));
   return shown;
 }
 
 namespace {
 // A video's step counter sits in a place of its own at the right, wide
 // enough for any step, so it neither covers the title nor moves as it counts.
-void draw_grid_title(ImDrawList* dl, const std::string& title, int lines, int step) {
+void draw_grid_title(ImDrawList* dl, const std::string& title, const std::string& path, int lines, int step) {
   const ImVec2 size = ImGui::GetIO().DisplaySize;
   const float lh = ImGui::GetTextLineHeight();
   float width = size.x - 20;
   if (step >= 0) {
-    const float counter = ImGui::CalcTextSize("step 000000").x;
+    const float counter = ImGui::CalcTextSize("step 0000000").x;  // task.horizon is at most 1,000,000
     width -= counter + 12;
     dl->AddText(ImVec2(size.x - 10 - counter, 6), colors::kText, ("step " + std::to_string(step)).c_str());
   }
-  const std::vector<std::string> shown = grid_title_lines(title, width, lines);
+  const std::vector<std::string> shown = grid_title_lines(title, width, lines, path);
   for (size_t k = 0; k < shown.size(); ++k) dl->AddText(ImVec2(10, 6 + float(k) * lh), colors::kText, shown[k].c_str());
 }
 
 void draw_grid_cells(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, int step,
-                     const std::string& title, int title_lines) {
+                     const std::string& title, const std::string& path, int title_lines) {
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
   const ImVec2 size = ImGui::GetIO().DisplaySize;
   const float lh = ImGui::GetTextLineHeight();
   dl->AddRectFilled(ImVec2(0, 0), size, colors::kBackground);
-  draw_grid_title(dl, title, title_lines, step);
+  draw_grid_title(dl, title, path, title_lines, step);
   const int rows = grid_rows(int(cells.size()), cols);
   const float top = 2 * lh + 20;
   const float cw = (size.x - 10) / float(cols), ch = (size.y - top - 4) / float(std::max(1, rows));
@@ -297,8 +308,8 @@ void draw_grid_cells(const TaskConfig& task, const std::vector<GridCell>& cells,
 }  // namespace
 
 void draw_grid_figure(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, const std::string& title,
-                      const std::vector<std::string>& column_titles) {
-  draw_grid_cells(task, cells, cols, -1, title, column_titles.empty() ? 2 : 1);
+                      const std::vector<std::string>& column_titles, const std::string& path) {
+  draw_grid_cells(task, cells, cols, -1, title, path, column_titles.empty() ? 2 : 1);
   if (column_titles.empty()) return;
   ImDrawList* dl = ImGui::GetForegroundDrawList();
   const ImVec2 size = ImGui::GetIO().DisplaySize;
@@ -308,8 +319,9 @@ void draw_grid_figure(const TaskConfig& task, const std::vector<GridCell>& cells
                 colors::kText, column_titles[c].c_str());
 }
 
-void draw_grid_frame(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, int step, const std::string& title) {
-  draw_grid_cells(task, cells, cols, step, title, 2);
+void draw_grid_frame(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, int step, const std::string& title,
+                     const std::string& path) {
+  draw_grid_cells(task, cells, cols, step, title, path, 2);
 }
 
 void draw_trajectory_frame(const TaskConfig& task, const TrialResult& trial, int step, const std::string& title) {

@@ -30,7 +30,7 @@ struct GridCell {
   std::string label;
 };
 void draw_grid_figure(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, const std::string& title,
-                      const std::vector<std::string>& column_titles = {});
+                      const std::vector<std::string>& column_titles = {}, const std::string& path = "");
 
 // The grid of `render --all-cases`. Up to 9 cells: 3 columns (the figure of
 // the shipped cases); more: ceil(sqrt(n)) columns, so that a failures file
@@ -54,12 +54,16 @@ void check_grid_size(int cells, int width, int height, const std::string& size_t
 // curves with a cursor at that step.
 void draw_trajectory_frame(const TaskConfig& task, const TrialResult& trial, int step, const std::string& title);
 // A grid's title on at most `lines` lines of `width` px (inside an ImGui
-// frame): word-wrapped, and when that is not enough its longest word (a path)
-// loses its beginning, so its end and the count after it stay in view.
-std::vector<std::string> grid_title_lines(const std::string& title, float width, int lines);
+// frame): word-wrapped, and when that is not enough `path` (its last occurrence in the
+// title: the --presets file) loses as much of its beginning as it
+// must, so the file's name and the count after it stay in view; the rest of
+// the title is kept whole. Without `path`, or when even that cannot fit, the
+// end is elided. Runs of spaces show as one.
+std::vector<std::string> grid_title_lines(const std::string& title, float width, int lines, const std::string& path = "");
 // One video frame of a grid: every cell at `step` (an ended episode stays at its end),
 // with the step counted at the top right.
-void draw_grid_frame(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, int step, const std::string& title);
+void draw_grid_frame(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, int step, const std::string& title,
+                     const std::string& path = "");
 
 // The room with a value map, its legend, and the assembly at the map's pose
 // (rod centre x, y).

@@ -16,7 +16,9 @@ Interval wilson_interval(int k, int n, double z) {
   const double p = double(k) / n, d = 1 + z * z / n;
   const double c = (p + z * z / (2.0 * n)) / d;
   const double h = z * std::sqrt(p * (1 - p) / n + z * z / (4.0 * n * n)) / d;
-  return {std::max(0.0, c - h), std::min(1.0, c + h)};
+  // At no or every success the bound is exactly 0 or 1 (c − h and c + h
+  // are, but not in floating point).
+  return {k <= 0 ? 0.0 : std::max(0.0, c - h), k >= n ? 1.0 : std::min(1.0, c + h)};
 }
 
 namespace {
