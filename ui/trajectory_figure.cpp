@@ -202,18 +202,19 @@ void check_grid_size(int cells, int width, int height, const std::string& size_t
 }
 
 std::vector<std::string> grid_title_lines(const std::string& title, float width, int lines, const std::string& path) {
-  auto normal = [](const std::string& text) {  // its words, one space apart, as wrapped() joins them
+  auto words = [](const std::string& text) {
+    std::vector<std::string> v;
     std::istringstream in(text);
-    std::string s;
-    for (std::string w; in >> w;) s += (s.empty() ? "" : " ") + w;
-    return s;
+    for (std::string w; in >> w;) v.push_back(w);
+    return v;
   };
+  // Whether `text` wraps whole into `shown`: its lines hold all its words.
   std::vector<std::string> shown;
   auto fits = [&](const std::string& text) {
     shown = wrapped(text, width, lines);
-    std::string s;
-    for (const auto& l : shown) s += (s.empty() ? "" : " ") + l;
-    return s == normal(text);
+    std::string all;
+    for (const auto& l : shown) all += l + " ";
+    return words(all) == words(text);
   };
   if (fits(title)) return shown;
   const size_t at = path.empty() ? std::string::npos : title.rfind(path);
