@@ -103,7 +103,9 @@ class Reproduce {
     DirLock lock = lock_sweep_dir(dir.string());
     const auto todo = prepare_sweep(dir.string(), spec, jobs);
     Config def;
-    const int at_once = std::max(1, int(std::thread::hardware_concurrency()));
+    int per_training = 1;  // threads one training keeps busy (train.members of them, say)
+    for (const auto& job : jobs) per_training = std::max(per_training, training_threads(job_config(spec, job).train));
+    const int at_once = std::max(1, int(std::thread::hardware_concurrency()) / per_training);
     // A job left to do may need its evaluation only (its training complete,
     // its final/ rebuilt or not yet evaluated): say which, so that the time
     // below is not read as trainings.
@@ -169,7 +171,13 @@ class Reproduce {
     if (!b.empty()) r.best_at = load_model(b).meta.interactions;
     r.progress = read_progress((fs::path(r.root) / "progress.csv").string());
     if (!r.progress.empty()) {
-      r.interactions = r.progress.back().step;
+      // Every member's: a run of train.members trainings has that many times its steps.
+      int trainings = 1;
+      try {
+        trainings = load_model(version_path(r.root, "final")).meta.trainings;
+      } catch (const InputError&) {
+      }
+      r.interactions = r.progress.back().step * trainings;
       r.episodes = int64_t(r.progress.size());
       r.seconds = r.progress.back().wall_time;
       r.last100 = windowed_success(r.progress).back();

@@ -40,14 +40,9 @@ class SweepCommand : public Command {
     const std::vector<SweepJob> jobs = sweep_jobs(spec);
     DirLock lock = lock_sweep_dir(out_);
     const std::vector<SweepJob> todo = prepare_sweep(out_, spec, jobs);
-    // One training uses train.torch_threads threads (BLAS is pinned to one),
-    // times two for a heterogeneous one with train.learner_threads = 2.
+    // BLAS is pinned to one thread; a training keeps training_threads() busy.
     int per_training = 1;
-    for (const auto& j : jobs) {
-      const TrainConfig t = job_config(spec, j).train;
-      const int learners = t.algo == Algo::Heterogeneous ? std::max(1, t.learner_threads) : 1;
-      per_training = std::max(per_training, t.torch_threads * learners);
-    }
+    for (const auto& j : jobs) per_training = std::max(per_training, training_threads(job_config(spec, j).train));
     const int threads = jobs_opt_->count() ? jobs_ : std::max(1, cores / per_training);
     std::printf("[sweep] %zu jobs, %zu to do, %d at once\n", jobs.size(), todo.size(), std::min<int>(threads, int(todo.size())));
     std::fflush(stdout);

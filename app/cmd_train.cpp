@@ -76,9 +76,10 @@ class TrainCommand : public Command {
                     resume_.c_str(), (long long)run->trainer().interactions());
         return 0;
       } else {
-        std::printf("resuming %s from %s (%lld interactions, %lld episodes)\n", resume_.c_str(),
+        std::printf("resuming %s from %s (%lld interactions%s, %lld episodes)\n", resume_.c_str(),
                     run->resumed_from().c_str(), (long long)run->trainer().interactions(),
-                    (long long)run->trainer().episodes());
+                    run->members() > 1 ? (" per member, " + std::to_string(run->members()) + " members").c_str() : "",
+                    (long long)run->total_episodes());
       }
     } else {
       if (algo_.empty()) throw InputError("train: --algo is required (" + names_list<Algo>() + ")");
@@ -131,9 +132,15 @@ class TrainCommand : public Command {
     if (config.train.select_every > 0 && run->best_rate() >= 0)
       std::printf("best validation model: step %lld, greedy success %.3f, in %s/best\n", (long long)run->best_at(),
                   run->best_rate(), run->dir().c_str());
-    std::printf("%strained %s for %lld interactions, %lld episodes in %.1f s; model in %s/final\n", tty ? "\n" : "",
-                name_of(config.train.algo), (long long)run->trainer().interactions(),
-                (long long)run->trainer().episodes(), seconds(), run->dir().c_str());
+    if (run->members() > 1)
+      std::printf("%strained %s: %d members of %lld interactions each (%lld in all), %lld episodes in %.1f s; their "
+                  "ensemble in %s/final\n",
+                  tty ? "\n" : "", name_of(config.train.algo), run->members(), (long long)run->trainer().interactions(),
+                  (long long)run->total_interactions(), (long long)run->total_episodes(), seconds(), run->dir().c_str());
+    else
+      std::printf("%strained %s for %lld interactions, %lld episodes in %.1f s; model in %s/final\n", tty ? "\n" : "",
+                  name_of(config.train.algo), (long long)run->trainer().interactions(),
+                  (long long)run->total_episodes(), seconds(), run->dir().c_str());
     return 0;
   }
 

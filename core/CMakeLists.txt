@@ -47,6 +47,7 @@ add_library(rodcarry_learn STATIC
   learn/snapshot.cpp
   learn/sweep.cpp
   learn/trainer.cpp
+  learn/worker.cpp
   learn/value_map.cpp
 )
 target_link_libraries(rodcarry_learn PUBLIC rodcarry_sim PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus ${CMAKE_DL_LIBS})

@@ -70,8 +70,10 @@ fi
 "$bin" config >"$tmp/resolved.toml" && "$bin" config --config "$tmp/resolved.toml" | cmp -s - "$tmp/resolved.toml" && ok || bad "config round trip"
 "$bin" config --reference | cmp -s - <(sed -n '/^| key/,/^$/p' "$root/docs/config.md" | sed '/^$/d') && ok || bad "docs/config.md is out of date: regenerate with rodcarry config --reference"
 
-# Training: a short run, resumed, interrupted; bad learner input.
-fast=(--set train.learning_starts=300 --set train.batch=32 --set train.replay_size=20000 --set train.num_envs=4 --set train.demo_envs=1
+# Training: a short run, resumed, interrupted; bad learner input. One member
+# (train.members = 1) unless a check says otherwise: the two-member default
+# has its own checks below.
+fast=(--set train.members=1 --set train.learning_starts=300 --set train.batch=32 --set train.replay_size=20000 --set train.num_envs=4 --set train.demo_envs=1
       --set train.checkpoint_every=2000 --set task.horizon=100 --set train.select_every=1000 --set train.select_trials=8)
 if "$bin" train --algo homogeneous --seed 3 --steps 2400 --out "$tmp/run" "${fast[@]}" >"$tmp/train.out" 2>&1 &&
    [ -f "$tmp/run/final/weights.pt" ] && [ -f "$tmp/run/checkpoints/step_2000/model.json" ] &&
@@ -148,6 +150,29 @@ for i in $(seq 600); do [ "$(wc -l 2>/dev/null <"$tmp/intr/progress.csv" || echo
 kill -INT $pid
 if wait_bounded $pid 60 && grep -q "interrupted" "$tmp/intr.out" && ls "$tmp"/intr/checkpoints/step_*/trainer.json >/dev/null 2>&1 &&
    [ -f "$tmp/intr/final/weights.pt" ]; then ok; else bad "Ctrl-C: $(cat "$tmp/intr.out")"; fi
+# The default's two members: one `train`, two trainings side by side (one
+# thread each), one model, their ensemble; a resume continues both and may
+# not change how many there are.
+if "$bin" train --algo heterogeneous --seed 5 --steps 1200 --out "$tmp/two" "${fast[@]}" --set train.members=2 >"$tmp/two.out" 2>&1 &&
+   grep -q "^trained heterogeneous: 2 members of 1200 interactions each (2400 in all), [0-9]* episodes in .*; their ensemble in $tmp/two/final" "$tmp/two.out" &&
+   python3 - "$tmp/two" <<'PY'
+import json, sys, csv
+d = sys.argv[1]
+run = json.load(open(d + "/run.json"))
+assert run["members"] == 2 and run["member_seeds"][0] == 5 and run["member_seeds"][1] != 5, run
+m = json.load(open(d + "/final/model.json"))
+assert m["members"] == 2 and m["trainings"] == 2 and m["interactions"] == 1200, m
+for k in (1, 2):
+    mk = json.load(open(d + "/final/member%d/model.json" % k))
+    assert "trainings" not in mk and mk["interactions"] == 1200, mk
+rows = list(csv.DictReader(open(d + "/progress.csv")))
+assert [int(r["episode"]) for r in rows] == list(range(1, len(rows) + 1)) and m["episodes"] == len(rows), (m, len(rows))
+PY
+then ok; else bad "train with two members: $(cat "$tmp/two.out")"; fi
+"$bin" train --resume "$tmp/two" --steps 2400 >"$tmp/two2.out" 2>&1 &&
+  grep -q "^resuming $tmp/two from $tmp/two/final (1200 interactions per member, 2 members, [0-9]* episodes)" "$tmp/two2.out" &&
+  grep -q "2 members of 2400 interactions each (4800 in all)" "$tmp/two2.out" && ok || bad "resume of two members: $(cat "$tmp/two2.out")"
+expect_error 2 "cannot change train.members = 1 (was 2)" train --resume "$tmp/two" --set train.members=1
 # Bad models: missing, truncated, of the wrong size.
 expect_error 2 "no such file" eval --model "$tmp/nothing"
 cp -r "$tmp/run/final" "$tmp/trunc" && head -c 300 "$tmp/run/final/weights.pt" >"$tmp/trunc/weights.pt"
@@ -258,7 +283,7 @@ expect_error 2 "^rodcarry: --size 600x600: $n16 starts in 4 columns and 4 rows n
 
 # Several models packed into one: the same policy as eval's ensemble of them.
 if "$bin" ensemble --model "$model" --model "$tmp/run" --out "$tmp/ens" >"$tmp/ens.out" 2>&1 &&
-   python3 -c 'import json,sys; m=json.load(open(sys.argv[1]+"/model.json")); s=json.load(open(sys.argv[1]+"/sources.json"))["sources"]; assert m["members"]==3 and [x["members"] for x in s]==[2,1], (m, s)' "$tmp/ens" &&
+   python3 -c 'import json,sys; m=json.load(open(sys.argv[1]+"/model.json")); s=json.load(open(sys.argv[1]+"/sources.json"))["sources"]; assert m["members"]==3 and m["trainings"]==2 and [x["members"] for x in s]==[2,1], (m, s)' "$tmp/ens" &&
    a=$("$bin" eval --model "$tmp/ens" --trials 30 --seed 7 --starts any --json) &&
    b=$("$bin" eval --model "$model" --model "$tmp/run" --trials 30 --seed 7 --starts any --json) &&
    python3 -c 'import json,sys; a,b=(json.loads(x) for x in sys.argv[1:]); k=["success_rate","outcomes","mean_steps_success"]; assert [a.get(x) for x in k]==[b.get(x) for x in k], (a, b)' "$a" "$b"; then
@@ -315,7 +340,7 @@ pid=$!
 for i in $(seq 100); do grep -q . "$tmp/guiint/progress.csv" 2>/dev/null && break; sleep 0.1; done
 sleep 1
 kill -INT $pid
-if wait_bounded $pid 60 && [ -f "$tmp/guiint/final/trainer.json" ] &&
+if wait_bounded $pid 60 && [ -f "$tmp/guiint/final/member1/trainer.json" ] && [ -f "$tmp/guiint/final/member2/trainer.json" ] &&
    awk '/learner stopped in/ { s = $4 } END { exit !(s != "" && s < 1.0) }' "$tmp/guiint.out"; then
   ok
 else

@@ -22,7 +22,7 @@ section() { cat="$1"; cat_pass[$cat]=0; cat_fail[$cat]=0; order+=("$1"); }
 order=()
 ok() { pass=$((pass + 1)); cat_pass[$cat]=$((${cat_pass[$cat]:-0} + 1)); }
 bad() { fail=$((fail + 1)); cat_fail[$cat]=$((${cat_fail[$cat]:-0} + 1)); echo "FAIL: $*"; }
-tiny=(--set train.learning_starts=300 --set train.batch=32 --set train.replay_size=20000 --set train.num_envs=4
+tiny=(--set train.members=1 --set train.learning_starts=300 --set train.batch=32 --set train.replay_size=20000 --set train.num_envs=4
       --set train.demo_envs=1 --set train.checkpoint_every=2000 --set task.horizon=100 --set train.select_every=0)
 model="$root/assets/models/homogeneous"
 

@@ -11,6 +11,7 @@ trap 'rm -rf "$tmp"' EXIT
 . "$(dirname "$0")/lib.sh"
 
 tiny='[set]
+"train.members" = 1
 "train.steps" = 6000
 "train.num_envs" = 4
 "train.demo_envs" = 1

@@ -103,6 +103,7 @@ TEST(Config, AReplayMemoryOverHalfThePhysicalMemoryIsRefusedCountingItsMarkFlags
   const double limit = 0.5 * physical_memory_bytes();
   Config c;
   c.train.algo = Algo::Heterogeneous;  // two memories
+  c.train.members = 1;
   const int64_t n = int64_t(limit / (2.0 * kTransitionBytes));
   if (!(limit > 0) || n > 100000000) GTEST_SKIP() << "physical memory unknown or beyond train.replay_size's range";
   c.train.replay_size = n;
@@ -112,13 +113,18 @@ TEST(Config, AReplayMemoryOverHalfThePhysicalMemoryIsRefusedCountingItsMarkFlags
   EXPECT_NE(m.find("(2 memories of 161 bytes per transition)"), std::string::npos) << m;
   c.train.replay_size = int64_t(limit / (2.0 * kSlotBytes));
   EXPECT_EQ(message([&] { validate(c); }), "");
+  // Every member of a run (train.members) has memories of its own.
+  c.train.members = 2;
+  EXPECT_EQ(replay_memory_bytes(c.train), c.train.replay_size * 4 * 161);
+  const std::string two = message([&] { validate(c); });
+  EXPECT_NE(two.find("(4 memories of 161 bytes per transition)"), std::string::npos) << two;
 }
 
 TEST(Config, PrioritizedReplayCountsItsSumTreeAndExcludesStallReplay) {
   Config c;
   const int64_t plain = replay_memory_bytes(c.train);
   c.train.priority = 0.6;
-  EXPECT_EQ(replay_memory_bytes(c.train), plain + c.train.replay_size * 32);
+  EXPECT_EQ(replay_memory_bytes(c.train), plain + c.train.replay_size * 32 * c.train.members);
   EXPECT_NO_THROW(validate(c));
   c.train.stall_replay = 0.1;
   const std::string m = message([&] { validate(c); });

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "core/sim/presets.h"
+#include "core/learn/model_file.h"
 #include "core/learn/session.h"
 
 using namespace rodcarry;
@@ -117,7 +118,12 @@ TEST(Session, TrainsPausesStepsAndSavesTheRunOnStop) {
   EXPECT_LT(stop_s, 1.0);
   snap = s.snapshot();
   EXPECT_TRUE(fs::exists(fs::path(dir) / "final" / "model.json"));
-  EXPECT_TRUE(fs::exists(fs::path(dir) / "final" / "trainer.json"));
+  // The default's two members (train.members): each one's trainer state, and
+  // at the top their ensemble.
+  EXPECT_EQ(snap->members, 2);
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "final" / "member1" / "trainer.json"));
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "final" / "member2" / "trainer.json"));
+  EXPECT_EQ(load_model(dir).meta.trainings, 2);
   EXPECT_TRUE(fs::exists(fs::path(dir) / "checkpoints" / ("step_" + std::to_string(snap->interactions))));
   // progress.csv: a header and one row per episode.
   std::ifstream csv(fs::path(dir) / "progress.csv");

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -34,6 +35,7 @@ Config small(Algo algo) {
   c.train.torch_threads = 1;
   c.train.demo_envs = 0;
   c.train.reward_scale = 1;
+  c.train.members = 1;  // one training; the Run tests of train.members set it
   return c;
 }
 std::string tmpdir(const std::string& name) {
@@ -506,6 +508,116 @@ TEST(Run, EnsembleLagMakesFinalTheFinalNetworkAndAnOlderCheckpoints) {
   EXPECT_EQ(load_model(s2.dir).meta.members, 1);
   ASSERT_FALSE(said.empty());
   EXPECT_NE(said.back().find("no checkpoint is that much older"), std::string::npos) << said.back();
+}
+
+// progress.csv's rows without their wall-clock times.
+std::vector<std::string> progress_rows(const std::string& dir) {
+  std::vector<std::string> out;
+  for (EpisodeRow r : read_progress(dir + "/progress.csv")) {
+    r.wall_time = 0;
+    out.push_back(progress_line(r));
+  }
+  return out;
+}
+
+Config two_members() {
+  Config c = small(Algo::Homogeneous);
+  c.train.members = 2;
+  c.train.steps = 2000;  // 4 envs: 500 steps
+  c.train.checkpoint_every = 1000;
+  c.train.ensemble_lag = 1000;
+  c.train.select_every = 1000;
+  c.train.select_trials = 4;
+  return c;
+}
+
+TEST(Run, TwoMembersTrainSideBySideAndFinalIsTheirEnsemble) {
+  // Member 1 of a two-member run is the one-member run of the same seed, bit
+  // for bit; member 2 has a seed of its own; final/ holds both members' lag
+  // ensembles and progress.csv every member's episodes, numbered through.
+  Config c = two_members();
+  RunSetup setup;
+  setup.dir = tmpdir("members2");
+  ASSERT_TRUE(train_run(c, 3, setup));
+  Config one = c;
+  one.train.members = 1;
+  RunSetup setup1;
+  setup1.dir = tmpdir("members1");
+  ASSERT_TRUE(train_run(one, 3, setup1));
+
+  LoadedModel fin = load_model(setup.dir), single = load_model(setup1.dir);
+  EXPECT_EQ(fin.meta.members, 4);  // two members, each with its lagged network
+  EXPECT_EQ(fin.meta.trainings, 2);
+  EXPECT_EQ(fin.meta.interactions, 2000);  // each member's
+  EXPECT_EQ(single.meta.trainings, 1);
+  ASSERT_EQ(single.nets.size(), 2u);
+  LoadedModel m1 = load_model(setup.dir + "/final/member1"), m2 = load_model(setup.dir + "/final/member2");
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_TRUE(same_weights(m1.nets[i], single.nets[i])) << i;
+    EXPECT_TRUE(same_weights(fin.nets[i], m1.nets[i])) << i;
+    EXPECT_TRUE(same_weights(fin.nets[2 + i], m2.nets[i])) << i;
+  }
+  EXPECT_FALSE(same_weights(m1.nets[0], m2.nets[0]));
+
+  const auto run = nlohmann::json::parse(read_text(setup.dir + "/run.json"));
+  EXPECT_EQ(run.at("members").get<int>(), 2);
+  EXPECT_EQ(run.at("member_seeds").get<std::vector<uint64_t>>(), (std::vector<uint64_t>{3, member_seed(3, 1)}));
+  EXPECT_NE(member_seed(3, 1), member_seed(3, 2));
+
+  const auto rows = read_progress(setup.dir + "/progress.csv");
+  ASSERT_EQ(int64_t(rows.size()), m1.meta.episodes + m2.meta.episodes);
+  EXPECT_EQ(fin.meta.episodes, int64_t(rows.size()));
+  for (size_t i = 0; i < rows.size(); ++i) ASSERT_EQ(rows[i].episode, int64_t(i + 1));
+  EXPECT_LE(rows.back().step, 2000);  // "step" counts each member's interactions
+  EXPECT_GT(rows.back().step, 1000);
+  // A checkpoint's model is the members' networks as they were; best/ the
+  // ensemble that validated best.
+  EXPECT_EQ(load_model(setup.dir + "/checkpoints/step_1000").meta.members, 2);
+  EXPECT_EQ(load_model(setup.dir + "/best").meta.members, 2);
+  EXPECT_TRUE(std::filesystem::exists(setup.dir + "/best/selection.json"));
+}
+
+TEST(Run, AStoppedTwoMemberRunResumesAsIfNeverStopped) {
+  Config c = two_members();
+  RunSetup straight;
+  straight.dir = tmpdir("members_straight");
+  ASSERT_TRUE(train_run(c, 4, straight));
+
+  std::atomic<bool> stop{false};
+  RunSetup split;
+  split.dir = tmpdir("members_split");
+  split.stop = &stop;
+  EXPECT_FALSE(train_run(c, 4, split, [&](const rodcarry::Run& r) {
+    if (r.trainer().interactions() >= 1200) stop = true;
+  }));
+  // Where it stopped: where the members met, member 2 perhaps a few steps
+  // ahead of member 1 (the rows and networks do not depend on it).
+  const int64_t at = load_model(split.dir).meta.interactions;
+  EXPECT_GE(at, 1200);
+  EXPECT_LT(at, 2000);
+  const std::string stopped = split.dir + "/checkpoints/step_" + std::to_string(at);
+  EXPECT_TRUE(std::filesystem::exists(stopped + "/member2/trainer.json"));
+  // The newest checkpoint (final/, written after it) alone keeps the members' memories.
+  EXPECT_TRUE(std::filesystem::exists(split.dir + "/final/member2/memory0.bin"));
+  EXPECT_FALSE(std::filesystem::exists(stopped + "/member2/memory0.bin"));
+  stop = false;
+  ASSERT_TRUE(train_run(c, 4, split));
+  EXPECT_EQ(progress_rows(split.dir), progress_rows(straight.dir));
+  LoadedModel a = load_model(straight.dir), b = load_model(split.dir);
+  ASSERT_EQ(a.nets.size(), b.nets.size());
+  for (size_t i = 0; i < a.nets.size(); ++i) EXPECT_TRUE(same_weights(a.nets[i], b.nets[i])) << i;
+  // A member that does not load sends the resume to the next older checkpoint.
+  std::filesystem::remove(split.dir + "/final/member2/trainer.pt");
+  std::filesystem::remove_all(split.dir + "/checkpoints/step_2000/member2");
+  std::vector<std::string> said;
+  split.say = [&](const std::string& s) { said.push_back(s); };
+  auto resumed = Run::resume(split, [](Config& k) { k.train.steps = 3000; });
+  EXPECT_EQ(resumed->resumed_from(), stopped);
+  EXPECT_EQ(resumed->trainer().interactions(), at);
+  EXPECT_EQ(resumed->members(), 2);
+  EXPECT_EQ(resumed->total_interactions(), 2 * at);
+  ASSERT_FALSE(said.empty());
+  EXPECT_NE(said[0].find("member2"), std::string::npos) << said[0];
 }
 
 TEST(Run, AResumeOfACompleteRunRebuildsAFinalThatIsMissingDamagedOrMadeWithAnotherLag) {

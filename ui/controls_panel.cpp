@@ -187,9 +187,12 @@ void App::draw_training_tab(const Snapshot& s) {
     }
     ImGui::EndCombo();
   }
-  ImGui::Text("interactions %lld   episodes %lld", (long long)s.interactions, (long long)s.episodes);
+  if (s.members > 1)
+    ImGui::Text("interactions %lld × %d members   episodes %lld", (long long)s.interactions, s.members, (long long)s.episodes);
+  else
+    ImGui::Text("interactions %lld   episodes %lld", (long long)s.interactions, (long long)s.episodes);
   ImGui::Text("ε %s   loss %s", s.epsilon ? fmt("%.3f", *s.epsilon).c_str() : "—", s.loss ? fmt("%.4g", *s.loss).c_str() : "—");
-  ImGui::Text("%s env steps/s", s.steps_per_s ? fmt("%.0f", *s.steps_per_s).c_str() : "—");
+  ImGui::Text("%s env steps/s%s", s.steps_per_s ? fmt("%.0f", *s.steps_per_s).c_str() : "—", s.members > 1 ? " per member" : "");
   if (!s.run_dir.empty()) ImGui::TextWrapped("run: %s", s.run_dir.c_str());
   remember("training end");
 }

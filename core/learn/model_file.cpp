@@ -77,6 +77,7 @@ void save_model(const std::string& dir, const ModelMeta& meta, std::vector<QNetw
   j["shaping"] = meta.shaping;
   j["reward_scale"] = meta.reward_scale;
   if (meta.members > 1) j["members"] = meta.members;
+  if (meta.trainings > 1) j["trainings"] = meta.trainings;
   j["version"] = meta.version;
   write_file_atomically((fs::path(dir) / "model.json").string(), j.dump(2) + "\n");
 }
@@ -133,6 +134,7 @@ LoadedModel load_model(const std::string& path) {
     m.meta.shaping = j.value("shaping", 0.0);
     m.meta.reward_scale = j.value("reward_scale", 1.0);
     m.meta.members = int_field(j, "members", 1, 1, kMaxMembers, where);
+    m.meta.trainings = int_field(j, "trainings", 1, 1, kMaxMembers, where);
     m.meta.version = j.at("version").get<int>();
   } catch (const InputError&) {
     throw;
@@ -206,6 +208,7 @@ LoadedModel ensemble_of(std::vector<LoadedModel> models, const std::vector<std::
   LoadedModel out;
   out.meta = models[0].meta;
   out.meta.members = 0;
+  out.meta.trainings = 0;
   const ModelMeta& a = models[0].meta;
   for (size_t i = 0; i < models.size(); ++i) {
     const ModelMeta& b = models[i].meta;
@@ -221,6 +224,7 @@ LoadedModel ensemble_of(std::vector<LoadedModel> models, const std::vector<std::
       throw InputError("model " + names[i] + ": its " + differs + " " + mine + " differs from " + names[0] + "'s " +
                        theirs + " (an ensemble's models must share algorithm, sizes, input, head, shaping and reward scale)");
     out.meta.members += b.members;
+    out.meta.trainings += b.trainings;
     for (auto& n : models[i].nets) out.nets.push_back(std::move(n));
   }
   if (out.meta.members > kMaxMembers)

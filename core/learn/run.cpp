@@ -11,6 +11,7 @@
 
 #include "core/learn/model_policy.h"
 #include "core/sim/evaluator.h"
+#include "core/sim/rng.h"
 
 namespace rodcarry {
 
@@ -25,14 +26,48 @@ bool path_exists(const fs::path& p) {
   return fs::exists(p, ec);
 }
 
-// The interactions a checkpoint directory records (-1 when unreadable).
+// Where member k's trainer state is in checkpoint `cp` of a run of `members`
+// members: at its top for one member, in member<k+1>/ for more.
+fs::path member_dir(const fs::path& cp, size_t k, size_t members) {
+  return members == 1 ? cp : cp / ("member" + std::to_string(k + 1));
+}
+
+// The interactions a checkpoint directory records (its first member's; -1
+// when unreadable).
 int64_t checkpoint_interactions(const fs::path& dir) {
-  try {
-    const auto j = nlohmann::json::parse(read_file((dir / "trainer.json").string(), kMaxSmallJson, "trainer state"));
-    return j.at("interactions").get<int64_t>();
-  } catch (const std::exception&) {
-    return -1;
+  for (const fs::path& state : {dir / "trainer.json", dir / "member1" / "trainer.json"}) {
+    if (!path_exists(state)) continue;
+    try {
+      const auto j = nlohmann::json::parse(read_file(state.string(), kMaxSmallJson, "trainer state"));
+      return j.at("interactions").get<int64_t>();
+    } catch (const std::exception&) {
+      return -1;
+    }
   }
+  return -1;
+}
+
+// Every member from checkpoint `cp`; true when every load is exact. Throws
+// what Trainer::load_checkpoint throws (the members are then partly loaded).
+bool load_members(std::vector<std::unique_ptr<Trainer>>& members, const fs::path& cp) {
+  bool exact = true;
+  for (size_t k = 0; k < members.size(); ++k)
+    exact = members[k]->load_checkpoint(member_dir(cp, k, members.size()).string()) && exact;
+  return exact;
+}
+
+// The ensemble of models, as a run of several members makes its model: the
+// members' interaction count (every member's) and their episodes together.
+LoadedModel members_ensemble(std::vector<LoadedModel> parts) {
+  int64_t episodes = 0;
+  std::vector<std::string> names;
+  for (const LoadedModel& m : parts) {
+    episodes += m.meta.episodes;
+    names.push_back("member " + std::to_string(names.size() + 1));
+  }
+  LoadedModel e = ensemble_of(std::move(parts), names);
+  e.meta.episodes = episodes;
+  return e;
 }
 
 // Every checkpoint of a run, newest first: checkpoints/step_<N>/ and final/.
@@ -47,7 +82,8 @@ std::vector<fs::path> checkpoints_newest_first(const fs::path& run) {
     if (n < 0) n = std::atoll(name.c_str() + 5);
     found.push_back({n, it->path()});
   }
-  if (path_exists(run / "final" / "trainer.json")) found.push_back({checkpoint_interactions(run / "final"), run / "final"});
+  if (path_exists(run / "final" / "trainer.json") || path_exists(run / "final" / "member1" / "trainer.json"))
+    found.push_back({checkpoint_interactions(run / "final"), run / "final"});
   // Newest first; at equal counts final/ (written last) before its step_<N>.
   std::stable_sort(found.begin(), found.end(), [](const auto& a, const auto& b) {
     if (a.first != b.first) return a.first > b.first;
@@ -74,6 +110,8 @@ std::string default_run_dir(const std::string& root, const std::string& prefix, 
   return dir;
 }
 
+uint64_t member_seed(uint64_t seed, int k) { return k == 0 ? seed : Rng(seed, 0x6d656d62ULL + uint64_t(k)).next(); }
+
 Run::Run(RunSetup setup, Config config, uint64_t seed)
     : setup_(std::move(setup)), config_(std::move(config)), seed_(seed) {}
 
@@ -81,6 +119,39 @@ Run::~Run() = default;
 
 void Run::say(const std::string& text) const {
   if (setup_.say) setup_.say(text);
+}
+
+std::vector<std::unique_ptr<Trainer>> Run::new_members() const {
+  std::vector<std::unique_ptr<Trainer>> m;
+  for (int k = 0; k < config_.train.members; ++k) m.push_back(std::make_unique<Trainer>(config_, member_seed(seed_, k)));
+  return m;
+}
+
+bool Run::done() const {
+  for (const auto& m : members_)
+    if (!m->done()) return false;
+  return true;
+}
+
+int64_t Run::total_interactions() const {
+  int64_t n = 0;
+  for (const auto& m : members_) n += m->interactions();
+  return n;
+}
+
+int64_t Run::total_episodes() const { return episodes_; }
+
+LoadedModel Run::model_copy() {
+  if (members_.size() == 1) return members_[0]->model_copy();
+  std::vector<LoadedModel> parts;
+  for (auto& m : members_) parts.push_back(m->model_copy());
+  return members_ensemble(std::move(parts));
+}
+
+void Run::save_model_to(const std::string& dir) {
+  if (members_.size() == 1) return members_[0]->save(dir);
+  LoadedModel m = model_copy();
+  save_model(dir, m.meta, m.nets);
 }
 
 std::unique_ptr<Run> Run::create(const Config& config, uint64_t seed, RunSetup setup) {
@@ -100,8 +171,8 @@ std::unique_ptr<Run> Run::create(const Config& config, uint64_t seed, RunSetup s
     if (run->setup_.force)
       for (const fs::path& cp : checkpoints_newest_first(dir)) {
         try {
-          Trainer probe(config, seed);
-          probe.load_checkpoint(cp.string());
+          auto probe = run->new_members();
+          load_members(probe, cp);
           intact = true;
           break;
         } catch (const InputError&) {
@@ -119,8 +190,14 @@ std::unique_ptr<Run> Run::create(const Config& config, uint64_t seed, RunSetup s
   j["seed"] = seed;
   j["algo"] = name_of(config.train.algo);
   j["format"] = 1;
+  if (config.train.members > 1) {
+    j["members"] = config.train.members;
+    std::vector<uint64_t> seeds;
+    for (int k = 0; k < config.train.members; ++k) seeds.push_back(member_seed(seed, k));
+    j["member_seeds"] = seeds;
+  }
   write_file_atomically((dir / "run.json").string(), j.dump(2) + "\n");
-  run->trainer_ = std::make_unique<Trainer>(config, seed);
+  run->members_ = run->new_members();
   run->open_progress({});
   run->next_checkpoint_ = config.train.checkpoint_every;
   run->next_select_ = config.train.select_every;
@@ -156,13 +233,13 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   }
   std::unique_ptr<Run> run(new Run(std::move(setup), config, seed));
   run->lock_ = std::move(lock);
-  auto trainer = std::make_unique<Trainer>(config, seed);
+  auto members = run->new_members();
   const auto candidates = checkpoints_newest_first(dir);
   std::string first_error;
   bool exact = true;
   for (const fs::path& cp : candidates) {
     try {
-      exact = trainer->load_checkpoint(cp.string());
+      exact = load_members(members, cp);
       run->resumed_from_ = cp.string();
       break;
     } catch (const ConfigContradiction&) {
@@ -170,9 +247,15 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
     } catch (const InputError& e) {
       if (first_error.empty()) first_error = e.what();
       run->say(std::string(e.what()) + "; trying the next older checkpoint");
-      trainer = std::make_unique<Trainer>(config, seed);  // a failed load may have changed it
+      members = run->new_members();  // a failed load may have changed them
     }
   }
+  int64_t trained_episodes = 0, most_episodes = 0;  // all members', and the most one member has
+  for (const auto& m : members) {
+    trained_episodes += m->episodes();
+    most_episodes = std::max(most_episodes, m->episodes());
+  }
+  Trainer* trainer = members[0].get();
   std::vector<EpisodeRow> keep;
   if (run->resumed_from_.empty() && !candidates.empty())
     throw InputError("--resume " + run->setup_.dir + ": none of its checkpoints loads (the newest: " + first_error +
@@ -185,8 +268,8 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   } else {
     run->seed_ = trainer->seed();
     // Rows after the checkpoint are dropped: their training state is gone.
-    for (const EpisodeRow& r : read_progress((dir / "progress.csv").string(), trainer->episodes()))
-      if (r.episode <= trainer->episodes()) keep.push_back(r);
+    for (const EpisodeRow& r : read_progress((dir / "progress.csv").string(), trained_episodes))
+      if (r.episode <= trained_episodes) keep.push_back(r);
   }
   // A shorter length than what is already trained would leave config.toml
   // describing a run that is not the one on disk: refused, nothing written.
@@ -199,9 +282,10 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   if (config.train.episodes == 0 && config.train.steps != was.steps && config.train.steps < trainer->interactions())
     refuse_shorter("train.steps", config.train.steps, trainer->interactions(), "interactions");
   if (config.train.episodes > 0 && config.train.episodes != was.episodes &&
-      config.train.episodes < trainer->episodes())
-    refuse_shorter("train.episodes", config.train.episodes, trainer->episodes(), "episodes");
-  run->trainer_ = std::move(trainer);
+      config.train.episodes < most_episodes)
+    refuse_shorter("train.episodes", config.train.episodes, most_episodes, "episodes");
+  run->members_ = std::move(members);
+  run->episodes_ = trained_episodes;
   // Only a run that trains on goes on differently (a complete one trains nothing).
   if (!exact && !run->done())
     run->say("resuming from " + run->resumed_from_ + " with a refilled replay memory (the checkpoint holds none): " +
@@ -220,7 +304,7 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
     run->best_at_ = j.at("interactions").get<int64_t>();
   } catch (const std::exception&) {
   }
-  const int64_t n = run->trainer_->interactions();
+  const int64_t n = run->trainer().interactions();
   run->next_checkpoint_ = (n / t.checkpoint_every + 1) * t.checkpoint_every;
   if (t.select_every > 0) run->next_select_ = (n / t.select_every + 1) * t.select_every;
   run->last_checkpoint_ = run->resumed_from_.empty() ? -1 : n;
@@ -246,39 +330,140 @@ double Run::success100() const {
   return s / double(last100_.size());
 }
 
-void Run::step() {
-  trainer_->step();
-  recent_success100_.clear();
-  if (!trainer_->recent().empty()) {
-    std::string lines;
-    for (const EpisodeRow& r : trainer_->recent()) {
-      lines += progress_line(r) + "\n";
-      last100_.push_back(r.success);
-      if (last100_.size() > 100) last100_.erase(last100_.begin());
-      recent_success100_.push_back(float(success100()));
+void Run::start_chunk(size_t k, int64_t target) {
+  Trainer& m = *members_[k];
+  if (busy_[k] || m.done() || m.interactions() >= target) return;
+  while (workers_.size() + 1 < members_.size()) workers_.push_back(std::make_unique<Worker>(config_.train.torch_threads));
+  busy_[k] = 1;
+  std::vector<EpisodeRow>& out = chunk_rows_[k];
+  workers_[k - 1]->run([&m, &out, target] {
+    while (!m.done() && m.interactions() < target) {
+      m.step();
+      out.insert(out.end(), m.recent().begin(), m.recent().end());
     }
-    progress_.append(lines);
+  });
+}
+
+void Run::collect(size_t k, bool block) {
+  if (!busy_[k] || (!block && !workers_[k - 1]->finished())) return;
+  busy_[k] = 0;
+  workers_[k - 1]->wait();  // rethrows TrainingDiverged, IoError
+  reached_[k] = members_[k]->interactions();
+  queued_[k].insert(queued_[k].end(), chunk_rows_[k].begin(), chunk_rows_[k].end());
+  chunk_rows_[k].clear();
+}
+
+void Run::bring_members_to(int64_t n) {
+  for (size_t k = 1; k < members_.size(); ++k) {
+    collect(k, true);
+    start_chunk(k, n);
   }
+  Trainer& first = *members_[0];
+  while (!first.done() && first.interactions() < n) {
+    first.step();
+    queued_[0].insert(queued_[0].end(), first.recent().begin(), first.recent().end());
+  }
+  reached_[0] = first.interactions();
+  for (size_t k = 1; k < members_.size(); ++k) collect(k, true);
+}
+
+void Run::sync_members() {
+  if (busy_.size() != members_.size()) return;  // never stepped: every member where it was loaded
+  for (size_t k = 1; k < members_.size(); ++k) collect(k, true);
+  int64_t n = 0;
+  for (const auto& m : members_) n = std::max(n, m->interactions());
+  bring_members_to(n);
+  emit_rows();
+}
+
+void Run::emit_rows() {
+  // Rows of the steps every member has made (a member that is done has made
+  // all of its own), ordered as lockstep would write them: by step, and
+  // within a step member 1's, then member 2's.
+  int64_t upto = INT64_MAX;
+  for (size_t k = 0; k < members_.size(); ++k)
+    if (!members_[k]->done() || busy_[k]) upto = std::min(upto, reached_[k]);
+  std::vector<EpisodeRow> out;
+  for (auto& q : queued_) {
+    auto cut = std::find_if(q.begin(), q.end(), [upto](const EpisodeRow& r) { return r.step > upto; });
+    out.insert(out.end(), q.begin(), cut);
+    q.erase(q.begin(), cut);
+  }
+  std::stable_sort(out.begin(), out.end(), [](const EpisodeRow& a, const EpisodeRow& b) { return a.step < b.step; });
+  std::string lines;
+  for (EpisodeRow& r : out) {
+    r.episode = ++episodes_;
+    lines += progress_line(r) + "\n";
+    last100_.push_back(r.success);
+    if (last100_.size() > 100) last100_.erase(last100_.begin());
+    recent_success100_.push_back(float(success100()));
+    recent_.push_back(r);
+  }
+  if (!lines.empty()) progress_.append(lines);
+}
+
+void Run::step() {
+  const size_t members = members_.size();
+  if (busy_.size() != members) {
+    busy_.assign(members, 0);
+    chunk_rows_.assign(members, {});
+    queued_.assign(members, {});
+    reached_.clear();
+    for (const auto& m : members_) reached_.push_back(m->interactions());
+  }
+  recent_.clear();
+  recent_success100_.clear();
   const TrainConfig& t = config_.train;
-  if (trainer_->interactions() >= next_checkpoint_) {
+  Trainer& first = *members_[0];
+  // The next meeting point: a checkpoint, a validation, the end.
+  int64_t meet = next_checkpoint_;
+  if (t.select_every > 0) meet = std::min(meet, next_select_);
+  // The other members run ahead of member 0 by at most 64 vector steps, so
+  // that a pause (the app) holds them too, and none passes the meeting point.
+  const int64_t lead = 64 * int64_t(t.num_envs);
+  if (!first.done()) {
+    for (size_t k = 1; k < members; ++k) {
+      collect(k, false);
+      start_chunk(k, std::min(meet, first.interactions() + lead));
+    }
+    first.step();
+    queued_[0].insert(queued_[0].end(), first.recent().begin(), first.recent().end());
+    reached_[0] = first.interactions();
+    for (size_t k = 1; k < members; ++k) collect(k, false);
+  }
+  const int64_t n = first.interactions();
+  if (first.done()) {
+    // train.episodes: the others train on to their own end.
+    for (size_t k = 1; k < members; ++k) {
+      collect(k, true);
+      start_chunk(k, INT64_MAX);
+      collect(k, true);
+    }
+  } else if (members > 1 && n >= meet) {
+    bring_members_to(n);
+  }
+  emit_rows();
+  if (n >= next_checkpoint_) {
     checkpoint_named(next_checkpoint_);
     next_checkpoint_ += t.checkpoint_every;
   }
-  if (t.select_every > 0 && trainer_->interactions() >= next_select_) {
+  if (t.select_every > 0 && n >= next_select_) {
     validate_now();
     next_select_ += t.select_every;
   }
 }
 
 void Run::checkpoint_named(int64_t n) {
+  sync_members();
   progress_.sync();
   save_checkpoint_to((fs::path(setup_.dir) / "checkpoints" / ("step_" + std::to_string(n))).string());
-  last_checkpoint_ = trainer_->interactions();
+  last_checkpoint_ = trainer().interactions();
 }
 
 void Run::checkpoint() {
-  if (last_checkpoint_ == trainer_->interactions()) return;
-  checkpoint_named(trainer_->interactions());
+  sync_members();  // a member ahead of member 0 brings the others to its count
+  if (last_checkpoint_ == trainer().interactions()) return;
+  checkpoint_named(trainer().interactions());
 }
 
 void Run::save_checkpoint_to(const std::string& target, bool final_model) {
@@ -286,9 +471,19 @@ void Run::save_checkpoint_to(const std::string& target, bool final_model) {
   fs::create_directories(fs::path(target).parent_path(), ec);
   const std::string staged = target + ".tmp." + std::to_string(::getpid());
   fs::remove_all(staged, ec);
+  const size_t members = members_.size();
   try {
-    trainer_->save_checkpoint(staged);
-    if (final_model && config_.train.ensemble_lag > 0) add_ensemble_member(staged);
+    std::vector<LoadedModel> parts;
+    for (size_t k = 0; k < members; ++k) {
+      const std::string at = member_dir(staged, k, members).string();
+      members_[k]->save_checkpoint(at);
+      if (final_model && config_.train.ensemble_lag > 0) add_ensemble_member(at, int(k));
+      if (members > 1) parts.push_back(load_model(at));
+    }
+    if (members > 1) {  // the checkpoint's model: the members' ensemble
+      LoadedModel e = members_ensemble(std::move(parts));
+      save_model(staged, e.meta, e.nets);
+    }
     replace_directory(staged, target);
   } catch (...) {
     fs::remove_all(staged, ec);
@@ -298,13 +493,15 @@ void Run::save_checkpoint_to(const std::string& target, bool final_model) {
   // older one still resumes, with a refilled memory.
   for (const fs::path& cp : checkpoints_newest_first(setup_.dir))
     if (cp != fs::path(target))
-      for (int l = 0; l < 2; ++l) fs::remove(cp / ("memory" + std::to_string(l) + ".bin"), ec);
+      for (size_t k = 0; k < members; ++k)
+        for (int l = 0; l < 2; ++l) fs::remove(member_dir(cp, k, members) / ("memory" + std::to_string(l) + ".bin"), ec);
 }
 
-void Run::add_ensemble_member(const std::string& staged) {
+void Run::add_ensemble_member(const std::string& staged, int k) {
   const int64_t lag = config_.train.ensemble_lag;
-  const int64_t want = trainer_->interactions() - lag;
-  const std::string why = "train.ensemble_lag " + std::to_string(lag) + ": ";
+  const int64_t want = members_[size_t(k)]->interactions() - lag;
+  const std::string who = members_.size() > 1 ? "member " + std::to_string(k + 1) + ": " : "";
+  const std::string why = who + "train.ensemble_lag " + std::to_string(lag) + ": ";
   bool any_old_enough = false;
   // The newest checkpoint old enough that loads; a damaged one is reported
   // and the next older is tried, as a resume does.
@@ -315,26 +512,29 @@ void Run::add_ensemble_member(const std::string& staged) {
     try {
       std::vector<LoadedModel> parts;
       parts.push_back(load_model(staged));
-      parts.push_back(load_model(cp.string()));
-      LoadedModel e = ensemble_of(std::move(parts), {"final/", cp.string()});
+      const std::string older = member_dir(cp, size_t(k), members_.size()).string();
+      parts.push_back(load_model(older));
+      LoadedModel e = ensemble_of(std::move(parts), {"final/", older});
+      e.meta.trainings = 1;  // two snapshots of one training
       save_model(staged, e.meta, e.nets);
-      say("final/ is the ensemble of the final network and the one of " + cp.string() + " (" + std::to_string(n) +
-          " interactions)");
+      say((who.empty() ? "final/ is" : who + "its part of final/ is") + " the ensemble of the final network and the one of " +
+          older + " (" + std::to_string(n) + " interactions)");
       return;
     } catch (const InputError& err) {
       say(why + std::string(err.what()) + "; trying the next older checkpoint");
     }
   }
+  const std::string alone = who.empty() ? "so final/ is the final network alone" : "so its part of final/ is its final network alone";
   if (any_old_enough)
-    say(why + "none of the checkpoints that much older loads, so final/ is the final network alone");
+    say(why + "none of the checkpoints that much older loads, " + alone);
   else
-    say(why + "no checkpoint is that much older than the final network (" + std::to_string(trainer_->interactions()) +
-        " interactions), so final/ is the final network alone");
+    say(why + "no checkpoint is that much older than the final network (" +
+        std::to_string(members_[size_t(k)]->interactions()) + " interactions), " + alone);
 }
 
 void Run::validate_now() {
   const TrainConfig& t = config_.train;
-  ModelPolicy policy(trainer_->model_copy(), config_.task);
+  ModelPolicy policy(model_copy(), config_.task);
   EvalOptions opt;
   opt.trials = t.select_trials;
   opt.seed = uint64_t(t.select_seed);
@@ -342,17 +542,17 @@ void Run::validate_now() {
   opt.stop = setup_.stop;
   const EvalResult r = evaluate(config_.task, policy, opt);
   if (r.stopped) return;  // a signal: no verdict from a partial validation
-  last_validated_ = trainer_->interactions();
+  last_validated_ = trainer().interactions();
   const bool better = r.success_rate > best_rate_;
   if (better) {
     best_rate_ = r.success_rate;
-    best_at_ = trainer_->interactions();
+    best_at_ = trainer().interactions();
     const std::string target = (fs::path(setup_.dir) / "best").string();
     const std::string staged = target + ".tmp." + std::to_string(::getpid());
     std::error_code ec;
     fs::remove_all(staged, ec);
     try {
-      trainer_->save(staged);
+      save_model_to(staged);
       nlohmann::ordered_json j;
       j["interactions"] = best_at_;
       j["success_rate"] = best_rate_;
@@ -368,7 +568,7 @@ void Run::validate_now() {
   }
   char buf[256];
   std::snprintf(buf, sizeof buf, "validation at step %lld: greedy success %.3f on %d %s starts (seed %lld)%s",
-                (long long)trainer_->interactions(), r.success_rate, t.select_trials, name_of(t.starts),
+                (long long)trainer().interactions(), r.success_rate, t.select_trials, name_of(t.starts),
                 (long long)t.select_seed, better ? ", best so far" : "");
   say(buf);
 }
@@ -406,12 +606,13 @@ void Run::rewrite_final() {
 }
 
 void Run::finish(bool interrupted) {
+  sync_members();
   progress_.sync();
   if (interrupted) checkpoint();
   save_checkpoint_to((fs::path(setup_.dir) / "final").string(), /*final_model=*/true);
   const TrainConfig& t = config_.train;
   const bool stopping = setup_.stop && setup_.stop->load();
-  if (t.select_every > 0 && !interrupted && !stopping && trainer_->interactions() != last_validated_) validate_now();
+  if (t.select_every > 0 && !interrupted && !stopping && trainer().interactions() != last_validated_) validate_now();
 }
 
 }  // namespace rodcarry

@@ -6,6 +6,12 @@
 //   checkpoints/step_<N>/, final/   resumable checkpoints (model + trainer state)
 //   best/            the best model on validation starts, with selection.json
 //   lock             held (flock) by the process that trains in it
+// A run of train.members > 1 trains that many independent members side by
+// side, one thread each: a checkpoint directory then holds member<k>/ (each
+// member's trainer state, as a one-member checkpoint does at its top) and, at
+// its top, the model: the members' ensemble. progress.csv holds every
+// member's episodes, numbered through the run; "step" counts each member's
+// interactions (all members step together).
 // `rodcarry train`, the app's Session and the sweep all train through Run, so
 // their run directories are the same.
 #include <atomic>
@@ -15,6 +21,7 @@
 #include <vector>
 
 #include "core/learn/trainer.h"
+#include "core/learn/worker.h"
 #include "core/sim/files.h"
 
 namespace rodcarry {
@@ -34,6 +41,10 @@ struct RunSetup {
 // seed), made unique within `root`.
 std::string default_run_dir(const std::string& root, const std::string& prefix, Algo algo, uint64_t seed);
 
+// The seed member k (from 0) of a run of seed `seed` trains with: the seed
+// itself for member 0, so that a one-member run is member 0 of any larger one.
+uint64_t member_seed(uint64_t seed, int k);
+
 class Run {
  public:
   // A new run in setup.dir (created). Throws InputError if it already holds a
@@ -46,8 +57,19 @@ class Run {
   static std::unique_ptr<Run> resume(RunSetup setup, const std::function<void(Config&)>& edit);
   ~Run();
 
-  Trainer& trainer() { return *trainer_; }
-  const Trainer& trainer() const { return *trainer_; }
+  // Member 0's trainer: its envs are the ones shown, its interaction count
+  // the run's (every member has the same).
+  Trainer& trainer() { return *members_[0]; }
+  const Trainer& trainer() const { return *members_[0]; }
+  int members() const { return int(members_.size()); }
+  // Interactions of all members together: between steps only before the
+  // first or after finish() (the other members may be stepping).
+  int64_t total_interactions() const;
+  // The episodes written to progress.csv so far (every member's).
+  int64_t total_episodes() const;
+  // The run's model now: the members' ensemble (member 0's alone for one).
+  LoadedModel model_copy();
+  void save_model_to(const std::string& dir);
   const Config& config() const { return config_; }
   const std::string& dir() const { return setup_.dir; }
   uint64_t seed() const { return seed_; }
@@ -62,14 +84,19 @@ class Run {
   bool lag_changed() const { return lag_changed_; }
   void rewrite_final();
 
-  // One trainer step and its bookkeeping: the finished episodes' rows are
+  // One trainer step of member 0 and its bookkeeping (the other members train
+  // on their threads meanwhile, at most a few vector steps ahead of it, and
+  // all of them meet at every checkpoint and validation): the finished episodes' rows are
   // appended to progress.csv, a checkpoint is saved every
   // train.checkpoint_every interactions and a validation runs every
   // train.select_every. Throws TrainingDiverged (the last checkpoint stands)
   // and IoError (a write failed; the last good checkpoint stands).
   void step();
-  bool done() const { return trainer_->done(); }
-  const std::vector<EpisodeRow>& recent() const { return trainer_->recent(); }
+  bool done() const;
+  // The episodes written to progress.csv in the last step, every member's,
+  // numbered through the run: those of the vector steps every member has
+  // made, in the order of lockstep (by step, then member).
+  const std::vector<EpisodeRow>& recent() const { return recent_; }
   // Success over the last 100 learner episodes, and after each row of recent().
   double success100() const;
   const std::vector<float>& recent_success100() const { return recent_success100_; }
@@ -89,9 +116,24 @@ class Run {
   void open_progress(const std::vector<EpisodeRow>& keep);
   void checkpoint_named(int64_t n);
   void save_checkpoint_to(const std::string& target, bool final_model = false);
-  // train.ensemble_lag: the staged final/ becomes the ensemble of its network
-  // and the newest checkpoint's at least that many interactions older.
-  void add_ensemble_member(const std::string& staged);
+  // train.ensemble_lag: member k's staged final model becomes the ensemble of
+  // its network and member k's in the newest checkpoint at least that many
+  // interactions older.
+  void add_ensemble_member(const std::string& staged, int k);
+  // Trainers for every member, fresh (the run's seed and config).
+  std::vector<std::unique_ptr<Trainer>> new_members() const;
+  // Members 1..: a chunk of steps on member k's thread, up to `target`
+  // interactions; collect() takes a finished chunk's rows (waiting for it
+  // when `block`), rethrowing what the chunk threw.
+  void start_chunk(size_t k, int64_t target);
+  void collect(size_t k, bool block);
+  // Every member at `n` interactions (or done), waiting for them.
+  void bring_members_to(int64_t n);
+  // Every member at the count of the one furthest on, and every row written:
+  // before a checkpoint, a validation, the end.
+  void sync_members();
+  // Writes the queued rows of steps every member has made.
+  void emit_rows();
   void validate_now();
   void say(const std::string& text) const;
 
@@ -99,7 +141,14 @@ class Run {
   Config config_;
   uint64_t seed_ = 0;
   DirLock lock_;
-  std::unique_ptr<Trainer> trainer_;
+  std::vector<std::unique_ptr<Trainer>> members_;
+  std::vector<std::unique_ptr<Worker>> workers_;  // members 1.. step on these (destroyed first)
+  std::vector<char> busy_;                           // member k's chunk is running
+  std::vector<int64_t> reached_;                     // member k's interactions when last seen
+  std::vector<std::vector<EpisodeRow>> chunk_rows_;  // a running chunk's rows (its thread's until collected)
+  std::vector<std::vector<EpisodeRow>> queued_;      // rows not yet written, per member
+  std::vector<EpisodeRow> recent_;
+  int64_t episodes_ = 0;  // rows numbered so far
   AppendFile progress_;
   std::string resumed_from_;
   bool lag_changed_ = false;  // a resume changed train.ensemble_lag

@@ -67,6 +67,10 @@ struct Session::Worker {
   void begin_watch(const InitialCondition& start, bool single);
   void watch_new_episode();
   void finish_live(Outcome outcome, const std::string& source, int64_t training_episode);
+  // The last `last` rows the run wrote, onto the training plots.
+  void push_history(size_t last);
+  // After run->finish(): the rows and counters of where the members met.
+  void take_final_rows();
   void publish(bool force);
   void pace();
   // The policy the probes, value maps and version curves use: the loaded
@@ -164,6 +168,7 @@ void Session::Worker::loop() {
   if (run) {
     try {
       run->finish(true);
+      take_final_rows();
       state.status = "stopped; checkpoint saved in " + state.run_dir;
     } catch (const std::exception& e) {
       fail(SessionError::Kind::Io, std::string("the run could not be saved: ") + e.what());
@@ -245,7 +250,7 @@ void Session::Worker::apply(const PendingCommands& c) {
     }
     if (c.save_model) {
       if (run) {
-        run->trainer().save(*c.save_model);
+        run->save_model_to(*c.save_model);
       } else if (policy) {
         save_model(*c.save_model, policy->model().meta, policy->model().nets);
       } else {
@@ -323,18 +328,38 @@ void Session::Worker::start_training(Algo algo) {
   state.speed = 0;  // a new run trains as fast as it can; the speed control slows it
   state.history.clear();
   state.interactions = state.episodes = 0;
+  state.members = run->members();
   display_env = run->trainer().env().size() - 1;  // the demonstrating envs come first
   state.live = EpisodeRecord{};
   rate_t0 = now_s();
   rate_i0 = 0;
-  state.status = std::string("training ") + name_of(algo) + " in " + run->dir();
+  state.status = std::string("training ") + name_of(algo) +
+                 (run->members() > 1 ? " (" + std::to_string(run->members()) + " members; the scene shows member 1)" : "") +
+                 " in " + run->dir();
   bump_model();
+}
+
+void Session::Worker::push_history(size_t last) {
+  const auto& rows = run->recent();
+  for (size_t i = rows.size() - std::min(last, rows.size()); i < rows.size(); ++i) {
+    const EpisodeRow& r = rows[i];
+    state.history.push({r.step, float(r.avg_return), run->recent_success100()[i], float(r.loss), float(r.epsilon),
+                        float(r.delta_q)});
+  }
+}
+
+void Session::Worker::take_final_rows() {
+  // The members meet at the end: the rows of their steps past member 0's.
+  push_history(size_t(std::max<int64_t>(0, run->total_episodes() - state.episodes)));
+  state.interactions = run->trainer().interactions();
+  state.episodes = run->total_episodes();
 }
 
 void Session::Worker::stop_training(bool finished) {
   run->finish(!finished);
+  take_final_rows();
   // The trained networks become the greedy policy on screen.
-  policy = std::make_unique<ModelPolicy>(run->trainer().model_copy(), config.task);
+  policy = std::make_unique<ModelPolicy>(run->model_copy(), config.task);
   state.has_policy = true;
   state.model_source = state.run_dir + "/final";
   state.model_is_run = true;
@@ -353,11 +378,7 @@ void Session::Worker::train_step() {
   const bool pushed = t.env().env(d).push().has_value();  // a hand acts during this step
   run->step();  // throws TrainingDiverged / IoError: handled in loop()
   const auto& rows = run->recent();
-  for (size_t i = 0; i < rows.size(); ++i) {
-    const EpisodeRow& r = rows[i];
-    state.history.push({r.step, float(r.avg_return), run->recent_success100()[i], float(r.loss), float(r.epsilon),
-                        float(r.delta_q)});
-  }
+  push_history(rows.size());
   // The displayed env: its Q-values at the observation it acted on.
   EpisodeRecord& live = state.live;
   live.controllers = t.controllers();
@@ -384,14 +405,15 @@ void Session::Worker::train_step() {
     const Outcome o = v.infos()[size_t(d)].outcome;
     const int64_t number = t.ended_episode(d);
     char source[96];
-    std::snprintf(source, sizeof source, "training episode %lld, ε = %.3f", (long long)number, t.epsilon());
+    std::snprintf(source, sizeof source, "%straining episode %lld, ε = %.3f", run->members() > 1 ? "member 1's " : "",
+                  (long long)number, t.epsilon());
     finish_live(o == Outcome::Running ? Outcome::Timeout : o, demo ? "scripted demonstration" : source, demo ? 0 : number);
     state.live.frames.push_back(frame_of(t.env().env(d).state()));
   } else {
     live.frames.push_back(frame_of(t.env().env(d).state()));
   }
   state.interactions = t.interactions();
-  state.episodes = t.episodes();
+  state.episodes = run->total_episodes();
   state.epsilon = t.epsilon();
   if (!rows.empty()) state.loss = rows.back().loss;
   const double now = now_s();
@@ -409,7 +431,7 @@ ModelPolicy* Session::Worker::shown_policy() {
   if (run) {
     const double now = now_s();
     if (!training_copy || now - training_copy_at > 1.0) {
-      training_copy = std::make_unique<ModelPolicy>(run->trainer().model_copy(), config.task);
+      training_copy = std::make_unique<ModelPolicy>(run->model_copy(), config.task);
       training_copy_at = now;
     }
     return training_copy.get();
@@ -480,7 +502,7 @@ const EpisodeRecord* Session::Worker::find_record(uint64_t id) const {
 
 // The policy shown becomes a copy of the training run's current networks.
 void Session::Worker::use_run_policy() {
-  policy = std::make_unique<ModelPolicy>(run->trainer().model_copy(), config.task);
+  policy = std::make_unique<ModelPolicy>(run->model_copy(), config.task);
   state.has_policy = true;
   state.model_source = "training run at " + std::to_string(run->trainer().interactions()) + " interactions";
   state.model_is_run = true;

@@ -27,7 +27,7 @@ struct EpisodeRecord {
   double distance = 0, delta_q = 0;
   bool has_q = false;
   std::string source;            // "greedy homogeneous", "training episode 123, ε = 0.05", ...
-  int64_t training_episode = 0;  // its number among the run's learner episodes (0: not a training episode)
+  int64_t training_episode = 0;  // its number among the run's (member 1's) learner episodes (0: not a training episode)
   uint64_t id = 0;               // unique within a session: a replay slot shows the same record while it lives
   std::vector<float> observations;  // per step: both robots' 2 × 18 floats (what the policy saw)
   std::vector<uint8_t> perturbed;   // per step: 1 where a hand pulled a body
@@ -142,8 +142,11 @@ struct Snapshot {
   SessionError error;         // the last command's error, if it failed
   double speed = 2;           // × real time; 0 = as fast as possible
   // Training counters; epsilon, loss and steps_per_s describe a running
-  // learner and are empty otherwise.
+  // learner and are empty otherwise. With several members (train.members),
+  // interactions and steps_per_s are each member's (the scene shows member
+  // 1), episodes all of theirs.
   int64_t interactions = 0, episodes = 0;
+  int members = 1;
   std::optional<double> epsilon, loss, steps_per_s;
   // The episode on screen, in progress.
   EpisodeRecord live;

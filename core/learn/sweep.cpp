@@ -418,7 +418,7 @@ std::optional<JobResult> run_job(const std::string& out, const SweepSpec& spec, 
   r.model = model_fingerprint(dir);
   LoadedModel model = load_model(dir);
   r.id = job.id;
-  r.interactions = model.meta.interactions;
+  r.interactions = model.meta.interactions * model.meta.trainings;  // every member's
   r.episodes = model.meta.episodes;
   if (progress) progress->interactions = r.interactions;
   const auto rows = read_progress((fs::path(dir) / "progress.csv").string());

@@ -7,11 +7,9 @@
 #include <cmath>
 #include <deque>
 #include <filesystem>
-#include <condition_variable>
-#include <mutex>
 #include <sstream>
-#include <thread>
 
+#include "core/learn/worker.h"
 #include "core/sim/error.h"
 #include "core/sim/files.h"
 #include "core/sim/shaping.h"
@@ -52,66 +50,6 @@ std::string resumable_keys() {
   return out;
 }
 
-// A thread that runs one job at a time for the step loop and waits for the
-// next. Exceptions travel back to the caller of wait().
-class Trainer::Helper {
- public:
-  Helper() : thread_([this] { loop(); }) {}
-  ~Helper() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      quit_ = true;
-    }
-    cv_.notify_all();
-    thread_.join();
-  }
-  void run(std::function<void()> job) {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      job_ = std::move(job);
-      busy_ = true;
-    }
-    cv_.notify_all();
-  }
-  void wait() {
-    std::unique_lock<std::mutex> lock(mutex_);
-    cv_.wait(lock, [this] { return !busy_; });
-    if (error_) {
-      auto e = error_;
-      error_ = nullptr;
-      std::rethrow_exception(e);
-    }
-  }
-
- private:
-  void loop() {
-    torch::set_num_threads(1);  // this thread's own OpenMP setting
-    std::unique_lock<std::mutex> lock(mutex_);
-    for (;;) {
-      cv_.wait(lock, [this] { return quit_ || busy_; });
-      if (quit_) return;
-      auto job = std::move(job_);
-      lock.unlock();
-      std::exception_ptr error;
-      try {
-        job();
-      } catch (...) {
-        error = std::current_exception();
-      }
-      lock.lock();
-      error_ = error;
-      busy_ = false;
-      cv_.notify_all();
-    }
-  }
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::function<void()> job_;
-  bool busy_ = false, quit_ = false;
-  std::exception_ptr error_;
-  std::thread thread_;
-};
-
 struct Trainer::Pending {
   struct Item {
     Obs obs;
@@ -142,14 +80,14 @@ Trainer::Trainer(const Config& config, uint64_t seed) : cfg_(config), seed_(seed
   d.tau = t.tau;
   d.target_period = t.target_period;
   // One update per learner every update_every interactions.
-  d.average_tau = t.average_over > 0 ? std::min(1.0, double(t.update_every) / double(t.average_over)) : 0.0;
+  d.average_tau = t.average_over > 0 ? std::min(1.0, double(update_period(t)) / double(t.average_over)) : 0.0;
   for (int i = 0; i < network_count(t.algo); ++i) {
     learners_.push_back(std::make_unique<DoubleDqn>(d, seed * 7919 + uint64_t(i)));
     memories_.push_back(std::make_unique<ReplayBuffer>(t.replay_size, kObsSize));
     if (t.priority > 0) memories_.back()->enable_priorities(t.priority);
   }
   batches_.resize(learners_.size());
-  if (learners_.size() > 1 && t.learner_threads > 1) helper_ = std::make_unique<Helper>();
+  if (learners_.size() > 1 && t.learner_threads > 1) helper_ = std::make_unique<Worker>();
   pending_.resize(size_t(t.num_envs) * controllers_);
   ep_return_.assign(t.num_envs, 0);
   ep_dq_.assign(t.num_envs, DeltaQ{});
@@ -360,8 +298,8 @@ void Trainer::step() {
     const double lr = learning_rate();
     for (auto& l : learners_) l->set_lr(lr);
   }
-  while (since_update_ >= t.update_every) {
-    since_update_ -= t.update_every;
+  while (since_update_ >= update_period(t)) {
+    since_update_ -= update_period(t);
     if (episodes_ < t.warmup_episodes) continue;
     // Sample every learner's batch first (the random stream's order is the
     // same with or without a helper thread), then update; the learners are

@@ -18,6 +18,7 @@
 
 #include "core/learn/dqn.h"
 #include "core/learn/model_file.h"
+#include "core/learn/worker.h"
 #include "core/sim/config.h"
 #include "core/sim/error.h"
 #include "core/sim/progress.h"
@@ -155,8 +156,7 @@ class Trainer {
   LoopTimes times_;
   // train.learner_threads: a second thread runs the second learner's
   // forward passes and updates beside the first (heterogeneous).
-  class Helper;
-  std::unique_ptr<Helper> helper_;
+  std::unique_ptr<Worker> helper_;
 };
 
 }  // namespace rodcarry

@@ -114,6 +114,9 @@ std::vector<Field> schema(Config& c) {
       num("train.episodes", &r.episodes, 0, 1e9, "episodes to train for instead of steps (0: use train.steps)"),
       num("train.batch", &r.batch, 1, 65536, "transitions per gradient update"),
       num("train.update_every", &r.update_every, 1, 100000, "interactions per gradient update"),
+      num("train.heterogeneous_update_every", &r.heterogeneous_update_every, 0, 100000,
+          "heterogeneous: interactions per gradient update of each robot's network, in place of train.update_every "
+          "(0: train.update_every)"),
       num("train.replay_size", &r.replay_size, 1000, 1e8, "replay memory capacity (per memory)"),
       num("train.learning_starts", &r.learning_starts, 1, 1e9, "transitions stored before the first update"),
       num("train.gamma", &r.gamma, 0.0, 1.0, "discount rate"),
@@ -181,6 +184,9 @@ std::vector<Field> schema(Config& c) {
       num("train.learner_threads", &r.learner_threads, 1, 2,
           "heterogeneous: 2 runs the two robots' networks (forward passes and updates) on two threads; the numbers "
           "are the same as with 1"),
+      num("train.members", &r.members, 1, 4,
+          "independent trainings in the run, seeded from its seed (the first with the seed itself), stepped side by "
+          "side on one thread each; its models (final/, best/, every checkpoint's) are their ensemble (docs/design.md §7)"),
       num("train.select_every", &r.select_every, 0, 1e11,
           "interactions between greedy validation runs; the best model so far is kept in best/ (0: off)"),
       num("train.select_trials", &r.select_trials, 1, 100000, "trials per validation run"),
@@ -356,6 +362,8 @@ constexpr Legacy kLegacy[] = {
     {"train.stall_steps", "50"},        // (unused without train.stall_replay)
     {"train.priority", "0"},            // uniform batches
     {"train.priority_beta", "0.4"},     // (unused without train.priority)
+    {"train.heterogeneous_update_every", "0"},  // train.update_every for every learner
+    {"train.members", "1"},             // one training
 };
 
 toml::table parse_table(const std::string& text, const std::string& source) {
@@ -460,8 +468,10 @@ void validate(const Config& config) {
     std::snprintf(buf, sizeof buf,
                   "config: train.replay_size = %lld needs %.1f GB of replay memory (%d memor%s of %d bytes per "
                   "transition), more than half of this machine's %.1f GB",
-                  (long long)config.train.replay_size, need / 1e9, network_count(config.train.algo),
-                  network_count(config.train.algo) == 1 ? "y" : "ies", slot_bytes(config.train), 2 * limit / 1e9);
+                  (long long)config.train.replay_size, need / 1e9,
+                  network_count(config.train.algo) * config.train.members,
+                  network_count(config.train.algo) * config.train.members == 1 ? "y" : "ies", slot_bytes(config.train),
+                  2 * limit / 1e9);
     throw InputError(buf);
   }
 }
@@ -470,7 +480,17 @@ void validate(const Config& config) {
 int slot_bytes(const TrainConfig& train) { return kSlotBytes + (train.priority > 0 ? 32 : 0); }
 
 int64_t replay_memory_bytes(const TrainConfig& train) {
-  return train.replay_size * network_count(train.algo) * slot_bytes(train);
+  return train.replay_size * network_count(train.algo) * train.members * slot_bytes(train);
+}
+
+int update_period(const TrainConfig& train) {
+  return train.algo == Algo::Heterogeneous && train.heterogeneous_update_every > 0 ? train.heterogeneous_update_every
+                                                                                  : train.update_every;
+}
+
+int training_threads(const TrainConfig& train) {
+  const int learners = train.algo == Algo::Heterogeneous ? std::max(1, train.learner_threads) : 1;
+  return train.members * train.torch_threads * learners;
 }
 
 double physical_memory_bytes() {

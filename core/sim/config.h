@@ -129,6 +129,7 @@ struct TrainConfig {
   int64_t episodes = 0;              // episodes to train for instead (0: use steps)
   int batch = 256;                   // transitions per gradient update
   int update_every = 16;             // interactions per gradient update
+  int heterogeneous_update_every = 32;  // heterogeneous: per robot network instead (0: update_every)
   int64_t replay_size = 1000000;     // replay memory capacity (per memory)
   int64_t learning_starts = 10000;   // transitions stored before the first update
   double gamma = 0.995;              // discount
@@ -164,7 +165,8 @@ struct TrainConfig {
   int64_t checkpoint_every = 1000000;  // interactions between checkpoints
   bool save_memory = true;           // checkpoints hold the replay memory: a resume is exact
   int torch_threads = 1;             // LibTorch intra-op threads
-  int learner_threads = 2;           // heterogeneous: the two learners update on two threads (same results)
+  int learner_threads = 1;           // heterogeneous: 2 updates the two learners on two threads (same results)
+  int members = 2;                   // independent trainings, one thread each; final/ is their ensemble
   int64_t select_every = 250000;     // interactions between validation evaluations (0: off)
   int select_trials = 200;           // greedy trials per validation evaluation
   int64_t select_seed = 990001;      // seed of the validation starts (disjoint from eval's)
@@ -206,6 +208,12 @@ constexpr int kSlotBytes = kTransitionBytes + 1;
 // Bytes per stored transition, with prioritized replay's share of its sum tree.
 int slot_bytes(const TrainConfig& train);
 int64_t replay_memory_bytes(const TrainConfig& train);
+// Interactions per gradient update of each network: train.update_every, or
+// for heterogeneous train.heterogeneous_update_every when that is set.
+int update_period(const TrainConfig& train);
+// The threads one training keeps busy: per member, train.torch_threads, times
+// two for a heterogeneous one with train.learner_threads = 2.
+int training_threads(const TrainConfig& train);
 double physical_memory_bytes();
 
 // The fully resolved config as TOML, every key with its comment.
