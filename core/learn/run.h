@@ -11,7 +11,7 @@
 // member's trainer state, as a one-member checkpoint does at its top) and, at
 // its top, the model: the members' ensemble. progress.csv holds every
 // member's episodes, numbered through the run; "step" counts each member's
-// interactions (all members step together).
+// interactions (the members meet, at the same count, at every checkpoint).
 // `rodcarry train`, the app's Session and the sweep all train through Run, so
 // their run directories are the same.
 #include <atomic>
