@@ -173,6 +173,9 @@ then ok; else bad "train with two members: $(cat "$tmp/two.out")"; fi
   grep -q "^resuming $tmp/two from $tmp/two/final (1200 interactions per member, 2 members, [0-9]* episodes)" "$tmp/two2.out" &&
   grep -q "2 members of 2400 interactions each (4800 in all)" "$tmp/two2.out" && ok || bad "resume of two members: $(cat "$tmp/two2.out")"
 expect_error 2 "cannot change train.members = 1 (was 2)" train --resume "$tmp/two" --set train.members=1
+expect_error 2 "train.episodes = 100 with train.members = 2: members end at different interaction counts" \
+  train --algo homogeneous --episodes 100 --out "$tmp/episodes2"
+[ ! -e "$tmp/episodes2" ] && ok || bad "a refused --episodes left $tmp/episodes2"
 # Bad models: missing, truncated, of the wrong size.
 expect_error 2 "no such file" eval --model "$tmp/nothing"
 cp -r "$tmp/run/final" "$tmp/trunc" && head -c 300 "$tmp/run/final/weights.pt" >"$tmp/trunc/weights.pt"

@@ -620,6 +620,33 @@ TEST(Run, AStoppedTwoMemberRunResumesAsIfNeverStopped) {
   EXPECT_NE(said[0].find("member2"), std::string::npos) << said[0];
 }
 
+TEST(Run, ADivergedMemberStopsTheRunAndTheRunEndsCleanly) {
+  // Member 2's loss turns NaN on its own thread: the run's next step throws,
+  // and the run, destroyed with a chunk perhaps still running, waits for it.
+  Config c = two_members();
+  c.train.steps = 100000;
+  c.train.select_every = 0;
+  RunSetup setup;
+  setup.dir = tmpdir("members_nan");
+  auto run = Run::create(c, 8, setup);
+  while (run->trainer().interactions() < 1000) run->step();  // the members meet at the checkpoint
+  ASSERT_EQ(run->member(1).interactions(), run->trainer().interactions());
+  {
+    torch::NoGradGuard g;
+    run->member(1).learners()[0]->online()->fc1->weight[0][0] = std::numeric_limits<float>::quiet_NaN();
+  }
+  EXPECT_THROW(
+      {
+        for (int k = 0; k < 200; ++k) run->step();
+      },
+      TrainingDiverged);
+  run.reset();
+  // train.episodes measures a member, and members end at different counts.
+  Config e = two_members();
+  e.train.episodes = 50;
+  EXPECT_NE(input_error_of([&] { validate(e); }).find("train.episodes = 50 with train.members = 2"), std::string::npos);
+}
+
 TEST(Run, AResumeOfACompleteRunRebuildsAFinalThatIsMissingDamagedOrMadeWithAnotherLag) {
   Config c = small(Algo::Homogeneous);
   c.train.steps = 3000;

@@ -115,17 +115,29 @@ uint64_t member_seed(uint64_t seed, int k) { return k == 0 ? seed : Rng(seed, 0x
 Run::Run(RunSetup setup, Config config, uint64_t seed)
     : setup_(std::move(setup)), config_(std::move(config)), seed_(seed) {}
 
-Run::~Run() = default;
+Run::~Run() {
+  // A chunk still running (an error ended the run) finishes before the
+  // members and its rows go.
+  for (size_t k = 1; k < busy_.size(); ++k)
+    if (busy_[k]) try {
+        workers_[k - 1]->wait();
+      } catch (...) {
+      }
+}
 
 void Run::say(const std::string& text) const {
   if (setup_.say) setup_.say(text);
 }
 
-std::vector<std::unique_ptr<Trainer>> Run::new_members() const {
+namespace {
+std::vector<std::unique_ptr<Trainer>> make_members(const Config& config, uint64_t seed) {
   std::vector<std::unique_ptr<Trainer>> m;
-  for (int k = 0; k < config_.train.members; ++k) m.push_back(std::make_unique<Trainer>(config_, member_seed(seed_, k)));
+  for (int k = 0; k < config.train.members; ++k) m.push_back(std::make_unique<Trainer>(config, member_seed(seed, k)));
   return m;
 }
+}  // namespace
+
+std::vector<std::unique_ptr<Trainer>> Run::new_members() const { return make_members(config_, seed_); }
 
 bool Run::done() const {
   for (const auto& m : members_)
@@ -143,6 +155,7 @@ int64_t Run::total_episodes() const { return episodes_; }
 
 LoadedModel Run::model_copy() {
   if (members_.size() == 1) return members_[0]->model_copy();
+  quiesce();  // no member's networks change while they are copied
   std::vector<LoadedModel> parts;
   for (auto& m : members_) parts.push_back(m->model_copy());
   return members_ensemble(std::move(parts));
@@ -167,17 +180,32 @@ std::unique_ptr<Run> Run::create(const Config& config, uint64_t seed, RunSetup s
   if (holds_run(dir)) {
     // --force takes over a run none of whose checkpoints loads (killed
     // before its first, or damaged); one that can be continued is kept.
+    // The probe loads it as a resume would: with its own config.toml and seed
+    // (today's defaults may differ from what it was trained with).
     bool intact = false;
-    if (run->setup_.force)
+    if (run->setup_.force) {
+      Config recorded = config;
+      uint64_t recorded_seed = seed;
+      try {
+        recorded = load_run_config((dir / "config.toml").string());
+        recorded_seed = nlohmann::json::parse(read_file((dir / "run.json").string(), kMaxSmallJson, "run"))
+                            .at("seed")
+                            .get<uint64_t>();
+      } catch (const std::exception&) {
+      }
       for (const fs::path& cp : checkpoints_newest_first(dir)) {
         try {
-          auto probe = run->new_members();
+          auto probe = make_members(recorded, recorded_seed);
           load_members(probe, cp);
           intact = true;
+          break;
+        } catch (const ConfigContradiction&) {
+          intact = true;  // it loads, but not with its config.toml: --resume says why
           break;
         } catch (const InputError&) {
         }
       }
+    }
     if (!run->setup_.force || intact)
       throw InputError("--out " + run->setup_.dir + " already holds a run (continue it with --resume" +
                        std::string(intact ? ": it has an intact checkpoint" : ", or start it over with --force") + ")");
@@ -247,6 +275,7 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
     } catch (const InputError& e) {
       if (first_error.empty()) first_error = e.what();
       run->say(std::string(e.what()) + "; trying the next older checkpoint");
+      members.clear();  // (their memories go before the next ones are made)
       members = run->new_members();  // a failed load may have changed them
     }
   }
@@ -307,6 +336,11 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   const int64_t n = run->trainer().interactions();
   run->next_checkpoint_ = (n / t.checkpoint_every + 1) * t.checkpoint_every;
   if (t.select_every > 0) run->next_select_ = (n / t.select_every + 1) * t.select_every;
+  // A checkpoint exactly at a validation point may predate that validation
+  // (members stopped there by a signal meet at it unvalidated; one member
+  // checkpoints before it validates): it validates again first, which
+  // changes nothing when it had (the same networks give the same verdict).
+  run->validate_first_ = t.select_every > 0 && n > 0 && n % t.select_every == 0 && !run->done();
   run->last_checkpoint_ = run->resumed_from_.empty() ? -1 : n;
   return run;
 }
@@ -347,15 +381,32 @@ void Run::start_chunk(size_t k, int64_t target) {
 void Run::collect(size_t k, bool block) {
   if (!busy_[k] || (!block && !workers_[k - 1]->finished())) return;
   busy_[k] = 0;
-  workers_[k - 1]->wait();  // rethrows TrainingDiverged, IoError
+  try {
+    workers_[k - 1]->wait();
+  } catch (...) {  // TrainingDiverged, IoError: thrown by the next step() or meeting
+    if (!chunk_error_) chunk_error_ = std::current_exception();
+  }
   reached_[k] = members_[k]->interactions();
   queued_[k].insert(queued_[k].end(), chunk_rows_[k].begin(), chunk_rows_[k].end());
   chunk_rows_[k].clear();
 }
 
+void Run::rethrow_chunk_error() {
+  if (!chunk_error_) return;
+  auto e = chunk_error_;
+  chunk_error_ = nullptr;
+  std::rethrow_exception(e);
+}
+
+void Run::quiesce() {
+  for (size_t k = 1; k < busy_.size(); ++k) collect(k, true);
+}
+
 void Run::bring_members_to(int64_t n) {
+  rethrow_chunk_error();
   for (size_t k = 1; k < members_.size(); ++k) {
     collect(k, true);
+    rethrow_chunk_error();
     start_chunk(k, n);
   }
   Trainer& first = *members_[0];
@@ -365,6 +416,7 @@ void Run::bring_members_to(int64_t n) {
   }
   reached_[0] = first.interactions();
   for (size_t k = 1; k < members_.size(); ++k) collect(k, true);
+  rethrow_chunk_error();
 }
 
 void Run::sync_members() {
@@ -382,7 +434,7 @@ void Run::emit_rows() {
   // within a step member 1's, then member 2's.
   int64_t upto = INT64_MAX;
   for (size_t k = 0; k < members_.size(); ++k)
-    if (!members_[k]->done() || busy_[k]) upto = std::min(upto, reached_[k]);
+    if (busy_[k] || !members_[k]->done()) upto = std::min(upto, reached_[k]);
   std::vector<EpisodeRow> out;
   for (auto& q : queued_) {
     auto cut = std::find_if(q.begin(), q.end(), [upto](const EpisodeRow& r) { return r.step > upto; });
@@ -403,6 +455,10 @@ void Run::emit_rows() {
 }
 
 void Run::step() {
+  if (validate_first_) {  // a resume at a validation point that may have been skipped
+    validate_first_ = false;
+    validate_now();
+  }
   const size_t members = members_.size();
   if (busy_.size() != members) {
     busy_.assign(members, 0);
@@ -431,17 +487,11 @@ void Run::step() {
     reached_[0] = first.interactions();
     for (size_t k = 1; k < members; ++k) collect(k, false);
   }
+  rethrow_chunk_error();
   const int64_t n = first.interactions();
-  if (first.done()) {
-    // train.episodes: the others train on to their own end.
-    for (size_t k = 1; k < members; ++k) {
-      collect(k, true);
-      start_chunk(k, INT64_MAX);
-      collect(k, true);
-    }
-  } else if (members > 1 && n >= meet) {
-    bring_members_to(n);
-  }
+  // At a meeting point, or the end (train.members > 1 trains train.steps,
+  // the same count for every member: validate()), every member is at n.
+  if (members > 1 && (n >= meet || first.done())) bring_members_to(n);
   emit_rows();
   if (n >= next_checkpoint_) {
     checkpoint_named(next_checkpoint_);

@@ -62,12 +62,16 @@ class Run {
   Trainer& trainer() { return *members_[0]; }
   const Trainer& trainer() const { return *members_[0]; }
   int members() const { return int(members_.size()); }
+  // Member k's trainer: only where no member steps, before the first step()
+  // or right after one that met (a checkpoint's or a validation's).
+  Trainer& member(int k) { return *members_[size_t(k)]; }
   // Interactions of all members together: between steps only before the
   // first or after finish() (the other members may be stepping).
   int64_t total_interactions() const;
   // The episodes written to progress.csv so far (every member's).
   int64_t total_episodes() const;
-  // The run's model now: the members' ensemble (member 0's alone for one).
+  // The run's model now: the members' ensemble (member 0's alone for one),
+  // after the chunks running meanwhile end (members a few steps ahead of member 0).
   LoadedModel model_copy();
   void save_model_to(const std::string& dir);
   const Config& config() const { return config_; }
@@ -129,6 +133,10 @@ class Run {
   void collect(size_t k, bool block);
   // Every member at `n` interactions (or done), waiting for them.
   void bring_members_to(int64_t n);
+  // Waits for every running chunk (their errors wait for the next step()).
+  void quiesce();
+  // Throws what a collected chunk threw.
+  void rethrow_chunk_error();
   // Every member at the count of the one furthest on, and every row written:
   // before a checkpoint, a validation, the end.
   void sync_members();
@@ -148,6 +156,8 @@ class Run {
   std::vector<std::vector<EpisodeRow>> chunk_rows_;  // a running chunk's rows (its thread's until collected)
   std::vector<std::vector<EpisodeRow>> queued_;      // rows not yet written, per member
   std::vector<EpisodeRow> recent_;
+  std::exception_ptr chunk_error_;  // what a member's chunk threw, for the next step()
+  bool validate_first_ = false;     // resumed at a validation point
   int64_t episodes_ = 0;  // rows numbered so far
   AppendFile progress_;
   std::string resumed_from_;

@@ -449,6 +449,11 @@ void validate(const Config& config) {
   if (config.train.greedy_envs + config.train.demo_envs > config.train.num_envs)
     throw InputError("config: train.greedy_envs = " + std::to_string(config.train.greedy_envs) +
                      " plus train.demo_envs is more than train.num_envs = " + std::to_string(config.train.num_envs));
+  if (config.train.members > 1 && config.train.episodes > 0)
+    throw InputError("config: train.episodes = " + std::to_string(config.train.episodes) + " with train.members = " +
+                     std::to_string(config.train.members) +
+                     ": members end at different interaction counts, so a run of several is as long as train.steps; "
+                     "give train.steps (--steps), or train.members = 1");
   if (config.train.paper_starts + config.train.tight_starts > 1)
     throw InputError("config: train.tight_starts = " + format_double(config.train.tight_starts) +
                      " and train.paper_starts = " + format_double(config.train.paper_starts) +
