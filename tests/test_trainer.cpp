@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -583,24 +582,23 @@ TEST(Run, AStoppedTwoMemberRunResumesAsIfNeverStopped) {
   straight.dir = tmpdir("members_straight");
   ASSERT_TRUE(train_run(c, 4, straight));
 
-  std::atomic<bool> stop{false};
   RunSetup split;
   split.dir = tmpdir("members_split");
-  split.stop = &stop;
-  EXPECT_FALSE(train_run(c, 4, split, [&](const rodcarry::Run& r) {
-    if (r.trainer().interactions() >= 1200) stop = true;
-  }));
-  // Where it stopped: where the members met, member 2 perhaps a few steps
-  // ahead of member 1 (the rows and networks do not depend on it).
+  {  // stopped as a Ctrl-C stops it, once member 1 is past 1200
+    auto run = Run::create(c, 4, split);
+    while (run->trainer().interactions() < 1200) run->step();
+    run->finish(true);
+  }
+  // Where it stopped: where the members met, member 2 perhaps up to 64
+  // vector steps ahead of member 1 (the rows and networks do not depend on it).
   const int64_t at = load_model(split.dir).meta.interactions;
   EXPECT_GE(at, 1200);
-  EXPECT_LT(at, 2000);
+  EXPECT_LE(at, 1200 + 64 * c.train.num_envs);
   const std::string stopped = split.dir + "/checkpoints/step_" + std::to_string(at);
   EXPECT_TRUE(std::filesystem::exists(stopped + "/member2/trainer.json"));
   // The newest checkpoint (final/, written after it) alone keeps the members' memories.
   EXPECT_TRUE(std::filesystem::exists(split.dir + "/final/member2/memory0.bin"));
   EXPECT_FALSE(std::filesystem::exists(stopped + "/member2/memory0.bin"));
-  stop = false;
   ASSERT_TRUE(train_run(c, 4, split));
   EXPECT_EQ(progress_rows(split.dir), progress_rows(straight.dir));
   LoadedModel a = load_model(straight.dir), b = load_model(split.dir);
