@@ -112,11 +112,20 @@ TEST(Session, TrainsPausesStepsAndSavesTheRunOnStop) {
   s.command([](PendingCommands&) { std::this_thread::sleep_for(std::chrono::milliseconds(300)); });
   EXPECT_GT(s.snapshot()->interactions, before);
 
+  const int64_t asked_at = s.snapshot()->interactions;
   const auto t0 = std::chrono::steady_clock::now();
   s.stop();
   const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_LT(stop_s, 1.0);
+  // A hang guard, not a speed target: this test also runs under
+  // ThreadSanitizer on a shared machine.
+  EXPECT_LT(stop_s, 30.0);
   snap = s.snapshot();
+  // Stop ends the run where it stands: member 1 is brought at most to where
+  // member 2 had run ahead (64 vector steps of 4 envs), plus the few steps
+  // taken before the stop was seen; it does not train on to the next
+  // checkpoint or the end.
+  EXPECT_GE(snap->interactions, asked_at);
+  EXPECT_LE(snap->interactions, asked_at + 72 * 4);
   EXPECT_TRUE(fs::exists(fs::path(dir) / "final" / "model.json"));
   // The default's two members (train.members): each one's trainer state, and
   // at the top their ensemble.
