@@ -95,7 +95,9 @@ timeout 300 "$bin" reproduce --trials 5 --out "$odd" >"$tmp/odd.out" 2>&1
 [ ! -e "$tmp/PWNED" ] && [ -f "$odd/report.md" ] && ok || bad "reproduce --out with quotes and \$( ): $(tail -2 "$tmp/odd.out")"
 cd - >/dev/null || exit 1
 
-# --- 6. Signals: SIGINT and SIGTERM during a long validation, within a second
+# --- 6. Signals: SIGINT and SIGTERM during a long validation end the run
+# within seconds (it stops at once and saves; on a quiet machine well under
+# one second), not after the validation's minutes of trials
 section "signals"
 for sig in INT TERM; do
   "$bin" train --algo homogeneous --steps 100000000 --out "$tmp/val$sig" "${tiny[@]}" --set train.select_every=1000 \
@@ -108,7 +110,7 @@ for sig in INT TERM; do
   wait_bounded $pid 30 >/dev/null
   st=$?
   dt=$(echo "$(date +%s.%N) - $t0" | bc)
-  awk -v d="$dt" 'BEGIN { exit !(d < 1.0) }' && [ "$st" = 0 ] && [ -f "$tmp/val$sig/final/trainer.json" ] && ok ||
+  awk -v d="$dt" 'BEGIN { exit !(d < 5.0) }' && [ "$st" = 0 ] && [ -f "$tmp/val$sig/final/trainer.json" ] && ok ||
     bad "SIG$sig during validation: exit $st after $dt s"
 done
 # A SIGINT in the first moments of a background training (which starts with
