@@ -326,6 +326,20 @@ for trio in "$root"/assets/models/*-trio; do
   fi
 done
 [ "$trios" = 3 ] && ok || bad "$trios shipped trios, want 3"
+# Each shipped two-member run (today's default, train.members = 2): its
+# final/ is the ensemble of 4 networks from 2 trainings, and it solves the 9
+# cases, as assets/models/README.md says.
+pairs=0
+for m in "$root"/assets/models/*-members2; do
+  pairs=$((pairs + 1))
+  if out=$("$bin" eval --model "$m" --presets "$root/assets/presets/cases.toml" --json) &&
+     python3 -c 'import json,sys; j=json.load(open(sys.argv[1]+"/final/model.json")); assert j["members"]==4 and j["trainings"]==2, j; e=json.loads(sys.argv[2]); assert e["outcomes"]["success"]==9, e["outcomes"]' "$m" "$out"; then
+    ok
+  else
+    bad "$m: not 4 networks of 2 trainings solving the 9 cases: $out"
+  fi
+done
+[ "$pairs" = 3 ] && ok || bad "$pairs shipped two-member runs, want 3"
 
 # The app off-screen: the real loop with training running, a PNG of the last
 # frame, frame-time figures; bad sizes, outputs and models refused.
