@@ -27,7 +27,7 @@ namespace rodcarry {
 namespace {
 // A shipped asset's path as a user would type it: relative to the working
 // directory when it lies under it (the status line and the model field show
-// "assets/models/homogeneous-trio", not the clone's absolute path).
+// "assets/models/homogeneous-members2", not the clone's absolute path).
 std::string shown_path(const std::string& path) {
   std::error_code ec;
   const std::filesystem::path cwd = std::filesystem::current_path(ec);
@@ -80,7 +80,7 @@ class GuiCommand : public Command {
  public:
   explicit GuiCommand(CLI::App& app) : Command(app.add_subcommand("gui", "the desktop app (the default command)")) {
     sub_->add_option("--model", model_,
-                     "model or run directory to load at start (default: assets/models/homogeneous-trio)")
+                     "model or run directory to load at start (default: assets/models/homogeneous-members2)")
         ->check(non_empty());
     sub_->add_flag("--headless", headless_, "draw off-screen (OSMesa) instead of in a window");
     sub_->add_option("--frames", frames_, "frames to draw with --headless")->check(integer_in(1, 1000000));
@@ -126,7 +126,7 @@ class GuiCommand : public Command {
     so.seed = seed_;
     so.run_dir = out_;
     Session session(config, so);
-    const std::string model = model_.empty() ? shown_path(asset_path("models/homogeneous-trio")) : model_;
+    const std::string model = model_.empty() ? shown_path(asset_path("models/homogeneous-members2")) : model_;
     session.load_model(model);  // InputError (exit 2) for a bad model
     ui::AppOptions ao;
     ao.presets_file = presets_.empty() ? shown_path(asset_path("presets/cases.toml")) : presets_;
