@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <optional>
 
 #include "core/learn/model_policy.h"
 #include "core/sim/evaluator.h"
@@ -117,12 +118,11 @@ Run::Run(RunSetup setup, Config config, uint64_t seed)
 
 Run::~Run() {
   // A chunk still running (an error ended the run) finishes before the
-  // members and its rows go.
-  for (size_t k = 1; k < busy_.size(); ++k)
-    if (busy_[k]) try {
-        workers_[k - 1]->wait();
-      } catch (...) {
-      }
+  // members and its rows go; what it threw is dropped with the run.
+  try {
+    quiesce();
+  } catch (...) {
+  }
 }
 
 void Run::say(const std::string& text) const {
@@ -138,6 +138,17 @@ std::vector<std::unique_ptr<Trainer>> make_members(const Config& config, uint64_
 }  // namespace
 
 std::vector<std::unique_ptr<Trainer>> Run::new_members() const { return make_members(config_, seed_); }
+
+namespace {
+// The seed run.json records, if it is there and reads.
+std::optional<uint64_t> recorded_run_seed(const fs::path& dir) {
+  try {
+    return nlohmann::json::parse(read_file((dir / "run.json").string(), kMaxSmallJson, "run")).at("seed").get<uint64_t>();
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+}  // namespace
 
 bool Run::done() const {
   for (const auto& m : members_)
@@ -185,14 +196,11 @@ std::unique_ptr<Run> Run::create(const Config& config, uint64_t seed, RunSetup s
     bool intact = false;
     if (run->setup_.force) {
       Config recorded = config;
-      uint64_t recorded_seed = seed;
       try {
         recorded = load_run_config((dir / "config.toml").string());
-        recorded_seed = nlohmann::json::parse(read_file((dir / "run.json").string(), kMaxSmallJson, "run"))
-                            .at("seed")
-                            .get<uint64_t>();
       } catch (const std::exception&) {
       }
+      const uint64_t recorded_seed = recorded_run_seed(dir).value_or(seed);
       for (const fs::path& cp : checkpoints_newest_first(dir)) {
         try {
           auto probe = make_members(recorded, recorded_seed);
@@ -251,14 +259,9 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
       throw InputError("--resume " + setup.dir + " cannot change " + d + ": a resume may change only " +
                        resumable_keys() + "; train a new run (--out) for the other value");
   validate(config);
-  uint64_t seed = 0;
-  bool have_seed = false;
-  try {
-    const auto j = nlohmann::json::parse(read_file((dir / "run.json").string(), kMaxSmallJson, "run"));
-    seed = j.at("seed").get<uint64_t>();
-    have_seed = true;
-  } catch (const std::exception&) {
-  }
+  const std::optional<uint64_t> recorded_seed = recorded_run_seed(dir);
+  const bool have_seed = recorded_seed.has_value();
+  const uint64_t seed = recorded_seed.value_or(0);
   std::unique_ptr<Run> run(new Run(std::move(setup), config, seed));
   run->lock_ = std::move(lock);
   auto members = run->new_members();
@@ -415,7 +418,7 @@ void Run::bring_members_to(int64_t n) {
     queued_[0].insert(queued_[0].end(), first.recent().begin(), first.recent().end());
   }
   reached_[0] = first.interactions();
-  for (size_t k = 1; k < members_.size(); ++k) collect(k, true);
+  quiesce();
   rethrow_chunk_error();
 }
 
