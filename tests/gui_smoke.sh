@@ -19,7 +19,7 @@ xvfb-run -a -s "-screen 0 1400x900x24" bash -c '
   done
   if [ -z "$win" ]; then echo "FAIL: no window appeared"; kill $pid; cat "$tmp/out.txt"; exit 1; fi
   sleep 3
-  xdotool mousemove --window "$win" 956 134 click 1   # the Pause button of the Training panel
+  xdotool mousemove --window "$win" 1020 134 click 1  # the Pause button of the Training panel (after Stop, as wide as "Start training")
   sleep 1
   # Ctrl+Q, to the focused window; under a loaded machine a keystroke can be
   # lost between xdotool and the X server, so it is sent up to three times.

@@ -158,7 +158,9 @@ TEST(App, ClickingACaseButtonMovesNoWidgetBelowIt) {
   EXPECT_EQ(after.at("sliders").min.y, before.at("sliders").min.y);
 }
 
-TEST(App, AReplaySlotKeepsItsEpisodeWhileTrainingRuns) {
+namespace {
+// A training small enough for a test: short episodes, a small memory, no demonstrations.
+Config small_training() {
   Config c;
   c.train.num_envs = 4;
   c.train.demo_envs = 0;
@@ -167,6 +169,12 @@ TEST(App, AReplaySlotKeepsItsEpisodeWhileTrainingRuns) {
   c.train.replay_size = 20000;
   c.train.select_every = 0;
   c.task.horizon = 60;  // many short episodes
+  return c;
+}
+}  // namespace
+
+TEST(App, AReplaySlotKeepsItsEpisodeWhileTrainingRuns) {
+  const Config c = small_training();
   SessionOptions o;
   o.run_dir = (std::filesystem::temp_directory_path() / "rodcarry_app_replay").string();
   std::filesystem::remove_all(o.run_dir);
@@ -215,4 +223,109 @@ TEST(App, DeltaQHasItsOwnPlotAndSpansItsHeight) {
     }
   ASSERT_GE(bottom, 0) << "no ΔQ curve drawn";
   EXPECT_GE(float(bottom - top), 0.3f * (d.area_max.y - d.area_min.y));
+}
+
+TEST(App, ButtonsWhoseLabelsChangeMoveNothingBesideThem) {
+  SessionOptions o;
+  o.run_dir = (std::filesystem::temp_directory_path() / "rodcarry_app_buttons").string();
+  std::filesystem::remove_all(o.run_dir);
+  Config c = small_training();
+  c.train.members = 1;
+  Live h(c, o);
+  h.session.command([](PendingCommands& p) { p.speed = 5; });  // watching at ×5 before the run
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.speed == 5; }, 30));
+  const auto before = h.app->widget_rects();
+  // Start training → Stop, and Pause stays under the mouse that clicked Start.
+  h.click("start");
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.has_trainer && s.activity == Activity::Training; }, 30));
+  auto after = h.app->widget_rects();
+  EXPECT_EQ(after.at("start").max.x, before.at("start").max.x);
+  EXPECT_EQ(after.at("pause").min.x, before.at("pause").min.x);
+  EXPECT_EQ(after.at("reset").min.x, before.at("reset").min.x);
+  // Pause → Resume: Step, Reset and New episode stay.
+  h.click("pause");
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.activity == Activity::Paused; }, 30));
+  after = h.app->widget_rects();
+  EXPECT_EQ(after.at("pause").max.x, before.at("pause").max.x);
+  EXPECT_EQ(after.at("reset").min.x, before.at("reset").min.x);
+  // Stop says so at once, and gives way to the session's word when the run is saved.
+  h.click("start");
+  EXPECT_EQ(h.app->message().rfind("stopping", 0), 0u) << h.app->message();
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return !s.has_trainer; }, 60));
+  h.frame(ImVec2(-10, -10), false);
+  EXPECT_TRUE(h.app->message().empty()) << h.app->message();
+  EXPECT_NE(h.session.snapshot()->status.find("training stopped"), std::string::npos) << h.session.snapshot()->status;
+  // The speed of before the run (×5; the run trained as fast as possible) is back for watching the trained model.
+  EXPECT_EQ(h.session.snapshot()->speed, 5);
+  std::filesystem::remove_all(o.run_dir);
+}
+
+TEST(App, APausedEpisodeIsPulledAStepAtATimeAndTheViewStays) {
+  Live h;
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.live.frames.size() > 5; }, 30));
+  h.click("pause");
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.activity == Activity::Paused; }, 30));
+  const auto paused = h.session.snapshot();
+  ASSERT_EQ(paused->live.outcome, Outcome::Running);
+  const size_t frames = paused->live.frames.size();
+  const Pose2 r1 = paused->live.frames.back().robots[0];
+  const ImVec2 origin = h.app->scene_transform().to_screen(0, 0);
+  // Press on robot 1 and drag it 1 m sideways, holding.
+  auto at = [&](double x, double y) { return h.app->scene_transform().to_screen(x, y); };
+  h.frame(at(r1.x, r1.y), false);
+  h.frame(at(r1.x, r1.y), true);
+  for (int i = 1; i <= 5; ++i) h.frame(at(r1.x + 0.2 * i, r1.y), true);
+  // The view did not pan, and the episode did not move while paused.
+  EXPECT_EQ(h.app->scene_transform().to_screen(0, 0).x, origin.x);
+  EXPECT_EQ(h.app->scene_transform().to_screen(0, 0).y, origin.y);
+  EXPECT_EQ(h.session.snapshot()->live.frames.size(), frames);
+  // One step (→) with the hand on: the step is a pulled one.
+  h.session.command([](PendingCommands& c) { c.single_step = true; });
+  const auto held = at(r1.x + 1.0, r1.y);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (h.session.snapshot()->live.frames.size() == frames && std::chrono::steady_clock::now() < end) h.frame(held, true);
+  const auto stepped = h.session.snapshot();
+  ASSERT_EQ(stepped->live.frames.size(), frames + 1);
+  ASSERT_FALSE(stepped->live.perturbed.empty());
+  EXPECT_EQ(stepped->live.perturbed.back(), 1);
+  EXPECT_EQ(stepped->activity, Activity::Paused);
+  h.frame(held, false);  // release
+}
+
+TEST(App, TheReplayListHoldsStillUnderTheMouse) {
+  SessionOptions o;
+  o.run_dir = (std::filesystem::temp_directory_path() / "rodcarry_app_replay_hold").string();
+  std::filesystem::remove_all(o.run_dir);
+  Config c = small_training();
+  c.train.members = 1;
+  Live h(c, o);
+  h.session.command([](PendingCommands& p) { p.start_training = Algo::Homogeneous; });
+  h.click("tab Replay");
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.recorded.size() >= 3; }, 30));
+  const auto& r = h.app->widget_rects().at("replay newest row");
+  const ImVec2 at(0.5f * (r.min.x + r.max.x), 0.5f * (r.min.y + r.max.y));
+  const uint64_t newest0 = h.session.snapshot()->recorded.back()->id;
+  h.frame(at, false);  // the mouse comes in: the rows are those of now
+  // Many episodes finish while the mouse rests on the list.
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (h.session.snapshot()->recorded.back()->id < newest0 + 10 && std::chrono::steady_clock::now() < end) h.frame(at, false);
+  ASSERT_GE(h.session.snapshot()->recorded.back()->id, newest0 + 10);
+  // A press of several frames while more episodes finish (the pressed row is the active item).
+  const uint64_t pressed_at = h.session.snapshot()->recorded.back()->id;
+  const auto press_end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (h.session.snapshot()->recorded.back()->id < pressed_at + 3 && std::chrono::steady_clock::now() < press_end) h.frame(at, true);
+  ASSERT_GE(h.session.snapshot()->recorded.back()->id, pressed_at + 3);
+  h.frame(at, false);
+  // The click took the row that was under the mouse when it came in, not a newer one.
+  EXPECT_GE(h.app->replayed_record(), newest0);
+  EXPECT_LE(h.app->replayed_record(), newest0 + 3);
+  // Away from the list, it shows the newest episodes again.
+  h.frame(ImVec2(-10, -10), false);
+  h.frame(ImVec2(-10, -10), false);
+  const uint64_t now_newest = h.session.snapshot()->recorded.back()->id;
+  const auto& r2 = h.app->widget_rects().at("replay newest row");
+  h.frame(ImVec2(0.5f * (r2.min.x + r2.max.x), 0.5f * (r2.min.y + r2.max.y)), true);
+  h.frame(ImVec2(0.5f * (r2.min.x + r2.max.x), 0.5f * (r2.min.y + r2.max.y)), false);
+  EXPECT_GE(h.app->replayed_record(), now_newest);
+  std::filesystem::remove_all(o.run_dir);
 }

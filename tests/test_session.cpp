@@ -194,6 +194,7 @@ TEST(Session, AHandPullsARobotAgainstThePolicyTheEpisodeGoesOnAndTheStepsAreMark
   EXPECT_LT(marked, r.steps) << "steps after the release are not marked";
   EXPECT_EQ(r.perturbed.size(), size_t(r.steps));
   EXPECT_FALSE(r.tape.pushes.empty());
+  EXPECT_NE(r.source.find("from the placed start"), std::string::npos) << r.source;  // as the replay list names it
   s.stop();
 }
 

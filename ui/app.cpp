@@ -57,6 +57,20 @@ void App::select_replay(uint64_t id) {
     }
 }
 
+bool steady_button(const char* label, std::initializer_list<const char*> labels) {
+  float w = 0;
+  for (const char* l : labels) w = std::max(w, ImGui::CalcTextSize(l, nullptr, true).x);
+  return ImGui::Button(label, ImVec2(w + 2 * ImGui::GetStyle().FramePadding.x, 0));
+}
+
+std::string count_of(size_t n, const std::string& noun) { return std::to_string(n) + " " + noun + (n == 1 ? "" : "s"); }
+
+void App::say(const std::string& text, bool error) {
+  message_ = text;
+  message_error_ = error;
+  message_over_ = snap_ ? snap_->status : std::string();
+}
+
 void App::remember(const std::string& name) { rects_[name] = {ImGui::GetItemRectMin(), ImGui::GetItemRectMax()}; }
 
 const EpisodeRecord* App::shown(const Snapshot& s, int& step) const {
@@ -70,18 +84,18 @@ const EpisodeRecord* App::shown(const Snapshot& s, int& step) const {
 
 void App::pause_or_resume(const Snapshot& s) {
   if (s.activity == Activity::Training || s.activity == Activity::Watching)
-    session_.command([](PendingCommands& c) { c.pause = true; });
+    act([](PendingCommands& c) { c.pause = true; });
   else
-    session_.command([](PendingCommands& c) { c.resume = true; });
+    act([](PendingCommands& c) { c.resume = true; });
 }
 
 void App::save_model() {
   const std::string p = save_path_;
   if (p.empty()) {
-    message_ = "give a directory to save the model in";
+    say("give a directory to save the model in", true);
     return;
   }
-  session_.command([p](PendingCommands& c) { c.save_model = p; });
+  act([p](PendingCommands& c) { c.save_model = p; });
 }
 
 void App::keyboard(const Snapshot& s) {
@@ -92,7 +106,7 @@ void App::keyboard(const Snapshot& s) {
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false)) pause_or_resume(s);
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow), true)) {
     if (replay_) replay_step_ = std::min(replay_step_ + 1, int(replay_->frames.size()) - 1);
-    else session_.command([](PendingCommands& c) { c.single_step = true; });
+    else act([](PendingCommands& c) { c.single_step = true; });
   }
   if (replay_ && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow), true)) replay_step_ = std::max(0, replay_step_ - 1);
   if (!io.KeyCtrl && (ImGui::IsKeyPressed('F', false) || ImGui::IsKeyPressed('f', false))) zoom_ = 1.f, pan_ = ImVec2(0, 0);
@@ -141,6 +155,8 @@ void App::requests(const Snapshot& s) {
 void App::frame() {
   snap_ = session_.snapshot();
   const Snapshot& s = *snap_;
+  // The UI's message gives way once the session says something new.
+  if (!message_.empty() && s.status != message_over_) message_.clear();
   ImGui::PushFont(font_for_scale(ui_scale_));
   keyboard(s);
   requests(s);
@@ -196,9 +212,9 @@ void App::take_pixels(const std::vector<uint8_t>& rgba, int width, int height) {
     const std::string path = (fs::path(options_.output_dir) / ("rodcarry-" + std::string(stamp) + ".png")).string();
     try {
       write_png(path, width, height, rgba);
-      message_ = "screenshot: " + path;
+      say("screenshot: " + path);
     } catch (const std::exception& e) {
-      message_ = std::string("screenshot not written: ") + e.what();
+      say(std::string("screenshot not written: ") + e.what(), true);
     }
   }
   if (video_ && frame_changed_) {
@@ -206,7 +222,7 @@ void App::take_pixels(const std::vector<uint8_t>& rgba, int width, int height) {
     try {
       video_->add(rgba);
     } catch (const std::exception& e) {
-      message_ = std::string("recording stopped: ") + e.what();
+      say(std::string("recording stopped: ") + e.what(), true);
       video_.reset();
     }
   }
@@ -221,9 +237,9 @@ void App::start_recording() {
   try {
     video_ = std::make_unique<VideoWriter>(path, int(size.x), int(size.y), 20);
     recorded_key_ = 0;
-    message_ = "recording " + path + " (a frame whenever the scene moves on, 20 frames/s)";
+    say("recording " + path + " (a frame whenever the scene moves on, 20 frames/s)");
   } catch (const std::exception& e) {
-    message_ = std::string("cannot record: ") + e.what();
+    say(std::string("cannot record: ") + e.what(), true);
   }
 }
 
@@ -232,9 +248,9 @@ void App::stop_recording() {
   try {
     const int n = video_->frames();
     video_->finish();
-    message_ = "wrote " + video_->path() + " (" + std::to_string(n) + " frames)";
+    say("wrote " + video_->path() + " (" + count_of(size_t(n), "frame") + ")");
   } catch (const std::exception& e) {
-    message_ = std::string("recording failed: ") + e.what();
+    say(std::string("recording failed: ") + e.what(), true);
   }
   video_.reset();
 }

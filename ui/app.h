@@ -9,10 +9,13 @@
 #include <imgui.h>
 
 #include <array>
+#include <deque>
+#include <initializer_list>
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/learn/session.h"
@@ -30,6 +33,13 @@ class VideoWriter;
 struct WidgetRect {
   ImVec2 min, max;
 };
+
+// A button as wide as the widest of the labels it takes in turn (Pause and
+// Resume, say), so that a change of label moves nothing beside it.
+bool steady_button(const char* label, std::initializer_list<const char*> labels);
+
+// "1 preset", "3 presets": a count and its noun, plural unless one.
+std::string count_of(size_t n, const std::string& noun);
 
 struct AppOptions {
   std::string presets_file;                   // the 9 shipped cases (empty: assets/presets/cases.toml)
@@ -108,6 +118,17 @@ class App {
   const EpisodeRecord* shown(const Snapshot& s, int& step) const;
   void pause_or_resume(const Snapshot& s);
   void save_model();
+  // A command the user gave (a click, a key): the UI's own message gives way
+  // to what the session says next. Continuous requests (probes, value maps,
+  // pulls) go to session_.command directly and keep the message.
+  template <class F>
+  void act(F&& edit) {
+    message_.clear();
+    session_.command(std::forward<F>(edit));
+  }
+  // The UI's own message, shown in the status box until the session's status
+  // changes or the user gives a command; in red when it is an error.
+  void say(const std::string& text, bool error = false);
   void start_recording();
   void stop_recording();
 
@@ -119,6 +140,8 @@ class App {
   std::shared_ptr<const Snapshot> snap_;
   std::map<std::string, WidgetRect> rects_;
   std::string message_;  // the UI's own last message (screenshots, presets, runs)
+  bool message_error_ = false;
+  std::string message_over_;  // the session's status (snap_'s) when message_ was said
 
   // Placement.
   bool placing_ = false;
@@ -127,6 +150,7 @@ class App {
   Vec2 drag_from_;
   InitialCondition drag_start_;
   std::vector<Preset> user_presets_;
+  std::string user_presets_file_;  // the file they were loaded from
   std::optional<InitialCondition> probed_;
   uint64_t probed_model_ = 0;
 
@@ -142,6 +166,9 @@ class App {
   MapKind overlay_ = MapKind::None;
   int ui_scale_ = 0;
   std::shared_ptr<const EpisodeRecord> replay_;  // pinned: it stays while training adds newer ones
+  // The replay list's rows, held still while the mouse is over the list.
+  std::deque<std::shared_ptr<const EpisodeRecord>> replay_rows_;
+  bool replay_list_hovered_ = false;
   int replay_step_ = 0;
   int right_tab_ = 0, plot_tab_ = 0, curve_ = 1;
   bool x_interactions_ = true;

@@ -70,10 +70,12 @@ void App::draw_controls(const Snapshot& s) {
   {
     const std::string head = std::string(activity_name(s.activity)) + (s.algo ? std::string(" · ") + name_of(*s.algo) : "");
     ImGui::TextUnformatted(head.c_str());
-    const std::string text = !message_.empty() && !s.error ? message_ : s.status;
+    const bool mine = !message_.empty();  // said after the status it stands over (App::frame clears it)
+    const std::string text = mine ? message_ : s.status;
+    const bool red = mine ? message_error_ : bool(s.error);
     const ImVec2 p = ImGui::GetCursorScreenPos();
     const float w = ImGui::GetContentRegionAvail().x;
-    ImGui::PushStyleColor(ImGuiCol_Text, s.error ? ImVec4(0.8f, 0.1f, 0.1f, 1) : ImGui::GetStyle().Colors[ImGuiCol_Text]);
+    ImGui::PushStyleColor(ImGuiCol_Text, red ? ImVec4(0.8f, 0.1f, 0.1f, 1) : ImGui::GetStyle().Colors[ImGuiCol_Text]);
     ImGui::PushClipRect(p, ImVec2(p.x + w, p.y + 2 * lh), true);
     const std::vector<std::string> lines = wrapped_lines(text, w, 2);
     for (size_t k = 0; k < lines.size(); ++k)
@@ -125,25 +127,27 @@ void App::draw_training_tab(const Snapshot& s) {
   ImGui::SetNextItemWidth(ImGui::GetFontSize() * 10);
   ImGui::Combo("algorithm", &algo_, EnumNames<Algo>::names.data(), int(EnumNames<Algo>::names.size()));
   ImGui::EndDisabled();
+  const std::initializer_list<const char*> kStartStop = {"Start training", "Stop"};
   if (!s.has_trainer) {
-    if (ImGui::Button("Start training")) {
+    if (steady_button("Start training", kStartStop)) {
       const Algo a = Algo(algo_);
-      session_.command([&](PendingCommands& c) { c.start_training = a; });
+      act([&](PendingCommands& c) { c.start_training = a; });
     }
     tooltip("A new run directory (runs/gui__<algo>__<time>): the same files as `rodcarry train`");
-  } else if (ImGui::Button("Stop")) {
-    session_.command([](PendingCommands& c) { c.stop = true; });
+  } else if (steady_button("Stop", kStartStop)) {
+    act([](PendingCommands& c) { c.stop = true; });
+    say("stopping…");  // at once; the session says what it writes when it takes the command
   }
   if (s.has_trainer) tooltip("Saves a checkpoint and final/; the scene then runs the model just trained");
   remember("start");
   ImGui::SameLine();
   const bool running = s.activity == Activity::Training || s.activity == Activity::Watching;
-  if (ImGui::Button(running ? "Pause" : "Resume")) pause_or_resume(s);
+  if (steady_button(running ? "Pause" : "Resume", {"Pause", "Resume"})) pause_or_resume(s);
   tooltip("Space");
   remember("pause");
   ImGui::SameLine();
   ImGui::BeginDisabled(running);
-  if (ImGui::Button("Step")) session_.command([](PendingCommands& c) { c.single_step = true; });
+  if (ImGui::Button("Step")) act([](PendingCommands& c) { c.single_step = true; });
   ImGui::EndDisabled();
   tooltip("One step of the paused episode or training (→)");
   ImGui::SameLine();
@@ -158,7 +162,7 @@ void App::draw_training_tab(const Snapshot& s) {
     ImGui::TextUnformatted(s.has_trainer ? "Stop the training run (its checkpoint and final/ are saved)\nand clear the plots and the replay list?"
                                          : "Clear the plots and the replay list?");
     if (ImGui::Button("Reset")) {
-      session_.command([](PendingCommands& c) { c.reset = true; });
+      act([](PendingCommands& c) { c.reset = true; });
       replay_.reset();
       ImGui::CloseCurrentPopup();
     }
@@ -168,7 +172,7 @@ void App::draw_training_tab(const Snapshot& s) {
   }
   ImGui::SameLine();
   ImGui::BeginDisabled(s.has_trainer || !s.has_policy);
-  if (ImGui::Button("New episode")) session_.command([](PendingCommands& c) { c.new_episode = true; });
+  if (ImGui::Button("New episode")) act([](PendingCommands& c) { c.new_episode = true; });
   ImGui::EndDisabled();
   tooltip("The loaded policy from a random start anywhere in the room");
   // Speed.
@@ -182,16 +186,20 @@ void App::draw_training_tab(const Snapshot& s) {
       const std::string l = speeds[i] == 0 ? "as fast as possible" : fmt("×%.0f real time", speeds[i]);
       if (ImGui::Selectable(l.c_str(), int(i) == speed_)) {
         const double v = speeds[i];
-        session_.command([v](PendingCommands& c) { c.speed = v; });
+        act([v](PendingCommands& c) { c.speed = v; });
       }
     }
     ImGui::EndCombo();
   }
-  if (s.members > 1)
-    ImGui::Text("interactions %lld × %d members   episodes %lld", (long long)s.interactions, s.members, (long long)s.episodes);
-  else
+  // Two lines whatever the counts (3 M interactions and 35 k episodes fit at 100 %).
+  const std::string eps = s.epsilon ? fmt("%.3f", *s.epsilon) : "—", loss = s.loss ? fmt("%.4g", *s.loss) : "—";
+  if (s.members > 1) {
+    ImGui::Text("interactions %lld × %d members", (long long)s.interactions, s.members);
+    ImGui::Text("episodes %lld in all   ε %s   loss %s", (long long)s.episodes, eps.c_str(), loss.c_str());
+  } else {
     ImGui::Text("interactions %lld   episodes %lld", (long long)s.interactions, (long long)s.episodes);
-  ImGui::Text("ε %s   loss %s", s.epsilon ? fmt("%.3f", *s.epsilon).c_str() : "—", s.loss ? fmt("%.4g", *s.loss).c_str() : "—");
+    ImGui::Text("ε %s   loss %s", eps.c_str(), loss.c_str());
+  }
   ImGui::Text("%s env steps/s%s", s.steps_per_s ? fmt("%.0f", *s.steps_per_s).c_str() : "—", s.members > 1 ? " per member" : "");
   if (!s.run_dir.empty()) ImGui::TextWrapped("run: %s", s.run_dir.c_str());
   remember("training end");
@@ -207,13 +215,19 @@ void App::draw_placement_tab(const Snapshot& s) {
   bool changed = false;
   const float w = -ImGui::GetFontSize() * 8;
   ImGui::SetNextItemWidth(w);
-  changed |= ImGui::DragFloat2("rod centre", v, 0.02f, -6, 6, "%.2f");
+  changed |= ImGui::DragFloat2("rod centre (m)", v, 0.02f, -6, 6, "%.2f");
+  tooltip("x, y in metres from the room's centre, y towards the north wall (the door is south).\n"
+          "Drag sideways, or double-click (Ctrl+click) to type a value");
+  const char* angle_help = "In degrees, 0 = east, counter-clockwise. Drag, or Ctrl+click to type a value";
   ImGui::SetNextItemWidth(w);
   changed |= ImGui::SliderAngle("rod angle φ", &v[2], -180, 180);
+  tooltip(angle_help);
   ImGui::SetNextItemWidth(w);
   changed |= ImGui::SliderAngle("robot 1 heading", &v[3], -180, 180);
+  tooltip(angle_help);
   ImGui::SetNextItemWidth(w);
   changed |= ImGui::SliderAngle("robot 2 heading", &v[4], -180, 180);
+  tooltip(angle_help);
   remember("sliders");
   if (changed) place_ = {v[0], v[1], v[2], v[3], v[4]};
   ImGui::EndDisabled();
@@ -230,7 +244,7 @@ void App::draw_placement_tab(const Snapshot& s) {
   ImGui::BeginDisabled(!placing_ || problem.has_value() || !(s.has_policy || s.has_trainer));
   if (ImGui::Button("Run the policy from here")) {
     const InitialCondition ic = place_;
-    session_.command([ic](PendingCommands& c) { c.run_from = ic; });
+    act([ic](PendingCommands& c) { c.run_from = ic; });
     placing_ = false;
   }
   ImGui::EndDisabled();
@@ -241,7 +255,10 @@ void App::draw_placement_tab(const Snapshot& s) {
   for (size_t i = 0; i < cases_.size(); ++i) {
     if (i % 5) ImGui::SameLine();
     const std::string l = "case " + std::to_string(i + 1);
-    if (ImGui::Button(l.c_str())) enter_placement(cases_[i].start);
+    if (ImGui::Button(l.c_str())) {
+      enter_placement(cases_[i].start);
+      say(l + " placed: " + cases_[i].name);
+    }
     remember(l);
     tooltip(cases_[i].name.c_str());
   }
@@ -261,24 +278,28 @@ void App::draw_placement_tab(const Snapshot& s) {
       if (auto pr = placement_problem(config_.task, place_)) throw InputError("not saved: " + pr->message);
       all.push_back({"start " + std::to_string(all.size() + 1), place_});
       save_presets(presets_path_, all);
-      message_ = "saved " + std::to_string(all.size()) + " presets in " + std::string(presets_path_);
+      say("saved " + count_of(all.size(), "preset") + " in " + std::string(presets_path_));
     } catch (const std::exception& e) {
-      message_ = e.what();
+      say(e.what(), true);
     }
   }
   ImGui::SameLine();
   if (ImGui::Button("Load file") || enter) {
     try {
       user_presets_ = load_presets(presets_path_, config_.task);
-      message_ = "loaded " + std::to_string(user_presets_.size()) + " presets from " + std::string(presets_path_);
+      user_presets_file_ = presets_path_;
+      say("loaded " + count_of(user_presets_.size(), "preset") + " from " + std::string(presets_path_));
     } catch (const std::exception& e) {
-      message_ = e.what();
+      say(e.what(), true);
     }
   }
   remember("load presets");
   for (size_t i = 0; i < user_presets_.size(); ++i) {
     if (i % 4) ImGui::SameLine();
-    if (ImGui::Button((user_presets_[i].name + "##u" + std::to_string(i)).c_str())) enter_placement(user_presets_[i].start);
+    if (ImGui::Button((user_presets_[i].name + "##u" + std::to_string(i)).c_str())) {
+      enter_placement(user_presets_[i].start);
+      say(user_presets_[i].name + " of " + user_presets_file_ + " placed");
+    }
   }
 }
 
@@ -289,11 +310,15 @@ void App::draw_replay_tab(const Snapshot& s) {
   }
   if (ImGui::Selectable("live", !replay_)) replay_.reset();
   // Newest first; each row is one record (by id), not a position: it shows
-  // the same episode while training adds newer ones.
+  // the same episode while training adds newer ones. While the mouse is over
+  // the list the rows hold still (those of when it came in), so that a click
+  // lands on the episode aimed at however fast new ones finish.
+  if (!replay_list_hovered_ || replay_rows_.empty()) replay_rows_ = s.recorded;
   ImGui::BeginChild("replay list", ImVec2(0, ImGui::GetTextLineHeightWithSpacing() * 9), true);
+  replay_list_hovered_ = ImGui::IsWindowHovered(ImGuiHoveredFlags_AllowWhenBlockedByActiveItem);  // a pressed row too
   bool pinned_listed = false;
-  for (int i = int(s.recorded.size()) - 1; i >= 0; --i) {
-    const auto& r = s.recorded[size_t(i)];
+  for (int i = int(replay_rows_.size()) - 1; i >= 0; --i) {
+    const auto r = replay_rows_[size_t(i)];
     pinned_listed = pinned_listed || (replay_ && replay_->id == r->id);
     std::string l = "#" + std::to_string(r->id) + "  " + outcome_name(r->outcome) + ", " + std::to_string(r->steps) +
                     " steps · " + r->source;
@@ -302,6 +327,7 @@ void App::draw_replay_tab(const Snapshot& s) {
       replay_step_ = 0;
       placing_ = false;
     }
+    if (i == int(replay_rows_.size()) - 1) remember("replay newest row");
   }
   if (replay_ && !pinned_listed)
     ImGui::TextDisabled("#%llu (no longer in the list, kept while shown)", (unsigned long long)replay_->id);
@@ -323,10 +349,10 @@ void App::draw_replay_tab(const Snapshot& s) {
         const Frame& f = r.frames[size_t(std::clamp(replay_step_, 0, int(r.frames.size()) - 1))];
         enter_placement({f.rod.x, f.rod.y, f.rod.theta, f.robots[0].theta, f.robots[1].theta});
         right_tab_ = 1;
-        message_ = "edit the placement, then Run the policy from here";
+        say("edit the placement, then Run the policy from here");
       } else {
         BranchRequest b{r.id, replay_step_, std::nullopt};
-        session_.command([b](PendingCommands& c) { c.branch = b; });
+        act([b](PendingCommands& c) { c.branch = b; });
         replay_.reset();
       }
     }
@@ -345,7 +371,7 @@ void App::draw_model_tab(const Snapshot& s) {
   ImGui::SameLine();
   if (ImGui::Button("Load") || enter) {
     const std::string p = model_path_;
-    session_.command([p](PendingCommands& c) { c.load_model = p; });
+    act([p](PendingCommands& c) { c.load_model = p; });
   }
   tooltip("A model directory, or a run directory (its final/)");
   remember("load");
@@ -362,7 +388,7 @@ void App::draw_model_tab(const Snapshot& s) {
   ImGui::SameLine();
   if (ImGui::Button("Open") || enter) {
     const std::string p = versions_path_;
-    session_.command([p](PendingCommands& c) { c.open_versions = p; });
+    act([p](PendingCommands& c) { c.open_versions = p; });
     chosen_versions_.clear();
     plot_tab_ = 2;
   }
@@ -395,7 +421,7 @@ void App::draw_runs_tab() {
       add_runs(runs_path_);
       plot_tab_ = 1;
     } catch (const std::exception& e) {
-      message_ = e.what();
+      say(e.what(), true);
     }
   }
   remember("add runs");
@@ -422,7 +448,7 @@ void App::add_runs(const std::string& path) {
   if (fs::is_regular_file(fs::path(path) / "progress.csv", ec)) {
     LoadedRun r{fs::path(path).filename().string(), path, {read_progress((fs::path(path) / "progress.csv").string())}, colour()};
     loaded_.push_back(std::move(r));
-    message_ = "added the run " + path;
+    say("added the run " + path);
     return;
   }
   if (!fs::is_directory(fs::path(path) / "runs", ec)) throw InputError("runs: " + path + " is neither a run (progress.csv) nor a sweep (runs/)");
@@ -442,7 +468,7 @@ void App::add_runs(const std::string& path) {
     for (const auto& d : dirs) r.runs.push_back(read_progress((fs::path(d) / "progress.csv").string()));
     loaded_.push_back(std::move(r));
   }
-  message_ = "added " + std::to_string(groups.size()) + " groups of the sweep " + path;
+  say("added " + count_of(groups.size(), "group") + " of the sweep " + path);
 }
 
 }  // namespace rodcarry::ui

@@ -365,7 +365,8 @@ PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<S
         if (s.y.size() > longest->y.size()) longest = &s;
       const float hx = sx(x_of(*longest, size_t(opt.hover), opt.x_scale));
       dl->AddLine(ImVec2(hx, a.y), ImVec2(hx, b.y), kAxis);
-      std::string read = "x " + tick_text(x_of(*longest, size_t(opt.hover), opt.x_scale));
+      const std::string& name = !opt.x_name.empty() ? opt.x_name : !opt.x_label.empty() ? opt.x_label : std::string("x");
+      std::string read = name + " " + tick_text(x_of(*longest, size_t(opt.hover), opt.x_scale));
       for (const auto& s : series) {
         if (size_t(opt.hover) >= s.y.size() || s.label.empty()) continue;
         char buf[32];

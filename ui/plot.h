@@ -26,6 +26,7 @@ struct Series {
 
 struct PlotOptions {
   std::string title, x_label;
+  std::string x_name;     // what x is called in the hover read-out ("step 23"); empty: x_label, else "x"
   std::string y2_label;   // names the right axis in its legend entries ("right axis: ...")
   float x_scale = 1.f;    // x shown = index * x_scale (for series without x)
   int hover = -1;         // index to read out (-1: none); its values go to the title row

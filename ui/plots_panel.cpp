@@ -88,12 +88,14 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
       run.y.push_back(float(acc.mean()));
     }
   }
+  if (ep && ep->controllers == 1) q1.label = "max Q of the joint action";  // one network drives both robots
   q.push_back(q1);
   if (!(ep && ep->controllers == 1)) q.push_back(q2);
   const float gap = 4, h = max.y - min.y, qh = std::floor(0.58f * h);
   const ImVec2 a(min.x, min.y), b(max.x, min.y + qh), c(min.x, min.y + qh + gap);
   PlotOptions opt;
   opt.title = replay_ ? "Q along the replayed episode (paper scale)" : "Q along the current episode (paper scale)";
+  opt.x_name = "step";
   const size_t n = q1.y.size();
   opt.hover = plot_hover_index(a, b, q, opt, n, mouse);
   if (opt.hover < 0 && replay_) opt.hover = std::min(step, int(n) - 1);
@@ -256,6 +258,8 @@ void App::draw_plots(const Snapshot& s) {
     remember("curve");
     ImGui::SameLine();
   }
+  // The model versions' plot is along one episode's steps: these two do not apply (greyed, in place).
+  ImGui::BeginDisabled(plot_tab_ == 2);
   ImGui::SetNextItemWidth(ImGui::GetFontSize() * 8.5f);
   int x_axis = x_interactions_ ? 0 : 1;
   const char* axes[] = {"x: interactions", "x: episodes"};
@@ -263,7 +267,10 @@ void App::draw_plots(const Snapshot& s) {
   ImGui::SameLine();
   ImGui::SetNextItemWidth(ImGui::GetFontSize() * 7);
   ImGui::SliderInt("smoothing", &smooth_, 0, 200, smooth_ > 1 ? "%d episodes" : "off");
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("A centred moving average over this many episodes (training curves and runs)");
+  if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
+    ImGui::SetTooltip(plot_tab_ == 2 ? "Not used by the model versions' plot: it is along one episode's steps"
+                                     : "A centred moving average over this many episodes (training curves and runs)");
+  ImGui::EndDisabled();
   ImGui::EndGroup();
   const ImVec2 top(min.x + left_w + gap, ImGui::GetItemRectMax().y + 4);
   const ImVec2 end(min.x + avail.x, min.y + avail.y);

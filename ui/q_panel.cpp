@@ -57,12 +57,17 @@ void App::draw_q_panel(const Snapshot& s, float height) {
   dl->AddText(o, colors::kText, title.c_str());
   if (std::isfinite(dq)) {
     char buf[48];
-    std::snprintf(buf, sizeof buf, "running ΔQ %.2f", dq);
+    // At a placed start ΔQ is of that one state; along an episode its running mean.
+    std::snprintf(buf, sizeof buf, placing_ ? "ΔQ here %.2f" : "running ΔQ %.2f", dq);
     dl->AddText(ImVec2(o.x + width - ImGui::CalcTextSize(buf).x, o.y), kGrey, buf);
   }
   float y = o.y + lh + 6;
   if (!q) {
-    dl->AddText(ImVec2(o.x, y), kGrey, placing_ ? "(a valid start and a model are needed)" : "no Q-values yet");
+    const char* why = !placing_                                    ? "no Q-values yet"
+                      : placement_problem(config_.task, place_)    ? "(an invalid start has no Q-values)"
+                      : !(s.has_policy || s.has_trainer)           ? "(no model: load one or start training)"
+                                                                   : "(computing…)";
+    dl->AddText(ImVec2(o.x, y), kGrey, why);
   } else if (C == 2) {
     float lo = 1e30f, hi = -1e30f;
     for (int i = 0; i < C * A; ++i) lo = std::min(lo, q[i]), hi = std::max(hi, q[i]);

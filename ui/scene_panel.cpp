@@ -47,12 +47,12 @@ void App::draw_toolbar(const Snapshot& s) {
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("Back to the whole room (F)");
   ImGui::SameLine();
   if (!video_) {
-    if (ImGui::Button("Record")) start_recording();
+    if (steady_button("Record", {"Record", "Stop rec."})) start_recording();
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip("Record the window as an MP4 (H.264, through ffmpeg): a frame whenever the scene moves on");
   } else {
     ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.85f, 0.2f, 0.25f, 1));
-    if (ImGui::Button("Stop rec.")) stop_recording();
+    if (steady_button("Stop rec.", {"Record", "Stop rec."})) stop_recording();
     ImGui::PopStyleColor();
   }
   remember("record");
@@ -105,8 +105,13 @@ void App::scene_input(const Snapshot& s, const ImVec2& min, const ImVec2& max) {
       place_ = rotate(place_, under, io.MouseWheel * (io.KeyShift ? 1.0 : 5.0) * kPi / 180);
       return;
     }
-  } else if (!replay_ && (s.activity == Activity::Watching || s.activity == Activity::Training) && !s.live.frames.empty()) {
-    // A hand on the running episode: press on a body, drag, release.
+  }
+  // A hand on the running episode: press on a body, drag, release. Paused,
+  // the hand holds and each Step (→) steps with it.
+  const bool can_pull = !placing_ && !replay_ && !s.live.frames.empty() &&
+                        (s.activity == Activity::Watching || s.activity == Activity::Training ||
+                         (s.activity == Activity::Paused && s.live.outcome == Outcome::Running));
+  if (can_pull) {
     const Frame& f = s.live.frames.back();
     if (hovered && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
       const int part = part_at(config_.task, f, mouse);
@@ -117,22 +122,19 @@ void App::scene_input(const Snapshot& s, const ImVec2& min, const ImVec2& max) {
         pushing_ = part;
       }
     }
-    if (pushing_ >= 0) {
-      if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
-        push_target_ = mouse;
-        Push p;
-        p.part = pushing_;
-        p.anchor = push_anchor_;
-        p.target = push_target_;
-        session_.command([p](PendingCommands& c) { c.push = p; });
-        on_body = true;
-      } else {
-        pushing_ = -1;
-        session_.command([](PendingCommands& c) { c.release = true; });
-      }
+    if (pushing_ >= 0 && ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+      push_target_ = mouse;
+      Push p;
+      p.part = pushing_;
+      p.anchor = push_anchor_;
+      p.target = push_target_;
+      session_.command([p](PendingCommands& c) { c.push = p; });
+      on_body = true;
     }
   }
-  if (pushing_ >= 0 && (placing_ || replay_)) {  // the mode changed under the hand
+  // Released, or the episode under the hand ended or gave way (a placement,
+  // a replay, a finished paused episode): the hand lets go.
+  if (pushing_ >= 0 && (!can_pull || !ImGui::IsMouseDown(ImGuiMouseButton_Left))) {
     pushing_ = -1;
     session_.command([](PendingCommands& c) { c.release = true; });
   }
@@ -226,8 +228,11 @@ void App::draw_scene(const Snapshot& s) {
         dl->AddLine(tf.to_screen(g.x, g.y), tf.to_screen(push_target_.x, push_target_.y), kHand, 2.5f);
         dl->AddCircleFilled(tf.to_screen(push_target_.x, push_target_.y), 5.f, kHand);
       }
+      const char* hint = s.activity != Activity::Paused ? "   (drag a robot or the rod to pull it)"
+                         : ep->outcome == Outcome::Running ? "   (drag a robot or the rod and press → to pull it a step)"
+                                                           : "";
       caption = std::string(activity_name(s.activity)) + (s.algo ? std::string(" · ") + name_of(*s.algo) : "") + " · step " +
-                std::to_string(ep->frames.size() - 1) + "   (drag a robot or the rod to push it)";
+                std::to_string(ep->frames.size() - 1) + hint;
     } else {
       caption = "no policy: load a model or start training";
     }

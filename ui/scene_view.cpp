@@ -5,9 +5,11 @@
 
 namespace rodcarry::ui {
 
+double floor_below(const TaskConfig& t) { return t.rod_length + 2 * t.robot_radius + 0.5; }
+
 SceneTransform fit_scene(const TaskConfig& t, ImVec2 min, ImVec2 max) {
   const double outer = t.room_half_size + t.wall_thickness;
-  const double below = 2.5;  // floor shown south of the doorway
+  const double below = floor_below(t);  // floor shown south of the doorway
   const double w = 2 * outer, h = 2 * outer + below;
   SceneTransform tf;
   tf.scale = float(std::min((max.x - min.x) / w, (max.y - min.y) / h));
@@ -19,7 +21,7 @@ SceneTransform fit_scene(const TaskConfig& t, ImVec2 min, ImVec2 max) {
 
 void draw_room(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t) {
   const double h = t.room_half_size, o = h + t.wall_thickness;
-  dl->AddRectFilled(tf.to_screen(-o, o), tf.to_screen(o, -o - 2.5), colors::kFloor);
+  dl->AddRectFilled(tf.to_screen(-o, o), tf.to_screen(o, -o - floor_below(t)), colors::kFloor);
   for (const auto& w : wall_rects(t)) dl->AddRectFilled(tf.to_screen(w.x0, w.y1), tf.to_screen(w.x1, w.y0), colors::kWall);
   // The line a robot must cross to count as out.
   const double out_y = -o - t.robot_radius;

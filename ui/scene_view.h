@@ -35,7 +35,11 @@ struct SceneTransform {
   double to_world_y(float sy) const { return (centre.y - sy) / scale; }
 };
 
-// Fits the room, its walls and 2.5 m of floor beyond the doorway into a rectangle.
+// The floor shown south of the wall: enough for the assembly just out (the
+// near robot past the wall, the far one a rod length beyond) with 0.5 m to
+// spare, so that a finished episode's robots are never cut off (3 m here).
+double floor_below(const TaskConfig& task);
+// Fits the room, its walls and floor_below() of floor beyond the doorway into a rectangle.
 SceneTransform fit_scene(const TaskConfig& task, ImVec2 min, ImVec2 max);
 
 void draw_room(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task);

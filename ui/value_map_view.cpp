@@ -9,9 +9,11 @@ namespace rodcarry::ui {
 
 namespace {
 // The greedy actions: robot 1's action picks the colour (robot 2's is in the map's data).
+// Greens forward, purples backward: not the robots' blue and orange, which
+// would read as "robot 1" and "robot 2".
 ImU32 action_colour(int a) {
-  static const ImU32 c[4] = {IM_COL32(38, 110, 220, 170), IM_COL32(120, 180, 250, 170), IM_COL32(232, 118, 28, 170),
-                             IM_COL32(250, 190, 120, 170)};
+  static const ImU32 c[4] = {IM_COL32(30, 130, 60, 170), IM_COL32(150, 210, 120, 170), IM_COL32(120, 60, 170, 170),
+                             IM_COL32(205, 165, 230, 170)};
   return c[std::clamp(a / kActions, 0, 3)];
 }
 const char* kActionShort[] = {"forward-left", "forward-right", "backward-left", "backward-right"};

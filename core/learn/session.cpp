@@ -50,6 +50,7 @@ struct Session::Worker {
   bool single_episode = false;
   uint64_t watch_seed = 0, next_record_id = 1;
   int display_env = 0;
+  double speed_before_run = 2;  // the watching speed a run's stop goes back to
   double last_publish = -1, next_tick = 0, rate_t0 = 0;
   int64_t rate_i0 = 0;
   bool dirty = true;
@@ -209,6 +210,7 @@ void Session::Worker::fail(SessionError::Kind kind, const std::string& message) 
 void Session::Worker::end_run_quietly() {
   run.reset();
   state.has_trainer = false;
+  state.speed = speed_before_run;  // however the run ended, the watching speed of before it
   state.activity = policy ? Activity::Paused : Activity::Idle;
   state.epsilon.reset();
   state.loss.reset();
@@ -278,7 +280,7 @@ void Session::Worker::apply(const PendingCommands& c) {
     if (c.pause && (state.activity == Activity::Training || state.activity == Activity::Watching)) {
       state.activity = Activity::Paused;
       state.steps_per_s.reset();
-      state.status = "paused";
+      state.status = "paused: Resume (Space) goes on, Step (→) advances one step";
     }
     if (c.resume && state.activity != Activity::Training) {
       if (run) {
@@ -325,6 +327,7 @@ void Session::Worker::start_training(Algo algo) {
   state.algo = algo;
   state.has_trainer = true;
   state.activity = Activity::Training;
+  speed_before_run = state.speed;
   state.speed = 0;  // a new run trains as fast as it can; the speed control slows it
   state.history.clear();
   state.interactions = state.episodes = 0;
@@ -356,6 +359,10 @@ void Session::Worker::take_final_rows() {
 }
 
 void Session::Worker::stop_training(bool finished) {
+  // Writing a checkpoint and final/ takes seconds: say so first.
+  state.status = std::string(finished ? "training finished: writing final/" : "stopping: writing the checkpoint and final/") +
+                 (run->members() > 1 ? " of every member" : "") + "…";
+  publish(true);
   run->finish(!finished);
   take_final_rows();
   // The trained networks become the greedy policy on screen.
@@ -646,7 +653,9 @@ void Session::Worker::watch_step() {
   state.running_dq = delta_q(live.max_q);
   if (r.terminated || r.truncated) {
     live.tape = watch->tape();
-    std::string source = std::string("greedy ") + name_of(*state.algo);
+    // What the replay list calls it: the policy, whose model, and from where.
+    std::string source = std::string("greedy ") + name_of(*state.algo) + (state.model_is_run ? ", trained here" : "");
+    if (single_episode && !branch_of) source += ", from the placed start";
     if (branch_of) {
       source = "branch of #" + std::to_string(branch_of) + " at step " + std::to_string(branch_step) +
                (branch_edited ? " (edited start)" : "");
