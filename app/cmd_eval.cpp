@@ -108,10 +108,17 @@ class EvalCommand : public Command {
     const std::string label = policy_label(*policy);
     char interval[48] = "";
     if (drawn) std::snprintf(interval, sizeof interval, "; 95 %% interval %.3f–%.3f", iv.lo, iv.hi);
-    std::printf("%s policy, %d trials (seed %llu, %s starts): success rate %.3f (success %d, wall %d, timeout %d%s)\n",
-                label.c_str(), r.trials, (unsigned long long)r.seed,
-                random_starts ? name_of(opt.distribution) : "given", r.success_rate, r.success,
-                r.wall, r.timeout, interval);
+    // The seed draws the starts, the noise, the random actions and a random
+    // policy's actions (`drawn`); a greedy model on given starts, noiseless, needs none.
+    char drawn_from[96];
+    if (random_starts)
+      std::snprintf(drawn_from, sizeof drawn_from, "seed %llu, %s starts", (unsigned long long)r.seed, name_of(opt.distribution));
+    else if (drawn)
+      std::snprintf(drawn_from, sizeof drawn_from, "given starts, seed %llu", (unsigned long long)r.seed);
+    else
+      std::snprintf(drawn_from, sizeof drawn_from, "given starts");
+    std::printf("%s policy, %d trial%s (%s): success rate %.3f (success %d, wall %d, timeout %d%s)\n", label.c_str(), r.trials,
+                r.trials == 1 ? "" : "s", drawn_from, r.success_rate, r.success, r.wall, r.timeout, interval);
     if (r.mean_steps_success) std::printf("mean steps to success: %.1f\n", *r.mean_steps_success);
     if (r.delta_q_mean) std::printf("delta Q: %.2f ± %.2f\n", *r.delta_q_mean, *r.delta_q_std);
     if (!names.empty())

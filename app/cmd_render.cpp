@@ -167,12 +167,12 @@ class RenderCommand : public Command {
     req.phi = ic.phi, req.theta1 = ic.theta1, req.theta2 = ic.theta2;
     const ValueMap m = compute_value_map(mp, config.task, req);
     char title[256];
-    std::snprintf(title, sizeof title, "%s model: %s over the rod centre, at rod angle %.0f°, headings %.0f° and %.0f° (%.0f ms)",
-                  policy_label(mp).c_str(), map_kind_name(kind), ic.phi * 180 / kPi, ic.theta1 * 180 / kPi, ic.theta2 * 180 / kPi,
-                  m.seconds * 1000);
+    std::snprintf(title, sizeof title, "%s model: %s over the rod centre, at rod angle %.0f°, headings %.0f° and %.0f°",
+                  policy_label(mp).c_str(), map_kind_name(kind), ic.phi * 180 / kPi, ic.theta1 * 180 / kPi, ic.theta2 * 180 / kPi);
     ui::OffscreenRenderer renderer(w, h);
     ui::write_png(out_, w, h, renderer.render([&] { ui::draw_value_map_figure(config.task, m, ic.x, ic.y, title); }));
-    std::printf("%s\nwrote %s (%dx%d)\n", title, out_.c_str(), w, h);
+    // The time goes to the terminal, not into the figure: the same map is the same image.
+    std::printf("%s (computed in %.0f ms)\nwrote %s (%dx%d)\n", title, m.seconds * 1000, out_.c_str(), w, h);
     return 0;
   }
 
