@@ -118,6 +118,7 @@ class Reproduce {
       }
       to_train += trained ? 0 : 1;
     }
+    results_.trained_here = to_train, results_.runs_total = jobs.size();
     std::printf("[train] %zu trainings of %lld interactions each (%zu to train, %zu more to evaluate), %d at once; the sweep is in %s\n",
                 jobs.size(), (long long)def.train.steps, to_train, todo.size() - to_train, at_once, dir.c_str());
     std::fflush(stdout);
@@ -172,12 +173,11 @@ class Reproduce {
     r.progress = read_progress((fs::path(r.root) / "progress.csv").string());
     if (!r.progress.empty()) {
       // Every member's: a run of train.members trainings has that many times its steps.
-      int trainings = 1;
       try {
-        trainings = load_model(version_path(r.root, "final")).meta.trainings;
+        r.trainings = std::max(1, load_model(version_path(r.root, "final")).meta.trainings);
       } catch (const InputError&) {
       }
-      r.interactions = r.progress.back().step * trainings;
+      r.interactions = r.progress.back().step * r.trainings;
       r.episodes = int64_t(r.progress.size());
       r.seconds = r.progress.back().wall_time;
       r.last100 = windowed_success(r.progress).back();

@@ -227,6 +227,15 @@ const ImU32 kConfigColors[] = {IM_COL32(38, 110, 220, 255), IM_COL32(232, 118, 2
                                IM_COL32(150, 60, 170, 255), IM_COL32(200, 40, 60, 255),  IM_COL32(20, 150, 160, 255),
                                IM_COL32(120, 100, 40, 255), IM_COL32(90, 90, 90, 255)};
 
+// The sweep file as seen from the directory `out` (reproduce's names
+// ../reproduce_sweep.toml, its OUT's copy, not an absolute path), or as given
+// when no relative path leads there.
+std::string sweep_file_from(const std::string& out, const SweepSpec& spec) {
+  std::error_code ec;
+  const fs::path rel = fs::relative(fs::absolute(spec.source), fs::absolute(out), ec);
+  return ec || rel.empty() ? spec.source : rel.string();
+}
+
 }  // namespace
 
 int write_sweep_summary(const std::string& out, const SweepSpec& spec, const std::vector<SweepJob>& jobs) {
@@ -236,7 +245,9 @@ int write_sweep_summary(const std::string& out, const SweepSpec& spec, const std
   const int missing = int(jobs.size() - results.size());
   const auto rows = summarize_sweep(spec, results);
   write_file_atomically((fs::path(out) / "summary.csv").string(), summary_csv(rows));
-  write_file_atomically((fs::path(out) / "summary.json").string(), summary_json(spec, rows, results));
+  SweepSpec seen = spec;  // summary.json names the sweep file as report.md does
+  seen.source = sweep_file_from(out, spec);
+  write_file_atomically((fs::path(out) / "summary.json").string(), summary_json(seen, rows, results));
   // Learning curves: one figure per learner, one colour per config.
   const auto curves = sweep_curves(out, spec);
   std::vector<std::string> figures;
@@ -273,11 +284,7 @@ int write_sweep_summary(const std::string& out, const SweepSpec& spec, const std
   char date[64];
   const std::time_t now = std::time(nullptr);
   std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
-  // The sweep file as seen from this report's directory (reproduce's report
-  // names ../reproduce_sweep.toml, its OUT's copy, not an absolute path).
-  std::error_code rel_ec;
-  const fs::path from_here = fs::relative(fs::absolute(spec.source), fs::absolute(out), rel_ec);
-  r << "# Sweep " << (rel_ec || from_here.empty() ? spec.source : from_here.string()) << "\n\n";
+  r << "# Sweep " << sweep_file_from(out, spec) << "\n\n";
   r << "Written by `rodcarry sweep` on " << date << " (" << machine_description() << ").\n\n";
   r << "- Learners: ";
   for (size_t i = 0; i < spec.learners.size(); ++i) r << (i ? ", " : "") << name_of(spec.learners[i]);

@@ -86,8 +86,14 @@ void write_report(const std::string& out_, const Results& res) {
     << "` on " << date << ".\n\n";
   r << "- Machine: " << machine_description() << ".\n";
   r << "- Models: "
-    << (res.full ? "trained from scratch by this command (default profile" + std::string(multi ? ", seeds 1 to " + std::to_string(res.seeds) : ", seed 1") +
-                    "), as a sweep in `sweep/` (its own report: `sweep/report.md`)"
+    << (res.full ? "trained from scratch (default profile" + std::string(multi ? ", seeds 1 to " + std::to_string(res.seeds) : ", seed 1") +
+                    "), as a sweep in `sweep/` (its own report: `sweep/report.md`)" +
+                    (res.trained_here == res.runs_total
+                         ? std::string(", by this command")
+                         : ": this command trained " + (res.trained_here == 0 ? std::string("none") : std::to_string(res.trained_here)) +
+                               " of its " + std::to_string(res.runs_total) + " runs; " +
+                               (res.trained_here == 0 ? "they" : "the others") +
+                               " were complete in `sweep/` before it started (the same jobs, run beforehand) and were only evaluated")
               : "the shipped models in `assets/models/` and their recorded training runs")
     << ".\n";
   r << "- Evaluation: " << res.trials << " seeded starts per cell (seed 7: the same starts for every learner, seed and "
@@ -172,9 +178,13 @@ void write_report(const std::string& out_, const Results& res) {
   }
   r << "\n";
 
+  // With several members a version's interactions are each member's (the
+  // 1 M version of a two-member run has seen 2 M in all).
+  const int members = res.runs[0].empty() ? 1 : res.runs[0].front().trainings;
+  const std::string early = members > 1 ? "1 M interactions of each of the " + std::to_string(members) + " members" : "1 M interactions";
   r << "## Cooperation: ΔQ\n\n| model version | homogeneous | paper | heterogeneous | paper |\n|---|---|---|---|---|\n";
   for (int v = 0; v < 2; ++v) {
-    r << "| " << (v == 0 ? "1 M interactions" : "final");
+    r << "| " << (v == 0 ? early : "final");
     for (int a = 0; a < 2; ++a) {
       auto get = [v](const SeedRun& x) -> const Cell& { return v == 0 ? x.early : x.noise[0]; };
       const Cell& c = get(res.runs[a][0]);
@@ -194,10 +204,11 @@ void write_report(const std::string& out_, const Results& res) {
   r << "\n" << (multi ? "Ours: the mean over seeds of each model's mean ΔQ over its trials [95 % interval across seeds]; "
                         "the paper's: mean ± standard deviation over its trials. "
                       : "Mean ± standard deviation over the trials, as in the paper. ")
-    << "Success at 1 M interactions: homogeneous " << f3(across(res.runs[0], [](const SeedRun& x) { return x.early.rate; }).mean)
+    << "Success at " << early << ": homogeneous " << f3(across(res.runs[0], [](const SeedRun& x) { return x.early.rate; }).mean)
     << ", heterogeneous " << f3(across(res.runs[1], [](const SeedRun& x) { return x.early.rate; }).mean) << ".\n\n";
   r << "Case study (case 3, final models of seed 1): the trajectory of each decentralized learner, and the max-Q of "
-       "both robots along it as valued by the 1 M, 3 M (or the nearest saved) and final model versions.\n\n";
+       "both robots along it as valued by the 1 M, 3 M (or the nearest saved) and final model versions"
+    << (members > 1 ? " (each member's interactions)" : "") << ".\n\n";
   for (int a = 0; a < 2; ++a)
     r << "- " << paper::kLearners[a] << ": " << res.case_study[a].outcome << " in " << res.case_study[a].steps << " steps; "
       << res.case_study[a].versions << ".\n\n  ![case study " << paper::kLearners[a] << "](fig_case_study_" << paper::kLearners[a]

@@ -21,7 +21,8 @@ struct SeedRun {
   // The same robustness cells on `any` starts; any_noise[0] is success on them.
   Cell any_noise[6], any_random[6];
   int64_t best_at = 0;
-  int64_t interactions = 0, episodes = 0;
+  int64_t interactions = 0, episodes = 0;  // every member's
+  int trainings = 1;                        // members trained side by side (a version's interactions are each one's)
   double seconds = 0, last100 = 0;
   std::vector<EpisodeRow> progress;
 };
@@ -42,6 +43,7 @@ struct CaseStudy {
 struct Results {
   bool full = false;
   int seeds = 1, trials = 200;
+  size_t trained_here = 0, runs_total = 0;  // full: how many of the sweep's runs this command trained, of how many
   std::vector<SeedRun> runs[3];
   CaseStudy case_study[2];
   std::vector<std::pair<std::string, double>> timings;
