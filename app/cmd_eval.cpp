@@ -34,7 +34,7 @@ class EvalCommand : public Command {
     sub_->add_option("--seed", seed_, "seed of the trials' starts and random streams")->check(seed_value());
     run_flags_.add_to(sub_);
     auto* presets = sub_->add_option("--presets", presets_, "run every start of a presets file")->check(non_empty());
-    auto* pose = sub_->add_option("--pose", pose_, "start x,y,phi[,th1,th2] (rod centre, rod angle, headings)")
+    auto* pose = sub_->add_option("--pose", pose_, "start x,y,phi[,th1,th2] (rod centre in m, rod angle, headings; angles in rad, or in degrees as 90deg)")
                      ->check(non_empty());
     presets->excludes(pose);
     sub_->add_option("--failures", failures_,

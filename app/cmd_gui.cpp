@@ -90,7 +90,7 @@ class GuiCommand : public Command {
     sub_->add_option("--train", train_, "start training this algorithm at launch (default: none)")
         ->check(CLI::IsMember({"homogeneous", "heterogeneous", "centralized", "none"}));
     sub_->add_option("--out", out_, "directory of the training run (default runs/gui__<algo>__<time>)")->check(non_empty());
-    sub_->add_option("--pose", pose_, "open in placement mode at x,y,phi[,th1,th2] (may be invalid: it is shown so)")
+    sub_->add_option("--pose", pose_, "open in placement mode at x,y,phi[,th1,th2] (angles in rad, or 90deg; may be invalid: it is shown so)")
         ->check(non_empty());
     sub_->add_option("--fps", fps_, "frame rate cap of the headless loop (0: none)")->check(number_in(0, 1000));
     sub_->add_option("--presets", presets_, "presets file for the one-click cases (default: the shipped 9)")

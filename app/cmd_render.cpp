@@ -26,7 +26,7 @@ class RenderCommand : public Command {
     auto* policy = sub_->add_option("--policy", policy_, "built-in policy: random")->check(CLI::IsMember({"random"}));
     model->excludes(policy);
     auto* kase = sub_->add_option("--case", case_, "the K-th start (1-based) of the presets")->check(integer_in(1, 1000000));
-    auto* pose = sub_->add_option("--pose", pose_, "start x,y,phi[,th1,th2]")->check(non_empty());
+    auto* pose = sub_->add_option("--pose", pose_, "start x,y,phi[,th1,th2] (angles in rad, or in degrees as 90deg)")->check(non_empty());
     kase->excludes(pose);
     auto* all = sub_->add_flag("--all-cases", all_cases_, "every start of the presets file, as a grid");
     all->excludes(kase);

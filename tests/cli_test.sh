@@ -14,6 +14,7 @@ expect_error 2 "--frobnicate" eval --policy random --frobnicate
 expect_error 2 "robot 2.*west wall" eval --policy random --pose -4.0,0,0
 expect_error 2 "robot 1.*overlaps the east wall" eval --policy random --pose 4.9,0,1.5707963
 expect_error 2 "not a number" eval --policy random --pose 1,zz,0
+expect_error 2 "degrees as 90deg" eval --policy random --pose 0,0,90°
 expect_error 2 "--model PATH or --policy random" eval --trials 3
 expect_error 2 "greedy" eval --policy greedy
 expect_error 2 "unknown key 'task.nope'" eval --policy random --set task.nope=1
@@ -60,6 +61,17 @@ else
 fi
 if out=$("$bin" eval --policy random --pose 0,0,0 --json) &&
    python3 -c 'import json,sys; assert json.loads(sys.argv[1])["trials"]==1' "$out"; then ok; else bad "eval --pose: $out"; fi
+# Angles in degrees with a deg suffix are the same start as in radians.
+if a=$("$bin" eval --model "$root/assets/models/homogeneous" --pose 0.5,-1,30deg,100deg,-20deg --json) &&
+   b=$("$bin" eval --model "$root/assets/models/homogeneous" --pose 0.5,-1,0.5235987755982988,1.7453292519943295,-0.3490658503988659 --json) &&
+   python3 - "$a" "$b" <<'PY'; then ok; else bad "eval --pose in degrees: $a / $b"; fi
+import json, sys
+a, b = (json.loads(x) for x in sys.argv[1:])
+for j in (a, b):  # all but the timing and the start's name (its text) must agree
+    del j["seconds"]
+    for c in j["cases"]: del c["name"]
+assert a["trials"] == 1 and a == b, (a, b)
+PY
 if out=$("$bin" bench env --seconds 0.3 --json) &&
    python3 -c 'import json,sys; j=json.loads(sys.argv[1]); assert j["env_steps_per_s"]>0 and j["substeps_per_env_step"]==10' "$out"; then
   ok

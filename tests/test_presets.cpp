@@ -88,3 +88,24 @@ TEST(Presets, PoseParsing) {
   EXPECT_THROW(parse_pose("1,2,3,4"), InputError);
   EXPECT_THROW(parse_pose("1,2,nan"), InputError);
 }
+
+TEST(Presets, PoseAnglesMayBeGivenInDegrees) {
+  // The app's fields show degrees; --pose takes them with a "deg" suffix.
+  const InitialCondition rad = parse_pose("1,-2,1.5707963267948966,3.141592653589793,-0.7853981633974483");
+  const InitialCondition deg = parse_pose("1,-2,90deg,180deg,-45deg");
+  EXPECT_NEAR(deg.phi, rad.phi, 1e-12);
+  EXPECT_NEAR(deg.theta1, rad.theta1, 1e-12);
+  EXPECT_NEAR(deg.theta2, rad.theta2, 1e-12);
+  EXPECT_NEAR(parse_pose("0,0,30deg").theta1, 120 * kPi / 180, 1e-12);  // headings default to phi + 90°
+  EXPECT_NEAR(parse_pose("0,0,0,0.5,270deg").theta2, -kPi / 2, 1e-12);  // wrapped to (-pi, pi]
+  EXPECT_THROW(parse_pose("1deg,2,0"), InputError);                    // x and y are metres
+  EXPECT_THROW(parse_pose("1,2,deg"), InputError);
+  EXPECT_THROW(parse_pose("1,2,90 deg"), InputError);
+  EXPECT_THROW(parse_pose("1,2,90degdeg"), InputError);
+  try {
+    parse_pose("0,0,90°");
+    ADD_FAILURE() << "90° was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("90deg"), std::string::npos) << e.what();  // the message shows the form
+  }
+}

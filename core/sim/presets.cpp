@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 
 #include "core/sim/files.h"
 #include "core/sim/parse.h"
@@ -100,9 +101,16 @@ InitialCondition parse_pose(const std::string& text) {
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
-    const auto d = parse_double(item);
-    if (!d) throw InputError("--pose " + text + ": '" + item + "' is not a number (expected x,y,phi or x,y,phi,th1,th2)");
-    v.push_back(*d);
+    // The angles (phi, th1, th2) are in radians, or in degrees with a "deg"
+    // suffix ("90deg"), as the app's fields show them; x and y are metres.
+    const bool angle = v.size() >= 2;
+    const std::string_view deg = "deg";
+    const bool in_degrees = angle && item.size() > deg.size() && std::string_view(item).substr(item.size() - deg.size()) == deg;
+    const auto d = parse_double(in_degrees ? std::string_view(item).substr(0, item.size() - deg.size()) : std::string_view(item));
+    if (!d)
+      throw InputError("--pose " + text + ": '" + item + "' is not a number (expected x,y,phi or x,y,phi,th1,th2; " +
+                       (angle ? "angles in radians, or degrees as 90deg)" : "x and y in metres)"));
+    v.push_back(in_degrees ? *d * kPi / 180 : *d);
   }
   if (v.size() != 3 && v.size() != 5)
     throw InputError("--pose " + text + ": expected 3 or 5 comma-separated numbers (x,y,phi[,th1,th2])");

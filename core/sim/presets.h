@@ -22,7 +22,8 @@ std::vector<Preset> load_presets(const std::string& path, const TaskConfig& task
 // Writes presets atomically (temporary file, then rename).
 void save_presets(const std::string& path, const std::vector<Preset>& presets);
 
-// Parses "x,y,phi[,th1,th2]" (the --pose form); throws InputError.
+// Parses "x,y,phi[,th1,th2]" (the --pose form): x, y in metres, the angles in
+// radians or, with a "deg" suffix ("90deg"), degrees; throws InputError.
 InitialCondition parse_pose(const std::string& text);
 
 // Where the shipped presets live: $RODCARRY_ASSETS, else the source tree's
