@@ -79,6 +79,22 @@ TEST(Plot, NiceTicks) {
   EXPECT_DOUBLE_EQ(t[1] - t[0], 0.1);
 }
 
+TEST(Plot, TickLabelsOfOneAxisShareTheirUnit) {
+  EXPECT_EQ(ui::tick_text(5000), "5000");
+  EXPECT_EQ(ui::tick_text(35000), "35k");
+  // On an axis to 35k, 5000 reads 5k; on one to 3 M, 500 k reads 0.5M.
+  std::vector<std::string> labels;
+  const auto ticks = ui::nice_ticks(0, 35000, 8);
+  for (double v : ticks) labels.push_back(ui::tick_text(v, ticks.back()));
+  ASSERT_GE(labels.size(), 3u);
+  EXPECT_EQ(labels[0], "0");
+  EXPECT_EQ(labels[1], "5k");
+  for (const auto& l : labels) EXPECT_TRUE(l == "0" || l.back() == 'k') << l;
+  EXPECT_EQ(ui::tick_text(500000, 3e6), "0.5M");
+  EXPECT_EQ(ui::tick_text(0.25, 1), "0.25");
+  EXPECT_EQ(ui::tick_text(-20, 60), "-20");
+}
+
 #include "core/learn/model_policy.h"
 #include "core/learn/value_map.h"
 #include "core/sim/evaluator.h"

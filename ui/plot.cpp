@@ -20,9 +20,11 @@ std::vector<double> nice_ticks(double lo, double hi, int target) {
   return out;
 }
 
-std::string tick_text(double v) {
+std::string tick_text(double v, double axis_max) {
   char buf[32];
-  const double a = std::abs(v);
+  if (v == 0) return "0";
+  // The unit (M, k or none) is the axis's, so that one axis never mixes "5000" and "10k".
+  const double a = std::max(std::abs(v), std::abs(axis_max));
   auto trim = [](std::string s) {
     if (s.find('.') != std::string::npos) {
       while (!s.empty() && s.back() == '0') s.pop_back();
@@ -45,6 +47,15 @@ std::string tick_text(double v) {
   std::snprintf(buf, sizeof buf, "%.3f", v);
   return trim(buf);
 }
+
+namespace {
+// The largest magnitude among an axis's ticks: the unit its labels share.
+double largest(const std::vector<double>& ticks) {
+  double m = 0;
+  for (double v : ticks) m = std::max(m, std::abs(v));
+  return m;
+}
+}  // namespace
 
 std::vector<float> smoothed(const std::vector<float>& y, int window) {
   if (window <= 1 || y.size() < 3) return y;
@@ -159,11 +170,12 @@ Geometry geometry(ImVec2 min, ImVec2 max, const std::vector<Series>& series, con
   for (int ax = 0; ax < 2; ++ax) {
     if (ax == 1 && !g.has_y2) break;
     g.yticks[ax] = nice_ticks(g.y[ax].lo, g.y[ax].hi, ytarget);
-    for (double v : g.yticks[ax]) (ax == 0 ? wl : wr) = std::max(ax == 0 ? wl : wr, text_w(tick_text(v)));
+    for (double v : g.yticks[ax]) (ax == 0 ? wl : wr) = std::max(ax == 0 ? wl : wr, text_w(tick_text(v, largest(g.yticks[ax]))));
   }
   g.a.x = min.x + 8 + wl + 6;
   // Room on the right for a second axis, or for half of the last x tick label.
-  const float half_x_label = 0.5f * std::max(text_w(tick_text(g.x1)), text_w(tick_text(g.x0)));
+  const double xmax = std::max(std::abs(g.x0), std::abs(g.x1));
+  const float half_x_label = 0.5f * std::max(text_w(tick_text(g.x1, xmax)), text_w(tick_text(g.x0, xmax)));
   g.b.x = g.has_y2 ? max.x - 8 - wr - 6 : max.x - std::max(10.f, half_x_label + 4);
   // x ticks: as many as fit without their labels touching.
   const float plot_w = std::max(10.f, g.b.x - g.a.x);
@@ -175,7 +187,8 @@ Geometry geometry(ImVec2 min, ImVec2 max, const std::vector<Series>& series, con
     for (size_t k = 1; k < g.xticks.size() && fits; ++k) {
       const float xa = g.a.x + float((g.xticks[k - 1] - g.x0) / (g.x1 - g.x0)) * plot_w;
       const float xb = g.a.x + float((g.xticks[k] - g.x0) / (g.x1 - g.x0)) * plot_w;
-      fits = xa + 0.5f * text_w(tick_text(g.xticks[k - 1])) + 10 < xb - 0.5f * text_w(tick_text(g.xticks[k]));
+      fits = xa + 0.5f * text_w(tick_text(g.xticks[k - 1], largest(g.xticks))) + 10 <
+             xb - 0.5f * text_w(tick_text(g.xticks[k], largest(g.xticks)));
     }
     if (fits) break;
   }
@@ -272,18 +285,18 @@ PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<S
   // Grid and tick labels.
   for (double v : g.yticks[0]) {
     dl->AddLine(ImVec2(a.x, sy(0, v)), ImVec2(b.x, sy(0, v)), kGrid);
-    const std::string t = tick_text(v);
+    const std::string t = tick_text(v, largest(g.yticks[0]));
     text(ImVec2(a.x - 6 - text_w(t), sy(0, v) - 0.5f * lh), kAxis, t);
   }
   if (g.has_y2)
     for (double v : g.yticks[1]) {
       dl->AddLine(ImVec2(b.x, sy(1, v)), ImVec2(b.x + 4, sy(1, v)), kAxis);
-      text(ImVec2(b.x + 6, sy(1, v) - 0.5f * lh), kAxis, tick_text(v));
+      text(ImVec2(b.x + 6, sy(1, v) - 0.5f * lh), kAxis, tick_text(v, largest(g.yticks[1])));
     }
   for (double v : g.xticks) {
     const float x = sx(v);
     dl->AddLine(ImVec2(x, b.y), ImVec2(x, b.y + 4), kAxis);
-    const std::string t = tick_text(v);
+    const std::string t = tick_text(v, largest(g.xticks));
     const float w = text_w(t);
     const float left = std::clamp(x - 0.5f * w, min.x + 2, max.x - 2 - w);
     text(ImVec2(left, b.y + 5), kAxis, t);

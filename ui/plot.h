@@ -48,8 +48,10 @@ struct PlotLayout {
 
 // Tick positions for [lo, hi] at 1, 2 or 5 × 10^k spacing.
 std::vector<double> nice_ticks(double lo, double hi, int target = 5);
-// Compact tick text: 1500 → "1.5k", 2e6 → "2M", 0.25 → "0.25".
-std::string tick_text(double v);
+// Compact tick text: 15000 → "15k", 2e6 → "2M", 0.25 → "0.25". The unit
+// follows the larger of |v| and |axis_max| (the axis's largest tick), so that
+// every label of an axis is in one unit: 5000 beside 35k reads "5k".
+std::string tick_text(double v, double axis_max = 0);
 
 // The data area of a plot drawn in [min, max] with these series and options.
 void plot_area(ImVec2 min, ImVec2 max, const std::vector<Series>& series, const PlotOptions& opt, ImVec2& a, ImVec2& b);
