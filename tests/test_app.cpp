@@ -2,15 +2,18 @@
 // rotate the robots in placement mode, and the pixels show the result.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <iterator>
 #include <thread>
 
 #include "core/sim/presets.h"
 #include "core/learn/session.h"
 #include "core/sim/stats.h"
 #include "ui/app.h"
+#include "ui/fonts.h"
 #include "ui/offscreen.h"
 
 using namespace rodcarry;
@@ -156,6 +159,42 @@ TEST(App, ClickingACaseButtonMovesNoWidgetBelowIt) {
   EXPECT_GE(checked, 3);
   // Nor did anything above move.
   EXPECT_EQ(after.at("sliders").min.y, before.at("sliders").min.y);
+}
+
+TEST(App, ThePlotTabsAndOptionsStayInsideThePanel) {
+  // At 150 % in a 1280 × 800 window the tabs and the row of options are wider
+  // than the panel: what does not fit goes to the next row, never past the
+  // edge. 200 % is for large screens: there in 1920 × 1200.
+  Config config;
+  Session session(config, SessionOptions{});
+  const char* items[] = {"plot tab Training curves", "plot tab Runs", "plot tab Model versions", "curve", "x axis", "smoothing"};
+  int rows_at_150 = 0;
+  for (int scale = 0; scale < int(std::size(ui::kUiScales)); ++scale) {
+    const bool large = ui::kUiScales[scale] > 1.5f;
+    ui::OffscreenRenderer renderer(large ? 1920 : 1280, large ? 1200 : 800);
+    ui::AppOptions o;
+    o.ui_scale = scale;
+    ui::App app(session, config, o);
+    renderer.io().MousePos = ImVec2(-10, -10);
+    renderer.render([&] { app.frame(); });
+    const auto& r = app.widget_rects();
+    const float edge = r.at("plots").max.x, start = r.at("plot tab Training curves").min.x;
+    std::vector<float> rows;
+    for (const char* name : items) {
+      EXPECT_LE(r.at(name).max.x, edge + 0.5f) << name << " at UI scale " << ui::kUiScales[scale];
+      EXPECT_GE(r.at(name).min.x, start - 0.5f) << name << " at UI scale " << ui::kUiScales[scale];
+      if (std::find(rows.begin(), rows.end(), r.at(name).min.y) == rows.end()) rows.push_back(r.at(name).min.y);
+    }
+    for (size_t i = 0; i < std::size(items); ++i)
+      for (size_t j = i + 1; j < std::size(items); ++j) {
+        const auto &a = r.at(items[i]), &b = r.at(items[j]);
+        const bool apart = a.max.x <= b.min.x || b.max.x <= a.min.x || a.max.y <= b.min.y || b.max.y <= a.min.y;
+        EXPECT_TRUE(apart) << items[i] << " overlaps " << items[j] << " at UI scale " << ui::kUiScales[scale];
+      }
+    if (scale == 0) EXPECT_EQ(rows.size(), 2u) << "at 100 %: the tabs, then the options in one row";
+    if (ui::kUiScales[scale] == 1.5f) rows_at_150 = int(rows.size());
+  }
+  EXPECT_GT(rows_at_150, 2) << "at 150 % in 1280 px the options need more than one row";
 }
 
 namespace {

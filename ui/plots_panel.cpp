@@ -242,31 +242,50 @@ void App::draw_plots(const Snapshot& s) {
   const ImVec2 avail = ImGui::GetContentRegionAvail();
   const float left_w = std::floor(0.44f * avail.x), gap = 6;
   draw_episode_plots(s, min, ImVec2(min.x + left_w, min.y + avail.y));
-  // The right part: tabs, a row of options, then the plot.
+  // The right part: tabs, the options, then the plot.
   ImGui::SetCursorScreenPos(ImVec2(min.x + left_w + gap, min.y));
   ImGui::BeginGroup();
+  // The tabs, then the options, go in rows: each beside the one before while
+  // it fits before the panel's edge, else at the start of the next row (a
+  // large UI scale in a small window), so that no label is cut off there.
+  const float right = min.x + avail.x, fs = ImGui::GetFontSize();
+  bool row_start = true;
+  // An item w wide with a label of label_w beside it; `row_start` begins a new row.
+  auto place = [&](float w, float label_w = 0) {
+    if (!row_start) {
+      ImGui::SameLine();
+      const float label = label_w > 0 ? ImGui::GetStyle().ItemInnerSpacing.x + label_w : 0;
+      if (ImGui::GetCursorScreenPos().x + w + label > right) ImGui::NewLine();
+    }
+    row_start = false;
+  };
   const char* tabs[] = {"Training curves", "Runs", "Model versions"};
   for (int i = 0; i < 3; ++i) {
-    if (i) ImGui::SameLine();
+    place(ImGui::GetFrameHeight(), ImGui::CalcTextSize(tabs[i]).x);
     if (ImGui::RadioButton(tabs[i], plot_tab_ == i)) plot_tab_ = i;
     remember(std::string("plot tab ") + tabs[i]);
   }
+  row_start = true;
   if (plot_tab_ == 0) {
     const char* names[] = {"curve: R_m", "curve: success", "curve: ΔQ", "curve: TD loss", "curve: ε"};
-    ImGui::SetNextItemWidth(ImGui::GetFontSize() * 8);
+    place(fs * 8);
+    ImGui::SetNextItemWidth(fs * 8);
     ImGui::Combo("##curve", &curve_, names, 5);
     remember("curve");
-    ImGui::SameLine();
   }
   // The model versions' plot is along one episode's steps: these two do not apply (greyed, in place).
   ImGui::BeginDisabled(plot_tab_ == 2);
-  ImGui::SetNextItemWidth(ImGui::GetFontSize() * 8.5f);
+  place(fs * 8.5f);
+  ImGui::SetNextItemWidth(fs * 8.5f);
   int x_axis = x_interactions_ ? 0 : 1;
   const char* axes[] = {"x: interactions", "x: episodes"};
   if (ImGui::Combo("##xaxis", &x_axis, axes, 2)) x_interactions_ = x_axis == 0;
-  ImGui::SameLine();
-  ImGui::SetNextItemWidth(ImGui::GetFontSize() * 7);
-  ImGui::SliderInt("smoothing", &smooth_, 0, 200, smooth_ > 1 ? "%d episodes" : "off");
+  remember("x axis");
+  const char* smoothing = "smoothing";
+  place(fs * 7, ImGui::CalcTextSize(smoothing).x);
+  ImGui::SetNextItemWidth(fs * 7);
+  ImGui::SliderInt(smoothing, &smooth_, 0, 200, smooth_ > 1 ? "%d episodes" : "off");
+  remember("smoothing");
   if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
     ImGui::SetTooltip(plot_tab_ == 2 ? "Not used by the model versions' plot: it is along one episode's steps"
                                      : "A centred moving average over this many episodes (training curves and runs)");
@@ -279,6 +298,7 @@ void App::draw_plots(const Snapshot& s) {
   else draw_versions_plot(s, top, end);
   ImGui::SetCursorScreenPos(min);
   ImGui::Dummy(avail);
+  remember("plots");
 }
 
 }  // namespace rodcarry::ui
