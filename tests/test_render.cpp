@@ -179,8 +179,9 @@ TEST(Plot, NoTwoTextsOfAPlotOverlap) {
       if (right) s[2].axis = 1;
       return s;
     };
+    // The last is short, as the ΔQ plot is at a large UI scale: its y axis has room for few labels.
     const ImVec2 boxes[][2] = {{{0, 0}, {300, 170}}, {{310, 0}, {800, 300}}, {{0, 310}, {1390, 600}}, {{810, 0}, {1390, 300}},
-                               {{0, 610}, {420, 890}}};
+                               {{0, 610}, {420, 890}},  {{430, 610}, {1390, 715}}};
     int k = 0;
     for (const auto& b : boxes) {
       ui::PlotOptions o;
@@ -197,7 +198,7 @@ TEST(Plot, NoTwoTextsOfAPlotOverlap) {
   });
   for (size_t p = 0; p < layouts.size(); ++p) {
     const auto& t = layouts[p].texts;
-    ASSERT_GT(t.size(), 8u);
+    ASSERT_GT(t.size(), p == 5 ? 5u : 8u);
     for (const auto& x : t) {  // and none runs out of its plot's box
       EXPECT_GE(x.min.x, boxes_min_x[p] - 0.5f) << "plot " << p << ": '" << x.text << "'";
       EXPECT_LE(x.max.x, boxes_max_x[p] + 0.5f) << "plot " << p << ": '" << x.text << "'";

@@ -169,7 +169,21 @@ Geometry geometry(ImVec2 min, ImVec2 max, const std::vector<Series>& series, con
   float wl = 0, wr = 0;
   for (int ax = 0; ax < 2; ++ax) {
     if (ax == 1 && !g.has_y2) break;
-    g.yticks[ax] = nice_ticks(g.y[ax].lo, g.y[ax].hi, ytarget);
+    // Fewer ticks while two labels would be closer than a line (a short plot
+    // at a large UI scale): a coarser step, and at the least every k-th tick.
+    auto spacing = [&](const std::vector<double>& t) {
+      return t.size() < 2 ? 1e9f : float((t[1] - t[0]) / (g.y[ax].hi - g.y[ax].lo)) * plot_h;
+    };
+    for (int target = ytarget; target >= 1; --target) {
+      g.yticks[ax] = nice_ticks(g.y[ax].lo, g.y[ax].hi, target);
+      if (spacing(g.yticks[ax]) >= 1.1f * lh) break;
+    }
+    if (const float gap = spacing(g.yticks[ax]); gap < 1.1f * lh) {
+      const size_t k = size_t(std::ceil(1.1f * lh / std::max(gap, 1e-3f)));
+      std::vector<double> kept;
+      for (size_t i = 0; i < g.yticks[ax].size(); i += k) kept.push_back(g.yticks[ax][i]);
+      g.yticks[ax] = kept;
+    }
     for (double v : g.yticks[ax]) (ax == 0 ? wl : wr) = std::max(ax == 0 ? wl : wr, text_w(tick_text(v, largest(g.yticks[ax]))));
   }
   g.a.x = min.x + 8 + wl + 6;
