@@ -237,11 +237,13 @@ void App::draw_scene(const Snapshot& s) {
       caption = "no policy: load a model or start training";
     }
   }
-  // On a pale band, so that a robot driven under it leaves it legible.
-  const ImVec2 at(min.x + 8, max.y - ImGui::GetTextLineHeight() - 6);
-  const ImVec2 size = ImGui::CalcTextSize(caption.c_str());
+  // On a pale band, so that a robot driven under it leaves it legible; a
+  // caption wider than the scene (a large UI scale) wraps upwards, whole.
+  const float wrap = std::max(50.f, max.x - min.x - 24);
+  const ImVec2 size = ImGui::CalcTextSize(caption.c_str(), nullptr, false, wrap);
+  const ImVec2 at(min.x + 8, max.y - size.y - 6);
   dl->AddRectFilled(ImVec2(at.x - 4, at.y - 2), ImVec2(at.x + size.x + 4, at.y + size.y + 2), IM_COL32(250, 250, 245, 210), 3.f);
-  dl->AddText(at, caption_colour, caption.c_str());
+  dl->AddText(ImGui::GetFont(), ImGui::GetFontSize(), at, caption_colour, caption.c_str(), nullptr, wrap);
   dl->PopClipRect();
 }
 
