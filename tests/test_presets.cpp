@@ -102,6 +102,12 @@ TEST(Presets, PoseAnglesMayBeGivenInDegrees) {
   EXPECT_THROW(parse_pose("1,2,deg"), InputError);
   EXPECT_THROW(parse_pose("1,2,90 deg"), InputError);
   EXPECT_THROW(parse_pose("1,2,90degdeg"), InputError);
+  EXPECT_NEAR(parse_pose("+1,-2,+90deg").phi, kPi / 2, 1e-12);  // a leading plus, as a user may type it
+  EXPECT_DOUBLE_EQ(parse_pose("+1,-2,+90deg").x, 1);
+  EXPECT_THROW(parse_pose("+-1,2,0"), InputError);
+  EXPECT_THROW(parse_pose("0,-2,0,"), InputError);        // a trailing comma is an empty field, as 0,,0 is
+  EXPECT_THROW(parse_pose("0,-2,0,0,0,"), InputError);
+  EXPECT_THROW(parse_pose("0,-2,1.7e308deg"), InputError);  // finite in degrees, not in radians
   try {
     parse_pose("0,0,90°");
     ADD_FAILURE() << "90° was accepted";

@@ -100,18 +100,26 @@ InitialCondition parse_pose(const std::string& text) {
   std::vector<double> v;
   std::stringstream ss(text);
   std::string item;
+  auto refuse = [&](const std::string& field, bool angle, const char* what) {
+    throw InputError("--pose " + text + ": '" + field + "' " + what + " (expected x,y,phi or x,y,phi,th1,th2; " +
+                     (angle ? "angles in radians, or degrees as 90deg)" : "x and y in metres)"));
+  };
   while (std::getline(ss, item, ',')) {
     // The angles (phi, th1, th2) are in radians, or in degrees with a "deg"
     // suffix ("90deg"), as the app's fields show them; x and y are metres.
     const bool angle = v.size() >= 2;
+    std::string_view number = item;
+    if (number.size() > 1 && number[0] == '+' && number[1] != '-' && number[1] != '+') number.remove_prefix(1);  // "+90deg"
     const std::string_view deg = "deg";
-    const bool in_degrees = angle && item.size() > deg.size() && std::string_view(item).substr(item.size() - deg.size()) == deg;
-    const auto d = parse_double(in_degrees ? std::string_view(item).substr(0, item.size() - deg.size()) : std::string_view(item));
-    if (!d)
-      throw InputError("--pose " + text + ": '" + item + "' is not a number (expected x,y,phi or x,y,phi,th1,th2; " +
-                       (angle ? "angles in radians, or degrees as 90deg)" : "x and y in metres)"));
-    v.push_back(in_degrees ? *d * kPi / 180 : *d);
+    const bool in_degrees = angle && number.size() > deg.size() && number.substr(number.size() - deg.size()) == deg;
+    if (in_degrees) number.remove_suffix(deg.size());
+    const auto d = parse_double(number);
+    if (!d) refuse(item, angle, "is not a number");
+    const double value = in_degrees ? *d * kPi / 180 : *d;
+    if (!std::isfinite(value)) refuse(item, angle, "is out of range");
+    v.push_back(value);
   }
+  if (!text.empty() && text.back() == ',') refuse("", v.size() >= 2, "(after the last comma) is not a number");
   if (v.size() != 3 && v.size() != 5)
     throw InputError("--pose " + text + ": expected 3 or 5 comma-separated numbers (x,y,phi[,th1,th2])");
   InitialCondition ic = perpendicular_start(v[0], v[1], v[2]);
