@@ -214,6 +214,8 @@ TEST(Session, BranchingAReplayedStepRestoresItsExactState) {
   snap = wait_for(s, [&](const Snapshot& x) { return x.recorded.back()->branch_of == original->id; });
   const auto branch = snap->recorded.back();
   EXPECT_EQ(branch->branch_step, 50);
+  // The status says what ended: the branch, not a placed start.
+  EXPECT_EQ(snap->status.rfind("the branch of #" + std::to_string(original->id) + " at step 50 ended in ", 0), 0u) << snap->status;
   // The same greedy policy from the exact state of step 50: the same continuation.
   ASSERT_EQ(branch->frames.size(), original->frames.size());
   for (size_t k = 0; k < branch->frames.size(); ++k) {

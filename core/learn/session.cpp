@@ -656,7 +656,9 @@ void Session::Worker::watch_step() {
     // What the replay list calls it: the policy, whose model, and from where.
     std::string source = std::string("greedy ") + name_of(*state.algo) + (state.model_is_run ? ", trained here" : "");
     if (single_episode && !branch_of) source += ", from the placed start";
+    std::string what = "the placed start";  // what the status says ended
     if (branch_of) {
+      what = "the branch of #" + std::to_string(branch_of) + " at step " + std::to_string(branch_step);
       source = "branch of #" + std::to_string(branch_of) + " at step " + std::to_string(branch_step) +
                (branch_edited ? " (edited start)" : "");
       live.branch_of = branch_of;
@@ -667,7 +669,7 @@ void Session::Worker::watch_step() {
     if (single_episode) {
       state.activity = Activity::Paused;  // keep the finished run on screen
       state.live = *state.recorded.back();
-      state.status = std::string("the placed start ended in ") + outcome_name(state.recorded.back()->outcome) +
+      state.status = what + " ended in " + outcome_name(state.recorded.back()->outcome) +
                      " after " + std::to_string(state.recorded.back()->steps) + " steps";
     } else {
       watch_new_episode();
