@@ -133,7 +133,7 @@ void App::draw_training_tab(const Snapshot& s) {
       const Algo a = Algo(algo_);
       act([&](PendingCommands& c) { c.start_training = a; });
     }
-    tooltip("A new run directory (runs/gui__<algo>__<time>): the same files as `rodcarry train`");
+    tooltip("A new run directory (runs/gui__<algo>__<time> under the folder the app was started in, or gui --out DIR for the first run): the same files as `rodcarry train`");
   } else if (steady_button("Stop", kStartStop)) {
     act([](PendingCommands& c) { c.stop = true; });
     say("stopping…");  // at once; the session says what it writes when it takes the command
@@ -231,13 +231,13 @@ void App::draw_placement_tab(const Snapshot& s) {
   remember("sliders");
   if (changed) place_ = {v[0], v[1], v[2], v[3], v[4]};
   ImGui::EndDisabled();
-  // One line for the verdict, whatever its length.
+  // One line for the verdict, whatever its length: a long one ends in "…", whole in its tooltip.
   const auto problem = placement_problem(config_.task, place_);
   const std::string verdict = !placing_ ? "" : problem ? "invalid: " + problem->message : "valid start";
   ImGui::PushStyleColor(ImGuiCol_Text, problem ? ImVec4(0.85f, 0.1f, 0.15f, 1) : ImVec4(0.15f, 0.6f, 0.25f, 1));
   const ImVec2 p = ImGui::GetCursorScreenPos();
   ImGui::PushClipRect(p, ImVec2(p.x + ImGui::GetContentRegionAvail().x, p.y + ImGui::GetTextLineHeightWithSpacing()), true);
-  ImGui::TextUnformatted(verdict.c_str());
+  ImGui::TextUnformatted(elided(verdict, ImGui::GetContentRegionAvail().x).c_str());
   ImGui::PopClipRect();
   ImGui::PopStyleColor();
   if (!verdict.empty()) tooltip(verdict.c_str());
@@ -322,11 +322,14 @@ void App::draw_replay_tab(const Snapshot& s) {
     pinned_listed = pinned_listed || (replay_ && replay_->id == r->id);
     std::string l = "#" + std::to_string(r->id) + "  " + outcome_name(r->outcome) + ", " + std::to_string(r->steps) +
                     " steps · " + r->source;
-    if (ImGui::Selectable((l + "##" + std::to_string(r->id)).c_str(), replay_ && replay_->id == r->id)) {
+    // A row longer than the list ends in "…"; the whole of it is in its tooltip.
+    const std::string shown = elided(l, ImGui::GetContentRegionAvail().x);
+    if (ImGui::Selectable((shown + "##" + std::to_string(r->id)).c_str(), replay_ && replay_->id == r->id)) {
       replay_ = r;
       replay_step_ = 0;
       placing_ = false;
     }
+    if (shown != l && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", l.c_str());
     if (i == int(replay_rows_.size()) - 1) remember("replay newest row");
   }
   if (replay_ && !pinned_listed)
