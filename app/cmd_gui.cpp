@@ -89,7 +89,7 @@ class GuiCommand : public Command {
         ->check(non_empty());
     sub_->add_option("--train", train_, "start training this algorithm at launch (default: none)")
         ->check(CLI::IsMember({"homogeneous", "heterogeneous", "centralized", "none"}));
-    sub_->add_option("--out", out_, "directory of the training run (default runs/gui__<algo>__<time>)")->check(non_empty());
+    sub_->add_option("--out", out_, "directory of the first training run, started by --train or in the app (default runs/gui__<algo>__<time>)")->check(non_empty());
     sub_->add_option("--pose", pose_, "open in placement mode at x,y,phi[,th1,th2] (angles in rad, or 90deg; may be invalid: it is shown so)")
         ->check(non_empty());
     sub_->add_option("--fps", fps_, "frame rate cap of the headless loop (0: none)")->check(number_in(0, 1000));
@@ -121,7 +121,7 @@ class GuiCommand : public Command {
     // default of the app's training panel).
     const bool train = !(train_.empty() || train_ == "none");
     const Algo train_algo = train ? parse_or_throw<Algo>(train_, "--train") : Algo::Homogeneous;
-    if (!out_.empty() && !train) throw InputError("--out " + out_ + " needs --train ALGO (the directory of its run)");
+    // --out without --train: the directory of the first run started in the app (Start training).
     SessionOptions so;
     so.seed = seed_;
     so.run_dir = out_;

@@ -363,6 +363,9 @@ if env -u DISPLAY "$bin" gui --headless --frames 20 --screenshot "$tmp/app.png" 
 else
   bad "gui --headless: $(cat "$tmp/gui.out")"
 fi
+# --out without --train names the directory of a run started in the app: none is, so none is made.
+if env -u DISPLAY "$bin" gui --headless --frames 5 --screenshot "$tmp/app2.png" --out "$tmp/guilater" >"$tmp/gui2.out" 2>&1 &&
+   [ -f "$tmp/app2.png" ] && [ ! -e "$tmp/guilater" ]; then ok; else bad "gui --out without --train: $(cat "$tmp/gui2.out")"; fi
 # Ctrl-C mid-training: the learner stops within a second and saves the run.
 env -u DISPLAY "$bin" gui --headless --frames 100000 --train homogeneous --out "$tmp/guiint" >"$tmp/guiint.out" 2>&1 &
 pid=$!
