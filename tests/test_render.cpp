@@ -211,6 +211,32 @@ TEST(Plot, NoTwoTextsOfAPlotOverlap) {
   }
 }
 
+TEST(Plot, AShortPlotOfANarrowRangeKeepsAYLabel) {
+  // A range narrower than any coarser step (2.55 to 2.95) on a short plot: the
+  // ticks are thinned, never all dropped.
+  ui::OffscreenRenderer r(1000, 300);
+  ui::PlotLayout layout;
+  r.render([&] {
+    ui::Series s;
+    s.label = "running ΔQ";
+    for (int i = 0; i < 100; ++i) s.y.push_back(2.75f + 0.2f * std::sin(0.1f * float(i)));
+    ui::PlotOptions o;
+    o.title = "ΔQ";
+    o.x_label = "step";
+    layout = ui::draw_plot(ImGui::GetBackgroundDrawList(), ImVec2(0, 0), ImVec2(960, 105), {s}, o);
+  });
+  ASSERT_GT(layout.area_max.y - layout.area_min.y, 10.f) << "the plot has a data area";
+  int left_labels = 0;
+  for (const auto& t : layout.texts) left_labels += t.max.x <= layout.area_min.x + 0.5f ? 1 : 0;
+  EXPECT_GE(left_labels, 1) << "the y axis has a label";
+  for (size_t i = 0; i < layout.texts.size(); ++i)
+    for (size_t j = i + 1; j < layout.texts.size(); ++j) {
+      const auto &a = layout.texts[i], &b = layout.texts[j];
+      EXPECT_FALSE(a.min.x < b.max.x && b.min.x < a.max.x && a.min.y < b.max.y && b.min.y < a.max.y)
+          << "'" << a.text << "' overlaps '" << b.text << "'";
+    }
+}
+
 TEST(Render, ValueMapColoursChangeAcrossTheRoomAndItsLegendShowsTheScale) {
   TaskConfig t;
   ModelPolicy policy(load_model(shipped("homogeneous")), t);

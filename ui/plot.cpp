@@ -174,9 +174,11 @@ Geometry geometry(ImVec2 min, ImVec2 max, const std::vector<Series>& series, con
     auto spacing = [&](const std::vector<double>& t) {
       return t.size() < 2 ? 1e9f : float((t[1] - t[0]) / (g.y[ax].hi - g.y[ax].lo)) * plot_h;
     };
-    for (int target = ytarget; target >= 1; --target) {
-      g.yticks[ax] = nice_ticks(g.y[ax].lo, g.y[ax].hi, target);
-      if (spacing(g.yticks[ax]) >= 1.1f * lh) break;
+    g.yticks[ax] = nice_ticks(g.y[ax].lo, g.y[ax].hi, ytarget);
+    for (int target = ytarget - 1; target >= 1 && spacing(g.yticks[ax]) < 1.1f * lh; --target) {
+      auto coarser = nice_ticks(g.y[ax].lo, g.y[ax].hi, target);
+      if (coarser.empty()) break;  // a step wider than the range: keep these ticks, thinned below
+      g.yticks[ax] = std::move(coarser);
     }
     if (const float gap = spacing(g.yticks[ax]); gap < 1.1f * lh) {
       const size_t k = size_t(std::ceil(1.1f * lh / std::max(gap, 1e-3f)));
