@@ -210,6 +210,18 @@ Config small_training() {
   c.task.horizon = 60;  // many short episodes
   return c;
 }
+// The same with one member, and a run directory of that name, emptied.
+Config small_one_member_training() {
+  Config c = small_training();
+  c.train.members = 1;
+  return c;
+}
+SessionOptions fresh_run_dir(const std::string& name) {
+  SessionOptions o;
+  o.run_dir = (std::filesystem::temp_directory_path() / name).string();
+  std::filesystem::remove_all(o.run_dir);
+  return o;
+}
 }  // namespace
 
 TEST(App, AReplaySlotKeepsItsEpisodeWhileTrainingRuns) {
@@ -265,12 +277,8 @@ TEST(App, DeltaQHasItsOwnPlotAndSpansItsHeight) {
 }
 
 TEST(App, ButtonsWhoseLabelsChangeMoveNothingBesideThem) {
-  SessionOptions o;
-  o.run_dir = (std::filesystem::temp_directory_path() / "rodcarry_app_buttons").string();
-  std::filesystem::remove_all(o.run_dir);
-  Config c = small_training();
-  c.train.members = 1;
-  Live h(c, o);
+  const SessionOptions o = fresh_run_dir("rodcarry_app_buttons");
+  Live h(small_one_member_training(), o);
   h.session.command([](PendingCommands& p) { p.speed = 5; });  // watching at ×5 before the run
   ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.speed == 5; }, 30));
   const auto before = h.app->widget_rects();
@@ -332,12 +340,8 @@ TEST(App, APausedEpisodeIsPulledAStepAtATimeAndTheViewStays) {
 }
 
 TEST(App, TheReplayListHoldsStillUnderTheMouse) {
-  SessionOptions o;
-  o.run_dir = (std::filesystem::temp_directory_path() / "rodcarry_app_replay_hold").string();
-  std::filesystem::remove_all(o.run_dir);
-  Config c = small_training();
-  c.train.members = 1;
-  Live h(c, o);
+  const SessionOptions o = fresh_run_dir("rodcarry_app_replay_hold");
+  Live h(small_one_member_training(), o);
   h.session.command([](PendingCommands& p) { p.start_training = Algo::Homogeneous; });
   h.click("tab Replay");
   ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.recorded.size() >= 3; }, 30));

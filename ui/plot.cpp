@@ -49,11 +49,13 @@ std::string tick_text(double v, double axis_max) {
 }
 
 namespace {
-// The largest magnitude among an axis's ticks: the unit its labels share.
-double largest(const std::vector<double>& ticks) {
-  double m = 0;
-  for (double v : ticks) m = std::max(m, std::abs(v));
-  return m;
+// An axis's tick labels, all in the unit of its largest tick.
+std::vector<std::string> tick_labels(const std::vector<double>& ticks) {
+  double largest = 0;
+  for (double v : ticks) largest = std::max(largest, std::abs(v));
+  std::vector<std::string> out;
+  for (double v : ticks) out.push_back(tick_text(v, largest));
+  return out;
 }
 }  // namespace
 
@@ -110,6 +112,7 @@ struct Geometry {
   bool has_y2 = false;
   double x0 = 0, x1 = 1;
   std::vector<double> yticks[2], xticks;
+  std::vector<std::string> ylabels[2], xlabels;  // their texts, one unit per axis
   float legend_top = 0;
   struct Entry {
     ImVec2 pos;
@@ -186,7 +189,8 @@ Geometry geometry(ImVec2 min, ImVec2 max, const std::vector<Series>& series, con
       for (size_t i = 0; i < g.yticks[ax].size(); i += k) kept.push_back(g.yticks[ax][i]);
       g.yticks[ax] = kept;
     }
-    for (double v : g.yticks[ax]) (ax == 0 ? wl : wr) = std::max(ax == 0 ? wl : wr, text_w(tick_text(v, largest(g.yticks[ax]))));
+    g.ylabels[ax] = tick_labels(g.yticks[ax]);
+    for (const auto& t : g.ylabels[ax]) (ax == 0 ? wl : wr) = std::max(ax == 0 ? wl : wr, text_w(t));
   }
   g.a.x = min.x + 8 + wl + 6;
   // Room on the right for a second axis, or for half of the last x tick label.
@@ -199,12 +203,12 @@ Geometry geometry(ImVec2 min, ImVec2 max, const std::vector<Series>& series, con
     g.xticks.clear();
     for (double v : nice_ticks(g.x0, g.x1, target))
       if (v >= g.x0 - 1e-9 * (g.x1 - g.x0) && v <= g.x1 + 1e-9 * (g.x1 - g.x0)) g.xticks.push_back(v);
+    g.xlabels = tick_labels(g.xticks);
     bool fits = true;
     for (size_t k = 1; k < g.xticks.size() && fits; ++k) {
       const float xa = g.a.x + float((g.xticks[k - 1] - g.x0) / (g.x1 - g.x0)) * plot_w;
       const float xb = g.a.x + float((g.xticks[k] - g.x0) / (g.x1 - g.x0)) * plot_w;
-      fits = xa + 0.5f * text_w(tick_text(g.xticks[k - 1], largest(g.xticks))) + 10 <
-             xb - 0.5f * text_w(tick_text(g.xticks[k], largest(g.xticks)));
+      fits = xa + 0.5f * text_w(g.xlabels[k - 1]) + 10 < xb - 0.5f * text_w(g.xlabels[k]);
     }
     if (fits) break;
   }
@@ -299,20 +303,22 @@ PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<S
   auto sx = [&](double x) { return a.x + float((x - g.x0) / (g.x1 - g.x0)) * (b.x - a.x); };
   auto sy = [&](int ax, double v) { return b.y - float((v - g.y[ax].lo) / (g.y[ax].hi - g.y[ax].lo)) * (b.y - a.y); };
   // Grid and tick labels.
-  for (double v : g.yticks[0]) {
+  for (size_t i = 0; i < g.yticks[0].size(); ++i) {
+    const double v = g.yticks[0][i];
+    const std::string& t = g.ylabels[0][i];
     dl->AddLine(ImVec2(a.x, sy(0, v)), ImVec2(b.x, sy(0, v)), kGrid);
-    const std::string t = tick_text(v, largest(g.yticks[0]));
     text(ImVec2(a.x - 6 - text_w(t), sy(0, v) - 0.5f * lh), kAxis, t);
   }
   if (g.has_y2)
-    for (double v : g.yticks[1]) {
+    for (size_t i = 0; i < g.yticks[1].size(); ++i) {
+      const double v = g.yticks[1][i];
       dl->AddLine(ImVec2(b.x, sy(1, v)), ImVec2(b.x + 4, sy(1, v)), kAxis);
-      text(ImVec2(b.x + 6, sy(1, v) - 0.5f * lh), kAxis, tick_text(v, largest(g.yticks[1])));
+      text(ImVec2(b.x + 6, sy(1, v) - 0.5f * lh), kAxis, g.ylabels[1][i]);
     }
-  for (double v : g.xticks) {
-    const float x = sx(v);
+  for (size_t i = 0; i < g.xticks.size(); ++i) {
+    const float x = sx(g.xticks[i]);
     dl->AddLine(ImVec2(x, b.y), ImVec2(x, b.y + 4), kAxis);
-    const std::string t = tick_text(v, largest(g.xticks));
+    const std::string& t = g.xlabels[i];
     const float w = text_w(t);
     const float left = std::clamp(x - 0.5f * w, min.x + 2, max.x - 2 - w);
     text(ImVec2(left, b.y + 5), kAxis, t);
