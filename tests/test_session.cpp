@@ -112,6 +112,11 @@ TEST(Session, TrainsPausesStepsAndSavesTheRunOnStop) {
   s.command([](PendingCommands&) { std::this_thread::sleep_for(std::chrono::milliseconds(300)); });
   EXPECT_GT(s.snapshot()->interactions, before);
 
+  // Stopped from a pause, so that where it stands is known: a count read
+  // while training is already stale when the stop is taken (the learner
+  // steps on meanwhile, by a scheduling-dependent amount).
+  s.command([](PendingCommands& c) { c.pause = true; });
+  wait_for(s, [](const Snapshot& x) { return x.activity == Activity::Paused; });
   const int64_t asked_at = s.snapshot()->interactions;
   const auto t0 = std::chrono::steady_clock::now();
   s.stop();
