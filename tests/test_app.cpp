@@ -12,6 +12,7 @@
 #include "core/sim/presets.h"
 #include "core/learn/session.h"
 #include "core/sim/stats.h"
+#include "tests/scratch.h"
 #include "ui/app.h"
 #include "ui/fonts.h"
 #include "ui/offscreen.h"
@@ -218,17 +219,14 @@ Config small_one_member_training() {
 }
 SessionOptions fresh_run_dir(const std::string& name) {
   SessionOptions o;
-  o.run_dir = (std::filesystem::temp_directory_path() / name).string();
-  std::filesystem::remove_all(o.run_dir);
+  o.run_dir = scratch::path(name);
   return o;
 }
 }  // namespace
 
 TEST(App, AReplaySlotKeepsItsEpisodeWhileTrainingRuns) {
   const Config c = small_training();
-  SessionOptions o;
-  o.run_dir = (std::filesystem::temp_directory_path() / "rodcarry_app_replay").string();
-  std::filesystem::remove_all(o.run_dir);
+  const SessionOptions o = fresh_run_dir("app_replay");
   Live h(c, o);
   h.session.command([](PendingCommands& p) { p.start_training = Algo::Homogeneous; });
   ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.recorded.size() >= 3; }, 30));
@@ -277,7 +275,7 @@ TEST(App, DeltaQHasItsOwnPlotAndSpansItsHeight) {
 }
 
 TEST(App, ButtonsWhoseLabelsChangeMoveNothingBesideThem) {
-  const SessionOptions o = fresh_run_dir("rodcarry_app_buttons");
+  const SessionOptions o = fresh_run_dir("app_buttons");
   Live h(small_one_member_training(), o);
   h.session.command([](PendingCommands& p) { p.speed = 5; });  // watching at ×5 before the run
   ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.speed == 5; }, 30));
@@ -340,7 +338,7 @@ TEST(App, APausedEpisodeIsPulledAStepAtATimeAndTheViewStays) {
 }
 
 TEST(App, TheReplayListHoldsStillUnderTheMouse) {
-  const SessionOptions o = fresh_run_dir("rodcarry_app_replay_hold");
+  const SessionOptions o = fresh_run_dir("app_replay_hold");
   Live h(small_one_member_training(), o);
   h.session.command([](PendingCommands& p) { p.start_training = Algo::Homogeneous; });
   h.click("tab Replay");

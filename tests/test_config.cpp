@@ -6,14 +6,15 @@
 
 #include "core/sim/config.h"
 #include "core/sim/error.h"
+#include "tests/scratch.h"
 
 using namespace rodcarry;
 
 namespace {
 std::string write_temp(const std::string& name, const std::string& text) {
-  auto p = std::filesystem::temp_directory_path() / ("rodcarry_cfg_" + name);
+  const std::string p = scratch::path("cfg_" + name);
   std::ofstream(p) << text;
-  return p.string();
+  return p;
 }
 std::string message(const std::function<void()>& f) {
   try {
@@ -57,7 +58,7 @@ TEST(Config, BadKeysAndValuesNameTheKeyAndTheRange) {
   m = message([] { load_config(write_temp("type.toml", "[task]\nhorizon = 2.5\n")); });
   EXPECT_NE(m.find("wrong type"), std::string::npos) << m;
   m = message([] { load_config(write_temp("syntax.toml", "[task\n")); });
-  EXPECT_NE(m.find("rodcarry_cfg_syntax.toml"), std::string::npos) << m;
+  EXPECT_NE(m.find("cfg_syntax.toml"), std::string::npos) << m;
   Config c;
   m = message([&] { apply_override(c, "task.reward=lots"); });
   EXPECT_NE(m.find("dense, sparse"), std::string::npos) << m;

@@ -5,14 +5,15 @@
 
 #include "core/sim/error.h"
 #include "core/sim/presets.h"
+#include "tests/scratch.h"
 
 using namespace rodcarry;
 
 namespace {
 std::string write_temp(const std::string& name, const std::string& text) {
-  auto p = std::filesystem::temp_directory_path() / ("rodcarry_test_" + name);
+  const std::string p = scratch::path(name);
   std::ofstream(p) << text;
-  return p.string();
+  return p;
 }
 
 std::string error_of(const std::string& path) {
@@ -67,7 +68,7 @@ TEST(Presets, MalformedEntriesNameTheFileAndTheEntry) {
 TEST(Presets, SaveThenLoadRoundTrips) {
   std::vector<Preset> in = {{"one \"quoted\"", {1.0, -1.5, 0.25, 0.1, 0.2}},
                             {"two", perpendicular_start(-2, 2, -1.0)}};
-  const auto path = (std::filesystem::temp_directory_path() / "rodcarry_test_roundtrip.toml").string();
+  const auto path = scratch::path("roundtrip.toml");
   save_presets(path, in);
   auto out = load_presets(path, TaskConfig{});
   ASSERT_EQ(out.size(), 2u);

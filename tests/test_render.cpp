@@ -5,6 +5,7 @@
 #include "core/sim/env.h"
 #include "core/sim/error.h"
 #include "core/sim/scripted.h"
+#include "tests/scratch.h"
 #include "ui/offscreen.h"
 #include "ui/plot.h"
 #include "ui/scene_view.h"
@@ -65,7 +66,7 @@ TEST(Render, SizeAndOutputAreChecked) {
   EXPECT_THROW(ui::parse_size("12x", w, h), InputError);
   std::vector<uint8_t> px(64 * 64 * 4, 255);
   EXPECT_THROW(ui::write_png("/nonexistent/dir/x.png", 64, 64, px), InputError);
-  const auto path = (std::filesystem::temp_directory_path() / "rodcarry_render_test.png").string();
+  const auto path = rodcarry::scratch::path("render_test.png");
   ui::write_png(path, 64, 64, px);
   EXPECT_GT(std::filesystem::file_size(path), 50u);
 }

@@ -11,6 +11,7 @@
 #include "core/learn/model_policy.h"
 #include "core/sim/evaluator.h"
 #include "core/sim/presets.h"
+#include "tests/scratch.h"
 
 using namespace rodcarry;
 
@@ -26,7 +27,7 @@ TEST(Replay, AShippedModelsFailedTrialsFailAgainStepForStepFromTheirPresetsFile)
   ASSERT_GE(failed.size(), 5u);  // the model fails about 6 % of these starts
   ASSERT_EQ(int(failed.size()), r.wall + r.timeout);
 
-  const auto dir = std::filesystem::temp_directory_path() / ("rodcarry_replay_" + std::to_string(::getpid()));
+  const std::filesystem::path dir = scratch::path("replay");
   std::filesystem::create_directories(dir);
   const std::string file = (dir / "failures.toml").string();
   save_presets(file, failed);

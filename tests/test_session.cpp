@@ -11,6 +11,7 @@
 #include "core/sim/presets.h"
 #include "core/learn/model_file.h"
 #include "core/learn/session.h"
+#include "tests/scratch.h"
 
 using namespace rodcarry;
 namespace fs = std::filesystem;
@@ -28,9 +29,7 @@ Config small() {
   return c;
 }
 std::string tmpdir(const std::string& name) {
-  auto p = fs::temp_directory_path() / ("rodcarry_session_" + name);
-  fs::remove_all(p);
-  return p.string();
+  return scratch::path("session_" + name);
 }
 // Waits (up to `seconds`) until the predicate holds on a snapshot.
 template <class P>

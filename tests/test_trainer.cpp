@@ -18,6 +18,7 @@
 #include "core/learn/run.h"
 #include "core/learn/sweep.h"
 #include "core/learn/trainer.h"
+#include "tests/scratch.h"
 
 using namespace rodcarry;
 
@@ -38,9 +39,7 @@ Config small(Algo algo) {
   return c;
 }
 std::string tmpdir(const std::string& name) {
-  auto p = std::filesystem::temp_directory_path() / ("rodcarry_trainer_" + name);
-  std::filesystem::remove_all(p);
-  return p.string();
+  return scratch::path("trainer_" + name);
 }
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
