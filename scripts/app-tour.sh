@@ -43,7 +43,7 @@ shot app_perturbation.png
 # 2. Replay that episode and branch from step 3: the policy alone from there.
 xdotool mousemove 1066 84 click 1; sleep 0.5       # the Replay tab
 xdotool mousemove 960 133 click 1; sleep 0.5       # the newest episode
-xdotool mousemove 897 303 click 1; sleep 0.4       # step ≈ 3
+xdotool mousemove 953 303 click 1; sleep 0.4       # step ≈ 3 (the slider, right of Play)
 xdotool mousemove 1116 347 click 1; sleep 9        # Branch here
 xdotool mousemove 960 133 click 1; sleep 0.5       # replay the branch
 xdotool mousemove 1180 303 click 1; sleep 0.5      # near its end

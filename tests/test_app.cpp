@@ -101,10 +101,11 @@ struct Live {
   Session session;
   ui::OffscreenRenderer renderer{1280, 800};
   std::unique_ptr<ui::App> app;
-  explicit Live(Config c = Config{}, SessionOptions o = SessionOptions{}) : config(c), session(c, o) {
+  explicit Live(Config c = Config{}, SessionOptions o = SessionOptions{}, ui::AppOptions a = ui::AppOptions{})
+      : config(c), session(c, o) {
     session.load_model(std::string(RODCARRY_SOURCE_DIR) + "/assets/models/homogeneous");
     session.start();
-    app = std::make_unique<ui::App>(session, config, ui::AppOptions{});
+    app = std::make_unique<ui::App>(session, config, a);
     frame(ImVec2(-10, -10), false);
   }
   ~Live() { session.stop(); }
@@ -113,7 +114,9 @@ struct Live {
     io.MousePos = mouse;
     io.MouseDown[0] = down;
     io.MouseWheel = 0;
-    return renderer.render([&] { app->frame(); });
+    const auto& image = renderer.render([&] { app->frame(); });
+    if (app->wants_pixels()) app->take_pixels(image, 1280, 800);  // as the window does (a recording)
+    return image;
   }
   void click(const std::string& widget) {
     const auto& r = app->widget_rects().at(widget);
@@ -369,4 +372,45 @@ TEST(App, TheReplayListHoldsStillUnderTheMouse) {
   h.frame(ImVec2(0.5f * (r2.min.x + r2.max.x), 0.5f * (r2.min.y + r2.max.y)), false);
   EXPECT_GE(h.app->replayed_record(), now_newest);
   std::filesystem::remove_all(o.run_dir);
+}
+
+TEST(App, AReplayPlaysAtRealTimeAndItsRecordingHoldsEveryStep) {
+  const std::string out = scratch::path("app_play");
+  std::filesystem::create_directories(out);
+  ui::AppOptions a;
+  a.output_dir = out;
+  Live h(Config{}, SessionOptions{}, a);
+  h.session.command([](PendingCommands& p) { p.speed = 0; });  // watch episodes as fast as possible
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return !s.recorded.empty() && s.recorded.front()->frames.size() > 60; }, 60));
+  h.session.command([](PendingCommands& p) { p.pause = true; });
+  const auto ep = h.session.snapshot()->recorded.front();
+  const int last = int(ep->frames.size()) - 1;
+  h.app->select_replay(ep->id);
+  h.click("tab Replay");
+  h.click("replay play");
+  ASSERT_TRUE(h.app->replay_playing());
+  // One second of frames (1/60 s each) moves it 20 steps: a control period (0.05 s) a step.
+  const int from = h.app->replay_step();
+  for (int i = 0; i < 60; ++i) h.frame(ImVec2(-10, -10), false);
+  EXPECT_NEAR(h.app->replay_step() - from, 20, 1);
+  // It runs to the last step and stops there.
+  for (int i = 0; i < 4 * last && h.app->replay_playing(); ++i) h.frame(ImVec2(-10, -10), false);
+  EXPECT_FALSE(h.app->replay_playing());
+  EXPECT_EQ(h.app->replay_step(), last);
+  // Recording, Play starts it over and takes a frame per step: every step is
+  // in the video, however slowly the frames are drawn (here 5 a second).
+  h.renderer.set_frame_time(0.2f);
+  h.click("record");
+  h.click("replay play");
+  ASSERT_TRUE(h.app->replay_playing());
+  for (int i = 0; i < 2 * last && h.app->replay_playing(); ++i) h.frame(ImVec2(-10, -10), false);
+  EXPECT_FALSE(h.app->replay_playing());
+  h.click("record");  // Stop rec.
+  // The frame of the last step shown before Play, then steps 0 to last.
+  const std::string want = "(" + std::to_string(last + 2) + " frames)";
+  EXPECT_NE(h.app->message().find(want), std::string::npos) << h.app->message() << " (wanted " << want << ")";
+  int videos = 0;
+  for (const auto& f : std::filesystem::directory_iterator(out))
+    videos += f.path().extension() == ".mp4" && std::filesystem::file_size(f.path()) > 1000;
+  EXPECT_EQ(videos, 1);
 }

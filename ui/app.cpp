@@ -52,6 +52,7 @@ void App::select_replay(uint64_t id) {
     if (r->id == id) {
       replay_ = r;
       replay_step_ = 0;
+      replay_playing_ = false;
       placing_ = false;
       return;
     }
@@ -105,11 +106,31 @@ void App::keyboard(const Snapshot& s) {
   if (io.WantTextInput) return;  // typing in a field: the keys are the field's
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false)) pause_or_resume(s);
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow), true)) {
-    if (replay_) replay_step_ = std::min(replay_step_ + 1, int(replay_->frames.size()) - 1);
+    if (replay_) replay_step_ = std::min(replay_step_ + 1, int(replay_->frames.size()) - 1), replay_playing_ = false;
     else act([](PendingCommands& c) { c.single_step = true; });
   }
-  if (replay_ && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow), true)) replay_step_ = std::max(0, replay_step_ - 1);
+  if (replay_ && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow), true))
+    replay_step_ = std::max(0, replay_step_ - 1), replay_playing_ = false;
   if (!io.KeyCtrl && (ImGui::IsKeyPressed('F', false) || ImGui::IsKeyPressed('f', false))) zoom_ = 1.f, pan_ = ImVec2(0, 0);
+}
+
+void App::advance_replay(float seconds) {
+  if (!replay_) replay_playing_ = false;
+  if (!replay_playing_) {
+    replay_clock_ = 0;
+    return;
+  }
+  const int last = int(replay_->frames.size()) - 1;
+  if (video_) {
+    ++replay_step_;
+  } else {
+    replay_clock_ += double(seconds);
+    const double period = config_.task.control_period;
+    const int steps = int(std::floor(replay_clock_ / period));
+    replay_clock_ -= steps * period;
+    replay_step_ += steps;
+  }
+  if (replay_step_ >= last) replay_step_ = last, replay_playing_ = false;
 }
 
 void App::requests(const Snapshot& s) {
@@ -159,6 +180,7 @@ void App::frame() {
   if (!message_.empty() && s.status != message_over_) message_.clear();
   ImGui::PushFont(font_for_scale(ui_scale_));
   keyboard(s);
+  advance_replay(ImGui::GetIO().DeltaTime);
   requests(s);
   const ImGuiIO& io = ImGui::GetIO();
   const ImVec2 size = io.DisplaySize;

@@ -87,6 +87,8 @@ class App {
   const PlotLayout& delta_q_plot() const { return dq_plot_; }
   uint64_t replayed_record() const { return replay_ ? replay_->id : 0; }
   const EpisodeRecord* replayed() const { return replay_.get(); }
+  int replay_step() const { return replay_step_; }
+  bool replay_playing() const { return replay_playing_; }
   void select_replay(uint64_t id);
   void add_runs(const std::string& path);  // a run directory or a sweep directory (throws InputError)
   const std::vector<LoadedRun>& loaded_runs() const { return loaded_; }
@@ -170,6 +172,12 @@ class App {
   std::deque<std::shared_ptr<const EpisodeRecord>> replay_rows_;
   bool replay_list_hovered_ = false;
   int replay_step_ = 0;
+  // Play: the replayed episode runs on by itself, at real time (a step per
+  // control period), or a step per frame while recording, so that the video
+  // (20 frames/s) holds every step and plays at real time.
+  bool replay_playing_ = false;
+  double replay_clock_ = 0;
+  void advance_replay(float seconds);
   int right_tab_ = 0, plot_tab_ = 0, curve_ = 1;
   bool x_interactions_ = true;
   int smooth_ = 0;

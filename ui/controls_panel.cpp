@@ -327,6 +327,7 @@ void App::draw_replay_tab(const Snapshot& s) {
     if (ImGui::Selectable((shown + "##" + std::to_string(r->id)).c_str(), replay_ && replay_->id == r->id)) {
       replay_ = r;
       replay_step_ = 0;
+      replay_playing_ = false;
       placing_ = false;
     }
     if (shown != l && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", l.c_str());
@@ -338,8 +339,16 @@ void App::draw_replay_tab(const Snapshot& s) {
   remember("replay list");
   if (replay_) {
     const auto& r = *replay_;
+    const int last = std::max(0, int(r.frames.size()) - 1);
+    if (steady_button(replay_playing_ ? "Pause##replay" : "Play##replay", {"Pause", "Play"})) {
+      replay_playing_ = !replay_playing_;
+      if (replay_playing_ && replay_step_ >= last) replay_step_ = 0;  // from the start again
+    }
+    tooltip("Plays the episode at real time (a step per frame while recording, so the video holds every step)");
+    remember("replay play");
+    ImGui::SameLine();
     ImGui::SetNextItemWidth(-ImGui::GetFontSize() * 3);
-    ImGui::SliderInt("step", &replay_step_, 0, std::max(0, int(r.frames.size()) - 1));
+    ImGui::SliderInt("step", &replay_step_, 0, last);
     tooltip("← and → step through it");
     ImGui::Text("%s in %d steps, %.1f m, ΔQ %.2f", outcome_name(r.outcome), r.steps, r.distance, r.delta_q);
     ImGui::Checkbox("edit the placement first", &edit_branch_);

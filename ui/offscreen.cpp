@@ -66,7 +66,7 @@ const std::vector<uint8_t>& OffscreenRenderer::render(const std::function<void()
   ImGui::SetCurrentContext(imgui_);
   OSMesaMakeCurrent(static_cast<OSMesaContext>(context_), buffer_.data(), GL_UNSIGNED_BYTE, width_, height_);
   ImGui_ImplOpenGL2_NewFrame();
-  ImGui::GetIO().DeltaTime = 1.f / 60.f;
+  ImGui::GetIO().DeltaTime = frame_time_;
   ImGui::NewFrame();
   draw();
   ImGui::Render();

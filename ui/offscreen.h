@@ -37,9 +37,12 @@ class OffscreenRenderer {
   ImGuiIO& io();
   int width() const { return width_; }
   int height() const { return height_; }
+  // The time each frame stands for (ImGui's DeltaTime): 1/60 s unless set.
+  void set_frame_time(float seconds) { frame_time_ = seconds; }
 
  private:
   int width_, height_;
+  float frame_time_ = 1.f / 60.f;
   void* context_ = nullptr;  // OSMesaContext
   std::vector<uint8_t> buffer_, image_;
   ImGuiContext* imgui_ = nullptr;
