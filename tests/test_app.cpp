@@ -299,6 +299,14 @@ TEST(App, ButtonsWhoseLabelsChangeMoveNothingBesideThem) {
   // Stop says so at once, and gives way to the session's word when the run is saved.
   h.click("start");
   EXPECT_EQ(h.app->message().rfind("stopping", 0), 0u) << h.app->message();
+  // While the run writes its files the session says it is stopping (Stop is off then), and no longer once it ended.
+  bool seen_stopping = false;
+  auto last = h.session.snapshot();
+  for (const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+       last->has_trainer && std::chrono::steady_clock::now() < until; last = h.session.snapshot())
+    seen_stopping = seen_stopping || last->stopping;
+  EXPECT_TRUE(seen_stopping);
+  EXPECT_FALSE(last->stopping);
   ASSERT_TRUE(h.wait([](const Snapshot& s) { return !s.has_trainer; }, 60));
   h.frame(ImVec2(-10, -10), false);
   EXPECT_TRUE(h.app->message().empty()) << h.app->message();

@@ -134,9 +134,14 @@ void App::draw_training_tab(const Snapshot& s) {
       act([&](PendingCommands& c) { c.start_training = a; });
     }
     tooltip("A new run directory (runs/gui__<algo>__<time> under the folder the app was started in, or gui --out DIR for the first run): the same files as `rodcarry train`");
-  } else if (steady_button("Stop", kStartStop)) {
-    act([](PendingCommands& c) { c.stop = true; });
-    say("stopping…");  // at once; the session says what it writes when it takes the command
+  } else {
+    // Off while the run writes its checkpoint and final/ (a second Stop would do nothing).
+    ImGui::BeginDisabled(s.stopping);
+    if (steady_button("Stop", kStartStop)) {
+      act([](PendingCommands& c) { c.stop = true; });
+      say("stopping…");  // at once; the session says what it writes when it takes the command
+    }
+    ImGui::EndDisabled();
   }
   if (s.has_trainer) tooltip("Saves a checkpoint and final/; the scene then runs the model just trained");
   remember("start");

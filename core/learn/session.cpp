@@ -210,6 +210,7 @@ void Session::Worker::fail(SessionError::Kind kind, const std::string& message) 
 void Session::Worker::end_run_quietly() {
   run.reset();
   state.has_trainer = false;
+  state.stopping = false;
   state.speed = speed_before_run;  // however the run ended, the watching speed of before it
   state.activity = policy ? Activity::Paused : Activity::Idle;
   state.epsilon.reset();
@@ -362,8 +363,14 @@ void Session::Worker::stop_training(bool finished) {
   // Writing a checkpoint and final/ takes seconds: say so first.
   state.status = std::string(finished ? "training finished: writing final/" : "stopping: writing the checkpoint and final/") +
                  (run->members() > 1 ? " of every member" : "") + "…";
+  state.stopping = true;
   publish(true);
-  run->finish(!finished);
+  try {
+    run->finish(!finished);
+  } catch (...) {
+    state.stopping = false;  // the run stands (its last checkpoint): Stop may be tried again
+    throw;
+  }
   take_final_rows();
   // The trained networks become the greedy policy on screen.
   policy = std::make_unique<ModelPolicy>(run->model_copy(), config.task);

@@ -133,6 +133,7 @@ struct Snapshot {
   uint64_t version = 0;
   Activity activity = Activity::Idle;
   bool has_trainer = false;   // a training run exists (running or paused)
+  bool stopping = false;      // the run is writing its checkpoint and final/ (it ends when that is done)
   bool has_policy = false;    // a model is loaded for greedy runs
   std::optional<Algo> algo;   // of the trainer, else of the loaded model
   std::string model_source;   // where the loaded model came from
