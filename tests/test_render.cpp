@@ -238,6 +238,28 @@ TEST(Plot, AShortPlotOfANarrowRangeKeepsAYLabel) {
     }
 }
 
+TEST(Plot, APlotWithoutValuesShowsNoTicks) {
+  // No values yet (a series of NaN, and none at all): the title, legend and x
+  // label are drawn, but no tick labels that would read as data from 0 to 1.
+  ui::OffscreenRenderer r(1000, 300);
+  ui::PlotLayout empty, full;
+  r.render([&] {
+    ui::Series s;
+    s.label = "success";
+    s.y.assign(10, std::nanf(""));
+    ui::PlotOptions o;
+    o.title = "success: no training run yet";
+    o.x_label = "interactions";
+    empty = ui::draw_plot(ImGui::GetBackgroundDrawList(), ImVec2(0, 0), ImVec2(960, 280), {s}, o);
+    s.y.assign(10, 0.5f);
+    full = ui::draw_plot(ImGui::GetBackgroundDrawList(), ImVec2(0, 0), ImVec2(960, 280), {s}, o);
+  });
+  std::vector<std::string> texts;
+  for (const auto& t : empty.texts) texts.push_back(t.text);
+  EXPECT_EQ(texts, (std::vector<std::string>{"success: no training run yet", "interactions", "success"}));
+  EXPECT_GT(full.texts.size(), texts.size() + 4) << "with values, the ticks are labelled";
+}
+
 TEST(Render, ValueMapColoursChangeAcrossTheRoomAndItsLegendShowsTheScale) {
   TaskConfig t;
   ModelPolicy policy(load_model(shipped("homogeneous")), t);

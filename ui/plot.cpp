@@ -302,20 +302,26 @@ PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<S
   if (b.x - a.x < 10 || b.y - a.y < 10) return layout;
   auto sx = [&](double x) { return a.x + float((x - g.x0) / (g.x1 - g.x0)) * (b.x - a.x); };
   auto sy = [&](int ax, double v) { return b.y - float((v - g.y[ax].lo) / (g.y[ax].hi - g.y[ax].lo)) * (b.y - a.y); };
+  // Without a single value there is no range to show: the frame, the title
+  // (which says why it is empty), the legend and the x label, but no ticks
+  // that would read as data from 0 to 1.
+  const bool has_data = std::any_of(series.begin(), series.end(), [](const Series& s) {
+    return std::any_of(s.y.begin(), s.y.end(), [](float v) { return std::isfinite(v); });
+  });
   // Grid and tick labels.
-  for (size_t i = 0; i < g.yticks[0].size(); ++i) {
+  for (size_t i = 0; has_data && i < g.yticks[0].size(); ++i) {
     const double v = g.yticks[0][i];
     const std::string& t = g.ylabels[0][i];
     dl->AddLine(ImVec2(a.x, sy(0, v)), ImVec2(b.x, sy(0, v)), kGrid);
     text(ImVec2(a.x - 6 - text_w(t), sy(0, v) - 0.5f * lh), kAxis, t);
   }
-  if (g.has_y2)
+  if (g.has_y2 && has_data)
     for (size_t i = 0; i < g.yticks[1].size(); ++i) {
       const double v = g.yticks[1][i];
       dl->AddLine(ImVec2(b.x, sy(1, v)), ImVec2(b.x + 4, sy(1, v)), kAxis);
       text(ImVec2(b.x + 6, sy(1, v) - 0.5f * lh), kAxis, g.ylabels[1][i]);
     }
-  for (size_t i = 0; i < g.xticks.size(); ++i) {
+  for (size_t i = 0; has_data && i < g.xticks.size(); ++i) {
     const float x = sx(g.xticks[i]);
     dl->AddLine(ImVec2(x, b.y), ImVec2(x, b.y + 4), kAxis);
     const std::string& t = g.xlabels[i];
