@@ -267,7 +267,7 @@ void App::draw_plots(const Snapshot& s) {
   }
   row_start = true;
   if (plot_tab_ == 0) {
-    const char* names[] = {"curve: R_m", "curve: success", "curve: ΔQ", "curve: TD loss", "curve: ε"};
+    const char* names[] = {"curve: reward", "curve: success", "curve: ΔQ", "curve: TD loss", "curve: ε"};
     place(fs * 8);
     ImGui::SetNextItemWidth(fs * 8);
     ImGui::Combo("##curve", &curve_, names, 5);

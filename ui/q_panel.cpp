@@ -77,9 +77,22 @@ void App::draw_q_panel(const Snapshot& s, float height) {
     for (const char* n : kActionNames) label_w = std::max(label_w, ImGui::CalcTextSize(n).x);
     const float value_w = ImGui::CalcTextSize("-000.0  greedy").x;
     const float x0 = o.x + label_w + 8, bar_w = std::max(20.f, width - label_w - 8 - value_w - 6);
+    // The bars share one scale, which does not start at zero (the values
+    // are close together, far from it): its two ends are labelled on robot
+    // 1's row, above the bars' left and right edges.
+    char from[24], to[24];
+    std::snprintf(from, sizeof from, "%.1f", double(base));
+    std::snprintf(to, sizeof to, "%.1f", double(hi));
+    const float to_x = x0 + bar_w - ImGui::CalcTextSize(to).x;
     for (int c = 0; c < 2; ++c) {
       const ImU32 colour = c == 0 ? colors::kRobot1 : colors::kRobot2;
       dl->AddText(ImVec2(o.x, y), colour, c == 0 ? "robot 1" : "robot 2");
+      if (c == 0 && to_x > x0 + ImGui::CalcTextSize(from).x + 8) {
+        dl->AddText(ImVec2(x0, y), kGrey, from);
+        dl->AddText(ImVec2(to_x, y), kGrey, to);
+        dl->AddLine(ImVec2(x0, y + lh - 1), ImVec2(x0, y + lh + 2), kGrey);
+        dl->AddLine(ImVec2(x0 + bar_w, y + lh - 1), ImVec2(x0 + bar_w, y + lh + 2), kGrey);
+      }
       y += lh + 2;
       int best = 0;
       for (int a = 1; a < A; ++a)
