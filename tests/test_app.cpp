@@ -422,3 +422,22 @@ TEST(App, AReplayPlaysAtRealTimeAndItsRecordingHoldsEveryStep) {
     videos += f.path().extension() == ".mp4" && std::filesystem::file_size(f.path()) > 1000;
   EXPECT_EQ(videos, 1);
 }
+
+TEST(App, PlacingByHandStartsFromThePoseOnScreen) {
+  Live h;
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.live.frames.size() > 20; }, 30));
+  h.click("pause");
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.activity == Activity::Paused; }, 30));
+  h.click("tab Placement");
+  const auto paused = h.session.snapshot();
+  const Frame f = paused->live.frames.back();
+  ASSERT_NE(f.robots[0].theta, h.app->placement().theta1) << "the episode has moved off the last placement";
+  h.click("place checkbox");
+  ASSERT_TRUE(h.app->placing());
+  const InitialCondition& p = h.app->placement();
+  EXPECT_EQ(p.x, f.rod.x);
+  EXPECT_EQ(p.y, f.rod.y);
+  EXPECT_EQ(p.phi, f.rod.theta);
+  EXPECT_EQ(p.theta1, f.robots[0].theta);
+  EXPECT_EQ(p.theta2, f.robots[1].theta);
+}

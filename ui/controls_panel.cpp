@@ -211,30 +211,43 @@ void App::draw_training_tab(const Snapshot& s) {
 }
 
 void App::draw_placement_tab(const Snapshot& s) {
-  if (ImGui::Checkbox("place the robots by hand", &placing_)) replay_.reset();
+  if (ImGui::Checkbox("place the robots by hand", &placing_)) {
+    // Placing starts from the pose on screen (the live or replayed step), at rest.
+    int step = 0;
+    const EpisodeRecord* ep = shown(s, step);
+    if (placing_ && ep && step >= 0 && step < int(ep->frames.size())) {
+      const Frame& f = ep->frames[size_t(step)];
+      place_ = {f.rod.x, f.rod.y, f.rod.theta, f.robots[0].theta, f.robots[1].theta};
+    }
+    replay_.reset();
+  }
   remember("place checkbox");
-  // The sliders are always there (greyed out when not placing): clicking a
-  // case below moves nothing.
+  // The sliders are always there (greyed out and empty when not placing):
+  // clicking a case below moves nothing.
   ImGui::BeginDisabled(!placing_);
+  const char* metres = placing_ ? "%.2f" : "";
+  const char* degrees = placing_ ? "%.0f deg" : "";
+  if (!placing_) ImGui::PushStyleColor(ImGuiCol_SliderGrab, IM_COL32(0, 0, 0, 0));  // no stale grab either
   float v[5] = {float(place_.x), float(place_.y), float(place_.phi), float(place_.theta1), float(place_.theta2)};
   bool changed = false;
   const float w = -ImGui::GetFontSize() * 8;
   ImGui::SetNextItemWidth(w);
-  changed |= ImGui::DragFloat2("rod centre (m)", v, 0.02f, -6, 6, "%.2f");
+  changed |= ImGui::DragFloat2("rod centre (m)", v, 0.02f, -6, 6, metres);
   tooltip("x, y in metres from the room's centre, y towards the north wall (the door is south).\n"
           "Drag sideways, or double-click (Ctrl+click) to type a value");
   const char* angle_help = "In degrees, 0 = east, counter-clockwise. Drag, or Ctrl+click to type a value";
   ImGui::SetNextItemWidth(w);
-  changed |= ImGui::SliderAngle("rod angle φ", &v[2], -180, 180);
+  changed |= ImGui::SliderAngle("rod angle φ", &v[2], -180, 180, degrees);
   tooltip(angle_help);
   ImGui::SetNextItemWidth(w);
-  changed |= ImGui::SliderAngle("robot 1 heading", &v[3], -180, 180);
+  changed |= ImGui::SliderAngle("robot 1 heading", &v[3], -180, 180, degrees);
   tooltip(angle_help);
   ImGui::SetNextItemWidth(w);
-  changed |= ImGui::SliderAngle("robot 2 heading", &v[4], -180, 180);
+  changed |= ImGui::SliderAngle("robot 2 heading", &v[4], -180, 180, degrees);
   tooltip(angle_help);
   remember("sliders");
   if (changed) place_ = {v[0], v[1], v[2], v[3], v[4]};
+  if (!placing_) ImGui::PopStyleColor();
   ImGui::EndDisabled();
   // One line for the verdict, whatever its length: a long one ends in "…", whole in its tooltip.
   const auto problem = placement_problem(config_.task, place_);
