@@ -6,11 +6,13 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iterator>
 #include <thread>
 
 #include "core/sim/presets.h"
 #include "core/learn/session.h"
+#include "core/sim/progress.h"
 #include "core/sim/stats.h"
 #include "tests/scratch.h"
 #include "ui/app.h"
@@ -440,4 +442,36 @@ TEST(App, PlacingByHandStartsFromThePoseOnScreen) {
   EXPECT_EQ(p.phi, f.rod.theta);
   EXPECT_EQ(p.theta1, f.robots[0].theta);
   EXPECT_EQ(p.theta2, f.robots[1].theta);
+}
+
+TEST(App, TheRunsTabPlotsTheCurveChosenInTheMenu) {
+  // A run's progress.csv with a reward that climbs from -100 to 300 while
+  // every episode fails: the success curve stays on [0, 1], the reward's
+  // axis spans the rewards.
+  const std::string dir = scratch::path("app_runs_curve");
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream f(dir + "/progress.csv");
+    f << progress_header() << "\n";
+    for (int i = 1; i <= 200; ++i) {
+      EpisodeRow r;
+      r.episode = i, r.step = 100 * i;
+      r.avg_return = -100 + 2.0 * i;
+      r.epsilon = 1.0 - 0.004 * i;
+      f << progress_line(r) << "\n";
+    }
+  }
+  Live h;
+  h.app->add_runs(dir);
+  h.click("plot tab Runs");
+  h.app->choose_curve(1);  // success
+  h.frame(ImVec2(-10, -10), false);
+  EXPECT_NEAR(h.app->curves_plot().y_min, 0, 0.1);  // [0, 1] and a margin
+  EXPECT_NEAR(h.app->curves_plot().y_max, 1, 0.1);
+  EXPECT_EQ(h.app->curves_plot().texts.front().text.rfind("success rate", 0), 0u) << h.app->curves_plot().texts.front().text;
+  h.app->choose_curve(0);  // reward
+  h.frame(ImVec2(-10, -10), false);
+  EXPECT_LE(h.app->curves_plot().y_min, -95);
+  EXPECT_GE(h.app->curves_plot().y_max, 295);
+  EXPECT_EQ(h.app->curves_plot().texts.front().text.rfind("averaged total reward", 0), 0u) << h.app->curves_plot().texts.front().text;
 }

@@ -85,6 +85,8 @@ class App {
   const std::map<std::string, WidgetRect>& widget_rects() const { return rects_; }
   const PlotLayout& episode_plot() const { return episode_plot_; }
   const PlotLayout& delta_q_plot() const { return dq_plot_; }
+  const PlotLayout& curves_plot() const { return curves_plot_; }  // the plot under the curve tabs
+  void choose_curve(int i) { curve_ = i; }  // the curve menu: reward, success, ΔQ, TD loss, ε
   uint64_t replayed_record() const { return replay_ ? replay_->id : 0; }
   const EpisodeRecord* replayed() const { return replay_.get(); }
   int replay_step() const { return replay_step_; }
@@ -184,7 +186,7 @@ class App {
   std::vector<LoadedRun> loaded_;
   std::vector<int> chosen_versions_;
   uint64_t versions_for_ = 0;
-  PlotLayout episode_plot_, dq_plot_;
+  PlotLayout episode_plot_, dq_plot_, curves_plot_;
   int algo_ = 0, speed_ = 1;
   bool confirm_reset_ = false, edit_branch_ = false;
   char model_path_[512] = {}, save_path_[512] = {}, presets_path_[512] = {}, runs_path_[512] = {},

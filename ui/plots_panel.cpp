@@ -127,20 +127,37 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   dq_plot_ = draw_plot(dl, c, max, dq, dopt);
 }
 
+namespace {
+// The curves of the curve menu (Training curves and Runs), in its order.
+struct Curve {
+  const char* name;
+  HistoryField field;
+  ImU32 color;
+  bool unit;  // on [0, 1]
+};
+const Curve kCurves[] = {{"averaged total reward R_m", HistoryField::AvgReturn, colors::kRobot1, false},
+                         {"success rate, last 100 episodes", HistoryField::Success100, kGreen, true},
+                         {"ΔQ per training episode", HistoryField::DeltaQ, kDq, false},
+                         {"TD loss", HistoryField::Loss, colors::kRobot2, false},
+                         {"exploration ε", HistoryField::Epsilon, kGrey, true}};
+const Curve& curve_of(int i) { return kCurves[std::clamp(i, 0, int(std::size(kCurves)) - 1)]; }
+// That curve's value after each row of a run's progress.csv.
+std::vector<float> run_curve(const std::vector<EpisodeRow>& rows, HistoryField f) {
+  if (f == HistoryField::Success100) return windowed_success(rows);
+  std::vector<float> v;
+  v.reserve(rows.size());
+  for (const EpisodeRow& r : rows)
+    v.push_back(float(f == HistoryField::AvgReturn ? r.avg_return
+                      : f == HistoryField::DeltaQ  ? r.delta_q
+                      : f == HistoryField::Loss    ? r.loss
+                                                   : r.epsilon));
+  return v;
+}
+}  // namespace
+
 void App::draw_training_curves(const Snapshot& s, ImVec2 min, ImVec2 max) {
   ImDrawList* dl = ImGui::GetWindowDrawList();
-  struct Curve {
-    const char* name;
-    HistoryField field;
-    ImU32 color;
-    bool unit;
-  };
-  static const Curve curves[] = {{"averaged total reward R_m", HistoryField::AvgReturn, colors::kRobot1, false},
-                                 {"success rate, last 100 episodes", HistoryField::Success100, kGreen, true},
-                                 {"ΔQ per training episode", HistoryField::DeltaQ, kDq, false},
-                                 {"TD loss", HistoryField::Loss, colors::kRobot2, false},
-                                 {"exploration ε", HistoryField::Epsilon, kGrey, true}};
-  const Curve& cv = curves[std::clamp(curve_, 0, 4)];
+  const Curve& cv = curve_of(curve_);
   Series ser = history_series(s.history, cv.field, max.x - min.x, x_interactions_, smooth_);
   ser.label = "";
   ser.color = cv.color;
@@ -150,11 +167,12 @@ void App::draw_training_curves(const Snapshot& s, ImVec2 min, ImVec2 max) {
   o.fixed_y = cv.unit;
   o.legend = false;
   if (s.history.empty()) o.title += ": no training run yet";
-  draw_plot(dl, min, max, {ser}, o);
+  curves_plot_ = draw_plot(dl, min, max, {ser}, o);
 }
 
 void App::draw_runs_plot(ImVec2 min, ImVec2 max) {
   ImDrawList* dl = ImGui::GetWindowDrawList();
+  const Curve& cv = curve_of(curve_);
   std::vector<Series> series;
   for (const auto& run : loaded_) {
     // One line per run; a group of runs (a sweep's config): median and the
@@ -168,8 +186,8 @@ void App::draw_runs_plot(ImVec2 min, ImVec2 max) {
     Series m;
     m.label = run.name;
     m.color = run.color;
-    std::vector<std::vector<float>> success;
-    for (const auto& r : run.runs) success.push_back(windowed_success(r));
+    std::vector<std::vector<float>> values;
+    for (const auto& r : run.runs) values.push_back(run_curve(r, cv.field));
     for (int k = 1; k <= points; ++k) {
       const double frac = double(k) / points;
       std::vector<float> v;
@@ -186,7 +204,7 @@ void App::draw_runs_plot(ImVec2 min, ImVec2 max) {
           i = size_t(frac * double(most)) - 1;
           if (i >= rows.size()) continue;
         }
-        v.push_back(success[r][i]);
+        if (std::isfinite(values[r][i])) v.push_back(values[r][i]);  // NaN: no ΔQ (centralized), no loss yet
       }
       if (v.empty()) continue;
       std::sort(v.begin(), v.end());
@@ -203,11 +221,11 @@ void App::draw_runs_plot(ImVec2 min, ImVec2 max) {
     series.push_back(m);
   }
   PlotOptions o;
-  o.title = loaded_.empty() ? "training success of loaded runs: add a run or sweep directory (Runs tab)"
-                            : "training success, last 100 episodes (a group of runs: median, band: quartiles)";
+  o.title = loaded_.empty() ? std::string(cv.name) + " of loaded runs: add a run or sweep directory (Runs tab)"
+                            : std::string(cv.name) + " (a group of runs: median, band: quartiles)";
   o.x_label = x_interactions_ ? "interactions" : "episode";
-  o.fixed_y = true;
-  draw_plot(dl, min, max, series, o);
+  o.fixed_y = cv.unit;
+  curves_plot_ = draw_plot(dl, min, max, series, o);
 }
 
 void App::draw_versions_plot(const Snapshot& s, ImVec2 min, ImVec2 max) {
@@ -234,7 +252,7 @@ void App::draw_versions_plot(const Snapshot& s, ImVec2 min, ImVec2 max) {
                : s.versions.empty() ? "model versions: open a run's checkpoints in the Model tab"
                                     : "model versions: choose versions (Model tab) and replay an episode";
   o.x_label = "step";
-  draw_plot(dl, min, max, series, o);
+  curves_plot_ = draw_plot(dl, min, max, series, o);
 }
 
 void App::draw_plots(const Snapshot& s) {
@@ -266,15 +284,14 @@ void App::draw_plots(const Snapshot& s) {
     remember(std::string("plot tab ") + tabs[i]);
   }
   row_start = true;
-  if (plot_tab_ == 0) {
-    const char* names[] = {"curve: reward", "curve: success", "curve: ΔQ", "curve: TD loss", "curve: ε"};
-    place(fs * 8);
-    ImGui::SetNextItemWidth(fs * 8);
-    ImGui::Combo("##curve", &curve_, names, 5);
-    remember("curve");
-  }
-  // The model versions' plot is along one episode's steps: these two do not apply (greyed, in place).
+  // The model versions' plot is of Q along one episode's steps: these three
+  // do not apply to it (greyed, in place).
   ImGui::BeginDisabled(plot_tab_ == 2);
+  const char* names[] = {"curve: reward", "curve: success", "curve: ΔQ", "curve: TD loss", "curve: ε"};
+  place(fs * 8);
+  ImGui::SetNextItemWidth(fs * 8);
+  ImGui::Combo("##curve", &curve_, names, 5);
+  remember("curve");
   place(fs * 8.5f);
   ImGui::SetNextItemWidth(fs * 8.5f);
   int x_axis = x_interactions_ ? 0 : 1;
