@@ -260,6 +260,32 @@ TEST(Plot, APlotWithoutValuesShowsNoTicks) {
   EXPECT_GT(full.texts.size(), texts.size() + 4) << "with values, the ticks are labelled";
 }
 
+TEST(Plot, AnAxisOfWholeNumbersHasNoTicksBetweenThem) {
+  // An episode two steps in: x runs from 0 to 2, which nice ticks would cut
+  // into tenths; steps are whole, and so are its ticks.
+  ui::OffscreenRenderer r(1000, 300);
+  ui::PlotLayout whole, any;
+  r.render([&] {
+    ui::Series s;
+    s.label = "max Q";
+    s.y = {1.f, 2.f, 1.5f};
+    ui::PlotOptions o;
+    o.title = "Q";
+    o.x_label = "step";
+    any = ui::draw_plot(ImGui::GetBackgroundDrawList(), ImVec2(0, 0), ImVec2(960, 280), {s}, o);
+    o.integer_x = true;
+    whole = ui::draw_plot(ImGui::GetBackgroundDrawList(), ImVec2(0, 0), ImVec2(960, 280), {s}, o);
+  });
+  auto x_labels = [](const ui::PlotLayout& l) {
+    std::vector<std::string> out;
+    for (const auto& t : l.texts)
+      if (t.min.y >= l.area_max.y && t.text != "step") out.push_back(t.text);
+    return out;
+  };
+  EXPECT_EQ(x_labels(whole), (std::vector<std::string>{"0", "1", "2"}));
+  EXPECT_GT(x_labels(any).size(), 3u) << "without it, the ticks are finer";
+}
+
 TEST(Render, ValueMapColoursChangeAcrossTheRoomAndItsLegendShowsTheScale) {
   TaskConfig t;
   ModelPolicy policy(load_model(shipped("homogeneous")), t);

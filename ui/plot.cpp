@@ -201,8 +201,11 @@ Geometry geometry(ImVec2 min, ImVec2 max, const std::vector<Series>& series, con
   const float plot_w = std::max(10.f, g.b.x - g.a.x);
   for (int target = 8; target >= 1; --target) {
     g.xticks.clear();
-    for (double v : nice_ticks(g.x0, g.x1, target))
-      if (v >= g.x0 - 1e-9 * (g.x1 - g.x0) && v <= g.x1 + 1e-9 * (g.x1 - g.x0)) g.xticks.push_back(v);
+    for (double v : nice_ticks(g.x0, g.x1, target)) {
+      if (v < g.x0 - 1e-9 * (g.x1 - g.x0) || v > g.x1 + 1e-9 * (g.x1 - g.x0)) continue;
+      if (!opt.integer_x) g.xticks.push_back(v);
+      else if (std::abs(v - std::round(v)) < 1e-6) g.xticks.push_back(std::round(v));  // (sums of 0.2 are not exact)
+    }
     g.xlabels = tick_labels(g.xticks);
     bool fits = true;
     for (size_t k = 1; k < g.xticks.size() && fits; ++k) {

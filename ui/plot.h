@@ -33,6 +33,7 @@ struct PlotOptions {
   bool fixed_y = false;   // use [y_min, y_max] for the left axis instead of the data's range
   double y_min = 0, y_max = 1;
   int smooth = 0;         // centred moving average over this many points (0: none)
+  bool integer_x = false; // x counts something (steps, episodes): no ticks between whole numbers
   bool legend = true;
 };
 

@@ -96,6 +96,7 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   PlotOptions opt;
   opt.title = replay_ ? "Q along the replayed episode (paper scale)" : "Q along the current episode (paper scale)";
   opt.x_name = "step";
+  opt.integer_x = true;
   const size_t n = q1.y.size();
   opt.hover = plot_hover_index(a, b, q, opt, n, mouse);
   if (opt.hover < 0 && replay_) opt.hover = std::min(step, int(n) - 1);
@@ -120,6 +121,7 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   dopt.title = ep && ep->controllers == 1 ? "ΔQ: not defined for the centralized controller"
                                           : "ΔQ: running mean (dark, left) · |Q1 − Q2| (pale, right)";
   dopt.x_label = "step";
+  dopt.integer_x = true;
   dopt.legend = false;
   dopt.hover = opt.hover;
   std::vector<Series> dq;
@@ -164,6 +166,7 @@ void App::draw_training_curves(const Snapshot& s, ImVec2 min, ImVec2 max) {
   PlotOptions o;
   o.title = std::string(cv.name) + (smooth_ > 1 ? " (smoothed)" : "");
   o.x_label = x_interactions_ ? "interactions" : "episode";
+  o.integer_x = true;
   o.fixed_y = cv.unit;
   o.legend = false;
   if (s.history.empty()) o.title += ": no training run yet";
@@ -224,6 +227,7 @@ void App::draw_runs_plot(ImVec2 min, ImVec2 max) {
   o.title = loaded_.empty() ? std::string(cv.name) + " of loaded runs: add a run or sweep directory (Runs tab)"
                             : std::string(cv.name) + " (a group of runs: median, band: quartiles)";
   o.x_label = x_interactions_ ? "interactions" : "episode";
+  o.integer_x = true;
   o.fixed_y = cv.unit;
   curves_plot_ = draw_plot(dl, min, max, series, o);
 }
@@ -252,6 +256,7 @@ void App::draw_versions_plot(const Snapshot& s, ImVec2 min, ImVec2 max) {
                : s.versions.empty() ? "model versions: open a run's checkpoints in the Model tab"
                                     : "model versions: choose versions (Model tab) and replay an episode";
   o.x_label = "step";
+  o.integer_x = true;
   curves_plot_ = draw_plot(dl, min, max, series, o);
 }
 

@@ -27,6 +27,7 @@ void draw_reward_figure(const std::vector<RewardCurve>& curves, const std::strin
   PlotOptions o;
   o.title = "averaged total reward R_m per training episode (the paper's reward; its Fig. 4)";
   o.x_label = x_label;
+  o.integer_x = true;
   draw_plot(dl, ImVec2(8, 8), ImVec2(size.x - 8, size.y - 8), s, o);
 }
 

@@ -88,6 +88,7 @@ PlotLayout draw_trajectory_curves(const TaskConfig& task, const TrialResult& tri
     PlotOptions opt;
     opt.title = plot_title;
     opt.x_label = "step";
+    opt.integer_x = true;
     layout = draw_plot(dl, ImVec2(10, size.y - plot_h - 4), ImVec2(size.x - 10, size.y - 6), curves, opt);
   }
   return layout;
@@ -109,6 +110,7 @@ PlotLayout draw_trajectory_figure(const TaskConfig& task, const TrialResult& tri
   PlotOptions opt;
   opt.title = "max-Q along the episode (the paper's reward scale)";
   opt.x_label = two ? "" : "step";
+  opt.integer_x = true;
   std::vector<Series> curves = q;
   if (!two) curves.resize(1), curves[0].label = "max Q (one controller)";
   layout = draw_plot(dl, ImVec2(10, top), ImVec2(size.x - 10, top + split - 2), curves, opt);
@@ -116,6 +118,7 @@ PlotLayout draw_trajectory_figure(const TaskConfig& task, const TrialResult& tri
     PlotOptions d;
     d.title = "ΔQ, running mean along the episode";
     d.x_label = "step";
+    d.integer_x = true;
     d.legend = false;
     draw_plot(dl, ImVec2(10, top + split + 2), ImVec2(size.x - 10, size.y - 6), {running_dq(trial)}, d);
   }
@@ -347,6 +350,7 @@ void draw_trajectory_frame(const TaskConfig& task, const TrialResult& trial, int
   PlotOptions opt;
   opt.title = "max-Q (paper scale)";
   opt.x_label = "step";
+  opt.integer_x = true;
   opt.hover = std::min(step, int(trial.q.size()) - 1);
   // Fix the range to the whole episode's, so nothing rescales while it plays.
   float lo = 1e30f, hi = -1e30f;
@@ -364,6 +368,7 @@ void draw_trajectory_frame(const TaskConfig& task, const TrialResult& trial, int
     PlotOptions o;
     o.title = "running ΔQ";
     o.x_label = "step";
+    o.integer_x = true;
     o.legend = false;
     o.fixed_y = true, o.y_min = 0, o.y_max = std::max(1.f, dmax);
     draw_plot(dl, ImVec2(x0, top + 0.62f * h + 6), ImVec2(size.x - 10, size.y - 6), {d, pad}, o);
