@@ -475,3 +475,29 @@ TEST(App, TheRunsTabPlotsTheCurveChosenInTheMenu) {
   EXPECT_GE(h.app->curves_plot().y_max, 295);
   EXPECT_EQ(h.app->curves_plot().texts.front().text.rfind("averaged total reward", 0), 0u) << h.app->curves_plot().texts.front().text;
 }
+
+TEST(App, AnAngleFieldTurnsByDraggingAndAClickLeavesIt) {
+  Live h;
+  h.app->enter_placement({0, 0, 0, 0, 1.0});  // robot 2 heading 57.3°
+  h.frame(ImVec2(-10, -10), false);
+  const auto& r = h.app->widget_rects().at("robot 2 heading");
+  const ImVec2 c(0.5f * (r.min.x + r.max.x), 0.5f * (r.min.y + r.max.y));
+  // A click on the field (its middle, where a slider from -180 to 180 would put 0) leaves the value.
+  h.frame(c, false);
+  h.frame(c, true);
+  h.frame(c, false);
+  EXPECT_NEAR(h.app->placement().theta2, 1.0, 1e-6);
+  for (int i = 0; i < 30; ++i) h.frame(c, false);  // half a second: the next press is not a double-click (which types)
+  // A drag of 40 px to the right turns it by 0.5° a pixel.
+  h.frame(c, true);
+  for (int i = 1; i <= 4; ++i) h.frame(ImVec2(c.x + 10 * i, c.y), true);
+  h.frame(ImVec2(c.x + 40, c.y), false);
+  EXPECT_NEAR(h.app->placement().theta2 * 180 / kPi, 57.3 + 20, 3);
+  // Dragged on past 180° it turns on to -180° and below, wrapped.
+  h.app->enter_placement({0, 0, 0, 0, 175 * kPi / 180});
+  for (int i = 0; i < 30; ++i) h.frame(c, false);
+  h.frame(c, true);
+  for (int i = 1; i <= 4; ++i) h.frame(ImVec2(c.x + 10 * i, c.y), true);
+  h.frame(ImVec2(c.x + 40, c.y), false);
+  EXPECT_NEAR(h.app->placement().theta2 * 180 / kPi, 175 + 20 - 360, 3);
+}

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/sim/error.h"
+#include "core/sim/geometry.h"
 #include "ui/app.h"
 #include "ui/plot.h"
 
@@ -222,32 +223,31 @@ void App::draw_placement_tab(const Snapshot& s) {
     replay_.reset();
   }
   remember("place checkbox");
-  // The sliders are always there (greyed out and empty when not placing):
-  // clicking a case below moves nothing.
+  // The fields are always there (greyed out and empty when not placing):
+  // clicking a case below moves nothing. All four are drags: a click never
+  // sets a value by where it lands; double-click (or Ctrl+click) types one.
   ImGui::BeginDisabled(!placing_);
   const char* metres = placing_ ? "%.2f" : "";
   const char* degrees = placing_ ? "%.0f deg" : "";
-  if (!placing_) ImGui::PushStyleColor(ImGuiCol_SliderGrab, IM_COL32(0, 0, 0, 0));  // no stale grab either
-  float v[5] = {float(place_.x), float(place_.y), float(place_.phi), float(place_.theta1), float(place_.theta2)};
-  bool changed = false;
+  float v[2] = {float(place_.x), float(place_.y)};
   const float w = -ImGui::GetFontSize() * 8;
   ImGui::SetNextItemWidth(w);
-  changed |= ImGui::DragFloat2("rod centre (m)", v, 0.02f, -6, 6, metres);
+  if (ImGui::DragFloat2("rod centre (m)", v, 0.02f, -6, 6, metres)) place_.x = v[0], place_.y = v[1];
   tooltip("x, y in metres from the room's centre, y towards the north wall (the door is south).\n"
           "Drag sideways, or double-click (Ctrl+click) to type a value");
-  const char* angle_help = "In degrees, 0 = east, counter-clockwise. Drag, or Ctrl+click to type a value";
-  ImGui::SetNextItemWidth(w);
-  changed |= ImGui::SliderAngle("rod angle φ", &v[2], -180, 180, degrees);
-  tooltip(angle_help);
-  ImGui::SetNextItemWidth(w);
-  changed |= ImGui::SliderAngle("robot 1 heading", &v[3], -180, 180, degrees);
-  tooltip(angle_help);
-  ImGui::SetNextItemWidth(w);
-  changed |= ImGui::SliderAngle("robot 2 heading", &v[4], -180, 180, degrees);
-  tooltip(angle_help);
+  // An angle in degrees, unclamped while dragged or typed and wrapped to
+  // (-180, 180]: dragging on past 180 turns on to -179.
+  auto angle = [&](const char* label, double& radians) {
+    float deg = float(radians * 180 / kPi);
+    ImGui::SetNextItemWidth(w);
+    if (ImGui::DragFloat(label, &deg, 0.5f, 0, 0, degrees)) radians = wrap_angle(double(deg) * kPi / 180);
+    remember(label);
+    tooltip("In degrees, 0 = east, counter-clockwise. Drag sideways, or double-click (Ctrl+click) to type a value");
+  };
+  angle("rod angle φ", place_.phi);
+  angle("robot 1 heading", place_.theta1);
+  angle("robot 2 heading", place_.theta2);
   remember("sliders");
-  if (changed) place_ = {v[0], v[1], v[2], v[3], v[4]};
-  if (!placing_) ImGui::PopStyleColor();
   ImGui::EndDisabled();
   // One line for the verdict, whatever its length: a long one ends in "…", whole in its tooltip.
   const auto problem = placement_problem(config_.task, place_);
