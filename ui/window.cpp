@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <thread>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
@@ -115,6 +116,11 @@ WindowResult run_window(const std::string& title, int width, int height,
   }
   WindowResult result;
   const auto t0 = std::chrono::steady_clock::now();
+  // At most 60 frames a second: where the display does not hold the swap to
+  // its refresh (Xvfb, some drivers), an uncapped loop would draw 100 or more
+  // and take CPU from the learner on a small machine.
+  const auto frame_time = std::chrono::microseconds(16667);
+  auto next_frame = t0;
   bool go = true;
   while (go && !glfwWindowShouldClose(window) && !stop.load()) {
     glfwPollEvents();
@@ -145,6 +151,10 @@ WindowResult run_window(const std::string& title, int width, int height,
     glfwSwapBuffers(window);
     taps.after_frame(window);
     ++result.frames;
+    next_frame += frame_time;
+    const auto now = std::chrono::steady_clock::now();
+    if (next_frame > now) std::this_thread::sleep_until(next_frame);
+    else next_frame = now;  // behind: no burst to catch up
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   glfwSetKeyCallback(window, taps.imgui);  // the backend restores what it replaced
