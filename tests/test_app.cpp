@@ -501,3 +501,16 @@ TEST(App, AnAngleFieldTurnsByDraggingAndAClickLeavesIt) {
   h.frame(ImVec2(c.x + 40, c.y), false);
   EXPECT_NEAR(h.app->placement().theta2 * 180 / kPi, 175 + 20 - 360, 3);
 }
+
+TEST(App, TheSceneFitsAboveItsCaption) {
+  // Fitted, the floor beyond the doorway (where a finished episode's robots
+  // are) ends above the caption's band: nothing of the scene is under it.
+  Live h;
+  h.frame(ImVec2(-10, -10), false);
+  const TaskConfig& t = h.config.task;
+  const double o = t.room_half_size + t.wall_thickness;
+  const float floor_end = h.app->scene_transform().to_screen(0, -o - ui::floor_below(t)).y;
+  const auto& caption = h.app->widget_rects().at("caption");
+  EXPECT_LE(floor_end, caption.min.y + 0.5f);
+  EXPECT_GT(floor_end, caption.min.y - 30) << "and it uses the height above it";
+}

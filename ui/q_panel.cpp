@@ -45,7 +45,9 @@ void App::draw_q_panel(const Snapshot& s, float height) {
       size_t k = n - 1;
       if (replay_) {
         k = std::min(k, size_t(std::max(0, step)));
-        title = "Q-values at step " + std::to_string(k) + " of the replay";
+        // The last frame is the state the episode ended in: no action was
+        // taken there, so its Q-values are those of the step before.
+        title = "Q-values at step " + std::to_string(k) + (size_t(step) > k ? ", the last action" : " of the replay");
       }
       q = ep->action_q.data() + k * per;
       // The running ΔQ up to the step shown (the replayed one, not the live one).

@@ -166,7 +166,10 @@ void App::draw_scene(const Snapshot& s) {
   const ImVec2 min = ImGui::GetCursorScreenPos();
   const ImVec2 avail = ImGui::GetContentRegionAvail();
   const ImVec2 max(min.x + avail.x, min.y + avail.y);
-  SceneTransform tf = fit_scene(config_.task, min, max);
+  // The room and its floor fit above the caption's band (one line), so that a
+  // finished episode's robots, past the doorway, are never under it.
+  const float caption_band = ImGui::GetTextLineHeight() + 10;
+  SceneTransform tf = fit_scene(config_.task, min, ImVec2(max.x, std::max(min.y + 50, max.y - caption_band)));
   // Zoom and pan about the view's centre.
   const ImVec2 mid((min.x + max.x) * 0.5f, (min.y + max.y) * 0.5f);
   tf.centre = ImVec2(mid.x + (tf.centre.x - mid.x) * zoom_ + pan_.x, mid.y + (tf.centre.y - mid.y) * zoom_ + pan_.y);
@@ -179,6 +182,14 @@ void App::draw_scene(const Snapshot& s) {
   dl->PushClipRect(min, max, true);
   dl->AddRectFilled(min, max, colors::kBackground);
   draw_room(dl, tf, config_.task);
+  {
+    // Name the faint line south of the doorway: a robot past it is out.
+    const double o = config_.task.room_half_size + config_.task.wall_thickness;
+    const ImVec2 end = tf.to_screen(o, -o - config_.task.robot_radius);
+    const char* label = "exit line";
+    const ImVec2 sz = ImGui::CalcTextSize(label);
+    dl->AddText(ImVec2(end.x - sz.x - 4, end.y + 3), colors::with_alpha(colors::kWall, 150), label);
+  }
   draw_value_map(dl, s, min, max);
   std::string caption;
   ImU32 caption_colour = colors::kText;
@@ -243,6 +254,7 @@ void App::draw_scene(const Snapshot& s) {
   const ImVec2 size = ImGui::CalcTextSize(caption.c_str(), nullptr, false, wrap);
   const ImVec2 at(min.x + 8, max.y - size.y - 6);
   dl->AddRectFilled(ImVec2(at.x - 4, at.y - 2), ImVec2(at.x + size.x + 4, at.y + size.y + 2), IM_COL32(250, 250, 245, 210), 3.f);
+  rects_["caption"] = {ImVec2(at.x - 4, at.y - 2), ImVec2(at.x + size.x + 4, at.y + size.y + 2)};
   dl->AddText(ImGui::GetFont(), ImGui::GetFontSize(), at, caption_colour, caption.c_str(), nullptr, wrap);
   dl->PopClipRect();
 }
