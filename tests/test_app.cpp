@@ -514,3 +514,24 @@ TEST(App, TheSceneFitsAboveItsCaption) {
   EXPECT_LE(floor_end, caption.min.y + 0.5f);
   EXPECT_GT(floor_end, caption.min.y - 30) << "and it uses the height above it";
 }
+
+TEST(App, PlacingAgainAfterAPlacedRunStartsFromThatStart) {
+  // The policy run from a placed start ends out of the room; ticking the box
+  // then gives back the start it ran from, to edit and run again.
+  Live h;
+  h.session.command([](PendingCommands& p) { p.speed = 0; });
+  const InitialCondition start = perpendicular_start(-1.5, 1.0, 0.4);
+  h.app->enter_placement(start);
+  h.frame(ImVec2(-10, -10), false);
+  h.click("run from here");
+  EXPECT_FALSE(h.app->placing());
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.live.outcome != Outcome::Running && s.live.frames.size() > 10; }, 60));
+  h.frame(ImVec2(-10, -10), false);
+  h.click("place checkbox");
+  ASSERT_TRUE(h.app->placing());
+  EXPECT_NEAR(h.app->placement().x, start.x, 1e-6);
+  EXPECT_NEAR(h.app->placement().y, start.y, 1e-6);
+  EXPECT_NEAR(h.app->placement().phi, start.phi, 1e-6);
+  EXPECT_NEAR(h.app->placement().theta1, start.theta1, 1e-6);
+  EXPECT_NEAR(h.app->placement().theta2, start.theta2, 1e-6);
+}

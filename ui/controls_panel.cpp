@@ -213,10 +213,13 @@ void App::draw_training_tab(const Snapshot& s) {
 
 void App::draw_placement_tab(const Snapshot& s) {
   if (ImGui::Checkbox("place the robots by hand", &placing_)) {
-    // Placing starts from the pose on screen (the live or replayed step), at rest.
+    // Placing starts from the pose on screen (the live or replayed step), at
+    // rest; at the end of a finished episode, from the start it ran from (its
+    // end, out of the room or at a wall, is no start to edit).
     int step = 0;
     const EpisodeRecord* ep = shown(s, step);
     if (placing_ && ep && step >= 0 && step < int(ep->frames.size())) {
+      if (ep->outcome != Outcome::Running && step == int(ep->frames.size()) - 1) step = 0;
       const Frame& f = ep->frames[size_t(step)];
       place_ = {f.rod.x, f.rod.y, f.rod.theta, f.robots[0].theta, f.robots[1].theta};
     }
