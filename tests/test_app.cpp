@@ -458,6 +458,7 @@ TEST(App, TheRunsTabPlotsTheCurveChosenInTheMenu) {
       r.episode = i, r.step = 100 * i;
       r.avg_return = -100 + 2.0 * i;
       r.epsilon = 1.0 - 0.004 * i;
+      r.delta_q = std::nan("");  // as a centralized run writes it
       f << progress_line(r) << "\n";
     }
   }
@@ -473,7 +474,13 @@ TEST(App, TheRunsTabPlotsTheCurveChosenInTheMenu) {
   h.frame(ImVec2(-10, -10), false);
   EXPECT_LE(h.app->curves_plot().y_min, -95);
   EXPECT_GE(h.app->curves_plot().y_max, 295);
-  EXPECT_EQ(h.app->curves_plot().texts.front().text.rfind("averaged total reward", 0), 0u) << h.app->curves_plot().texts.front().text;
+  EXPECT_EQ(h.app->curves_plot().texts.front().text, "averaged total reward R_m") << "one run: no word of seeds or bands";
+  // A curve the run has no values of: its legend entry says why.
+  h.app->choose_curve(2);  // ΔQ
+  h.frame(ImVec2(-10, -10), false);
+  bool said = false;
+  for (const auto& t : h.app->curves_plot().texts) said = said || t.text == "app_runs_curve (no ΔQ: one controller)";
+  EXPECT_TRUE(said);
 }
 
 TEST(App, AnAngleFieldTurnsByDraggingAndAClickLeavesIt) {

@@ -357,7 +357,8 @@ PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<S
     auto flush = [&] {
       if (pts.size() >= 2) {
         if (s.dashed) dashed_polyline(dl, pts, s.color, s.width);
-        else dl->AddPolyline(pts.data(), int(pts.size()), s.color, 0, s.width);
+        else  // segment by segment: a thick polyline's joins thin to gaps at the tips of sharp spikes
+          for (size_t i = 1; i < pts.size(); ++i) dl->AddLine(pts[i - 1], pts[i], s.color, s.width);
       }
       pts.clear();
     };

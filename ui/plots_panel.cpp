@@ -221,11 +221,16 @@ void App::draw_runs_plot(ImVec2 min, ImVec2 max) {
       if (run.runs.size() > 1) m.lo.push_back(q(0.25)), m.hi.push_back(q(0.75));
     }
     if (smooth_ > 1) m.y = smoothed(m.y, std::max(2, smooth_ / 10));
+    // Nothing to draw for this run: its legend entry says why.
+    if (m.y.empty())
+      m.label += cv.field == HistoryField::DeltaQ ? " (no ΔQ: one controller)" : " (no values)";
     series.push_back(m);
   }
+  const bool groups = std::any_of(loaded_.begin(), loaded_.end(), [](const LoadedRun& r) { return r.runs.size() > 1; });
   PlotOptions o;
   o.title = loaded_.empty() ? std::string(cv.name) + " of loaded runs: add a run or sweep directory (Runs tab)"
-                            : std::string(cv.name) + " (a group of runs: median, band: quartiles)";
+            : groups        ? std::string(cv.name) + " (a sweep's seeds: median, band: quartiles)"
+                            : std::string(cv.name);
   o.x_label = x_interactions_ ? "interactions" : "episode";
   o.integer_x = true;
   o.fixed_y = cv.unit;
