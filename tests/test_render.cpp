@@ -239,8 +239,9 @@ TEST(Plot, AShortPlotOfANarrowRangeKeepsAYLabel) {
 }
 
 TEST(Plot, APlotWithoutValuesShowsNoTicks) {
-  // No values yet (a series of NaN, and none at all): the title, legend and x
-  // label are drawn, but no tick labels that would read as data from 0 to 1.
+  // No values yet (a series of NaN, and none at all): the title, legend, x
+  // label and the note of why are drawn, but no tick labels that would read
+  // as data from 0 to 1.
   ui::OffscreenRenderer r(1000, 300);
   ui::PlotLayout empty, full;
   r.render([&] {
@@ -250,13 +251,14 @@ TEST(Plot, APlotWithoutValuesShowsNoTicks) {
     ui::PlotOptions o;
     o.title = "success: no training run yet";
     o.x_label = "interactions";
+    o.empty_note = "No run yet:\nstart one.";
     empty = ui::draw_plot(ImGui::GetBackgroundDrawList(), ImVec2(0, 0), ImVec2(960, 280), {s}, o);
     s.y.assign(10, 0.5f);
     full = ui::draw_plot(ImGui::GetBackgroundDrawList(), ImVec2(0, 0), ImVec2(960, 280), {s}, o);
   });
   std::vector<std::string> texts;
   for (const auto& t : empty.texts) texts.push_back(t.text);
-  EXPECT_EQ(texts, (std::vector<std::string>{"success: no training run yet", "interactions", "success"}));
+  EXPECT_EQ(texts, (std::vector<std::string>{"success: no training run yet", "interactions", "No run yet:", "start one.", "success"}));
   EXPECT_GT(full.texts.size(), texts.size() + 4) << "with values, the ticks are labelled";
 }
 

@@ -66,6 +66,11 @@ bool steady_button(const char* label, std::initializer_list<const char*> labels)
 
 std::string count_of(size_t n, const std::string& noun) { return std::to_string(n) + " " + noun + (n == 1 ? "" : "s"); }
 
+std::string activity_line(const Snapshot& s) {
+  return std::string(activity_name(s.activity)) + (s.algo ? std::string(" · ") + name_of(*s.algo) : "") +
+         (s.model_is_run && !s.has_trainer ? ", trained here" : "");
+}
+
 void App::say(const std::string& text, bool error) {
   message_ = text;
   message_error_ = error;

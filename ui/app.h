@@ -40,6 +40,8 @@ bool steady_button(const char* label, std::initializer_list<const char*> labels)
 
 // "1 preset", "3 presets": a count and its noun, plural unless one.
 std::string count_of(size_t n, const std::string& noun);
+// "watching · homogeneous", and ", trained here" for the model of a run trained in the app.
+std::string activity_line(const Snapshot& s);
 
 struct AppOptions {
   std::string presets_file;                   // the 9 shipped cases (empty: assets/presets/cases.toml)

@@ -69,7 +69,7 @@ void App::draw_controls(const Snapshot& s) {
   const float lh = ImGui::GetTextLineHeightWithSpacing();
   // Status: always three lines high, whatever it says; the whole text on hover.
   {
-    const std::string head = std::string(activity_name(s.activity)) + (s.algo ? std::string(" · ") + name_of(*s.algo) : "");
+    const std::string head = activity_line(s);
     ImGui::TextUnformatted(head.c_str());
     const bool mine = !message_.empty();  // said after the status it stands over (App::frame clears it)
     const std::string text = mine ? message_ : s.status;
@@ -207,7 +207,8 @@ void App::draw_training_tab(const Snapshot& s) {
     ImGui::Text("ε %s   loss %s", eps.c_str(), loss.c_str());
   }
   ImGui::Text("%s env steps/s%s", s.steps_per_s ? fmt("%.0f", *s.steps_per_s).c_str() : "—", s.members > 1 ? " per member" : "");
-  if (!s.run_dir.empty()) ImGui::TextWrapped("run: %s", s.run_dir.c_str());
+  // After the run has ended the counts above are its last ones.
+  if (!s.run_dir.empty()) ImGui::TextWrapped("%s: %s", s.has_trainer ? "run" : "last run", s.run_dir.c_str());
   remember("training end");
 }
 

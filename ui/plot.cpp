@@ -387,6 +387,18 @@ PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<S
       ++shape;
     }
   }
+  if (!has_data && !opt.empty_note.empty()) {
+    std::vector<std::string> lines;
+    for (size_t i = 0, j; i <= opt.empty_note.size(); i = j + 1) {
+      j = std::min(opt.empty_note.find('\n', i), opt.empty_note.size());
+      lines.push_back(elided(opt.empty_note.substr(i, j - i), b.x - a.x - 12));
+    }
+    float y = 0.5f * (a.y + b.y) - 0.5f * lh * float(lines.size());
+    for (const auto& l : lines) {
+      text(ImVec2(0.5f * (a.x + b.x) - 0.5f * text_w(l), y), kAxis, l);
+      y += lh;
+    }
+  }
   dl->PopClipRect();
   dl->AddRect(a, b, kAxis);
   // Legend above the data area.

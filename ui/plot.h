@@ -34,6 +34,7 @@ struct PlotOptions {
   double y_min = 0, y_max = 1;
   int smooth = 0;         // centred moving average over this many points (0: none)
   bool integer_x = false; // x counts something (steps, episodes): no ticks between whole numbers
+  std::string empty_note; // said in the data area while no series has a value (lines split at '\n', centred)
   bool legend = true;
 };
 

@@ -169,7 +169,7 @@ void App::draw_training_curves(const Snapshot& s, ImVec2 min, ImVec2 max) {
   o.integer_x = true;
   o.fixed_y = cv.unit;
   o.legend = false;
-  if (s.history.empty()) o.title += ": no training run yet";
+  if (s.history.empty()) o.empty_note = "No run trained in this session yet: Start training (Training tab),\nor overlay saved runs and sweeps (Runs tab).";
   curves_plot_ = draw_plot(dl, min, max, {ser}, o);
 }
 
@@ -228,9 +228,8 @@ void App::draw_runs_plot(ImVec2 min, ImVec2 max) {
   }
   const bool groups = std::any_of(loaded_.begin(), loaded_.end(), [](const LoadedRun& r) { return r.runs.size() > 1; });
   PlotOptions o;
-  o.title = loaded_.empty() ? std::string(cv.name) + " of loaded runs: add a run or sweep directory (Runs tab)"
-            : groups        ? std::string(cv.name) + " (a sweep's seeds: median, band: quartiles)"
-                            : std::string(cv.name);
+  o.title = groups ? std::string(cv.name) + " (a sweep's seeds: median, band: quartiles)" : std::string(cv.name);
+  if (loaded_.empty()) o.empty_note = "Add a run or a sweep directory on the Runs tab\nto overlay its training curves here.";
   o.x_label = x_interactions_ ? "interactions" : "episode";
   o.integer_x = true;
   o.fixed_y = cv.unit;
@@ -257,9 +256,10 @@ void App::draw_versions_plot(const Snapshot& s, ImVec2 min, ImVec2 max) {
       series.push_back(r1), series.push_back(r2);
     }
   PlotOptions o;
-  o.title = vc ? "max-Q along the replayed episode under each model version"
-               : s.versions.empty() ? "model versions: open a run's checkpoints in the Model tab"
-                                    : "model versions: choose versions (Model tab) and replay an episode";
+  o.title = "max-Q along the replayed episode under each model version";
+  if (!vc)
+    o.empty_note = s.versions.empty() ? "Open a run's checkpoints in the Model tab\n(its model versions)."
+                                      : "Choose versions in the Model tab,\nthen replay an episode (Replay tab).";
   o.x_label = "step";
   o.integer_x = true;
   curves_plot_ = draw_plot(dl, min, max, series, o);

@@ -242,7 +242,7 @@ void App::draw_scene(const Snapshot& s) {
       const char* hint = s.activity != Activity::Paused ? "   (drag a robot or the rod to pull it)"
                          : ep->outcome == Outcome::Running ? "   (drag a robot or the rod and press → to pull it a step)"
                                                            : "";
-      caption = std::string(activity_name(s.activity)) + (s.algo ? std::string(" · ") + name_of(*s.algo) : "") + " · step " +
+      caption = activity_line(s) + " · step " +
                 std::to_string(ep->frames.size() - 1) + hint;
     } else {
       caption = "no policy: load a model or start training";

@@ -379,8 +379,9 @@ void Session::Worker::stop_training(bool finished) {
   state.model_is_run = true;
   bump_model();
   end_run_quietly();
-  state.status = std::string(finished ? "training finished" : "training stopped") + "; model saved in " +
-                 state.run_dir + "/final. The scene now runs that model.";
+  // The news first: a status box too narrow for the path still says it.
+  state.status = std::string(finished ? "training finished" : "training stopped") +
+                 ": the scene runs the model just trained, saved in " + state.run_dir + "/final";
   watch_new_episode();
 }
 
