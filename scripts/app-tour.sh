@@ -36,14 +36,14 @@ start --pose 0.5,-1.5,0.3
 xdotool mousemove 918 84 click 1; sleep 0.4                                                   # the Training tab
 xdotool mousemove 959 159 click 1; sleep 0.4; xdotool mousemove 930 185 click 1; sleep 0.4   # speed: ×1 real time
 xdotool mousemove 995 84 click 1; sleep 0.5                                                   # the Placement tab
-xdotool mousemove 970 253 click 1 sleep 0.03 mousemove 481 235 mousedown 1 sleep 0.2 \
-  mousemove 475 225 sleep 0.3 mousemove 465 205 sleep 0.5 mousemove 455 190 sleep 1.0 mouseup 1
+xdotool mousemove 970 253 click 1 sleep 0.03 mousemove 478 223 mousedown 1 sleep 0.2 \
+  mousemove 473 213 sleep 0.3 mousemove 463 194 sleep 0.5 mousemove 454 180 sleep 1.0 mouseup 1
 sleep 9
 shot app_perturbation.png
 # 2. Replay that episode and branch from step 3: the policy alone from there.
 xdotool mousemove 1066 84 click 1; sleep 0.5       # the Replay tab
 xdotool mousemove 960 133 click 1; sleep 0.5       # the newest episode
-xdotool mousemove 953 303 click 1; sleep 0.4       # step ≈ 3 (the slider, right of Play)
+xdotool mousemove 957 303 click 1; sleep 0.4       # step ≈ 3 (the slider, right of Play)
 xdotool mousemove 1116 347 click 1; sleep 9        # Branch here
 xdotool mousemove 960 133 click 1; sleep 0.5       # replay the branch
 xdotool mousemove 1180 303 click 1; sleep 0.5      # near its end
