@@ -7,6 +7,10 @@ bin=$(readlink -f "$1")
 for t in xvfb-run xdotool; do command -v $t > /dev/null || { echo "FAIL: $t is not installed"; exit 1; }; done
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+# Up to twice: now and then the X server xvfb-run starts does not take the
+# app's connection ("Failed to open display"), a start-up race of the test's
+# own display, not of the app; then the test is run again on a new one.
+for attempt in 1 2; do
 xvfb-run -a -s "-screen 0 1400x900x24" bash -c '
   bin=$1; tmp=$2
   "$bin" gui --train homogeneous --out "$tmp/run" --size 1280x800 > "$tmp/out.txt" 2>&1 &
@@ -37,6 +41,11 @@ xvfb-run -a -s "-screen 0 1400x900x24" bash -c '
   wait $pid
   echo "exit $?" >> "$tmp/out.txt"
 ' _ "$bin" "$tmp"
+grep -q "Failed to open display" "$tmp/out.txt" 2> /dev/null || break
+echo "(attempt $attempt: the test display did not take the connection; again)" >&2
+rm -rf "$tmp/run" "$tmp/out.txt"
+sleep 2
+done
 cat "$tmp/out.txt"
 fail=0
 grep -q "^exit 0$" "$tmp/out.txt" || { echo "FAIL: exit status"; fail=1; }
