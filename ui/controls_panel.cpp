@@ -63,6 +63,8 @@ std::vector<std::string> wrapped_lines(const std::string& text, float width, int
   }
   return lines;
 }
+// A frame's pose as a start at rest: rod centre and angle, both headings.
+InitialCondition start_of(const Frame& f) { return {f.rod.x, f.rod.y, f.rod.theta, f.robots[0].theta, f.robots[1].theta}; }
 }  // namespace
 
 void App::draw_controls(const Snapshot& s) {
@@ -221,8 +223,7 @@ void App::draw_placement_tab(const Snapshot& s) {
     const EpisodeRecord* ep = shown(s, step);
     if (placing_ && ep && step >= 0 && step < int(ep->frames.size())) {
       if (ep->outcome != Outcome::Running && step == int(ep->frames.size()) - 1) step = 0;
-      const Frame& f = ep->frames[size_t(step)];
-      place_ = {f.rod.x, f.rod.y, f.rod.theta, f.robots[0].theta, f.robots[1].theta};
+      place_ = start_of(ep->frames[size_t(step)]);
     }
     replay_.reset();
   }
@@ -380,8 +381,7 @@ void App::draw_replay_tab(const Snapshot& s) {
     ImGui::BeginDisabled(r.tape.actions.empty() || !(s.has_policy || s.has_trainer));
     if (ImGui::Button("Branch here")) {
       if (edit_branch_) {
-        const Frame& f = r.frames[size_t(std::clamp(replay_step_, 0, int(r.frames.size()) - 1))];
-        enter_placement({f.rod.x, f.rod.y, f.rod.theta, f.robots[0].theta, f.robots[1].theta});
+        enter_placement(start_of(r.frames[size_t(std::clamp(replay_step_, 0, int(r.frames.size()) - 1))]));
         right_tab_ = 1;
         say("edit the placement, then Run the policy from here");
       } else {
