@@ -121,11 +121,60 @@ TEST(Config, AReplayMemoryOverHalfThePhysicalMemoryIsRefusedCountingItsMarkFlags
   EXPECT_NE(two.find("(4 memories of 161 bytes per transition)"), std::string::npos) << two;
 }
 
+TEST(Config, MembersAndUpdateRateDefaultToTheLearnersOwn) {
+  // train.members and train.update_every default to 0, the learner's own:
+  // 3 members updating every 24 interactions for centralized, 2 members for
+  // the others, every 16, each heterogeneous network every 32.
+  const struct {
+    Algo algo;
+    int members, update_every, period;
+  } own[] = {{Algo::Homogeneous, 2, 16, 16}, {Algo::Heterogeneous, 2, 16, 32}, {Algo::Centralized, 3, 24, 24}};
+  for (const auto& o : own) {
+    Config c;
+    c.train.algo = o.algo;
+    EXPECT_EQ(member_count(c.train), o.members) << name_of(o.algo);
+    EXPECT_EQ(update_period(c.train), o.period) << name_of(o.algo);
+    EXPECT_EQ(training_threads(c.train), o.members) << name_of(o.algo);
+    // resolved() writes them out, as a run's config.toml records them.
+    const Config r = resolved(c);
+    EXPECT_EQ(r.train.members, o.members) << name_of(o.algo);
+    EXPECT_EQ(r.train.update_every, o.update_every) << name_of(o.algo);
+    EXPECT_EQ(update_period(r.train), o.period) << name_of(o.algo);
+    EXPECT_NE(to_toml(r), to_toml(c));
+    // A learner's own value is no difference; another value is one.
+    EXPECT_TRUE(config_differences(r, c).empty()) << config_differences(r, c).front();
+    Config one = c;
+    one.train.members = 1;
+    ASSERT_EQ(config_differences(one, c).size(), 1u);
+    EXPECT_EQ(config_differences(one, c)[0], "train.members = 1 (was " + std::to_string(o.members) + ")");
+  }
+  // A value given wins for every learner; the heterogeneous learner's own
+  // key wins over train.update_every until it is 0.
+  Config c;
+  c.train.update_every = 32;
+  c.train.members = 1;
+  EXPECT_EQ(member_count(c.train), 1);
+  EXPECT_EQ(update_period(c.train), 32);
+  c.train.algo = Algo::Centralized;
+  EXPECT_EQ(update_period(c.train), 32);
+  c.train.algo = Algo::Heterogeneous;
+  EXPECT_EQ(update_period(c.train), 32);
+  c.train.heterogeneous_update_every = 48;
+  EXPECT_EQ(update_period(c.train), 48);
+  c.train.heterogeneous_update_every = 0;
+  EXPECT_EQ(update_period(c.train), 32);
+  // Over a file or --set, 0 is accepted and means the learner's own again.
+  Config d = parse_config("[train]\nalgo = \"centralized\"\nmembers = 0\nupdate_every = 0\n", "own.toml");
+  EXPECT_EQ(member_count(d.train), 3);
+  EXPECT_EQ(update_period(d.train), 24);
+  EXPECT_NE(message([&] { apply_override(d, "train.members=-1"); }).find("train.members"), std::string::npos);
+}
+
 TEST(Config, PrioritizedReplayCountsItsSumTreeAndExcludesStallReplay) {
   Config c;
   const int64_t plain = replay_memory_bytes(c.train);
   c.train.priority = 0.6;
-  EXPECT_EQ(replay_memory_bytes(c.train), plain + c.train.replay_size * 32 * c.train.members);
+  EXPECT_EQ(replay_memory_bytes(c.train), plain + c.train.replay_size * 32 * member_count(c.train));
   EXPECT_NO_THROW(validate(c));
   c.train.stall_replay = 0.1;
   const std::string m = message([&] { validate(c); });

@@ -575,6 +575,33 @@ TEST(Run, TwoMembersTrainSideBySideAndFinalIsTheirEnsemble) {
   EXPECT_TRUE(std::filesystem::exists(setup.dir + "/best/selection.json"));
 }
 
+TEST(Run, ARunOfTheDefaultTrainsTheLearnersOwnMembersAndRecordsThem) {
+  // train.members and train.update_every left at 0: a centralized run trains
+  // 3 members updating every 24 interactions, and its config.toml says so,
+  // so that it reads the same under a later default.
+  Config c = small(Algo::Centralized);
+  c.train.members = 0;
+  c.train.steps = 400;
+  c.train.select_every = 0;
+  RunSetup setup;
+  setup.dir = tmpdir("own_members");
+  auto run = Run::create(c, 5, setup);
+  EXPECT_EQ(run->members(), 3);
+  const Config recorded = load_run_config(setup.dir + "/config.toml");
+  EXPECT_EQ(recorded.train.members, 3);
+  EXPECT_EQ(recorded.train.update_every, 24);
+  EXPECT_EQ(nlohmann::json::parse(read_text(setup.dir + "/run.json")).at("members").get<int>(), 3);
+  run->finish(true);
+  run.reset();
+  // A resume with the default's 0 changes nothing.
+  auto again = Run::resume(setup, [](Config& k) {
+    k.train.members = 0;
+    k.train.update_every = 0;
+  });
+  EXPECT_EQ(again->members(), 3);
+  EXPECT_EQ(again->member(0).config().train.update_every, 24);
+}
+
 TEST(Run, AStoppedTwoMemberRunResumesAsIfNeverStopped) {
   Config c = two_members();
   RunSetup straight;

@@ -132,7 +132,8 @@ void Run::say(const std::string& text) const {
 namespace {
 std::vector<std::unique_ptr<Trainer>> make_members(const Config& config, uint64_t seed) {
   std::vector<std::unique_ptr<Trainer>> m;
-  for (int k = 0; k < config.train.members; ++k) m.push_back(std::make_unique<Trainer>(config, member_seed(seed, k)));
+  for (int k = 0; k < member_count(config.train); ++k)
+    m.push_back(std::make_unique<Trainer>(config, member_seed(seed, k)));
   return m;
 }
 }  // namespace
@@ -178,7 +179,8 @@ void Run::save_model_to(const std::string& dir) {
   save_model(dir, m.meta, m.nets);
 }
 
-std::unique_ptr<Run> Run::create(const Config& config, uint64_t seed, RunSetup setup) {
+std::unique_ptr<Run> Run::create(const Config& asked, uint64_t seed, RunSetup setup) {
+  const Config config = resolved(asked);  // its config.toml names the learner's own values
   const fs::path dir(setup.dir);
   std::error_code ec;
   const auto st = fs::status(dir, ec);
@@ -251,6 +253,7 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   Config config = load_run_config((dir / "config.toml").string());
   const Config as_recorded = config;
   if (edit) edit(config);
+  config = resolved(config);
   // A key given now (--set) that a resume may not change is refused here, by
   // name: the checkpoint's networks were trained with the recorded value.
   const std::vector<std::string> changed = config_differences(config, as_recorded);

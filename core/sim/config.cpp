@@ -113,7 +113,8 @@ std::vector<Field> schema(Config& c) {
       num("train.steps", &r.steps, 1, 1e11, "interactions (env time steps) to train for, when train.episodes is 0"),
       num("train.episodes", &r.episodes, 0, 1e9, "episodes to train for instead of steps (0: use train.steps)"),
       num("train.batch", &r.batch, 1, 65536, "transitions per gradient update"),
-      num("train.update_every", &r.update_every, 1, 100000, "interactions per gradient update"),
+      num("train.update_every", &r.update_every, 0, 100000,
+          "interactions per gradient update (0: the learner's own, 24 centralized, 16 the others)"),
       num("train.heterogeneous_update_every", &r.heterogeneous_update_every, 0, 100000,
           "heterogeneous: interactions per gradient update of each robot's network, in place of train.update_every "
           "(0: train.update_every)"),
@@ -184,8 +185,8 @@ std::vector<Field> schema(Config& c) {
       num("train.learner_threads", &r.learner_threads, 1, 2,
           "heterogeneous: 2 runs the two robots' networks (forward passes and updates) on two threads; the numbers "
           "are the same as with 1"),
-      num("train.members", &r.members, 1, 4,
-          "independent trainings in the run, seeded from its seed (the first with the seed itself), stepped side by "
+      num("train.members", &r.members, 0, 4,
+          "independent trainings in the run (0: the learner's own, 3 centralized, 2 the others), seeded from its seed (the first with the seed itself), stepped side by "
           "side on one thread each; its models (final/, best/, every checkpoint's) are their ensemble (docs/design.md §7)"),
       num("train.select_every", &r.select_every, 0, 1e11,
           "interactions between greedy validation runs; the best model so far is kept in best/ (0: off)"),
@@ -412,7 +413,7 @@ Config load_run_config(const std::string& path) {
 }
 
 std::vector<std::string> config_differences(const Config& a, const Config& b) {
-  Config ca = a, cb = b;
+  Config ca = resolved(a), cb = resolved(b);
   const auto fa = schema(ca), fb = schema(cb);
   std::vector<std::string> out;
   for (size_t i = 0; i < fa.size(); ++i)
@@ -449,9 +450,9 @@ void validate(const Config& config) {
   if (config.train.greedy_envs + config.train.demo_envs > config.train.num_envs)
     throw InputError("config: train.greedy_envs = " + std::to_string(config.train.greedy_envs) +
                      " plus train.demo_envs is more than train.num_envs = " + std::to_string(config.train.num_envs));
-  if (config.train.members > 1 && config.train.episodes > 0)
+  if (member_count(config.train) > 1 && config.train.episodes > 0)
     throw InputError("config: train.episodes = " + std::to_string(config.train.episodes) + " with train.members = " +
-                     std::to_string(config.train.members) +
+                     std::to_string(member_count(config.train)) +
                      ": members end at different interaction counts, so a run of several is as long as train.steps; "
                      "give train.steps (--steps), or train.members = 1");
   if (config.train.paper_starts + config.train.tight_starts > 1)
@@ -474,8 +475,9 @@ void validate(const Config& config) {
                   "config: train.replay_size = %lld needs %.1f GB of replay memory (%d memor%s of %d bytes per "
                   "transition), more than half of this machine's %.1f GB",
                   (long long)config.train.replay_size, need / 1e9,
-                  network_count(config.train.algo) * config.train.members,
-                  network_count(config.train.algo) * config.train.members == 1 ? "y" : "ies", slot_bytes(config.train),
+                  network_count(config.train.algo) * member_count(config.train),
+                  network_count(config.train.algo) * member_count(config.train) == 1 ? "y" : "ies",
+                  slot_bytes(config.train),
                   2 * limit / 1e9);
     throw InputError(buf);
   }
@@ -485,17 +487,33 @@ void validate(const Config& config) {
 int slot_bytes(const TrainConfig& train) { return kSlotBytes + (train.priority > 0 ? 32 : 0); }
 
 int64_t replay_memory_bytes(const TrainConfig& train) {
-  return train.replay_size * network_count(train.algo) * train.members * slot_bytes(train);
+  return train.replay_size * network_count(train.algo) * member_count(train) * slot_bytes(train);
+}
+
+int member_count(const TrainConfig& train) {
+  if (train.members > 0) return train.members;
+  return train.algo == Algo::Centralized ? 3 : 2;
+}
+
+int update_every_of(const TrainConfig& train) {
+  if (train.update_every > 0) return train.update_every;
+  return train.algo == Algo::Centralized ? 24 : 16;
 }
 
 int update_period(const TrainConfig& train) {
   return train.algo == Algo::Heterogeneous && train.heterogeneous_update_every > 0 ? train.heterogeneous_update_every
-                                                                                  : train.update_every;
+                                                                                  : update_every_of(train);
+}
+
+Config resolved(Config config) {
+  config.train.members = member_count(config.train);
+  config.train.update_every = update_every_of(config.train);
+  return config;
 }
 
 int training_threads(const TrainConfig& train) {
   const int learners = train.algo == Algo::Heterogeneous ? std::max(1, train.learner_threads) : 1;
-  return train.members * train.torch_threads * learners;
+  return member_count(train) * train.torch_threads * learners;
 }
 
 double physical_memory_bytes() {

@@ -128,7 +128,7 @@ struct TrainConfig {
   int64_t steps = 3000000;           // interactions to train for (when episodes is 0)
   int64_t episodes = 0;              // episodes to train for instead (0: use steps)
   int batch = 256;                   // transitions per gradient update
-  int update_every = 16;             // interactions per gradient update
+  int update_every = 0;              // interactions per gradient update (0: the learner's own, update_every_of)
   int heterogeneous_update_every = 32;  // heterogeneous: per robot network instead (0: update_every)
   int64_t replay_size = 1000000;     // replay memory capacity (per memory)
   int64_t learning_starts = 10000;   // transitions stored before the first update
@@ -166,7 +166,7 @@ struct TrainConfig {
   bool save_memory = true;           // checkpoints hold the replay memory: a resume is exact
   int torch_threads = 1;             // LibTorch intra-op threads
   int learner_threads = 1;           // heterogeneous: 2 updates the two learners on two threads (same results)
-  int members = 2;                   // independent trainings, one thread each; final/ is their ensemble
+  int members = 0;                   // independent trainings, one thread each; final/ is their ensemble (0: member_count)
   int64_t select_every = 250000;     // interactions between validation evaluations (0: off)
   int select_trials = 200;           // greedy trials per validation evaluation
   int64_t select_seed = 990001;      // seed of the validation starts (disjoint from eval's)
@@ -190,7 +190,8 @@ Config parse_config(const std::string& text, const std::string& source);
 Config load_run_config(const std::string& path);
 Config parse_run_config(const std::string& text, const std::string& source);
 
-// The keys whose values differ, as "key = value (was other)", in schema order.
+// The keys whose values differ, as "key = value (was other)", in schema order,
+// each config resolved first (a learner's own value is no difference).
 std::vector<std::string> config_differences(const Config& now, const Config& before);
 
 // Applies one `key=value` override (the form of `--set`).
@@ -208,7 +209,15 @@ constexpr int kSlotBytes = kTransitionBytes + 1;
 // Bytes per stored transition, with prioritized replay's share of its sum tree.
 int slot_bytes(const TrainConfig& train);
 int64_t replay_memory_bytes(const TrainConfig& train);
-// Interactions per gradient update of each network: train.update_every, or
+// Two keys default to 0, "the learner's own" (docs/learning.md, "Three
+// members for the centralized learner"):
+// train.members, 3 centralized and 2 for the others;
+int member_count(const TrainConfig& train);
+// train.update_every, 24 centralized and 16 for the others.
+int update_every_of(const TrainConfig& train);
+// The config with those two written out, as a run records it (its config.toml).
+Config resolved(Config config);
+// Interactions per gradient update of each network: update_every_of, or
 // for heterogeneous train.heterogeneous_update_every when that is set.
 int update_period(const TrainConfig& train);
 // The threads one training keeps busy: per member, train.torch_threads, times
