@@ -522,6 +522,33 @@ TEST(App, TheSceneFitsAboveItsCaption) {
   EXPECT_GT(floor_end, caption.min.y - 30) << "and it uses the height above it";
 }
 
+TEST(App, ARunFromACaseIsNamedAfterTheCaseAndAnEditedOneIsNot) {
+  // Case 3 placed by its button and run: the replay list and the status name
+  // it. Moved a little first, it is a placed start of the user's.
+  Live h;
+  h.session.command([](PendingCommands& p) { p.speed = 0; });
+  h.click("tab Placement");
+  h.click("case 3");
+  ASSERT_TRUE(h.app->placing());
+  h.click("run from here");
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return !s.recorded.empty() && s.activity == Activity::Paused; }, 60));
+  auto snap = h.session.snapshot();
+  EXPECT_NE(snap->recorded.back()->source.find(", from case 3"), std::string::npos) << snap->recorded.back()->source;
+  EXPECT_EQ(snap->status.rfind("case 3 ended in ", 0), 0u) << snap->status;
+  const size_t runs = snap->recorded.size();
+  h.click("case 3");
+  InitialCondition moved = h.app->placement();
+  moved.x += 0.05;
+  h.app->enter_placement(moved);
+  h.frame(ImVec2(-10, -10), false);
+  h.click("run from here");
+  ASSERT_TRUE(h.wait([&](const Snapshot& s) { return s.recorded.size() > runs && s.activity == Activity::Paused; }, 60));
+  snap = h.session.snapshot();
+  EXPECT_NE(snap->recorded.back()->source.find(", from the placed start"), std::string::npos)
+      << snap->recorded.back()->source;
+  EXPECT_EQ(snap->recorded.back()->source.find("case"), std::string::npos) << snap->recorded.back()->source;
+}
+
 TEST(App, PlacingAgainAfterAPlacedRunStartsFromThatStart) {
   // The policy run from a placed start ends out of the room; ticking the box
   // then gives back the start it ran from, to edit and run again.

@@ -96,6 +96,7 @@ struct Session::Worker {
   double last_map_at = -1;
   bool branch_edited = false;
   uint64_t branch_of = 0;
+  std::string start_name = "the placed start";  // what a single episode's start is called
   int branch_step = 0;
 };
 
@@ -270,7 +271,8 @@ void Session::Worker::apply(const PendingCommands& c) {
       if (!policy && !run) throw InputError("load a model or start training first: no policy to run");
       if (run) use_run_policy();
       begin_watch(*c.run_from, true);  // throws InputError for an invalid start
-      state.status = std::string("running the ") + name_of(*state.algo) + " policy greedily from the placed start";
+      if (!c.run_from_name.empty()) start_name = c.run_from_name;
+      state.status = std::string("running the ") + name_of(*state.algo) + " policy greedily from " + start_name;
     }
     if (c.push || c.release) apply_push(c);
     if (c.probe) do_probe(*c.probe);
@@ -615,6 +617,7 @@ void Session::Worker::begin_watch(const InitialCondition& start, bool single) {
   watch = std::move(env);
   single_episode = single;
   branch_of = 0;
+  start_name = "the placed start";
   state.live = EpisodeRecord{};
   state.live.frames = watch->trajectory();
   state.running_dq = 0;
@@ -663,8 +666,8 @@ void Session::Worker::watch_step() {
     live.tape = watch->tape();
     // What the replay list calls it: the policy, whose model, and from where.
     std::string source = std::string("greedy ") + name_of(*state.algo) + (state.model_is_run ? ", trained here" : "");
-    if (single_episode && !branch_of) source += ", from the placed start";
-    std::string what = "the placed start";  // what the status says ended
+    if (single_episode && !branch_of) source += ", from " + start_name;
+    std::string what = start_name;  // what the status says ended
     if (branch_of) {
       what = "the branch of #" + std::to_string(branch_of) + " at step " + std::to_string(branch_step);
       source = "branch of #" + std::to_string(branch_of) + " at step " + std::to_string(branch_step) +

@@ -181,6 +181,7 @@ struct PendingCommands {
   std::optional<double> speed;
   std::optional<std::string> load_model, save_model;
   std::optional<InitialCondition> run_from;
+  std::string run_from_name;                  // what that start is ("case 3"); empty: "the placed start"
   std::optional<InitialCondition> probe;      // Q-values of a placed start
   std::optional<Push> push;                   // a hand on the running episode (its target moves with the mouse)
   bool release = false;                       // the hand lets go
