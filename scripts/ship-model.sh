@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Copies a finished run into assets/models/NAME as a small run directory:
-# config.toml, progress.csv, final/, best/ and checkpoints/step_<N>/ with weights.pt +
+# config.toml, progress.csv, run.json, final/, best/ and checkpoints/step_<N>/ with weights.pt +
 # model.json only (the resumable trainer state is left out to keep it small).
 # Usage: scripts/ship-model.sh RUN_DIR NAME
 set -euo pipefail
@@ -11,6 +11,7 @@ dst="assets/models/$name"
 rm -rf "$dst"
 mkdir -p "$dst/final"
 cp "$run/config.toml" "$run/progress.csv" "$dst/"
+[ -f "$run/run.json" ] && cp "$run/run.json" "$dst/"  # its seed and members' seeds
 cp "$run/final/weights.pt" "$run/final/model.json" "$dst/final/"
 if [ -f "$run/best/model.json" ]; then  # the validation-selected model (train.select_every)
   mkdir -p "$dst/best"

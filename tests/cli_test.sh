@@ -352,6 +352,15 @@ for m in "$root"/assets/models/*-members2; do
   fi
 done
 [ "$pairs" = 3 ] && ok || bad "$pairs shipped two-member runs, want 3"
+# The shipped three-member run (the centralized learner's default,
+# train.members = 3): 6 networks from 3 trainings, solving the 9 cases.
+m="$root/assets/models/centralized-members3"
+if out=$("$bin" eval --model "$m" --presets "$root/assets/presets/cases.toml" --json) &&
+   python3 -c 'import json,sys; j=json.load(open(sys.argv[1]+"/final/model.json")); assert j["members"]==6 and j["trainings"]==3 and j["algorithm"]=="centralized", j; e=json.loads(sys.argv[2]); assert e["outcomes"]["success"]==9, e["outcomes"]' "$m" "$out"; then
+  ok
+else
+  bad "$m: not 6 centralized networks of 3 trainings solving the 9 cases: $out"
+fi
 
 # The app off-screen: the real loop with training running, a PNG of the last
 # frame, frame-time figures; bad sizes, outputs and models refused.
