@@ -35,6 +35,8 @@ class BenchCommand : public Command {
         ->check(CLI::IsMember(names_vector<Algo>()));
     sub_->add_option("--seconds", seconds_, "measuring time")->check(number_in(0.1, 600));
     sub_->add_flag("--json", json_, "print one JSON object");
+    sub_->add_option("--fps", fps_, "bench gui: frames per second the UI draws (the window's cap is 60)")
+        ->check(number_in(1, 240));
     flags_.add_to(sub_);
   }
 
@@ -122,7 +124,7 @@ class BenchCommand : public Command {
         ui::AppOptions options;
         options.overlay = MapKind::DeltaQ;  // the value map shown, following the live episode's pose
         ui::App app(session, config, options);
-        *stats = run_headless(app, renderer, int(seconds_ * 60), 60, nullptr).stats;
+        *stats = run_headless(app, renderer, int(seconds_ * fps_), fps_, nullptr).stats;
       } else {
         std::this_thread::sleep_for(std::chrono::duration<double>(seconds_));
       }
@@ -151,6 +153,7 @@ class BenchCommand : public Command {
     j["train_steps_per_s_headless_runs"] = {plain1, plain2};
     j["train_steps_per_s_with_ui"] = with_ui;
     j["ratio"] = with_ui / plain;
+    j["fps"] = fps_;
     j["frames"] = stats.frames;
     j["frame_ms_mean"] = stats.mean;
     j["frame_ms_p50"] = stats.p50;
@@ -167,7 +170,7 @@ class BenchCommand : public Command {
     } else {
       std::printf("%s training in the app's learner thread:\n", algo_.c_str());
       std::printf("  env steps/s, no UI:              %.0f (runs before and after: %.0f, %.0f)\n", plain, plain1, plain2);
-      std::printf("  env steps/s, UI drawing at 60/s: %.0f (ratio %.2f, target >= 0.80)\n", with_ui, with_ui / plain);
+      std::printf("  env steps/s, UI drawing at %.0f/s: %.0f (ratio %.2f, target >= 0.80)\n", fps_, with_ui, with_ui / plain);
       std::printf("  UI frame time ms: mean %.2f  p50 %.2f  p95 %.2f  max %.2f over %d frames (target p95 <= 33)\n",
                   stats.mean, stats.p50, stats.p95, stats.max, stats.frames);
       std::printf("  one snapshot publish: %.1f us with 10 k episodes of history, %.1f us with 500 k (ratio %.2f, target <= 2)\n",
@@ -224,6 +227,7 @@ class BenchCommand : public Command {
   std::string algo_ = "homogeneous";
   std::string what_;
   double seconds_ = 3.0;
+  double fps_ = 60;
   bool json_ = false;
   ConfigFlags flags_;
 };

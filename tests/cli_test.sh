@@ -25,6 +25,7 @@ expect_error 2 "broken.toml: entry 2 ('in the wall')" eval --policy random --pre
 printf '[task]\nhorizon = "long"\n' >"$tmp/cfg.toml"
 expect_error 2 "task.horizon" eval --policy random --config "$tmp/cfg.toml"
 expect_error 2 "env" bench physics
+expect_error 2 "--fps" bench gui --fps 0
 
 # A good run: JSON whose outcomes add up to the trials.
 if out=$("$bin" eval --policy random --trials 50 --seed 1 --json) &&
@@ -87,6 +88,13 @@ fi
 # has its own checks below.
 fast=(--set train.members=1 --set train.learning_starts=300 --set train.batch=32 --set train.replay_size=20000 --set train.num_envs=4 --set train.demo_envs=1
       --set train.checkpoint_every=2000 --set task.horizon=100 --set train.select_every=1000 --set train.select_trials=8)
+# bench gui: the UI draws --fps frames a second for --seconds, beside a real training.
+if out=$(env -u DISPLAY "$bin" bench gui --fps 10 --seconds 0.5 --json "${fast[@]}") &&
+   python3 -c 'import json,sys; j=json.loads(sys.argv[1]); assert j["fps"]==10 and j["frames"]==5 and j["train_steps_per_s_with_ui"]>0, j' "$out"; then
+  ok
+else
+  bad "bench gui --fps 10: $out"
+fi
 if "$bin" train --algo homogeneous --seed 3 --steps 2400 --out "$tmp/run" "${fast[@]}" >"$tmp/train.out" 2>&1 &&
    [ -f "$tmp/run/final/weights.pt" ] && [ -f "$tmp/run/checkpoints/step_2000/model.json" ] &&
    grep -q "validation at step 1000: greedy success" "$tmp/train.out" &&
