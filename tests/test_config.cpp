@@ -151,18 +151,26 @@ TEST(Config, MembersAndUpdateRateDefaultToTheLearnersOwn) {
   // A value given wins for every learner; the heterogeneous learner's own
   // key wins over train.update_every until it is 0.
   Config c;
-  c.train.update_every = 32;
+  c.train.update_every = 40;
   c.train.members = 1;
   EXPECT_EQ(member_count(c.train), 1);
-  EXPECT_EQ(update_period(c.train), 32);
+  EXPECT_EQ(update_period(c.train), 40);
   c.train.algo = Algo::Centralized;
-  EXPECT_EQ(update_period(c.train), 32);
+  EXPECT_EQ(update_period(c.train), 40);
   c.train.algo = Algo::Heterogeneous;
   EXPECT_EQ(update_period(c.train), 32);
   c.train.heterogeneous_update_every = 48;
   EXPECT_EQ(update_period(c.train), 48);
   c.train.heterogeneous_update_every = 0;
-  EXPECT_EQ(update_period(c.train), 32);
+  EXPECT_EQ(update_period(c.train), 40);
+  // train.heterogeneous_update_every is the heterogeneous learner's alone:
+  // for the others a different value is no difference.
+  Config het, het48, cen, cen48;
+  het.train.algo = het48.train.algo = Algo::Heterogeneous;
+  cen.train.algo = cen48.train.algo = Algo::Centralized;
+  het48.train.heterogeneous_update_every = cen48.train.heterogeneous_update_every = 48;
+  EXPECT_EQ(config_differences(het48, het), std::vector<std::string>{"train.heterogeneous_update_every = 48 (was 32)"});
+  EXPECT_TRUE(config_differences(cen48, cen).empty());
   // Over a file or --set, 0 is accepted and means the learner's own again.
   Config d = parse_config("[train]\nalgo = \"centralized\"\nmembers = 0\nupdate_every = 0\n", "own.toml");
   EXPECT_EQ(member_count(d.train), 3);

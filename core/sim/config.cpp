@@ -412,8 +412,18 @@ Config load_run_config(const std::string& path) {
   return parse_run_config(read_file(path, kMaxConfigBytes, "config"), path);
 }
 
+namespace {
+// A config as compared: resolved, and without the key its learner does not
+// read (train.heterogeneous_update_every outside the heterogeneous learner).
+Config compared(const Config& c) {
+  Config r = resolved(c);
+  if (r.train.algo != Algo::Heterogeneous) r.train.heterogeneous_update_every = TrainConfig{}.heterogeneous_update_every;
+  return r;
+}
+}  // namespace
+
 std::vector<std::string> config_differences(const Config& a, const Config& b) {
-  Config ca = resolved(a), cb = resolved(b);
+  Config ca = compared(a), cb = compared(b);
   const auto fa = schema(ca), fb = schema(cb);
   std::vector<std::string> out;
   for (size_t i = 0; i < fa.size(); ++i)

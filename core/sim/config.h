@@ -191,7 +191,8 @@ Config load_run_config(const std::string& path);
 Config parse_run_config(const std::string& text, const std::string& source);
 
 // The keys whose values differ, as "key = value (was other)", in schema order,
-// each config resolved first (a learner's own value is no difference).
+// each config resolved first (a learner's own value is no difference), and
+// train.heterogeneous_update_every left out unless the learner is heterogeneous.
 std::vector<std::string> config_differences(const Config& now, const Config& before);
 
 // Applies one `key=value` override (the form of `--set`).
