@@ -97,7 +97,7 @@ class BenchCommand : public Command {
   }
 
   // Training throughput of the app's Session alone, then with the UI drawing
-  // off-screen at 60 frames/s on this thread: the ratio and the frame times.
+  // off-screen at --fps frames/s (60: the window's cap) on this thread: the ratio and the frame times.
   int gui(const Config& config) {
     namespace fs = std::filesystem;
     setenv("LP_NUM_THREADS", "0", 0);

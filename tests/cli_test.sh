@@ -346,7 +346,7 @@ for trio in "$root"/assets/models/*-trio; do
   fi
 done
 [ "$trios" = 3 ] && ok || bad "$trios shipped trios, want 3"
-# Each shipped two-member run (today's default, train.members = 2): its
+# Each shipped two-member run (train.members = 2, the homogeneous and heterogeneous default): its
 # final/ is the ensemble of 4 networks from 2 trainings, and it solves the 9
 # cases, as assets/models/README.md says.
 pairs=0
