@@ -11,6 +11,7 @@
 #include <imgui.h>
 
 #include "ui/fonts.h"
+#include "ui/key_taps.h"
 
 #include <algorithm>
 #include <chrono>
@@ -23,37 +24,16 @@
 namespace rodcarry::ui {
 
 namespace {
-// Dear ImGui 1.86 keeps only the current up/down state of each key
-// (io.KeysDown): a key pressed and released within one glfwPollEvents (a quick
-// tap, or any tap when frames are slow) is never seen down, so Ctrl+Q could be
-// lost. Between ImGui's GLFW callback and GLFW sits this filter: a release of
-// a key pressed since the last frame is held back until that frame has run.
-struct KeyTaps {
+static_assert(KeyTaps::kRelease == GLFW_RELEASE && KeyTaps::kPress == GLFW_PRESS);
+// The filter of each window (GLFW's user pointer) and what it passes to.
+struct WindowKeys {
+  GLFWwindow* window = nullptr;
   GLFWkeyfun imgui = nullptr;  // the backend's callback
-  std::vector<int> pressed;    // keys pressed since the last frame
-  struct Release {
-    int key, scancode, mods;
-  };
-  std::vector<Release> held;   // their releases, for after the frame
-
+  KeyTaps taps{[this](const KeyTaps::Event& e) {
+    if (imgui) imgui(window, e.key, e.scancode, e.action, e.mods);
+  }};
   static void on_key(GLFWwindow* window, int key, int scancode, int action, int mods) {
-    auto* self = static_cast<KeyTaps*>(glfwGetWindowUserPointer(window));
-    if (action == GLFW_PRESS) self->pressed.push_back(key);
-    if (action == GLFW_RELEASE)
-      for (int k : self->pressed)
-        if (k == key) {
-          self->held.push_back({key, scancode, mods});
-          return;
-        }
-    if (self->imgui) self->imgui(window, key, scancode, action, mods);
-  }
-  // After a frame: what was pressed has been seen; let the held releases through.
-  void after_frame(GLFWwindow* window) {
-    pressed.clear();
-    std::vector<Release> now;
-    now.swap(held);
-    for (const Release& r : now)
-      if (imgui) imgui(window, r.key, r.scancode, GLFW_RELEASE, r.mods);
+    static_cast<WindowKeys*>(glfwGetWindowUserPointer(window))->taps.feed({key, scancode, action, mods});
   }
 };
 }  // namespace
@@ -104,9 +84,10 @@ WindowResult run_window(const std::string& title, int width, int height,
   ImGui::StyleColorsLight();
   add_fonts(ImGui::GetIO());
   ImGui_ImplGlfw_InitForOpenGL(window, true);
-  KeyTaps taps;
-  glfwSetWindowUserPointer(window, &taps);
-  taps.imgui = glfwSetKeyCallback(window, &KeyTaps::on_key);
+  WindowKeys keys;
+  keys.window = window;
+  glfwSetWindowUserPointer(window, &keys);
+  keys.imgui = glfwSetKeyCallback(window, &WindowKeys::on_key);
   if (!ImGui_ImplOpenGL3_Init("#version 150")) {
     ImGui_ImplGlfw_Shutdown();
     ImGui::DestroyContext(ctx);
@@ -149,7 +130,7 @@ WindowResult run_window(const std::string& title, int width, int height,
       frame.on_pixels(rgba, w, h);
     }
     glfwSwapBuffers(window);
-    taps.after_frame(window);
+    keys.taps.after_frame();
     ++result.frames;
     next_frame += frame_time;
     const auto now = std::chrono::steady_clock::now();
@@ -157,7 +138,7 @@ WindowResult run_window(const std::string& title, int width, int height,
     else next_frame = now;  // behind: no burst to catch up
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  glfwSetKeyCallback(window, taps.imgui);  // the backend restores what it replaced
+  glfwSetKeyCallback(window, keys.imgui);  // the backend restores what it replaced
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();
   ImGui::DestroyContext(ctx);
