@@ -141,8 +141,7 @@ void App::advance_replay(float seconds) {
 void App::requests(const Snapshot& s) {
   // The placed start's Q-values, when it or the model changed.
   if (placing_ && (s.has_policy || s.has_trainer)) {
-    const bool same = probed_ && probed_->x == place_.x && probed_->y == place_.y && probed_->phi == place_.phi &&
-                      probed_->theta1 == place_.theta1 && probed_->theta2 == place_.theta2 && probed_model_ == s.model_version;
+    const bool same = probed_ && *probed_ == place_ && probed_model_ == s.model_version;
     if (!same) {
       const InitialCondition ic = place_;
       session_.command([ic](PendingCommands& c) { c.probe = ic; });

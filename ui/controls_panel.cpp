@@ -65,9 +65,6 @@ std::vector<std::string> wrapped_lines(const std::string& text, float width, int
 }
 // A frame's pose as a start at rest: rod centre and angle, both headings.
 InitialCondition start_of(const Frame& f) { return {f.rod.x, f.rod.y, f.rod.theta, f.robots[0].theta, f.robots[1].theta}; }
-bool same_start(const InitialCondition& a, const InitialCondition& b) {
-  return a.x == b.x && a.y == b.y && a.phi == b.phi && a.theta1 == b.theta1 && a.theta2 == b.theta2;
-}
 }  // namespace
 
 void App::draw_controls(const Snapshot& s) {
@@ -273,7 +270,7 @@ void App::draw_placement_tab(const Snapshot& s) {
     // A case's start as placed by its button (not edited since) is named after it in the replay list.
     std::string name;
     for (size_t i = 0; i < cases_.size() && name.empty(); ++i)
-      if (same_start(cases_[i].start, ic)) name = "case " + std::to_string(i + 1);
+      if (cases_[i].start == ic) name = "case " + std::to_string(i + 1);
     act([ic, name](PendingCommands& c) {
       c.run_from = ic;
       c.run_from_name = name;

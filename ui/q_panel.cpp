@@ -29,8 +29,7 @@ void App::draw_q_panel(const Snapshot& s, float height) {
   std::vector<float> probe_values;
   if (placing_) {
     title = "Q-values at the placed start";
-    if (s.probe && probed_ && s.probe->start.x == place_.x && s.probe->start.y == place_.y && s.probe->start.phi == place_.phi &&
-        s.probe->start.theta1 == place_.theta1 && s.probe->start.theta2 == place_.theta2) {
+    if (s.probe && probed_ && s.probe->start == place_) {
       probe_values = s.probe->action_q;
       C = s.probe->controllers, A = s.probe->actions;
       q = probe_values.data();

@@ -41,6 +41,9 @@ std::vector<WallRect> wall_rects(const TaskConfig& task);
 struct InitialCondition {
   double x = 0, y = 0, phi = 0;
   double theta1 = 0, theta2 = 0;
+  bool operator==(const InitialCondition& o) const {
+    return x == o.x && y == o.y && phi == o.phi && theta1 == o.theta1 && theta2 == o.theta2;
+  }
 };
 
 // Headings perpendicular to the rod, both facing the same side: `side` +1 turns
