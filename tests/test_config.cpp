@@ -123,12 +123,13 @@ TEST(Config, AReplayMemoryOverHalfThePhysicalMemoryIsRefusedCountingItsMarkFlags
 
 TEST(Config, MembersAndUpdateRateDefaultToTheLearnersOwn) {
   // train.members and train.update_every default to 0, the learner's own:
-  // 3 members updating every 24 interactions for centralized, 2 members for
-  // the others, every 16, each heterogeneous network every 32.
+  // 3 members updating every 24 interactions for centralized, 2 members
+  // updating every 16 for homogeneous, 3 members for heterogeneous, each of
+  // its networks every 32.
   const struct {
     Algo algo;
     int members, update_every, period;
-  } own[] = {{Algo::Homogeneous, 2, 16, 16}, {Algo::Heterogeneous, 2, 16, 32}, {Algo::Centralized, 3, 24, 24}};
+  } own[] = {{Algo::Homogeneous, 2, 16, 16}, {Algo::Heterogeneous, 3, 16, 32}, {Algo::Centralized, 3, 24, 24}};
   for (const auto& o : own) {
     Config c;
     c.train.algo = o.algo;

@@ -125,18 +125,18 @@ TEST(Session, TrainsPausesStepsAndSavesTheRunOnStop) {
   EXPECT_LT(stop_s, 30.0);
   snap = s.snapshot();
   // Stop ends the run where it stands: member 1 is brought at most to where
-  // member 2 had run ahead (64 vector steps of 4 envs), plus the few steps
+  // the furthest member had run ahead (64 vector steps of 4 envs), plus the few steps
   // taken before the stop was seen; it does not train on to the next
   // checkpoint or the end.
   EXPECT_GE(snap->interactions, asked_at);
   EXPECT_LE(snap->interactions, asked_at + 72 * 4);
   EXPECT_TRUE(fs::exists(fs::path(dir) / "final" / "model.json"));
-  // The default's two members (train.members): each one's trainer state, and
-  // at the top their ensemble.
-  EXPECT_EQ(snap->members, 2);
-  EXPECT_TRUE(fs::exists(fs::path(dir) / "final" / "member1" / "trainer.json"));
-  EXPECT_TRUE(fs::exists(fs::path(dir) / "final" / "member2" / "trainer.json"));
-  EXPECT_EQ(load_model(dir).meta.trainings, 2);
+  // The heterogeneous default's three members (train.members): each one's
+  // trainer state, and at the top their ensemble.
+  EXPECT_EQ(snap->members, 3);
+  for (const char* m : {"member1", "member2", "member3"})
+    EXPECT_TRUE(fs::exists(fs::path(dir) / "final" / m / "trainer.json")) << m;
+  EXPECT_EQ(load_model(dir).meta.trainings, 3);
   EXPECT_TRUE(fs::exists(fs::path(dir) / "checkpoints" / ("step_" + std::to_string(snap->interactions))));
   // progress.csv: a header and one row per episode.
   std::ifstream csv(fs::path(dir) / "progress.csv");

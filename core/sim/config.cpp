@@ -186,7 +186,7 @@ std::vector<Field> schema(Config& c) {
           "heterogeneous: 2 runs the two robots' networks (forward passes and updates) on two threads; the numbers "
           "are the same as with 1"),
       num("train.members", &r.members, 0, 4,
-          "independent trainings in the run (0: the learner's own, 3 centralized, 2 the others), seeded from its seed (the first with the seed itself), stepped side by "
+          "independent trainings in the run (0: the learner's own, 2 homogeneous, 3 the others), seeded from its seed (the first with the seed itself), stepped side by "
           "side on one thread each; its models (final/, best/, every checkpoint's) are their ensemble (docs/design.md §7)"),
       num("train.select_every", &r.select_every, 0, 1e11,
           "interactions between greedy validation runs; the best model so far is kept in best/ (0: off)"),
@@ -502,7 +502,7 @@ int64_t replay_memory_bytes(const TrainConfig& train) {
 
 int member_count(const TrainConfig& train) {
   if (train.members > 0) return train.members;
-  return train.algo == Algo::Centralized ? 3 : 2;
+  return train.algo == Algo::Homogeneous ? 2 : 3;
 }
 
 int update_every_of(const TrainConfig& train) {

@@ -212,7 +212,7 @@ int slot_bytes(const TrainConfig& train);
 int64_t replay_memory_bytes(const TrainConfig& train);
 // Two keys default to 0, "the learner's own" (docs/learning.md, "Three
 // members for the centralized learner"):
-// train.members, 3 centralized and 2 for the others;
+// train.members, 2 homogeneous and 3 for the others;
 int member_count(const TrainConfig& train);
 // train.update_every, 24 centralized and 16 for the others.
 int update_every_of(const TrainConfig& train);
