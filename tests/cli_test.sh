@@ -170,7 +170,7 @@ for i in $(seq 600); do [ "$(wc -l 2>/dev/null <"$tmp/intr/progress.csv" || echo
 kill -INT $pid
 if wait_bounded $pid 60 && grep -q "interrupted" "$tmp/intr.out" && ls "$tmp"/intr/checkpoints/step_*/trainer.json >/dev/null 2>&1 &&
    [ -f "$tmp/intr/final/weights.pt" ]; then ok; else bad "Ctrl-C: $(cat "$tmp/intr.out")"; fi
-# The default's two members: one `train`, two trainings side by side (one
+# Two members (the homogeneous default): one `train`, two trainings side by side (one
 # thread each), one model, their ensemble; a resume continues both and may
 # not change how many there are.
 if "$bin" train --algo heterogeneous --seed 5 --steps 1200 --out "$tmp/two" "${fast[@]}" --set train.members=2 >"$tmp/two.out" 2>&1 &&
@@ -346,7 +346,7 @@ for trio in "$root"/assets/models/*-trio; do
   fi
 done
 [ "$trios" = 3 ] && ok || bad "$trios shipped trios, want 3"
-# Each shipped two-member run (train.members = 2, the homogeneous and heterogeneous default): its
+# Each shipped two-member run (train.members = 2, the homogeneous default): its
 # final/ is the ensemble of 4 networks from 2 trainings, and it solves the 9
 # cases, as assets/models/README.md says.
 pairs=0
@@ -360,15 +360,17 @@ for m in "$root"/assets/models/*-members2; do
   fi
 done
 [ "$pairs" = 3 ] && ok || bad "$pairs shipped two-member runs, want 3"
-# The shipped three-member run (the centralized learner's default,
-# train.members = 3): 6 networks from 3 trainings, solving the 9 cases.
-m="$root/assets/models/centralized-members3"
-if out=$("$bin" eval --model "$m" --presets "$root/assets/presets/cases.toml" --json) &&
-   python3 -c 'import json,sys; j=json.load(open(sys.argv[1]+"/final/model.json")); assert j["members"]==6 and j["trainings"]==3 and j["algorithm"]=="centralized", j; e=json.loads(sys.argv[2]); assert e["outcomes"]["success"]==9, e["outcomes"]' "$m" "$out"; then
-  ok
-else
-  bad "$m: not 6 centralized networks of 3 trainings solving the 9 cases: $out"
-fi
+# Each shipped three-member run (the heterogeneous and centralized default,
+# train.members = 3): 6 networks of its learner from 3 trainings, solving the 9 cases.
+for a in heterogeneous centralized; do
+  m="$root/assets/models/$a-members3"
+  if out=$("$bin" eval --model "$m" --presets "$root/assets/presets/cases.toml" --json) &&
+     python3 -c 'import json,sys; j=json.load(open(sys.argv[1]+"/final/model.json")); assert j["members"]==6 and j["trainings"]==3 and j["algorithm"]==sys.argv[3], j; e=json.loads(sys.argv[2]); assert e["outcomes"]["success"]==9, e["outcomes"]' "$m" "$out" "$a"; then
+    ok
+  else
+    bad "$m: not 6 $a networks of 3 trainings solving the 9 cases: $out"
+  fi
+done
 
 # The app off-screen: the real loop with training running, a PNG of the last
 # frame, frame-time figures; bad sizes, outputs and models refused.
