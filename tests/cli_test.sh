@@ -84,8 +84,8 @@ fi
 "$bin" config --reference | cmp -s - <(sed -n '/^| key/,/^$/p' "$root/docs/config.md" | sed '/^$/d') && ok || bad "docs/config.md is out of date: regenerate with rodcarry config --reference"
 
 # Training: a short run, resumed, interrupted; bad learner input. One member
-# (train.members = 1) unless a check says otherwise: the two-member default
-# has its own checks below.
+# (train.members = 1) unless a check says otherwise: the multi-member
+# defaults (two or three members) have their own checks below.
 fast=(--set train.members=1 --set train.learning_starts=300 --set train.batch=32 --set train.replay_size=20000 --set train.num_envs=4 --set train.demo_envs=1
       --set train.checkpoint_every=2000 --set task.horizon=100 --set train.select_every=1000 --set train.select_trials=8)
 # bench gui: the UI draws --fps frames a second for --seconds, beside a real training.

@@ -1122,15 +1122,19 @@ TEST(Sweep, EveryShippedSweepFileLoadsIntoItsJobs) {
     SCOPED_TRACE(entry.path().string());
     const SweepSpec spec = load_sweep(entry.path().string());
     const auto jobs = sweep_jobs(spec);
-    // smoke.toml: 2 learners x 2 seeds; door70.toml: homogeneous x 5 seeds;
-    // the others: 3 learners x 5 seeds.
+    // smoke.toml: 2 learners x 2 seeds; door70.toml and heterogeneous5.toml:
+    // one learner x 5 seeds; the others: 3 learners x 5 seeds.
     const std::string stem = entry.path().stem().string();
-    EXPECT_EQ(jobs.size(), stem == "smoke" ? 4u : stem == "door70" ? 5u : 15u);
+    EXPECT_EQ(jobs.size(), stem == "smoke" ? 4u : (stem == "door70" || stem == "heterogeneous5") ? 5u : 15u);
     for (const auto& job : jobs) {
       const Config c = job_config(spec, job);
       EXPECT_EQ(c.train.algo, job.learner);
       if (stem == "door70") {
         EXPECT_EQ(c.train.door_starts, 0.7);
+      }
+      if (stem == "heterogeneous5") {
+        EXPECT_EQ(c.train.algo, Algo::Heterogeneous);
+        EXPECT_EQ(member_count(c.train), 3);  // the learner's own default
       }
     }
     ++files;

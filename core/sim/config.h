@@ -211,7 +211,7 @@ constexpr int kSlotBytes = kTransitionBytes + 1;
 int slot_bytes(const TrainConfig& train);
 int64_t replay_memory_bytes(const TrainConfig& train);
 // Two keys default to 0, "the learner's own" (docs/learning.md, "Three
-// members for the centralized learner"):
+// members for the centralized learner" and "... for the heterogeneous learner"):
 // train.members, 2 homogeneous and 3 for the others;
 int member_count(const TrainConfig& train);
 // train.update_every, 24 centralized and 16 for the others.
