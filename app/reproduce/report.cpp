@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <filesystem>
@@ -179,9 +180,17 @@ void write_report(const std::string& out_, const Results& res) {
   r << "\n";
 
   // With several members a version's interactions are each member's (the
-  // 1 M version of a two-member run has seen 2 M in all).
-  const int members = res.runs[0].empty() ? 1 : res.runs[0].front().trainings;
-  const std::string early = members > 1 ? "1 M interactions of each of the " + std::to_string(members) + " members" : "1 M interactions";
+  // 1 M version of a two-member run has seen 2 M in all). The learners may
+  // train different numbers of members (2 homogeneous, 3 heterogeneous by
+  // default): the label names each count.
+  int members = 1;
+  std::string counts;
+  for (int a = 0; a < 2; ++a) {
+    const int m = res.runs[a].empty() ? 1 : res.runs[a].front().trainings;
+    members = std::max(members, m);
+    counts += std::string(a ? ", " : "") + std::to_string(m) + " " + paper::kLearners[a];
+  }
+  const std::string early = members > 1 ? "1 M interactions of each member (members: " + counts + ")" : "1 M interactions";
   r << "## Cooperation: ΔQ\n\n| model version | homogeneous | paper | heterogeneous | paper |\n|---|---|---|---|---|\n";
   for (int v = 0; v < 2; ++v) {
     r << "| " << (v == 0 ? early : "final");
