@@ -1,27 +1,25 @@
 // `rodcarry bench env|learner`: throughput figures measured in one run.
-#include <cstdio>
-#include <iostream>
-
-#include "app/commands.h"
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <chrono>
-
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
 #include <thread>
 
+#include "app/commands.h"
 #include "app/gui_common.h"
-#include "core/sim/bench.h"
-#include "core/sim/presets.h"
 #include "core/learn/dqn.h"
+#include "core/learn/model_file.h"
+#include "core/learn/model_policy.h"
 #include "core/learn/session.h"
 #include "core/learn/snapshot.h"
 #include "core/learn/trainer.h"
-#include "core/learn/model_file.h"
-#include "core/learn/model_policy.h"
 #include "core/learn/value_map.h"
+#include "core/sim/bench.h"
+#include "core/sim/assets.h"
+#include "core/sim/presets.h"
 
 namespace rodcarry {
 namespace {
@@ -30,12 +28,15 @@ class BenchCommand : public Command {
  public:
   explicit BenchCommand(CLI::App& app)
       : Command(app.add_subcommand("bench", "measure simulation and learning throughput")) {
-    sub_->add_option("what", what_, "env | learner | gui")->required()->check(CLI::IsMember({"env", "learner", "gui"}));
+    sub_->add_option("what", what_, "env | learner | gui")
+        ->required()
+        ->check(CLI::IsMember({"env", "learner", "gui"}));
     sub_->add_option("--algo", algo_, "learner to measure (bench learner, bench gui)")
         ->check(CLI::IsMember(names_vector<Algo>()));
     sub_->add_option("--seconds", seconds_, "measuring time")->check(number_in(0.1, 600));
     sub_->add_flag("--json", json_, "print one JSON object");
-    sub_->add_option("--fps", fps_, "bench gui: frames per second the UI draws (the window's cap is 60)")
+    sub_->add_option("--fps", fps_,
+                     "bench gui: frames per second the UI draws (the window's cap is 60)")
         ->check(number_in(1, 240));
     flags_.add_to(sub_);
   }
@@ -63,7 +64,8 @@ class BenchCommand : public Command {
     config.train.algo = parse_or_throw<Algo>(algo_, "--algo");
     config.train.steps = int64_t(1) << 36;
     Trainer trainer(config, 1);
-    while (trainer.memories()[0]->size() < std::max<int64_t>(config.train.learning_starts, config.train.batch))
+    while (trainer.memories()[0]->size() <
+           std::max<int64_t>(config.train.learning_starts, config.train.batch))
       trainer.step();
     const LoopTimes before = trainer.times();
     const int64_t steps0 = trainer.interactions();
@@ -86,9 +88,10 @@ class BenchCommand : public Command {
     if (json_) {
       std::cout << j.dump() << "\n";
     } else {
-      std::printf("%s training loop, batch %d, %d torch thread(s):\n", algo_.c_str(), config.train.batch,
-                  config.train.torch_threads);
-      std::printf("  env steps/s with learning:  %.0f (the original: about 12)\n", j["env_steps_per_s_training"].get<double>());
+      std::printf("%s training loop, batch %d, %d torch thread(s):\n", algo_.c_str(),
+                  config.train.batch, config.train.torch_threads);
+      std::printf("  env steps/s with learning:  %.0f (the original: about 12)\n",
+                  j["env_steps_per_s_training"].get<double>());
       std::printf("  gradient updates/s:         %.1f\n", j["updates_per_s"].get<double>());
       std::printf("  time outside forward/backward (simulation, memory, glue): %.1f %%\n",
                   100 * j["share_outside_network"].get<double>());
@@ -97,23 +100,26 @@ class BenchCommand : public Command {
   }
 
   // Training throughput of the app's Session alone, then with the UI drawing
-  // off-screen at --fps frames/s (60: the window's cap) on this thread: the ratio and the frame times.
+  // off-screen at --fps frames/s (60: the window's cap) on this thread: the ratio and the frame
+  // times.
   int gui(const Config& config) {
     namespace fs = std::filesystem;
     setenv("LP_NUM_THREADS", "0", 0);
-    const fs::path tmp = fs::temp_directory_path() / ("rodcarry-bench-gui-" + std::to_string(getpid()));
+    const fs::path tmp =
+        fs::temp_directory_path() / ("rodcarry-bench-gui-" + std::to_string(getpid()));
     fs::remove_all(tmp);
     int run_no = 0;
     auto measure = [&](bool with_ui, FrameStats* stats) {
       SessionOptions so;
       so.run_dir = (tmp / ("run" + std::to_string(++run_no))).string();
       Session session(config, so);
-      session.load_model(asset_path("models/homogeneous"));
+      session.load_model(shipped_model(Algo::Homogeneous));
       session.start();
       const Algo algo = parse_or_throw<Algo>(algo_, "--algo");
       session.command([&](PendingCommands& c) { c.start_training = algo; });
       // Past the replay warm-up, so that every step learns.
-      for (auto s = session.snapshot(); s->interactions < 2 * config.train.learning_starts; s = session.snapshot()) {
+      for (auto s = session.snapshot(); s->interactions < 2 * config.train.learning_starts;
+           s = session.snapshot()) {
         if (s->error) throw std::runtime_error("bench gui: " + s->error.message);
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
@@ -122,13 +128,15 @@ class BenchCommand : public Command {
       if (with_ui) {
         ui::OffscreenRenderer renderer(1280, 800);
         ui::AppOptions options;
-        options.overlay = MapKind::DeltaQ;  // the value map shown, following the live episode's pose
+        options.overlay =
+            MapKind::DeltaQ;  // the value map shown, following the live episode's pose
         ui::App app(session, config, options);
         *stats = run_headless(app, renderer, int(seconds_ * fps_), fps_, nullptr).stats;
       } else {
         std::this_thread::sleep_for(std::chrono::duration<double>(seconds_));
       }
-      const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double dt =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const double rate = double(session.snapshot()->interactions - i0) / dt;
       session.stop();
       return rate;
@@ -169,13 +177,21 @@ class BenchCommand : public Command {
       std::cout << j.dump() << "\n";
     } else {
       std::printf("%s training in the app's learner thread:\n", algo_.c_str());
-      std::printf("  env steps/s, no UI:              %.0f (runs before and after: %.0f, %.0f)\n", plain, plain1, plain2);
-      std::printf("  env steps/s, UI drawing at %.0f/s: %.0f (ratio %.2f, target >= 0.80)\n", fps_, with_ui, with_ui / plain);
-      std::printf("  UI frame time ms: mean %.2f  p50 %.2f  p95 %.2f  max %.2f over %d frames (target p95 <= 33)\n",
-                  stats.mean, stats.p50, stats.p95, stats.max, stats.frames);
-      std::printf("  one snapshot publish: %.1f us with 10 k episodes of history, %.1f us with 500 k (ratio %.2f, target <= 2)\n",
-                  publish_10k, publish_500k, publish_500k / publish_10k);
-      std::printf("  one 64 x 64 value map: %.1f ms (target <= 100); the UI above showed the ΔQ map\n", map_ms);
+      std::printf("  env steps/s, no UI:              %.0f (runs before and after: %.0f, %.0f)\n",
+                  plain, plain1, plain2);
+      std::printf("  env steps/s, UI drawing at %.0f/s: %.0f (ratio %.2f, target >= 0.80)\n", fps_,
+                  with_ui, with_ui / plain);
+      std::printf(
+          "  UI frame time ms: mean %.2f  p50 %.2f  p95 %.2f  max %.2f over %d frames (target p95 "
+          "<= 33)\n",
+          stats.mean, stats.p50, stats.p95, stats.max, stats.frames);
+      std::printf(
+          "  one snapshot publish: %.1f us with 10 k episodes of history, %.1f us with 500 k "
+          "(ratio %.2f, target <= 2)\n",
+          publish_10k, publish_500k, publish_500k / publish_10k);
+      std::printf(
+          "  one 64 x 64 value map: %.1f ms (target <= 100); the UI above showed the ΔQ map\n",
+          map_ms);
     }
     return 0;
   }
@@ -200,14 +216,16 @@ class BenchCommand : public Command {
       auto copy = std::make_shared<Snapshot>(s);
       sink += copy->history.size();
     }
-    const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / reps;
+    const double us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() /
+        reps;
     return sink > 0 ? us : 0.0;
   }
 
   // Milliseconds per n × n ΔQ value map of the shipped homogeneous model
   // (the median of 9).
   static double value_map_ms(const Config& config, int n) {
-    ModelPolicy policy(load_model(asset_path("models/homogeneous")), config.task);
+    ModelPolicy policy(load_model(shipped_model(Algo::Homogeneous)), config.task);
     ValueMapRequest r;
     r.kind = MapKind::DeltaQ;
     r.n = n;
@@ -217,8 +235,10 @@ class BenchCommand : public Command {
       r.phi += 0.01;  // a new pose each time, as when the episode moves
       const auto t0 = std::chrono::steady_clock::now();
       const ValueMap m = compute_value_map(policy, config.task, r);
-      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-      if (m.value.size() != size_t(n) * size_t(n)) throw std::runtime_error("bench gui: value map of the wrong size");
+      ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      if (m.value.size() != size_t(n) * size_t(n))
+        throw std::runtime_error("bench gui: value map of the wrong size");
     }
     std::nth_element(ms.begin(), ms.begin() + 4, ms.end());
     return ms[4];

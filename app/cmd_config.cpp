@@ -10,13 +10,16 @@ namespace {
 class ConfigCommand : public Command {
  public:
   explicit ConfigCommand(CLI::App& app)
-      : Command(app.add_subcommand("config", "print the resolved configuration, or the key reference")) {
+      : Command(app.add_subcommand("config",
+                                   "print the resolved configuration, or the key reference")) {
     sub_->add_flag("--reference", reference_, "print the Markdown table of every key");
     flags_.add_to(sub_);
   }
   int run() override {
-    if (reference_) std::cout << config_reference();
-    else std::cout << to_toml(flags_.resolve());
+    if (reference_)
+      std::cout << config_reference();
+    else
+      std::cout << to_toml(flags_.resolve());
     return 0;
   }
 

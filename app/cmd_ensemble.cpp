@@ -7,9 +7,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
-#include <vector>
-
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "app/commands.h"
 #include "core/learn/model_file.h"
@@ -24,9 +23,11 @@ namespace fs = std::filesystem;
 class EnsembleCommand : public Command {
  public:
   explicit EnsembleCommand(CLI::App& app)
-      : Command(app.add_subcommand("ensemble", "write the ensemble of several models as one model directory")) {
+      : Command(app.add_subcommand("ensemble",
+                                   "write the ensemble of several models as one model directory")) {
     sub_->add_option("--model", models_,
-                     "a run directory (its final model) or a model directory; at least twice, their members in order")
+                     "a run directory (its final model) or a model directory; at least twice, "
+                     "their members in order")
         ->required()
         ->check(non_empty());
     sub_->add_option("--out", out_, "the model directory to write; it must not exist yet")
@@ -46,7 +47,8 @@ class EnsembleCommand : public Command {
     try {
       check_writable(out_);
     } catch (const InputError& why) {
-      throw InputError("--out " + out_ + ": " + why.what() + "; accepted: a new directory in a writable one");
+      throw InputError("--out " + out_ + ": " + why.what() +
+                       "; accepted: a new directory in a writable one");
     }
     // Every model loads and they fit together before anything is written.
     std::vector<LoadedModel> loaded;
@@ -57,8 +59,10 @@ class EnsembleCommand : public Command {
       const ModelMeta& meta = loaded.back().meta;
       const std::string fingerprint = model_fingerprint(m);
       if (const auto [it, added] = seen.emplace(fingerprint, m); !added)
-        std::printf("note: --model %s is the same model as --model %s (fingerprint %s): the ensemble counts it twice\n",
-                    m.c_str(), it->second.c_str(), fingerprint.c_str());
+        std::printf(
+            "note: --model %s is the same model as --model %s (fingerprint %s): the ensemble "
+            "counts it twice\n",
+            m.c_str(), it->second.c_str(), fingerprint.c_str());
       sources.push_back({{"model", m},
                          {"fingerprint", fingerprint},
                          {"members", meta.members},
@@ -71,14 +75,17 @@ class EnsembleCommand : public Command {
     const std::string staged = out_ + ".tmp." + std::to_string(::getpid());
     {  // a killed run's staging directory, not others' files in that directory
       const fs::path p(out_);
-      remove_stale_temporaries(p.parent_path().empty() ? "." : p.parent_path().string(), p.filename().string());
+      remove_stale_temporaries(p.parent_path().empty() ? "." : p.parent_path().string(),
+                               p.filename().string());
     }
     fs::remove_all(staged, ec);
     try {
       if (!fs::create_directory(staged, ec)) {
-        const std::string why = "--out " + out_ + ": cannot create a directory there (" + ec.message() + ")";
+        const std::string why =
+            "--out " + out_ + ": cannot create a directory there (" + ec.message() + ")";
         // A full disk or an I/O error is the machine's failure; the rest is the path's.
-        if (ec == std::errc::no_space_on_device || ec == std::errc::io_error || ec.value() == EDQUOT)
+        if (ec == std::errc::no_space_on_device || ec == std::errc::io_error ||
+            ec.value() == EDQUOT)
           throw IoError(why);
         throw InputError(why);
       }
@@ -96,8 +103,9 @@ class EnsembleCommand : public Command {
       fs::remove_all(staged, ignored);
       throw;
     }
-    std::printf("wrote %s: an ensemble of %d members (%s), from %zu models (sources.json lists them)\n", out_.c_str(),
-                e.meta.members, name_of(e.meta.algorithm), models_.size());
+    std::printf(
+        "wrote %s: an ensemble of %d members (%s), from %zu models (sources.json lists them)\n",
+        out_.c_str(), e.meta.members, name_of(e.meta.algorithm), models_.size());
     return 0;
   }
 
@@ -108,6 +116,8 @@ class EnsembleCommand : public Command {
 
 }  // namespace
 
-std::unique_ptr<Command> make_ensemble(CLI::App& app) { return std::make_unique<EnsembleCommand>(app); }
+std::unique_ptr<Command> make_ensemble(CLI::App& app) {
+  return std::make_unique<EnsembleCommand>(app);
+}
 
 }  // namespace rodcarry

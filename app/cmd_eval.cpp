@@ -2,9 +2,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <vector>
-
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "app/commands.h"
 #include "core/learn/model_file.h"
@@ -21,25 +20,34 @@ namespace {
 class EvalCommand : public Command {
  public:
   explicit EvalCommand(CLI::App& app)
-      : Command(app.add_subcommand("eval", "evaluate a policy over seeded random starts or presets")) {
+      : Command(
+            app.add_subcommand("eval", "evaluate a policy over seeded random starts or presets")) {
     auto* policy = sub_->add_option("--policy", policy_, "built-in policy: random")
                        ->check(CLI::IsMember({"random"}));
-    auto* model = sub_->add_option("--model", models_,
-                                   "a run directory (its final model) or a model directory; given more than once, "
-                                   "the ensemble of those models (their mean Q decides)")
-                      ->check(non_empty());
+    auto* model =
+        sub_->add_option(
+                "--model", models_,
+                "a run directory (its final model) or a model directory; given more than once, "
+                "the ensemble of those models (their mean Q decides)")
+            ->check(non_empty());
     policy->excludes(model);
-    trials_opt_ = sub_->add_option("--trials", trials_, "number of trials (default 1000; 1 with --pose)")
-                      ->check(integer_in(1, 10000000));
-    sub_->add_option("--seed", seed_, "seed of the trials' starts and random streams")->check(seed_value());
+    trials_opt_ =
+        sub_->add_option("--trials", trials_, "number of trials (default 1000; 1 with --pose)")
+            ->check(integer_in(1, 10000000));
+    sub_->add_option("--seed", seed_, "seed of the trials' starts and random streams")
+        ->check(seed_value());
     run_flags_.add_to(sub_);
-    auto* presets = sub_->add_option("--presets", presets_, "run every start of a presets file")->check(non_empty());
-    auto* pose = sub_->add_option("--pose", pose_, "start x,y,phi[,th1,th2] (rod centre in m, rod angle, headings; angles in rad, or in degrees as 90deg)")
+    auto* presets = sub_->add_option("--presets", presets_, "run every start of a presets file")
+                        ->check(non_empty());
+    auto* pose = sub_->add_option("--pose", pose_,
+                                  "start x,y,phi[,th1,th2] (rod centre in m, rod angle, headings; "
+                                  "angles in rad, or in degrees as 90deg)")
                      ->check(non_empty());
     presets->excludes(pose);
-    sub_->add_option("--failures", failures_,
-                     "write the starts of the trials that did not succeed to this presets file (.toml), "
-                     "to replay with --presets or open in gui --presets")
+    sub_->add_option(
+            "--failures", failures_,
+            "write the starts of the trials that did not succeed to this presets file (.toml), "
+            "to replay with --presets or open in gui --presets")
         ->check(non_empty());
     sub_->add_flag("--json", json_, "print one JSON object");
     flags_.add_to(sub_);
@@ -50,7 +58,8 @@ class EvalCommand : public Command {
     if (!failures_.empty()) {
       std::error_code ec;
       if (!presets_.empty() && std::filesystem::equivalent(presets_, failures_, ec))
-        throw InputError("--failures " + failures_ + ": that is the --presets file being run (accepted: another path)");
+        throw InputError("--failures " + failures_ +
+                         ": that is the --presets file being run (accepted: another path)");
       check_output_file("--failures", failures_, ".toml");
     }
     EvalOptions opt;
@@ -82,22 +91,29 @@ class EvalCommand : public Command {
     // The rate's 95 % Wilson interval, when the trials are random draws: random
     // starts, noise or a random policy. Given starts replayed by a
     // deterministic policy give each start one outcome, so their rate is exact.
-    const bool drawn = random_starts || !policy_.empty() || opt.state_noise > 0 || opt.action_random > 0;
+    const bool drawn =
+        random_starts || !policy_.empty() || opt.state_noise > 0 || opt.action_random > 0;
     const Interval iv = wilson_interval(r.success, r.trials);
     std::vector<Preset> failed;
     if (!failures_.empty()) {
-      failed = failed_trials(r, names, std::string(name_of(opt.distribution)) + " starts, seed " + std::to_string(seed_) + ",");
+      failed = failed_trials(
+          r, names,
+          std::string(name_of(opt.distribution)) + " starts, seed " + std::to_string(seed_) + ",");
       save_presets(failures_, failed);
     }
     if (json_) {
       auto j = nlohmann::ordered_json::parse(eval_json(r, names));
       // What it ran with: the model, the starts and the perturbations.
       if (members > 0) j["members"] = members;
-      if (models_.empty()) j["model"] = "random";
-      else if (models_.size() == 1) j["model"] = resolve_model_dir(models_[0]);
+      if (models_.empty())
+        j["model"] = "random";
+      else if (models_.size() == 1)
+        j["model"] = resolve_model_dir(models_[0]);
       else
         for (const std::string& m : models_) j["model"].push_back(resolve_model_dir(m));
-      j["starts"] = random_starts ? name_of(opt.distribution) : presets_.empty() ? "pose" : "presets";
+      j["starts"] = random_starts      ? name_of(opt.distribution)
+                    : presets_.empty() ? "pose"
+                                       : "presets";
       if (drawn) j["success_interval95"] = {iv.lo, iv.hi};
       j["state_noise"] = opt.state_noise;
       j["action_random"] = opt.action_random;
@@ -112,13 +128,17 @@ class EvalCommand : public Command {
     // policy's actions (`drawn`); a greedy model on given starts, noiseless, needs none.
     char drawn_from[96];
     if (random_starts)
-      std::snprintf(drawn_from, sizeof drawn_from, "seed %llu, %s starts", (unsigned long long)r.seed, name_of(opt.distribution));
+      std::snprintf(drawn_from, sizeof drawn_from, "seed %llu, %s starts",
+                    (unsigned long long)r.seed, name_of(opt.distribution));
     else if (drawn)
-      std::snprintf(drawn_from, sizeof drawn_from, "given starts, seed %llu", (unsigned long long)r.seed);
+      std::snprintf(drawn_from, sizeof drawn_from, "given starts, seed %llu",
+                    (unsigned long long)r.seed);
     else
       std::snprintf(drawn_from, sizeof drawn_from, "given starts");
-    std::printf("%s policy, %d trial%s (%s): success rate %.3f (success %d, wall %d, timeout %d%s)\n", label.c_str(), r.trials,
-                r.trials == 1 ? "" : "s", drawn_from, r.success_rate, r.success, r.wall, r.timeout, interval);
+    std::printf(
+        "%s policy, %d trial%s (%s): success rate %.3f (success %d, wall %d, timeout %d%s)\n",
+        label.c_str(), r.trials, r.trials == 1 ? "" : "s", drawn_from, r.success_rate, r.success,
+        r.wall, r.timeout, interval);
     if (r.mean_steps_success) std::printf("mean steps to success: %.1f\n", *r.mean_steps_success);
     if (r.delta_q_mean) std::printf("delta Q: %.2f ± %.2f\n", *r.delta_q_mean, *r.delta_q_std);
     if (!names.empty())
@@ -134,7 +154,8 @@ class EvalCommand : public Command {
                   failed.size() == 1 ? "" : "s", failures_.c_str(), failures_.c_str(),
                   policy_.empty() && opt.state_noise == 0 && opt.action_random == 0
                       ? ""
-                      : "; with noise or a random policy a replay draws new random numbers, so its outcomes differ");
+                      : "; with noise or a random policy a replay draws new random numbers, so its "
+                        "outcomes differ");
     std::printf("%.2f s\n", r.seconds);
     return 0;
   }

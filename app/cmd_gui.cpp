@@ -17,6 +17,7 @@
 #include "core/learn/session.h"
 #include "core/sim/error.h"
 #include "core/sim/files.h"
+#include "core/sim/assets.h"
 #include "core/sim/presets.h"
 #include "ui/app.h"
 #include "ui/offscreen.h"
@@ -27,7 +28,7 @@ namespace rodcarry {
 namespace {
 // A shipped asset's path as a user would type it: relative to the working
 // directory when it lies under it (the status line and the model field show
-// "assets/models/homogeneous-members2", not the clone's absolute path).
+// "assets/models/homogeneous", not the clone's absolute path).
 std::string shown_path(const std::string& path) {
   std::error_code ec;
   const std::filesystem::path cwd = std::filesystem::current_path(ec);
@@ -61,10 +62,13 @@ HeadlessResult run_headless(ui::App& app, ui::OffscreenRenderer& renderer, int f
   for (int i = 0; i < frames && !(stop && stop->load()) && !app.quit_requested(); ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     renderer.render([&] { app.frame(); }, /*read_back=*/i == frames - 1);
-    if (app.wants_pixels()) app.take_pixels(renderer.read_back(), renderer.width(), renderer.height());
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    if (app.wants_pixels())
+      app.take_pixels(renderer.read_back(), renderer.width(), renderer.height());
+    ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     if (period > 0) {
-      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period));
+      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+          std::chrono::duration<double>(period));
       std::this_thread::sleep_until(next);
     }
   }
@@ -78,25 +82,39 @@ namespace {
 
 class GuiCommand : public Command {
  public:
-  explicit GuiCommand(CLI::App& app) : Command(app.add_subcommand("gui", "the desktop app (the default command)")) {
-    sub_->add_option("--model", model_,
-                     "model or run directory to load at start (default: assets/models/homogeneous-members2)")
+  explicit GuiCommand(CLI::App& app)
+      : Command(app.add_subcommand("gui", "the desktop app (the default command)")) {
+    sub_->add_option(
+            "--model", model_,
+            "model or run directory to load at start (default: the homogeneous learner's model in assets/models/index.toml)")
         ->check(non_empty());
     sub_->add_flag("--headless", headless_, "draw off-screen (OSMesa) instead of in a window");
-    sub_->add_option("--frames", frames_, "frames to draw with --headless")->check(integer_in(1, 1000000));
-    sub_->add_option("--screenshot", screenshot_, "PNG of the last frame (--headless)")->check(non_empty());
-    sub_->add_option("--size", size_, "window or image size WxH (default: fits the screen; 1280x800 headless)")
+    sub_->add_option("--frames", frames_, "frames to draw with --headless")
+        ->check(integer_in(1, 1000000));
+    sub_->add_option("--screenshot", screenshot_, "PNG of the last frame (--headless)")
+        ->check(non_empty());
+    sub_->add_option("--size", size_,
+                     "window or image size WxH (default: fits the screen; 1280x800 headless)")
         ->check(non_empty());
     sub_->add_option("--train", train_, "start training this algorithm at launch (default: none)")
         ->check(CLI::IsMember({"homogeneous", "heterogeneous", "centralized", "none"}));
-    sub_->add_option("--out", out_, "directory of the first training run, started by --train or in the app (default runs/gui__<algo>__<time>)")->check(non_empty());
-    sub_->add_option("--pose", pose_, "open in placement mode at x,y,phi[,th1,th2] (angles in rad, or 90deg; may be invalid: it is shown so)")
+    sub_->add_option("--out", out_,
+                     "directory of the first training run, started by --train or in the app "
+                     "(default runs/gui__<algo>__<time>)")
         ->check(non_empty());
-    sub_->add_option("--fps", fps_, "frame rate cap of the headless loop (0: none)")->check(number_in(0, 1000));
-    sub_->add_option("--presets", presets_, "presets file for the one-click cases (default: the shipped 9)")
+    sub_->add_option("--pose", pose_,
+                     "open in placement mode at x,y,phi[,th1,th2] (angles in rad, or 90deg; may be "
+                     "invalid: it is shown so)")
         ->check(non_empty());
-    sub_->add_option("--seed", seed_, "seed of training and of the shown starts")->check(seed_value());
-    sub_->add_option("--ui-scale", ui_scale_, "UI scale: 1, 1.25, 1.5 or 2")->check(CLI::IsMember({"1", "1.25", "1.5", "2"}));
+    sub_->add_option("--fps", fps_, "frame rate cap of the headless loop (0: none)")
+        ->check(number_in(0, 1000));
+    sub_->add_option("--presets", presets_,
+                     "presets file for the one-click cases (default: the shipped 9)")
+        ->check(non_empty());
+    sub_->add_option("--seed", seed_, "seed of training and of the shown starts")
+        ->check(seed_value());
+    sub_->add_option("--ui-scale", ui_scale_, "UI scale: 1, 1.25, 1.5 or 2")
+        ->check(CLI::IsMember({"1", "1.25", "1.5", "2"}));
     flags_.add_to(sub_);
   }
 
@@ -106,12 +124,16 @@ class GuiCommand : public Command {
     if (!size_.empty()) ui::parse_size(size_, w, h);
     if (headless_) {
       if (size_.empty()) w = 1280, h = 800;
-      if (w < 1280 || h < 720) throw InputError("--size " + size_ + ": the app needs at least 1280x720");
+      if (w < 1280 || h < 720)
+        throw InputError("--size " + size_ + ": the app needs at least 1280x720");
       if (!screenshot_.empty()) check_output_file("--screenshot", screenshot_, ".png");
     } else {
-      if (!screenshot_.empty() || frames_ > 0) throw InputError("--frames and --screenshot need --headless");
+      if (!screenshot_.empty() || frames_ > 0)
+        throw InputError("--frames and --screenshot need --headless");
       if (!ui::display_available())
-        throw InputError("no display (DISPLAY is not set): run `rodcarry gui --headless --frames N --screenshot FILE.png`, or under xvfb-run");
+        throw InputError(
+            "no display (DISPLAY is not set): run `rodcarry gui --headless --frames N --screenshot "
+            "FILE.png`, or under xvfb-run");
     }
     const Config config = flags_.resolve();
     pin_blas_threads();  // its spinning workers would take the UI's core
@@ -126,12 +148,15 @@ class GuiCommand : public Command {
     so.seed = seed_;
     so.run_dir = out_;
     Session session(config, so);
-    const std::string model = model_.empty() ? shown_path(asset_path("models/homogeneous-members2")) : model_;
+    const std::string model =
+        model_.empty() ? shown_path(shipped_model(Algo::Homogeneous)) : model_;
     session.load_model(model);  // InputError (exit 2) for a bad model
     ui::AppOptions ao;
     ao.presets_file = presets_.empty() ? shown_path(asset_path("presets/cases.toml")) : presets_;
-    (void)load_presets(ao.presets_file, config.task);  // a broken file: exit 2 before anything starts
-    if (!presets_.empty()) ao.cases_heading = "cases of " + std::filesystem::path(presets_).filename().string() + ":";
+    (void)load_presets(ao.presets_file,
+                       config.task);  // a broken file: exit 2 before anything starts
+    if (!presets_.empty())
+      ao.cases_heading = "cases of " + std::filesystem::path(presets_).filename().string() + ":";
     ao.default_algo = train_algo;
     ao.model_dir = model;
     ao.ui_scale = ui_scale_ == "2" ? 3 : ui_scale_ == "1.5" ? 2 : ui_scale_ == "1.25" ? 1 : 0;
@@ -140,14 +165,17 @@ class GuiCommand : public Command {
     if (train) {
       session.command([train_algo](PendingCommands& c) { c.start_training = train_algo; });
       // Until the run is set up (its replay memory is allocated), so the frames show training.
-      for (int i = 0; i < 2000 && !stop && !session.snapshot()->has_trainer && !session.snapshot()->error; ++i)
+      for (int i = 0;
+           i < 2000 && !stop && !session.snapshot()->has_trainer && !session.snapshot()->error; ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
       const auto s = session.snapshot();
-      if (!s->has_trainer && !stop) throw InputError("training could not start: " + s->error.message);
+      if (!s->has_trainer && !stop)
+        throw InputError("training could not start: " + s->error.message);
     }
 
     if (headless_) {
-      setenv("LP_NUM_THREADS", "0", 0);  // llvmpipe rasterizes on this thread: the other core is the learner's
+      setenv("LP_NUM_THREADS", "0",
+             0);  // llvmpipe rasterizes on this thread: the other core is the learner's
       ui::OffscreenRenderer renderer(w, h);
       ui::App app(session, config, ao);
       if (place) app.enter_placement(*place);
@@ -155,9 +183,12 @@ class GuiCommand : public Command {
       const HeadlessResult r = run_headless(app, renderer, frames, fps_, &stop);
       if (!app.message().empty()) std::printf("%s\n", app.message().c_str());
       const auto snap = session.snapshot();
-      std::printf("frames %d  frame time ms: mean %.2f  p50 %.2f  p95 %.2f  max %.2f  (%dx%d, OSMesa)\n", r.stats.frames,
-                  r.stats.mean, r.stats.p50, r.stats.p95, r.stats.max, w, h);
-      std::string rate = snap->steps_per_s ? std::to_string(int(*snap->steps_per_s + 0.5)) + " env steps/s" : "no steps/s figure yet";
+      std::printf(
+          "frames %d  frame time ms: mean %.2f  p50 %.2f  p95 %.2f  max %.2f  (%dx%d, OSMesa)\n",
+          r.stats.frames, r.stats.mean, r.stats.p50, r.stats.p95, r.stats.max, w, h);
+      std::string rate = snap->steps_per_s
+                             ? std::to_string(int(*snap->steps_per_s + 0.5)) + " env steps/s"
+                             : "no steps/s figure yet";
       std::printf("%s: %lld interactions, %lld episodes, %s\n", activity_name(snap->activity),
                   (long long)snap->interactions, (long long)snap->episodes, rate.c_str());
       if (!screenshot_.empty()) {
@@ -177,7 +208,9 @@ class GuiCommand : public Command {
               }
               app->frame();
               if (app->wants_pixels())
-                f.on_pixels = [&](const std::vector<uint8_t>& rgba, int pw, int ph) { app->take_pixels(rgba, pw, ph); };
+                f.on_pixels = [&](const std::vector<uint8_t>& rgba, int pw, int ph) {
+                  app->take_pixels(rgba, pw, ph);
+                };
               return !app->quit_requested();
             },
             stop);
@@ -192,7 +225,8 @@ class GuiCommand : public Command {
     const Activity last_activity = session.snapshot()->activity;
     const auto t0 = std::chrono::steady_clock::now();
     session.stop();  // saves a checkpoint and final/ of a training run
-    const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double stop_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto snap = session.snapshot();
     std::printf("learner stopped in %.2f s (it was %s)%s%s\n", stop_s, activity_name(last_activity),
                 snap->run_dir.empty() ? "" : "; run saved in ", snap->run_dir.c_str());

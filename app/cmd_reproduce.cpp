@@ -26,6 +26,7 @@
 #include "core/learn/model_policy.h"
 #include "core/sim/error.h"
 #include "core/sim/files.h"
+#include "core/sim/assets.h"
 #include "core/sim/presets.h"
 #include "core/sim/progress.h"
 #include "core/sim/stats.h"
@@ -37,19 +38,26 @@ namespace rodcarry {
 namespace {
 
 namespace fs = std::filesystem;
+using reproduce::across;
 using reproduce::Cell;
 using reproduce::CellKey;
 using reproduce::SeedRun;
-using reproduce::across;
 
-double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 std::string f1(double v) { return fixed(v, 1); }
 std::string f2(double v) { return fixed(v, 2); }
 
 class Reproduce {
  public:
   Reproduce(std::string out, bool full, int seeds, int trials)
-      : out_(std::move(out)), full_(full), seeds_(seeds), trials_(trials > 0 ? trials : full ? 1000 : 200) {}
+      : out_(std::move(out)),
+        full_(full),
+        seeds_(seeds),
+        trials_(trials > 0 ? trials
+                : full     ? 1000
+                           : 200) {}
 
   int run() {
     const double t_start = now_s();
@@ -65,8 +73,10 @@ class Reproduce {
       for (int k = 0; k < seeds_; ++k) {
         SeedRun r;
         r.seed = uint64_t(k + 1);
-        r.root = full_ ? (fs::path(out_) / "sweep" / "runs" / "base" / (std::string(paper::kLearners[a]) + "__" + std::to_string(k + 1))).string()
-                       : asset_path(std::string("models/") + paper::kLearners[a]);
+        r.root = full_ ? (fs::path(out_) / "sweep" / "runs" / "base" /
+                          (std::string(paper::kLearners[a]) + "__" + std::to_string(k + 1)))
+                             .string()
+                       : shipped_model(Algo(a), ModelRole::OneTraining);
         (void)load_model(r.root);  // a missing or bad model: exit 2 before any work
         runs_[a].push_back(r);
       }
@@ -75,8 +85,9 @@ class Reproduce {
     reproduce::CellCache cache((fs::path(out_) / "cells").string(), trials_, 7, task_);
     for (int a = 0; a < 3; ++a)
       for (auto& r : runs_[a]) evaluate_run(cache, a, r);
-    timings_.push_back({"evaluation (" + std::to_string(cache.run()) + " cells run, " + std::to_string(cache.cached()) +
-                            " from the cache, " + std::to_string(trials_) + " trials each)",
+    timings_.push_back({"evaluation (" + std::to_string(cache.run()) + " cells run, " +
+                            std::to_string(cache.cached()) + " from the cache, " +
+                            std::to_string(trials_) + " trials each)",
                         now_s() - t_eval});
     const double t_fig = now_s();
     figures();
@@ -94,9 +105,13 @@ class Reproduce {
     const fs::path dir = fs::path(out_) / "sweep";
     const std::string file = (fs::path(out_) / "reproduce_sweep.toml").string();
     std::string text =
-        "# The trainings of `rodcarry reproduce --budget full`: the default profile, three learners, seeds 1 to " +
-        std::to_string(seeds_) + ".\nlearners = [\"homogeneous\", \"heterogeneous\", \"centralized\"]\nseeds = { from = 1, to = " +
-        std::to_string(seeds_) + " }\n\n[eval]\ntrials = 1000\nseed = 7\nstarts = [\"paper\", \"any\"]\n";
+        "# The trainings of `rodcarry reproduce --budget full`: the default profile, three "
+        "learners, seeds 1 to " +
+        std::to_string(seeds_) +
+        ".\nlearners = [\"homogeneous\", \"heterogeneous\", \"centralized\"]\nseeds = { from = 1, "
+        "to = " +
+        std::to_string(seeds_) +
+        " }\n\n[eval]\ntrials = 1000\nseed = 7\nstarts = [\"paper\", \"any\"]\n";
     write_file_atomically(file, text);
     const SweepSpec spec = load_sweep(file);
     const auto jobs = sweep_jobs(spec);
@@ -104,7 +119,8 @@ class Reproduce {
     const auto todo = prepare_sweep(dir.string(), spec, jobs);
     Config def;
     int per_training = 1;  // threads one training keeps busy (train.members of them, say)
-    for (const auto& job : jobs) per_training = std::max(per_training, training_threads(job_config(spec, job).train));
+    for (const auto& job : jobs)
+      per_training = std::max(per_training, training_threads(job_config(spec, job).train));
     const int at_once = std::max(1, int(std::thread::hardware_concurrency()) / per_training);
     // A job left to do may need its evaluation only (its training complete,
     // its final/ rebuilt or not yet evaluated): say which, so that the time
@@ -113,23 +129,29 @@ class Reproduce {
     for (const auto& job : todo) {
       bool trained = false;
       try {
-        trained = load_model(job_dir(dir.string(), job)).meta.interactions >= job_config(spec, job).train.steps;
+        trained = load_model(job_dir(dir.string(), job)).meta.interactions >=
+                  job_config(spec, job).train.steps;
       } catch (const InputError&) {
       }
       to_train += trained ? 0 : 1;
     }
     results_.trained_here = to_train, results_.runs_total = jobs.size();
-    std::printf("[train] %zu trainings of %lld interactions each (%zu to train, %zu more to evaluate), %d at once; the sweep is in %s\n",
-                jobs.size(), (long long)def.train.steps, to_train, todo.size() - to_train, at_once, dir.c_str());
+    std::printf(
+        "[train] %zu trainings of %lld interactions each (%zu to train, %zu more to evaluate), %d "
+        "at once; the sweep is in %s\n",
+        jobs.size(), (long long)def.train.steps, to_train, todo.size() - to_train, at_once,
+        dir.c_str());
     std::fflush(stdout);
     const double t0 = now_s();
     const bool ok = todo.empty() || run_sweep_locally(dir.string(), spec, jobs, todo, at_once);
     write_sweep_summary(dir.string(), spec, jobs);
-    timings_.push_back({todo.empty() ? std::string("training (none left: every run was complete and evaluated)")
-                                     : "training and the sweep's evaluation (" + std::to_string(to_train) + " runs trained, " +
-                                           std::to_string(todo.size() - to_train) + " trained before and evaluated, " +
-                                           std::to_string(at_once) + " at a time)",
-                        now_s() - t0});
+    timings_.push_back(
+        {todo.empty()
+             ? std::string("training (none left: every run was complete and evaluated)")
+             : "training and the sweep's evaluation (" + std::to_string(to_train) +
+                   " runs trained, " + std::to_string(todo.size() - to_train) +
+                   " trained before and evaluated, " + std::to_string(at_once) + " at a time)",
+         now_s() - t0});
     return ok;
   }
 
@@ -139,11 +161,14 @@ class Reproduce {
     if (version == "final") return (fs::path(root) / "final").string();
     std::error_code ec;
     if (version == "best")
-      return fs::exists(fs::path(root) / "best" / "model.json", ec) ? (fs::path(root) / "best").string() : "";
+      return fs::exists(fs::path(root) / "best" / "model.json", ec)
+                 ? (fs::path(root) / "best").string()
+                 : "";
     const int64_t want = std::atoll(version.c_str() + 5);
     std::string best;
     int64_t dist = INT64_MAX;
-    for (fs::directory_iterator it(fs::path(root) / "checkpoints", ec), end; !ec && it != end; it.increment(ec)) {
+    for (fs::directory_iterator it(fs::path(root) / "checkpoints", ec), end; !ec && it != end;
+         it.increment(ec)) {
       const std::string n = it->path().filename().string();
       if (n.rfind("step_", 0) != 0 || !fs::exists(it->path() / "model.json")) continue;
       const int64_t s = std::atoll(n.c_str() + 5);
@@ -153,11 +178,14 @@ class Reproduce {
   }
 
   void evaluate_run(reproduce::CellCache& cache, int a, SeedRun& r) {
-    const std::string tag = std::string(paper::kLearners[a]) + (full_ ? "_s" + std::to_string(r.seed) : "_shipped");
-    auto cell = [&](const std::string& version, StartDistribution d, double sigma, double p, bool presets = false) {
+    const std::string tag =
+        std::string(paper::kLearners[a]) + (full_ ? "_s" + std::to_string(r.seed) : "_shipped");
+    auto cell = [&](const std::string& version, StartDistribution d, double sigma, double p,
+                    bool presets = false) {
       const std::string model = version_path(r.root, version);
       if (model.empty()) return Cell{};
-      return cache.get({model, tag + "_" + fs::path(model).filename().string(), d, sigma, p, presets});
+      return cache.get(
+          {model, tag + "_" + fs::path(model).filename().string(), d, sigma, p, presets});
     };
     for (int i = 0; i <= 5; ++i) r.noise[i] = cell("final", StartDistribution::Paper, 0.1 * i, 0);
     r.random[0] = r.noise[0];
@@ -165,7 +193,8 @@ class Reproduce {
     r.cases = cell("final", StartDistribution::Paper, 0, 0, true);
     for (int i = 0; i <= 5; ++i) r.any_noise[i] = cell("final", StartDistribution::Any, 0.1 * i, 0);
     r.any_random[0] = r.any_noise[0];
-    for (int i = 1; i <= 5; ++i) r.any_random[i] = cell("final", StartDistribution::Any, 0, 0.1 * i);
+    for (int i = 1; i <= 5; ++i)
+      r.any_random[i] = cell("final", StartDistribution::Any, 0, 0.1 * i);
     if (a < 2) r.early = cell("step_1000000", StartDistribution::Paper, 0, 0);
     r.best = cell("best", StartDistribution::Paper, 0, 0);
     const std::string b = version_path(r.root, "best");
@@ -207,23 +236,30 @@ class Reproduce {
     for (int a = 0; a < 3; ++a) {
       ui::RobustnessCurve n{paper::kLearners[a], {}, {}, {}, {}}, p = n;
       for (int i = 0; i <= 5; ++i) {
-        auto fill = [&](ui::RobustnessCurve& c, const std::function<const Cell&(const SeedRun&)>& get, double paper_value) {
+        auto fill = [&](ui::RobustnessCurve& c,
+                        const std::function<const Cell&(const SeedRun&)>& get, double paper_value) {
           const Summary s = across(runs_[a], [&](const SeedRun& r) { return get(r).rate; });
           c.ours[size_t(i)] = float(s.mean);
-          const Interval iv = seeds_ > 1 ? s.ci95 : wilson_interval(get(runs_[a][0]).success, get(runs_[a][0]).trials);
+          const Interval iv =
+              seeds_ > 1 ? s.ci95
+                         : wilson_interval(get(runs_[a][0]).success, get(runs_[a][0]).trials);
           c.lo[size_t(i)] = float(std::max(0.0, iv.lo));
           c.hi[size_t(i)] = float(std::min(1.0, iv.hi));
           c.paper[size_t(i)] = float(paper_value);
         };
-        fill(n, [i](const SeedRun& r) -> const Cell& { return r.noise[i]; }, paper::kNoise[i][a]);
-        fill(p, [i](const SeedRun& r) -> const Cell& { return r.random[i]; }, paper::kRandom[i][a]);
+        fill(
+            n, [i](const SeedRun& r) -> const Cell& { return r.noise[i]; }, paper::kNoise[i][a]);
+        fill(
+            p, [i](const SeedRun& r) -> const Cell& { return r.random[i]; }, paper::kRandom[i][a]);
       }
       noise.push_back(n);
       randomness.push_back(p);
     }
     png("fig_robustness.png", 1400, 620, [&] {
       ui::draw_robustness_figure(noise, randomness,
-                                 seeds_ > 1 ? "95 % interval across " + std::to_string(seeds_) + " seeds" : "95 % Wilson interval");
+                                 seeds_ > 1
+                                     ? "95 % interval across " + std::to_string(seeds_) + " seeds"
+                                     : "95 % Wilson interval");
     });
     // Case-study figure: the final model's trajectory from case 3 (seed 1) and
     // the max-Q of both robots along it under the 1 M, 3 M and final models.
@@ -268,16 +304,19 @@ class Reproduce {
         versions += (versions.empty() ? "" : ", ") + label + " ΔQ " + f2(dq.mean());
       }
       case_study_[a] = {int(t.steps), outcome_name(t.outcome), versions};
-      const std::string title = std::string(paper::kLearners[a]) + " final model (seed 1), case 3: " +
-                                ui::trial_summary(t, true);
+      const std::string title = std::string(paper::kLearners[a]) +
+                                " final model (seed 1), case 3: " + ui::trial_summary(t, true);
       png(std::string("fig_case_study_") + paper::kLearners[a] + ".png", 1200, 1150, [&] {
-        ui::draw_trajectory_curves(task_, t, curves, title, "max-Q of both robots along that trajectory, by model version: " + versions);
+        ui::draw_trajectory_curves(
+            task_, t, curves, title,
+            "max-Q of both robots along that trajectory, by model version: " + versions);
       });
     }
     // The 9 × 3 trajectory grid (seed 1).
     std::vector<TrialResult> trials[3];
     for (int a = 0; a < 3; ++a) {
-      std::unique_ptr<Policy> policy = make_policy(version_path(runs_[a][0].root, "final"), "", task_);
+      std::unique_ptr<Policy> policy =
+          make_policy(version_path(runs_[a][0].root, "final"), "", task_);
       EvalOptions opt;
       opt.trials = int(cases.size());
       for (const auto& c : cases) opt.starts.push_back(c.start);
@@ -287,10 +326,12 @@ class Reproduce {
     std::vector<ui::GridCell> grid;
     for (size_t i = 0; i < cases.size(); ++i)
       for (int a = 0; a < 3; ++a)
-        grid.push_back({&trials[a][i], std::to_string(i + 1) + ". " + ui::trial_summary(trials[a][i], a < 2)});
+        grid.push_back(
+            {&trials[a][i], std::to_string(i + 1) + ". " + ui::trial_summary(trials[a][i], a < 2)});
     png("fig_cases_grid.png", 1200, 3300, [&] {
-      ui::draw_grid_figure(task_, grid, 3, "the 9 case-study starts (rows) for each learner (columns), final models",
-                           {"homogeneous", "heterogeneous", "centralized"});
+      ui::draw_grid_figure(
+          task_, grid, 3, "the 9 case-study starts (rows) for each learner (columns), final models",
+          {"homogeneous", "heterogeneous", "centralized"});
     });
   }
 
@@ -307,22 +348,30 @@ class Reproduce {
 class ReproduceCommand : public Command {
  public:
   explicit ReproduceCommand(CLI::App& app)
-      : Command(app.add_subcommand("reproduce", "write every table and figure of the paper beside ours (DIR/report.md)")) {
+      : Command(app.add_subcommand(
+            "reproduce", "write every table and figure of the paper beside ours (DIR/report.md)")) {
     sub_->add_option("--out", out_, "report directory")->required()->check(non_empty());
-    sub_->add_option("--budget", budget_, "quick (shipped models, 200 trials per cell) | full (train all, 1000 trials)")
+    sub_->add_option("--budget", budget_,
+                     "quick (shipped models, 200 trials per cell) | full (train all, 1000 trials)")
         ->check(CLI::IsMember({"quick", "full"}));
-    sub_->add_option("--seeds", seeds_, "with --budget full: train seeds 1 to N of each learner (intervals across seeds)")
+    sub_->add_option(
+            "--seeds", seeds_,
+            "with --budget full: train seeds 1 to N of each learner (intervals across seeds)")
         ->check(integer_in(1, 100));
-    sub_->add_option("--trials", trials_, "trials per cell instead of the budget's 200 / 1000")->check(integer_in(1, 100000));
+    sub_->add_option("--trials", trials_, "trials per cell instead of the budget's 200 / 1000")
+        ->check(integer_in(1, 100000));
   }
   int run() override {
     if (seeds_ > 1 && budget_ != "full")
-      throw InputError("--seeds " + std::to_string(seeds_) + " needs --budget full (the shipped models are one training each)");
+      throw InputError("--seeds " + std::to_string(seeds_) +
+                       " needs --budget full (the shipped models are one training each)");
     std::error_code ec;
     const auto st = fs::status(out_, ec);
-    if (fs::exists(st) && !fs::is_directory(st)) throw InputError("--out " + out_ + " is a file, not a directory");
+    if (fs::exists(st) && !fs::is_directory(st))
+      throw InputError("--out " + out_ + " is a file, not a directory");
     fs::create_directories(out_, ec);
-    if (ec || ::access(out_.c_str(), W_OK) != 0) throw InputError("--out " + out_ + " is not writable");
+    if (ec || ::access(out_.c_str(), W_OK) != 0)
+      throw InputError("--out " + out_ + " is not writable");
     setenv("LP_NUM_THREADS", "0", 0);
     Reproduce r(out_, budget_ == "full", seeds_, trials_);
     return r.run();
@@ -335,6 +384,8 @@ class ReproduceCommand : public Command {
 
 }  // namespace
 
-std::unique_ptr<Command> make_reproduce(CLI::App& app) { return std::make_unique<ReproduceCommand>(app); }
+std::unique_ptr<Command> make_reproduce(CLI::App& app) {
+  return std::make_unique<ReproduceCommand>(app);
+}
 
 }  // namespace rodcarry

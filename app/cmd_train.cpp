@@ -18,16 +18,23 @@ class TrainCommand : public Command {
  public:
   explicit TrainCommand(CLI::App& app)
       : Command(app.add_subcommand("train", "train a learner; writes a run directory")) {
-    sub_->add_option("--algo", algo_, "homogeneous | heterogeneous | centralized")->check(CLI::IsMember(names_vector<Algo>()));
+    sub_->add_option("--algo", algo_, "homogeneous | heterogeneous | centralized")
+        ->check(CLI::IsMember(names_vector<Algo>()));
     sub_->add_option("--seed", seed_, "seed")->check(seed_value());
-    auto* steps = sub_->add_option("--steps", steps_, "interactions to train for")->check(integer_in(1, 100000000000LL));
-    auto* eps = sub_->add_option("--episodes", episodes_, "episodes to train for")->check(integer_in(1, 1000000000LL));
+    auto* steps = sub_->add_option("--steps", steps_, "interactions to train for")
+                      ->check(integer_in(1, 100000000000LL));
+    auto* eps = sub_->add_option("--episodes", episodes_, "episodes to train for")
+                    ->check(integer_in(1, 1000000000LL));
     steps->excludes(eps);
-    auto* out = sub_->add_option("--out", out_, "run directory (default runs/<algo>__<seed>__<time>)")->check(non_empty());
-    auto* resume = sub_->add_option("--resume", resume_, "continue the run in this directory from its newest checkpoint")
+    auto* out =
+        sub_->add_option("--out", out_, "run directory (default runs/<algo>__<seed>__<time>)")
+            ->check(non_empty());
+    auto* resume = sub_->add_option("--resume", resume_,
+                                    "continue the run in this directory from its newest checkpoint")
                        ->check(non_empty());
     resume->excludes(out);
-    sub_->add_flag("--force", force_, "with --out: start over a run that was stopped before its first checkpoint");
+    sub_->add_flag("--force", force_,
+                   "with --out: start over a run that was stopped before its first checkpoint");
     flags_.add_to(sub_);
   }
 
@@ -50,12 +57,15 @@ class TrainCommand : public Command {
     };
     std::unique_ptr<Run> run;
     if (!resume_.empty()) {
-      if (!flags_.file.empty()) throw InputError("--resume " + resume_ + ": the run's own config.toml is used; drop --config");
+      if (!flags_.file.empty())
+        throw InputError("--resume " + resume_ +
+                         ": the run's own config.toml is used; drop --config");
       setup.dir = resume_;
       run = Run::resume(setup, [&](Config& c) {
         for (const auto& a : flags_.sets) apply_override(c, a);
         if (!algo_.empty() && algo != c.train.algo)
-          throw InputError("--algo " + algo_ + " differs from the run's algorithm " + name_of(c.train.algo));
+          throw InputError("--algo " + algo_ + " differs from the run's algorithm " +
+                           name_of(c.train.algo));
         lengths(c);
       });
       if (run->resumed_from().empty()) {
@@ -63,22 +73,30 @@ class TrainCommand : public Command {
       } else if (run->final_outdated()) {
         run->rewrite_final();  // says what final/ holds now
         if (run->lag_changed())
-          std::printf("%s is complete at %lld interactions: final/ rebuilt for train.ensemble_lag = %lld, nothing trained\n",
-                      resume_.c_str(), (long long)run->trainer().interactions(),
-                      (long long)run->config().train.ensemble_lag);
+          std::printf(
+              "%s is complete at %lld interactions: final/ rebuilt for train.ensemble_lag = %lld, "
+              "nothing trained\n",
+              resume_.c_str(), (long long)run->trainer().interactions(),
+              (long long)run->config().train.ensemble_lag);
         else
-          std::printf("%s is complete at %lld interactions: final/ rebuilt from %s (final/ was missing, damaged or older), "
-                      "nothing trained\n",
-                      resume_.c_str(), (long long)run->trainer().interactions(), run->resumed_from().c_str());
+          std::printf(
+              "%s is complete at %lld interactions: final/ rebuilt from %s (final/ was missing, "
+              "damaged or older), "
+              "nothing trained\n",
+              resume_.c_str(), (long long)run->trainer().interactions(),
+              run->resumed_from().c_str());
         return 0;
       } else if (run->done()) {
-        std::printf("%s is complete at %lld interactions; give --steps or --episodes to train further\n",
-                    resume_.c_str(), (long long)run->trainer().interactions());
+        std::printf(
+            "%s is complete at %lld interactions; give --steps or --episodes to train further\n",
+            resume_.c_str(), (long long)run->trainer().interactions());
         return 0;
       } else {
         std::printf("resuming %s from %s (%lld interactions%s, %lld episodes)\n", resume_.c_str(),
                     run->resumed_from().c_str(), (long long)run->trainer().interactions(),
-                    run->members() > 1 ? (" per member, " + std::to_string(run->members()) + " members").c_str() : "",
+                    run->members() > 1
+                        ? (" per member, " + std::to_string(run->members()) + " members").c_str()
+                        : "",
                     (long long)run->total_episodes());
       }
     } else {
@@ -99,7 +117,9 @@ class TrainCommand : public Command {
     }
     const Config& config = run->config();
     const auto t0 = std::chrono::steady_clock::now();
-    auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    auto seconds = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
     double last_print = -1;
     const int64_t start_steps = run->trainer().interactions();
     try {
@@ -110,37 +130,44 @@ class TrainCommand : public Command {
         if (s - last_print < (tty ? 0.5 : 10.0)) continue;
         last_print = s;
         const EpisodeRow& r = run->recent().back();
-        const double total = config.train.episodes > 0 ? double(config.train.episodes) : double(config.train.steps);
+        const double total =
+            config.train.episodes > 0 ? double(config.train.episodes) : double(config.train.steps);
         const double done = config.train.episodes > 0 ? double(r.episode) : double(r.step);
         const double sps = double(r.step - start_steps) / std::max(1e-9, s);
         const double start = config.train.episodes > 0 ? 0.0 : double(start_steps);
-        std::printf("%sstep %lld  episode %lld  success(100) %.2f  eps %.3f  loss %.4g  %.0f steps/s  ETA %.0f s%s",
-                    tty ? "\r" : "", (long long)r.step, (long long)r.episode, run->success100(), r.epsilon, r.loss, sps,
-                    (total - done) / std::max(1e-9, done - start) * s, tty ? "   " : "\n");
+        std::printf(
+            "%sstep %lld  episode %lld  success(100) %.2f  eps %.3f  loss %.4g  %.0f steps/s  ETA "
+            "%.0f s%s",
+            tty ? "\r" : "", (long long)r.step, (long long)r.episode, run->success100(), r.epsilon,
+            r.loss, sps, (total - done) / std::max(1e-9, done - start) * s, tty ? "   " : "\n");
         std::fflush(stdout);
       }
     } catch (const TrainingDiverged& e) {
-      std::fprintf(stderr, "%srodcarry: training stopped: %s in %s/checkpoints\n", tty ? "\n" : "", e.what(),
-                   run->dir().c_str());
+      std::fprintf(stderr, "%srodcarry: training stopped: %s in %s/checkpoints\n", tty ? "\n" : "",
+                   e.what(), run->dir().c_str());
       return 1;  // no final/ model: its weights are not finite
     }
     const bool interrupted = stop_requested();
     run->finish(interrupted);
     if (interrupted)
-      std::printf("\ninterrupted: checkpoint at step %lld saved in %s\n", (long long)run->trainer().interactions(),
-                  run->dir().c_str());
+      std::printf("\ninterrupted: checkpoint at step %lld saved in %s\n",
+                  (long long)run->trainer().interactions(), run->dir().c_str());
     if (config.train.select_every > 0 && run->best_rate() >= 0)
-      std::printf("best validation model: step %lld, greedy success %.3f, in %s/best\n", (long long)run->best_at(),
-                  run->best_rate(), run->dir().c_str());
+      std::printf("best validation model: step %lld, greedy success %.3f, in %s/best\n",
+                  (long long)run->best_at(), run->best_rate(), run->dir().c_str());
     if (run->members() > 1)
-      std::printf("%strained %s: %d members of %lld interactions each (%lld in all), %lld episodes in %.1f s; their "
-                  "ensemble in %s/final\n",
-                  tty ? "\n" : "", name_of(config.train.algo), run->members(), (long long)run->trainer().interactions(),
-                  (long long)run->total_interactions(), (long long)run->total_episodes(), seconds(), run->dir().c_str());
+      std::printf(
+          "%strained %s: %d members of %lld interactions each (%lld in all), %lld episodes in %.1f "
+          "s; their "
+          "ensemble in %s/final\n",
+          tty ? "\n" : "", name_of(config.train.algo), run->members(),
+          (long long)run->trainer().interactions(), (long long)run->total_interactions(),
+          (long long)run->total_episodes(), seconds(), run->dir().c_str());
     else
-      std::printf("%strained %s for %lld interactions, %lld episodes in %.1f s; model in %s/final\n", tty ? "\n" : "",
-                  name_of(config.train.algo), (long long)run->trainer().interactions(),
-                  (long long)run->total_episodes(), seconds(), run->dir().c_str());
+      std::printf(
+          "%strained %s for %lld interactions, %lld episodes in %.1f s; model in %s/final\n",
+          tty ? "\n" : "", name_of(config.train.algo), (long long)run->trainer().interactions(),
+          (long long)run->total_episodes(), seconds(), run->dir().c_str());
     return 0;
   }
 

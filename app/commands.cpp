@@ -33,14 +33,16 @@ void install_signal_handlers() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);  // also undoes the SIG_IGN a background job starts with
   sigaction(SIGTERM, &sa, nullptr);
-  signal(SIGPIPE, SIG_IGN);  // a video's ffmpeg that dies is an error to report, not a reason to die
+  signal(SIGPIPE,
+         SIG_IGN);  // a video's ffmpeg that dies is an error to report, not a reason to die
 }
 
 CLI::Validator number_in(double lo, double hi) {
   return CLI::Validator(
       [lo, hi](std::string& text) -> std::string {
         const auto v = parse_double(text);
-        if (!v || *v < lo || *v > hi) return "'" + text + "' is not a number in " + range_text(lo, hi);
+        if (!v || *v < lo || *v > hi)
+          return "'" + text + "' is not a number in " + range_text(lo, hi);
         return "";
       },
       "NUMBER in " + range_text(lo, hi));
@@ -51,7 +53,8 @@ CLI::Validator integer_in(long long lo, long long hi) {
       [lo, hi](std::string& text) -> std::string {
         const auto v = parse_integer<long long>(text);
         if (!v || *v < lo || *v > hi)
-          return "'" + text + "' is not an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+          return "'" + text + "' is not an integer in [" + std::to_string(lo) + ", " +
+                 std::to_string(hi) + "]";
         return "";
       },
       "INT in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
@@ -60,7 +63,8 @@ CLI::Validator integer_in(long long lo, long long hi) {
 CLI::Validator seed_value() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
-        if (!parse_integer<unsigned long long>(text)) return "'" + text + "' is not an integer in [0, 18446744073709551615]";
+        if (!parse_integer<unsigned long long>(text))
+          return "'" + text + "' is not an integer in [0, 18446744073709551615]";
         return "";
       },
       "SEED");
@@ -68,11 +72,15 @@ CLI::Validator seed_value() {
 
 CLI::Validator non_empty() {
   return CLI::Validator(
-      [](std::string& text) -> std::string { return text.empty() ? "an empty value is not accepted" : ""; }, "");
+      [](std::string& text) -> std::string {
+        return text.empty() ? "an empty value is not accepted" : "";
+      },
+      "");
 }
 
 void ConfigFlags::add_to(CLI::App* sub) {
-  sub->add_option("--config", file, "TOML config file (every key: docs/config.md)")->check(non_empty());
+  sub->add_option("--config", file, "TOML config file (every key: docs/config.md)")
+      ->check(non_empty());
   sub->add_option("--set", sets, "override one config key, key=value (repeatable)");
 }
 
@@ -84,11 +92,13 @@ Config ConfigFlags::resolve() const {
 }
 
 void RunFlags::add_to(CLI::App* sub) {
-  sub->add_option("--starts", starts, "start distribution of random starts: paper (default) | any | tight")
+  sub->add_option("--starts", starts,
+                  "start distribution of random starts: paper (default) | any | tight")
       ->check(non_empty());
   sub->add_option("--state-noise", state_noise, "σ of Gaussian noise on every controller input")
       ->check(number_in(0, 10));
-  sub->add_option("--action-random", action_random, "probability that a controller takes a uniformly random action")
+  sub->add_option("--action-random", action_random,
+                  "probability that a controller takes a uniformly random action")
       ->check(number_in(0, 1));
 }
 
@@ -98,12 +108,12 @@ void RunFlags::apply(EvalOptions& options) const {
   options.action_random = action_random;
 }
 
-std::unique_ptr<Policy> make_policy(const std::vector<std::string>& models, const std::string& policy,
-                                    const TaskConfig& task) {
+std::unique_ptr<Policy> make_policy(const std::vector<std::string>& models,
+                                    const std::string& policy, const TaskConfig& task) {
   if (models.empty() && policy.empty()) throw InputError("give --model PATH or --policy random");
   if (models.size() > size_t(kMaxMembers))  // before loading any of them
-    throw InputError("--model is given " + std::to_string(models.size()) + " times: an ensemble has at most " +
-                     std::to_string(kMaxMembers) + " members");
+    throw InputError("--model is given " + std::to_string(models.size()) +
+                     " times: an ensemble has at most " + std::to_string(kMaxMembers) + " members");
   // One thread each for torch and OpenBLAS per evaluation thread: every core
   // is used without oversubscription, and the numbers do not depend on the
   // machine's core count (core/learn/dqn.h).
@@ -112,7 +122,8 @@ std::unique_ptr<Policy> make_policy(const std::vector<std::string>& models, cons
   if (models.empty()) return std::make_unique<RandomPolicy>();
   std::vector<LoadedModel> loaded;
   for (const std::string& m : models) loaded.push_back(load_model(m));
-  return std::make_unique<ModelPolicy>(ensemble_of(std::move(loaded), models), task);  // one model: itself
+  return std::make_unique<ModelPolicy>(ensemble_of(std::move(loaded), models),
+                                       task);  // one model: itself
 }
 
 std::string policy_label(const Policy& policy) {
@@ -121,13 +132,16 @@ std::string policy_label(const Policy& policy) {
   return policy.name() + (members > 1 ? " (an ensemble of " + std::to_string(members) + ")" : "");
 }
 
-std::unique_ptr<Policy> make_policy(const std::string& model, const std::string& policy, const TaskConfig& task) {
-  return make_policy(model.empty() ? std::vector<std::string>{} : std::vector<std::string>{model}, policy, task);
+std::unique_ptr<Policy> make_policy(const std::string& model, const std::string& policy,
+                                    const TaskConfig& task) {
+  return make_policy(model.empty() ? std::vector<std::string>{} : std::vector<std::string>{model},
+                     policy, task);
 }
 
 InitialCondition checked_pose(const std::string& pose, const TaskConfig& task) {
   const InitialCondition ic = parse_pose(pose);
-  if (auto problem = check_start(task, ic)) throw InputError("--pose " + pose + ": " + problem->message);
+  if (auto problem = check_start(task, ic))
+    throw InputError("--pose " + pose + ": " + problem->message);
   return ic;
 }
 

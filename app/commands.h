@@ -3,7 +3,6 @@
 // runs when parsed; bad input throws InputError (exit 2), a failure of the
 // machine (a full disk) IoError (exit 1).
 #include <CLI/CLI.hpp>
-
 #include <atomic>
 #include <memory>
 #include <string>
@@ -47,12 +46,13 @@ struct ConfigFlags {
 
 // --model PATH or --policy random as an evaluation policy (one torch thread
 // per evaluation thread, so both cores are used without oversubscription).
-std::unique_ptr<Policy> make_policy(const std::string& model, const std::string& policy, const TaskConfig& task);
+std::unique_ptr<Policy> make_policy(const std::string& model, const std::string& policy,
+                                    const TaskConfig& task);
 // The policy's name for titles and reports: "homogeneous", "homogeneous (an ensemble of 2)".
 std::string policy_label(const Policy& policy);
 // Several models: their ensemble (core/learn/model_file.h, ensemble_of); one: that model.
-std::unique_ptr<Policy> make_policy(const std::vector<std::string>& models, const std::string& policy,
-                                    const TaskConfig& task);
+std::unique_ptr<Policy> make_policy(const std::vector<std::string>& models,
+                                    const std::string& policy, const TaskConfig& task);
 
 // A --pose, parsed and checked like a random start.
 InitialCondition checked_pose(const std::string& pose, const TaskConfig& task);

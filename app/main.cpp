@@ -2,7 +2,6 @@
 // subcommand parses its flags, builds core objects and prints results; the
 // work itself lives in core/.
 #include <CLI/CLI.hpp>
-
 #include <algorithm>
 #include <cstdio>
 #ifdef __GLIBC__
@@ -23,8 +22,10 @@ std::string one_line(const std::string& text, bool first_line_only) {
   std::string s = first_line_only ? text.substr(0, text.find('\n')) : text;
   std::string out;
   for (unsigned char c : s) {
-    if (c == '\n') out += "\\n";
-    else if (c == '\t') out += ' ';
+    if (c == '\n')
+      out += "\\n";
+    else if (c == '\t')
+      out += ' ';
     else if (c < 0x20 || c == 0x7f) {
       char buf[8];
       std::snprintf(buf, sizeof buf, "\\x%02x", c);
@@ -78,14 +79,16 @@ int main(int argc, char** argv) {
   // job's inherited SIG_IGN for SIGINT is replaced.
   install_signal_handlers();
   keep_freed_memory();
-  CLI::App app{"rodcarry: two robots carry a rod through a doorway, learned with decentralized DQN"};
+  CLI::App app{
+      "rodcarry: two robots carry a rod through a doorway, learned with decentralized DQN"};
   app.require_subcommand(1);
   app.fallthrough(false);
   std::vector<std::unique_ptr<Command>> commands = make_commands(app);
 
   // `rodcarry` alone, or with gui flags only, is `rodcarry gui`.
   std::vector<std::string> args(argv + 1, argv + argc);
-  if (args.empty() || (args[0].size() > 1 && args[0][0] == '-' && args[0] != "-h" && args[0] != "--help"))
+  if (args.empty() ||
+      (args[0].size() > 1 && args[0][0] == '-' && args[0] != "-h" && args[0] != "--help"))
     args.insert(args.begin(), "gui");
   std::reverse(args.begin(), args.end());  // CLI11 takes the arguments reversed
   try {

@@ -33,10 +33,12 @@ std::string machine_description() {
   char host[256] = {};
   gethostname(host, sizeof host - 1);
   return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " cores, " +
-         std::to_string(int(std::lround(mem_kb / 1048576.0))) + " GiB RAM, no GPU used (host " + host + ")";
+         std::to_string(int(std::lround(mem_kb / 1048576.0))) + " GiB RAM, no GPU used (host " +
+         host + ")";
 }
 
-void write_figure(const std::string& path, int width, int height, const std::function<void()>& draw) {
+void write_figure(const std::string& path, int width, int height,
+                  const std::function<void()>& draw) {
   ui::OffscreenRenderer r(width, height);
   ui::write_png(path, width, height, r.render(draw));
 }

@@ -11,6 +11,7 @@ std::string fixed(double v, int decimals);
 std::string machine_description();
 // Draws one ImGui frame of `width` × `height` off-screen with `draw` and
 // writes it to `path` (atomically).
-void write_figure(const std::string& path, int width, int height, const std::function<void()>& draw);
+void write_figure(const std::string& path, int width, int height,
+                  const std::function<void()>& draw);
 
 }  // namespace rodcarry

@@ -5,8 +5,6 @@
 // training is deterministic for its config and seed), so the summary is the
 // same as a local run's. Waiting ranks poll and sleep rather than block in
 // MPI, whose blocking calls spin on a core.
-#include "app/sweep_runner.h"
-
 #include <mpi.h>
 
 #include <chrono>
@@ -17,6 +15,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/sweep_runner.h"
 #include "core/sim/error.h"
 #include "core/sim/files.h"
 
@@ -82,8 +81,8 @@ int run_sweep_mpi(const std::string& out, const std::string& file, int threads_p
   const int eval_threads = std::max(1, threads_per_rank);
   int code = 0;
   if (rank == 0) {
-    std::printf("[sweep] %zu jobs, %zu to do, on %d MPI ranks (%d running jobs)\n", jobs.size(), todo.size(), size,
-                std::max(1, size - 1));
+    std::printf("[sweep] %zu jobs, %zu to do, on %d MPI ranks (%d running jobs)\n", jobs.size(),
+                todo.size(), size, std::max(1, size - 1));
     std::fflush(stdout);
     bool ok = true;
     if (size == 1) {
@@ -130,7 +129,9 @@ int run_sweep_mpi(const std::string& out, const std::string& file, int threads_p
             }
           const double left = double(todo.size()) - work;
           const double eta = work > 0.02 ? left * (now - t0) / work : NAN;
-          std::printf("%s\n", sweep_progress_line(int(jobs.size() - todo.size()) + finished, int(jobs.size()), rj, eta).c_str());
+          std::printf("%s\n", sweep_progress_line(int(jobs.size() - todo.size()) + finished,
+                                                  int(jobs.size()), rj, eta)
+                                  .c_str());
           std::fflush(stdout);
         }
         nap();
@@ -140,14 +141,17 @@ int run_sweep_mpi(const std::string& out, const std::string& file, int threads_p
         MPI_Send(&k, 1, MPI_INT, r, kTagJob, MPI_COMM_WORLD);
       }
       if (!error.empty()) {
-        std::fprintf(stderr, "rodcarry: sweep job %s failed (its rank printed why); rerun to continue\n", error.c_str());
+        std::fprintf(stderr,
+                     "rodcarry: sweep job %s failed (its rank printed why); rerun to continue\n",
+                     error.c_str());
         code = 1;
       }
       ok = !stop;
     }
     const int missing = write_sweep_summary(out, spec, jobs);
     if (code == 0 && !ok) {
-      std::printf("[sweep] interrupted: %d jobs not finished; rerun the same command to continue\n", missing);
+      std::printf("[sweep] interrupted: %d jobs not finished; rerun the same command to continue\n",
+                  missing);
       code = 130;
     } else if (code == 0) {
       std::printf("[sweep] complete: %s/summary.csv, summary.json, report.md\n", out.c_str());
@@ -166,7 +170,8 @@ int run_sweep_mpi(const std::string& out, const std::string& file, int threads_p
           std::printf("[rank %d] %s\n", rank, text.c_str());
           std::fflush(stdout);
         };
-        if (k < 0 || size_t(k) >= jobs.size()) throw std::runtime_error("rank 0 sent job " + std::to_string(k));
+        if (k < 0 || size_t(k) >= jobs.size())
+          throw std::runtime_error("rank 0 sent job " + std::to_string(k));
         const auto r = run_job(out, spec, jobs[size_t(k)], &stop, eval_threads, nullptr, say);
         done[1] = r ? kOk : kStopped;
       } catch (const std::exception& e) {

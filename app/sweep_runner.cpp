@@ -2,8 +2,6 @@
 
 #include <unistd.h>
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -13,6 +11,7 @@
 #include <ctime>
 #include <filesystem>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
 
@@ -40,7 +39,8 @@ std::string minutes(double s) {
 }  // namespace
 
 bool launched_by_mpi() {
-  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE", "MPI_LOCALNRANKS"})
+  for (const char* v :
+       {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE", "MPI_LOCALNRANKS"})
     if (std::getenv(v)) return true;
   return false;
 }
@@ -48,14 +48,17 @@ bool launched_by_mpi() {
 DirLock lock_sweep_dir(const std::string& out) {
   std::error_code ec;
   const auto st = fs::status(out, ec);
-  if (ec && ec != std::errc::no_such_file_or_directory) throw InputError("--out " + out + ": " + ec.message());
-  if (fs::exists(st) && !fs::is_directory(st)) throw InputError("--out " + out + " is a file, not a directory");
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw InputError("--out " + out + ": " + ec.message());
+  if (fs::exists(st) && !fs::is_directory(st))
+    throw InputError("--out " + out + " is a file, not a directory");
   fs::create_directories(out, ec);
   if (ec || ::access(out.c_str(), W_OK) != 0) throw InputError("--out " + out + " is not writable");
   return DirLock(out);
 }
 
-std::vector<SweepJob> prepare_sweep(const std::string& out, const SweepSpec& spec, const std::vector<SweepJob>& jobs) {
+std::vector<SweepJob> prepare_sweep(const std::string& out, const SweepSpec& spec,
+                                    const std::vector<SweepJob>& jobs) {
   std::error_code ec;
   const fs::path record = fs::path(out) / "sweep.json";
   if (fs::exists(record, ec)) {
@@ -76,8 +79,8 @@ std::vector<SweepJob> prepare_sweep(const std::string& out, const SweepSpec& spe
   // config would be mixed into the summary: refuse before anything is written.
   for (const auto& job : jobs)
     if (auto why = job_config_mismatch(out, spec, job))
-      throw InputError("--out " + out + ": run " + job.id + " was trained with another config (" + why->difference +
-                       "); " + why->remedy);
+      throw InputError("--out " + out + ": run " + job.id + " was trained with another config (" +
+                       why->difference + "); " + why->remedy);
   nlohmann::ordered_json j;
   j["source"] = spec.source;
   j["base_dir"] = fs::path(spec.source).parent_path().string();
@@ -90,7 +93,8 @@ std::vector<SweepJob> prepare_sweep(const std::string& out, const SweepSpec& spe
   return todo;
 }
 
-std::string sweep_progress_line(int done, int total, const std::vector<RunningJob>& running, double eta_seconds) {
+std::string sweep_progress_line(int done, int total, const std::vector<RunningJob>& running,
+                                double eta_seconds) {
   std::string s = "[sweep] " + std::to_string(done) + "/" + std::to_string(total) + " done, " +
                   std::to_string(running.size()) + " running";
   if (!running.empty()) {
@@ -119,7 +123,8 @@ double job_fraction(const std::string& out, const SweepSpec& spec, const SweepJo
   const auto end = text.find_last_not_of('\n');
   if (end == std::string::npos) return 0;
   const auto start = text.rfind('\n', end);
-  const std::string line = text.substr(start == std::string::npos ? 0 : start + 1, end - (start == std::string::npos ? 0 : start + 1) + 1);
+  const std::string line = text.substr(start == std::string::npos ? 0 : start + 1,
+                                       end - (start == std::string::npos ? 0 : start + 1) + 1);
   const auto c1 = line.find(','), c2 = line.find(',', c1 + 1);
   if (c1 == std::string::npos || c2 == std::string::npos) return 0;
   const double step = std::atof(line.substr(c1 + 1, c2 - c1 - 1).c_str());
@@ -127,8 +132,9 @@ double job_fraction(const std::string& out, const SweepSpec& spec, const SweepJo
   return total > 0 ? std::clamp(step / total, 0.0, 1.0) : 0;
 }
 
-bool run_sweep_locally(const std::string& out, const SweepSpec& spec, const std::vector<SweepJob>& jobs,
-                       const std::vector<SweepJob>& todo, int threads) {
+bool run_sweep_locally(const std::string& out, const SweepSpec& spec,
+                       const std::vector<SweepJob>& jobs, const std::vector<SweepJob>& todo,
+                       int threads) {
   std::atomic<bool>& stop = stop_requested();
   const int n = int(todo.size());
   threads = std::max(1, std::min(threads, n));
@@ -155,7 +161,8 @@ bool run_sweep_locally(const std::string& out, const SweepSpec& spec, const std:
         state[size_t(k)] = 1;
       }
       try {
-        const auto r = run_job(out, spec, todo[size_t(k)], &stop, eval_threads, &progress[size_t(k)], say);
+        const auto r =
+            run_job(out, spec, todo[size_t(k)], &stop, eval_threads, &progress[size_t(k)], say);
         std::lock_guard<std::mutex> lock(mutex);
         state[size_t(k)] = r ? 2 : 3;
         if (r) ++finished;
@@ -176,7 +183,8 @@ bool run_sweep_locally(const std::string& out, const SweepSpec& spec, const std:
     bool all = true;
     {
       std::lock_guard<std::mutex> lock(mutex);
-      for (int k = 0; k < n; ++k) all = all && (state[size_t(k)] >= 2 || (stop && state[size_t(k)] == 0));
+      for (int k = 0; k < n; ++k)
+        all = all && (state[size_t(k)] >= 2 || (stop && state[size_t(k)] == 0));
     }
     if (all) break;
     const double now = now_s();
@@ -191,8 +199,10 @@ bool run_sweep_locally(const std::string& out, const SweepSpec& spec, const std:
           const auto& p = progress[size_t(k)];
           const double f = p.total > 0 ? double(p.interactions) / double(p.total) : 0.0;
           if (state[size_t(k)] == 1) running.push_back({todo[size_t(k)].id, f});
-          if (state[size_t(k)] == 2) ++done;
-          else remaining_work += 1 - (state[size_t(k)] == 1 ? f : 0.0);
+          if (state[size_t(k)] == 2)
+            ++done;
+          else
+            remaining_work += 1 - (state[size_t(k)] == 1 ? f : 0.0);
         }
       }
       // ETA from the work done so far in this process: jobs finished plus
@@ -201,7 +211,8 @@ bool run_sweep_locally(const std::string& out, const SweepSpec& spec, const std:
       for (const auto& r : running) work_done += r.fraction;
       // Throughput so far (jobs per second, all threads together) over what is left.
       const double eta = work_done > 0.02 ? remaining_work * (now - t_start) / work_done : NAN;
-      const std::string line = sweep_progress_line(done, int(jobs.size()), running, running.empty() ? NAN : eta);
+      const std::string line =
+          sweep_progress_line(done, int(jobs.size()), running, running.empty() ? NAN : eta);
       std::lock_guard<std::mutex> lock(mutex);
       std::printf("%s%s%s", tty ? "\r\033[K" : "", line.c_str(), tty ? "" : "\n");
       std::fflush(stdout);
@@ -223,8 +234,9 @@ std::string cell_name(const CellResult& c) {
   return s;
 }
 
-const ImU32 kConfigColors[] = {IM_COL32(38, 110, 220, 255), IM_COL32(232, 118, 28, 255), IM_COL32(40, 150, 70, 255),
-                               IM_COL32(150, 60, 170, 255), IM_COL32(200, 40, 60, 255),  IM_COL32(20, 150, 160, 255),
+const ImU32 kConfigColors[] = {IM_COL32(38, 110, 220, 255), IM_COL32(232, 118, 28, 255),
+                               IM_COL32(40, 150, 70, 255),  IM_COL32(150, 60, 170, 255),
+                               IM_COL32(200, 40, 60, 255),  IM_COL32(20, 150, 160, 255),
                                IM_COL32(120, 100, 40, 255), IM_COL32(90, 90, 90, 255)};
 
 // The sweep file as seen from the directory `out` (reproduce's names
@@ -238,7 +250,8 @@ std::string sweep_file_from(const std::string& out, const SweepSpec& spec) {
 
 }  // namespace
 
-int write_sweep_summary(const std::string& out, const SweepSpec& spec, const std::vector<SweepJob>& jobs) {
+int write_sweep_summary(const std::string& out, const SweepSpec& spec,
+                        const std::vector<SweepJob>& jobs) {
   std::vector<JobResult> results;
   for (const auto& job : jobs)
     if (auto r = finished_job(out, spec, job)) results.push_back(*r);
@@ -247,7 +260,8 @@ int write_sweep_summary(const std::string& out, const SweepSpec& spec, const std
   write_file_atomically((fs::path(out) / "summary.csv").string(), summary_csv(rows));
   SweepSpec seen = spec;  // summary.json names the sweep file as report.md does
   seen.source = sweep_file_from(out, spec);
-  write_file_atomically((fs::path(out) / "summary.json").string(), summary_json(seen, rows, results));
+  write_file_atomically((fs::path(out) / "summary.json").string(),
+                        summary_json(seen, rows, results));
   // Learning curves: one figure per learner, one colour per config.
   const auto curves = sweep_curves(out, spec);
   std::vector<std::string> figures;
@@ -269,7 +283,8 @@ int write_sweep_summary(const std::string& out, const SweepSpec& spec, const std
     const std::string name = std::string("fig_learning_") + name_of(a) + ".png";
     write_figure((fs::path(out) / name).string(), 1100, 520, [&] {
       ui::PlotOptions o;
-      o.title = std::string(name_of(a)) + ": training success over the last 100 episodes (median of " +
+      o.title = std::string(name_of(a)) +
+                ": training success over the last 100 episodes (median of " +
                 std::to_string(spec.seeds.size()) + " seeds, band: interquartile range)";
       o.x_label = "interactions";
       o.fixed_y = true;
@@ -287,7 +302,8 @@ int write_sweep_summary(const std::string& out, const SweepSpec& spec, const std
   r << "# Sweep " << sweep_file_from(out, spec) << "\n\n";
   r << "Written by `rodcarry sweep` on " << date << " (" << machine_description() << ").\n\n";
   r << "- Learners: ";
-  for (size_t i = 0; i < spec.learners.size(); ++i) r << (i ? ", " : "") << name_of(spec.learners[i]);
+  for (size_t i = 0; i < spec.learners.size(); ++i)
+    r << (i ? ", " : "") << name_of(spec.learners[i]);
   r << "; seeds: ";
   for (size_t i = 0; i < spec.seeds.size(); ++i) r << (i ? ", " : "") << spec.seeds[i];
   r << "; configs: " << spec.configs.size() << " (" << jobs.size() << " jobs";
@@ -295,23 +311,29 @@ int write_sweep_summary(const std::string& out, const SweepSpec& spec, const std
   r << ").\n";
   if (!spec.sets.empty()) {
     r << "- Every job: ";
-    for (size_t i = 0; i < spec.sets.size(); ++i) r << (i ? ", " : "") << "`" << spec.sets[i] << "`";
+    for (size_t i = 0; i < spec.sets.size(); ++i)
+      r << (i ? ", " : "") << "`" << spec.sets[i] << "`";
     r << ".\n";
   }
-  r << "- Evaluation of each final model: " << spec.eval.trials << " greedy trials, seed " << spec.eval.seed
-    << " (the same starts for every job).\n";
-  r << "- Statistics across seeds: mean, sample standard deviation (n − 1), and the 95 % interval of the mean from "
-       "Student's t with n − 1 degrees of freedom. With few seeds the interval is wide by design: it is about the "
+  r << "- Evaluation of each final model: " << spec.eval.trials << " greedy trials, seed "
+    << spec.eval.seed << " (the same starts for every job).\n";
+  r << "- Statistics across seeds: mean, sample standard deviation (n − 1), and the 95 % interval "
+       "of the mean from "
+       "Student's t with n − 1 degrees of freedom. With few seeds the interval is wide by design: "
+       "it is about the "
        "learner, not one run.\n\n";
-  r << "## Summary\n\n| config | learner | evaluation | seeds | mean success | std | 95 % interval (t) | worst (seed) | "
-       "best (seed) | mean ΔQ | mean interactions | mean wall-clock |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  r << "## Summary\n\n| config | learner | evaluation | seeds | mean success | std | 95 % interval "
+       "(t) | worst (seed) | "
+       "best (seed) | mean ΔQ | mean interactions | mean wall-clock "
+       "|\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& row : rows)
-    r << "| " << row.config << " | " << name_of(row.learner) << " | " << cell_name(row.cell) << " | " << row.seeds.size()
-      << " | " << fixed(row.success.mean, 3) << " | " << fixed(row.success.std, 3) << " | "
-      << fixed(row.success.ci95.lo, 3) << " – " << fixed(row.success.ci95.hi, 3) << " | " << fixed(row.success.min, 3)
-      << " (" << row.worst_seed << ") | " << fixed(row.success.max, 3) << " (" << row.best_seed << ") | "
-      << (row.delta_q ? fixed(*row.delta_q, 2) : "—") << " | " << fixed(row.interactions / 1e6, 2) << " M | "
-      << minutes(row.train_seconds) << " |\n";
+    r << "| " << row.config << " | " << name_of(row.learner) << " | " << cell_name(row.cell)
+      << " | " << row.seeds.size() << " | " << fixed(row.success.mean, 3) << " | "
+      << fixed(row.success.std, 3) << " | " << fixed(row.success.ci95.lo, 3) << " – "
+      << fixed(row.success.ci95.hi, 3) << " | " << fixed(row.success.min, 3) << " ("
+      << row.worst_seed << ") | " << fixed(row.success.max, 3) << " (" << row.best_seed << ") | "
+      << (row.delta_q ? fixed(*row.delta_q, 2) : "—") << " | " << fixed(row.interactions / 1e6, 2)
+      << " M | " << minutes(row.train_seconds) << " |\n";
   r << "\n## Per seed\n\n";
   for (const auto& c : spec.configs)
     for (Algo a : spec.learners) {
@@ -338,7 +360,8 @@ int write_sweep_summary(const std::string& out, const SweepSpec& spec, const std
           continue;
         }
         for (const auto& cell : res->cells) r << " " << fixed(cell.success_rate, 3) << " |";
-        r << " " << res->interactions << " | " << res->episodes << " | " << minutes(res->train_seconds) << " |\n";
+        r << " " << res->interactions << " | " << res->episodes << " | "
+          << minutes(res->train_seconds) << " |\n";
       }
       r << "\n";
     }
@@ -346,8 +369,10 @@ int write_sweep_summary(const std::string& out, const SweepSpec& spec, const std
     r << "## Learning curves\n\n";
     for (const auto& f : figures) r << "![" << f << "](" << f << ")\n\n";
   }
-  r << "Files: `summary.csv` (one row per config × learner × evaluation; no timings, so a run is byte for byte "
-       "reproducible), `summary.json` (the same with every seed's value and the timings), `runs/<config>/<learner>__<seed>/` "
+  r << "Files: `summary.csv` (one row per config × learner × evaluation; no timings, so a run is "
+       "byte for byte "
+       "reproducible), `summary.json` (the same with every seed's value and the timings), "
+       "`runs/<config>/<learner>__<seed>/` "
        "(each job's run directory and `result.json`).\n";
   write_file_atomically((fs::path(out) / "report.md").string(), r.str());
   return missing;

@@ -4,9 +4,9 @@
 #include <benchmark/benchmark.h>
 #include <box2d/box2d.h>
 
-#include "core/sim/starts.h"
 #include "core/learn/dqn.h"
 #include "core/sim/env.h"
+#include "core/sim/starts.h"
 #include "core/sim/vec_env.h"
 #include "core/sim/world.h"
 
@@ -31,7 +31,8 @@ static void BM_RawSubsteps(benchmark::State& state) {
   World w(t, draw_start(t, StartDistribution::Paper, rng));
   const float dt = float(t.control_period / t.substeps);
   for (auto _ : state)
-    for (int k = 0; k < t.substeps; ++k) w.box2d().Step(dt, t.velocity_iterations, t.position_iterations);
+    for (int k = 0; k < t.substeps; ++k)
+      w.box2d().Step(dt, t.velocity_iterations, t.position_iterations);
 }
 BENCHMARK(BM_RawSubsteps);
 

@@ -329,46 +329,19 @@ nine=(); for i in 1 2 3 4 5 6 7 8 9; do nine+=(--model "$model"); done
 expect_error 2 "18 members is too large: at most 16" ensemble "${nine[@]}" --out "$tmp/ens3"
 [ ! -e "$tmp/ens1" ] && [ ! -e "$tmp/ens2" ] && [ ! -e "$tmp/ens3" ] && ! ls -d "$tmp"/ens*.tmp.* >/dev/null 2>&1 && ok ||
   bad "a refused ensemble left a directory"
-# Each shipped trio is exactly the ensemble of the shipped runs its
-# sources.json names, made again here from the source tree.
-trios=0
-for trio in "$root"/assets/models/*-trio; do
-  trios=$((trios + 1))
-  srcs=()
-  while read -r m; do srcs+=(--model "$m"); done < <(python3 -c 'import json,sys; [print(s["model"]) for s in json.load(open(sys.argv[1]))["sources"]]' "$trio/sources.json")
-  again="$tmp/again_$(basename "$trio")"
-  if (cd "$root" && "$bin" ensemble "${srcs[@]}" --out "$again" >/dev/null) &&
-     cmp -s "$trio/weights.pt" "$again/weights.pt" && cmp -s "$trio/model.json" "$again/model.json" &&
-     cmp -s "$trio/sources.json" "$again/sources.json"; then
-    ok
-  else
-    bad "$trio is not the ensemble of ${srcs[*]}"
-  fi
-done
-[ "$trios" = 3 ] && ok || bad "$trios shipped trios, want 3"
-# Each shipped two-member run (train.members = 2, the homogeneous default): its
-# final/ is the ensemble of 4 networks from 2 trainings, and it solves the 9
-# cases, as assets/models/README.md says.
-pairs=0
-for m in "$root"/assets/models/*-members2; do
-  pairs=$((pairs + 1))
+# Each learner's default model (assets/models/index.toml): one training
+# command of the default profile, its final/ the ensemble of its members'
+# networks (2 trainings, 4 networks homogeneous; 3 trainings, 6 networks
+# the others), solving the 9 cases, as assets/models/README.md says.
+for spec in homogeneous:4:2 heterogeneous:6:3 centralized:6:3; do
+  IFS=: read -r a nets trainings <<<"$spec"
+  m="$root/assets/models/$a"
+  grep -q "^$a = \"$a\"$" "$root/assets/models/index.toml" || bad "index.toml does not name $a as its default"
   if out=$("$bin" eval --model "$m" --presets "$root/assets/presets/cases.toml" --json) &&
-     python3 -c 'import json,sys; j=json.load(open(sys.argv[1]+"/final/model.json")); assert j["members"]==4 and j["trainings"]==2, j; e=json.loads(sys.argv[2]); assert e["outcomes"]["success"]==9, e["outcomes"]' "$m" "$out"; then
+     python3 -c 'import json,sys; j=json.load(open(sys.argv[1]+"/final/model.json")); assert j["members"]==int(sys.argv[4]) and j["trainings"]==int(sys.argv[5]) and j["algorithm"]==sys.argv[3], j; e=json.loads(sys.argv[2]); assert e["outcomes"]["success"]==9, e["outcomes"]' "$m" "$out" "$a" "$nets" "$trainings"; then
     ok
   else
-    bad "$m: not 4 networks of 2 trainings solving the 9 cases: $out"
-  fi
-done
-[ "$pairs" = 3 ] && ok || bad "$pairs shipped two-member runs, want 3"
-# Each shipped three-member run (the heterogeneous and centralized default,
-# train.members = 3): 6 networks of its learner from 3 trainings, solving the 9 cases.
-for a in heterogeneous centralized; do
-  m="$root/assets/models/$a-members3"
-  if out=$("$bin" eval --model "$m" --presets "$root/assets/presets/cases.toml" --json) &&
-     python3 -c 'import json,sys; j=json.load(open(sys.argv[1]+"/final/model.json")); assert j["members"]==6 and j["trainings"]==3 and j["algorithm"]==sys.argv[3], j; e=json.loads(sys.argv[2]); assert e["outcomes"]["success"]==9, e["outcomes"]' "$m" "$out" "$a"; then
-    ok
-  else
-    bad "$m: not 6 $a networks of 3 trainings solving the 9 cases: $out"
+    bad "$m: not $nets $a networks of $trainings trainings solving the 9 cases: $out"
   fi
 done
 
@@ -418,7 +391,7 @@ if "$bin" reproduce --budget quick --trials 20 --out "$tmp/rep" >"$tmp/rep.out" 
 else
   bad "reproduce quick: $(tail -3 "$tmp/rep.out")"
 fi
-want=$("$bin" eval --model "$root/assets/models/heterogeneous" --trials 20 --seed 7 --json |
+want=$("$bin" eval --model "$root/assets/models/one-training/heterogeneous" --trials 20 --seed 7 --json |
        python3 -c 'import json,sys; j=json.load(sys.stdin); print("%.3f" % j["success_rate"])')
 got=$(awk '/^## Success rate/ { on = 1 } on && /^\| heterogeneous \|/ { print $4; exit }' "$tmp/rep/report.md")
 [ -n "$want" ] && [ "$want" = "$got" ] && ok || bad "reproduce's heterogeneous success $got differs from eval's $want"
@@ -429,7 +402,7 @@ got=$(awk '/^## Success rate/ { on = 1 } on && /^\| heterogeneous \|/ { print $4
 # homogeneous model swapped for the short run above) has its cells made again,
 # and only its: the report shows the new model's success.
 mkdir "$tmp/assets" && cp -r "$root/assets/config" "$root/assets/presets" "$root/assets/models" "$tmp/assets/" &&
-  rm -rf "$tmp/assets/models/homogeneous" && cp -r "$tmp/run" "$tmp/assets/models/homogeneous" && rm -f "$tmp/assets/models/homogeneous/lock"
+  rm -rf "$tmp/assets/models/one-training/homogeneous" && cp -r "$tmp/run" "$tmp/assets/models/one-training/homogeneous" && rm -f "$tmp/assets/models/one-training/homogeneous/lock"
 total=$(ls "$tmp/rep/cells" | wc -l)
 mine=$(ls "$tmp/rep/cells" | grep -c '^homogeneous_')
 want=$("$bin" eval --model "$tmp/run" --trials 20 --seed 7 --json | python3 -c 'import json,sys; print("%.3f" % json.load(sys.stdin)["success_rate"])')

@@ -10,8 +10,8 @@
 #include <iterator>
 #include <thread>
 
-#include "core/sim/presets.h"
 #include "core/learn/session.h"
+#include "core/sim/presets.h"
 #include "core/sim/progress.h"
 #include "core/sim/stats.h"
 #include "tests/scratch.h"
@@ -57,7 +57,7 @@ bool near_colour(ImU32 a, ImU32 b, int tol) {
 TEST(App, MouseDragsRobotOneAndTheRodInPlacementMode) {
   Harness h;
   h.app->enter_placement(perpendicular_start(0, 1, 0));  // robot 1 at (1, 1), robot 2 at (-1, 1)
-  h.frame_at({3, 3}, false);  // lay out the scene
+  h.frame_at({3, 3}, false);                             // lay out the scene
   // Press on robot 1, move it up in small steps, release.
   h.frame_at({1, 1}, false);
   h.frame_at({1, 1}, true);
@@ -87,8 +87,10 @@ TEST(App, MouseDragsRobotOneAndTheRodInPlacementMode) {
   // Sample each disc 0.12 m behind its centre (the heading tick points forward).
   const Vec2 p1{c[0].x - 0.12 * std::cos(ic.theta1), c[0].y - 0.12 * std::sin(ic.theta1)};
   const Vec2 p2{c[1].x - 0.12 * std::cos(ic.theta2), c[1].y - 0.12 * std::sin(ic.theta2)};
-  EXPECT_TRUE(near_colour(pixel(img, h.screen(p1)), ui::colors::kInvalid, 40)) << std::hex << pixel(img, h.screen(p1));
-  EXPECT_TRUE(near_colour(pixel(img, h.screen(p2)), ui::colors::kRobot2, 40)) << std::hex << pixel(img, h.screen(p2));
+  EXPECT_TRUE(near_colour(pixel(img, h.screen(p1)), ui::colors::kInvalid, 40))
+      << std::hex << pixel(img, h.screen(p1));
+  EXPECT_TRUE(near_colour(pixel(img, h.screen(p2)), ui::colors::kRobot2, 40))
+      << std::hex << pixel(img, h.screen(p2));
 
   // The wheel over the rod turns it by 5° a notch.
   const InitialCondition before = ic;
@@ -103,7 +105,8 @@ struct Live {
   Session session;
   ui::OffscreenRenderer renderer{1280, 800};
   std::unique_ptr<ui::App> app;
-  explicit Live(Config c = Config{}, SessionOptions o = SessionOptions{}, ui::AppOptions a = ui::AppOptions{})
+  explicit Live(Config c = Config{}, SessionOptions o = SessionOptions{},
+                ui::AppOptions a = ui::AppOptions{})
       : config(c), session(c, o) {
     session.load_model(std::string(RODCARRY_SOURCE_DIR) + "/assets/models/homogeneous");
     session.start();
@@ -117,7 +120,8 @@ struct Live {
     io.MouseDown[0] = down;
     io.MouseWheel = 0;
     const auto& image = renderer.render([&] { app->frame(); });
-    if (app->wants_pixels()) app->take_pixels(image, 1280, 800);  // as the window does (a recording)
+    if (app->wants_pixels())
+      app->take_pixels(image, 1280, 800);  // as the window does (a recording)
     return image;
   }
   void click(const std::string& widget) {
@@ -173,7 +177,12 @@ TEST(App, ThePlotTabsAndOptionsStayInsideThePanel) {
   // edge. 200 % is for large screens: there in 1920 × 1200.
   Config config;
   Session session(config, SessionOptions{});
-  const char* items[] = {"plot tab Training curves", "plot tab Runs", "plot tab Model versions", "curve", "x axis", "smoothing"};
+  const char* items[] = {"plot tab Training curves",
+                         "plot tab Runs",
+                         "plot tab Model versions",
+                         "curve",
+                         "x axis",
+                         "smoothing"};
   int rows_at_150 = 0;
   for (int scale = 0; scale < int(std::size(ui::kUiScales)); ++scale) {
     const bool large = ui::kUiScales[scale] > 1.5f;
@@ -189,13 +198,16 @@ TEST(App, ThePlotTabsAndOptionsStayInsideThePanel) {
     for (const char* name : items) {
       EXPECT_LE(r.at(name).max.x, edge + 0.5f) << name << " at UI scale " << ui::kUiScales[scale];
       EXPECT_GE(r.at(name).min.x, start - 0.5f) << name << " at UI scale " << ui::kUiScales[scale];
-      if (std::find(rows.begin(), rows.end(), r.at(name).min.y) == rows.end()) rows.push_back(r.at(name).min.y);
+      if (std::find(rows.begin(), rows.end(), r.at(name).min.y) == rows.end())
+        rows.push_back(r.at(name).min.y);
     }
     for (size_t i = 0; i < std::size(items); ++i)
       for (size_t j = i + 1; j < std::size(items); ++j) {
         const auto &a = r.at(items[i]), &b = r.at(items[j]);
-        const bool apart = a.max.x <= b.min.x || b.max.x <= a.min.x || a.max.y <= b.min.y || b.max.y <= a.min.y;
-        EXPECT_TRUE(apart) << items[i] << " overlaps " << items[j] << " at UI scale " << ui::kUiScales[scale];
+        const bool apart =
+            a.max.x <= b.min.x || b.max.x <= a.min.x || a.max.y <= b.min.y || b.max.y <= a.min.y;
+        EXPECT_TRUE(apart) << items[i] << " overlaps " << items[j] << " at UI scale "
+                           << ui::kUiScales[scale];
       }
     if (scale == 0) EXPECT_EQ(rows.size(), 2u) << "at 100 %: the tabs, then the options in one row";
     if (ui::kUiScales[scale] == 1.5f) rows_at_150 = int(rows.size());
@@ -287,7 +299,8 @@ TEST(App, ButtonsWhoseLabelsChangeMoveNothingBesideThem) {
   const auto before = h.app->widget_rects();
   // Start training → Stop, and Pause stays under the mouse that clicked Start.
   h.click("start");
-  ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.has_trainer && s.activity == Activity::Training; }, 30));
+  ASSERT_TRUE(h.wait(
+      [](const Snapshot& s) { return s.has_trainer && s.activity == Activity::Training; }, 30));
   auto after = h.app->widget_rects();
   EXPECT_EQ(after.at("start").max.x, before.at("start").max.x);
   EXPECT_EQ(after.at("pause").min.x, before.at("pause").min.x);
@@ -301,7 +314,8 @@ TEST(App, ButtonsWhoseLabelsChangeMoveNothingBesideThem) {
   // Stop says so at once, and gives way to the session's word when the run is saved.
   h.click("start");
   EXPECT_EQ(h.app->message().rfind("stopping", 0), 0u) << h.app->message();
-  // While the run writes its files the session says it is stopping (Stop is off then), and no longer once it ended.
+  // While the run writes its files the session says it is stopping (Stop is off then), and no
+  // longer once it ended.
   bool seen_stopping = false;
   auto last = h.session.snapshot();
   for (const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
@@ -312,8 +326,10 @@ TEST(App, ButtonsWhoseLabelsChangeMoveNothingBesideThem) {
   ASSERT_TRUE(h.wait([](const Snapshot& s) { return !s.has_trainer; }, 60));
   h.frame(ImVec2(-10, -10), false);
   EXPECT_TRUE(h.app->message().empty()) << h.app->message();
-  EXPECT_NE(h.session.snapshot()->status.find("training stopped"), std::string::npos) << h.session.snapshot()->status;
-  // The speed of before the run (×5; the run trained as fast as possible) is back for watching the trained model.
+  EXPECT_NE(h.session.snapshot()->status.find("training stopped"), std::string::npos)
+      << h.session.snapshot()->status;
+  // The speed of before the run (×5; the run trained as fast as possible) is back for watching the
+  // trained model.
   EXPECT_EQ(h.session.snapshot()->speed, 5);
   std::filesystem::remove_all(o.run_dir);
 }
@@ -341,7 +357,9 @@ TEST(App, APausedEpisodeIsPulledAStepAtATimeAndTheViewStays) {
   h.session.command([](PendingCommands& c) { c.single_step = true; });
   const auto held = at(r1.x + 1.0, r1.y);
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (h.session.snapshot()->live.frames.size() == frames && std::chrono::steady_clock::now() < end) h.frame(held, true);
+  while (h.session.snapshot()->live.frames.size() == frames &&
+         std::chrono::steady_clock::now() < end)
+    h.frame(held, true);
   const auto stepped = h.session.snapshot();
   ASSERT_EQ(stepped->live.frames.size(), frames + 1);
   ASSERT_FALSE(stepped->live.perturbed.empty());
@@ -362,12 +380,16 @@ TEST(App, TheReplayListHoldsStillUnderTheMouse) {
   h.frame(at, false);  // the mouse comes in: the rows are those of now
   // Many episodes finish while the mouse rests on the list.
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (h.session.snapshot()->recorded.back()->id < newest0 + 10 && std::chrono::steady_clock::now() < end) h.frame(at, false);
+  while (h.session.snapshot()->recorded.back()->id < newest0 + 10 &&
+         std::chrono::steady_clock::now() < end)
+    h.frame(at, false);
   ASSERT_GE(h.session.snapshot()->recorded.back()->id, newest0 + 10);
   // A press of several frames while more episodes finish (the pressed row is the active item).
   const uint64_t pressed_at = h.session.snapshot()->recorded.back()->id;
   const auto press_end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (h.session.snapshot()->recorded.back()->id < pressed_at + 3 && std::chrono::steady_clock::now() < press_end) h.frame(at, true);
+  while (h.session.snapshot()->recorded.back()->id < pressed_at + 3 &&
+         std::chrono::steady_clock::now() < press_end)
+    h.frame(at, true);
   ASSERT_GE(h.session.snapshot()->recorded.back()->id, pressed_at + 3);
   h.frame(at, false);
   // The click took the row that was under the mouse when it came in, not a newer one.
@@ -391,7 +413,11 @@ TEST(App, AReplayPlaysAtRealTimeAndItsRecordingHoldsEveryStep) {
   a.output_dir = out;
   Live h(Config{}, SessionOptions{}, a);
   h.session.command([](PendingCommands& p) { p.speed = 0; });  // watch episodes as fast as possible
-  ASSERT_TRUE(h.wait([](const Snapshot& s) { return !s.recorded.empty() && s.recorded.front()->frames.size() > 60; }, 60));
+  ASSERT_TRUE(h.wait(
+      [](const Snapshot& s) {
+        return !s.recorded.empty() && s.recorded.front()->frames.size() > 60;
+      },
+      60));
   h.session.command([](PendingCommands& p) { p.pause = true; });
   const auto ep = h.session.snapshot()->recorded.front();
   const int last = int(ep->frames.size()) - 1;
@@ -418,7 +444,8 @@ TEST(App, AReplayPlaysAtRealTimeAndItsRecordingHoldsEveryStep) {
   h.click("record");  // Stop rec.
   // The frame of the last step shown before Play, then steps 0 to last.
   const std::string want = "(" + std::to_string(last + 2) + " frames)";
-  EXPECT_NE(h.app->message().find(want), std::string::npos) << h.app->message() << " (wanted " << want << ")";
+  EXPECT_NE(h.app->message().find(want), std::string::npos)
+      << h.app->message() << " (wanted " << want << ")";
   int videos = 0;
   for (const auto& f : std::filesystem::directory_iterator(out))
     videos += f.path().extension() == ".mp4" && std::filesystem::file_size(f.path()) > 1000;
@@ -433,7 +460,8 @@ TEST(App, PlacingByHandStartsFromThePoseOnScreen) {
   h.click("tab Placement");
   const auto paused = h.session.snapshot();
   const Frame f = paused->live.frames.back();
-  ASSERT_NE(f.robots[0].theta, h.app->placement().theta1) << "the episode has moved off the last placement";
+  ASSERT_NE(f.robots[0].theta, h.app->placement().theta1)
+      << "the episode has moved off the last placement";
   h.click("place checkbox");
   ASSERT_TRUE(h.app->placing());
   const InitialCondition& p = h.app->placement();
@@ -469,17 +497,20 @@ TEST(App, TheRunsTabPlotsTheCurveChosenInTheMenu) {
   h.frame(ImVec2(-10, -10), false);
   EXPECT_NEAR(h.app->curves_plot().y_min, 0, 0.1);  // [0, 1] and a margin
   EXPECT_NEAR(h.app->curves_plot().y_max, 1, 0.1);
-  EXPECT_EQ(h.app->curves_plot().texts.front().text.rfind("success rate", 0), 0u) << h.app->curves_plot().texts.front().text;
+  EXPECT_EQ(h.app->curves_plot().texts.front().text.rfind("success rate", 0), 0u)
+      << h.app->curves_plot().texts.front().text;
   h.app->choose_curve(0);  // reward
   h.frame(ImVec2(-10, -10), false);
   EXPECT_LE(h.app->curves_plot().y_min, -95);
   EXPECT_GE(h.app->curves_plot().y_max, 295);
-  EXPECT_EQ(h.app->curves_plot().texts.front().text, "averaged total reward R_m") << "one run: no word of seeds or bands";
+  EXPECT_EQ(h.app->curves_plot().texts.front().text, "averaged total reward R_m")
+      << "one run: no word of seeds or bands";
   // A curve the run has no values of: its legend entry says why.
   h.app->choose_curve(2);  // ΔQ
   h.frame(ImVec2(-10, -10), false);
   bool said = false;
-  for (const auto& t : h.app->curves_plot().texts) said = said || t.text == "app_runs_curve (no ΔQ: one controller)";
+  for (const auto& t : h.app->curves_plot().texts)
+    said = said || t.text == "app_runs_curve (no ΔQ: one controller)";
   EXPECT_TRUE(said);
 }
 
@@ -489,12 +520,14 @@ TEST(App, AnAngleFieldTurnsByDraggingAndAClickLeavesIt) {
   h.frame(ImVec2(-10, -10), false);
   const auto& r = h.app->widget_rects().at("robot 2 heading");
   const ImVec2 c(0.5f * (r.min.x + r.max.x), 0.5f * (r.min.y + r.max.y));
-  // A click on the field (its middle, where a slider from -180 to 180 would put 0) leaves the value.
+  // A click on the field (its middle, where a slider from -180 to 180 would put 0) leaves the
+  // value.
   h.frame(c, false);
   h.frame(c, true);
   h.frame(c, false);
   EXPECT_NEAR(h.app->placement().theta2, 1.0, 1e-6);
-  for (int i = 0; i < 30; ++i) h.frame(c, false);  // half a second: the next press is not a double-click (which types)
+  for (int i = 0; i < 30; ++i)
+    h.frame(c, false);  // half a second: the next press is not a double-click (which types)
   // A drag of 40 px to the right turns it by 0.5° a pixel.
   h.frame(c, true);
   for (int i = 1; i <= 4; ++i) h.frame(ImVec2(c.x + 10 * i, c.y), true);
@@ -531,9 +564,11 @@ TEST(App, ARunFromACaseIsNamedAfterTheCaseAndAnEditedOneIsNot) {
   h.click("case 3");
   ASSERT_TRUE(h.app->placing());
   h.click("run from here");
-  ASSERT_TRUE(h.wait([](const Snapshot& s) { return !s.recorded.empty() && s.activity == Activity::Paused; }, 60));
+  ASSERT_TRUE(h.wait(
+      [](const Snapshot& s) { return !s.recorded.empty() && s.activity == Activity::Paused; }, 60));
   auto snap = h.session.snapshot();
-  EXPECT_NE(snap->recorded.back()->source.find(", from case 3"), std::string::npos) << snap->recorded.back()->source;
+  EXPECT_NE(snap->recorded.back()->source.find(", from case 3"), std::string::npos)
+      << snap->recorded.back()->source;
   EXPECT_EQ(snap->status.rfind("case 3 ended in ", 0), 0u) << snap->status;
   const size_t runs = snap->recorded.size();
   h.click("case 3");
@@ -542,11 +577,14 @@ TEST(App, ARunFromACaseIsNamedAfterTheCaseAndAnEditedOneIsNot) {
   h.app->enter_placement(moved);
   h.frame(ImVec2(-10, -10), false);
   h.click("run from here");
-  ASSERT_TRUE(h.wait([&](const Snapshot& s) { return s.recorded.size() > runs && s.activity == Activity::Paused; }, 60));
+  ASSERT_TRUE(h.wait(
+      [&](const Snapshot& s) { return s.recorded.size() > runs && s.activity == Activity::Paused; },
+      60));
   snap = h.session.snapshot();
   EXPECT_NE(snap->recorded.back()->source.find(", from the placed start"), std::string::npos)
       << snap->recorded.back()->source;
-  EXPECT_EQ(snap->recorded.back()->source.find("case"), std::string::npos) << snap->recorded.back()->source;
+  EXPECT_EQ(snap->recorded.back()->source.find("case"), std::string::npos)
+      << snap->recorded.back()->source;
 }
 
 TEST(App, PlacingAgainAfterAPlacedRunStartsFromThatStart) {
@@ -559,7 +597,11 @@ TEST(App, PlacingAgainAfterAPlacedRunStartsFromThatStart) {
   h.frame(ImVec2(-10, -10), false);
   h.click("run from here");
   EXPECT_FALSE(h.app->placing());
-  ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.live.outcome != Outcome::Running && s.live.frames.size() > 10; }, 60));
+  ASSERT_TRUE(h.wait(
+      [](const Snapshot& s) {
+        return s.live.outcome != Outcome::Running && s.live.frames.size() > 10;
+      },
+      60));
   h.frame(ImVec2(-10, -10), false);
   h.click("place checkbox");
   ASSERT_TRUE(h.app->placing());

@@ -77,7 +77,8 @@ TEST(Config, EveryKeyIsDocumented) {
   std::stringstream ss;
   ss << in.rdbuf();
   for (const auto& key : config_keys())
-    EXPECT_NE(ss.str().find("`" + key + "`"), std::string::npos) << key << " is not in docs/config.md";
+    EXPECT_NE(ss.str().find("`" + key + "`"), std::string::npos)
+        << key << " is not in docs/config.md";
 }
 
 TEST(Config, StartSharesAddUpToAtMostOne) {
@@ -106,7 +107,8 @@ TEST(Config, AReplayMemoryOverHalfThePhysicalMemoryIsRefusedCountingItsMarkFlags
   c.train.algo = Algo::Heterogeneous;  // two memories
   c.train.members = 1;
   const int64_t n = int64_t(limit / (2.0 * kTransitionBytes));
-  if (!(limit > 0) || n > 100000000) GTEST_SKIP() << "physical memory unknown or beyond train.replay_size's range";
+  if (!(limit > 0) || n > 100000000)
+    GTEST_SKIP() << "physical memory unknown or beyond train.replay_size's range";
   c.train.replay_size = n;
   EXPECT_EQ(replay_memory_bytes(c.train), n * 2 * 161);
   const std::string m = message([&] { validate(c); });
@@ -129,7 +131,9 @@ TEST(Config, MembersAndUpdateRateDefaultToTheLearnersOwn) {
   const struct {
     Algo algo;
     int members, update_every, period;
-  } own[] = {{Algo::Homogeneous, 2, 16, 16}, {Algo::Heterogeneous, 3, 16, 32}, {Algo::Centralized, 3, 24, 24}};
+  } own[] = {{Algo::Homogeneous, 2, 16, 16},
+             {Algo::Heterogeneous, 3, 16, 32},
+             {Algo::Centralized, 3, 24, 24}};
   for (const auto& o : own) {
     Config c;
     c.train.algo = o.algo;
@@ -147,7 +151,8 @@ TEST(Config, MembersAndUpdateRateDefaultToTheLearnersOwn) {
     Config one = c;
     one.train.members = 1;
     ASSERT_EQ(config_differences(one, c).size(), 1u);
-    EXPECT_EQ(config_differences(one, c)[0], "train.members = 1 (was " + std::to_string(o.members) + ")");
+    EXPECT_EQ(config_differences(one, c)[0],
+              "train.members = 1 (was " + std::to_string(o.members) + ")");
   }
   // A value given wins for every learner; the heterogeneous learner's own
   // key wins over train.update_every until it is 0.
@@ -170,13 +175,16 @@ TEST(Config, MembersAndUpdateRateDefaultToTheLearnersOwn) {
   het.train.algo = het48.train.algo = Algo::Heterogeneous;
   cen.train.algo = cen48.train.algo = Algo::Centralized;
   het48.train.heterogeneous_update_every = cen48.train.heterogeneous_update_every = 48;
-  EXPECT_EQ(config_differences(het48, het), std::vector<std::string>{"train.heterogeneous_update_every = 48 (was 32)"});
+  EXPECT_EQ(config_differences(het48, het),
+            std::vector<std::string>{"train.heterogeneous_update_every = 48 (was 32)"});
   EXPECT_TRUE(config_differences(cen48, cen).empty());
   // Over a file or --set, 0 is accepted and means the learner's own again.
-  Config d = parse_config("[train]\nalgo = \"centralized\"\nmembers = 0\nupdate_every = 0\n", "own.toml");
+  Config d =
+      parse_config("[train]\nalgo = \"centralized\"\nmembers = 0\nupdate_every = 0\n", "own.toml");
   EXPECT_EQ(member_count(d.train), 3);
   EXPECT_EQ(update_period(d.train), 24);
-  EXPECT_NE(message([&] { apply_override(d, "train.members=-1"); }).find("train.members"), std::string::npos);
+  EXPECT_NE(message([&] { apply_override(d, "train.members=-1"); }).find("train.members"),
+            std::string::npos);
 }
 
 TEST(Config, PrioritizedReplayCountsItsSumTreeAndExcludesStallReplay) {
@@ -187,7 +195,9 @@ TEST(Config, PrioritizedReplayCountsItsSumTreeAndExcludesStallReplay) {
   EXPECT_NO_THROW(validate(c));
   c.train.stall_replay = 0.1;
   const std::string m = message([&] { validate(c); });
-  EXPECT_NE(m.find("train.priority = 0.6 and train.stall_replay = 0.1 are both on"), std::string::npos) << m;
+  EXPECT_NE(m.find("train.priority = 0.6 and train.stall_replay = 0.1 are both on"),
+            std::string::npos)
+      << m;
   EXPECT_EQ(m.find('\n'), std::string::npos) << m;
   c.train.priority = 0;
   EXPECT_EQ(message([&] { validate(c); }), "");
@@ -197,7 +207,8 @@ TEST(Config, AnEnsembleLagLongerThanTheRunIsAccepted) {
   Config c;  // the default: a 1 M lag, so a short run has no checkpoint that old
   EXPECT_EQ(c.train.ensemble_lag, 1000000);
   c.train.steps = 100000;
-  EXPECT_NO_THROW(validate(c));  // the run ends with the final network alone, and says so (test_trainer)
+  EXPECT_NO_THROW(
+      validate(c));  // the run ends with the final network alone, and says so (test_trainer)
 }
 
 TEST(Config, ARunFileWithoutAKeyGetsItsLegacyValueAUserFileItsDefault) {
@@ -207,7 +218,8 @@ TEST(Config, ARunFileWithoutAKeyGetsItsLegacyValueAUserFileItsDefault) {
   Config now;
   now.train.steps = 2000000;
   const std::string full = to_toml(now);
-  auto without = [](const std::string& text, const std::string& key) {  // text without the line "key = ..."
+  auto without = [](const std::string& text,
+                    const std::string& key) {  // text without the line "key = ..."
     std::istringstream in(text);
     std::string out, line;
     while (std::getline(in, line))
@@ -242,7 +254,8 @@ TEST(Config, ARunFileWithoutAKeyGetsItsLegacyValueAUserFileItsDefault) {
 }
 
 TEST(Config, ATableWhereAValueBelongsOrUnderNoKeyIsRefused) {
-  for (const char* text : {"[train.ensemble_lag]\n", "[train.bogus]\n", "[nonsense]\n", "train = 3\n"}) {
+  for (const char* text :
+       {"[train.ensemble_lag]\n", "[train.bogus]\n", "[nonsense]\n", "train = 3\n"}) {
     try {
       parse_config(text, "t");
       FAIL() << text << " accepted";
@@ -256,6 +269,8 @@ TEST(Config, ATableWhereAValueBelongsOrUnderNoKeyIsRefused) {
     parse_config("[train]\nensemble_lag = \"2000\"\n", "t");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("ensemble_lag = '2000' has the wrong type"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("ensemble_lag = '2000' has the wrong type"),
+              std::string::npos)
+        << e.what();
   }
 }

@@ -100,7 +100,8 @@ TEST(Dqn, TargetUsesTheOnlineArgmaxAndTheTargetValue) {
   torch::NoGradGuard g;
   const torch::Tensor next = torch::from_blob(b.next_obs.data(), {b.size, kObs});
   const torch::Tensor a_star = dqn.online()->forward(next).argmax(1, true);
-  const torch::Tensor expect = 0.5 + 0.99 * dqn.target()->forward(next).gather(1, a_star).squeeze(1);
+  const torch::Tensor expect =
+      0.5 + 0.99 * dqn.target()->forward(next).gather(1, a_star).squeeze(1);
   EXPECT_TRUE(torch::allclose(y, expect));
   // And it is not the plain DQN max over the target network, here.
   const torch::Tensor plain = 0.5 + 0.99 * std::get<0>(dqn.target()->forward(next).max(1));
@@ -112,8 +113,8 @@ TEST(Dqn, TerminalStepsDoNotBootstrapAndTruncatedOnesDo) {
   cfg.hidden = 8;
   DoubleDqn dqn(cfg, 3);
   TransitionBatch b;
-  add(b, 0, 0, -100.f, 3, 0.f);    // wall contact: terminal
-  add(b, 0, 0, -0.1f, 3, 0.99f);   // horizon reached: truncated, bootstraps
+  add(b, 0, 0, -100.f, 3, 0.f);   // wall contact: terminal
+  add(b, 0, 0, -0.1f, 3, 0.99f);  // horizon reached: truncated, bootstraps
   const torch::Tensor y = dqn.td_target(b);
   EXPECT_FLOAT_EQ(y[0].item<float>(), -100.f);
   std::vector<float> o(kObs, 0.f), qv(4);
@@ -179,7 +180,9 @@ TEST(ReplayBuffer, MarkedShareIsDrawnFromMarkedTransitionsStillStored) {
     ++from_marks;
   }
   EXPECT_EQ(from_marks, 25);
-  EXPECT_GT(std::count_if(b.reward.begin(), b.reward.begin() + 75, [](float r) { return r != 2.f && r != 7.f; }), 50);
+  EXPECT_GT(std::count_if(b.reward.begin(), b.reward.begin() + 75,
+                          [](float r) { return r != 2.f && r != 7.f; }),
+            50);
   // Overwriting slot 2 (sequence 12) drops its mark; a new mark of it counts.
   for (int i = 10; i < 13; ++i) {
     const float o = float(i);
@@ -196,7 +199,9 @@ TEST(ReplayBuffer, MarkedShareIsDrawnFromMarkedTransitionsStillStored) {
   EXPECT_EQ(copy.marked(), 2);
   copy.sample(200, rng, b, 200);
   EXPECT_GT(std::count(b.reward.begin(), b.reward.end(), 12.f), 60);
-  EXPECT_EQ(std::count(b.reward.begin(), b.reward.end(), 12.f) + std::count(b.reward.begin(), b.reward.end(), 7.f), 200);
+  EXPECT_EQ(std::count(b.reward.begin(), b.reward.end(), 12.f) +
+                std::count(b.reward.begin(), b.reward.end(), 7.f),
+            200);
   // With no marks the marked share is drawn uniformly.
   ReplayBuffer plain(10, 1);
   for (int i = 0; i < 10; ++i) {

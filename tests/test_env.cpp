@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "core/sim/env.h"
@@ -109,7 +109,8 @@ TEST(Env, NearDoorStartsStayInTheSouthBandAndAreValid) {
   // The full depth is the uniform start, draw for draw.
   Rng a(11), b(11);
   for (int i = 0; i < 50; ++i) {
-    InitialCondition u = draw_start(t, StartDistribution::Paper, a), v = draw_start(t, StartDistribution::Paper, b, 2 * t.room_half_size);
+    InitialCondition u = draw_start(t, StartDistribution::Paper, a),
+                     v = draw_start(t, StartDistribution::Paper, b, 2 * t.room_half_size);
     ASSERT_EQ(u.x, v.x);
     ASSERT_EQ(u.y, v.y);
     ASSERT_EQ(u.phi, v.phi);
@@ -237,7 +238,8 @@ TEST(Env, RestoringATapeGivesTheExactStateAndTheSameContinuation) {
   for (int k : {10, 30, 50}) {
     EnvTape head = full;
     head.actions.resize(size_t(k));
-    head.pushes.erase(std::remove_if(head.pushes.begin(), head.pushes.end(), [&](const auto& p) { return p.first >= k; }),
+    head.pushes.erase(std::remove_if(head.pushes.begin(), head.pushes.end(),
+                                     [&](const auto& p) { return p.first >= k; }),
                       head.pushes.end());
     Env branch(t);
     branch.restore(head);
@@ -246,11 +248,14 @@ TEST(Env, RestoringATapeGivesTheExactStateAndTheSameContinuation) {
     // Continue with the recorded actions and pushes.
     size_t next = head.pushes.size();
     for (size_t i = size_t(k); i < full.actions.size(); ++i) {
-      if (next < full.pushes.size() && full.pushes[next].first == int(i)) branch.set_push(full.pushes[next++].second);
-      else branch.set_push(std::nullopt);
+      if (next < full.pushes.size() && full.pushes[next].first == int(i))
+        branch.set_push(full.pushes[next++].second);
+      else
+        branch.set_push(std::nullopt);
       branch.step(full.actions[i]);
       const WorldState s = branch.state();
-      ASSERT_EQ(0, std::memcmp(&s, &states[i], sizeof s)) << "branch from " << k << " differs at step " << i;
+      ASSERT_EQ(0, std::memcmp(&s, &states[i], sizeof s))
+          << "branch from " << k << " differs at step " << i;
     }
   }
   // The push moved robot 1 against the policy's random drive: towards (3, 3).

@@ -15,7 +15,7 @@ TEST(Evaluator, RandomPolicyRarelySucceedsAndOutcomesAddUp) {
   EvalResult r = evaluate(t, RandomPolicy{}, opt);
   EXPECT_EQ(r.success + r.wall + r.timeout, 300);
   EXPECT_LE(r.success_rate, 0.02);
-  EXPECT_GT(r.wall, 150);  // random play mostly ends on a wall
+  EXPECT_GT(r.wall, 150);        // random play mostly ends on a wall
   EXPECT_FALSE(r.delta_q_mean);  // no Q-values, no ΔQ
   auto j = nlohmann::json::parse(eval_json(r));
   EXPECT_EQ(j["trials"], 300);
@@ -89,8 +89,8 @@ TEST(Evaluator, FailedTrialsAreTheStartsOfTheTrialsThatDidNotSucceedNamedByHowTh
     const std::string head = "any starts, seed 5, trial " + std::to_string(i) + ": ";
     EXPECT_EQ(p.name.rfind(head, 0), 0u) << p.name;
     if (tr.outcome == Outcome::Wall)
-      EXPECT_EQ(p.name, head + "wall (robot " + std::to_string(tr.wall_robot + 1) + ", " + wall_name(tr.wall) +
-                            ", step " + std::to_string(tr.steps) + ")");
+      EXPECT_EQ(p.name, head + "wall (robot " + std::to_string(tr.wall_robot + 1) + ", " +
+                            wall_name(tr.wall) + ", step " + std::to_string(tr.steps) + ")");
     else
       EXPECT_EQ(p.name, head + "timeout (" + std::to_string(tr.steps) + " steps)");
   }
@@ -101,8 +101,10 @@ TEST(Evaluator, FailedTrialsAreTheStartsOfTheTrialsThatDidNotSucceedNamedByHowTh
   const EvalResult g = evaluate(t, RandomPolicy{}, given);
   const std::vector<Preset> again = failed_trials(g, {"a", "b"}, "unused");
   ASSERT_FALSE(again.empty());
-  for (const Preset& p : again) EXPECT_TRUE(p.name.rfind("a (trial ", 0) == 0 || p.name.rfind("b (trial ", 0) == 0) << p.name;
-  EXPECT_TRUE(failed_trials(g, {"a", "b", "c", "d"}, "").front().name.find("(trial") == std::string::npos);
+  for (const Preset& p : again)
+    EXPECT_TRUE(p.name.rfind("a (trial ", 0) == 0 || p.name.rfind("b (trial ", 0) == 0) << p.name;
+  EXPECT_TRUE(failed_trials(g, {"a", "b", "c", "d"}, "").front().name.find("(trial") ==
+              std::string::npos);
   // A failures file run again names each start once, with its new outcome.
   std::vector<std::string> names;
   EvalOptions rerun = opt;

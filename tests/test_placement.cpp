@@ -18,7 +18,8 @@ double span(const InitialCondition& ic) {
 }  // namespace
 
 TEST(Placement, HitTestFindsRobotsRodAndNothing) {
-  const InitialCondition ic = perpendicular_start(0, 1, 0);  // robot 1 at (1, 1), robot 2 at (-1, 1)
+  const InitialCondition ic =
+      perpendicular_start(0, 1, 0);  // robot 1 at (1, 1), robot 2 at (-1, 1)
   EXPECT_EQ(hit_test(task, ic, {1.1, 1.0}), Part::Robot1);
   EXPECT_EQ(hit_test(task, ic, {-0.9, 0.9}), Part::Robot2);
   EXPECT_EQ(hit_test(task, ic, {0.2, 1.05}), Part::Rod);

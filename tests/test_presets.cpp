@@ -41,7 +41,8 @@ TEST(Presets, ShippedCasesLoadAndAreValid) {
 
 TEST(Presets, MalformedEntriesNameTheFileAndTheEntry) {
   const std::string ok = "[[case]]\nname = \"a\"\nx = 0.0\ny = 0.0\nphi = 0.0\n";
-  std::string path = write_temp("missing.toml", ok + "[[case]]\nname = \"b\"\nx = 1.0\nphi = 0.0\n");
+  std::string path =
+      write_temp("missing.toml", ok + "[[case]]\nname = \"b\"\nx = 1.0\nphi = 0.0\n");
   std::string msg = error_of(path);
   EXPECT_NE(msg.find(path), std::string::npos) << msg;
   EXPECT_NE(msg.find("entry 2 ('b')"), std::string::npos) << msg;
@@ -92,27 +93,32 @@ TEST(Presets, PoseParsing) {
 
 TEST(Presets, PoseAnglesMayBeGivenInDegrees) {
   // The app's fields show degrees; --pose takes them with a "deg" suffix.
-  const InitialCondition rad = parse_pose("1,-2,1.5707963267948966,3.141592653589793,-0.7853981633974483");
+  const InitialCondition rad =
+      parse_pose("1,-2,1.5707963267948966,3.141592653589793,-0.7853981633974483");
   const InitialCondition deg = parse_pose("1,-2,90deg,180deg,-45deg");
   EXPECT_NEAR(deg.phi, rad.phi, 1e-12);
   EXPECT_NEAR(deg.theta1, rad.theta1, 1e-12);
   EXPECT_NEAR(deg.theta2, rad.theta2, 1e-12);
-  EXPECT_NEAR(parse_pose("0,0,30deg").theta1, 120 * kPi / 180, 1e-12);  // headings default to phi + 90°
+  EXPECT_NEAR(parse_pose("0,0,30deg").theta1, 120 * kPi / 180,
+              1e-12);  // headings default to phi + 90°
   EXPECT_NEAR(parse_pose("0,0,0,0.5,270deg").theta2, -kPi / 2, 1e-12);  // wrapped to (-pi, pi]
-  EXPECT_THROW(parse_pose("1deg,2,0"), InputError);                    // x and y are metres
+  EXPECT_THROW(parse_pose("1deg,2,0"), InputError);                     // x and y are metres
   EXPECT_THROW(parse_pose("1,2,deg"), InputError);
   EXPECT_THROW(parse_pose("1,2,90 deg"), InputError);
   EXPECT_THROW(parse_pose("1,2,90degdeg"), InputError);
-  EXPECT_NEAR(parse_pose("+1,-2,+90deg").phi, kPi / 2, 1e-12);  // a leading plus, as a user may type it
+  EXPECT_NEAR(parse_pose("+1,-2,+90deg").phi, kPi / 2,
+              1e-12);  // a leading plus, as a user may type it
   EXPECT_DOUBLE_EQ(parse_pose("+1,-2,+90deg").x, 1);
   EXPECT_THROW(parse_pose("+-1,2,0"), InputError);
-  EXPECT_THROW(parse_pose("0,-2,0,"), InputError);        // a trailing comma is an empty field, as 0,,0 is
+  EXPECT_THROW(parse_pose("0,-2,0,"),
+               InputError);  // a trailing comma is an empty field, as 0,,0 is
   EXPECT_THROW(parse_pose("0,-2,0,0,0,"), InputError);
   EXPECT_THROW(parse_pose("0,-2,1.7e308deg"), InputError);  // finite in degrees, not in radians
   try {
     parse_pose("0,0,90°");
     ADD_FAILURE() << "90° was accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("90deg"), std::string::npos) << e.what();  // the message shows the form
+    EXPECT_NE(std::string(e.what()).find("90deg"), std::string::npos)
+        << e.what();  // the message shows the form
   }
 }

@@ -45,14 +45,19 @@ TEST(Render, TrajectoryFigureShowsWallsAndRobotsWhereTheyAre) {
   const ui::SceneTransform tf = ui::fit_scene(t, ImVec2(10, lh + 14), ImVec2(w - 10, h - 14));
   expect_near_colour(pixel(img, w, tf.to_screen(5.5, 0)), ui::colors::kWall, 2, "east wall");
   expect_near_colour(pixel(img, w, tf.to_screen(-3.0, -5.5)), ui::colors::kWall, 2, "south wall");
-  expect_near_colour(pixel(img, w, tf.to_screen(0, -5.5)), ui::colors::kFloor, 30, "doorway is open floor");
+  expect_near_colour(pixel(img, w, tf.to_screen(0, -5.5)), ui::colors::kFloor, 30,
+                     "doorway is open floor");
   const Frame& end = trial.trajectory.back();
   // Just off the centre (the heading tick is white): solid robot colours at the end.
   const double dx = 0.12;
-  expect_near_colour(pixel(img, w, tf.to_screen(end.robots[0].x + dx, end.robots[0].y + dx)), ui::colors::kRobot1, 25, "robot 1 at the end");
-  expect_near_colour(pixel(img, w, tf.to_screen(end.robots[1].x + dx, end.robots[1].y + dx)), ui::colors::kRobot2, 25, "robot 2 at the end");
+  expect_near_colour(pixel(img, w, tf.to_screen(end.robots[0].x + dx, end.robots[0].y + dx)),
+                     ui::colors::kRobot1, 25, "robot 1 at the end");
+  expect_near_colour(pixel(img, w, tf.to_screen(end.robots[1].x + dx, end.robots[1].y + dx)),
+                     ui::colors::kRobot2, 25, "robot 2 at the end");
   // A pale robot-1 tint at the start: bluer than it is red.
-  const ImU32 s = pixel(img, w, tf.to_screen(trial.trajectory.front().robots[0].x + dx, trial.trajectory.front().robots[0].y - dx));
+  const ImU32 s = pixel(img, w,
+                        tf.to_screen(trial.trajectory.front().robots[0].x + dx,
+                                     trial.trajectory.front().robots[0].y - dx));
   EXPECT_GT(int((s >> 16) & 0xFF), int(s & 0xFF) + 20) << "robot 1 at the start";
 }
 
@@ -103,7 +108,9 @@ TEST(Plot, TickLabelsOfOneAxisShareTheirUnit) {
 #include "ui/value_map_view.h"
 
 namespace {
-std::string shipped(const std::string& algo) { return std::string(RODCARRY_SOURCE_DIR) + "/assets/models/" + algo; }
+std::string shipped(const std::string& algo) {
+  return std::string(RODCARRY_SOURCE_DIR) + "/assets/models/" + algo;
+}
 bool close_to(ImU32 a, ImU32 b, int tol) {
   for (int s : {0, 8, 16})
     if (std::abs(int((a >> s) & 0xFF) - int((b >> s) & 0xFF)) > tol) return false;
@@ -117,7 +124,8 @@ TEST(Render, QCurvesOfASuccessfulEpisodeAreVisibleToTheirEnd) {
   // there, where a legend inside the plot used to hide them).
   TaskConfig t;
   ModelPolicy policy(load_model(shipped("homogeneous")), t);
-  const auto cases = load_presets(std::string(RODCARRY_SOURCE_DIR) + "/assets/presets/cases.toml", t);
+  const auto cases =
+      load_presets(std::string(RODCARRY_SOURCE_DIR) + "/assets/presets/cases.toml", t);
   EvalOptions opt;
   opt.trials = 1;
   opt.threads = 1;
@@ -135,8 +143,10 @@ TEST(Render, QCurvesOfASuccessfulEpisodeAreVisibleToTheirEnd) {
   const size_t n = trial.q.size(), from = n - n / 10;
   ASSERT_GT(n, 100u);
   auto at = [&](size_t i, float v) {
-    const float x = layout.area_min.x + float(double(i) / double(n - 1)) * (layout.area_max.x - layout.area_min.x);
-    const float y = layout.area_max.y - float((v - layout.y_min) / (layout.y_max - layout.y_min)) * (layout.area_max.y - layout.area_min.y);
+    const float x = layout.area_min.x +
+                    float(double(i) / double(n - 1)) * (layout.area_max.x - layout.area_min.x);
+    const float y = layout.area_max.y - float((v - layout.y_min) / (layout.y_max - layout.y_min)) *
+                                            (layout.area_max.y - layout.area_min.y);
     return ImVec2(x, y);
   };
   for (int robot = 0; robot < 2; ++robot) {
@@ -147,17 +157,19 @@ TEST(Render, QCurvesOfASuccessfulEpisodeAreVisibleToTheirEnd) {
       for (int dx = -1; dx <= 1; ++dx)
         for (int dy = -1; dy <= 1; ++dy) {
           const ImU32 p = pixel(img, w, ImVec2(c.x + float(dx), c.y + float(dy)));
-          curve = curve || close_to(p, ui::colors::kRobot1, 50) || close_to(p, ui::colors::kRobot2, 50);
+          curve =
+              curve || close_to(p, ui::colors::kRobot1, 50) || close_to(p, ui::colors::kRobot2, 50);
         }
       ++total;
       drawn += curve;
     }
-    EXPECT_GE(drawn, int(0.9 * total)) << "robot " << robot + 1 << "'s curve is hidden in the last 10 %";
+    EXPECT_GE(drawn, int(0.9 * total))
+        << "robot " << robot + 1 << "'s curve is hidden in the last 10 %";
   }
   // And nothing of the plot's text is in the data area.
   for (const auto& box : layout.texts)
-    EXPECT_FALSE(box.min.x < layout.area_max.x && box.max.x > layout.area_min.x && box.min.y < layout.area_max.y &&
-                 box.max.y > layout.area_min.y)
+    EXPECT_FALSE(box.min.x < layout.area_max.x && box.max.x > layout.area_min.x &&
+                 box.min.y < layout.area_max.y && box.max.y > layout.area_min.y)
         << "'" << box.text << "' is drawn over the data";
 }
 
@@ -171,27 +183,32 @@ TEST(Plot, NoTwoTextsOfAPlotOverlap) {
     ImDrawList* dl = ImGui::GetBackgroundDrawList();
     auto series = [](int n, float scale, bool right) {
       std::vector<ui::Series> s(3);
-      const char* names[] = {"robot 1 max Q with a long legend entry", "robot 2 max Q", "running ΔQ"};
+      const char* names[] = {"robot 1 max Q with a long legend entry", "robot 2 max Q",
+                             "running ΔQ"};
       for (int k = 0; k < 3; ++k) {
         s[size_t(k)].label = names[k];
         s[size_t(k)].color = IM_COL32(40 * k, 100, 200, 255);
-        for (int i = 0; i < n; ++i) s[size_t(k)].y.push_back(scale * std::sin(0.01f * float(i * (k + 1))) + float(k));
+        for (int i = 0; i < n; ++i)
+          s[size_t(k)].y.push_back(scale * std::sin(0.01f * float(i * (k + 1))) + float(k));
       }
       if (right) s[2].axis = 1;
       return s;
     };
     // The last is short, as the ΔQ plot is at a large UI scale: its y axis has room for few labels.
-    const ImVec2 boxes[][2] = {{{0, 0}, {300, 170}}, {{310, 0}, {800, 300}}, {{0, 310}, {1390, 600}}, {{810, 0}, {1390, 300}},
+    const ImVec2 boxes[][2] = {{{0, 0}, {300, 170}},    {{310, 0}, {800, 300}},
+                               {{0, 310}, {1390, 600}}, {{810, 0}, {1390, 300}},
                                {{0, 610}, {420, 890}},  {{430, 610}, {1390, 715}}};
     int k = 0;
     for (const auto& b : boxes) {
       ui::PlotOptions o;
-      o.title = k == 4 ? "a title far too long for its plot: it says what the plot shows, and then some more, and more"
+      o.title = k == 4 ? "a title far too long for its plot: it says what the plot shows, and then "
+                         "some more, and more"
                        : "a title that says what the plot shows, long enough to meet the read-out";
       o.x_label = k % 2 ? "interactions" : "step";
       o.x_scale = k == 2 ? 16000.f : 1.f;  // x ticks up to millions
       o.hover = 40;
-      layouts.push_back(ui::draw_plot(dl, b[0], b[1], series(k == 2 ? 900 : 120, k == 3 ? 12000.f : 300.f, k % 2 == 1), o));
+      layouts.push_back(ui::draw_plot(
+          dl, b[0], b[1], series(k == 2 ? 900 : 120, k == 3 ? 12000.f : 300.f, k % 2 == 1), o));
       boxes_min_x.push_back(b[0].x);
       boxes_max_x.push_back(b[1].x);
       ++k;
@@ -206,8 +223,10 @@ TEST(Plot, NoTwoTextsOfAPlotOverlap) {
     }
     for (size_t i = 0; i < t.size(); ++i)
       for (size_t j = i + 1; j < t.size(); ++j) {
-        const bool overlap = t[i].min.x < t[j].max.x && t[j].min.x < t[i].max.x && t[i].min.y < t[j].max.y && t[j].min.y < t[i].max.y;
-        EXPECT_FALSE(overlap) << "plot " << p << ": '" << t[i].text << "' overlaps '" << t[j].text << "'";
+        const bool overlap = t[i].min.x < t[j].max.x && t[j].min.x < t[i].max.x &&
+                             t[i].min.y < t[j].max.y && t[j].min.y < t[i].max.y;
+        EXPECT_FALSE(overlap) << "plot " << p << ": '" << t[i].text << "' overlaps '" << t[j].text
+                              << "'";
       }
   }
 }
@@ -258,7 +277,8 @@ TEST(Plot, APlotWithoutValuesShowsNoTicks) {
   });
   std::vector<std::string> texts;
   for (const auto& t : empty.texts) texts.push_back(t.text);
-  EXPECT_EQ(texts, (std::vector<std::string>{"success: no training run yet", "interactions", "No run yet:", "start one.", "success"}));
+  EXPECT_EQ(texts, (std::vector<std::string>{"success: no training run yet", "interactions",
+                                             "No run yet:", "start one.", "success"}));
   EXPECT_GT(full.texts.size(), texts.size() + 4) << "with values, the ticks are labelled";
 }
 
@@ -302,7 +322,8 @@ TEST(Render, ValueMapColoursChangeAcrossTheRoomAndItsLegendShowsTheScale) {
   ui::SceneTransform tf;
   const auto& img = r.render([&] {
     legend = ui::draw_value_map_figure(t, m, 0, 0, "map");
-    tf = ui::fit_scene(t, ImVec2(10, ImGui::GetTextLineHeight() + 14), ImVec2(float(w) - 10, float(h) - 6));
+    tf = ui::fit_scene(t, ImVec2(10, ImGui::GetTextLineHeight() + 14),
+                       ImVec2(float(w) - 10, float(h) - 6));
   });
   // Sample the floor away from the assembly (at the origin) and the walls.
   std::vector<ImU32> colours;
@@ -350,13 +371,16 @@ TEST(Render, AGridOfManyStartsKeepsItsCellsLegible) {
     ui::grid_default_size(2000, false, "f.toml", w, h);
     ADD_FAILURE() << "2000 starts accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("f.toml holds 2000 starts; a grid holds at most"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("f.toml holds 2000 starts; a grid holds at most"),
+              std::string::npos)
+        << e.what();
   }
   try {
     ui::check_grid_size(63, 1500, 1560, "1500x1560", "f.toml");
     ADD_FAILURE() << "cells of 186 px accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("--size 1500x1560: 63 starts in 8 columns and 8 rows need at least 1930x1988"),
+    EXPECT_NE(std::string(e.what()).find(
+                  "--size 1500x1560: 63 starts in 8 columns and 8 rows need at least 1930x1988"),
               std::string::npos)
         << e.what();
   }
@@ -366,7 +390,9 @@ TEST(Render, AGridOfManyStartsKeepsItsCellsLegible) {
     ui::check_grid_size(1123, 8192, 8192, "8192x8192", "f.toml");
     ADD_FAILURE() << "1123 starts accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("f.toml holds 1123 starts; a grid holds at most 1122"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("f.toml holds 1123 starts; a grid holds at most 1122"),
+              std::string::npos)
+        << e.what();
   }
   // Fewer than 7 starts keep the shipped figure's cells, in fewer rows.
   ui::grid_default_size(3, false, "f.toml", w, h);
@@ -415,17 +441,20 @@ TEST(Render, AGridOfManyStartsKeepsItsCellsLegible) {
     EXPECT_GT(text_third_line, 20) << "cell " << i + 1 << ": the label's third line";
     EXPECT_EQ(text_past_cell, 0) << "cell " << i + 1 << ": text at the cell's right edge";
     // At most five label lines (cell 2's), then the room.
-    const ui::SceneTransform tf = ui::fit_scene(t, ImVec2(x0, y0 + 5 * lh + 2), ImVec2(x0 + cw - 8, y0 + ch - 6));
+    const ui::SceneTransform tf =
+        ui::fit_scene(t, ImVec2(x0, y0 + 5 * lh + 2), ImVec2(x0 + cw - 8, y0 + ch - 6));
     expect_near_colour(pixel(img, w, tf.to_screen(0, 5.5)), ui::colors::kWall, 2, "north wall");
     expect_near_colour(pixel(img, w, tf.to_screen(-3.0, -5.5)), ui::colors::kWall, 2, "south wall");
-    expect_near_colour(pixel(img, w, tf.to_screen(3.5, 3.5)), ui::colors::kFloor, 40, "the north-east of the room is floor");
+    expect_near_colour(pixel(img, w, tf.to_screen(3.5, 3.5)), ui::colors::kFloor, 40,
+                       "the north-east of the room is floor");
   }
 }
 
 TEST(Render, AGridTitleKeepsItsCountAndAVideoItsStepCounter) {
   // A long --presets path at a small size: the title wraps onto two lines,
   // and when that is not enough the path loses its beginning, not the count.
-  const std::string path = "a_rather_long_directory_name/and_another_level_below_it/my_hand_placed_starts.toml";
+  const std::string path =
+      "a_rather_long_directory_name/and_another_level_below_it/my_hand_placed_starts.toml";
   const std::string title = "homogeneous policy on the 9 starts of " + path + ": 9 successes";
   ui::OffscreenRenderer r(740, 800);
   std::vector<std::string> wide, narrow, one, spaced, unmarked;
@@ -433,7 +462,8 @@ TEST(Render, AGridTitleKeepsItsCountAndAVideoItsStepCounter) {
   std::string spaced_path = "/home/maria/Documents";
   for (int i = 0; i < 30; ++i) spaced_path += "/my dir " + std::to_string(i);
   spaced_path += "/starts near the door.toml";
-  const std::string spaced_title = "heterogeneous (an ensemble of 2) policy on the 9 starts of " + spaced_path + ": 7 successes";
+  const std::string spaced_title =
+      "heterogeneous (an ensemble of 2) policy on the 9 starts of " + spaced_path + ": 7 successes";
   float narrow_width = 0, counter_x = 0, lh = 0;
   const std::vector<uint8_t> img = r.render([&] {  // a copy: the next render reuses the buffer
     wide = ui::grid_title_lines(title, 1480, 2);
@@ -453,11 +483,14 @@ TEST(Render, AGridTitleKeepsItsCountAndAVideoItsStepCounter) {
   const std::string last = narrow.back();
   EXPECT_EQ(last.substr(last.size() - 13), ": 9 successes") << last;
   EXPECT_NE(last.find("…"), std::string::npos) << last;
-  EXPECT_NE(last.find("my_hand_placed_starts.toml"), std::string::npos) << last;  // the file's name stays
+  EXPECT_NE(last.find("my_hand_placed_starts.toml"), std::string::npos)
+      << last;  // the file's name stays
   EXPECT_EQ(narrow[0], "homogeneous policy on the 9 starts of");
   ASSERT_EQ(spaced.size(), 2u);
-  EXPECT_EQ(spaced[0].rfind("heterogeneous (an ensemble of 2) policy on the 9 starts of", 0), 0u) << spaced[0];
-  EXPECT_NE(spaced[1].find("/starts near the door.toml: 7 successes"), std::string::npos) << spaced[1];
+  EXPECT_EQ(spaced[0].rfind("heterogeneous (an ensemble of 2) policy on the 9 starts of", 0), 0u)
+      << spaced[0];
+  EXPECT_NE(spaced[1].find("/starts near the door.toml: 7 successes"), std::string::npos)
+      << spaced[1];
   // Without the path marked, the end is elided: the count is lost.
   EXPECT_EQ(unmarked.back().find("successes"), std::string::npos) << unmarked.back();
   // A video frame's counter is drawn by the frame, in its own place at the

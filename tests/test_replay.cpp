@@ -2,7 +2,6 @@
 // the same trials again: the greedy network fails each the same way, at the
 // same step.
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
@@ -17,7 +16,8 @@ using namespace rodcarry;
 
 TEST(Replay, AShippedModelsFailedTrialsFailAgainStepForStepFromTheirPresetsFile) {
   TaskConfig t;
-  ModelPolicy policy(load_model(std::string(RODCARRY_SOURCE_DIR) + "/assets/models/heterogeneous"), t);
+  ModelPolicy policy(load_model(std::string(RODCARRY_SOURCE_DIR) + "/assets/models/heterogeneous"),
+                     t);
   EvalOptions opt;
   opt.trials = 400;
   opt.seed = 7;

@@ -8,9 +8,10 @@
 #include <fstream>
 #include <thread>
 
-#include "core/sim/presets.h"
 #include "core/learn/model_file.h"
 #include "core/learn/session.h"
+#include "core/sim/assets.h"
+#include "core/sim/presets.h"
 #include "tests/scratch.h"
 
 using namespace rodcarry;
@@ -28,9 +29,7 @@ Config small() {
   c.train.torch_threads = 1;
   return c;
 }
-std::string tmpdir(const std::string& name) {
-  return scratch::path("session_" + name);
-}
+std::string tmpdir(const std::string& name) { return scratch::path("session_" + name); }
 // Waits (up to `seconds`) until the predicate holds on a snapshot.
 template <class P>
 std::shared_ptr<const Snapshot> wait_for(const Session& s, P pred, double seconds = 20) {
@@ -53,7 +52,8 @@ TEST(Session, WatchesTheLoadedModelAndRunsFromAPlacedStart) {
   EXPECT_EQ(snap->activity, Activity::Watching);
   EXPECT_EQ(snap->algo, Algo::Homogeneous);
   ASSERT_GT(snap->live.max_q.size(), 0u);
-  EXPECT_EQ(snap->live.action_q.size(), snap->live.max_q.size() * 8);  // 2 robots × 4 actions per step
+  EXPECT_EQ(snap->live.action_q.size(),
+            snap->live.max_q.size() * 8);  // 2 robots × 4 actions per step
   // An invalid start is refused with the reason; the session keeps going.
   s.command([](PendingCommands& c) { c.run_from = perpendicular_start(4.9, 0, kPi / 2); });
   snap = wait_for(s, [](const Snapshot& x) { return bool(x.error); });
@@ -65,7 +65,8 @@ TEST(Session, WatchesTheLoadedModelAndRunsFromAPlacedStart) {
     c.speed = 0;
     c.run_from = cases[5].start;
   });
-  snap = wait_for(s, [](const Snapshot& x) { return x.activity == Activity::Paused && !x.recorded.empty(); });
+  snap = wait_for(
+      s, [](const Snapshot& x) { return x.activity == Activity::Paused && !x.recorded.empty(); });
   ASSERT_EQ(snap->activity, Activity::Paused);
   const EpisodeRecord& r = *snap->recorded.back();
   EXPECT_NEAR(r.frames.front().rod.x, cases[5].start.x, 1e-6);
@@ -85,7 +86,8 @@ TEST(Session, TrainsPausesStepsAndSavesTheRunOnStop) {
   s.load_model(model_dir());
   s.start();
   s.command([](PendingCommands& c) { c.start_training = Algo::Heterogeneous; });
-  auto snap = wait_for(s, [](const Snapshot& x) { return x.interactions > 2400 && x.episodes > 0; });
+  auto snap =
+      wait_for(s, [](const Snapshot& x) { return x.interactions > 2400 && x.episodes > 0; });
   ASSERT_TRUE(snap->has_trainer);
   EXPECT_EQ(snap->algo, Algo::Heterogeneous);
   EXPECT_TRUE(fs::exists(fs::path(dir) / "config.toml"));
@@ -119,7 +121,8 @@ TEST(Session, TrainsPausesStepsAndSavesTheRunOnStop) {
   const int64_t asked_at = s.snapshot()->interactions;
   const auto t0 = std::chrono::steady_clock::now();
   s.stop();
-  const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double stop_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   // A hang guard, not a speed target: this test also runs under
   // ThreadSanitizer on a shared machine.
   EXPECT_LT(stop_s, 30.0);
@@ -137,7 +140,8 @@ TEST(Session, TrainsPausesStepsAndSavesTheRunOnStop) {
   for (const char* m : {"member1", "member2", "member3"})
     EXPECT_TRUE(fs::exists(fs::path(dir) / "final" / m / "trainer.json")) << m;
   EXPECT_EQ(load_model(dir).meta.trainings, 3);
-  EXPECT_TRUE(fs::exists(fs::path(dir) / "checkpoints" / ("step_" + std::to_string(snap->interactions))));
+  EXPECT_TRUE(
+      fs::exists(fs::path(dir) / "checkpoints" / ("step_" + std::to_string(snap->interactions))));
   // progress.csv: a header and one row per episode.
   std::ifstream csv(fs::path(dir) / "progress.csv");
   int lines = 0;
@@ -154,7 +158,9 @@ TEST(Session, BadCommandsLeaveItRunning) {
   snap = wait_for(s, [](const Snapshot& x) { return bool(x.error); });
   EXPECT_NE(snap->error.message.find("no policy"), std::string::npos) << snap->error.message;
   s.command([](PendingCommands& c) { c.load_model = "/nonexistent/model"; });
-  snap = wait_for(s, [](const Snapshot& x) { return x.error.message.find("nonexistent") != std::string::npos; });
+  snap = wait_for(s, [](const Snapshot& x) {
+    return x.error.message.find("nonexistent") != std::string::npos;
+  });
   EXPECT_EQ(snap->error.kind, SessionError::Kind::Input) << snap->error.message;
   EXPECT_FALSE(snap->has_policy);
   s.stop();
@@ -166,7 +172,7 @@ TEST(Session, AHandPullsARobotAgainstThePolicyTheEpisodeGoesOnAndTheStepsAreMark
   s.start();
   const auto cases = load_presets(asset_path("presets/cases.toml"), TaskConfig{});
   s.command([&](PendingCommands& c) {
-    c.speed = 1;  // real time: about 20 steps a second
+    c.speed = 1;                  // real time: about 20 steps a second
     c.run_from = cases[5].start;  // the centre
   });
   auto snap = wait_for(s, [](const Snapshot& x) { return x.live.frames.size() > 5; });
@@ -187,9 +193,11 @@ TEST(Session, AHandPullsARobotAgainstThePolicyTheEpisodeGoesOnAndTheStepsAreMark
     c.release = true;
     c.speed = 0;  // the rest as fast as it goes
   });
-  EXPECT_GT(pulled.y, before.y + 1.0) << "the hand moved robot 1 north, against the policy heading for the door";
+  EXPECT_GT(pulled.y, before.y + 1.0)
+      << "the hand moved robot 1 north, against the policy heading for the door";
   // The episode goes on after the hand lets go, and the pulled steps are marked.
-  snap = wait_for(s, [](const Snapshot& x) { return !x.recorded.empty(); }, 120);
+  snap = wait_for(
+      s, [](const Snapshot& x) { return !x.recorded.empty(); }, 120);
   ASSERT_FALSE(snap->recorded.empty());
   const EpisodeRecord& r = *snap->recorded.back();
   int marked = 0;
@@ -198,7 +206,8 @@ TEST(Session, AHandPullsARobotAgainstThePolicyTheEpisodeGoesOnAndTheStepsAreMark
   EXPECT_LT(marked, r.steps) << "steps after the release are not marked";
   EXPECT_EQ(r.perturbed.size(), size_t(r.steps));
   EXPECT_FALSE(r.tape.pushes.empty());
-  EXPECT_NE(r.source.find("from the placed start"), std::string::npos) << r.source;  // as the replay list names it
+  EXPECT_NE(r.source.find("from the placed start"), std::string::npos)
+      << r.source;  // as the replay list names it
   s.stop();
 }
 
@@ -211,15 +220,20 @@ TEST(Session, BranchingAReplayedStepRestoresItsExactState) {
     c.speed = 0;
     c.run_from = cases[2].start;
   });
-  auto snap = wait_for(s, [](const Snapshot& x) { return x.activity == Activity::Paused && !x.recorded.empty(); });
+  auto snap = wait_for(
+      s, [](const Snapshot& x) { return x.activity == Activity::Paused && !x.recorded.empty(); });
   const auto original = snap->recorded.back();
   ASSERT_GT(original->steps, 60);
   s.command([&](PendingCommands& c) { c.branch = BranchRequest{original->id, 50, std::nullopt}; });
-  snap = wait_for(s, [&](const Snapshot& x) { return x.recorded.back()->branch_of == original->id; });
+  snap =
+      wait_for(s, [&](const Snapshot& x) { return x.recorded.back()->branch_of == original->id; });
   const auto branch = snap->recorded.back();
   EXPECT_EQ(branch->branch_step, 50);
   // The status says what ended: the branch, not a placed start.
-  EXPECT_EQ(snap->status.rfind("the branch of #" + std::to_string(original->id) + " at step 50 ended in ", 0), 0u) << snap->status;
+  EXPECT_EQ(snap->status.rfind(
+                "the branch of #" + std::to_string(original->id) + " at step 50 ended in ", 0),
+            0u)
+      << snap->status;
   // The same greedy policy from the exact state of step 50: the same continuation.
   ASSERT_EQ(branch->frames.size(), original->frames.size());
   for (size_t k = 0; k < branch->frames.size(); ++k) {

@@ -76,7 +76,8 @@ TEST(Starts, TightStartsAreWithinTheirBandOfAWall) {
 TEST(Starts, TrialIDependsOnlyOnSeedAndIndex) {
   TaskConfig t;
   for (auto d : {StartDistribution::Paper, StartDistribution::Any, StartDistribution::Tight}) {
-    const InitialCondition a = trial_start(t, 3, 17, d), b = trial_start(t, 3, 17, d), c = trial_start(t, 4, 17, d);
+    const InitialCondition a = trial_start(t, 3, 17, d), b = trial_start(t, 3, 17, d),
+                           c = trial_start(t, 4, 17, d);
     EXPECT_EQ(a.x, b.x);
     EXPECT_EQ(a.theta2, b.theta2);
     EXPECT_NE(a.x, c.x);

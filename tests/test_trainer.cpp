@@ -6,18 +6,17 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 
 #include "core/learn/model_file.h"
-#include "core/sim/error.h"
-#include "core/sim/files.h"
 #include "core/learn/model_policy.h"
-#include "core/sim/shaping.h"
-#include "core/sim/starts.h"
 #include "core/learn/run.h"
 #include "core/learn/sweep.h"
 #include "core/learn/trainer.h"
+#include "core/sim/error.h"
+#include "core/sim/files.h"
+#include "core/sim/shaping.h"
+#include "core/sim/starts.h"
 #include "tests/scratch.h"
 
 using namespace rodcarry;
@@ -38,9 +37,7 @@ Config small(Algo algo) {
   c.train.members = 1;  // one training; the Run tests of train.members set it
   return c;
 }
-std::string tmpdir(const std::string& name) {
-  return scratch::path("trainer_" + name);
-}
+std::string tmpdir(const std::string& name) { return scratch::path("trainer_" + name); }
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
   return std::string(std::istreambuf_iterator<char>(in), {});
@@ -116,7 +113,8 @@ TEST(Trainer, TightStartsDrawTrainingStartsNearAWall) {
         },
         [](const TaskConfig& task, const WorldState& s) {
           const Pose2& p = s.rod.pose;
-          return start_gap(task, {p.x, p.y, p.theta, s.robots[0].pose.theta, s.robots[1].pose.theta}) <= kTightBand;
+          return start_gap(task, {p.x, p.y, p.theta, s.robots[0].pose.theta,
+                                  s.robots[1].pose.theta}) <= kTightBand;
         });
   };
   EXPECT_EQ(tight_share(1.0), 1.0);
@@ -131,19 +129,24 @@ TEST(Trainer, PaperAndTightSharesSplitTheTrainingStarts) {
     const double phi = s.rod.pose.theta;
     const double d1 = std::remainder(s.robots[0].pose.theta - phi, 2 * M_PI);
     const double d2 = std::remainder(s.robots[1].pose.theta - phi, 2 * M_PI);
-    return std::abs(std::abs(d1) - M_PI / 2) < 1e-4 && std::abs(d1 - d2) < 1e-4;  // Box2D keeps floats
+    return std::abs(std::abs(d1) - M_PI / 2) < 1e-4 &&
+           std::abs(d1 - d2) < 1e-4;  // Box2D keeps floats
   };
   auto tight = [](const TaskConfig& task, const WorldState& s) {
     const Pose2& p = s.rod.pose;
-    return start_gap(task, {p.x, p.y, p.theta, s.robots[0].pose.theta, s.robots[1].pose.theta}) <= kTightBand;
+    return start_gap(task, {p.x, p.y, p.theta, s.robots[0].pose.theta, s.robots[1].pose.theta}) <=
+           kTightBand;
   };
   auto half_and_half = [](Config& c) {
     c.train.door_starts = 0;
     c.train.paper_starts = 0.5;
     c.train.tight_starts = 0.5;
   };
-  const double paper = start_share(half_and_half, [&](const TaskConfig&, const WorldState& s) { return perpendicular(s); });
-  const double either = start_share(half_and_half, [&](const TaskConfig& t, const WorldState& s) { return perpendicular(s) || tight(t, s); });
+  const double paper = start_share(
+      half_and_half, [&](const TaskConfig&, const WorldState& s) { return perpendicular(s); });
+  const double either = start_share(half_and_half, [&](const TaskConfig& t, const WorldState& s) {
+    return perpendicular(s) || tight(t, s);
+  });
   EXPECT_EQ(either, 1.0);
   EXPECT_GT(paper, 0.3);
   EXPECT_LT(paper, 0.7);
@@ -206,7 +209,8 @@ TEST(Trainer, NStepReturnsAndTruncationBootstrap) {
       // The last one or two steps before a truncation: shorter returns that
       // still bootstrap (discount γ or γ²).
       const bool one = std::abs(b.reward[i] + 0.1f) < 1e-5 && std::abs(b.discount[i] - g) < 1e-6;
-      const bool two = std::abs(b.reward[i] - float(-0.1 * (1 + g))) < 1e-5 && std::abs(b.discount[i] - g * g) < 1e-6;
+      const bool two = std::abs(b.reward[i] - float(-0.1 * (1 + g))) < 1e-5 &&
+                       std::abs(b.discount[i] - g * g) < 1e-6;
       EXPECT_TRUE(one || two) << b.reward[i] << " " << b.discount[i];
       ++n_trunc_tail;
     }
@@ -260,7 +264,8 @@ TEST(Model, SaveLoadRoundTripGivesTheSameQValues) {
   for (int r = 0; r < 2; ++r) {
     // The saved model is the averaged network (train.average_over, on by default).
     torch::NoGradGuard g;
-    auto want = t.learners()[size_t(r)]->model()->forward(torch::from_blob(x.data(), {1, kObsSize}));
+    auto want =
+        t.learners()[size_t(r)]->model()->forward(torch::from_blob(x.data(), {1, kObsSize}));
     auto q = m.nets[size_t(r)]->forward(torch::from_blob(x.data(), {1, kObsSize}));
     for (int a = 0; a < 4; ++a) EXPECT_FLOAT_EQ(want[0][a].item<float>(), q[0][a].item<float>());
   }
@@ -351,7 +356,8 @@ TEST(Model, ADuelingModelSavesItsHeadAndLoadsWithTheSameQValues) {
   bad.replace(bad.find("\"dueling\""), 9, "\"duel\"");
   std::ofstream(dir + "/model.json") << bad;
   const std::string unknown = input_error_of([&] { load_model(dir); });
-  EXPECT_NE(unknown.find("unknown head 'duel' (expected plain or dueling)"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("unknown head 'duel' (expected plain or dueling)"), std::string::npos)
+      << unknown;
 }
 
 namespace {
@@ -379,7 +385,8 @@ TEST(Model, AnEnsembleKeepsItsMembersAndActsOnTheirMeanQ) {
   }
   const std::string dir = tmpdir("ensemble");
   t1.save(dir + "/one");
-  EXPECT_EQ(read_text(dir + "/one/model.json").find("members"), std::string::npos);  // a single model: as before
+  EXPECT_EQ(read_text(dir + "/one/model.json").find("members"),
+            std::string::npos);  // a single model: as before
   std::vector<LoadedModel> parts;
   parts.push_back(t1.model_copy());
   parts.push_back(t2.model_copy());
@@ -398,10 +405,12 @@ TEST(Model, AnEnsembleKeepsItsMembersAndActsOnTheirMeanQ) {
     EXPECT_EQ(q_of(back.nets[size_t(2 + r)], x), q_of(t2.learners()[size_t(r)]->model(), x));
   }
   // The policy's Q is the members' mean, and it acts greedily on it.
-  ModelPolicy p1(t1.model_copy(), Config().task), p2(t2.model_copy(), Config().task), pe(std::move(back), Config().task);
+  ModelPolicy p1(t1.model_copy(), Config().task), p2(t2.model_copy(), Config().task),
+      pe(std::move(back), Config().task);
   std::vector<float> obs(2 * kObsSize);
   for (size_t k = 0; k < obs.size(); ++k) obs[k] = 0.03f * float(k % 23) - 0.3f;
-  const auto a = p1.action_values(obs.data()), b = p2.action_values(obs.data()), m = pe.action_values(obs.data());
+  const auto a = p1.action_values(obs.data()), b = p2.action_values(obs.data()),
+             m = pe.action_values(obs.data());
   ASSERT_EQ(m.size(), 8u);
   bool differ = false;
   for (size_t i = 0; i < m.size(); ++i) {
@@ -422,9 +431,12 @@ TEST(Model, AnEnsembleOfUnlikeModelsIsRefusedNamingTheField) {
   std::vector<LoadedModel> parts;
   parts.push_back(h.model_copy());
   parts.push_back(c.model_copy());
-  const std::string algorithm = input_error_of([&] { ensemble_of(std::move(parts), {"runs/h", "runs/c"}); });
-  EXPECT_NE(algorithm.find("model runs/c: its algorithm centralized differs from runs/h's homogeneous"),
-            std::string::npos)
+  const std::string algorithm = input_error_of([&] {
+    ensemble_of(std::move(parts), {"runs/h", "runs/c"});
+  });
+  EXPECT_NE(
+      algorithm.find("model runs/c: its algorithm centralized differs from runs/h's homogeneous"),
+      std::string::npos)
       << algorithm;
   Config dc = small(Algo::Homogeneous);
   dc.train.head = QHead::Dueling;
@@ -432,8 +444,12 @@ TEST(Model, AnEnsembleOfUnlikeModelsIsRefusedNamingTheField) {
   parts.clear();
   parts.push_back(h.model_copy());
   parts.push_back(d.model_copy());
-  const std::string head = input_error_of([&] { ensemble_of(std::move(parts), {"runs/h", "runs/d"}); });
-  EXPECT_NE(head.find("model runs/d: its head dueling differs from runs/h's plain"), std::string::npos) << head;
+  const std::string head = input_error_of([&] {
+    ensemble_of(std::move(parts), {"runs/h", "runs/d"});
+  });
+  EXPECT_NE(head.find("model runs/d: its head dueling differs from runs/h's plain"),
+            std::string::npos)
+      << head;
   // A model file declaring more members than it holds, or too many.
   const std::string dir = tmpdir("members");
   h.save(dir);
@@ -451,8 +467,10 @@ TEST(Model, AnEnsembleOfUnlikeModelsIsRefusedNamingTheField) {
       load_model(dir);
       ADD_FAILURE() << bad << ": no error";
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("model.json \"members\" is "), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(": expected an integer in [1, 16]"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("model.json \"members\" is "), std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find(": expected an integer in [1, 16]"), std::string::npos)
+          << e.what();
     }
   }
 }
@@ -474,14 +492,16 @@ TEST(Run, EnsembleLagMakesFinalTheFinalNetworkAndAnOlderCheckpoints) {
   ASSERT_EQ(fin.meta.members, 2);
   ASSERT_EQ(fin.nets.size(), 2u);
   EXPECT_EQ(fin.meta.interactions, 3000);
-  LoadedModel at3 = load_model(dir + "/checkpoints/step_3000"), at1 = load_model(dir + "/checkpoints/step_1000"),
+  LoadedModel at3 = load_model(dir + "/checkpoints/step_3000"),
+              at1 = load_model(dir + "/checkpoints/step_1000"),
               at2 = load_model(dir + "/checkpoints/step_2000");
   EXPECT_TRUE(same_weights(fin.nets[0], at3.nets[0]));
   EXPECT_TRUE(same_weights(fin.nets[1], at1.nets[0]));
   EXPECT_FALSE(same_weights(fin.nets[1], at2.nets[0]));
   EXPECT_EQ(at3.meta.members, 1);  // checkpoints stay single networks
   ASSERT_FALSE(said.empty());
-  EXPECT_NE(said.back().find("final/ is the ensemble of the final network and the one of"), std::string::npos)
+  EXPECT_NE(said.back().find("final/ is the ensemble of the final network and the one of"),
+            std::string::npos)
       << said.back();
   // Training on from the ensemble final/: it resumes from its member 0, and
   // the new final/ pairs the new network with step_2000 (the newest at or before 2500).
@@ -549,7 +569,8 @@ TEST(Run, TwoMembersTrainSideBySideAndFinalIsTheirEnsemble) {
   EXPECT_EQ(fin.meta.interactions, 2000);  // each member's
   EXPECT_EQ(single.meta.trainings, 1);
   ASSERT_EQ(single.nets.size(), 2u);
-  LoadedModel m1 = load_model(setup.dir + "/final/member1"), m2 = load_model(setup.dir + "/final/member2");
+  LoadedModel m1 = load_model(setup.dir + "/final/member1"),
+              m2 = load_model(setup.dir + "/final/member2");
   for (size_t i = 0; i < 2; ++i) {
     EXPECT_TRUE(same_weights(m1.nets[i], single.nets[i])) << i;
     EXPECT_TRUE(same_weights(fin.nets[i], m1.nets[i])) << i;
@@ -559,7 +580,8 @@ TEST(Run, TwoMembersTrainSideBySideAndFinalIsTheirEnsemble) {
 
   const auto run = nlohmann::json::parse(read_text(setup.dir + "/run.json"));
   EXPECT_EQ(run.at("members").get<int>(), 2);
-  EXPECT_EQ(run.at("member_seeds").get<std::vector<uint64_t>>(), (std::vector<uint64_t>{3, member_seed(3, 1)}));
+  EXPECT_EQ(run.at("member_seeds").get<std::vector<uint64_t>>(),
+            (std::vector<uint64_t>{3, member_seed(3, 1)}));
   EXPECT_NE(member_seed(3, 1), member_seed(3, 2));
 
   const auto rows = read_progress(setup.dir + "/progress.csv");
@@ -692,7 +714,8 @@ TEST(Run, ADivergedMemberStopsTheRunAndTheRunEndsCleanly) {
   ASSERT_EQ(run->member(1).interactions(), run->trainer().interactions());
   {
     torch::NoGradGuard g;
-    run->member(1).learners()[0]->online()->fc1->weight[0][0] = std::numeric_limits<float>::quiet_NaN();
+    run->member(1).learners()[0]->online()->fc1->weight[0][0] =
+        std::numeric_limits<float>::quiet_NaN();
   }
   EXPECT_THROW(
       {
@@ -703,7 +726,8 @@ TEST(Run, ADivergedMemberStopsTheRunAndTheRunEndsCleanly) {
   // train.episodes measures a member, and members end at different counts.
   Config e = two_members();
   e.train.episodes = 50;
-  EXPECT_NE(input_error_of([&] { validate(e); }).find("train.episodes = 50 with train.members = 2"), std::string::npos);
+  EXPECT_NE(input_error_of([&] { validate(e); }).find("train.episodes = 50 with train.members = 2"),
+            std::string::npos);
 }
 
 TEST(Run, AResumeOfACompleteRunRebuildsAFinalThatIsMissingDamagedOrMadeWithAnotherLag) {
@@ -716,7 +740,8 @@ TEST(Run, AResumeOfACompleteRunRebuildsAFinalThatIsMissingDamagedOrMadeWithAnoth
   RunSetup setup;
   setup.dir = dir;
   ASSERT_TRUE(train_run(c, 5, setup));
-  LoadedModel at3 = load_model(dir + "/checkpoints/step_3000"), at2 = load_model(dir + "/checkpoints/step_2000");
+  LoadedModel at3 = load_model(dir + "/checkpoints/step_3000"),
+              at2 = load_model(dir + "/checkpoints/step_2000");
   ASSERT_TRUE(same_weights(load_model(dir).nets[0], at3.nets[0]));
   {  // intact and unchanged: nothing to rebuild
     auto run = Run::resume(setup, nullptr);
@@ -746,7 +771,8 @@ TEST(Run, AResumeOfACompleteRunRebuildsAFinalThatIsMissingDamagedOrMadeWithAnoth
       auto run = Run::resume(setup, nullptr);
       ASSERT_TRUE(run->final_outdated());
       EXPECT_FALSE(run->lag_changed());
-      EXPECT_EQ(run->resumed_from(), (std::filesystem::path(dir) / "checkpoints" / "step_3000").string());
+      EXPECT_EQ(run->resumed_from(),
+                (std::filesystem::path(dir) / "checkpoints" / "step_3000").string());
       run->rewrite_final();
     }
     ASSERT_TRUE(std::filesystem::exists(dir + "/final/trainer.json"));
@@ -773,7 +799,8 @@ TEST(Run, AResumeOfACompleteRunRebuildsAFinalThatIsMissingDamagedOrMadeWithAnoth
   EXPECT_TRUE(same_weights(g.nets[0], at3.nets[0]));
   EXPECT_TRUE(same_weights(g.nets[1], load_model(dir + "/checkpoints/step_1000").nets[0]));
   ASSERT_GE(said.size(), 2u);
-  EXPECT_NE(said[said.size() - 2].find("trying the next older checkpoint"), std::string::npos) << said[said.size() - 2];
+  EXPECT_NE(said[said.size() - 2].find("trying the next older checkpoint"), std::string::npos)
+      << said[said.size() - 2];
 }
 
 namespace {
@@ -804,7 +831,8 @@ TEST(Run, AResumeToFewerStepsOrEpisodesThanTrainedIsRefusedAndACompleteOneReport
     Run::resume(setup, [](Config& k) { k.train.steps = 1500; });
     FAIL() << "a resume to 1500 of 2000 trained interactions was accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("train.steps 1500 is fewer than the 2000 interactions"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("train.steps 1500 is fewer than the 2000 interactions"),
+              std::string::npos)
         << e.what();
     EXPECT_NE(std::string(e.what()).find("accepted: 2000 or more"), std::string::npos) << e.what();
   }
@@ -813,7 +841,8 @@ TEST(Run, AResumeToFewerStepsOrEpisodesThanTrainedIsRefusedAndACompleteOneReport
   EXPECT_EQ(read_file(setup.dir + "/progress.csv", 1 << 24, "progress"), progress_before);
   // The sweep's path reports a complete run as all done, without training.
   int64_t seen = -1;
-  ASSERT_TRUE(train_run(c, 5, setup, [&](const rodcarry::Run& r) { seen = r.trainer().interactions(); }));
+  ASSERT_TRUE(
+      train_run(c, 5, setup, [&](const rodcarry::Run& r) { seen = r.trainer().interactions(); }));
   EXPECT_EQ(seen, 2000);
   // The same length, or more, is accepted.
   EXPECT_TRUE(Run::resume(setup, [](Config& k) { k.train.steps = 2000; })->done());
@@ -860,7 +889,8 @@ TEST(Trainer, NonFiniteLossStopsTraining) {
 TEST(Trainer, ResumeRestoresNetworksOptimizerCountersAndRng) {
   Config c = small(Algo::Heterogeneous);
   c.task.horizon = 50;
-  c.train.average_over = 320;  // averaging factor 0.05 per update: the model and the online network differ
+  c.train.average_over =
+      320;  // averaging factor 0.05 per update: the model and the online network differ
   Trainer a(c, 10);
   while (a.episodes() < 5 || a.learners()[0]->updates() < 20) a.step();
   const std::string dir = tmpdir("resume");
@@ -871,11 +901,14 @@ TEST(Trainer, ResumeRestoresNetworksOptimizerCountersAndRng) {
   EXPECT_EQ(b.episodes(), a.episodes());
   EXPECT_DOUBLE_EQ(b.epsilon(), a.epsilon());
   for (int l = 0; l < 2; ++l) {
-    auto pa = a.learners()[size_t(l)]->target()->parameters(), pb = b.learners()[size_t(l)]->target()->parameters();
+    auto pa = a.learners()[size_t(l)]->target()->parameters(),
+         pb = b.learners()[size_t(l)]->target()->parameters();
     for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i]));
-    auto oa = a.learners()[size_t(l)]->online()->parameters(), ob = b.learners()[size_t(l)]->online()->parameters();
+    auto oa = a.learners()[size_t(l)]->online()->parameters(),
+         ob = b.learners()[size_t(l)]->online()->parameters();
     for (size_t i = 0; i < oa.size(); ++i) EXPECT_TRUE(torch::equal(oa[i], ob[i]));
-    auto ma = a.learners()[size_t(l)]->model()->parameters(), mb = b.learners()[size_t(l)]->model()->parameters();
+    auto ma = a.learners()[size_t(l)]->model()->parameters(),
+         mb = b.learners()[size_t(l)]->model()->parameters();
     for (size_t i = 0; i < ma.size(); ++i) {
       EXPECT_TRUE(torch::equal(ma[i], mb[i]));
       EXPECT_FALSE(torch::equal(ma[i], oa[i]));
@@ -925,7 +958,8 @@ TEST(Trainer, CheckpointWithoutAveragingResumesWithTheAverageStartingFromIt) {
   }
   const int64_t updates = b.learners()[0]->updates();
   while (b.learners()[0]->updates() < updates + 5) b.step();  // the memory refills first
-  EXPECT_FALSE(torch::equal(b.learners()[0]->online()->parameters()[0], b.learners()[0]->model()->parameters()[0]));
+  EXPECT_FALSE(torch::equal(b.learners()[0]->online()->parameters()[0],
+                            b.learners()[0]->model()->parameters()[0]));
 }
 
 TEST(Trainer, LearningRateFallsLinearlyToLrEnd) {
@@ -938,7 +972,8 @@ TEST(Trainer, LearningRateFallsLinearlyToLrEnd) {
   for (int i = 0; i < 50; ++i) t.step();  // 200 interactions: half way
   EXPECT_NEAR(t.learning_rate(), 5.5e-4, 1e-12);
   // Adam really uses it once updates run.
-  const auto& opts = static_cast<const torch::optim::AdamOptions&>(t.learners()[0]->optimizer().param_groups()[0].options());
+  const auto& opts = static_cast<const torch::optim::AdamOptions&>(
+      t.learners()[0]->optimizer().param_groups()[0].options());
   EXPECT_NEAR(opts.get_lr(), 5.5e-4, 1e-12);
   for (int i = 0; i < 100; ++i) t.step();
   EXPECT_DOUBLE_EQ(t.learning_rate(), 1e-4);
@@ -958,7 +993,8 @@ static void expect_exact_resume(bool prioritized) {
   if (prioritized) {
     c.train.priority = 0.6;  // each slot's priority and the largest so far are in the memory file
   } else {
-    c.train.stall_replay = 0.25;  // the marks and each controller's recent steps are in the checkpoint too
+    c.train.stall_replay =
+        0.25;  // the marks and each controller's recent steps are in the checkpoint too
     c.train.stall_steps = 4;
   }
   auto rows_of = [](Trainer& t, int steps, std::vector<std::string>& rows) {
@@ -975,7 +1011,8 @@ static void expect_exact_resume(bool prioritized) {
   rows_of(a, 300, straight);
   Trainer b(c, 21);
   rows_of(b, 137, split);  // mid-episode in every env, mid n-step window
-  const std::string dir = tmpdir(prioritized ? "exact_prioritized" : "exact");  // the two tests may run at once
+  const std::string dir =
+      tmpdir(prioritized ? "exact_prioritized" : "exact");  // the two tests may run at once
   b.save_checkpoint(dir);
   Trainer resumed(c, 5);
   EXPECT_TRUE(resumed.load_checkpoint(dir));
@@ -983,14 +1020,17 @@ static void expect_exact_resume(bool prioritized) {
   EXPECT_EQ(straight, split);
   ASSERT_GT(straight.size(), 10u);
   for (int l = 0; l < 2; ++l) {
-    auto pa = a.learners()[size_t(l)]->online()->parameters(), pb = resumed.learners()[size_t(l)]->online()->parameters();
-    for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "learner " << l << " tensor " << i;
+    auto pa = a.learners()[size_t(l)]->online()->parameters(),
+         pb = resumed.learners()[size_t(l)]->online()->parameters();
+    for (size_t i = 0; i < pa.size(); ++i)
+      EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "learner " << l << " tensor " << i;
   }
   EXPECT_EQ(a.interactions(), resumed.interactions());
   for (int l = 0; l < 2; ++l) {
     EXPECT_EQ(a.memories()[size_t(l)]->prioritized(), prioritized);
     if (prioritized) {
-      EXPECT_EQ(a.memories()[size_t(l)]->save(), resumed.memories()[size_t(l)]->save()) << "learner " << l;
+      EXPECT_EQ(a.memories()[size_t(l)]->save(), resumed.memories()[size_t(l)]->save())
+          << "learner " << l;
     } else {
       EXPECT_GT(a.memories()[size_t(l)]->marked(), 0);
       EXPECT_EQ(a.memories()[size_t(l)]->marked(), resumed.memories()[size_t(l)]->marked());
@@ -1003,7 +1043,9 @@ static void expect_exact_resume(bool prioritized) {
   EXPECT_EQ(inexact.memories()[0]->size(), 0);
 }
 
-TEST(Trainer, ResumeFromACheckpointContinuesExactlyAsWithoutTheInterruption) { expect_exact_resume(false); }
+TEST(Trainer, ResumeFromACheckpointContinuesExactlyAsWithoutTheInterruption) {
+  expect_exact_resume(false);
+}
 
 TEST(Trainer, ResumeOfPrioritizedReplayContinuesExactly) {
   expect_exact_resume(true);
@@ -1033,7 +1075,8 @@ TEST(Trainer, StallReplayMarksTheLastStepsOfEpisodesThatTimeOut) {
   for (int k = 0; k < 1500; ++k) {
     t.step();
     // A timeout's return is 40 steps of -0.1; a wall's includes the -100.
-    for (const EpisodeRow& r : t.recent()) (std::abs(r.ret - 40 * c.task.reward_step) < 1e-3 ? timeouts : others) += 1;
+    for (const EpisodeRow& r : t.recent())
+      (std::abs(r.ret - 40 * c.task.reward_step) < 1e-3 ? timeouts : others) += 1;
   }
   ASSERT_GT(timeouts, 10);
   ASSERT_GT(others, 10);
@@ -1077,7 +1120,8 @@ TEST(Trainer, TwoLearnerThreadsGiveTheSameNumbersAsOne) {
   const auto a = run(1), b = run(2);
   EXPECT_EQ(a.first, b.first);
   ASSERT_EQ(a.second.size(), b.second.size());
-  for (size_t i = 0; i < a.second.size(); ++i) EXPECT_TRUE(torch::equal(a.second[i], b.second[i])) << i;
+  for (size_t i = 0; i < a.second.size(); ++i)
+    EXPECT_TRUE(torch::equal(a.second[i], b.second[i])) << i;
 }
 
 TEST(Trainer, DefaultTrainingStartsArePinned) {
@@ -1110,14 +1154,16 @@ TEST(Trainer, DefaultTrainingStartsArePinned) {
     take();
   }
   EXPECT_GT(starts, 150);
-  EXPECT_EQ(h, 3538885904812309469ULL) << "training start hash is " << h << " over " << starts << " starts";
+  EXPECT_EQ(h, 3538885904812309469ULL)
+      << "training start hash is " << h << " over " << starts << " starts";
 }
 
 TEST(Sweep, EveryShippedSweepFileLoadsIntoItsJobs) {
   // The sweep files a user is told to run (docs/sweeps.md, docs/learning.md)
   // parse, and each job's config takes the file's settings.
   int files = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(std::string(RODCARRY_SOURCE_DIR) + "/assets/sweeps")) {
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(RODCARRY_SOURCE_DIR) + "/assets/sweeps")) {
     if (entry.path().extension() != ".toml") continue;
     SCOPED_TRACE(entry.path().string());
     const SweepSpec spec = load_sweep(entry.path().string());
@@ -1125,7 +1171,9 @@ TEST(Sweep, EveryShippedSweepFileLoadsIntoItsJobs) {
     // smoke.toml: 2 learners x 2 seeds; door70.toml and heterogeneous5.toml:
     // one learner x 5 seeds; the others: 3 learners x 5 seeds.
     const std::string stem = entry.path().stem().string();
-    EXPECT_EQ(jobs.size(), stem == "smoke" ? 4u : (stem == "door70" || stem == "heterogeneous5") ? 5u : 15u);
+    EXPECT_EQ(jobs.size(), stem == "smoke"                                  ? 4u
+                           : (stem == "door70" || stem == "heterogeneous5") ? 5u
+                                                                            : 15u);
     for (const auto& job : jobs) {
       const Config c = job_config(spec, job);
       EXPECT_EQ(c.train.algo, job.learner);

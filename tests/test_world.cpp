@@ -60,7 +60,7 @@ TEST(World, WheelsDoNotSlideSideways) {
     }
   }
   EXPECT_GT(n, 2000);
-  EXPECT_LT(sum / n, 0.045);        // under 3 % of the drive speed on average
+  EXPECT_LT(sum / n, 0.045);          // under 3 % of the drive speed on average
   EXPECT_LT(double(fast) / n, 0.02);  // and rarely above 0.2 m/s (measured: 1.1 %)
   // A steady turn with both robots in step needs no slip at all.
   env.reset(perpendicular_start(0, 0, 0));
@@ -93,7 +93,8 @@ TEST(World, ContactSaysWhichRobotTouchedWhichWall) {
   env.reset({3.9, 0, kPi / 2, 0, 0});
   StepResult r;
   // Alternate left and right so both head east and hit the east wall.
-  for (int k = 0; k < 100 && !env.done(); ++k) r = env.step({k % 2 ? kForwardLeft : kForwardRight, k % 2 ? kForwardLeft : kForwardRight});
+  for (int k = 0; k < 100 && !env.done(); ++k)
+    r = env.step({k % 2 ? kForwardLeft : kForwardRight, k % 2 ? kForwardLeft : kForwardRight});
   ASSERT_EQ(r.info.outcome, Outcome::Wall);
   EXPECT_EQ(r.info.wall, Wall::East);
   EXPECT_TRUE(r.terminated);
@@ -101,7 +102,8 @@ TEST(World, ContactSaysWhichRobotTouchedWhichWall) {
 
   // Robot 2 into the west wall: rod east-west, robot 2 on the west end, both facing west.
   env.reset({-3.3, 2.0, 0.0, kPi, kPi});
-  for (int k = 0; k < 100 && !env.done(); ++k) r = env.step({k % 2 ? kForwardLeft : kForwardRight, k % 2 ? kForwardLeft : kForwardRight});
+  for (int k = 0; k < 100 && !env.done(); ++k)
+    r = env.step({k % 2 ? kForwardLeft : kForwardRight, k % 2 ? kForwardLeft : kForwardRight});
   ASSERT_EQ(r.info.outcome, Outcome::Wall);
   EXPECT_EQ(r.info.wall_robot, 1);
   EXPECT_EQ(r.info.wall, Wall::West);

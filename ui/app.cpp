@@ -6,6 +6,7 @@
 #include <ctime>
 #include <filesystem>
 
+#include "core/sim/assets.h"
 #include "core/sim/error.h"
 #include "ui/fonts.h"
 #include "ui/offscreen.h"
@@ -22,7 +23,8 @@ const std::vector<double>& app_speeds() {
 
 App::App(Session& session, const Config& config, AppOptions options)
     : session_(session), config_(config), options_(std::move(options)) {
-  const std::string file = options_.presets_file.empty() ? asset_path("presets/cases.toml") : options_.presets_file;
+  const std::string file =
+      options_.presets_file.empty() ? asset_path("presets/cases.toml") : options_.presets_file;
   try {
     cases_ = load_presets(file, config_.task);
   } catch (const std::exception& e) {
@@ -64,10 +66,13 @@ bool steady_button(const char* label, std::initializer_list<const char*> labels)
   return ImGui::Button(label, ImVec2(w + 2 * ImGui::GetStyle().FramePadding.x, 0));
 }
 
-std::string count_of(size_t n, const std::string& noun) { return std::to_string(n) + " " + noun + (n == 1 ? "" : "s"); }
+std::string count_of(size_t n, const std::string& noun) {
+  return std::to_string(n) + " " + noun + (n == 1 ? "" : "s");
+}
 
 std::string activity_line(const Snapshot& s) {
-  return std::string(activity_name(s.activity)) + (s.algo ? std::string(" · ") + name_of(*s.algo) : "") +
+  return std::string(activity_name(s.activity)) +
+         (s.algo ? std::string(" · ") + name_of(*s.algo) : "") +
          (s.model_is_run && !s.has_trainer ? ", trained here" : "");
 }
 
@@ -77,7 +82,9 @@ void App::say(const std::string& text, bool error) {
   message_over_ = snap_ ? snap_->status : std::string();
 }
 
-void App::remember(const std::string& name) { rects_[name] = {ImGui::GetItemRectMin(), ImGui::GetItemRectMax()}; }
+void App::remember(const std::string& name) {
+  rects_[name] = {ImGui::GetItemRectMin(), ImGui::GetItemRectMax()};
+}
 
 const EpisodeRecord* App::shown(const Snapshot& s, int& step) const {
   if (replay_) {
@@ -111,12 +118,16 @@ void App::keyboard(const Snapshot& s) {
   if (io.WantTextInput) return;  // typing in a field: the keys are the field's
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false)) pause_or_resume(s);
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow), true)) {
-    if (replay_) replay_step_ = std::min(replay_step_ + 1, int(replay_->frames.size()) - 1), replay_playing_ = false;
-    else act([](PendingCommands& c) { c.single_step = true; });
+    if (replay_)
+      replay_step_ = std::min(replay_step_ + 1, int(replay_->frames.size()) - 1),
+      replay_playing_ = false;
+    else
+      act([](PendingCommands& c) { c.single_step = true; });
   }
   if (replay_ && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow), true))
     replay_step_ = std::max(0, replay_step_ - 1), replay_playing_ = false;
-  if (!io.KeyCtrl && (ImGui::IsKeyPressed('F', false) || ImGui::IsKeyPressed('f', false))) zoom_ = 1.f, pan_ = ImVec2(0, 0);
+  if (!io.KeyCtrl && (ImGui::IsKeyPressed('F', false) || ImGui::IsKeyPressed('f', false)))
+    zoom_ = 1.f, pan_ = ImVec2(0, 0);
 }
 
 void App::advance_replay(float seconds) {
@@ -164,11 +175,14 @@ void App::requests(const Snapshot& s) {
       }
     }
   }
-  const bool have = s.value_map && s.value_map->request == want && s.value_map->model == s.model_version;
-  if (!have && (overlay_ != MapKind::None || s.value_map)) session_.command([want](PendingCommands& c) { c.value_map = want; });
+  const bool have =
+      s.value_map && s.value_map->request == want && s.value_map->model == s.model_version;
+  if (!have && (overlay_ != MapKind::None || s.value_map))
+    session_.command([want](PendingCommands& c) { c.value_map = want; });
   // Version curves of the replayed episode.
   if (replay_ && !chosen_versions_.empty() && !s.versions.empty()) {
-    const bool fresh = s.version_curves && s.version_curves->record == replay_->id && s.version_curves->versions == chosen_versions_;
+    const bool fresh = s.version_curves && s.version_curves->record == replay_->id &&
+                       s.version_curves->versions == chosen_versions_;
     if (!fresh && versions_for_ != replay_->id * 1000003ULL + chosen_versions_.size()) {
       VersionRequest r{replay_->id, chosen_versions_};
       session_.command([r](PendingCommands& c) { c.version_curves = r; });
@@ -194,19 +208,21 @@ void App::frame() {
   // No window backgrounds: the frame is cleared to the window colour and
   // every panel paints its own area, so each pixel is filled about once
   // (software GL pays for every covered pixel).
-  const ImGuiWindowFlags fixed = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
-                                 ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoBackground |
-                                 ImGuiWindowFlags_NoTitleBar;
+  const ImGuiWindowFlags fixed = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                                 ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings |
+                                 ImGuiWindowFlags_NoBackground | ImGuiWindowFlags_NoTitleBar;
   ImGui::SetNextWindowPos(ImVec2(0, 0));
   ImGui::SetNextWindowSize(ImVec2(size.x - right_w, scene_h));
-  ImGui::Begin("Scene", nullptr, fixed | ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
+  ImGui::Begin("Scene", nullptr,
+               fixed | ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
   draw_toolbar(s);
   draw_scene(s);
   ImGui::End();
 
   ImGui::SetNextWindowPos(ImVec2(0, scene_h));
   ImGui::SetNextWindowSize(ImVec2(size.x - right_w, size.y - scene_h));
-  ImGui::Begin("Plots", nullptr, fixed | ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
+  ImGui::Begin("Plots", nullptr,
+               fixed | ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
   draw_plots(s);
   ImGui::End();
 
@@ -221,7 +237,8 @@ void App::frame() {
   if (video_) {
     int step = 0;
     const EpisodeRecord* ep = shown(s, step);
-    const uint64_t key = (ep ? ep->id * 4096 + uint64_t(ep->frames.size()) : 0) * 8192 + uint64_t(std::max(0, step));
+    const uint64_t key =
+        (ep ? ep->id * 4096 + uint64_t(ep->frames.size()) : 0) * 8192 + uint64_t(std::max(0, step));
     frame_changed_ = key != recorded_key_;
     recorded_key_ = key;
   }
@@ -235,7 +252,8 @@ void App::take_pixels(const std::vector<uint8_t>& rgba, int width, int height) {
     char stamp[32];
     const std::time_t now = std::time(nullptr);
     std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
-    const std::string path = (fs::path(options_.output_dir) / ("rodcarry-" + std::string(stamp) + ".png")).string();
+    const std::string path =
+        (fs::path(options_.output_dir) / ("rodcarry-" + std::string(stamp) + ".png")).string();
     try {
       write_png(path, width, height, rgba);
       say("screenshot: " + path);
@@ -258,7 +276,8 @@ void App::start_recording() {
   char stamp[32];
   const std::time_t now = std::time(nullptr);
   std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
-  const std::string path = (fs::path(options_.output_dir) / ("rodcarry-" + std::string(stamp) + ".mp4")).string();
+  const std::string path =
+      (fs::path(options_.output_dir) / ("rodcarry-" + std::string(stamp) + ".mp4")).string();
   const ImVec2 size = ImGui::GetIO().DisplaySize;
   try {
     video_ = std::make_unique<VideoWriter>(path, int(size.x), int(size.y), 20);

@@ -44,14 +44,14 @@ std::string count_of(size_t n, const std::string& noun);
 std::string activity_line(const Snapshot& s);
 
 struct AppOptions {
-  std::string presets_file;                   // the 9 shipped cases (empty: assets/presets/cases.toml)
+  std::string presets_file;  // the 9 shipped cases (empty: assets/presets/cases.toml)
   std::string cases_heading = "shipped cases:";  // above the case buttons
-  std::string user_presets = "presets.toml";  // where "Add placement to file" writes
+  std::string user_presets = "presets.toml";     // where "Add placement to file" writes
   Algo default_algo = Algo::Homogeneous;
-  std::string model_dir;                      // the model loaded at start (shown in the Load field)
-  std::string output_dir = ".";               // where screenshots and recordings go
-  int ui_scale = 0;                           // index into kUiScales
-  MapKind overlay = MapKind::None;            // the scene's overlay at start (bench gui shows a value map)
+  std::string model_dir;            // the model loaded at start (shown in the Load field)
+  std::string output_dir = ".";     // where screenshots and recordings go
+  int ui_scale = 0;                 // index into kUiScales
+  MapKind overlay = MapKind::None;  // the scene's overlay at start (bench gui shows a value map)
 };
 
 // A run (or a sweep's group of runs) whose training curve is overlaid.
@@ -94,7 +94,8 @@ class App {
   int replay_step() const { return replay_step_; }
   bool replay_playing() const { return replay_playing_; }
   void select_replay(uint64_t id);
-  void add_runs(const std::string& path);  // a run directory or a sweep directory (throws InputError)
+  void add_runs(
+      const std::string& path);  // a run directory or a sweep directory (throws InputError)
   const std::vector<LoadedRun>& loaded_runs() const { return loaded_; }
   const std::string& message() const { return message_; }
 
@@ -117,7 +118,7 @@ class App {
   void draw_runs_tab();
   void draw_q_panel(const Snapshot& s, float height);
   void keyboard(const Snapshot& s);
-  void requests(const Snapshot& s);  // probes, value maps, version curves the frame needs
+  void requests(const Snapshot& s);        // probes, value maps, version curves the frame needs
   void remember(const std::string& name);  // the last item's rectangle, under `name`
 
   // The episode the scene and plots show, and its step.

@@ -64,7 +64,9 @@ std::vector<std::string> wrapped_lines(const std::string& text, float width, int
   return lines;
 }
 // A frame's pose as a start at rest: rod centre and angle, both headings.
-InitialCondition start_of(const Frame& f) { return {f.rod.x, f.rod.y, f.rod.theta, f.robots[0].theta, f.robots[1].theta}; }
+InitialCondition start_of(const Frame& f) {
+  return {f.rod.x, f.rod.y, f.rod.theta, f.robots[0].theta, f.robots[1].theta};
+}
 }  // namespace
 
 void App::draw_controls(const Snapshot& s) {
@@ -73,16 +75,19 @@ void App::draw_controls(const Snapshot& s) {
   {
     const std::string head = activity_line(s);
     ImGui::TextUnformatted(head.c_str());
-    const bool mine = !message_.empty();  // said after the status it stands over (App::frame clears it)
+    const bool mine =
+        !message_.empty();  // said after the status it stands over (App::frame clears it)
     const std::string text = mine ? message_ : s.status;
     const bool red = mine ? message_error_ : bool(s.error);
     const ImVec2 p = ImGui::GetCursorScreenPos();
     const float w = ImGui::GetContentRegionAvail().x;
-    ImGui::PushStyleColor(ImGuiCol_Text, red ? ImVec4(0.8f, 0.1f, 0.1f, 1) : ImGui::GetStyle().Colors[ImGuiCol_Text]);
+    ImGui::PushStyleColor(
+        ImGuiCol_Text, red ? ImVec4(0.8f, 0.1f, 0.1f, 1) : ImGui::GetStyle().Colors[ImGuiCol_Text]);
     ImGui::PushClipRect(p, ImVec2(p.x + w, p.y + 2 * lh), true);
     const std::vector<std::string> lines = wrapped_lines(text, w, 2);
     for (size_t k = 0; k < lines.size(); ++k)
-      ImGui::GetWindowDrawList()->AddText(ImVec2(p.x, p.y + float(k) * lh), ImGui::GetColorU32(ImGuiCol_Text), lines[k].c_str());
+      ImGui::GetWindowDrawList()->AddText(ImVec2(p.x, p.y + float(k) * lh),
+                                          ImGui::GetColorU32(ImGuiCol_Text), lines[k].c_str());
     ImGui::PopClipRect();
     ImGui::PopStyleColor();
     ImGui::SetCursorScreenPos(ImVec2(p.x, p.y + 2 * lh));
@@ -114,11 +119,21 @@ void App::draw_controls(const Snapshot& s) {
   const float tab_h = std::max(6 * lh, ImGui::GetContentRegionAvail().y - q_height);
   ImGui::BeginChild("tab", ImVec2(0, tab_h), false);
   switch (right_tab_) {
-    case 0: draw_training_tab(s); break;
-    case 1: draw_placement_tab(s); break;
-    case 2: draw_replay_tab(s); break;
-    case 3: draw_model_tab(s); break;
-    default: draw_runs_tab(); break;
+    case 0:
+      draw_training_tab(s);
+      break;
+    case 1:
+      draw_placement_tab(s);
+      break;
+    case 2:
+      draw_replay_tab(s);
+      break;
+    case 3:
+      draw_model_tab(s);
+      break;
+    default:
+      draw_runs_tab();
+      break;
   }
   ImGui::EndChild();
   ImGui::Separator();
@@ -128,7 +143,8 @@ void App::draw_controls(const Snapshot& s) {
 void App::draw_training_tab(const Snapshot& s) {
   ImGui::BeginDisabled(s.has_trainer);
   ImGui::SetNextItemWidth(ImGui::GetFontSize() * 10);
-  ImGui::Combo("algorithm", &algo_, EnumNames<Algo>::names.data(), int(EnumNames<Algo>::names.size()));
+  ImGui::Combo("algorithm", &algo_, EnumNames<Algo>::names.data(),
+               int(EnumNames<Algo>::names.size()));
   ImGui::EndDisabled();
   const std::initializer_list<const char*> kStartStop = {"Start training", "Stop"};
   if (!s.has_trainer) {
@@ -136,7 +152,9 @@ void App::draw_training_tab(const Snapshot& s) {
       const Algo a = Algo(algo_);
       act([&](PendingCommands& c) { c.start_training = a; });
     }
-    tooltip("A new run directory (runs/gui__<algo>__<time> under the folder the app was started in, or gui --out DIR for the first run): the same files as `rodcarry train`");
+    tooltip(
+        "A new run directory (runs/gui__<algo>__<time> under the folder the app was started in, or "
+        "gui --out DIR for the first run): the same files as `rodcarry train`");
   } else {
     // Off while the run writes its checkpoint and final/ (a second Stop would do nothing).
     ImGui::BeginDisabled(s.stopping);
@@ -146,7 +164,8 @@ void App::draw_training_tab(const Snapshot& s) {
     }
     ImGui::EndDisabled();
   }
-  if (s.has_trainer) tooltip("Saves a checkpoint and final/; the scene then runs the model just trained");
+  if (s.has_trainer)
+    tooltip("Saves a checkpoint and final/; the scene then runs the model just trained");
   remember("start");
   ImGui::SameLine();
   const bool running = s.activity == Activity::Training || s.activity == Activity::Watching;
@@ -167,7 +186,8 @@ void App::draw_training_tab(const Snapshot& s) {
     confirm_reset_ = false;
   }
   if (ImGui::BeginPopupModal("Reset?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
-    ImGui::TextUnformatted(s.has_trainer ? "Stop the training run (its checkpoint and final/ are saved)\nand clear the plots and the replay list?"
+    ImGui::TextUnformatted(s.has_trainer ? "Stop the training run (its checkpoint and final/ are "
+                                           "saved)\nand clear the plots and the replay list?"
                                          : "Clear the plots and the replay list?");
     if (ImGui::Button("Reset")) {
       act([](PendingCommands& c) { c.reset = true; });
@@ -187,11 +207,14 @@ void App::draw_training_tab(const Snapshot& s) {
   const auto& speeds = app_speeds();
   for (size_t i = 0; i < speeds.size(); ++i)
     if (speeds[i] == s.speed) speed_ = int(i);
-  const std::string label = speeds[size_t(speed_)] == 0 ? "as fast as possible" : fmt("×%.0f real time", speeds[size_t(speed_)]);
+  const std::string label = speeds[size_t(speed_)] == 0
+                                ? "as fast as possible"
+                                : fmt("×%.0f real time", speeds[size_t(speed_)]);
   ImGui::SetNextItemWidth(ImGui::GetFontSize() * 10);
   if (ImGui::BeginCombo("speed", label.c_str())) {
     for (size_t i = 0; i < speeds.size(); ++i) {
-      const std::string l = speeds[i] == 0 ? "as fast as possible" : fmt("×%.0f real time", speeds[i]);
+      const std::string l =
+          speeds[i] == 0 ? "as fast as possible" : fmt("×%.0f real time", speeds[i]);
       if (ImGui::Selectable(l.c_str(), int(i) == speed_)) {
         const double v = speeds[i];
         act([v](PendingCommands& c) { c.speed = v; });
@@ -200,17 +223,22 @@ void App::draw_training_tab(const Snapshot& s) {
     ImGui::EndCombo();
   }
   // Two lines whatever the counts (3 M interactions and 35 k episodes fit at 100 %).
-  const std::string eps = s.epsilon ? fmt("%.3f", *s.epsilon) : "—", loss = s.loss ? fmt("%.4g", *s.loss) : "—";
+  const std::string eps = s.epsilon ? fmt("%.3f", *s.epsilon) : "—",
+                    loss = s.loss ? fmt("%.4g", *s.loss) : "—";
   if (s.members > 1) {
     ImGui::Text("interactions %lld × %d members", (long long)s.interactions, s.members);
-    ImGui::Text("episodes %lld in all   ε %s   loss %s", (long long)s.episodes, eps.c_str(), loss.c_str());
+    ImGui::Text("episodes %lld in all   ε %s   loss %s", (long long)s.episodes, eps.c_str(),
+                loss.c_str());
   } else {
-    ImGui::Text("interactions %lld   episodes %lld", (long long)s.interactions, (long long)s.episodes);
+    ImGui::Text("interactions %lld   episodes %lld", (long long)s.interactions,
+                (long long)s.episodes);
     ImGui::Text("ε %s   loss %s", eps.c_str(), loss.c_str());
   }
-  ImGui::Text("%s env steps/s%s", s.steps_per_s ? fmt("%.0f", *s.steps_per_s).c_str() : "—", s.members > 1 ? " per member" : "");
+  ImGui::Text("%s env steps/s%s", s.steps_per_s ? fmt("%.0f", *s.steps_per_s).c_str() : "—",
+              s.members > 1 ? " per member" : "");
   // After the run has ended the counts above are its last ones.
-  if (!s.run_dir.empty()) ImGui::TextWrapped("%s: %s", s.has_trainer ? "run" : "last run", s.run_dir.c_str());
+  if (!s.run_dir.empty())
+    ImGui::TextWrapped("%s: %s", s.has_trainer ? "run" : "last run", s.run_dir.c_str());
   remember("training end");
 }
 
@@ -237,17 +265,22 @@ void App::draw_placement_tab(const Snapshot& s) {
   float v[2] = {float(place_.x), float(place_.y)};
   const float w = -ImGui::GetFontSize() * 8;
   ImGui::SetNextItemWidth(w);
-  if (ImGui::DragFloat2("rod centre (m)", v, 0.02f, -6, 6, metres)) place_.x = v[0], place_.y = v[1];
-  tooltip("x, y in metres from the room's centre, y towards the north wall (the door is south).\n"
-          "Drag sideways, or double-click (Ctrl+click) to type a value");
+  if (ImGui::DragFloat2("rod centre (m)", v, 0.02f, -6, 6, metres))
+    place_.x = v[0], place_.y = v[1];
+  tooltip(
+      "x, y in metres from the room's centre, y towards the north wall (the door is south).\n"
+      "Drag sideways, or double-click (Ctrl+click) to type a value");
   // An angle in degrees, unclamped while dragged or typed and wrapped to
   // (-180, 180]: dragging on past 180 turns on to -179.
   auto angle = [&](const char* label, double& radians) {
     float deg = float(radians * 180 / kPi);
     ImGui::SetNextItemWidth(w);
-    if (ImGui::DragFloat(label, &deg, 0.5f, 0, 0, degrees)) radians = wrap_angle(double(deg) * kPi / 180);
+    if (ImGui::DragFloat(label, &deg, 0.5f, 0, 0, degrees))
+      radians = wrap_angle(double(deg) * kPi / 180);
     remember(label);
-    tooltip("In degrees, 0 = east, counter-clockwise. Drag sideways, or double-click (Ctrl+click) to type a value");
+    tooltip(
+        "In degrees, 0 = east, counter-clockwise. Drag sideways, or double-click (Ctrl+click) to "
+        "type a value");
   };
   angle("rod angle φ", place_.phi);
   angle("robot 1 heading", place_.theta1);
@@ -256,10 +289,16 @@ void App::draw_placement_tab(const Snapshot& s) {
   ImGui::EndDisabled();
   // One line for the verdict, whatever its length: a long one ends in "…", whole in its tooltip.
   const auto problem = placement_problem(config_.task, place_);
-  const std::string verdict = !placing_ ? "" : problem ? "invalid: " + problem->message : "valid start";
-  ImGui::PushStyleColor(ImGuiCol_Text, problem ? ImVec4(0.85f, 0.1f, 0.15f, 1) : ImVec4(0.15f, 0.6f, 0.25f, 1));
+  const std::string verdict = !placing_ ? ""
+                              : problem ? "invalid: " + problem->message
+                                        : "valid start";
+  ImGui::PushStyleColor(ImGuiCol_Text,
+                        problem ? ImVec4(0.85f, 0.1f, 0.15f, 1) : ImVec4(0.15f, 0.6f, 0.25f, 1));
   const ImVec2 p = ImGui::GetCursorScreenPos();
-  ImGui::PushClipRect(p, ImVec2(p.x + ImGui::GetContentRegionAvail().x, p.y + ImGui::GetTextLineHeightWithSpacing()), true);
+  ImGui::PushClipRect(
+      p,
+      ImVec2(p.x + ImGui::GetContentRegionAvail().x, p.y + ImGui::GetTextLineHeightWithSpacing()),
+      true);
   ImGui::TextUnformatted(elided(verdict, ImGui::GetContentRegionAvail().x).c_str());
   ImGui::PopClipRect();
   ImGui::PopStyleColor();
@@ -267,7 +306,8 @@ void App::draw_placement_tab(const Snapshot& s) {
   ImGui::BeginDisabled(!placing_ || problem.has_value() || !(s.has_policy || s.has_trainer));
   if (ImGui::Button("Run the policy from here")) {
     const InitialCondition ic = place_;
-    // A case's start as placed by its button (not edited since) is named after it in the replay list.
+    // A case's start as placed by its button (not edited since) is named after it in the replay
+    // list.
     std::string name;
     for (size_t i = 0; i < cases_.size() && name.empty(); ++i)
       if (cases_[i].start == ic) name = "case " + std::to_string(i + 1);
@@ -305,7 +345,8 @@ void App::draw_placement_tab(const Snapshot& s) {
       } catch (const InputError&) {
         all.clear();  // a new file
       }
-      if (auto pr = placement_problem(config_.task, place_)) throw InputError("not saved: " + pr->message);
+      if (auto pr = placement_problem(config_.task, place_))
+        throw InputError("not saved: " + pr->message);
       all.push_back({"start " + std::to_string(all.size() + 1), place_});
       save_presets(presets_path_, all);
       say("saved " + count_of(all.size(), "preset") + " in " + std::string(presets_path_));
@@ -318,7 +359,8 @@ void App::draw_placement_tab(const Snapshot& s) {
     try {
       user_presets_ = load_presets(presets_path_, config_.task);
       user_presets_file_ = presets_path_;
-      say("loaded " + count_of(user_presets_.size(), "preset") + " from " + std::string(presets_path_));
+      say("loaded " + count_of(user_presets_.size(), "preset") + " from " +
+          std::string(presets_path_));
     } catch (const std::exception& e) {
       say(e.what(), true);
     }
@@ -345,16 +387,18 @@ void App::draw_replay_tab(const Snapshot& s) {
   // lands on the episode aimed at however fast new ones finish.
   if (!replay_list_hovered_ || replay_rows_.empty()) replay_rows_ = s.recorded;
   ImGui::BeginChild("replay list", ImVec2(0, ImGui::GetTextLineHeightWithSpacing() * 9), true);
-  replay_list_hovered_ = ImGui::IsWindowHovered(ImGuiHoveredFlags_AllowWhenBlockedByActiveItem);  // a pressed row too
+  replay_list_hovered_ =
+      ImGui::IsWindowHovered(ImGuiHoveredFlags_AllowWhenBlockedByActiveItem);  // a pressed row too
   bool pinned_listed = false;
   for (int i = int(replay_rows_.size()) - 1; i >= 0; --i) {
     const auto r = replay_rows_[size_t(i)];
     pinned_listed = pinned_listed || (replay_ && replay_->id == r->id);
-    std::string l = "#" + std::to_string(r->id) + "  " + outcome_name(r->outcome) + ", " + std::to_string(r->steps) +
-                    " steps · " + r->source;
+    std::string l = "#" + std::to_string(r->id) + "  " + outcome_name(r->outcome) + ", " +
+                    std::to_string(r->steps) + " steps · " + r->source;
     // A row longer than the list ends in "…"; the whole of it is in its tooltip.
     const std::string shown = elided(l, ImGui::GetContentRegionAvail().x);
-    if (ImGui::Selectable((shown + "##" + std::to_string(r->id)).c_str(), replay_ && replay_->id == r->id)) {
+    if (ImGui::Selectable((shown + "##" + std::to_string(r->id)).c_str(),
+                          replay_ && replay_->id == r->id)) {
       replay_ = r;
       replay_step_ = 0;
       replay_playing_ = false;
@@ -364,7 +408,8 @@ void App::draw_replay_tab(const Snapshot& s) {
     if (i == int(replay_rows_.size()) - 1) remember("replay newest row");
   }
   if (replay_ && !pinned_listed)
-    ImGui::TextDisabled("#%llu (no longer in the list, kept while shown)", (unsigned long long)replay_->id);
+    ImGui::TextDisabled("#%llu (no longer in the list, kept while shown)",
+                        (unsigned long long)replay_->id);
   ImGui::EndChild();
   remember("replay list");
   if (replay_) {
@@ -374,21 +419,27 @@ void App::draw_replay_tab(const Snapshot& s) {
       replay_playing_ = !replay_playing_;
       if (replay_playing_ && replay_step_ >= last) replay_step_ = 0;  // from the start again
     }
-    tooltip("Plays the episode at real time (a step per frame while recording, so the video holds every step)");
+    tooltip(
+        "Plays the episode at real time (a step per frame while recording, so the video holds "
+        "every step)");
     remember("replay play");
     ImGui::SameLine();
     ImGui::SetNextItemWidth(-ImGui::GetFontSize() * 3);
     ImGui::SliderInt("step", &replay_step_, 0, last);
     tooltip("← and → step through it");
-    ImGui::Text("%s in %d steps, %.1f m, ΔQ %.2f", outcome_name(r.outcome), r.steps, r.distance, r.delta_q);
+    ImGui::Text("%s in %d steps, %.1f m, ΔQ %.2f", outcome_name(r.outcome), r.steps, r.distance,
+                r.delta_q);
     ImGui::Checkbox("edit the placement first", &edit_branch_);
-    tooltip("Off: the exact state at this step (poses and velocities). On: this pose as a new start at rest, to edit "
-            "in the Placement tab before running");
+    tooltip(
+        "Off: the exact state at this step (poses and velocities). On: this pose as a new start at "
+        "rest, to edit "
+        "in the Placement tab before running");
     ImGui::SameLine();
     ImGui::BeginDisabled(r.tape.actions.empty() || !(s.has_policy || s.has_trainer));
     if (ImGui::Button("Branch here")) {
       if (edit_branch_) {
-        enter_placement(start_of(r.frames[size_t(std::clamp(replay_step_, 0, int(r.frames.size()) - 1))]));
+        enter_placement(
+            start_of(r.frames[size_t(std::clamp(replay_step_, 0, int(r.frames.size()) - 1))]));
         right_tab_ = 1;
         say("edit the placement, then Run the policy from here");
       } else {
@@ -398,7 +449,9 @@ void App::draw_replay_tab(const Snapshot& s) {
       }
     }
     ImGui::EndDisabled();
-    tooltip("Runs the policy on from this step; the branch is drawn beside the original, with both Q-curves");
+    tooltip(
+        "Runs the policy on from this step; the branch is drawn beside the original, with both "
+        "Q-curves");
     remember("branch");
   }
 }
@@ -433,15 +486,22 @@ void App::draw_model_tab(const Snapshot& s) {
     chosen_versions_.clear();
     plot_tab_ = 2;
   }
-  tooltip("A run directory: its checkpoints/step_<N>/, best/ and final/ value the replayed episode");
+  tooltip(
+      "A run directory: its checkpoints/step_<N>/, best/ and final/ value the replayed episode");
   if (!s.versions.empty()) {
     ImGui::TextDisabled("%s", s.versions_run.c_str());
     for (size_t i = 0; i < s.versions.size(); ++i) {
-      bool on = std::find(chosen_versions_.begin(), chosen_versions_.end(), int(i)) != chosen_versions_.end();
-      const std::string l = s.versions[i].name + " (" + fmt("%.2f", double(s.versions[i].interactions) / 1e6) + " M)";
+      bool on = std::find(chosen_versions_.begin(), chosen_versions_.end(), int(i)) !=
+                chosen_versions_.end();
+      const std::string l =
+          s.versions[i].name + " (" + fmt("%.2f", double(s.versions[i].interactions) / 1e6) + " M)";
       if (ImGui::Checkbox(l.c_str(), &on)) {
-        if (on) chosen_versions_.push_back(int(i));
-        else chosen_versions_.erase(std::remove(chosen_versions_.begin(), chosen_versions_.end(), int(i)), chosen_versions_.end());
+        if (on)
+          chosen_versions_.push_back(int(i));
+        else
+          chosen_versions_.erase(
+              std::remove(chosen_versions_.begin(), chosen_versions_.end(), int(i)),
+              chosen_versions_.end());
         std::sort(chosen_versions_.begin(), chosen_versions_.end());
         versions_for_ = 0;
         plot_tab_ = 2;
@@ -452,8 +512,10 @@ void App::draw_model_tab(const Snapshot& s) {
 }
 
 void App::draw_runs_tab() {
-  ImGui::TextWrapped("Overlay the training curves of runs: a run directory, or a sweep directory (one curve per config, "
-                     "median and quartiles of its seeds).");
+  ImGui::TextWrapped(
+      "Overlay the training curves of runs: a run directory, or a sweep directory (one curve per "
+      "config, "
+      "median and quartiles of its seeds).");
   ImGui::SetNextItemWidth(-ImGui::GetFontSize() * 4);
   const bool enter = ImGui::InputText("##runs", runs_path_, sizeof runs_path_, kEnter);
   ImGui::SameLine();
@@ -474,39 +536,47 @@ void App::draw_runs_tab() {
       break;
     }
     ImGui::SameLine();
-    ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(loaded_[i].color), "%s (%zu run%s)", loaded_[i].name.c_str(),
-                       loaded_[i].runs.size(), loaded_[i].runs.size() == 1 ? "" : "s");
+    ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(loaded_[i].color), "%s (%zu run%s)",
+                       loaded_[i].name.c_str(), loaded_[i].runs.size(),
+                       loaded_[i].runs.size() == 1 ? "" : "s");
     ImGui::PopID();
   }
 }
 
 void App::add_runs(const std::string& path) {
-  static const ImU32 palette[] = {IM_COL32(38, 110, 220, 255), IM_COL32(232, 118, 28, 255), IM_COL32(40, 150, 70, 255),
-                                  IM_COL32(150, 60, 170, 255), IM_COL32(200, 40, 60, 255),  IM_COL32(20, 150, 160, 255)};
+  static const ImU32 palette[] = {IM_COL32(38, 110, 220, 255), IM_COL32(232, 118, 28, 255),
+                                  IM_COL32(40, 150, 70, 255),  IM_COL32(150, 60, 170, 255),
+                                  IM_COL32(200, 40, 60, 255),  IM_COL32(20, 150, 160, 255)};
   std::error_code ec;
   if (!fs::is_directory(path, ec)) throw InputError("runs: " + path + " is not a directory");
   auto colour = [&] { return palette[loaded_.size() % 6]; };
   if (fs::is_regular_file(fs::path(path) / "progress.csv", ec)) {
-    LoadedRun r{fs::path(path).filename().string(), path, {read_progress((fs::path(path) / "progress.csv").string())}, colour()};
+    LoadedRun r{fs::path(path).filename().string(),
+                path,
+                {read_progress((fs::path(path) / "progress.csv").string())},
+                colour()};
     loaded_.push_back(std::move(r));
     say("added the run " + path);
     return;
   }
-  if (!fs::is_directory(fs::path(path) / "runs", ec)) throw InputError("runs: " + path + " is neither a run (progress.csv) nor a sweep (runs/)");
+  if (!fs::is_directory(fs::path(path) / "runs", ec))
+    throw InputError("runs: " + path + " is neither a run (progress.csv) nor a sweep (runs/)");
   // A sweep: runs/<config>/<learner>__<seed>/ — one group per config and learner.
   std::map<std::string, std::vector<std::string>> groups;
   for (fs::directory_iterator c(fs::path(path) / "runs", ec), end; !ec && c != end; c.increment(ec))
     for (fs::directory_iterator j(c->path(), ec), e2; !ec && j != e2; j.increment(ec)) {
       const std::string n = j->path().filename().string();
       const auto cut = n.rfind("__");
-      if (cut == std::string::npos || !fs::is_regular_file(j->path() / "progress.csv", ec)) continue;
+      if (cut == std::string::npos || !fs::is_regular_file(j->path() / "progress.csv", ec))
+        continue;
       groups[c->path().filename().string() + " " + n.substr(0, cut)].push_back(j->path().string());
     }
   if (groups.empty()) throw InputError("runs: " + path + "/runs holds no run directories");
   for (auto& [name, dirs] : groups) {
     LoadedRun r{name, path, {}, colour()};
     std::sort(dirs.begin(), dirs.end());
-    for (const auto& d : dirs) r.runs.push_back(read_progress((fs::path(d) / "progress.csv").string()));
+    for (const auto& d : dirs)
+      r.runs.push_back(read_progress((fs::path(d) / "progress.csv").string()));
     loaded_.push_back(std::move(r));
   }
   say("added " + count_of(groups.size(), "group") + " of the sweep " + path);

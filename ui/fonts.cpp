@@ -30,14 +30,16 @@ bool add_fonts(ImGuiIO& io) {
   cfg.OversampleH = 2;
   cfg.OversampleV = 1;
   for (int i = 0; i < kUiScaleCount; ++i)
-    if (!io.Fonts->AddFontFromFileTTF(kFontFile, kBaseSize * kUiScales[i], &cfg, glyph_ranges())) return false;
+    if (!io.Fonts->AddFontFromFileTTF(kFontFile, kBaseSize * kUiScales[i], &cfg, glyph_ranges()))
+      return false;
   io.FontDefault = io.Fonts->Fonts[0];
   return true;
 }
 
 ImFont* font_for_scale(int index) {
   ImGuiIO& io = ImGui::GetIO();
-  if (io.Fonts->Fonts.Size < kUiScaleCount) return io.Fonts->Fonts.empty() ? nullptr : io.Fonts->Fonts[0];
+  if (io.Fonts->Fonts.Size < kUiScaleCount)
+    return io.Fonts->Fonts.empty() ? nullptr : io.Fonts->Fonts[0];
   return io.Fonts->Fonts[index < 0 || index >= kUiScaleCount ? 0 : index];
 }
 

@@ -8,8 +8,8 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "core/sim/files.h"
 #include "core/sim/error.h"
+#include "core/sim/files.h"
 #include "core/sim/parse.h"
 #include "ui/fonts.h"
 
@@ -20,11 +20,15 @@ namespace rodcarry::ui {
 
 void parse_size(const std::string& text, int& width, int& height) {
   const auto x = text.find('x');
-  const auto w = x == std::string::npos ? std::nullopt : parse_integer<int>(std::string_view(text).substr(0, x));
-  const auto h = x == std::string::npos ? std::nullopt : parse_integer<int>(std::string_view(text).substr(x + 1));
-  if (!w || !h || *w < kMinImageSide || *h < kMinImageSide || *w > kMaxImageSide || *h > kMaxImageSide)
-    throw InputError("--size " + text + ": expected WxH with each side in [" + std::to_string(kMinImageSide) + ", " +
-                     std::to_string(kMaxImageSide) + "], for example 1200x900");
+  const auto w = x == std::string::npos ? std::nullopt
+                                        : parse_integer<int>(std::string_view(text).substr(0, x));
+  const auto h = x == std::string::npos ? std::nullopt
+                                        : parse_integer<int>(std::string_view(text).substr(x + 1));
+  if (!w || !h || *w < kMinImageSide || *h < kMinImageSide || *w > kMaxImageSide ||
+      *h > kMaxImageSide)
+    throw InputError("--size " + text + ": expected WxH with each side in [" +
+                     std::to_string(kMinImageSide) + ", " + std::to_string(kMaxImageSide) +
+                     "], for example 1200x900");
   width = *w;
   height = *h;
 }
@@ -62,9 +66,11 @@ ImGuiIO& OffscreenRenderer::io() {
   return ImGui::GetIO();
 }
 
-const std::vector<uint8_t>& OffscreenRenderer::render(const std::function<void()>& draw, bool read_back) {
+const std::vector<uint8_t>& OffscreenRenderer::render(const std::function<void()>& draw,
+                                                      bool read_back) {
   ImGui::SetCurrentContext(imgui_);
-  OSMesaMakeCurrent(static_cast<OSMesaContext>(context_), buffer_.data(), GL_UNSIGNED_BYTE, width_, height_);
+  OSMesaMakeCurrent(static_cast<OSMesaContext>(context_), buffer_.data(), GL_UNSIGNED_BYTE, width_,
+                    height_);
   ImGui_ImplOpenGL2_NewFrame();
   ImGui::GetIO().DeltaTime = frame_time_;
   ImGui::NewFrame();
@@ -83,9 +89,12 @@ const std::vector<uint8_t>& OffscreenRenderer::render(const std::function<void()
 
 std::string encode_png(int width, int height, const std::vector<uint8_t>& rgba) {
   std::string bytes;
-  auto sink = [](void* ctx, void* data, int size) { static_cast<std::string*>(ctx)->append(static_cast<char*>(data), size_t(size)); };
+  auto sink = [](void* ctx, void* data, int size) {
+    static_cast<std::string*>(ctx)->append(static_cast<char*>(data), size_t(size));
+  };
   if (!stbi_write_png_to_func(sink, &bytes, width, height, 4, rgba.data(), width * 4))
-    throw std::runtime_error("could not encode a " + std::to_string(width) + "x" + std::to_string(height) + " PNG");
+    throw std::runtime_error("could not encode a " + std::to_string(width) + "x" +
+                             std::to_string(height) + " PNG");
   return bytes;
 }
 

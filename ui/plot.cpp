@@ -72,7 +72,8 @@ std::vector<float> smoothed(const std::vector<float>& y, int window) {
     count[i + 1] = count[i] + (ok ? 1 : 0);
   }
   for (size_t i = 0; i < y.size(); ++i) {
-    const size_t a = i >= size_t(half) ? i - size_t(half) : 0, b = std::min(y.size(), i + size_t(half) + 1);
+    const size_t a = i >= size_t(half) ? i - size_t(half) : 0,
+                 b = std::min(y.size(), i + size_t(half) + 1);
     const int n = count[b] - count[a];
     out[i] = !std::isfinite(y[i]) || n == 0 ? NAN : float((sum[b] - sum[a]) / n);
   }
@@ -85,7 +86,6 @@ constexpr ImU32 kGrid = IM_COL32(225, 225, 225, 255), kAxis = IM_COL32(110, 110,
 
 float line_height() { return ImGui::GetTextLineHeight(); }
 float text_w(const std::string& s) { return ImGui::CalcTextSize(s.c_str()).x; }
-
 
 struct Range {
   double lo = 1e300, hi = -1e300;
@@ -103,7 +103,9 @@ struct Range {
   }
 };
 
-float x_of(const Series& s, size_t i, float x_scale) { return s.x.empty() ? float(i) * x_scale : s.x[i]; }
+float x_of(const Series& s, size_t i, float x_scale) {
+  return s.x.empty() ? float(i) * x_scale : s.x[i];
+}
 
 // Everything about a plot's geometry, computed once for layout and drawing.
 struct Geometry {
@@ -122,9 +124,12 @@ struct Geometry {
   std::vector<Entry> legend;
 };
 
-std::string legend_text(const Series& s) { return s.axis == 1 ? s.label + " (right axis)" : s.label; }
+std::string legend_text(const Series& s) {
+  return s.axis == 1 ? s.label + " (right axis)" : s.label;
+}
 
-Geometry geometry(ImVec2 min, ImVec2 max, const std::vector<Series>& series, const PlotOptions& opt) {
+Geometry geometry(ImVec2 min, ImVec2 max, const std::vector<Series>& series,
+                  const PlotOptions& opt) {
   Geometry g;
   const float lh = line_height();
   // Ranges.
@@ -138,7 +143,8 @@ Geometry geometry(ImVec2 min, ImVec2 max, const std::vector<Series>& series, con
       if (i < s.lo.size()) g.y[ax].add(s.lo[i]);
       if (i < s.hi.size()) g.y[ax].add(s.hi[i]);
       const float x = x_of(s, i, opt.x_scale);
-      if (std::isfinite(x)) g.x0 = std::min(g.x0, double(x)), g.x1 = std::max(g.x1, double(x)), any_x = true;
+      if (std::isfinite(x))
+        g.x0 = std::min(g.x0, double(x)), g.x1 = std::max(g.x1, double(x)), any_x = true;
     }
   }
   if (!any_x) g.x0 = 0, g.x1 = 1;
@@ -190,12 +196,14 @@ Geometry geometry(ImVec2 min, ImVec2 max, const std::vector<Series>& series, con
       g.yticks[ax] = kept;
     }
     g.ylabels[ax] = tick_labels(g.yticks[ax]);
-    for (const auto& t : g.ylabels[ax]) (ax == 0 ? wl : wr) = std::max(ax == 0 ? wl : wr, text_w(t));
+    for (const auto& t : g.ylabels[ax])
+      (ax == 0 ? wl : wr) = std::max(ax == 0 ? wl : wr, text_w(t));
   }
   g.a.x = min.x + 8 + wl + 6;
   // Room on the right for a second axis, or for half of the last x tick label.
   const double xmax = std::max(std::abs(g.x0), std::abs(g.x1));
-  const float half_x_label = 0.5f * std::max(text_w(tick_text(g.x1, xmax)), text_w(tick_text(g.x0, xmax)));
+  const float half_x_label =
+      0.5f * std::max(text_w(tick_text(g.x1, xmax)), text_w(tick_text(g.x0, xmax)));
   g.b.x = g.has_y2 ? max.x - 8 - wr - 6 : max.x - std::max(10.f, half_x_label + 4);
   // x ticks: as many as fit without their labels touching.
   const float plot_w = std::max(10.f, g.b.x - g.a.x);
@@ -203,8 +211,10 @@ Geometry geometry(ImVec2 min, ImVec2 max, const std::vector<Series>& series, con
     g.xticks.clear();
     for (double v : nice_ticks(g.x0, g.x1, target)) {
       if (v < g.x0 - 1e-9 * (g.x1 - g.x0) || v > g.x1 + 1e-9 * (g.x1 - g.x0)) continue;
-      if (!opt.integer_x) g.xticks.push_back(v);
-      else if (std::abs(v - std::round(v)) < 1e-6) g.xticks.push_back(std::round(v));  // (sums of 0.2 are not exact)
+      if (!opt.integer_x)
+        g.xticks.push_back(v);
+      else if (std::abs(v - std::round(v)) < 1e-6)
+        g.xticks.push_back(std::round(v));  // (sums of 0.2 are not exact)
     }
     g.xlabels = tick_labels(g.xticks);
     bool fits = true;
@@ -244,12 +254,19 @@ void dashed_polyline(ImDrawList* dl, const std::vector<ImVec2>& pts, ImU32 color
 void marker(ImDrawList* dl, ImVec2 c, int shape, ImU32 color) {
   const float r = 4.5f;
   switch (shape % 4) {
-    case 0: dl->AddCircleFilled(c, r, color, 12); break;
-    case 1: dl->AddRectFilled(ImVec2(c.x - r, c.y - r), ImVec2(c.x + r, c.y + r), color); break;
-    case 2: dl->AddTriangleFilled(ImVec2(c.x, c.y - r - 1), ImVec2(c.x - r - 1, c.y + r), ImVec2(c.x + r + 1, c.y + r), color); break;
+    case 0:
+      dl->AddCircleFilled(c, r, color, 12);
+      break;
+    case 1:
+      dl->AddRectFilled(ImVec2(c.x - r, c.y - r), ImVec2(c.x + r, c.y + r), color);
+      break;
+    case 2:
+      dl->AddTriangleFilled(ImVec2(c.x, c.y - r - 1), ImVec2(c.x - r - 1, c.y + r),
+                            ImVec2(c.x + r + 1, c.y + r), color);
+      break;
     default:
-      dl->AddQuadFilled(ImVec2(c.x, c.y - r - 1), ImVec2(c.x + r + 1, c.y), ImVec2(c.x, c.y + r + 1), ImVec2(c.x - r - 1, c.y),
-                        color);
+      dl->AddQuadFilled(ImVec2(c.x, c.y - r - 1), ImVec2(c.x + r + 1, c.y),
+                        ImVec2(c.x, c.y + r + 1), ImVec2(c.x - r - 1, c.y), color);
   }
 }
 
@@ -269,14 +286,15 @@ std::string elided(const std::string& s, float w) {
   return "";
 }
 
-void plot_area(ImVec2 min, ImVec2 max, const std::vector<Series>& series, const PlotOptions& opt, ImVec2& a, ImVec2& b) {
+void plot_area(ImVec2 min, ImVec2 max, const std::vector<Series>& series, const PlotOptions& opt,
+               ImVec2& a, ImVec2& b) {
   const Geometry g = geometry(min, max, series, opt);
   a = g.a;
   b = g.b;
 }
 
-int plot_hover_index(ImVec2 min, ImVec2 max, const std::vector<Series>& series, const PlotOptions& opt, size_t n,
-                     ImVec2 mouse) {
+int plot_hover_index(ImVec2 min, ImVec2 max, const std::vector<Series>& series,
+                     const PlotOptions& opt, size_t n, ImVec2 mouse) {
   ImVec2 a, b;
   plot_area(min, max, series, opt, a, b);
   if (n == 0 || mouse.x < a.x || mouse.x > b.x || mouse.y < a.y || mouse.y > b.y) return -1;
@@ -284,7 +302,8 @@ int plot_hover_index(ImVec2 min, ImVec2 max, const std::vector<Series>& series, 
   return int(std::lround((mouse.x - a.x) / (b.x - a.x) * double(n - 1)));
 }
 
-PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<Series>& input, const PlotOptions& opt) {
+PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<Series>& input,
+                     const PlotOptions& opt) {
   PlotLayout layout;
   const float lh = line_height();
   std::vector<Series> series = input;
@@ -304,7 +323,9 @@ PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<S
   const ImVec2 a = g.a, b = g.b;
   if (b.x - a.x < 10 || b.y - a.y < 10) return layout;
   auto sx = [&](double x) { return a.x + float((x - g.x0) / (g.x1 - g.x0)) * (b.x - a.x); };
-  auto sy = [&](int ax, double v) { return b.y - float((v - g.y[ax].lo) / (g.y[ax].hi - g.y[ax].lo)) * (b.y - a.y); };
+  auto sy = [&](int ax, double v) {
+    return b.y - float((v - g.y[ax].lo) / (g.y[ax].hi - g.y[ax].lo)) * (b.y - a.y);
+  };
   // Without a single value there is no range to show: the frame, the title
   // (which says why it is empty), the legend and the x label, but no ticks
   // that would read as data from 0 to 1.
@@ -332,7 +353,8 @@ PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<S
     const float left = std::clamp(x - 0.5f * w, min.x + 2, max.x - 2 - w);
     text(ImVec2(left, b.y + 5), kAxis, t);
   }
-  if (!opt.x_label.empty()) text(ImVec2(b.x - text_w(opt.x_label), b.y + 5 + lh + 2), kAxis, opt.x_label);
+  if (!opt.x_label.empty())
+    text(ImVec2(b.x - text_w(opt.x_label), b.y + 5 + lh + 2), kAxis, opt.x_label);
   // Bands, then lines, inside the data area. Long series are reduced to the
   // minimum and maximum of each pixel column (the shape stays exact at screen
   // resolution and the vertex count bounded).
@@ -344,10 +366,13 @@ PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<S
     const size_t step = std::max<size_t>(1, s.y.size() / cols);
     for (size_t i = step; i < s.y.size(); i += step) {
       const size_t j = i - step;
-      if (!std::isfinite(s.lo[j]) || !std::isfinite(s.hi[j]) || !std::isfinite(s.lo[i]) || !std::isfinite(s.hi[i])) continue;
+      if (!std::isfinite(s.lo[j]) || !std::isfinite(s.hi[j]) || !std::isfinite(s.lo[i]) ||
+          !std::isfinite(s.hi[i]))
+        continue;
       const float x0 = sx(x_of(s, j, opt.x_scale)), x1 = sx(x_of(s, i, opt.x_scale));
-      dl->AddQuadFilled(ImVec2(x0, sy(ax, s.hi[j])), ImVec2(x1, sy(ax, s.hi[i])), ImVec2(x1, sy(ax, s.lo[i])),
-                        ImVec2(x0, sy(ax, s.lo[j])), colors::with_alpha(s.color, 55));
+      dl->AddQuadFilled(ImVec2(x0, sy(ax, s.hi[j])), ImVec2(x1, sy(ax, s.hi[i])),
+                        ImVec2(x1, sy(ax, s.lo[i])), ImVec2(x0, sy(ax, s.lo[j])),
+                        colors::with_alpha(s.color, 55));
     }
   }
   int shape = 0;
@@ -356,8 +381,10 @@ PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<S
     std::vector<ImVec2> pts;
     auto flush = [&] {
       if (pts.size() >= 2) {
-        if (s.dashed) dashed_polyline(dl, pts, s.color, s.width);
-        else  // segment by segment: a thick polyline's joins thin to gaps at the tips of sharp spikes
+        if (s.dashed)
+          dashed_polyline(dl, pts, s.color, s.width);
+        else  // segment by segment: a thick polyline's joins thin to gaps at the tips of sharp
+              // spikes
           for (size_t i = 1; i < pts.size(); ++i) dl->AddLine(pts[i - 1], pts[i], s.color, s.width);
       }
       pts.clear();
@@ -378,12 +405,14 @@ PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<S
       }
       const size_t first = std::min(lo_i, hi_i), second = std::max(lo_i, hi_i);
       pts.push_back(ImVec2(sx(x_of(s, first, opt.x_scale)), sy(ax, s.y[first])));
-      if (second != first) pts.push_back(ImVec2(sx(x_of(s, second, opt.x_scale)), sy(ax, s.y[second])));
+      if (second != first)
+        pts.push_back(ImVec2(sx(x_of(s, second, opt.x_scale)), sy(ax, s.y[second])));
     }
     flush();
     if (s.markers) {
       for (size_t i = 0; i < m; ++i)
-        if (std::isfinite(s.y[i])) marker(dl, ImVec2(sx(x_of(s, i, opt.x_scale)), sy(ax, s.y[i])), shape, s.color);
+        if (std::isfinite(s.y[i]))
+          marker(dl, ImVec2(sx(x_of(s, i, opt.x_scale)), sy(ax, s.y[i])), shape, s.color);
       ++shape;
     }
   }
@@ -406,8 +435,10 @@ PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<S
   for (const auto& e : g.legend) {
     const Series& s = series[e.series];
     const ImVec2 p0(e.pos.x, e.pos.y + 0.5f * lh), p1(e.pos.x + 18, e.pos.y + 0.5f * lh);
-    if (s.dashed) dashed_polyline(dl, {p0, ImVec2(p0.x + 6, p0.y), ImVec2(p0.x + 9, p0.y), p1}, s.color, 2.5f);
-    else dl->AddLine(p0, p1, s.color, 3.f);
+    if (s.dashed)
+      dashed_polyline(dl, {p0, ImVec2(p0.x + 6, p0.y), ImVec2(p0.x + 9, p0.y), p1}, s.color, 2.5f);
+    else
+      dl->AddLine(p0, p1, s.color, 3.f);
     if (s.markers) marker(dl, ImVec2(e.pos.x + 9, e.pos.y + 0.5f * lh), legend_shape++, s.color);
     text(ImVec2(e.pos.x + 24, e.pos.y), colors::kText, e.text);
   }
@@ -422,7 +453,9 @@ PlotLayout draw_plot(ImDrawList* dl, ImVec2 min, ImVec2 max, const std::vector<S
         if (s.y.size() > longest->y.size()) longest = &s;
       const float hx = sx(x_of(*longest, size_t(opt.hover), opt.x_scale));
       dl->AddLine(ImVec2(hx, a.y), ImVec2(hx, b.y), kAxis);
-      const std::string& name = !opt.x_name.empty() ? opt.x_name : !opt.x_label.empty() ? opt.x_label : std::string("x");
+      const std::string& name = !opt.x_name.empty()    ? opt.x_name
+                                : !opt.x_label.empty() ? opt.x_label
+                                                       : std::string("x");
       std::string read = name + " " + tick_text(x_of(*longest, size_t(opt.hover), opt.x_scale));
       for (const auto& s : series) {
         if (size_t(opt.hover) >= s.y.size() || s.label.empty()) continue;

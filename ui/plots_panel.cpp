@@ -19,7 +19,8 @@ constexpr ImU32 kGrey = IM_COL32(120, 120, 120, 255);
 // A History field as at most ~2 points per pixel column: each column's min
 // and max (or its mean when smoothing), so the cost is the same at episode
 // 10 and 500,000.
-Series history_series(const History& h, HistoryField f, float width_px, bool by_interactions, int smooth) {
+Series history_series(const History& h, HistoryField f, float width_px, bool by_interactions,
+                      int smooth) {
   Series s;
   const size_t n = h.size();
   if (n == 0) return s;
@@ -45,12 +46,14 @@ Series history_series(const History& h, HistoryField f, float width_px, bool by_
       }
     }
   }
-  if (smooth > 1) s.y = smoothed(s.y, n <= 2 * cols ? smooth : std::max(2, smooth * int(cols) / int(n) + 1));
+  if (smooth > 1)
+    s.y = smoothed(s.y, n <= 2 * cols ? smooth : std::max(2, smooth * int(cols) / int(n) + 1));
   return s;
 }
 
-const ImU32 kRunColours[] = {IM_COL32(38, 110, 220, 255), IM_COL32(232, 118, 28, 255), IM_COL32(40, 150, 70, 255),
-                             IM_COL32(150, 60, 170, 255), IM_COL32(200, 40, 60, 255),  IM_COL32(20, 150, 160, 255)};
+const ImU32 kRunColours[] = {IM_COL32(38, 110, 220, 255), IM_COL32(232, 118, 28, 255),
+                             IM_COL32(40, 150, 70, 255),  IM_COL32(150, 60, 170, 255),
+                             IM_COL32(200, 40, 60, 255),  IM_COL32(20, 150, 160, 255)};
 }  // namespace
 
 void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
@@ -73,8 +76,10 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   run.label = "running ΔQ", run.color = kDq;
   if (original) {
     Series o1, o2;
-    o1.label = "original, robot 1", o1.color = colors::with_alpha(colors::kRobot1, 90), o1.dashed = true;
-    o2.label = "original, robot 2", o2.color = colors::with_alpha(colors::kRobot2, 90), o2.dashed = true;
+    o1.label = "original, robot 1", o1.color = colors::with_alpha(colors::kRobot1, 90),
+    o1.dashed = true;
+    o2.label = "original, robot 2", o2.color = colors::with_alpha(colors::kRobot2, 90),
+    o2.dashed = true;
     for (const auto& m : original->max_q) o1.y.push_back(m[0]), o2.y.push_back(m[1]);
     q.push_back(o1), q.push_back(o2);
   }
@@ -88,13 +93,15 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
       run.y.push_back(float(acc.mean()));
     }
   }
-  if (ep && ep->controllers == 1) q1.label = "max Q of the joint action";  // one network drives both robots
+  if (ep && ep->controllers == 1)
+    q1.label = "max Q of the joint action";  // one network drives both robots
   q.push_back(q1);
   if (!(ep && ep->controllers == 1)) q.push_back(q2);
   const float gap = 4, h = max.y - min.y, qh = std::floor(0.58f * h);
   const ImVec2 a(min.x, min.y), b(max.x, min.y + qh), c(min.x, min.y + qh + gap);
   PlotOptions opt;
-  opt.title = replay_ ? "Q along the replayed episode (paper scale)" : "Q along the current episode (paper scale)";
+  opt.title = replay_ ? "Q along the replayed episode (paper scale)"
+                      : "Q along the current episode (paper scale)";
   opt.x_name = "step";
   opt.integer_x = true;
   const size_t n = q1.y.size();
@@ -112,14 +119,17 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
       if (!ep->perturbed[k]) continue;
       size_t e = k;
       while (e + 1 < m && ep->perturbed[e + 1]) ++e;
-      const float x0 = std::max(pa.x, pa.x + (float(k) - 0.5f) * dx), x1 = std::min(pb.x, pa.x + (float(e) + 0.5f) * dx);
-      dl->AddRectFilled(ImVec2(x0, pa.y + 1), ImVec2(std::max(x1, x0 + 2), pb.y - 1), IM_COL32(200, 30, 120, 60));
+      const float x0 = std::max(pa.x, pa.x + (float(k) - 0.5f) * dx),
+                  x1 = std::min(pb.x, pa.x + (float(e) + 0.5f) * dx);
+      dl->AddRectFilled(ImVec2(x0, pa.y + 1), ImVec2(std::max(x1, x0 + 2), pb.y - 1),
+                        IM_COL32(200, 30, 120, 60));
       k = e;
     }
   }
   PlotOptions dopt;
-  dopt.title = ep && ep->controllers == 1 ? "ΔQ: not defined for the centralized controller"
-                                          : "ΔQ: running mean (dark, left) · |Q1 − Q2| (pale, right)";
+  dopt.title = ep && ep->controllers == 1
+                   ? "ΔQ: not defined for the centralized controller"
+                   : "ΔQ: running mean (dark, left) · |Q1 − Q2| (pale, right)";
   dopt.x_label = "step";
   dopt.integer_x = true;
   dopt.legend = false;
@@ -137,11 +147,12 @@ struct Curve {
   ImU32 color;
   bool unit;  // on [0, 1]
 };
-const Curve kCurves[] = {{"averaged total reward R_m", HistoryField::AvgReturn, colors::kRobot1, false},
-                         {"success rate, last 100 episodes", HistoryField::Success100, kGreen, true},
-                         {"ΔQ per training episode", HistoryField::DeltaQ, kDq, false},
-                         {"TD loss", HistoryField::Loss, colors::kRobot2, false},
-                         {"exploration ε", HistoryField::Epsilon, kGrey, true}};
+const Curve kCurves[] = {
+    {"averaged total reward R_m", HistoryField::AvgReturn, colors::kRobot1, false},
+    {"success rate, last 100 episodes", HistoryField::Success100, kGreen, true},
+    {"ΔQ per training episode", HistoryField::DeltaQ, kDq, false},
+    {"TD loss", HistoryField::Loss, colors::kRobot2, false},
+    {"exploration ε", HistoryField::Epsilon, kGrey, true}};
 const Curve& curve_of(int i) { return kCurves[std::clamp(i, 0, int(std::size(kCurves)) - 1)]; }
 // That curve's value after each row of a run's progress.csv.
 std::vector<float> run_curve(const std::vector<EpisodeRow>& rows, HistoryField f) {
@@ -169,7 +180,10 @@ void App::draw_training_curves(const Snapshot& s, ImVec2 min, ImVec2 max) {
   o.integer_x = true;
   o.fixed_y = cv.unit;
   o.legend = false;
-  if (s.history.empty()) o.empty_note = "No run trained in this session yet: Start training (Training tab),\nor overlay saved runs and sweeps (Runs tab).";
+  if (s.history.empty())
+    o.empty_note =
+        "No run trained in this session yet: Start training (Training tab),\nor overlay saved runs "
+        "and sweeps (Runs tab).";
   curves_plot_ = draw_plot(dl, min, max, {ser}, o);
 }
 
@@ -200,14 +214,16 @@ void App::draw_runs_plot(ImVec2 min, ImVec2 max) {
         size_t i;
         if (x_interactions_) {
           const int64_t at = int64_t(frac * double(longest));
-          auto it = std::upper_bound(rows.begin(), rows.end(), at, [](int64_t x, const EpisodeRow& e) { return x < e.step; });
+          auto it = std::upper_bound(rows.begin(), rows.end(), at,
+                                     [](int64_t x, const EpisodeRow& e) { return x < e.step; });
           if (it == rows.begin()) continue;
           i = size_t(it - rows.begin()) - 1;
         } else {
           i = size_t(frac * double(most)) - 1;
           if (i >= rows.size()) continue;
         }
-        if (std::isfinite(values[r][i])) v.push_back(values[r][i]);  // NaN: no ΔQ (centralized), no loss yet
+        if (std::isfinite(values[r][i]))
+          v.push_back(values[r][i]);  // NaN: no ΔQ (centralized), no loss yet
       }
       if (v.empty()) continue;
       std::sort(v.begin(), v.end());
@@ -226,10 +242,14 @@ void App::draw_runs_plot(ImVec2 min, ImVec2 max) {
       m.label += cv.field == HistoryField::DeltaQ ? " (no ΔQ: one controller)" : " (no values)";
     series.push_back(m);
   }
-  const bool groups = std::any_of(loaded_.begin(), loaded_.end(), [](const LoadedRun& r) { return r.runs.size() > 1; });
+  const bool groups = std::any_of(loaded_.begin(), loaded_.end(),
+                                  [](const LoadedRun& r) { return r.runs.size() > 1; });
   PlotOptions o;
-  o.title = groups ? std::string(cv.name) + " (a sweep's seeds: median, band: quartiles)" : std::string(cv.name);
-  if (loaded_.empty()) o.empty_note = "Add a run or a sweep directory on the Runs tab\nto overlay its training curves here.";
+  o.title = groups ? std::string(cv.name) + " (a sweep's seeds: median, band: quartiles)"
+                   : std::string(cv.name);
+  if (loaded_.empty())
+    o.empty_note =
+        "Add a run or a sweep directory on the Runs tab\nto overlay its training curves here.";
   o.x_label = x_interactions_ ? "interactions" : "episode";
   o.integer_x = true;
   o.fixed_y = cv.unit;
@@ -239,7 +259,9 @@ void App::draw_runs_plot(ImVec2 min, ImVec2 max) {
 void App::draw_versions_plot(const Snapshot& s, ImVec2 min, ImVec2 max) {
   ImDrawList* dl = ImGui::GetWindowDrawList();
   std::vector<Series> series;
-  const VersionCurves* vc = s.version_curves && replay_ && s.version_curves->record == replay_->id ? s.version_curves.get() : nullptr;
+  const VersionCurves* vc = s.version_curves && replay_ && s.version_curves->record == replay_->id
+                                ? s.version_curves.get()
+                                : nullptr;
   if (vc)
     for (size_t k = 0; k < vc->versions.size(); ++k) {
       const ModelVersion& v = s.versions[size_t(vc->versions[k])];
@@ -258,8 +280,9 @@ void App::draw_versions_plot(const Snapshot& s, ImVec2 min, ImVec2 max) {
   PlotOptions o;
   o.title = "max-Q along the replayed episode under each model version";
   if (!vc)
-    o.empty_note = s.versions.empty() ? "Open a run's checkpoints in the Model tab\n(its model versions)."
-                                      : "Choose versions in the Model tab,\nthen replay an episode (Replay tab).";
+    o.empty_note = s.versions.empty()
+                       ? "Open a run's checkpoints in the Model tab\n(its model versions)."
+                       : "Choose versions in the Model tab,\nthen replay an episode (Replay tab).";
   o.x_label = "step";
   o.integer_x = true;
   curves_plot_ = draw_plot(dl, min, max, series, o);
@@ -297,7 +320,8 @@ void App::draw_plots(const Snapshot& s) {
   // The model versions' plot is of Q along one episode's steps: these three
   // do not apply to it (greyed, in place).
   ImGui::BeginDisabled(plot_tab_ == 2);
-  const char* names[] = {"curve: reward", "curve: success", "curve: ΔQ", "curve: TD loss", "curve: ε"};
+  const char* names[] = {"curve: reward", "curve: success", "curve: ΔQ", "curve: TD loss",
+                         "curve: ε"};
   place(fs * 8);
   ImGui::SetNextItemWidth(fs * 8);
   ImGui::Combo("##curve", &curve_, names, 5);
@@ -314,15 +338,20 @@ void App::draw_plots(const Snapshot& s) {
   ImGui::SliderInt(smoothing, &smooth_, 0, 200, smooth_ > 1 ? "%d episodes" : "off");
   remember("smoothing");
   if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
-    ImGui::SetTooltip(plot_tab_ == 2 ? "Not used by the model versions' plot: it is along one episode's steps"
-                                     : "A centred moving average over this many episodes (training curves and runs)");
+    ImGui::SetTooltip(
+        plot_tab_ == 2
+            ? "Not used by the model versions' plot: it is along one episode's steps"
+            : "A centred moving average over this many episodes (training curves and runs)");
   ImGui::EndDisabled();
   ImGui::EndGroup();
   const ImVec2 top(min.x + left_w + gap, ImGui::GetItemRectMax().y + 4);
   const ImVec2 end(min.x + avail.x, min.y + avail.y);
-  if (plot_tab_ == 0) draw_training_curves(s, top, end);
-  else if (plot_tab_ == 1) draw_runs_plot(top, end);
-  else draw_versions_plot(s, top, end);
+  if (plot_tab_ == 0)
+    draw_training_curves(s, top, end);
+  else if (plot_tab_ == 1)
+    draw_runs_plot(top, end);
+  else
+    draw_versions_plot(s, top, end);
   ImGui::SetCursorScreenPos(min);
   ImGui::Dummy(avail);
   remember("plots");

@@ -46,12 +46,14 @@ void App::draw_q_panel(const Snapshot& s, float height) {
         k = std::min(k, size_t(std::max(0, step)));
         // The last frame is the state the episode ended in: no action was
         // taken there, so its Q-values are those of the step before.
-        title = "Q-values at step " + std::to_string(k) + (size_t(step) > k ? ", the last action" : " of the replay");
+        title = "Q-values at step " + std::to_string(k) +
+                (size_t(step) > k ? ", the last action" : " of the replay");
       }
       q = ep->action_q.data() + k * per;
       // The running ΔQ up to the step shown (the replayed one, not the live one).
       DeltaQ acc;
-      for (size_t i = 0; i <= k && i < ep->max_q.size(); ++i) acc.add(ep->max_q[i][0], ep->max_q[i][1]);
+      for (size_t i = 0; i <= k && i < ep->max_q.size(); ++i)
+        acc.add(ep->max_q[i][0], ep->max_q[i][1]);
       if (C == 2) dq = acc.mean();
     }
   }
@@ -64,10 +66,11 @@ void App::draw_q_panel(const Snapshot& s, float height) {
   }
   float y = o.y + lh + 6;
   if (!q) {
-    const char* why = !placing_                                    ? "no Q-values yet"
-                      : placement_problem(config_.task, place_)    ? "(an invalid start has no Q-values)"
-                      : !(s.has_policy || s.has_trainer)           ? "(no model: load one or start training)"
-                                                                   : "(computing…)";
+    const char* why = !placing_ ? "no Q-values yet"
+                      : placement_problem(config_.task, place_)
+                          ? "(an invalid start has no Q-values)"
+                      : !(s.has_policy || s.has_trainer) ? "(no model: load one or start training)"
+                                                         : "(computing…)";
     dl->AddText(ImVec2(o.x, y), kGrey, why);
   } else if (C == 2) {
     float lo = 1e30f, hi = -1e30f;
@@ -102,7 +105,8 @@ void App::draw_q_panel(const Snapshot& s, float height) {
         const float v = q[c * A + a];
         const float x1 = x0 + bar_w * (v - base) / (hi - base);
         dl->AddText(ImVec2(o.x, y), a == best ? colors::kText : kGrey, kActionNames[a]);
-        dl->AddRectFilled(ImVec2(x0, y + 2), ImVec2(std::max(x0 + 1, x1), y + lh - 1), a == best ? colour : colors::with_alpha(colour, 90));
+        dl->AddRectFilled(ImVec2(x0, y + 2), ImVec2(std::max(x0 + 1, x1), y + lh - 1),
+                          a == best ? colour : colors::with_alpha(colour, 90));
         char t[48];
         std::snprintf(t, sizeof t, "%.1f%s", double(v), a == best ? "  greedy" : "");
         dl->AddText(ImVec2(x0 + bar_w + 6, y), colors::kText, t);
@@ -116,7 +120,8 @@ void App::draw_q_panel(const Snapshot& s, float height) {
     const float cell_w = std::floor((width - head_w) / 4), cell_h = lh + 6;
     dl->AddText(ImVec2(o.x + head_w, y), colors::kRobot2, "robot 2 →");
     y += lh + 2;
-    for (int b = 0; b < 4; ++b) dl->AddText(ImVec2(o.x + head_w + b * cell_w + 4, y), colors::kRobot2, kShort[b]);
+    for (int b = 0; b < 4; ++b)
+      dl->AddText(ImVec2(o.x + head_w + b * cell_w + 4, y), colors::kRobot2, kShort[b]);
     y += lh + 2;
     float lo = 1e30f, hi = -1e30f;
     int best = 0;

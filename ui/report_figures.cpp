@@ -31,7 +31,8 @@ void draw_reward_figure(const std::vector<RewardCurve>& curves, const std::strin
   draw_plot(dl, ImVec2(8, 8), ImVec2(size.x - 8, size.y - 8), s, o);
 }
 
-void draw_robustness_figure(const std::vector<RobustnessCurve>& noise, const std::vector<RobustnessCurve>& randomness,
+void draw_robustness_figure(const std::vector<RobustnessCurve>& noise,
+                            const std::vector<RobustnessCurve>& randomness,
                             const std::string& band_name) {
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
   const ImVec2 size = ImGui::GetIO().DisplaySize;

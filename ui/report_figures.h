@@ -30,7 +30,8 @@ struct RobustnessCurve {
   std::string label;
   std::array<float, 6> ours, lo, hi, paper;
 };
-void draw_robustness_figure(const std::vector<RobustnessCurve>& noise, const std::vector<RobustnessCurve>& randomness,
+void draw_robustness_figure(const std::vector<RobustnessCurve>& noise,
+                            const std::vector<RobustnessCurve>& randomness,
                             const std::string& band_name);
 
 }  // namespace rodcarry::ui

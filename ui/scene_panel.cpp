@@ -6,8 +6,8 @@
 #include <cstdio>
 
 #include "ui/app.h"
-#include "ui/value_map_view.h"
 #include "ui/fonts.h"
+#include "ui/value_map_view.h"
 #include "ui/video.h"
 
 namespace rodcarry::ui {
@@ -20,10 +20,12 @@ constexpr ImU32 kHand = IM_COL32(200, 30, 120, 255);
 // The part of the assembly at world point p for a frame (robots first).
 int part_at(const TaskConfig& task, const Frame& f, Vec2 p) {
   for (int i = 0; i < 2; ++i)
-    if (std::hypot(p.x - f.robots[size_t(i)].x, p.y - f.robots[size_t(i)].y) <= task.robot_radius) return i;
+    if (std::hypot(p.x - f.robots[size_t(i)].x, p.y - f.robots[size_t(i)].y) <= task.robot_radius)
+      return i;
   const Pose2& r = f.rod;
   const double c = std::cos(r.theta), s = std::sin(r.theta);
-  const double along = (p.x - r.x) * c + (p.y - r.y) * s, across = -(p.x - r.x) * s + (p.y - r.y) * c;
+  const double along = (p.x - r.x) * c + (p.y - r.y) * s,
+               across = -(p.x - r.x) * s + (p.y - r.y) * c;
   if (std::abs(along) <= 0.5 * task.rod_length && std::abs(across) <= 0.15) return 2;
   return -1;
 }
@@ -39,8 +41,9 @@ void App::draw_toolbar(const Snapshot& s) {
   if (ImGui::Combo("##overlay", &kind, kinds, 5)) overlay_ = MapKind(kind);
   remember("overlay");
   if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("Value map under the scene: the policy's values for every rod-centre position, at the\n"
-                      "rod angle and headings on screen (or of the placement), with its colour scale.");
+    ImGui::SetTooltip(
+        "Value map under the scene: the policy's values for every rod-centre position, at the\n"
+        "rod angle and headings on screen (or of the placement), with its colour scale.");
   ImGui::SameLine();
   if (ImGui::Button("Fit view")) zoom_ = 1.f, pan_ = ImVec2(0, 0);
   remember("fit");
@@ -49,7 +52,9 @@ void App::draw_toolbar(const Snapshot& s) {
   if (!video_) {
     if (steady_button("Record", {"Record", "Stop rec."})) start_recording();
     if (ImGui::IsItemHovered())
-      ImGui::SetTooltip("Record the window as an MP4 (H.264, through ffmpeg): a frame whenever the scene moves on");
+      ImGui::SetTooltip(
+          "Record the window as an MP4 (H.264, through ffmpeg): a frame whenever the scene moves "
+          "on");
   } else {
     ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.85f, 0.2f, 0.25f, 1));
     if (steady_button("Stop rec.", {"Record", "Stop rec."})) stop_recording();
@@ -59,7 +64,8 @@ void App::draw_toolbar(const Snapshot& s) {
   ImGui::SameLine();
   if (ImGui::Button("Screenshot")) screenshot_pending_ = true;
   remember("screenshot");
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("Write this window as a PNG in the current directory");
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("Write this window as a PNG in the current directory");
   ImGui::SameLine();
   ImGui::SetNextItemWidth(ImGui::GetFontSize() * 5);
   char label[16];
@@ -118,7 +124,8 @@ void App::scene_input(const Snapshot& s, const ImVec2& min, const ImVec2& max) {
       if (part >= 0) {
         const Pose2 p = pose_of(f, part);
         const double c = std::cos(p.theta), sn = std::sin(p.theta);
-        push_anchor_ = {(mouse.x - p.x) * c + (mouse.y - p.y) * sn, -(mouse.x - p.x) * sn + (mouse.y - p.y) * c};
+        push_anchor_ = {(mouse.x - p.x) * c + (mouse.y - p.y) * sn,
+                        -(mouse.x - p.x) * sn + (mouse.y - p.y) * c};
         pushing_ = part;
       }
     }
@@ -148,9 +155,9 @@ void App::scene_input(const Snapshot& s, const ImVec2& min, const ImVec2& max) {
     pan_.x += (io.MousePos.x - c.x) * (1 - k);
     pan_.y += (io.MousePos.y - c.y) * (1 - k);
   }
-  if (ImGui::IsItemActive() &&
-      (ImGui::IsMouseDragging(ImGuiMouseButton_Right) || ImGui::IsMouseDragging(ImGuiMouseButton_Middle) ||
-       (!on_body && ImGui::IsMouseDragging(ImGuiMouseButton_Left)))) {
+  if (ImGui::IsItemActive() && (ImGui::IsMouseDragging(ImGuiMouseButton_Right) ||
+                                ImGui::IsMouseDragging(ImGuiMouseButton_Middle) ||
+                                (!on_body && ImGui::IsMouseDragging(ImGuiMouseButton_Left)))) {
     pan_.x += io.MouseDelta.x;
     pan_.y += io.MouseDelta.y;
   }
@@ -169,10 +176,12 @@ void App::draw_scene(const Snapshot& s) {
   // The room and its floor fit above the caption's band (one line), so that a
   // finished episode's robots, past the doorway, are never under it.
   const float caption_band = ImGui::GetTextLineHeight() + 10;
-  SceneTransform tf = fit_scene(config_.task, min, ImVec2(max.x, std::max(min.y + 50, max.y - caption_band)));
+  SceneTransform tf =
+      fit_scene(config_.task, min, ImVec2(max.x, std::max(min.y + 50, max.y - caption_band)));
   // Zoom and pan about the view's centre.
   const ImVec2 mid((min.x + max.x) * 0.5f, (min.y + max.y) * 0.5f);
-  tf.centre = ImVec2(mid.x + (tf.centre.x - mid.x) * zoom_ + pan_.x, mid.y + (tf.centre.y - mid.y) * zoom_ + pan_.y);
+  tf.centre = ImVec2(mid.x + (tf.centre.x - mid.x) * zoom_ + pan_.x,
+                     mid.y + (tf.centre.y - mid.y) * zoom_ + pan_.y);
   tf.scale *= zoom_;
   scene_tf_ = tf;
   scene_input(s, min, max);
@@ -197,14 +206,19 @@ void App::draw_scene(const Snapshot& s) {
     const auto problem = placement_problem(config_.task, place_);
     const auto c = robot_centres(config_.task, place_.x, place_.y, place_.phi);
     const Part bad = problem ? Part(problem->part) : Part::None;
-    draw_rod(dl, tf, config_.task, Pose2{place_.x, place_.y, place_.phi}, bad == Part::Rod ? colors::kInvalid : colors::kRod, 4.f);
-    draw_robot(dl, tf, config_.task, Pose2{c[0].x, c[0].y, place_.theta1}, bad == Part::Robot1 ? colors::kInvalid : colors::kRobot1);
-    draw_robot(dl, tf, config_.task, Pose2{c[1].x, c[1].y, place_.theta2}, bad == Part::Robot2 ? colors::kInvalid : colors::kRobot2);
+    draw_rod(dl, tf, config_.task, Pose2{place_.x, place_.y, place_.phi},
+             bad == Part::Rod ? colors::kInvalid : colors::kRod, 4.f);
+    draw_robot(dl, tf, config_.task, Pose2{c[0].x, c[0].y, place_.theta1},
+               bad == Part::Robot1 ? colors::kInvalid : colors::kRobot1);
+    draw_robot(dl, tf, config_.task, Pose2{c[1].x, c[1].y, place_.theta2},
+               bad == Part::Robot2 ? colors::kInvalid : colors::kRobot2);
     if (bad == Part::Robot1 || bad == Part::Robot2) {
       const Vec2 p = c[size_t(bad == Part::Robot1 ? 0 : 1)];
-      dl->AddCircle(tf.to_screen(p.x, p.y), float(config_.task.robot_radius) * tf.scale + 5, colors::kInvalid, 32, 3.f);
+      dl->AddCircle(tf.to_screen(p.x, p.y), float(config_.task.robot_radius) * tf.scale + 5,
+                    colors::kInvalid, 32, 3.f);
     }
-    caption = problem ? "invalid start: " + problem->message : "valid start: drag a robot or the rod, wheel to rotate";
+    caption = problem ? "invalid start: " + problem->message
+                      : "valid start: drag a robot or the rod, wheel to rotate";
     caption_colour = problem ? colors::kInvalid : kGreen;
   } else {
     int step = 0;
@@ -227,23 +241,28 @@ void App::draw_scene(const Snapshot& s) {
         draw_robot(dl, tf, config_.task, f.robots[0], colors::kRobot1);
         draw_robot(dl, tf, config_.task, f.robots[1], colors::kRobot2);
       }
-      caption = "replay #" + std::to_string(ep->id) + ": " + ep->source + ", " + outcome_name(ep->outcome) + " in " +
-                std::to_string(ep->steps) + " steps · step " + std::to_string(step);
+      caption = "replay #" + std::to_string(ep->id) + ": " + ep->source + ", " +
+                outcome_name(ep->outcome) + " in " + std::to_string(ep->steps) + " steps · step " +
+                std::to_string(step);
     } else if (ep && !ep->frames.empty()) {
-      if (s.activity == Activity::Paused && ep->outcome != Outcome::Running) draw_episode(dl, tf, config_.task, ep->frames, 10);
-      else draw_live(dl, tf, config_.task, ep->frames, 200);
+      if (s.activity == Activity::Paused && ep->outcome != Outcome::Running)
+        draw_episode(dl, tf, config_.task, ep->frames, 10);
+      else
+        draw_live(dl, tf, config_.task, ep->frames, 200);
       if (pushing_ >= 0) {  // the hand: from the grabbed point to the mouse
         const Pose2 p = pose_of(ep->frames.back(), pushing_);
         const double c = std::cos(p.theta), sn = std::sin(p.theta);
-        const Vec2 g{p.x + c * push_anchor_.x - sn * push_anchor_.y, p.y + sn * push_anchor_.x + c * push_anchor_.y};
-        dl->AddLine(tf.to_screen(g.x, g.y), tf.to_screen(push_target_.x, push_target_.y), kHand, 2.5f);
+        const Vec2 g{p.x + c * push_anchor_.x - sn * push_anchor_.y,
+                     p.y + sn * push_anchor_.x + c * push_anchor_.y};
+        dl->AddLine(tf.to_screen(g.x, g.y), tf.to_screen(push_target_.x, push_target_.y), kHand,
+                    2.5f);
         dl->AddCircleFilled(tf.to_screen(push_target_.x, push_target_.y), 5.f, kHand);
       }
       const char* hint = s.activity != Activity::Paused ? "   (drag a robot or the rod to pull it)"
-                         : ep->outcome == Outcome::Running ? "   (drag a robot or the rod and press → to pull it a step)"
-                                                           : "";
-      caption = activity_line(s) + " · step " +
-                std::to_string(ep->frames.size() - 1) + hint;
+                         : ep->outcome == Outcome::Running
+                             ? "   (drag a robot or the rod and press → to pull it a step)"
+                             : "";
+      caption = activity_line(s) + " · step " + std::to_string(ep->frames.size() - 1) + hint;
     } else {
       caption = "no policy: load a model or start training";
     }
@@ -253,9 +272,11 @@ void App::draw_scene(const Snapshot& s) {
   const float wrap = std::max(50.f, max.x - min.x - 24);
   const ImVec2 size = ImGui::CalcTextSize(caption.c_str(), nullptr, false, wrap);
   const ImVec2 at(min.x + 8, max.y - size.y - 6);
-  dl->AddRectFilled(ImVec2(at.x - 4, at.y - 2), ImVec2(at.x + size.x + 4, at.y + size.y + 2), IM_COL32(250, 250, 245, 210), 3.f);
+  dl->AddRectFilled(ImVec2(at.x - 4, at.y - 2), ImVec2(at.x + size.x + 4, at.y + size.y + 2),
+                    IM_COL32(250, 250, 245, 210), 3.f);
   rects_["caption"] = {ImVec2(at.x - 4, at.y - 2), ImVec2(at.x + size.x + 4, at.y + size.y + 2)};
-  dl->AddText(ImGui::GetFont(), ImGui::GetFontSize(), at, caption_colour, caption.c_str(), nullptr, wrap);
+  dl->AddText(ImGui::GetFont(), ImGui::GetFontSize(), at, caption_colour, caption.c_str(), nullptr,
+              wrap);
   dl->PopClipRect();
 }
 

@@ -22,14 +22,16 @@ SceneTransform fit_scene(const TaskConfig& t, ImVec2 min, ImVec2 max) {
 void draw_room(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t) {
   const double h = t.room_half_size, o = h + t.wall_thickness;
   dl->AddRectFilled(tf.to_screen(-o, o), tf.to_screen(o, -o - floor_below(t)), colors::kFloor);
-  for (const auto& w : wall_rects(t)) dl->AddRectFilled(tf.to_screen(w.x0, w.y1), tf.to_screen(w.x1, w.y0), colors::kWall);
+  for (const auto& w : wall_rects(t))
+    dl->AddRectFilled(tf.to_screen(w.x0, w.y1), tf.to_screen(w.x1, w.y0), colors::kWall);
   // The line a robot must cross to count as out.
   const double out_y = -o - t.robot_radius;
-  dl->AddLine(tf.to_screen(-o, out_y), tf.to_screen(o, out_y), colors::with_alpha(colors::kWall, 90), 1.f);
+  dl->AddLine(tf.to_screen(-o, out_y), tf.to_screen(o, out_y),
+              colors::with_alpha(colors::kWall, 90), 1.f);
 }
 
-void draw_robot(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t, const Pose2& p, ImU32 color,
-                bool fill) {
+void draw_robot(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t, const Pose2& p,
+                ImU32 color, bool fill) {
   const ImVec2 c = tf.to_screen(p.x, p.y);
   const float r = float(t.robot_radius) * tf.scale;
   const double ct = std::cos(p.theta), st = std::sin(p.theta);
@@ -46,15 +48,17 @@ void draw_robot(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t, c
   dl->AddLine(c, nose, fill ? IM_COL32(255, 255, 255, 255) : color, 2.f);
 }
 
-void draw_rod(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t, const Pose2& rod, ImU32 color,
-              float thickness) {
-  const double hx = 0.5 * t.rod_length * std::cos(rod.theta), hy = 0.5 * t.rod_length * std::sin(rod.theta);
-  dl->AddLine(tf.to_screen(rod.x - hx, rod.y - hy), tf.to_screen(rod.x + hx, rod.y + hy), color, thickness);
+void draw_rod(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t, const Pose2& rod,
+              ImU32 color, float thickness) {
+  const double hx = 0.5 * t.rod_length * std::cos(rod.theta),
+               hy = 0.5 * t.rod_length * std::sin(rod.theta);
+  dl->AddLine(tf.to_screen(rod.x - hx, rod.y - hy), tf.to_screen(rod.x + hx, rod.y + hy), color,
+              thickness);
 }
 
 namespace {
-void draw_path(ImDrawList* dl, const SceneTransform& tf, const std::vector<Frame>& frames, int robot, ImU32 color,
-               size_t from) {
+void draw_path(ImDrawList* dl, const SceneTransform& tf, const std::vector<Frame>& frames,
+               int robot, ImU32 color, size_t from) {
   for (size_t k = std::max<size_t>(from, 1); k < frames.size(); ++k) {
     const Pose2& a = frames[k - 1].robots[size_t(robot)];
     const Pose2& b = frames[k].robots[size_t(robot)];
@@ -63,8 +67,8 @@ void draw_path(ImDrawList* dl, const SceneTransform& tf, const std::vector<Frame
 }
 }  // namespace
 
-void draw_episode(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t, const std::vector<Frame>& frames,
-                  int rod_every) {
+void draw_episode(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t,
+                  const std::vector<Frame>& frames, int rod_every) {
   if (frames.empty()) return;
   for (size_t k = 0; k < frames.size(); k += size_t(std::max(1, rod_every)))
     draw_rod(dl, tf, t, frames[k].rod, colors::with_alpha(colors::kRod, 70), 1.5f);
@@ -80,10 +84,12 @@ void draw_episode(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t,
   draw_robot(dl, tf, t, e.robots[1], colors::kRobot2);
 }
 
-void draw_episode_ghost(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t, const std::vector<Frame>& frames) {
+void draw_episode_ghost(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t,
+                        const std::vector<Frame>& frames) {
   if (frames.empty()) return;
   // Dashed, in the robots' colours: the "original" of the Q plot's legend.
-  for (size_t k = 0; k < frames.size(); k += 10) draw_rod(dl, tf, t, frames[k].rod, IM_COL32(60, 60, 60, 35), 1.5f);
+  for (size_t k = 0; k < frames.size(); k += 10)
+    draw_rod(dl, tf, t, frames[k].rod, IM_COL32(60, 60, 60, 35), 1.5f);
   for (int r = 0; r < 2; ++r) {
     const ImU32 c = colors::with_alpha(r == 0 ? colors::kRobot1 : colors::kRobot2, 150);
     for (size_t k = 1; k < frames.size(); ++k) {
@@ -95,8 +101,8 @@ void draw_episode_ghost(ImDrawList* dl, const SceneTransform& tf, const TaskConf
   }
 }
 
-void draw_live(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t, const std::vector<Frame>& frames,
-               size_t fade_frames) {
+void draw_live(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t,
+               const std::vector<Frame>& frames, size_t fade_frames) {
   if (frames.empty()) return;
   const size_t n = frames.size();
   const size_t from = n > fade_frames ? n - fade_frames : 0;

@@ -53,7 +53,8 @@ void draw_rod(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task, 
 void draw_episode(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task,
                   const std::vector<Frame>& frames, int rod_every = 10);
 // Another episode's paths, pale and without robots (the original of a branch).
-void draw_episode_ghost(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task, const std::vector<Frame>& frames);
+void draw_episode_ghost(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task,
+                        const std::vector<Frame>& frames);
 // The episode in progress: paths fading towards the past, robots at the last frame.
 void draw_live(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task,
                const std::vector<Frame>& frames, size_t fade_frames = 200);

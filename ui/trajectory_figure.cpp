@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <cstdio>
+#include <sstream>
 
 #include "core/sim/error.h"
 #include "core/sim/stats.h"
@@ -48,7 +48,8 @@ Series running_dq(const TrialResult& trial) {
 }
 
 // A scene fitted into [min, max] with an episode up to `step` (all: -1).
-void scene_at(ImDrawList* dl, const TaskConfig& task, const std::vector<Frame>& frames, ImVec2 min, ImVec2 max, int step) {
+void scene_at(ImDrawList* dl, const TaskConfig& task, const std::vector<Frame>& frames, ImVec2 min,
+              ImVec2 max, int step) {
   const SceneTransform tf = fit_scene(task, min, max);
   draw_room(dl, tf, task);
   if (frames.empty()) return;
@@ -63,9 +64,12 @@ void scene_at(ImDrawList* dl, const TaskConfig& task, const std::vector<Frame>& 
 
 std::string trial_summary(const TrialResult& t, bool has_q) {
   char buf[200];
-  std::snprintf(buf, sizeof buf, "%s in %d steps, %.1f m travelled", outcome_name(t.outcome), t.steps, t.distance);
+  std::snprintf(buf, sizeof buf, "%s in %d steps, %.1f m travelled", outcome_name(t.outcome),
+                t.steps, t.distance);
   std::string s = buf;
-  if (t.outcome == Outcome::Wall) s += std::string(" (robot ") + std::to_string(t.wall_robot + 1) + ", " + wall_name(t.wall) + ")";
+  if (t.outcome == Outcome::Wall)
+    s +=
+        std::string(" (robot ") + std::to_string(t.wall_robot + 1) + ", " + wall_name(t.wall) + ")";
   if (has_q) {
     std::snprintf(buf, sizeof buf, ", ΔQ %.2f", t.delta_q);
     s += buf;
@@ -73,8 +77,9 @@ std::string trial_summary(const TrialResult& t, bool has_q) {
   return s;
 }
 
-PlotLayout draw_trajectory_curves(const TaskConfig& task, const TrialResult& trial, const std::vector<Series>& curves,
-                                  const std::string& title, const std::string& plot_title) {
+PlotLayout draw_trajectory_curves(const TaskConfig& task, const TrialResult& trial,
+                                  const std::vector<Series>& curves, const std::string& title,
+                                  const std::string& plot_title) {
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
   const ImVec2 size = ImGui::GetIO().DisplaySize;
   const float lh = ImGui::GetTextLineHeight();
@@ -82,19 +87,22 @@ PlotLayout draw_trajectory_curves(const TaskConfig& task, const TrialResult& tri
   dl->AddText(ImVec2(10, 6), colors::kText, title.c_str());
   const bool has_q = !curves.empty();
   const float plot_h = has_q ? std::max(160.f, 0.28f * size.y) : 0.f;
-  scene_at(dl, task, trial.trajectory, ImVec2(10, lh + 14), ImVec2(size.x - 10, size.y - plot_h - 14), -1);
+  scene_at(dl, task, trial.trajectory, ImVec2(10, lh + 14),
+           ImVec2(size.x - 10, size.y - plot_h - 14), -1);
   PlotLayout layout;
   if (has_q) {
     PlotOptions opt;
     opt.title = plot_title;
     opt.x_label = "step";
     opt.integer_x = true;
-    layout = draw_plot(dl, ImVec2(10, size.y - plot_h - 4), ImVec2(size.x - 10, size.y - 6), curves, opt);
+    layout = draw_plot(dl, ImVec2(10, size.y - plot_h - 4), ImVec2(size.x - 10, size.y - 6), curves,
+                       opt);
   }
   return layout;
 }
 
-PlotLayout draw_trajectory_figure(const TaskConfig& task, const TrialResult& trial, const std::string& title) {
+PlotLayout draw_trajectory_figure(const TaskConfig& task, const TrialResult& trial,
+                                  const std::string& title) {
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
   const ImVec2 size = ImGui::GetIO().DisplaySize;
   const float lh = ImGui::GetTextLineHeight();
@@ -103,7 +111,8 @@ PlotLayout draw_trajectory_figure(const TaskConfig& task, const TrialResult& tri
   const std::vector<Series> q = q_series(trial);
   const bool two = two_controllers(trial);
   const float plot_h = q.empty() ? 0.f : std::max(180.f, 0.32f * size.y);
-  scene_at(dl, task, trial.trajectory, ImVec2(10, lh + 14), ImVec2(size.x - 10, size.y - plot_h - 14), -1);
+  scene_at(dl, task, trial.trajectory, ImVec2(10, lh + 14),
+           ImVec2(size.x - 10, size.y - plot_h - 14), -1);
   PlotLayout layout;
   if (q.empty()) return layout;
   const float top = size.y - plot_h - 4, split = two ? std::floor(0.64f * plot_h) : plot_h;
@@ -120,7 +129,8 @@ PlotLayout draw_trajectory_figure(const TaskConfig& task, const TrialResult& tri
     d.x_label = "step";
     d.integer_x = true;
     d.legend = false;
-    draw_plot(dl, ImVec2(10, top + split + 2), ImVec2(size.x - 10, size.y - 6), {running_dq(trial)}, d);
+    draw_plot(dl, ImVec2(10, top + split + 2), ImVec2(size.x - 10, size.y - 6), {running_dq(trial)},
+              d);
   }
   return layout;
 }
@@ -129,7 +139,8 @@ namespace {
 // Room above the cells: the title line and a line of column titles.
 constexpr int kGridTopMax = 64;  // 2 lines of at most 22 px, plus 20
 constexpr int kGridCellW = 400, kGridCellH = 430;
-constexpr int kGridLineWraps = 3, kGridLabelLines = 5;  // lines a label line may wrap onto; lines of a label in all
+constexpr int kGridLineWraps = 3,
+              kGridLabelLines = 5;  // lines a label line may wrap onto; lines of a label in all
 
 int grid_rows(int cells, int cols) { return (cells + cols - 1) / std::max(1, cols); }
 int grid_width(int cols, int cell) { return 10 + cols * cell; }
@@ -165,15 +176,18 @@ std::vector<std::string> wrapped(const std::string& text, float width, int max_l
   return lines;
 }
 
-std::string counted(int n, const char* one, const char* many) { return std::to_string(n) + " " + (n == 1 ? one : many); }
+std::string counted(int n, const char* one, const char* many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
+}
 
 // Refuses more cells than any grid within kMaxImageSide holds.
 void check_grid_count(int cells, const std::string& file) {
   if (grid_fits(cells, kGridMinCell)) return;
   int most = 9;
   while (grid_fits(most + 1, kGridMinCell)) ++most;
-  throw InputError("--all-cases: " + file + " holds " + std::to_string(cells) + " starts; a grid holds at most " +
-                   std::to_string(most) + " (cells of at least " + std::to_string(kGridMinCell) + " px within " +
+  throw InputError("--all-cases: " + file + " holds " + std::to_string(cells) +
+                   " starts; a grid holds at most " + std::to_string(most) +
+                   " (cells of at least " + std::to_string(kGridMinCell) + " px within " +
                    std::to_string(kMaxImageSide) + " px a side): show one with --case K");
 }
 }  // namespace
@@ -184,7 +198,8 @@ void grid_default_size(int cells, bool video, const std::string& file, int& widt
   if (cells <= 9) {
     // The shipped cases' figure; fewer starts keep its cells, in fewer rows.
     const int missing_rows = 3 - grid_rows(std::max(1, cells), 3);
-    width = video ? 1200 : 1500, height = video ? 1240 - missing_rows * 390 : 1560 - missing_rows * 497;
+    width = video ? 1200 : 1500,
+    height = video ? 1240 - missing_rows * 390 : 1560 - missing_rows * 497;
     return;
   }
   check_grid_count(cells, file);
@@ -194,17 +209,20 @@ void grid_default_size(int cells, bool video, const std::string& file, int& widt
   height = grid_height(rows, std::min(kGridCellH, cell_height(kMaxImageSide, rows)));
 }
 
-void check_grid_size(int cells, int width, int height, const std::string& size_text, const std::string& file) {
+void check_grid_size(int cells, int width, int height, const std::string& size_text,
+                     const std::string& file) {
   check_grid_count(cells, file);
   const int cols = grid_columns(cells), rows = grid_rows(cells, cols);
   if (cell_width(width, cols) >= kGridMinCell && cell_height(height, rows) >= kGridMinCell) return;
-  throw InputError("--size " + size_text + ": " + counted(cells, "start", "starts") + " in " + std::to_string(cols) +
-                   " columns and " + counted(rows, "row", "rows") + " need at least " +
-                   std::to_string(grid_width(cols, kGridMinCell)) + "x" + std::to_string(grid_height(rows, kGridMinCell)) +
-                   " (cells of " + std::to_string(kGridMinCell) + " px)");
+  throw InputError("--size " + size_text + ": " + counted(cells, "start", "starts") + " in " +
+                   std::to_string(cols) + " columns and " + counted(rows, "row", "rows") +
+                   " need at least " + std::to_string(grid_width(cols, kGridMinCell)) + "x" +
+                   std::to_string(grid_height(rows, kGridMinCell)) + " (cells of " +
+                   std::to_string(kGridMinCell) + " px)");
 }
 
-std::vector<std::string> grid_title_lines(const std::string& title, float width, int lines, const std::string& path) {
+std::vector<std::string> grid_title_lines(const std::string& title, float width, int lines,
+                                          const std::string& path) {
   auto words = [](const std::string& text) {
     std::vector<std::string> v;
     std::istringstream in(text);
@@ -235,8 +253,10 @@ std::vector<std::string> grid_title_lines(const std::string& title, float width,
   if (!fits(cut_at(hi))) return shown;  // not even the path's last character fits: the end elided
   while (lo < hi) {
     const size_t mid = (lo + hi) / 2;
-    if (fits(cut_at(mid))) hi = mid;
-    else lo = mid + 1;
+    if (fits(cut_at(mid)))
+      hi = mid;
+    else
+      lo = mid + 1;
   }
   fits(cut_at(lo));
   return shown;
@@ -245,17 +265,21 @@ std::vector<std::string> grid_title_lines(const std::string& title, float width,
 namespace {
 // A video's step counter sits in a place of its own at the right, wide
 // enough for any step, so it neither covers the title nor moves as it counts.
-void draw_grid_title(ImDrawList* dl, const std::string& title, const std::string& path, int lines, int step) {
+void draw_grid_title(ImDrawList* dl, const std::string& title, const std::string& path, int lines,
+                     int step) {
   const ImVec2 size = ImGui::GetIO().DisplaySize;
   const float lh = ImGui::GetTextLineHeight();
   float width = size.x - 20;
   if (step >= 0) {
-    const float counter = ImGui::CalcTextSize("step 0000000").x;  // task.horizon is at most 1,000,000
+    const float counter =
+        ImGui::CalcTextSize("step 0000000").x;  // task.horizon is at most 1,000,000
     width -= counter + 12;
-    dl->AddText(ImVec2(size.x - 10 - counter, 6), colors::kText, ("step " + std::to_string(step)).c_str());
+    dl->AddText(ImVec2(size.x - 10 - counter, 6), colors::kText,
+                ("step " + std::to_string(step)).c_str());
   }
   const std::vector<std::string> shown = grid_title_lines(title, width, lines, path);
-  for (size_t k = 0; k < shown.size(); ++k) dl->AddText(ImVec2(10, 6 + float(k) * lh), colors::kText, shown[k].c_str());
+  for (size_t k = 0; k < shown.size(); ++k)
+    dl->AddText(ImVec2(10, 6 + float(k) * lh), colors::kText, shown[k].c_str());
 }
 
 void draw_grid_cells(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, int step,
@@ -296,14 +320,14 @@ void draw_grid_cells(const TaskConfig& task, const std::vector<GridCell>& cells,
     ImGui::SetNextWindowPos(ImVec2(x0, y0));
     ImGui::SetNextWindowSize(ImVec2(cw, ch));
     ImGui::Begin(("##cell" + std::to_string(i)).c_str(), nullptr,
-                 ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoBackground | ImGuiWindowFlags_NoInputs |
-                     ImGuiWindowFlags_NoSavedSettings);
+                 ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoBackground |
+                     ImGuiWindowFlags_NoInputs | ImGuiWindowFlags_NoSavedSettings);
     ImDrawList* cl = ImGui::GetWindowDrawList();
     cl->PushClipRect(ImVec2(x0, y0), ImVec2(x0 + cw, y0 + ch));
     cl->AddText(ImVec2(x0 + 2, y0), colors::kText, labels[i].c_str());
     if (cells[i].trial)
-      scene_at(cl, task, cells[i].trial->trajectory, ImVec2(x0, y0 + float(most_lines) * lh + 2), ImVec2(x0 + cw - 8, y0 + ch - 6),
-               step);
+      scene_at(cl, task, cells[i].trial->trajectory, ImVec2(x0, y0 + float(most_lines) * lh + 2),
+               ImVec2(x0 + cw - 8, y0 + ch - 6), step);
     cl->PopClipRect();
     ImGui::End();
   }
@@ -311,24 +335,28 @@ void draw_grid_cells(const TaskConfig& task, const std::vector<GridCell>& cells,
 
 }  // namespace
 
-void draw_grid_figure(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, const std::string& title,
-                      const std::vector<std::string>& column_titles, const std::string& path) {
+void draw_grid_figure(const TaskConfig& task, const std::vector<GridCell>& cells, int cols,
+                      const std::string& title, const std::vector<std::string>& column_titles,
+                      const std::string& path) {
   draw_grid_cells(task, cells, cols, -1, title, path, column_titles.empty() ? 2 : 1);
   if (column_titles.empty()) return;
   ImDrawList* dl = ImGui::GetForegroundDrawList();
   const ImVec2 size = ImGui::GetIO().DisplaySize;
   const float lh = ImGui::GetTextLineHeight(), cw = (size.x - 10) / float(cols);
   for (size_t c = 0; c < column_titles.size() && int(c) < cols; ++c)
-    dl->AddText(ImVec2(10 + float(c) * cw + 0.5f * (cw - ImGui::CalcTextSize(column_titles[c].c_str()).x), lh + 12),
-                colors::kText, column_titles[c].c_str());
+    dl->AddText(
+        ImVec2(10 + float(c) * cw + 0.5f * (cw - ImGui::CalcTextSize(column_titles[c].c_str()).x),
+               lh + 12),
+        colors::kText, column_titles[c].c_str());
 }
 
-void draw_grid_frame(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, int step, const std::string& title,
-                     const std::string& path) {
+void draw_grid_frame(const TaskConfig& task, const std::vector<GridCell>& cells, int cols, int step,
+                     const std::string& title, const std::string& path) {
   draw_grid_cells(task, cells, cols, step, title, path, 2);
 }
 
-void draw_trajectory_frame(const TaskConfig& task, const TrialResult& trial, int step, const std::string& title) {
+void draw_trajectory_frame(const TaskConfig& task, const TrialResult& trial, int step,
+                           const std::string& title) {
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
   const ImVec2 size = ImGui::GetIO().DisplaySize;
   const float lh = ImGui::GetTextLineHeight();
@@ -375,7 +403,8 @@ void draw_trajectory_frame(const TaskConfig& task, const TrialResult& trial, int
   }
 }
 
-ImVec4 draw_value_map_figure(const TaskConfig& task, const ValueMap& map, double x, double y, const std::string& title) {
+ImVec4 draw_value_map_figure(const TaskConfig& task, const ValueMap& map, double x, double y,
+                             const std::string& title) {
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
   const ImVec2 size = ImGui::GetIO().DisplaySize;
   const float lh = ImGui::GetTextLineHeight();

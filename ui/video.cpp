@@ -24,7 +24,8 @@ std::string find_ffmpeg() {
   size_t at = 0;
   while (at <= dirs.size()) {
     const size_t colon = dirs.find(':', at);
-    const std::string dir = dirs.substr(at, colon == std::string::npos ? std::string::npos : colon - at);
+    const std::string dir =
+        dirs.substr(at, colon == std::string::npos ? std::string::npos : colon - at);
     if (!dir.empty()) {
       const std::string candidate = dir + "/ffmpeg";
       if (::access(candidate.c_str(), X_OK) == 0) return candidate;
@@ -40,17 +41,25 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, int fps
   check_output_file("--video", path, ".mp4");
   const std::string ffmpeg = find_ffmpeg();
   if (ffmpeg.empty())
-    throw InputError("--video " + path + ": the ffmpeg program is not installed (apt-get install ffmpeg)");
+    throw InputError("--video " + path +
+                     ": the ffmpeg program is not installed (apt-get install ffmpeg)");
   tmp_ = path + ".tmp." + std::to_string(::getpid()) + ".mp4";
   log_ = path + ".tmp." + std::to_string(::getpid()) + ".log";
   int fds[2];
   if (::pipe(fds) != 0) throw IoError("cannot start ffmpeg: " + std::string(std::strerror(errno)));
-  const std::string size = std::to_string(width) + "x" + std::to_string(height), rate = std::to_string(fps);
-  std::vector<std::string> args = {ffmpeg, "-hide_banner", "-loglevel", "error", "-nostdin", "-y",
-                                   "-f", "rawvideo", "-pix_fmt", "rgba", "-s", size, "-r", rate, "-i", "pipe:0",
-                                   "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-preset", "veryfast",
-                                   "-crf", "20", "-pix_fmt", "yuv420p", "-threads", "1", "-movflags", "+faststart",
-                                   "-f", "mp4", tmp_};
+  const std::string size = std::to_string(width) + "x" + std::to_string(height),
+                    rate = std::to_string(fps);
+  std::vector<std::string> args = {ffmpeg,     "-hide_banner", "-loglevel",
+                                   "error",    "-nostdin",     "-y",
+                                   "-f",       "rawvideo",     "-pix_fmt",
+                                   "rgba",     "-s",           size,
+                                   "-r",       rate,           "-i",
+                                   "pipe:0",   "-vf",          "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                                   "-c:v",     "libx264",      "-preset",
+                                   "veryfast", "-crf",         "20",
+                                   "-pix_fmt", "yuv420p",      "-threads",
+                                   "1",        "-movflags",    "+faststart",
+                                   "-f",       "mp4",          tmp_};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -97,7 +106,8 @@ void VideoWriter::abandon() {
 
 void VideoWriter::add(const std::vector<uint8_t>& rgba) {
   if (pipe_ < 0) throw IoError("the video " + path_ + " is already finished");
-  if (rgba.size() != size_t(width_) * height_ * 4) throw std::runtime_error("a video frame of the wrong size");
+  if (rgba.size() != size_t(width_) * height_ * 4)
+    throw std::runtime_error("a video frame of the wrong size");
   size_t done = 0;
   while (done < rgba.size()) {
     const ssize_t n = ::write(pipe_, rgba.data() + done, rgba.size() - done);

@@ -10,16 +10,16 @@
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
-#include "ui/fonts.h"
-#include "ui/key_taps.h"
-
 #include <algorithm>
 #include <chrono>
-#include <thread>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
+#include <thread>
 #include <vector>
+
+#include "ui/fonts.h"
+#include "ui/key_taps.h"
 
 namespace rodcarry::ui {
 
@@ -33,7 +33,8 @@ struct WindowKeys {
     if (imgui) imgui(window, e.key, e.scancode, e.action, e.mods);
   }};
   static void on_key(GLFWwindow* window, int key, int scancode, int action, int mods) {
-    static_cast<WindowKeys*>(glfwGetWindowUserPointer(window))->taps.feed({key, scancode, action, mods});
+    static_cast<WindowKeys*>(glfwGetWindowUserPointer(window))
+        ->taps.feed({key, scancode, action, mods});
   }
 };
 }  // namespace
@@ -55,11 +56,14 @@ void fit_window(int& width, int& height, int work_w, int work_h) {
 }
 
 namespace {
-void on_glfw_error(int code, const char* text) { std::fprintf(stderr, "rodcarry: GLFW error %d: %s\n", code, text); }
+void on_glfw_error(int code, const char* text) {
+  std::fprintf(stderr, "rodcarry: GLFW error %d: %s\n", code, text);
+}
 }  // namespace
 
 WindowResult run_window(const std::string& title, int width, int height,
-                        const std::function<bool(WindowFrame&)>& draw, const std::atomic<bool>& stop) {
+                        const std::function<bool(WindowFrame&)>& draw,
+                        const std::atomic<bool>& stop) {
   glfwSetErrorCallback(on_glfw_error);
   if (!glfwInit()) throw std::runtime_error("GLFW could not start (no usable display?)");
   {
@@ -126,7 +130,8 @@ WindowResult run_window(const std::string& title, int width, int height,
       glPixelStorei(GL_PACK_ALIGNMENT, 1);
       glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, raw.data());
       for (int y = 0; y < h; ++y)
-        std::copy_n(raw.begin() + size_t(h - 1 - y) * w * 4, size_t(w) * 4, rgba.begin() + size_t(y) * w * 4);
+        std::copy_n(raw.begin() + size_t(h - 1 - y) * w * 4, size_t(w) * 4,
+                    rgba.begin() + size_t(y) * w * 4);
       frame.on_pixels(rgba, w, h);
     }
     glfwSwapBuffers(window);
@@ -134,8 +139,10 @@ WindowResult run_window(const std::string& title, int width, int height,
     ++result.frames;
     next_frame += frame_time;
     const auto now = std::chrono::steady_clock::now();
-    if (next_frame > now) std::this_thread::sleep_until(next_frame);
-    else next_frame = now;  // behind: no burst to catch up
+    if (next_frame > now)
+      std::this_thread::sleep_until(next_frame);
+    else
+      next_frame = now;  // behind: no burst to catch up
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   glfwSetKeyCallback(window, keys.imgui);  // the backend restores what it replaced

@@ -33,6 +33,7 @@ void fit_window(int& width, int& height, int work_w, int work_h);
 // height 0 fit the window to the primary monitor's work area. Throws
 // std::runtime_error when GLFW or OpenGL cannot start.
 WindowResult run_window(const std::string& title, int width, int height,
-                        const std::function<bool(WindowFrame&)>& draw, const std::atomic<bool>& stop);
+                        const std::function<bool(WindowFrame&)>& draw,
+                        const std::atomic<bool>& stop);
 
 }  // namespace rodcarry::ui

@@ -1,14 +1,14 @@
 #include "app/reproduce/cells.h"
 
-#include <nlohmann/json.hpp>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "app/commands.h"
 #include "core/learn/model_file.h"
 #include "core/sim/files.h"
+#include "core/sim/assets.h"
 #include "core/sim/presets.h"
 
 namespace rodcarry::reproduce {
@@ -18,8 +18,8 @@ using json = nlohmann::ordered_json;
 
 namespace {
 json to_json(const Cell& c) {
-  json j = {{"trials", c.trials}, {"success", c.success}, {"wall", c.wall}, {"timeout", c.timeout},
-            {"success_rate", c.rate}, {"seconds", c.seconds}};
+  json j = {{"trials", c.trials},   {"success", c.success},   {"wall", c.wall},
+            {"timeout", c.timeout}, {"success_rate", c.rate}, {"seconds", c.seconds}};
   if (std::isfinite(c.mean_steps)) j["mean_steps_success"] = c.mean_steps;
   if (std::isfinite(c.dq_mean)) j["delta_q"] = {{"mean", c.dq_mean}, {"std", c.dq_std}};
   if (!c.cases.empty()) {
@@ -63,8 +63,8 @@ CellCache::CellCache(std::string dir, int trials, uint64_t seed, TaskConfig task
 Cell CellCache::get(const CellKey& key) {
   char name[256];
   std::snprintf(name, sizeof name, "%s_%s_sigma%.2f_p%.2f_%s_n%d_seed%llu.json", key.tag.c_str(),
-                name_of(key.starts), key.sigma, key.p, key.presets ? "cases" : "random", key.presets ? 9 : trials_,
-                (unsigned long long)seed_);
+                name_of(key.starts), key.sigma, key.p, key.presets ? "cases" : "random",
+                key.presets ? 9 : trials_, (unsigned long long)seed_);
   const fs::path file = fs::path(dir_) / name;
   const std::string model = model_fingerprint(key.model);
   std::error_code ec;
@@ -113,14 +113,16 @@ Cell CellCache::get(const CellKey& key) {
   c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (key.presets)
     for (const auto& t : r.per_trial)
-      c.cases.push_back({outcome_name(t.outcome), t.steps, t.distance, decentralized ? t.delta_q : NAN});
+      c.cases.push_back(
+          {outcome_name(t.outcome), t.steps, t.distance, decentralized ? t.delta_q : NAN});
   json out = to_json(c);
   out["model"] = model;
   write_file_atomically(file.string(), out.dump(1) + "\n");
   ++run_;
-  std::printf("[eval] %-28s %s starts  sigma %.1f  p %.1f  %s: success %.3f (%.1f s)\n", key.tag.c_str(),
-              name_of(key.starts), key.sigma, key.p,
-              key.presets ? "9 cases" : (std::to_string(trials_) + " trials").c_str(), c.rate, c.seconds);
+  std::printf("[eval] %-28s %s starts  sigma %.1f  p %.1f  %s: success %.3f (%.1f s)\n",
+              key.tag.c_str(), name_of(key.starts), key.sigma, key.p,
+              key.presets ? "9 cases" : (std::to_string(trials_) + " trials").c_str(), c.rate,
+              c.seconds);
   std::fflush(stdout);
   return c;
 }

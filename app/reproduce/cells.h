@@ -26,8 +26,8 @@ struct Cell {
 };
 
 struct CellKey {
-  std::string model;   // the model directory (a run's final/, best/ or checkpoint)
-  std::string tag;     // names the model in the cache file: "homogeneous_s1_final"
+  std::string model;  // the model directory (a run's final/, best/ or checkpoint)
+  std::string tag;    // names the model in the cache file: "homogeneous_s1_final"
   StartDistribution starts = StartDistribution::Paper;
   double sigma = 0, p = 0;
   bool presets = false;

@@ -15,7 +15,8 @@ torch::Tensor rows(const std::vector<float>& v, int n, int width) {
 
 void pin_blas_threads() {
   using SetThreads = void (*)(int);
-  static const auto set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  static const auto set =
+      reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
   if (set) set(1);
 }
 
@@ -26,10 +27,13 @@ void copy_parameters(QNetwork& from, QNetwork& to) {
 }
 
 DoubleDqn::DoubleDqn(const DqnConfig& config, uint64_t seed) : cfg_(config) {
-  static std::mutex init_mutex;  // torch::manual_seed and the initializers share one global generator
+  static std::mutex
+      init_mutex;  // torch::manual_seed and the initializers share one global generator
   std::lock_guard<std::mutex> lock(init_mutex);
   torch::manual_seed(seed);
-  auto network = [&] { return QNetwork(cfg_.obs_size, cfg_.actions, cfg_.hidden, cfg_.input, cfg_.head); };
+  auto network = [&] {
+    return QNetwork(cfg_.obs_size, cfg_.actions, cfg_.hidden, cfg_.input, cfg_.head);
+  };
   online_ = network();
   target_ = network();
   copy_parameters(online_, target_);
@@ -46,7 +50,8 @@ DoubleDqn::DoubleDqn(const DqnConfig& config, uint64_t seed) : cfg_(config) {
 void DoubleDqn::sync_target() { copy_parameters(online_, target_); }
 
 void DoubleDqn::set_lr(double lr) {
-  for (auto& group : opt_->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+  for (auto& group : opt_->param_groups())
+    static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
 }
 
 torch::Tensor DoubleDqn::td_target(const TransitionBatch& b) {
@@ -71,8 +76,9 @@ float DoubleDqn::update(const TransitionBatch& b) {
   } else {
     // A prioritized batch: each sample's loss weighted, and its |TD error| kept for new priorities.
     const torch::Tensor w = torch::from_blob(const_cast<float*>(b.weight.data()), {b.size});
-    const torch::Tensor each = cfg_.loss == Loss::Mse ? torch::mse_loss(q, y, at::Reduction::None)
-                                                      : torch::smooth_l1_loss(q, y, at::Reduction::None);
+    const torch::Tensor each = cfg_.loss == Loss::Mse
+                                   ? torch::mse_loss(q, y, at::Reduction::None)
+                                   : torch::smooth_l1_loss(q, y, at::Reduction::None);
     loss = (w * each).mean();
     const torch::Tensor err = (q.detach() - y).abs().contiguous();
     td_errors_.assign(err.data_ptr<float>(), err.data_ptr<float>() + b.size);

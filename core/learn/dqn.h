@@ -18,13 +18,13 @@ struct DqnConfig {
   int hidden = kHidden;
   InputEncoding input = InputEncoding::Raw;
   QHead head = QHead::Plain;
-  double lr = 3e-4;             // Adam learning rate
-  Loss loss = Loss::Huber;      // Huber (smooth L1) or MSE
-  double grad_clip = 10.0;      // max gradient norm; 0 disables
+  double lr = 3e-4;                            // Adam learning rate
+  Loss loss = Loss::Huber;                     // Huber (smooth L1) or MSE
+  double grad_clip = 10.0;                     // max gradient norm; 0 disables
   TargetUpdate target = TargetUpdate::Polyak;  // soft every update, or a hard copy every period
-  double tau = 0.005;           // Polyak factor
-  int target_period = 8000;     // updates between hard copies
-  double average_tau = 0;       // factor of the averaged network's update (0: no averaged network)
+  double tau = 0.005;                          // Polyak factor
+  int target_period = 8000;                    // updates between hard copies
+  double average_tau = 0;  // factor of the averaged network's update (0: no averaged network)
 };
 
 class DoubleDqn {

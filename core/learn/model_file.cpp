@@ -1,10 +1,9 @@
 #include "core/learn/model_file.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "core/sim/error.h"
@@ -29,15 +28,19 @@ std::string prefix(const ModelMeta& m, size_t i) {
 
 // An integer field of model.json in [lo, hi] (absent: `fallback`); anything
 // else (a fraction, a string, a boolean, out of range) is refused by name.
-int int_field(const nlohmann::json& j, const char* key, int fallback, int lo, int hi, const std::string& where) {
+int int_field(const nlohmann::json& j, const char* key, int fallback, int lo, int hi,
+              const std::string& where) {
   if (!j.contains(key)) return fallback;
   const auto& v = j[key];
   bool ok = false;
-  if (v.is_number_unsigned()) ok = v.get<uint64_t>() <= uint64_t(hi) && int64_t(v.get<uint64_t>()) >= lo;
-  else if (v.is_number_integer()) ok = v.get<int64_t>() >= lo && v.get<int64_t>() <= hi;
+  if (v.is_number_unsigned())
+    ok = v.get<uint64_t>() <= uint64_t(hi) && int64_t(v.get<uint64_t>()) >= lo;
+  else if (v.is_number_integer())
+    ok = v.get<int64_t>() >= lo && v.get<int64_t>() <= hi;
   if (!ok)
-    throw InputError(where + "model.json \"" + key + "\" is " + v.dump() + ": expected an integer in [" +
-                     std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    throw InputError(where + "model.json \"" + key + "\" is " + v.dump() +
+                     ": expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                     "]");
   return int(v.get<int64_t>());
 }
 
@@ -64,7 +67,8 @@ void save_model(const std::string& dir, const ModelMeta& meta, std::vector<QNetw
     for (const auto& p : nets[i]->named_parameters())
       dict.insert(prefix(meta, i) + p.key(), p.value().detach().clone());
   const std::vector<char> bytes = torch::pickle_save(dict);
-  write_file_atomically((fs::path(dir) / "weights.pt").string(), std::string_view(bytes.data(), bytes.size()));
+  write_file_atomically((fs::path(dir) / "weights.pt").string(),
+                        std::string_view(bytes.data(), bytes.size()));
   nlohmann::ordered_json j;
   j["algorithm"] = name_of(meta.algorithm);
   j["obs_size"] = meta.obs_size;
@@ -90,7 +94,8 @@ std::string resolve_model_dir(const std::string& path) {
   if (!fs::exists(st)) throw InputError("model " + path + ": no such file or directory");
   fs::path dir(path);
   if (is_file(dir / "final" / "model.json")) dir /= "final";
-  if (!is_file(dir / "model.json")) throw InputError("model " + path + ": not a model or run directory (no model.json)");
+  if (!is_file(dir / "model.json"))
+    throw InputError("model " + path + ": not a model or run directory (no model.json)");
   return dir.string();
 }
 
@@ -121,7 +126,8 @@ LoadedModel load_model(const std::string& path) {
   const std::string where = "model " + path + ": ";
   std::string algorithm, input, head;
   try {
-    const auto j = nlohmann::json::parse(read_file((dir / "model.json").string(), kMaxMetaBytes, "model.json of"));
+    const auto j = nlohmann::json::parse(
+        read_file((dir / "model.json").string(), kMaxMetaBytes, "model.json of"));
     algorithm = j.at("algorithm").get<std::string>();
     m.meta.obs_size = j.at("obs_size").get<int>();
     m.meta.actions = j.at("actions").get<int>();
@@ -142,26 +148,34 @@ LoadedModel load_model(const std::string& path) {
     throw InputError(where + "model.json is malformed (" + std::string(e.what()) + ")");
   }
   const auto algo = parse_name<Algo>(algorithm);
-  if (!algo) throw InputError(where + "unknown algorithm '" + algorithm + "' (expected " + names_list<Algo>() + ")");
+  if (!algo)
+    throw InputError(where + "unknown algorithm '" + algorithm + "' (expected " +
+                     names_list<Algo>() + ")");
   m.meta.algorithm = *algo;
   const auto enc = parse_name<InputEncoding>(input);
-  if (!enc) throw InputError(where + "unknown input encoding '" + input + "' (expected " + names_list<InputEncoding>() + ")");
+  if (!enc)
+    throw InputError(where + "unknown input encoding '" + input + "' (expected " +
+                     names_list<InputEncoding>() + ")");
   m.meta.input = *enc;
   const auto q_head = parse_name<QHead>(head);
-  if (!q_head) throw InputError(where + "unknown head '" + head + "' (expected " + names_list<QHead>() + ")");
+  if (!q_head)
+    throw InputError(where + "unknown head '" + head + "' (expected " + names_list<QHead>() + ")");
   m.meta.head = *q_head;
   if (m.meta.version != kModelVersion)
-    throw InputError(where + "model.json version " + std::to_string(m.meta.version) + " is not known (this build reads " +
-                     std::to_string(kModelVersion) + ")");
+    throw InputError(where + "model.json version " + std::to_string(m.meta.version) +
+                     " is not known (this build reads " + std::to_string(kModelVersion) + ")");
   const int want_actions = network_actions(*algo);
   if (m.meta.obs_size != kObsSize || m.meta.actions != want_actions)
-    throw InputError(where + algorithm + " model has obs_size " + std::to_string(m.meta.obs_size) + " and " +
-                     std::to_string(m.meta.actions) + " actions; expected " + std::to_string(kObsSize) + " and " +
-                     std::to_string(want_actions));
-  if (!(m.meta.reward_scale > 0 && m.meta.reward_scale < 1e12) || !(m.meta.shaping >= 0 && m.meta.shaping < 1e12) ||
-      m.meta.interactions < 0 || m.meta.episodes < 0)
-    throw InputError(where + "model.json has a reward_scale, shaping, interactions or episodes out of range");
-  const std::string bytes = read_file((dir / "weights.pt").string(), kMaxWeightsBytes, "weights.pt of");
+    throw InputError(where + algorithm + " model has obs_size " + std::to_string(m.meta.obs_size) +
+                     " and " + std::to_string(m.meta.actions) + " actions; expected " +
+                     std::to_string(kObsSize) + " and " + std::to_string(want_actions));
+  if (!(m.meta.reward_scale > 0 && m.meta.reward_scale < 1e12) ||
+      !(m.meta.shaping >= 0 && m.meta.shaping < 1e12) || m.meta.interactions < 0 ||
+      m.meta.episodes < 0)
+    throw InputError(
+        where + "model.json has a reward_scale, shaping, interactions or episodes out of range");
+  const std::string bytes =
+      read_file((dir / "weights.pt").string(), kMaxWeightsBytes, "weights.pt of");
   c10::IValue loaded;
   try {
     loaded = torch::pickle_load(std::vector<char>(bytes.begin(), bytes.end()));
@@ -213,23 +227,31 @@ LoadedModel ensemble_of(std::vector<LoadedModel> models, const std::vector<std::
   for (size_t i = 0; i < models.size(); ++i) {
     const ModelMeta& b = models[i].meta;
     std::string differs, mine, theirs;
-    if (b.algorithm != a.algorithm) differs = "algorithm", mine = name_of(b.algorithm), theirs = name_of(a.algorithm);
-    else if (b.hidden != a.hidden) differs = "hidden width", mine = std::to_string(b.hidden), theirs = std::to_string(a.hidden);
-    else if (b.input != a.input) differs = "input encoding", mine = name_of(b.input), theirs = name_of(a.input);
-    else if (b.head != a.head) differs = "head", mine = name_of(b.head), theirs = name_of(a.head);
-    else if (b.shaping != a.shaping) differs = "shaping", mine = number_text(b.shaping), theirs = number_text(a.shaping);
+    if (b.algorithm != a.algorithm)
+      differs = "algorithm", mine = name_of(b.algorithm), theirs = name_of(a.algorithm);
+    else if (b.hidden != a.hidden)
+      differs = "hidden width", mine = std::to_string(b.hidden), theirs = std::to_string(a.hidden);
+    else if (b.input != a.input)
+      differs = "input encoding", mine = name_of(b.input), theirs = name_of(a.input);
+    else if (b.head != a.head)
+      differs = "head", mine = name_of(b.head), theirs = name_of(a.head);
+    else if (b.shaping != a.shaping)
+      differs = "shaping", mine = number_text(b.shaping), theirs = number_text(a.shaping);
     else if (b.reward_scale != a.reward_scale)
-      differs = "reward scale", mine = number_text(b.reward_scale), theirs = number_text(a.reward_scale);
+      differs = "reward scale", mine = number_text(b.reward_scale),
+      theirs = number_text(a.reward_scale);
     if (!differs.empty())
-      throw InputError("model " + names[i] + ": its " + differs + " " + mine + " differs from " + names[0] + "'s " +
-                       theirs + " (an ensemble's models must share algorithm, sizes, input, head, shaping and reward scale)");
+      throw InputError("model " + names[i] + ": its " + differs + " " + mine + " differs from " +
+                       names[0] + "'s " + theirs +
+                       " (an ensemble's models must share algorithm, sizes, input, head, shaping "
+                       "and reward scale)");
     out.meta.members += b.members;
     out.meta.trainings += b.trainings;
     for (auto& n : models[i].nets) out.nets.push_back(std::move(n));
   }
   if (out.meta.members > kMaxMembers)
-    throw InputError("an ensemble of " + std::to_string(out.meta.members) + " members is too large: at most " +
-                     std::to_string(kMaxMembers));
+    throw InputError("an ensemble of " + std::to_string(out.meta.members) +
+                     " members is too large: at most " + std::to_string(kMaxMembers));
   return out;
 }
 

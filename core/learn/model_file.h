@@ -23,9 +23,11 @@ struct ModelMeta {
   QHead head = QHead::Plain;                 // model.json "head" (absent: plain)
   int64_t interactions = 0;
   int64_t episodes = 0;
-  double shaping = 0;       // Φ scale the model was trained with (to show Q on the paper's scale)
-  double reward_scale = 1;  // reward factor it was trained with: paper-scale Q = Q / reward_scale + Φ
-  int members = 1;          // an ensemble's networks per controller: their mean Q decides (model.json "members", absent: 1)
+  double shaping = 0;  // Φ scale the model was trained with (to show Q on the paper's scale)
+  double reward_scale =
+      1;            // reward factor it was trained with: paper-scale Q = Q / reward_scale + Φ
+  int members = 1;  // an ensemble's networks per controller: their mean Q decides (model.json
+                    // "members", absent: 1)
   // Independent trainings its networks come from (model.json "trainings", absent: 1): a
   // run of train.members trainings, or `rodcarry ensemble` of several runs. The
   // model's interactions are each training's; all of them together are trainings × interactions.

@@ -6,7 +6,8 @@
 
 namespace rodcarry {
 
-ModelPolicy::ModelPolicy(LoadedModel model, const TaskConfig& task) : model_(std::move(model)), task_(task) {}
+ModelPolicy::ModelPolicy(LoadedModel model, const TaskConfig& task)
+    : model_(std::move(model)), task_(task) {}
 
 std::unique_ptr<Policy> ModelPolicy::clone() const {
   // Each thread gets its own copy of the weights (modules are not thread-safe to share).
@@ -16,10 +17,13 @@ std::unique_ptr<Policy> ModelPolicy::clone() const {
 const float* ModelPolicy::mean_q(int controller, const float* rows_obs, int rows) {
   const int A = model_.meta.actions, M = model_.meta.members;
   for (int m = 0; m < M; ++m) {
-    q_ = net_for(controller, m)->forward(torch::from_blob(const_cast<float*>(rows_obs), {rows, kObsSize})).contiguous();
+    q_ = net_for(controller, m)
+             ->forward(torch::from_blob(const_cast<float*>(rows_obs), {rows, kObsSize}))
+             .contiguous();
     if (M == 1) return q_.data_ptr<float>();
     const float* qp = q_.data_ptr<float>();
-    if (m == 0) sum_.assign(qp, qp + size_t(rows) * A);
+    if (m == 0)
+      sum_.assign(qp, qp + size_t(rows) * A);
     else
       for (size_t i = 0; i < sum_.size(); ++i) sum_[i] += qp[i];
   }
@@ -46,12 +50,14 @@ void ModelPolicy::action_values(const float* obs, int n, std::vector<float>& out
   for (int c = 0; c < C; ++c) {
     in_.resize(size_t(n) * kObsSize);
     for (int e = 0; e < n; ++e)
-      std::copy_n(obs + (size_t(e) * 2 + c) * kObsSize, kObsSize, in_.begin() + size_t(e) * kObsSize);
+      std::copy_n(obs + (size_t(e) * 2 + c) * kObsSize, kObsSize,
+                  in_.begin() + size_t(e) * kObsSize);
     const float* qp = mean_q(c, in_.data(), n);
     for (int e = 0; e < n; ++e) {
       const double phi = team_potential(task_, model_.meta.shaping, obs + size_t(e) * 2 * kObsSize);
       for (int a = 0; a < A; ++a)
-        out[(size_t(e) * C + c) * A + a] = float(paper_scale_q(qp[size_t(e) * A + a], model_.meta.reward_scale, phi));
+        out[(size_t(e) * C + c) * A + a] =
+            float(paper_scale_q(qp[size_t(e) * A + a], model_.meta.reward_scale, phi));
     }
   }
 }

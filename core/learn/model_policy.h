@@ -30,7 +30,8 @@ class ModelPolicy : public Policy {
   // Network of controller c in ensemble member m.
   QNetwork& net_for(int controller, int member = 0) {
     const int per = network_count(model_.meta.algorithm);
-    return model_.nets[size_t(member * per + (model_.meta.algorithm == Algo::Heterogeneous ? controller : 0))];
+    return model_.nets[size_t(member * per +
+                              (model_.meta.algorithm == Algo::Heterogeneous ? controller : 0))];
   }
   // Raw Q of `rows` observations (rows × kObsSize floats) under controller c's
   // network: the mean over the ensemble's members (one member: its output).

@@ -2,12 +2,16 @@
 
 namespace rodcarry {
 
-int network_inputs(int obs_size, InputEncoding input) { return input == InputEncoding::SinCos ? obs_size + 3 : obs_size; }
+int network_inputs(int obs_size, InputEncoding input) {
+  return input == InputEncoding::SinCos ? obs_size + 3 : obs_size;
+}
 
-QNetworkImpl::QNetworkImpl(int obs_size, int actions, int hidden, InputEncoding input_encoding, QHead q_head)
+QNetworkImpl::QNetworkImpl(int obs_size, int actions, int hidden, InputEncoding input_encoding,
+                           QHead q_head)
     : input(input_encoding),
       head(q_head),
-      fc1(register_module("fc1", torch::nn::Linear(network_inputs(obs_size, input_encoding), hidden))),
+      fc1(register_module("fc1",
+                          torch::nn::Linear(network_inputs(obs_size, input_encoding), hidden))),
       fc2(register_module("fc2", torch::nn::Linear(hidden, hidden))) {
   if (head == QHead::Dueling) {
     value = register_module("value", torch::nn::Linear(hidden, 1));

@@ -15,8 +15,8 @@ constexpr int kHidden = 256;
 int network_inputs(int obs_size, InputEncoding input);
 
 struct QNetworkImpl : torch::nn::Module {
-  QNetworkImpl(int obs_size, int actions, int hidden = kHidden, InputEncoding input = InputEncoding::Raw,
-               QHead head = QHead::Plain);
+  QNetworkImpl(int obs_size, int actions, int hidden = kHidden,
+               InputEncoding input = InputEncoding::Raw, QHead head = QHead::Plain);
   // x: n × obs_size observations, as the env gives them.
   torch::Tensor forward(torch::Tensor x);
 

@@ -34,8 +34,9 @@ int64_t ReplayBuffer::push(const float* obs, int action, float reward, const flo
 }
 
 void ReplayBuffer::drop_overwritten() {
-  marks_.erase(std::remove_if(marks_.begin(), marks_.end(), [this](int64_t q) { return !stored(q); }),
-               marks_.end());
+  marks_.erase(
+      std::remove_if(marks_.begin(), marks_.end(), [this](int64_t q) { return !stored(q); }),
+      marks_.end());
 }
 
 void ReplayBuffer::mark(int64_t seq) {
@@ -103,13 +104,16 @@ std::string ReplayBuffer::save() const {
 void ReplayBuffer::load(const std::string& in) {
   size_t at = sizeof kMagic;
   int64_t head[5];
-  const bool v01 = in.size() >= sizeof kMagic && std::memcmp(in.data(), kMagic01, sizeof kMagic) == 0;
-  const bool v03 = in.size() >= sizeof kMagic && std::memcmp(in.data(), kMagic03, sizeof kMagic) == 0;
-  const bool v02 = v03 || (in.size() >= sizeof kMagic && std::memcmp(in.data(), kMagic, sizeof kMagic) == 0);
+  const bool v01 =
+      in.size() >= sizeof kMagic && std::memcmp(in.data(), kMagic01, sizeof kMagic) == 0;
+  const bool v03 =
+      in.size() >= sizeof kMagic && std::memcmp(in.data(), kMagic03, sizeof kMagic) == 0;
+  const bool v02 =
+      v03 || (in.size() >= sizeof kMagic && std::memcmp(in.data(), kMagic, sizeof kMagic) == 0);
   if (!(v01 || v02) || !take(in, at, head, 5))
     throw InputError("the replay memory file is not one (damaged or of another version)");
-  if (head[0] != capacity_ || head[1] != obs_size_ || head[3] < 0 || head[3] > capacity_ || head[2] < 0 ||
-      head[2] >= capacity_ || head[4] < head[3])
+  if (head[0] != capacity_ || head[1] != obs_size_ || head[3] < 0 || head[3] > capacity_ ||
+      head[2] < 0 || head[2] >= capacity_ || head[4] < head[3])
     throw InputError("the replay memory file is of another capacity or observation size");
   const size_t n = size_t(head[3]);
   const size_t body = n * (2 * size_t(obs_size_) * 4 + 4 + 4 + 8);
@@ -124,18 +128,21 @@ void ReplayBuffer::load(const std::string& in) {
   if (v02) {
     int64_t count = -1;
     const size_t tail = v03 ? 8 + n * 8 : 0;  // the priorities after the marks
-    if (!take(in, at, &count, 1) || count < 0 || count > head[3] || in.size() - at != size_t(count) * 8 + tail)
+    if (!take(in, at, &count, 1) || count < 0 || count > head[3] ||
+        in.size() - at != size_t(count) * 8 + tail)
       throw InputError("the replay memory file is truncated");
     marks.resize(size_t(count));
     take(in, at, marks.data(), marks.size());
   }
-  std::vector<double> priorities(n, 1.0);  // without them in the file, every transition starts at p = 1
+  std::vector<double> priorities(
+      n, 1.0);  // without them in the file, every transition starts at p = 1
   double max_priority = 1;
   if (v03) {
     take(in, at, &max_priority, 1);
     take(in, at, priorities.data(), n);
     const bool sane = std::isfinite(max_priority) && max_priority > 0 &&
-                      std::all_of(priorities.begin(), priorities.end(), [](double v) { return std::isfinite(v) && v > 0; });
+                      std::all_of(priorities.begin(), priorities.end(),
+                                  [](double v) { return std::isfinite(v) && v > 0; });
     if (!sane) throw InputError("the replay memory file's priorities are damaged");
   }
   next_ = head[2];
@@ -201,7 +208,8 @@ void ReplayBuffer::resize(int batch, TransitionBatch& out) const {
 
 void ReplayBuffer::copy_out(size_t i, int b, TransitionBatch& out) const {
   std::copy_n(obs_.begin() + i * obs_size_, obs_size_, out.obs.begin() + size_t(b) * obs_size_);
-  std::copy_n(next_obs_.begin() + i * obs_size_, obs_size_, out.next_obs.begin() + size_t(b) * obs_size_);
+  std::copy_n(next_obs_.begin() + i * obs_size_, obs_size_,
+              out.next_obs.begin() + size_t(b) * obs_size_);
   out.reward[b] = reward_[i];
   out.discount[b] = discount_[i];
   out.action[b] = action_[i];
@@ -213,7 +221,8 @@ void ReplayBuffer::enable_priorities(double alpha) {
   leaves_ = 1;
   while (leaves_ < size_t(capacity_)) leaves_ *= 2;
   tree_.assign(2 * leaves_, 0.0);
-  for (size_t i = 0; i < size_t(size_); ++i) tree_[leaves_ + i] = 1.0;  // what is stored starts at p = 1
+  for (size_t i = 0; i < size_t(size_); ++i)
+    tree_[leaves_ + i] = 1.0;  // what is stored starts at p = 1
   rebuild_sums();
 }
 
@@ -241,7 +250,8 @@ void ReplayBuffer::sample_prioritized(int batch, double beta, Rng& rng, Transiti
       }
     }
     size_t i = k - leaves_;
-    if (i >= size_t(size_) || tree_[k] <= 0) i = size_t(rng.next() % uint64_t(size_));  // rounding at the edge
+    if (i >= size_t(size_) || tree_[k] <= 0)
+      i = size_t(rng.next() % uint64_t(size_));  // rounding at the edge
     copy_out(i, b, out);
     out.slot[b] = int64_t(i);
     const double p = tree_[leaves_ + i] / total;
@@ -251,7 +261,8 @@ void ReplayBuffer::sample_prioritized(int batch, double beta, Rng& rng, Transiti
   for (float& w : out.weight) w /= largest;
 }
 
-void ReplayBuffer::set_priorities(const std::vector<int64_t>& slots, const std::vector<float>& td_errors) {
+void ReplayBuffer::set_priorities(const std::vector<int64_t>& slots,
+                                  const std::vector<float>& td_errors) {
   for (size_t b = 0; b < slots.size(); ++b) {
     const double p = std::abs(double(td_errors[b])) + 1e-3;
     max_priority_ = std::max(max_priority_, p);

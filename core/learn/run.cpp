@@ -1,13 +1,12 @@
 #include "core/learn/run.h"
 
-#include <nlohmann/json.hpp>
-
-#include <algorithm>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 
 #include "core/learn/model_policy.h"
@@ -39,7 +38,8 @@ int64_t checkpoint_interactions(const fs::path& dir) {
   for (const fs::path& state : {dir / "trainer.json", dir / "member1" / "trainer.json"}) {
     if (!path_exists(state)) continue;
     try {
-      const auto j = nlohmann::json::parse(read_file(state.string(), kMaxSmallJson, "trainer state"));
+      const auto j =
+          nlohmann::json::parse(read_file(state.string(), kMaxSmallJson, "trainer state"));
       return j.at("interactions").get<int64_t>();
     } catch (const std::exception&) {
       return -1;
@@ -76,14 +76,16 @@ LoadedModel members_ensemble(std::vector<LoadedModel> parts) {
 std::vector<fs::path> checkpoints_newest_first(const fs::path& run) {
   std::vector<std::pair<int64_t, fs::path>> found;
   std::error_code ec;
-  for (fs::directory_iterator it(run / "checkpoints", ec), end; !ec && it != end; it.increment(ec)) {
+  for (fs::directory_iterator it(run / "checkpoints", ec), end; !ec && it != end;
+       it.increment(ec)) {
     const std::string name = it->path().filename().string();
     if (name.rfind("step_", 0) != 0 || name.find(".tmp.") != std::string::npos) continue;
     int64_t n = checkpoint_interactions(it->path());
     if (n < 0) n = std::atoll(name.c_str() + 5);
     found.push_back({n, it->path()});
   }
-  if (path_exists(run / "final" / "trainer.json") || path_exists(run / "final" / "member1" / "trainer.json"))
+  if (path_exists(run / "final" / "trainer.json") ||
+      path_exists(run / "final" / "member1" / "trainer.json"))
     found.push_back({checkpoint_interactions(run / "final"), run / "final"});
   // Newest first; at equal counts final/ (written last) before its step_<N>.
   std::stable_sort(found.begin(), found.end(), [](const auto& a, const auto& b) {
@@ -95,11 +97,14 @@ std::vector<fs::path> checkpoints_newest_first(const fs::path& run) {
   return out;
 }
 
-bool holds_run(const fs::path& dir) { return path_exists(dir / "progress.csv") || path_exists(dir / "config.toml"); }
+bool holds_run(const fs::path& dir) {
+  return path_exists(dir / "progress.csv") || path_exists(dir / "config.toml");
+}
 
 }  // namespace
 
-std::string default_run_dir(const std::string& root, const std::string& prefix, Algo algo, uint64_t seed) {
+std::string default_run_dir(const std::string& root, const std::string& prefix, Algo algo,
+                            uint64_t seed) {
   char stamp[32];
   const std::time_t now = std::time(nullptr);
   std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
@@ -107,11 +112,14 @@ std::string default_run_dir(const std::string& root, const std::string& prefix, 
   if (prefix.empty()) base += std::to_string(seed) + "__";
   base += stamp;
   std::string dir = (fs::path(root) / base).string();
-  for (int k = 2; path_exists(dir); ++k) dir = (fs::path(root) / (base + "-" + std::to_string(k))).string();
+  for (int k = 2; path_exists(dir); ++k)
+    dir = (fs::path(root) / (base + "-" + std::to_string(k))).string();
   return dir;
 }
 
-uint64_t member_seed(uint64_t seed, int k) { return k == 0 ? seed : Rng(seed, 0x6d656d62ULL + uint64_t(k)).next(); }
+uint64_t member_seed(uint64_t seed, int k) {
+  return k == 0 ? seed : Rng(seed, 0x6d656d62ULL + uint64_t(k)).next();
+}
 
 Run::Run(RunSetup setup, Config config, uint64_t seed)
     : setup_(std::move(setup)), config_(std::move(config)), seed_(seed) {}
@@ -138,13 +146,17 @@ std::vector<std::unique_ptr<Trainer>> make_members(const Config& config, uint64_
 }
 }  // namespace
 
-std::vector<std::unique_ptr<Trainer>> Run::new_members() const { return make_members(config_, seed_); }
+std::vector<std::unique_ptr<Trainer>> Run::new_members() const {
+  return make_members(config_, seed_);
+}
 
 namespace {
 // The seed run.json records, if it is there and reads.
 std::optional<uint64_t> recorded_run_seed(const fs::path& dir) {
   try {
-    return nlohmann::json::parse(read_file((dir / "run.json").string(), kMaxSmallJson, "run")).at("seed").get<uint64_t>();
+    return nlohmann::json::parse(read_file((dir / "run.json").string(), kMaxSmallJson, "run"))
+        .at("seed")
+        .get<uint64_t>();
   } catch (const std::exception&) {
     return std::nullopt;
   }
@@ -184,10 +196,13 @@ std::unique_ptr<Run> Run::create(const Config& asked, uint64_t seed, RunSetup se
   const fs::path dir(setup.dir);
   std::error_code ec;
   const auto st = fs::status(dir, ec);
-  if (ec && ec != std::errc::no_such_file_or_directory) throw InputError("--out " + setup.dir + ": " + ec.message());
-  if (fs::exists(st) && !fs::is_directory(st)) throw InputError("--out " + setup.dir + " is a file, not a directory");
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw InputError("--out " + setup.dir + ": " + ec.message());
+  if (fs::exists(st) && !fs::is_directory(st))
+    throw InputError("--out " + setup.dir + " is a file, not a directory");
   fs::create_directories(dir, ec);
-  if (ec || ::access(dir.c_str(), W_OK) != 0) throw InputError("--out " + setup.dir + " is not writable");
+  if (ec || ::access(dir.c_str(), W_OK) != 0)
+    throw InputError("--out " + setup.dir + " is not writable");
   std::unique_ptr<Run> run(new Run(std::move(setup), config, seed));
   run->lock_ = DirLock(run->setup_.dir);  // a second trainer on this directory stops here
   if (holds_run(dir)) {
@@ -217,9 +232,13 @@ std::unique_ptr<Run> Run::create(const Config& asked, uint64_t seed, RunSetup se
       }
     }
     if (!run->setup_.force || intact)
-      throw InputError("--out " + run->setup_.dir + " already holds a run (continue it with --resume" +
-                       std::string(intact ? ": it has an intact checkpoint" : ", or start it over with --force") + ")");
-    run->say(run->setup_.dir + " holds a run with no checkpoint that loads: starting it over (--force)");
+      throw InputError("--out " + run->setup_.dir +
+                       " already holds a run (continue it with --resume" +
+                       std::string(intact ? ": it has an intact checkpoint"
+                                          : ", or start it over with --force") +
+                       ")");
+    run->say(run->setup_.dir +
+             " holds a run with no checkpoint that loads: starting it over (--force)");
     for (const char* part : {"checkpoints", "final", "best"}) fs::remove_all(dir / part, ec);
   }
   remove_stale_temporaries(run->setup_.dir);
@@ -246,10 +265,12 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   const fs::path dir(setup.dir);
   std::error_code ec;
   if (!fs::is_regular_file(dir / "config.toml", ec) || !path_exists(dir / "progress.csv"))
-    throw InputError("--resume " + setup.dir + " is not a run directory (no config.toml and progress.csv)");
+    throw InputError("--resume " + setup.dir +
+                     " is not a run directory (no config.toml and progress.csv)");
   DirLock lock(setup.dir);
   remove_stale_temporaries(setup.dir);
-  if (fs::is_directory(dir / "checkpoints", ec)) remove_stale_temporaries((dir / "checkpoints").string());
+  if (fs::is_directory(dir / "checkpoints", ec))
+    remove_stale_temporaries((dir / "checkpoints").string());
   Config config = load_run_config((dir / "config.toml").string());
   const Config as_recorded = config;
   if (edit) edit(config);
@@ -259,8 +280,9 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   const std::vector<std::string> changed = config_differences(config, as_recorded);
   for (const std::string& d : changed)
     if (!resume_may_change(d.substr(0, d.find(' '))))
-      throw InputError("--resume " + setup.dir + " cannot change " + d + ": a resume may change only " +
-                       resumable_keys() + "; train a new run (--out) for the other value");
+      throw InputError("--resume " + setup.dir + " cannot change " + d +
+                       ": a resume may change only " + resumable_keys() +
+                       "; train a new run (--out) for the other value");
   validate(config);
   const std::optional<uint64_t> recorded_seed = recorded_run_seed(dir);
   const bool have_seed = recorded_seed.has_value();
@@ -281,7 +303,7 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
     } catch (const InputError& e) {
       if (first_error.empty()) first_error = e.what();
       run->say(std::string(e.what()) + "; trying the next older checkpoint");
-      members.clear();  // (their memories go before the next ones are made)
+      members.clear();               // (their memories go before the next ones are made)
       members = run->new_members();  // a failed load may have changed them
     }
   }
@@ -293,13 +315,16 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   Trainer* trainer = members[0].get();
   std::vector<EpisodeRow> keep;
   if (run->resumed_from_.empty() && !candidates.empty())
-    throw InputError("--resume " + run->setup_.dir + ": none of its checkpoints loads (the newest: " + first_error +
+    throw InputError("--resume " + run->setup_.dir +
+                     ": none of its checkpoints loads (the newest: " + first_error +
                      "); start it over with --out " + run->setup_.dir + " --force");
   if (run->resumed_from_.empty()) {
     if (!have_seed)
-      throw InputError("--resume " + run->setup_.dir + " has no intact checkpoint and no run.json to start over from; " +
+      throw InputError("--resume " + run->setup_.dir +
+                       " has no intact checkpoint and no run.json to start over from; " +
                        "start it again with --out " + run->setup_.dir + " --force");
-    run->say(run->setup_.dir + " has no intact checkpoint: starting the run over (seed " + std::to_string(seed) + ")");
+    run->say(run->setup_.dir + " has no intact checkpoint: starting the run over (seed " +
+             std::to_string(seed) + ")");
   } else {
     run->seed_ = trainer->seed();
     // Rows after the checkpoint are dropped: their training state is gone.
@@ -310,11 +335,12 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   // describing a run that is not the one on disk: refused, nothing written.
   const TrainConfig& was = as_recorded.train;
   const auto refuse_shorter = [&](const char* key, int64_t asked, int64_t done, const char* what) {
-    throw InputError("--resume " + run->setup_.dir + ": " + key + " " + std::to_string(asked) + " is fewer than the " +
-                     std::to_string(done) + " " + what + " it has already trained; accepted: " +
-                     std::to_string(done) + " or more");
+    throw InputError("--resume " + run->setup_.dir + ": " + key + " " + std::to_string(asked) +
+                     " is fewer than the " + std::to_string(done) + " " + what +
+                     " it has already trained; accepted: " + std::to_string(done) + " or more");
   };
-  if (config.train.episodes == 0 && config.train.steps != was.steps && config.train.steps < trainer->interactions())
+  if (config.train.episodes == 0 && config.train.steps != was.steps &&
+      config.train.steps < trainer->interactions())
     refuse_shorter("train.steps", config.train.steps, trainer->interactions(), "interactions");
   if (config.train.episodes > 0 && config.train.episodes != was.episodes &&
       config.train.episodes < most_episodes)
@@ -323,18 +349,18 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
   run->episodes_ = trained_episodes;
   // Only a run that trains on goes on differently (a complete one trains nothing).
   if (!exact && !run->done())
-    run->say("resuming from " + run->resumed_from_ + " with a refilled replay memory (the checkpoint holds none): " +
+    run->say("resuming from " + run->resumed_from_ +
+             " with a refilled replay memory (the checkpoint holds none): " +
              "the run goes on, but not exactly as it would have without the interruption");
   // Rewritten only when the resume changed a key (train.steps, say): a
   // resume that changes nothing leaves the file as it was.
-  if (!changed.empty())
-    write_file_atomically((dir / "config.toml").string(), to_toml(config));
+  if (!changed.empty()) write_file_atomically((dir / "config.toml").string(), to_toml(config));
   run->lag_changed_ = config.train.ensemble_lag != as_recorded.train.ensemble_lag;
   run->open_progress(keep);
   const TrainConfig& t = config.train;
   try {
-    const auto j =
-        nlohmann::json::parse(read_file((dir / "best" / "selection.json").string(), kMaxSmallJson, "selection"));
+    const auto j = nlohmann::json::parse(
+        read_file((dir / "best" / "selection.json").string(), kMaxSmallJson, "selection"));
     run->best_rate_ = j.at("success_rate").get<double>();
     run->best_at_ = j.at("interactions").get<int64_t>();
   } catch (const std::exception&) {
@@ -373,7 +399,8 @@ double Run::success100() const {
 void Run::start_chunk(size_t k, int64_t target) {
   Trainer& m = *members_[k];
   if (busy_[k] || m.done() || m.interactions() >= target) return;
-  while (workers_.size() + 1 < members_.size()) workers_.push_back(std::make_unique<Worker>(config_.train.torch_threads));
+  while (workers_.size() + 1 < members_.size())
+    workers_.push_back(std::make_unique<Worker>(config_.train.torch_threads));
   busy_[k] = 1;
   std::vector<EpisodeRow>& out = chunk_rows_[k];
   workers_[k - 1]->run([&m, &out, target] {
@@ -443,11 +470,13 @@ void Run::emit_rows() {
     if (busy_[k] || !members_[k]->done()) upto = std::min(upto, reached_[k]);
   std::vector<EpisodeRow> out;
   for (auto& q : queued_) {
-    auto cut = std::find_if(q.begin(), q.end(), [upto](const EpisodeRow& r) { return r.step > upto; });
+    auto cut =
+        std::find_if(q.begin(), q.end(), [upto](const EpisodeRow& r) { return r.step > upto; });
     out.insert(out.end(), q.begin(), cut);
     q.erase(q.begin(), cut);
   }
-  std::stable_sort(out.begin(), out.end(), [](const EpisodeRow& a, const EpisodeRow& b) { return a.step < b.step; });
+  std::stable_sort(out.begin(), out.end(),
+                   [](const EpisodeRow& a, const EpisodeRow& b) { return a.step < b.step; });
   std::string lines;
   for (EpisodeRow& r : out) {
     r.episode = ++episodes_;
@@ -512,7 +541,8 @@ void Run::step() {
 void Run::checkpoint_named(int64_t n) {
   sync_members();
   progress_.sync();
-  save_checkpoint_to((fs::path(setup_.dir) / "checkpoints" / ("step_" + std::to_string(n))).string());
+  save_checkpoint_to(
+      (fs::path(setup_.dir) / "checkpoints" / ("step_" + std::to_string(n))).string());
   last_checkpoint_ = trainer().interactions();
 }
 
@@ -550,7 +580,8 @@ void Run::save_checkpoint_to(const std::string& target, bool final_model) {
   for (const fs::path& cp : checkpoints_newest_first(setup_.dir))
     if (cp != fs::path(target))
       for (size_t k = 0; k < members; ++k)
-        for (int l = 0; l < 2; ++l) fs::remove(member_dir(cp, k, members) / ("memory" + std::to_string(l) + ".bin"), ec);
+        for (int l = 0; l < 2; ++l)
+          fs::remove(member_dir(cp, k, members) / ("memory" + std::to_string(l) + ".bin"), ec);
 }
 
 void Run::add_ensemble_member(const std::string& staged, int k) {
@@ -573,14 +604,16 @@ void Run::add_ensemble_member(const std::string& staged, int k) {
       LoadedModel e = ensemble_of(std::move(parts), {"final/", older});
       e.meta.trainings = 1;  // two snapshots of one training
       save_model(staged, e.meta, e.nets);
-      say((who.empty() ? "final/ is" : who + "its part of final/ is") + " the ensemble of the final network and the one of " +
-          older + " (" + std::to_string(n) + " interactions)");
+      say((who.empty() ? "final/ is" : who + "its part of final/ is") +
+          " the ensemble of the final network and the one of " + older + " (" + std::to_string(n) +
+          " interactions)");
       return;
     } catch (const InputError& err) {
       say(why + std::string(err.what()) + "; trying the next older checkpoint");
     }
   }
-  const std::string alone = who.empty() ? "so final/ is the final network alone" : "so its part of final/ is its final network alone";
+  const std::string alone = who.empty() ? "so final/ is the final network alone"
+                                        : "so its part of final/ is its final network alone";
   if (any_old_enough)
     say(why + "none of the checkpoints that much older loads, " + alone);
   else
@@ -623,13 +656,15 @@ void Run::validate_now() {
     }
   }
   char buf[256];
-  std::snprintf(buf, sizeof buf, "validation at step %lld: greedy success %.3f on %d %s starts (seed %lld)%s",
-                (long long)trainer().interactions(), r.success_rate, t.select_trials, name_of(t.starts),
-                (long long)t.select_seed, better ? ", best so far" : "");
+  std::snprintf(buf, sizeof buf,
+                "validation at step %lld: greedy success %.3f on %d %s starts (seed %lld)%s",
+                (long long)trainer().interactions(), r.success_rate, t.select_trials,
+                name_of(t.starts), (long long)t.select_seed, better ? ", best so far" : "");
   say(buf);
 }
 
-bool train_run(const Config& config, uint64_t seed, RunSetup setup, const std::function<void(const Run&)>& progress) {
+bool train_run(const Config& config, uint64_t seed, RunSetup setup,
+               const std::function<void(const Run&)>& progress) {
   const fs::path dir(setup.dir);
   std::unique_ptr<Run> run;
   if (holds_run(dir) && !checkpoints_newest_first(dir).empty()) {
@@ -637,7 +672,8 @@ bool train_run(const Config& config, uint64_t seed, RunSetup setup, const std::f
       c.train.steps = config.train.steps;
       c.train.episodes = config.train.episodes;
     });
-    if (progress) progress(*run);  // where it stands before any step (all of it, for a complete run)
+    if (progress)
+      progress(*run);  // where it stands before any step (all of it, for a complete run)
     if (run->done() && !run->final_outdated()) return true;  // complete
   } else {
     setup.force = true;  // a run killed before its first checkpoint starts over
@@ -668,7 +704,9 @@ void Run::finish(bool interrupted) {
   save_checkpoint_to((fs::path(setup_.dir) / "final").string(), /*final_model=*/true);
   const TrainConfig& t = config_.train;
   const bool stopping = setup_.stop && setup_.stop->load();
-  if (t.select_every > 0 && !interrupted && !stopping && trainer().interactions() != last_validated_) validate_now();
+  if (t.select_every > 0 && !interrupted && !stopping &&
+      trainer().interactions() != last_validated_)
+    validate_now();
 }
 
 }  // namespace rodcarry

@@ -39,7 +39,8 @@ struct RunSetup {
 
 // "runs/<algo>__<seed>__<yyyymmdd-hhmmss>" (prefix "gui__" for the app: no
 // seed), made unique within `root`.
-std::string default_run_dir(const std::string& root, const std::string& prefix, Algo algo, uint64_t seed);
+std::string default_run_dir(const std::string& root, const std::string& prefix, Algo algo,
+                            uint64_t seed);
 
 // The seed member k (from 0) of a run of seed `seed` trains with: the seed
 // itself for member 0, so that a one-member run is member 0 of any larger one.
@@ -151,14 +152,15 @@ class Run {
   DirLock lock_;
   std::vector<std::unique_ptr<Trainer>> members_;
   std::vector<std::unique_ptr<Worker>> workers_;  // members 1.. step on these (destroyed first)
-  std::vector<char> busy_;                           // member k's chunk is running
-  std::vector<int64_t> reached_;                     // member k's interactions when last seen
-  std::vector<std::vector<EpisodeRow>> chunk_rows_;  // a running chunk's rows (its thread's until collected)
-  std::vector<std::vector<EpisodeRow>> queued_;      // rows not yet written, per member
+  std::vector<char> busy_;                        // member k's chunk is running
+  std::vector<int64_t> reached_;                  // member k's interactions when last seen
+  std::vector<std::vector<EpisodeRow>>
+      chunk_rows_;  // a running chunk's rows (its thread's until collected)
+  std::vector<std::vector<EpisodeRow>> queued_;  // rows not yet written, per member
   std::vector<EpisodeRow> recent_;
   std::exception_ptr chunk_error_;  // what a member's chunk threw, for the next step()
   bool validate_first_ = false;     // resumed at a validation point
-  int64_t episodes_ = 0;  // rows numbered so far
+  int64_t episodes_ = 0;            // rows numbered so far
   AppendFile progress_;
   std::string resumed_from_;
   bool lag_changed_ = false;  // a resume changed train.ensemble_lag

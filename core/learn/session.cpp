@@ -139,7 +139,8 @@ void Session::Worker::load_model(const std::string& path) {
   state.model_source = path;
   state.model_is_run = false;
   state.status = "loaded " + path + " (" + name_of(*state.algo) +
-                 (members > 1 ? ", an ensemble of " + std::to_string(members) : std::string()) + ")";
+                 (members > 1 ? ", an ensemble of " + std::to_string(members) : std::string()) +
+                 ")";
   bump_model();
 }
 
@@ -160,9 +161,13 @@ void Session::Worker::loop() {
           fail(SessionError::Kind::Io, std::string("training stopped: ") + e.what());
         }
         break;
-      case Activity::Watching: watch_step(); break;
+      case Activity::Watching:
+        watch_step();
+        break;
       case Activity::Idle:
-      case Activity::Paused: std::this_thread::sleep_for(std::chrono::milliseconds(4)); break;
+      case Activity::Paused:
+        std::this_thread::sleep_for(std::chrono::milliseconds(4));
+        break;
     }
     publish(false);
     if (state.activity == Activity::Training || state.activity == Activity::Watching) pace();
@@ -239,8 +244,10 @@ void Session::Worker::apply(const PendingCommands& c) {
       state.history.clear();
       state.recorded.clear();
       state.interactions = state.episodes = 0;
-      if (policy) watch_new_episode();
-      else state.activity = Activity::Idle;
+      if (policy)
+        watch_new_episode();
+      else
+        state.activity = Activity::Idle;
       state.status = "reset: the plots and the replay list are cleared";
     }
     if (c.load_model) {
@@ -268,11 +275,13 @@ void Session::Worker::apply(const PendingCommands& c) {
       state.status = "a new episode from a random start (any headings)";
     }
     if (c.run_from) {
-      if (!policy && !run) throw InputError("load a model or start training first: no policy to run");
+      if (!policy && !run)
+        throw InputError("load a model or start training first: no policy to run");
       if (run) use_run_policy();
       begin_watch(*c.run_from, true);  // throws InputError for an invalid start
       if (!c.run_from_name.empty()) start_name = c.run_from_name;
-      state.status = std::string("running the ") + name_of(*state.algo) + " policy greedily from " + start_name;
+      state.status = std::string("running the ") + name_of(*state.algo) + " policy greedily from " +
+                     start_name;
     }
     if (c.push || c.release) apply_push(c);
     if (c.probe) do_probe(*c.probe);
@@ -301,8 +310,10 @@ void Session::Worker::apply(const PendingCommands& c) {
       next_tick = now_s();
     }
     if (c.single_step && state.activity == Activity::Paused) {
-      if (run && (!watch || watch->done() || !single_episode)) train_step();
-      else if (watch && !watch->done()) watch_step();
+      if (run && (!watch || watch->done() || !single_episode))
+        train_step();
+      else if (watch && !watch->done())
+        watch_step();
       if (state.activity != Activity::Idle) state.activity = Activity::Paused;
     }
   } catch (const IoError& e) {
@@ -318,7 +329,9 @@ void Session::Worker::start_training(Algo algo) {
   cfg.train.algo = algo;
   validate(cfg);
   RunSetup setup;
-  setup.dir = options.run_dir.empty() ? default_run_dir(options.runs_root, "gui__", algo, options.seed) : options.run_dir;
+  setup.dir = options.run_dir.empty()
+                  ? default_run_dir(options.runs_root, "gui__", algo, options.seed)
+                  : options.run_dir;
   setup.stop = &quit;
   setup.say = [this](const std::string& text) {
     state.status = text;
@@ -340,7 +353,9 @@ void Session::Worker::start_training(Algo algo) {
   rate_t0 = now_s();
   rate_i0 = 0;
   state.status = std::string("training ") + name_of(algo) +
-                 (run->members() > 1 ? " (" + std::to_string(run->members()) + " members; the scene shows member 1)" : "") +
+                 (run->members() > 1 ? " (" + std::to_string(run->members()) +
+                                           " members; the scene shows member 1)"
+                                     : "") +
                  " in " + run->dir();
   bump_model();
 }
@@ -349,8 +364,8 @@ void Session::Worker::push_history(size_t last) {
   const auto& rows = run->recent();
   for (size_t i = rows.size() - std::min(last, rows.size()); i < rows.size(); ++i) {
     const EpisodeRow& r = rows[i];
-    state.history.push({r.step, float(r.avg_return), run->recent_success100()[i], float(r.loss), float(r.epsilon),
-                        float(r.delta_q)});
+    state.history.push({r.step, float(r.avg_return), run->recent_success100()[i], float(r.loss),
+                        float(r.epsilon), float(r.delta_q)});
   }
 }
 
@@ -363,7 +378,8 @@ void Session::Worker::take_final_rows() {
 
 void Session::Worker::stop_training(bool finished) {
   // Writing a checkpoint and final/ takes seconds: say so first.
-  state.status = std::string(finished ? "training finished: writing final/" : "stopping: writing the checkpoint and final/") +
+  state.status = std::string(finished ? "training finished: writing final/"
+                                      : "stopping: writing the checkpoint and final/") +
                  (run->members() > 1 ? " of every member" : "") + "…";
   state.stopping = true;
   publish(true);
@@ -408,12 +424,15 @@ void Session::Worker::train_step() {
   live.perturbed.push_back(uint8_t(pushed));
   std::array<float, 2> mq{};
   for (int c = 0; c < live.controllers; ++c)
-    mq[size_t(c)] = *std::max_element(q.begin() + c * live.actions, q.begin() + (c + 1) * live.actions);
+    mq[size_t(c)] =
+        *std::max_element(q.begin() + c * live.actions, q.begin() + (c + 1) * live.actions);
   if (live.controllers == 1) mq[1] = mq[0];
   live.max_q.push_back(mq);
   state.running_dq = delta_q(live.max_q);
-  if (live.controllers == 1) state.last_actions = {a[0] / kActions, a[0] % kActions};
-  else state.last_actions = {a[0], a[1]};
+  if (live.controllers == 1)
+    state.last_actions = {a[0] / kActions, a[0] % kActions};
+  else
+    state.last_actions = {a[0], a[1]};
   const VecEnv& v = t.env();
   const bool ended = v.terminated()[size_t(d)] || v.truncated()[size_t(d)];
   if (ended) {
@@ -422,9 +441,10 @@ void Session::Worker::train_step() {
     const Outcome o = v.infos()[size_t(d)].outcome;
     const int64_t number = t.ended_episode(d);
     char source[96];
-    std::snprintf(source, sizeof source, "%straining episode %lld, ε = %.3f", run->members() > 1 ? "member 1's " : "",
-                  (long long)number, t.epsilon());
-    finish_live(o == Outcome::Running ? Outcome::Timeout : o, demo ? "scripted demonstration" : source, demo ? 0 : number);
+    std::snprintf(source, sizeof source, "%straining episode %lld, ε = %.3f",
+                  run->members() > 1 ? "member 1's " : "", (long long)number, t.epsilon());
+    finish_live(o == Outcome::Running ? Outcome::Timeout : o,
+                demo ? "scripted demonstration" : source, demo ? 0 : number);
     state.live.frames.push_back(frame_of(t.env().env(d).state()));
   } else {
     live.frames.push_back(frame_of(t.env().env(d).state()));
@@ -434,7 +454,8 @@ void Session::Worker::train_step() {
   state.epsilon = t.epsilon();
   if (!rows.empty()) state.loss = rows.back().loss;
   const double now = now_s();
-  if (now - training_copy_at > 1.0) bump_model();  // the networks moved on: maps and probes may be redone
+  if (now - training_copy_at > 1.0)
+    bump_model();  // the networks moved on: maps and probes may be redone
   if (now - rate_t0 > 0.5) {
     state.steps_per_s = double(t.interactions() - rate_i0) / (now - rate_t0);
     rate_t0 = now;
@@ -457,7 +478,8 @@ ModelPolicy* Session::Worker::shown_policy() {
 }
 
 Env* Session::Worker::live_env() {
-  if (state.activity == Activity::Training || (run && (!watch || watch->done()))) return &run->trainer().env().env(display_env);
+  if (state.activity == Activity::Training || (run && (!watch || watch->done())))
+    return &run->trainer().env().env(display_env);
   if (watch && !watch->done()) return watch.get();
   return nullptr;
 }
@@ -521,7 +543,8 @@ const EpisodeRecord* Session::Worker::find_record(uint64_t id) const {
 void Session::Worker::use_run_policy() {
   policy = std::make_unique<ModelPolicy>(run->model_copy(), config.task);
   state.has_policy = true;
-  state.model_source = "training run at " + std::to_string(run->trainer().interactions()) + " interactions";
+  state.model_source =
+      "training run at " + std::to_string(run->trainer().interactions()) + " interactions";
   state.model_is_run = true;
 }
 
@@ -537,7 +560,8 @@ void Session::Worker::do_branch(const BranchRequest& b) {
   } else {
     EnvTape head = rec->tape;
     head.actions.resize(size_t(k));
-    head.pushes.erase(std::remove_if(head.pushes.begin(), head.pushes.end(), [&](const auto& p) { return p.first >= k; }),
+    head.pushes.erase(std::remove_if(head.pushes.begin(), head.pushes.end(),
+                                     [&](const auto& p) { return p.first >= k; }),
                       head.pushes.end());
     auto env = std::make_unique<Env>(config.task, /*record_trajectory=*/true);
     env->restore(head);  // the exact state at step k, velocities and all
@@ -550,11 +574,16 @@ void Session::Worker::do_branch(const BranchRequest& b) {
     live.actions = rec->actions;
     live.has_q = rec->has_q;
     const size_t per = size_t(rec->controllers * rec->actions);
-    live.max_q.assign(rec->max_q.begin(), rec->max_q.begin() + std::min<size_t>(size_t(k), rec->max_q.size()));
-    live.action_q.assign(rec->action_q.begin(), rec->action_q.begin() + std::min(size_t(k) * per, rec->action_q.size()));
-    live.observations.assign(rec->observations.begin(),
-                             rec->observations.begin() + std::min(size_t(k) * 2 * kObsSize, rec->observations.size()));
-    live.perturbed.assign(rec->perturbed.begin(), rec->perturbed.begin() + std::min<size_t>(size_t(k), rec->perturbed.size()));
+    live.max_q.assign(rec->max_q.begin(),
+                      rec->max_q.begin() + std::min<size_t>(size_t(k), rec->max_q.size()));
+    live.action_q.assign(rec->action_q.begin(),
+                         rec->action_q.begin() + std::min(size_t(k) * per, rec->action_q.size()));
+    live.observations.assign(
+        rec->observations.begin(),
+        rec->observations.begin() + std::min(size_t(k) * 2 * kObsSize, rec->observations.size()));
+    live.perturbed.assign(
+        rec->perturbed.begin(),
+        rec->perturbed.begin() + std::min<size_t>(size_t(k), rec->perturbed.size()));
     state.live = std::move(live);
     state.running_dq = delta_q(state.live.max_q);
     state.activity = Activity::Watching;
@@ -570,18 +599,26 @@ void Session::Worker::do_branch(const BranchRequest& b) {
 void Session::Worker::do_open_versions(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::is_directory(path, ec)) throw InputError("versions: " + path + " is not a run directory");
+  if (!fs::is_directory(path, ec))
+    throw InputError("versions: " + path + " is not a run directory");
   std::vector<ModelVersion> list;
-  for (fs::directory_iterator it(fs::path(path) / "checkpoints", ec), end; !ec && it != end; it.increment(ec)) {
+  for (fs::directory_iterator it(fs::path(path) / "checkpoints", ec), end; !ec && it != end;
+       it.increment(ec)) {
     const std::string n = it->path().filename().string();
-    if (n.rfind("step_", 0) != 0 || n.find(".tmp.") != std::string::npos || !fs::exists(it->path() / "model.json")) continue;
+    if (n.rfind("step_", 0) != 0 || n.find(".tmp.") != std::string::npos ||
+        !fs::exists(it->path() / "model.json"))
+      continue;
     list.push_back({n, it->path().string(), std::atoll(n.c_str() + 5)});
   }
-  std::sort(list.begin(), list.end(), [](const auto& a, const auto& b) { return a.interactions < b.interactions; });
+  std::sort(list.begin(), list.end(),
+            [](const auto& a, const auto& b) { return a.interactions < b.interactions; });
   for (const char* n : {"best", "final"})
     if (fs::exists(fs::path(path) / n / "model.json", ec))
-      list.push_back({n, (fs::path(path) / n).string(), rodcarry::load_model((fs::path(path) / n).string()).meta.interactions});
-  if (list.empty()) throw InputError("versions: " + path + " has no checkpoints (checkpoints/step_<N>/, best/, final/)");
+      list.push_back({n, (fs::path(path) / n).string(),
+                      rodcarry::load_model((fs::path(path) / n).string()).meta.interactions});
+  if (list.empty())
+    throw InputError("versions: " + path +
+                     " has no checkpoints (checkpoints/step_<N>/, best/, final/)");
   state.versions = list;
   state.versions_run = path;
   state.version_curves.reset();
@@ -646,7 +683,8 @@ void Session::Worker::watch_step() {
   std::array<int, 2> best{};
   std::array<float, 2> mq{};
   for (int c = 0; c < live.controllers; ++c) {
-    const auto it = std::max_element(q.begin() + c * live.actions, q.begin() + (c + 1) * live.actions);
+    const auto it =
+        std::max_element(q.begin() + c * live.actions, q.begin() + (c + 1) * live.actions);
     best[size_t(c)] = int(it - (q.begin() + c * live.actions));
     mq[size_t(c)] = *it;
   }
@@ -665,13 +703,15 @@ void Session::Worker::watch_step() {
   if (r.terminated || r.truncated) {
     live.tape = watch->tape();
     // What the replay list calls it: the policy, whose model, and from where.
-    std::string source = std::string("greedy ") + name_of(*state.algo) + (state.model_is_run ? ", trained here" : "");
+    std::string source = std::string("greedy ") + name_of(*state.algo) +
+                         (state.model_is_run ? ", trained here" : "");
     if (single_episode && !branch_of) source += ", from " + start_name;
     std::string what = start_name;  // what the status says ended
     if (branch_of) {
-      what = "the branch of #" + std::to_string(branch_of) + " at step " + std::to_string(branch_step);
-      source = "branch of #" + std::to_string(branch_of) + " at step " + std::to_string(branch_step) +
-               (branch_edited ? " (edited start)" : "");
+      what =
+          "the branch of #" + std::to_string(branch_of) + " at step " + std::to_string(branch_step);
+      source = "branch of #" + std::to_string(branch_of) + " at step " +
+               std::to_string(branch_step) + (branch_edited ? " (edited start)" : "");
       live.branch_of = branch_of;
       live.branch_step = branch_step;
       branch_of = 0;
@@ -689,7 +729,8 @@ void Session::Worker::watch_step() {
   dirty = true;
 }
 
-void Session::Worker::finish_live(Outcome outcome, const std::string& source, int64_t training_episode) {
+void Session::Worker::finish_live(Outcome outcome, const std::string& source,
+                                  int64_t training_episode) {
   auto rec = std::make_shared<EpisodeRecord>(std::move(state.live));
   rec->outcome = outcome;
   rec->steps = int(rec->max_q.size());
@@ -699,8 +740,9 @@ void Session::Worker::finish_live(Outcome outcome, const std::string& source, in
   rec->distance = 0;
   for (size_t i = 1; i < rec->frames.size(); ++i)
     for (int r = 0; r < 2; ++r)
-      rec->distance += std::hypot(rec->frames[i].robots[size_t(r)].x - rec->frames[i - 1].robots[size_t(r)].x,
-                                  rec->frames[i].robots[size_t(r)].y - rec->frames[i - 1].robots[size_t(r)].y);
+      rec->distance +=
+          std::hypot(rec->frames[i].robots[size_t(r)].x - rec->frames[i - 1].robots[size_t(r)].x,
+                     rec->frames[i].robots[size_t(r)].y - rec->frames[i - 1].robots[size_t(r)].y);
   rec->delta_q = delta_q(rec->max_q);
   state.recorded.push_back(rec);
   while (int(state.recorded.size()) > options.keep_recorded) state.recorded.pop_front();
@@ -715,8 +757,10 @@ void Session::Worker::publish(bool force) {
   auto snap = std::make_shared<Snapshot>(state);
   snap->version = state.version + 1;
   std::unique_lock<std::mutex> lock(snapshot_mutex, std::defer_lock);
-  if (force) lock.lock();
-  else if (!lock.try_lock()) return;  // the UI is copying the pointer: next time
+  if (force)
+    lock.lock();
+  else if (!lock.try_lock())
+    return;  // the UI is copying the pointer: next time
   published = std::move(snap);
   ++state.version;
   last_publish = now;

@@ -6,32 +6,46 @@ namespace rodcarry {
 
 const char* activity_name(Activity a) {
   switch (a) {
-    case Activity::Idle: return "idle";
-    case Activity::Watching: return "watching";
-    case Activity::Training: return "training";
-    case Activity::Paused: return "paused";
+    case Activity::Idle:
+      return "idle";
+    case Activity::Watching:
+      return "watching";
+    case Activity::Training:
+      return "training";
+    case Activity::Paused:
+      return "paused";
   }
   return "?";
 }
 
 const char* map_kind_name(MapKind k) {
   switch (k) {
-    case MapKind::None: return "none";
-    case MapKind::Robot1: return "max-Q robot 1";
-    case MapKind::Robot2: return "max-Q robot 2";
-    case MapKind::DeltaQ: return "ΔQ";
-    case MapKind::Action: return "greedy actions";
+    case MapKind::None:
+      return "none";
+    case MapKind::Robot1:
+      return "max-Q robot 1";
+    case MapKind::Robot2:
+      return "max-Q robot 2";
+    case MapKind::DeltaQ:
+      return "ΔQ";
+    case MapKind::Action:
+      return "greedy actions";
   }
   return "?";
 }
 
 float history_value(const HistoryPoint& p, HistoryField f) {
   switch (f) {
-    case HistoryField::AvgReturn: return p.avg_return;
-    case HistoryField::Success100: return p.success100;
-    case HistoryField::Loss: return p.loss;
-    case HistoryField::Epsilon: return p.epsilon;
-    case HistoryField::DeltaQ: return p.delta_q;
+    case HistoryField::AvgReturn:
+      return p.avg_return;
+    case HistoryField::Success100:
+      return p.success100;
+    case HistoryField::Loss:
+      return p.loss;
+    case HistoryField::Epsilon:
+      return p.epsilon;
+    case HistoryField::DeltaQ:
+      return p.delta_q;
   }
   return 0;
 }

@@ -26,13 +26,14 @@ struct EpisodeRecord {
   int steps = 0;
   double distance = 0, delta_q = 0;
   bool has_q = false;
-  std::string source;            // "greedy homogeneous", "training episode 123, ε = 0.05", ...
-  int64_t training_episode = 0;  // its number among the run's (member 1's) learner episodes (0: not a training episode)
-  uint64_t id = 0;               // unique within a session: a replay slot shows the same record while it lives
+  std::string source;  // "greedy homogeneous", "training episode 123, ε = 0.05", ...
+  int64_t training_episode =
+      0;  // its number among the run's (member 1's) learner episodes (0: not a training episode)
+  uint64_t id = 0;  // unique within a session: a replay slot shows the same record while it lives
   std::vector<float> observations;  // per step: both robots' 2 × 18 floats (what the policy saw)
   std::vector<uint8_t> perturbed;   // per step: 1 where a hand pulled a body
-  EnvTape tape;                     // start, actions and pushes: branching restores any step exactly
-  uint64_t branch_of = 0;           // a branch: the record it was branched from, and at which step
+  EnvTape tape;            // start, actions and pushes: branching restores any step exactly
+  uint64_t branch_of = 0;  // a branch: the record it was branched from, and at which step
   int branch_step = 0;
 };
 
@@ -58,11 +59,12 @@ struct ValueMapRequest {
 struct ValueMap {
   ValueMapRequest request;
   double x0 = 0, y0 = 0, cell = 0;  // centre of cell (0, 0) and the spacing (m)
-  std::vector<float> value;         // n × n, row-major from the south-west; NaN where the start is not valid
-  std::vector<uint8_t> action;      // the greedy action per cell (Action: robot 1 × 4 + robot 2)
+  std::vector<float>
+      value;  // n × n, row-major from the south-west; NaN where the start is not valid
+  std::vector<uint8_t> action;  // the greedy action per cell (Action: robot 1 × 4 + robot 2)
   float vmin = 0, vmax = 0;
-  double seconds = 0;               // what computing it took
-  uint64_t model = 0;               // the model it was computed with (Snapshot::model_version)
+  double seconds = 0;  // what computing it took
+  uint64_t model = 0;  // the model it was computed with (Snapshot::model_version)
 };
 
 // Checkpoints of a run, to value one episode by each (the paper's case study).
@@ -71,10 +73,10 @@ struct ModelVersion {
   int64_t interactions = 0;
 };
 struct VersionCurves {
-  uint64_t record = 0;                               // the episode they value
-  std::vector<int> versions;                         // indices into Snapshot::versions
+  uint64_t record = 0;                                   // the episode they value
+  std::vector<int> versions;                             // indices into Snapshot::versions
   std::vector<std::vector<std::array<float, 2>>> max_q;  // per version, per step
-  std::vector<double> delta_q;                       // per version
+  std::vector<double> delta_q;                           // per version
 };
 
 // One point per training episode of the curves the app plots.
@@ -132,8 +134,9 @@ struct SessionError {
 struct Snapshot {
   uint64_t version = 0;
   Activity activity = Activity::Idle;
-  bool has_trainer = false;   // a training run exists (running or paused)
-  bool stopping = false;      // the run is writing its checkpoint and final/ (it ends when that is done)
+  bool has_trainer = false;  // a training run exists (running or paused)
+  bool stopping =
+      false;  // the run is writing its checkpoint and final/ (it ends when that is done)
   bool has_policy = false;    // a model is loaded for greedy runs
   std::optional<Algo> algo;   // of the trainer, else of the loaded model
   std::string model_source;   // where the loaded model came from
@@ -160,7 +163,7 @@ struct Snapshot {
   uint64_t model_version = 0;  // changes whenever the policy the maps and probes use changes
   std::shared_ptr<const Probe> probe;
   std::shared_ptr<const ValueMap> value_map;
-  std::string versions_run;           // the run whose checkpoints are listed
+  std::string versions_run;  // the run whose checkpoints are listed
   std::vector<ModelVersion> versions;
   std::shared_ptr<const VersionCurves> version_curves;
 };
@@ -168,7 +171,8 @@ struct Snapshot {
 struct BranchRequest {
   uint64_t record = 0;  // which recorded episode
   int step = 0;         // from which of its steps
-  std::optional<InitialCondition> edited;  // a placement edited there: a new start at rest instead of the exact state
+  std::optional<InitialCondition>
+      edited;  // a placement edited there: a new start at rest instead of the exact state
 };
 struct VersionRequest {
   uint64_t record = 0;
@@ -177,21 +181,23 @@ struct VersionRequest {
 
 struct PendingCommands {
   std::optional<Algo> start_training;  // algorithm of a new run
-  bool pause = false, resume = false, stop = false, single_step = false, reset = false, new_episode = false;
+  bool pause = false, resume = false, stop = false, single_step = false, reset = false,
+       new_episode = false;
   std::optional<double> speed;
   std::optional<std::string> load_model, save_model;
   std::optional<InitialCondition> run_from;
-  std::string run_from_name;                  // what that start is ("case 3"); empty: "the placed start"
-  std::optional<InitialCondition> probe;      // Q-values of a placed start
-  std::optional<Push> push;                   // a hand on the running episode (its target moves with the mouse)
-  bool release = false;                       // the hand lets go
-  std::optional<ValueMapRequest> value_map;   // (re)compute the value map
+  std::string run_from_name;  // what that start is ("case 3"); empty: "the placed start"
+  std::optional<InitialCondition> probe;  // Q-values of a placed start
+  std::optional<Push> push;  // a hand on the running episode (its target moves with the mouse)
+  bool release = false;      // the hand lets go
+  std::optional<ValueMapRequest> value_map;  // (re)compute the value map
   std::optional<BranchRequest> branch;
-  std::optional<std::string> open_versions;   // list a run's checkpoints
+  std::optional<std::string> open_versions;  // list a run's checkpoints
   std::optional<VersionRequest> version_curves;
   bool any() const {
-    return start_training || pause || resume || stop || single_step || reset || new_episode || speed || load_model ||
-           save_model || run_from || probe || push || release || value_map || branch || open_versions || version_curves;
+    return start_training || pause || resume || stop || single_step || reset || new_episode ||
+           speed || load_model || save_model || run_from || probe || push || release || value_map ||
+           branch || open_versions || version_curves;
   }
 };
 

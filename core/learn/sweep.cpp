@@ -1,13 +1,13 @@
 #include "core/learn/sweep.h"
 
 #include <toml++/toml.h>
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
@@ -45,11 +45,15 @@ std::optional<std::string> scalar_text(const toml::node& n) {
 
 // Flattens a table of (possibly nested) keys: [set.train] steps = 1 and
 // [set] "train.steps" = 1 are the same key.
-void flatten(const toml::table& t, const std::string& prefix, std::vector<std::pair<std::string, const toml::node*>>& out) {
+void flatten(const toml::table& t, const std::string& prefix,
+             std::vector<std::pair<std::string, const toml::node*>>& out) {
   for (auto&& [k, v] : t) {
-    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
-    if (auto sub = v.as_table()) flatten(*sub, key, out);
-    else out.push_back({key, &v});
+    const std::string key =
+        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (auto sub = v.as_table())
+      flatten(*sub, key, out);
+    else
+      out.push_back({key, &v});
   }
 }
 
@@ -77,13 +81,17 @@ std::vector<CellResult> spec_cells(const SweepEval& e) {
 json eval_json_of(const SweepEval& e) {
   json starts = json::array();
   for (auto d : e.starts) starts.push_back(name_of(d));
-  return {{"trials", e.trials}, {"seed", e.seed}, {"starts", starts}, {"state_noise", e.state_noise},
+  return {{"trials", e.trials},
+          {"seed", e.seed},
+          {"starts", starts},
+          {"state_noise", e.state_noise},
           {"action_random", e.action_random}};
 }
 
 }  // namespace
 
-SweepSpec parse_sweep(const std::string& text, const std::string& source, const std::string& base_dir) {
+SweepSpec parse_sweep(const std::string& text, const std::string& source,
+                      const std::string& base_dir) {
   const std::string where = "sweep " + source + ": ";
   toml::table root;
   try {
@@ -97,8 +105,10 @@ SweepSpec parse_sweep(const std::string& text, const std::string& source, const 
   spec.source = source;
   for (auto&& [k, v] : root) {
     const std::string key(k.str());
-    if (key != "learners" && key != "seeds" && key != "config" && key != "set" && key != "grid" && key != "eval")
-      throw InputError(where + "unknown key '" + key + "' (accepted: learners, seeds, config, set, grid, eval)");
+    if (key != "learners" && key != "seeds" && key != "config" && key != "set" && key != "grid" &&
+        key != "eval")
+      throw InputError(where + "unknown key '" + key +
+                       "' (accepted: learners, seeds, config, set, grid, eval)");
   }
   // learners
   const toml::array* learners = root["learners"].as_array();
@@ -107,27 +117,35 @@ SweepSpec parse_sweep(const std::string& text, const std::string& source, const 
   for (const auto& n : *learners) {
     const auto name = n.value<std::string>();
     const auto algo = name ? parse_name<Algo>(*name) : std::nullopt;
-    if (!algo) throw InputError(where + "learners: '" + name.value_or("?") + "' is not one of " + names_list<Algo>());
+    if (!algo)
+      throw InputError(where + "learners: '" + name.value_or("?") + "' is not one of " +
+                       names_list<Algo>());
     if (std::find(spec.learners.begin(), spec.learners.end(), *algo) != spec.learners.end())
       throw InputError(where + "learners: '" + *name + "' is listed twice");
     spec.learners.push_back(*algo);
   }
   // seeds: a list, or a range { from, to }
   const toml::node* seeds = root.get("seeds");
-  if (!seeds) throw InputError(where + "'seeds' is missing (a list like [1, 2, 3] or a range { from = 1, to = 5 })");
+  if (!seeds)
+    throw InputError(where +
+                     "'seeds' is missing (a list like [1, 2, 3] or a range { from = 1, to = 5 })");
   if (auto arr = seeds->as_array()) {
     for (const auto& n : *arr) {
       const auto v = n.value_exact<int64_t>();
-      if (!v || *v < 0) throw InputError(where + "seeds: every seed must be a non-negative integer");
+      if (!v || *v < 0)
+        throw InputError(where + "seeds: every seed must be a non-negative integer");
       spec.seeds.push_back(uint64_t(*v));
     }
   } else if (auto range = seeds->as_table()) {
-    const auto from = (*range)["from"].value_exact<int64_t>(), to = (*range)["to"].value_exact<int64_t>();
+    const auto from = (*range)["from"].value_exact<int64_t>(),
+               to = (*range)["to"].value_exact<int64_t>();
     if (!from || !to || *from < 0 || *to < *from || *to - *from >= int64_t(kMaxJobs))
-      throw InputError(where + "seeds: a range needs integers 0 <= from <= to (at most " + std::to_string(kMaxJobs) + " seeds)");
+      throw InputError(where + "seeds: a range needs integers 0 <= from <= to (at most " +
+                       std::to_string(kMaxJobs) + " seeds)");
     for (int64_t s = *from; s <= *to; ++s) spec.seeds.push_back(uint64_t(s));
   } else {
-    throw InputError(where + "'seeds' must be a list like [1, 2, 3] or a range { from = 1, to = 5 }");
+    throw InputError(where +
+                     "'seeds' must be a list like [1, 2, 3] or a range { from = 1, to = 5 }");
   }
   if (spec.seeds.empty()) throw InputError(where + "'seeds' is empty: give at least one seed");
   if (std::set<uint64_t>(spec.seeds.begin(), spec.seeds.end()).size() != spec.seeds.size())
@@ -135,7 +153,8 @@ SweepSpec parse_sweep(const std::string& text, const std::string& source, const 
   // config: a base config file, relative to the sweep file
   if (const toml::node* c = root.get("config")) {
     const auto path = c->value<std::string>();
-    if (!path || path->empty()) throw InputError(where + "'config' must be the path of a TOML config file");
+    if (!path || path->empty())
+      throw InputError(where + "'config' must be the path of a TOML config file");
     const fs::path p = fs::path(*path).is_absolute() ? fs::path(*path) : fs::path(base_dir) / *path;
     spec.base_config = p.lexically_normal().string();
   }
@@ -162,16 +181,20 @@ SweepSpec parse_sweep(const std::string& text, const std::string& source, const 
   std::vector<std::pair<std::string, std::vector<std::string>>> axes;
   if (const toml::node* g = root.get("grid")) {
     const toml::table* t = g->as_table();
-    if (!t) throw InputError(where + "'grid' must be a table of config keys, each with a list of values");
+    if (!t)
+      throw InputError(where + "'grid' must be a table of config keys, each with a list of values");
     std::vector<std::pair<std::string, const toml::node*>> kv;
     flatten(*t, "", kv);
     for (const auto& [key, node] : kv) {
       const toml::array* values = node->as_array();
-      if (!values || values->empty()) throw InputError(where + "[grid] " + key + " must be a non-empty list of values");
+      if (!values || values->empty())
+        throw InputError(where + "[grid] " + key + " must be a non-empty list of values");
       std::vector<std::string> texts;
       for (const auto& v : *values) {
         const auto text = scalar_text(v);
-        if (!text) throw InputError(where + "[grid] " + key + ": every value must be a number, string or boolean");
+        if (!text)
+          throw InputError(where + "[grid] " + key +
+                           ": every value must be a number, string or boolean");
         Config trial = base;
         try {
           apply_override(trial, key + "=" + *text);
@@ -206,12 +229,15 @@ SweepSpec parse_sweep(const std::string& text, const std::string& source, const 
   // eval
   if (const toml::node* e = root.get("eval")) {
     const toml::table* t = e->as_table();
-    if (!t) throw InputError(where + "'eval' must be a table (trials, seed, starts, state_noise, action_random)");
+    if (!t)
+      throw InputError(where +
+                       "'eval' must be a table (trials, seed, starts, state_noise, action_random)");
     for (auto&& [k, v] : *t) {
       const std::string key(k.str());
       if (key == "trials") {
         const auto n = v.value_exact<int64_t>();
-        if (!n || *n < 1 || *n > 10000000) throw InputError(where + "eval.trials must be an integer in [1, 10000000]");
+        if (!n || *n < 1 || *n > 10000000)
+          throw InputError(where + "eval.trials must be an integer in [1, 10000000]");
         spec.eval.trials = int(*n);
       } else if (key == "seed") {
         const auto n = v.value_exact<int64_t>();
@@ -219,28 +245,35 @@ SweepSpec parse_sweep(const std::string& text, const std::string& source, const 
         spec.eval.seed = uint64_t(*n);
       } else if (key == "starts") {
         const toml::array* a = v.as_array();
-        if (!a || a->empty()) throw InputError(where + "eval.starts must be a non-empty list of " + names_list<StartDistribution>());
+        if (!a || a->empty())
+          throw InputError(where + "eval.starts must be a non-empty list of " +
+                           names_list<StartDistribution>());
         spec.eval.starts.clear();
         for (const auto& x : *a) {
           const auto s = x.value<std::string>();
           const auto d = s ? parse_name<StartDistribution>(*s) : std::nullopt;
-          if (!d) throw InputError(where + "eval.starts: '" + s.value_or("?") + "' is not one of " + names_list<StartDistribution>());
+          if (!d)
+            throw InputError(where + "eval.starts: '" + s.value_or("?") + "' is not one of " +
+                             names_list<StartDistribution>());
           spec.eval.starts.push_back(*d);
         }
       } else if (key == "state_noise" || key == "action_random") {
         const toml::array* a = v.as_array();
         const double hi = key == "state_noise" ? 10.0 : 1.0;
-        if (!a || a->empty()) throw InputError(where + "eval." + key + " must be a non-empty list of numbers");
+        if (!a || a->empty())
+          throw InputError(where + "eval." + key + " must be a non-empty list of numbers");
         std::vector<double> xs;
         for (const auto& x : *a) {
           const auto d = x.value<double>();
           if (!d || !(*d >= 0 && *d <= hi))
-            throw InputError(where + "eval." + key + ": every value must be a number in [0, " + format_number(hi) + "]");
+            throw InputError(where + "eval." + key + ": every value must be a number in [0, " +
+                             format_number(hi) + "]");
           xs.push_back(*d);
         }
         (key == "state_noise" ? spec.eval.state_noise : spec.eval.action_random) = xs;
       } else {
-        throw InputError(where + "unknown key 'eval." + key + "' (accepted: trials, seed, starts, state_noise, action_random)");
+        throw InputError(where + "unknown key 'eval." + key +
+                         "' (accepted: trials, seed, starts, state_noise, action_random)");
       }
     }
   }
@@ -258,24 +291,31 @@ std::string sweep_toml(const SweepSpec& spec) {
   std::ostringstream os;
   os << "# rodcarry sweep, as parsed from " << spec.source << "\n";
   os << "learners = [";
-  for (size_t i = 0; i < spec.learners.size(); ++i) os << (i ? ", " : "") << '"' << name_of(spec.learners[i]) << '"';
+  for (size_t i = 0; i < spec.learners.size(); ++i)
+    os << (i ? ", " : "") << '"' << name_of(spec.learners[i]) << '"';
   os << "]\nseeds = [";
   for (size_t i = 0; i < spec.seeds.size(); ++i) os << (i ? ", " : "") << spec.seeds[i];
   os << "]\n";
-  if (!spec.base_config.empty()) os << "config = " << toml::value<std::string>(spec.base_config) << "\n";
+  if (!spec.base_config.empty())
+    os << "config = " << toml::value<std::string>(spec.base_config) << "\n";
   os << "\n[set]\n";
   for (const auto& s : spec.sets) {
     const auto eq = s.find('=');
-    os << toml::value<std::string>(s.substr(0, eq)) << " = " << toml::value<std::string>(s.substr(eq + 1)) << "\n";
+    os << toml::value<std::string>(s.substr(0, eq)) << " = "
+       << toml::value<std::string>(s.substr(eq + 1)) << "\n";
   }
   os << "\n[configs]  # one per grid combination\n";
   for (const auto& c : spec.configs) os << "# " << c.name << "\n";
-  os << "\n[eval]\ntrials = " << spec.eval.trials << "\nseed = " << spec.eval.seed << "\nstarts = [";
-  for (size_t i = 0; i < spec.eval.starts.size(); ++i) os << (i ? ", " : "") << '"' << name_of(spec.eval.starts[i]) << '"';
+  os << "\n[eval]\ntrials = " << spec.eval.trials << "\nseed = " << spec.eval.seed
+     << "\nstarts = [";
+  for (size_t i = 0; i < spec.eval.starts.size(); ++i)
+    os << (i ? ", " : "") << '"' << name_of(spec.eval.starts[i]) << '"';
   os << "]\nstate_noise = [";
-  for (size_t i = 0; i < spec.eval.state_noise.size(); ++i) os << (i ? ", " : "") << format_number(spec.eval.state_noise[i]);
+  for (size_t i = 0; i < spec.eval.state_noise.size(); ++i)
+    os << (i ? ", " : "") << format_number(spec.eval.state_noise[i]);
   os << "]\naction_random = [";
-  for (size_t i = 0; i < spec.eval.action_random.size(); ++i) os << (i ? ", " : "") << format_number(spec.eval.action_random[i]);
+  for (size_t i = 0; i < spec.eval.action_random.size(); ++i)
+    os << (i ? ", " : "") << format_number(spec.eval.action_random[i]);
   os << "]\n";
   return os.str();
 }
@@ -314,13 +354,17 @@ std::optional<std::string> sweep_mismatch(const SweepSpec& now, const SweepSpec&
   std::set<std::string> ids;
   for (const auto& j : sweep_jobs(now)) ids.insert(j.id);
   for (const auto& j : sweep_jobs(old))
-    if (!ids.count(j.id)) return "it has no job " + j.id + " (a changed sweep must keep every old job)";
+    if (!ids.count(j.id))
+      return "it has no job " + j.id + " (a changed sweep must keep every old job)";
   return std::nullopt;
 }
 
-std::string job_dir(const std::string& out, const SweepJob& job) { return (fs::path(out) / "runs" / job.id).string(); }
+std::string job_dir(const std::string& out, const SweepJob& job) {
+  return (fs::path(out) / "runs" / job.id).string();
+}
 
-std::optional<ConfigMismatch> job_config_mismatch(const std::string& out, const SweepSpec& spec, const SweepJob& job) {
+std::optional<ConfigMismatch> job_config_mismatch(const std::string& out, const SweepSpec& spec,
+                                                  const SweepJob& job) {
   const std::string dir = job_dir(out, job);
   const fs::path path = fs::path(dir) / "config.toml";
   std::error_code ec;
@@ -330,7 +374,8 @@ std::optional<ConfigMismatch> job_config_mismatch(const std::string& out, const 
   try {
     had = load_run_config(path.string());
   } catch (const InputError& e) {
-    return ConfigMismatch{std::string("its config.toml does not load here (") + e.what() + ")", new_out};
+    return ConfigMismatch{std::string("its config.toml does not load here (") + e.what() + ")",
+                          new_out};
   }
   const Config want = job_config(spec, job);
   const auto diff = config_differences(want, had);
@@ -338,10 +383,12 @@ std::optional<ConfigMismatch> job_config_mismatch(const std::string& out, const 
   Config same_lag = had;  // does the run differ in train.ensemble_lag only?
   same_lag.train.ensemble_lag = want.train.ensemble_lag;
   if (config_differences(want, same_lag).empty())
-    return ConfigMismatch{diff.front(), "only its final/ depends on that key: rodcarry train --resume " + dir +
-                                            " --set train.ensemble_lag=" + std::to_string(want.train.ensemble_lag) +
-                                            " brings the run to it (a complete run's final/ is rebuilt without "
-                                            "training), or " + new_out};
+    return ConfigMismatch{
+        diff.front(), "only its final/ depends on that key: rodcarry train --resume " + dir +
+                          " --set train.ensemble_lag=" + std::to_string(want.train.ensemble_lag) +
+                          " brings the run to it (a complete run's final/ is rebuilt without "
+                          "training), or " +
+                          new_out};
   return ConfigMismatch{diff.front(), new_out};
 }
 
@@ -349,25 +396,37 @@ namespace {
 json result_to_json(const JobResult& r, const SweepEval& e) {
   json cells = json::array();
   for (const auto& c : r.cells) {
-    json x = {{"starts", name_of(c.starts)}, {"state_noise", c.state_noise}, {"action_random", c.action_random},
-              {"trials", c.trials}, {"success", c.success}, {"success_rate", c.success_rate}};
+    json x = {{"starts", name_of(c.starts)},
+              {"state_noise", c.state_noise},
+              {"action_random", c.action_random},
+              {"trials", c.trials},
+              {"success", c.success},
+              {"success_rate", c.success_rate}};
     if (c.delta_q) x["delta_q"] = *c.delta_q;
     cells.push_back(x);
   }
-  return {{"id", r.id},         {"interactions", r.interactions}, {"episodes", r.episodes},
-          {"train_seconds", r.train_seconds}, {"model", r.model}, {"eval", eval_json_of(e)},
+  return {{"id", r.id},
+          {"interactions", r.interactions},
+          {"episodes", r.episodes},
+          {"train_seconds", r.train_seconds},
+          {"model", r.model},
+          {"eval", eval_json_of(e)},
           {"cells", cells}};
 }
 }  // namespace
 
-std::optional<JobResult> finished_job(const std::string& out, const SweepSpec& spec, const SweepJob& job) {
+std::optional<JobResult> finished_job(const std::string& out, const SweepSpec& spec,
+                                      const SweepJob& job) {
   const std::string path = (fs::path(job_dir(out, job)) / "result.json").string();
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return std::nullopt;
   try {
-    const auto j = json::parse(read_file(path, kMaxSweepBytes, "job result"));  // ordered, as written
-    if (j.at("eval") != eval_json_of(spec.eval) || j.at("id").get<std::string>() != job.id) return std::nullopt;
-    // Made from another final/ (or, with no "model", by a build that did not record it): evaluated again.
+    const auto j =
+        json::parse(read_file(path, kMaxSweepBytes, "job result"));  // ordered, as written
+    if (j.at("eval") != eval_json_of(spec.eval) || j.at("id").get<std::string>() != job.id)
+      return std::nullopt;
+    // Made from another final/ (or, with no "model", by a build that did not record it): evaluated
+    // again.
     const std::string model = model_fingerprint(job_dir(out, job));
     if (!j.contains("model") || j["model"].get<std::string>() != model) return std::nullopt;
     JobResult r;
@@ -396,7 +455,8 @@ std::optional<JobResult> finished_job(const std::string& out, const SweepSpec& s
 }
 
 std::optional<JobResult> run_job(const std::string& out, const SweepSpec& spec, const SweepJob& job,
-                                 const std::atomic<bool>* stop, int eval_threads, JobProgress* progress,
+                                 const std::atomic<bool>* stop, int eval_threads,
+                                 JobProgress* progress,
                                  const std::function<void(const std::string&)>& say) {
   const Config config = job_config(spec, job);
   const std::string dir = job_dir(out, job);
@@ -440,11 +500,13 @@ std::optional<JobResult> run_job(const std::string& out, const SweepSpec& spec, 
     c.delta_q = e.delta_q_mean;
     r.cells.push_back(c);
   }
-  write_file_atomically((fs::path(dir) / "result.json").string(), result_to_json(r, spec.eval).dump(1) + "\n");
+  write_file_atomically((fs::path(dir) / "result.json").string(),
+                        result_to_json(r, spec.eval).dump(1) + "\n");
   return r;
 }
 
-std::vector<SummaryRow> summarize_sweep(const SweepSpec& spec, const std::vector<JobResult>& results) {
+std::vector<SummaryRow> summarize_sweep(const SweepSpec& spec,
+                                        const std::vector<JobResult>& results) {
   std::map<std::string, const JobResult*> by_id;
   for (const auto& r : results) by_id[r.id] = &r;
   std::vector<SummaryRow> rows;
@@ -472,7 +534,8 @@ std::vector<SummaryRow> summarize_sweep(const SweepSpec& spec, const std::vector
           secs += it->second->train_seconds;
         }
         if (row.seeds.empty()) continue;
-        Eigen::VectorXd v = Eigen::Map<const Eigen::VectorXd>(row.rates.data(), Eigen::Index(row.rates.size()));
+        Eigen::VectorXd v =
+            Eigen::Map<const Eigen::VectorXd>(row.rates.data(), Eigen::Index(row.rates.size()));
         row.success = summarize(v);
         // A success rate is in [0, 1]; so is what its interval can claim.
         row.success.ci95 = {std::max(0.0, row.success.ci95.lo), std::min(1.0, row.success.ci95.hi)};
@@ -542,14 +605,17 @@ std::vector<SweepCurve> sweep_curves(const std::string& out, const SweepSpec& sp
 
 std::string summary_csv(const std::vector<SummaryRow>& rows) {
   std::string out =
-      "config,learner,starts,state_noise,action_random,seeds,trials,mean_success,std,ci95_lo,ci95_hi,worst_seed,"
+      "config,learner,starts,state_noise,action_random,seeds,trials,mean_success,std,ci95_lo,ci95_"
+      "hi,worst_seed,"
       "worst_success,best_seed,best_success,mean_delta_q,mean_interactions\n";
   char buf[512];
   for (const auto& r : rows) {
-    std::snprintf(buf, sizeof buf, "\"%s\",%s,%s,%.3f,%.3f,%zu,%d,%.6f,%.6f,%.6f,%.6f,%llu,%.6f,%llu,%.6f,", r.config.c_str(),
-                  name_of(r.learner), name_of(r.cell.starts), r.cell.state_noise, r.cell.action_random, r.seeds.size(),
-                  r.cell.trials, r.success.mean, r.success.std, r.success.ci95.lo, r.success.ci95.hi,
-                  (unsigned long long)r.worst_seed, r.success.min, (unsigned long long)r.best_seed, r.success.max);
+    std::snprintf(
+        buf, sizeof buf, "\"%s\",%s,%s,%.3f,%.3f,%zu,%d,%.6f,%.6f,%.6f,%.6f,%llu,%.6f,%llu,%.6f,",
+        r.config.c_str(), name_of(r.learner), name_of(r.cell.starts), r.cell.state_noise,
+        r.cell.action_random, r.seeds.size(), r.cell.trials, r.success.mean, r.success.std,
+        r.success.ci95.lo, r.success.ci95.hi, (unsigned long long)r.worst_seed, r.success.min,
+        (unsigned long long)r.best_seed, r.success.max);
     out += buf;
     if (r.delta_q) {
       std::snprintf(buf, sizeof buf, "%.6f", *r.delta_q);
@@ -561,11 +627,13 @@ std::string summary_csv(const std::vector<SummaryRow>& rows) {
   return out;
 }
 
-std::string summary_json(const SweepSpec& spec, const std::vector<SummaryRow>& rows, const std::vector<JobResult>& results) {
+std::string summary_json(const SweepSpec& spec, const std::vector<SummaryRow>& rows,
+                         const std::vector<JobResult>& results) {
   json j;
   j["sweep"] = spec.source;
   j["statistics"] =
-      "per row: the final models' greedy success of each seed; mean, sample standard deviation (n - 1), and the 95 % "
+      "per row: the final models' greedy success of each seed; mean, sample standard deviation (n "
+      "- 1), and the 95 % "
       "interval of the mean from Student's t with n - 1 degrees of freedom";
   json out = json::array();
   for (const auto& r : rows) {

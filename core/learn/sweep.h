@@ -27,14 +27,14 @@ struct SweepEval {
 
 // One setting of the grid: the overrides that make it, and a name for files.
 struct SweepConfig {
-  std::string name;                 // "base", or "train.n_step=3,train.lr=0.001"
-  std::vector<std::string> sets;    // key=value, applied over the base config
+  std::string name;               // "base", or "train.n_step=3,train.lr=0.001"
+  std::vector<std::string> sets;  // key=value, applied over the base config
 };
 
 struct SweepSpec {
-  std::string source;                // the file it came from
-  std::string base_config;           // an optional config file (resolved path), "" for the defaults
-  std::vector<std::string> sets;     // fixed overrides for every job
+  std::string source;             // the file it came from
+  std::string base_config;        // an optional config file (resolved path), "" for the defaults
+  std::vector<std::string> sets;  // fixed overrides for every job
   std::vector<Algo> learners;
   std::vector<uint64_t> seeds;
   std::vector<SweepConfig> configs;  // the grid's combinations (one "base" without a grid)
@@ -44,7 +44,8 @@ struct SweepSpec {
 // Parses a sweep file; throws InputError (one line, naming the file and key)
 // for a malformed file, an unknown key (in the file or in a grid), an empty
 // learner or seed list, or a grid value the config refuses.
-SweepSpec parse_sweep(const std::string& text, const std::string& source, const std::string& base_dir);
+SweepSpec parse_sweep(const std::string& text, const std::string& source,
+                      const std::string& base_dir);
 SweepSpec load_sweep(const std::string& path);
 // The canonical TOML of a spec (what a sweep directory records).
 std::string sweep_toml(const SweepSpec& spec);
@@ -75,7 +76,8 @@ struct ConfigMismatch {
   // differs (it shapes only final/), the resume that rebuilds final/.
   std::string remedy;
 };
-std::optional<ConfigMismatch> job_config_mismatch(const std::string& out, const SweepSpec& spec, const SweepJob& job);
+std::optional<ConfigMismatch> job_config_mismatch(const std::string& out, const SweepSpec& spec,
+                                                  const SweepJob& job);
 
 // One evaluation cell of a finished job.
 struct CellResult {
@@ -98,7 +100,8 @@ std::string job_dir(const std::string& out, const SweepJob& job);
 // The job's result if it is finished: its result.json matches the spec's
 // evaluation and was made from the final/ the run holds now (a final/ rebuilt
 // since, by `train --resume DIR --set train.ensemble_lag=N`, is evaluated again).
-std::optional<JobResult> finished_job(const std::string& out, const SweepSpec& spec, const SweepJob& job);
+std::optional<JobResult> finished_job(const std::string& out, const SweepSpec& spec,
+                                      const SweepJob& job);
 
 // Trains the job (resuming an interrupted run) and evaluates its final model;
 // writes result.json into the run directory. `eval_threads` 0: every core.
@@ -108,23 +111,25 @@ struct JobProgress {
   std::atomic<int64_t> total{0};
 };
 std::optional<JobResult> run_job(const std::string& out, const SweepSpec& spec, const SweepJob& job,
-                                 const std::atomic<bool>* stop, int eval_threads, JobProgress* progress,
+                                 const std::atomic<bool>* stop, int eval_threads,
+                                 JobProgress* progress,
                                  const std::function<void(const std::string&)>& say);
 
 // The statistics of one config × learner × cell across the seeds.
 struct SummaryRow {
   std::string config;
   Algo learner = Algo::Homogeneous;
-  CellResult cell;          // its setting (starts, σ, p); success_rate is the mean
+  CellResult cell;  // its setting (starts, σ, p); success_rate is the mean
   std::vector<uint64_t> seeds;
   std::vector<double> rates;  // per seed, in seed order
-  Summary success;          // mean, std (n − 1), Student-t 95 % interval, min, max
+  Summary success;            // mean, std (n − 1), Student-t 95 % interval, min, max
   uint64_t worst_seed = 0, best_seed = 0;
   std::optional<double> delta_q;  // mean over seeds
-  double interactions = 0;  // mean over seeds
-  double train_seconds = 0; // mean over seeds (summary.json and report.md only)
+  double interactions = 0;        // mean over seeds
+  double train_seconds = 0;       // mean over seeds (summary.json and report.md only)
 };
-std::vector<SummaryRow> summarize_sweep(const SweepSpec& spec, const std::vector<JobResult>& results);
+std::vector<SummaryRow> summarize_sweep(const SweepSpec& spec,
+                                        const std::vector<JobResult>& results);
 
 // Learning curves of one config × learner: training success over the last 100
 // episodes against interactions, on a common grid, median and quartiles
@@ -134,11 +139,13 @@ struct SweepCurve {
   Algo learner = Algo::Homogeneous;
   std::vector<float> x, median, q25, q75;
 };
-std::vector<SweepCurve> sweep_curves(const std::string& out, const SweepSpec& spec, int points = 60);
+std::vector<SweepCurve> sweep_curves(const std::string& out, const SweepSpec& spec,
+                                     int points = 60);
 
 // summary.csv: deterministic for a sweep's seeds and configs (no timings), so
 // a local and an MPI run of the same sweep give byte-identical files.
 std::string summary_csv(const std::vector<SummaryRow>& rows);
-std::string summary_json(const SweepSpec& spec, const std::vector<SummaryRow>& rows, const std::vector<JobResult>& results);
+std::string summary_json(const SweepSpec& spec, const std::vector<SummaryRow>& rows,
+                         const std::vector<JobResult>& results);
 
 }  // namespace rodcarry

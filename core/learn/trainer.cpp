@@ -1,12 +1,11 @@
 #include "core/learn/trainer.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "core/learn/worker.h"
@@ -33,9 +32,10 @@ double linear_schedule(const TrainConfig& c, int64_t episode) {
 }
 
 namespace {
-constexpr const char* kResumable[] = {"train.steps",        "train.episodes",     "train.checkpoint_every",
-                                      "train.select_every", "train.select_trials", "train.torch_threads",
-                                      "train.save_memory",  "train.learner_threads", "train.ensemble_lag"};
+constexpr const char* kResumable[] = {
+    "train.steps",        "train.episodes",        "train.checkpoint_every",
+    "train.select_every", "train.select_trials",   "train.torch_threads",
+    "train.save_memory",  "train.learner_threads", "train.ensemble_lag"};
 }  // namespace
 
 bool resume_may_change(const std::string& key) {
@@ -62,7 +62,8 @@ struct Trainer::Pending {
   std::deque<int64_t> recent;
 };
 
-Trainer::Trainer(const Config& config, uint64_t seed) : cfg_(config), seed_(seed), rng_(seed, 0x7a11) {
+Trainer::Trainer(const Config& config, uint64_t seed)
+    : cfg_(config), seed_(seed), rng_(seed, 0x7a11) {
   const TrainConfig& t = cfg_.train;
   centralized_ = t.algo == Algo::Centralized;
   heterogeneous_ = t.algo == Algo::Heterogeneous;
@@ -80,7 +81,8 @@ Trainer::Trainer(const Config& config, uint64_t seed) : cfg_(config), seed_(seed
   d.tau = t.tau;
   d.target_period = t.target_period;
   // One update per learner every update_every interactions.
-  d.average_tau = t.average_over > 0 ? std::min(1.0, double(update_period(t)) / double(t.average_over)) : 0.0;
+  d.average_tau =
+      t.average_over > 0 ? std::min(1.0, double(update_period(t)) / double(t.average_over)) : 0.0;
   for (int i = 0; i < network_count(t.algo); ++i) {
     learners_.push_back(std::make_unique<DoubleDqn>(d, seed * 7919 + uint64_t(i)));
     memories_.push_back(std::make_unique<ReplayBuffer>(t.replay_size, kObsSize));
@@ -107,7 +109,8 @@ VecEnv::StartSampler Trainer::start_sampler() const {
   // nullptr, which keeps the env's random streams exactly as without options.
   const TrainConfig& t = cfg_.train;
   const StartDistribution main = t.starts;
-  const double paper = t.paper_starts, tight = t.tight_starts, door = t.door_starts, depth = t.door_start_depth;
+  const double paper = t.paper_starts, tight = t.tight_starts, door = t.door_starts,
+               depth = t.door_start_depth;
   if (main == StartDistribution::Paper && door <= 0 && tight <= 0) return nullptr;
   const TaskConfig task = cfg_.task;
   return [task, main, paper, tight, door, depth](Rng& rng, int) {
@@ -116,8 +119,10 @@ VecEnv::StartSampler Trainer::start_sampler() const {
     // tight, the rest train.starts (no draw when both shares are 0).
     if (paper > 0 || tight > 0) {
       const double u = rng.uniform();
-      if (u < paper) d = StartDistribution::Paper;
-      else if (u < paper + tight) d = StartDistribution::Tight;
+      if (u < paper)
+        d = StartDistribution::Paper;
+      else if (u < paper + tight)
+        d = StartDistribution::Tight;
     }
     const bool near_door = door > 0 && rng.uniform() < door;
     return near_door ? draw_start(task, d, rng, depth) : draw_start(task, d, rng);
@@ -131,7 +136,8 @@ bool Trainer::demonstrating(int env) const {
 Trainer::~Trainer() = default;
 
 bool Trainer::done() const {
-  return cfg_.train.episodes > 0 ? episodes_ >= cfg_.train.episodes : interactions_ >= cfg_.train.steps;
+  return cfg_.train.episodes > 0 ? episodes_ >= cfg_.train.episodes
+                                 : interactions_ >= cfg_.train.steps;
 }
 
 void Trainer::push(int memory, Pending& p, const float* next_obs, bool terminal, bool flush_all) {
@@ -142,8 +148,9 @@ void Trainer::push(int memory, Pending& p, const float* next_obs, bool terminal,
       g += discount * it.reward;
       discount *= gamma;
     }
-    const int64_t seq = memories_[size_t(memory)]->push(p.items.front().obs.data(), p.items.front().action,
-                                                        float(g), next_obs, terminal ? 0.f : float(discount));
+    const int64_t seq =
+        memories_[size_t(memory)]->push(p.items.front().obs.data(), p.items.front().action,
+                                        float(g), next_obs, terminal ? 0.f : float(discount));
     if (cfg_.train.stall_replay > 0) {
       p.recent.push_back(seq);
       if (int(p.recent.size()) > cfg_.train.stall_steps) p.recent.pop_front();
@@ -216,8 +223,10 @@ void Trainer::step() {
       const std::array<int, 2> a = demo_[size_t(e)].act(vec_->env(e).state());
       actions_[size_t(e) * 2] = a[0];
       actions_[size_t(e) * 2 + 1] = a[1];
-      if (centralized_) chosen_[size_t(e)] = a[0] * kActions + a[1];
-      else chosen_[size_t(e) * 2] = a[0], chosen_[size_t(e) * 2 + 1] = a[1];
+      if (centralized_)
+        chosen_[size_t(e)] = a[0] * kActions + a[1];
+      else
+        chosen_[size_t(e) * 2] = a[0], chosen_[size_t(e) * 2 + 1] = a[1];
     } else if (centralized_) {
       actions_[size_t(e) * 2] = chosen_[size_t(e)] / kActions;
       actions_[size_t(e) * 2 + 1] = chosen_[size_t(e)] % kActions;
@@ -310,24 +319,28 @@ void Trainer::step() {
       if (memories_[l]->prioritized())
         memories_[l]->sample_prioritized(t.batch, priority_beta(), rng_, batches_[l]);
       else
-        memories_[l]->sample(t.batch, rng_, batches_[l], int(std::lround(t.stall_replay * t.batch)));
+        memories_[l]->sample(t.batch, rng_, batches_[l],
+                             int(std::lround(t.stall_replay * t.batch)));
       ready.push_back(l);
     }
     const double t0 = now_seconds();
     std::vector<float> losses(learners_.size(), 0.f);
     const bool parallel = helper_ && ready.size() == 2;
-    if (parallel) helper_->run([&] { losses[ready[1]] = learners_[ready[1]]->update(batches_[ready[1]]); });
+    if (parallel)
+      helper_->run([&] { losses[ready[1]] = learners_[ready[1]]->update(batches_[ready[1]]); });
     for (size_t k = 0; k < ready.size(); ++k)
       if (!(parallel && k == 1)) losses[ready[k]] = learners_[ready[k]]->update(batches_[ready[k]]);
     if (parallel) helper_->wait();
     times_.update += now_seconds() - t0;
     for (size_t l : ready)
-      if (memories_[l]->prioritized()) memories_[l]->set_priorities(batches_[l].slot, learners_[l]->td_errors());
+      if (memories_[l]->prioritized())
+        memories_[l]->set_priorities(batches_[l].slot, learners_[l]->td_errors());
     for (size_t l : ready) {
       ++times_.updates;
       if (!std::isfinite(losses[l]))
-        throw TrainingDiverged("the TD loss became " + std::to_string(losses[l]) + " at interaction " +
-                               std::to_string(interactions_) + "; the last checkpoint is kept");
+        throw TrainingDiverged("the TD loss became " + std::to_string(losses[l]) +
+                               " at interaction " + std::to_string(interactions_) +
+                               "; the last checkpoint is kept");
       last_loss_ = losses[l];
     }
   }
@@ -340,13 +353,15 @@ std::vector<float> Trainer::paper_q(int e) const {
   if (q_.empty() || shaped_obs_.empty()) return out;
   const double phi = team_potential(cfg_.task, cfg_.train.shaping, acted_obs(e));
   for (int k = 0; k < controllers_ * A; ++k)
-    out[size_t(k)] = float(paper_scale_q(q_[size_t(e * controllers_) * A + size_t(k)], cfg_.train.reward_scale, phi));
+    out[size_t(k)] = float(
+        paper_scale_q(q_[size_t(e * controllers_) * A + size_t(k)], cfg_.train.reward_scale, phi));
   return out;
 }
 
 std::vector<int> Trainer::chosen(int e) const {
   if (chosen_.empty()) return std::vector<int>(size_t(controllers_), 0);
-  return std::vector<int>(chosen_.begin() + e * controllers_, chosen_.begin() + (e + 1) * controllers_);
+  return std::vector<int>(chosen_.begin() + e * controllers_,
+                          chosen_.begin() + (e + 1) * controllers_);
 }
 
 namespace {
@@ -427,7 +442,8 @@ void Trainer::save_checkpoint(const std::string& dir) {
   j["rng"] = rng_.state();
   j["seed"] = seed_;
   j["algo"] = name_of(cfg_.train.algo);
-  j["wall_time"] = now_seconds() - start_time_;  // progress.csv's wall_time goes on from here after a resume
+  j["wall_time"] =
+      now_seconds() - start_time_;  // progress.csv's wall_time goes on from here after a resume
   j["config"] = to_toml(cfg_);
   // Everything in flight, so that a resume is exact.
   nlohmann::ordered_json st;
@@ -436,7 +452,8 @@ void Trainer::save_checkpoint(const std::string& dir) {
   for (const auto& t : vs.tapes) {
     nlohmann::ordered_json a = nlohmann::ordered_json::array();
     for (const auto& x : t.actions) a.push_back(x[0] * kActions + x[1]);
-    tapes.push_back({{"start", {t.start.x, t.start.y, t.start.phi, t.start.theta1, t.start.theta2}}, {"actions", a}});
+    tapes.push_back({{"start", {t.start.x, t.start.y, t.start.phi, t.start.theta1, t.start.theta2}},
+                     {"actions", a}});
   }
   st["tapes"] = tapes;
   st["env_rngs"] = vs.rngs;
@@ -444,12 +461,15 @@ void Trainer::save_checkpoint(const std::string& dir) {
   for (const auto& p : pending_) {
     nlohmann::ordered_json items = nlohmann::ordered_json::array();
     for (const auto& it : p.items)
-      items.push_back({{"obs", std::vector<float>(it.obs.begin(), it.obs.end())}, {"action", it.action}, {"reward", it.reward}});
+      items.push_back({{"obs", std::vector<float>(it.obs.begin(), it.obs.end())},
+                       {"action", it.action},
+                       {"reward", it.reward}});
     pend.push_back(items);
   }
   st["pending"] = pend;
   nlohmann::ordered_json recent = nlohmann::ordered_json::array();
-  for (const auto& p : pending_) recent.push_back(std::vector<int64_t>(p.recent.begin(), p.recent.end()));
+  for (const auto& p : pending_)
+    recent.push_back(std::vector<int64_t>(p.recent.begin(), p.recent.end()));
   st["recent"] = recent;
   st["ep_return"] = ep_return_;
   st["ep_q"] = ep_q_;
@@ -466,7 +486,8 @@ void Trainer::save_checkpoint(const std::string& dir) {
   j["state"] = st;
   if (cfg_.train.save_memory)
     for (size_t l = 0; l < memories_.size(); ++l)
-      write_file_atomically((fs::path(dir) / ("memory" + std::to_string(l) + ".bin")).string(), memories_[l]->save());
+      write_file_atomically((fs::path(dir) / ("memory" + std::to_string(l) + ".bin")).string(),
+                            memories_[l]->save());
   write_file_atomically((fs::path(dir) / "trainer.json").string(), j.dump(1) + "\n");
 }
 
@@ -476,7 +497,8 @@ bool Trainer::load_checkpoint(const std::string& dir) {
   const std::string where = "checkpoint " + dir + ": ";
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(read_file((p / "trainer.json").string(), kMaxTrainerJsonBytes, "trainer state"));
+    j = nlohmann::json::parse(
+        read_file((p / "trainer.json").string(), kMaxTrainerJsonBytes, "trainer state"));
   } catch (const InputError&) {
     throw;
   } catch (const std::exception&) {
@@ -503,26 +525,33 @@ bool Trainer::load_checkpoint(const std::string& dir) {
     throw InputError(where + "trainer.json lacks a field or has one of the wrong type");
   }
   if (c.algo != name_of(cfg_.train.algo))
-    throw InputError(where + "it is of algorithm '" + c.algo + "', not '" + name_of(cfg_.train.algo) + "'");
+    throw InputError(where + "it is of algorithm '" + c.algo + "', not '" +
+                     name_of(cfg_.train.algo) + "'");
   // Counters a real run can have: a hand-edited or damaged file is refused.
-  const bool sane = c.interactions >= 0 && c.interactions <= kMaxInteractions + 1024 && c.episodes >= 0 &&
-                    c.episodes <= c.interactions && c.demo_episodes >= 0 && c.demo_episodes <= c.interactions &&
-                    c.updates >= 0 && c.updates <= c.interactions && std::isfinite(c.return_sum) &&
+  const bool sane = c.interactions >= 0 && c.interactions <= kMaxInteractions + 1024 &&
+                    c.episodes >= 0 && c.episodes <= c.interactions && c.demo_episodes >= 0 &&
+                    c.demo_episodes <= c.interactions && c.updates >= 0 &&
+                    c.updates <= c.interactions && std::isfinite(c.return_sum) &&
                     std::isfinite(c.last_loss) && (c.rng[0] | c.rng[1] | c.rng[2] | c.rng[3]) != 0;
-  if (!sane) throw InputError(where + "trainer.json has counters no run can have (interactions, episodes, updates or RNG)");
+  if (!sane)
+    throw InputError(
+        where +
+        "trainer.json has counters no run can have (interactions, episodes, updates or RNG)");
   if (j.contains("config") && j["config"].is_string()) {
     const Config recorded = parse_run_config(j["config"].get<std::string>(), dir + "/trainer.json");
     for (const auto& d : config_differences(cfg_, recorded)) {
       const std::string key = d.substr(0, d.find(' '));
       if (!resume_may_change(key))
-        throw ConfigContradiction("the run's config.toml contradicts its checkpoint " + dir + ": " + d);
+        throw ConfigContradiction("the run's config.toml contradicts its checkpoint " + dir + ": " +
+                                  d);
     }
   }
   LoadedModel m = load_model(dir);
   // An ensemble final/ (train.ensemble_lag) resumes from its member 0, the network trained last.
   if (m.nets.size() != learners_.size() * size_t(m.meta.members))
     throw InputError(where + "it has the wrong number of networks");
-  const std::string pt = read_file((p / "trainer.pt").string(), kMaxTrainerPtBytes, "trainer state");
+  const std::string pt =
+      read_file((p / "trainer.pt").string(), kMaxTrainerPtBytes, "trainer state");
   try {
     torch::serialize::InputArchive archive;
     std::istringstream in(pt);
@@ -531,13 +560,16 @@ bool Trainer::load_checkpoint(const std::string& dir) {
       torch::serialize::InputArchive target, optim, online;
       archive.read("target" + std::to_string(l), target);
       archive.read("adam" + std::to_string(l), optim);
-      const bool has_online = learners_[l]->averaging() && archive.try_read("online" + std::to_string(l), online);
+      const bool has_online =
+          learners_[l]->averaging() && archive.try_read("online" + std::to_string(l), online);
       copy_parameters(m.nets[l], learners_[l]->model());
       // A checkpoint saved without averaging (train.average_over 0): its
       // network is the online one, and the average starts from it.
       if (learners_[l]->averaging()) {
-        if (has_online) learners_[l]->online()->load(online);
-        else copy_parameters(m.nets[l], learners_[l]->online());
+        if (has_online)
+          learners_[l]->online()->load(online);
+        else
+          copy_parameters(m.nets[l], learners_[l]->online());
       }
       learners_[l]->target()->load(target);
       learners_[l]->optimizer().load(optim);
@@ -545,7 +577,8 @@ bool Trainer::load_checkpoint(const std::string& dir) {
     }
   } catch (const std::exception&) {
     // Not e.what(): LibTorch's messages carry a stack trace.
-    throw InputError(where + "trainer.pt is unreadable (truncated, empty or not a checkpoint of this learner)");
+    throw InputError(
+        where + "trainer.pt is unreadable (truncated, empty or not a checkpoint of this learner)");
   }
   interactions_ = c.interactions;
   episodes_ = c.episodes;
@@ -557,8 +590,8 @@ bool Trainer::load_checkpoint(const std::string& dir) {
   start_time_ = now_seconds() - std::max(0.0, j.value("wall_time", 0.0));
   if (restore_in_flight(p, j)) return true;
   // Fresh episodes from streams that depend on where the run resumes.
-  vec_ = std::make_unique<VecEnv>(cfg_.task, cfg_.train.num_envs, seed_ ^ (uint64_t(interactions_) * 0x9E37ULL),
-                                  start_sampler());
+  vec_ = std::make_unique<VecEnv>(cfg_.task, cfg_.train.num_envs,
+                                  seed_ ^ (uint64_t(interactions_) * 0x9E37ULL), start_sampler());
   for (auto& pend : pending_) {
     pend.items.clear();
     pend.recent.clear();
@@ -580,7 +613,8 @@ bool Trainer::restore_in_flight(const std::filesystem::path& dir, const nlohmann
   if (!st.value("memory", false)) return false;
   for (size_t l = 0; l < memories_.size(); ++l) {
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(dir / ("memory" + std::to_string(l) + ".bin"), ec)) return false;
+    if (!std::filesystem::is_regular_file(dir / ("memory" + std::to_string(l) + ".bin"), ec))
+      return false;
   }
   const std::string where = "checkpoint " + dir.string() + ": ";
   try {
@@ -590,7 +624,8 @@ bool Trainer::restore_in_flight(const std::filesystem::path& dir, const nlohmann
       const auto s = t.at("start").get<std::vector<double>>();
       if (s.size() != 5) throw std::runtime_error("start");
       tape.start = {s[0], s[1], s[2], s[3], s[4]};
-      for (int a : t.at("actions").get<std::vector<int>>()) tape.actions.push_back({a / kActions, a % kActions});
+      for (int a : t.at("actions").get<std::vector<int>>())
+        tape.actions.push_back({a / kActions, a % kActions});
       vs.tapes.push_back(tape);
     }
     vs.rngs = st.at("env_rngs").get<std::vector<std::array<uint64_t, 4>>>();
@@ -602,8 +637,9 @@ bool Trainer::restore_in_flight(const std::filesystem::path& dir, const nlohmann
     const auto demo_flag = st.at("demo_flag").get<std::vector<int>>();
     const auto demo = st.at("demo").get<std::vector<std::array<int, 4>>>();
     const size_t E = size_t(cfg_.train.num_envs);
-    if (pend.size() != pending_.size() || ep_return.size() != E || ep_q.size() != E || ep_dq.size() != E ||
-        ep_len.size() != E || demo_flag.size() != E || demo.size() != demo_.size())
+    if (pend.size() != pending_.size() || ep_return.size() != E || ep_q.size() != E ||
+        ep_dq.size() != E || ep_len.size() != E || demo_flag.size() != E ||
+        demo.size() != demo_.size())
       throw std::runtime_error("sizes");
     vec_->restore(vs);
     for (size_t k = 0; k < pending_.size(); ++k) {
@@ -636,8 +672,8 @@ bool Trainer::restore_in_flight(const std::filesystem::path& dir, const nlohmann
     for (size_t d = 0; d < demo_.size(); ++d) demo_[d].set_memory(demo[d]);
     since_update_ = st.at("since_update").get<int64_t>();
     for (size_t l = 0; l < memories_.size(); ++l)
-      memories_[l]->load(read_file((dir / ("memory" + std::to_string(l) + ".bin")).string(), int64_t(1) << 40,
-                                   "replay memory"));
+      memories_[l]->load(read_file((dir / ("memory" + std::to_string(l) + ".bin")).string(),
+                                   int64_t(1) << 40, "replay memory"));
   } catch (const InputError& e) {
     throw InputError(where + e.what());
   } catch (const std::exception&) {

@@ -10,11 +10,10 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <nlohmann/json_fwd.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json_fwd.hpp>
 
 #include "core/learn/dqn.h"
 #include "core/learn/model_file.h"
@@ -78,7 +77,8 @@ class Trainer {
   std::vector<std::unique_ptr<ReplayBuffer>>& memories() { return memories_; }
   // Adam's learning rate now: train.lr to train.lr_end, linear in interactions.
   double learning_rate() const;
-  // Prioritized replay's importance-sampling exponent now: train.priority_beta to 1, linear in interactions.
+  // Prioritized replay's importance-sampling exponent now: train.priority_beta to 1, linear in
+  // interactions.
   double priority_beta() const;
   // The saved model's metadata (algorithm, sizes, counters, reward scale).
   ModelMeta meta() const;

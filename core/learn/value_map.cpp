@@ -1,7 +1,6 @@
 #include "core/learn/value_map.h"
 
 #include <Eigen/Core>
-
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -17,7 +16,8 @@ std::array<Obs, 2> start_observation(const TaskConfig& task, const InitialCondit
   return {observation(s, 0), observation(s, 1)};
 }
 
-ValueMap compute_value_map(ModelPolicy& policy, const TaskConfig& task, const ValueMapRequest& req) {
+ValueMap compute_value_map(ModelPolicy& policy, const TaskConfig& task,
+                           const ValueMapRequest& req) {
   const auto t0 = std::chrono::steady_clock::now();
   ValueMap m;
   m.request = req;
@@ -30,7 +30,8 @@ ValueMap compute_value_map(ModelPolicy& policy, const TaskConfig& task, const Va
   obs.reserve(size_t(n) * n * 2 * kObsSize);
   for (int iy = 0; iy < n; ++iy)
     for (int ix = 0; ix < n; ++ix) {
-      const InitialCondition ic{m.x0 + ix * m.cell, m.y0 + iy * m.cell, req.phi, req.theta1, req.theta2};
+      const InitialCondition ic{m.x0 + ix * m.cell, m.y0 + iy * m.cell, req.phi, req.theta1,
+                                req.theta2};
       if (check_start(task, ic)) continue;
       const auto o = start_observation(task, ic);
       obs.insert(obs.end(), o[0].begin(), o[0].end());
@@ -57,11 +58,20 @@ ValueMap compute_value_map(ModelPolicy& policy, const TaskConfig& task, const Va
       }
       float v = 0;
       switch (req.kind) {
-        case MapKind::Robot1: v = best[0]; break;
-        case MapKind::Robot2: v = best[1]; break;
-        case MapKind::DeltaQ: v = std::abs(best[0] - best[1]); break;
-        case MapKind::Action: v = float(arg[0] * kActions + arg[1]); break;
-        case MapKind::None: break;
+        case MapKind::Robot1:
+          v = best[0];
+          break;
+        case MapKind::Robot2:
+          v = best[1];
+          break;
+        case MapKind::DeltaQ:
+          v = std::abs(best[0] - best[1]);
+          break;
+        case MapKind::Action:
+          v = float(arg[0] * kActions + arg[1]);
+          break;
+        case MapKind::None:
+          break;
       }
       grid[cells[k]] = v;
       m.action[size_t(cells[k])] = uint8_t(arg[0] * kActions + arg[1]);

@@ -8,7 +8,8 @@
 
 namespace rodcarry {
 
-ValueMap compute_value_map(ModelPolicy& policy, const TaskConfig& task, const ValueMapRequest& request);
+ValueMap compute_value_map(ModelPolicy& policy, const TaskConfig& task,
+                           const ValueMapRequest& request);
 
 // The observations of a start, both robots (2 × 18 floats), all at rest.
 std::array<Obs, 2> start_observation(const TaskConfig& task, const InitialCondition& ic);

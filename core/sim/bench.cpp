@@ -1,13 +1,13 @@
-#include "core/sim/starts.h"
 #include "core/sim/bench.h"
 
 #include <box2d/box2d.h>
-#include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <nlohmann/json.hpp>
 
 #include "core/sim/env.h"
 #include "core/sim/rng.h"
+#include "core/sim/starts.h"
 #include "core/sim/world.h"
 
 namespace rodcarry {

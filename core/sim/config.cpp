@@ -1,16 +1,15 @@
 #include "core/sim/config.h"
 
 #include <toml++/toml.h>
-
 #include <unistd.h>
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <set>
-#include <cmath>
 #include <sstream>
 #include <variant>
 
@@ -90,8 +89,7 @@ std::vector<Field> schema(Config& c) {
       num("task.linear_speed", &t.linear_speed, 0.1, 5.0,
           "forward speed commanded by an action (m/s)"),
       num("task.turn_rate", &t.turn_rate, 0.1, 6.0, "turn rate commanded by an action (rad/s)"),
-      num("task.control_period", &t.control_period, 0.005, 0.5,
-          "seconds per environment step"),
+      num("task.control_period", &t.control_period, 0.005, 0.5, "seconds per environment step"),
       num("task.substeps", &t.substeps, 1, 50, "physics sub-steps per environment step"),
       num("task.velocity_iterations", &t.velocity_iterations, 1, 100,
           "Box2D velocity iterations per sub-step"),
@@ -101,95 +99,128 @@ std::vector<Field> schema(Config& c) {
       num("task.start_clearance", &t.start_clearance, 0.0, 2.0,
           "minimum gap between a robot disc and any wall in a start (m)"),
       choice("task.reward", &t.reward,
-          "reward form: dense (+400 / -100 / -0.1) or sparse (1 on success, else 0)"),
+             "reward form: dense (+400 / -100 / -0.1) or sparse (1 on success, else 0)"),
       num("task.reward_success", &t.reward_success, -1e6, 1e6,
           "dense reward when both robots are out of the room"),
       num("task.reward_wall", &t.reward_wall, -1e6, 1e6,
           "dense reward when a robot touches a wall or door jamb"),
       num("task.reward_step", &t.reward_step, -1e6, 1e6, "dense reward on every other step"),
       choice("train.algo", &r.algo,
-          "learner: one shared network, one network per robot, or one over 16 joint actions"),
+             "learner: one shared network, one network per robot, or one over 16 joint actions"),
       num("train.num_envs", &r.num_envs, 1, 1024, "environments stepped together"),
-      num("train.steps", &r.steps, 1, 1e11, "interactions (env time steps) to train for, when train.episodes is 0"),
-      num("train.episodes", &r.episodes, 0, 1e9, "episodes to train for instead of steps (0: use train.steps)"),
+      num("train.steps", &r.steps, 1, 1e11,
+          "interactions (env time steps) to train for, when train.episodes is 0"),
+      num("train.episodes", &r.episodes, 0, 1e9,
+          "episodes to train for instead of steps (0: use train.steps)"),
       num("train.batch", &r.batch, 1, 65536, "transitions per gradient update"),
       num("train.update_every", &r.update_every, 0, 100000,
           "interactions per gradient update (0: the learner's own, 24 centralized, 16 the others)"),
       num("train.heterogeneous_update_every", &r.heterogeneous_update_every, 0, 100000,
-          "heterogeneous: interactions per gradient update of each robot's network, in place of train.update_every "
+          "heterogeneous: interactions per gradient update of each robot's network, in place of "
+          "train.update_every "
           "(0: train.update_every)"),
       num("train.replay_size", &r.replay_size, 1000, 1e8, "replay memory capacity (per memory)"),
-      num("train.learning_starts", &r.learning_starts, 1, 1e9, "transitions stored before the first update"),
+      num("train.learning_starts", &r.learning_starts, 1, 1e9,
+          "transitions stored before the first update"),
       num("train.gamma", &r.gamma, 0.0, 1.0, "discount rate"),
       num("train.lr", &r.lr, 1e-7, 1.0, "Adam learning rate at the start of training"),
       num("train.lr_end", &r.lr_end, 1e-7, 1.0,
           "Adam learning rate at train.steps interactions, reached linearly from train.lr"),
       num("train.n_step", &r.n_step, 1, 100, "n-step returns (1 = the paper's one-step target)"),
       choice("train.input", &r.input,
-             "what the Q-network's first layer sees: the raw observation, or each of its three angles as (cos, sin), "
+             "what the Q-network's first layer sees: the raw observation, or each of its three "
+             "angles as (cos, sin), "
              "which removes the jump at ±π (21 inputs)"),
       choice("train.head", &r.head,
-             "the Q-network's output: one linear layer giving each action's value, or the dueling form, a state value V "
+             "the Q-network's output: one linear layer giving each action's value, or the dueling "
+             "form, a state value V "
              "and an advantage A per action from the same hidden layers, Q = V + A - mean A"),
       choice("train.loss", &r.loss, "TD loss"),
       choice("train.target", &r.target,
-          "target network: soft update every step, or a hard copy every train.target_period updates"),
+             "target network: soft update every step, or a hard copy every train.target_period "
+             "updates"),
       num("train.tau", &r.tau, 1e-6, 1.0, "Polyak factor per update"),
-      num("train.target_period", &r.target_period, 1, 10000000, "updates between hard target copies"),
+      num("train.target_period", &r.target_period, 1, 10000000,
+          "updates between hard target copies"),
       num("train.eps_start", &r.eps_start, 0.0, 1.0, "initial exploration ε"),
       num("train.eps_end", &r.eps_end, 0.0, 1.0, "final exploration ε"),
-      num("train.warmup_episodes", &r.warmup_episodes, 0, 10000000, "episodes of purely random actions before learning"),
-      num("train.eps_decay_episodes", &r.eps_decay_episodes, 1, 10000000, "episodes of linear ε decay after the warm-up"),
+      num("train.warmup_episodes", &r.warmup_episodes, 0, 10000000,
+          "episodes of purely random actions before learning"),
+      num("train.eps_decay_episodes", &r.eps_decay_episodes, 1, 10000000,
+          "episodes of linear ε decay after the warm-up"),
       num("train.greedy_envs", &r.greedy_envs, 0, 1024,
-          "the last this many envs act greedily (ε = 0) once ε has decayed, so the greedy policy's dead ends are learned"),
+          "the last this many envs act greedily (ε = 0) once ε has decayed, so the greedy policy's "
+          "dead ends are learned"),
       num("train.stall_replay", &r.stall_replay, 0.0, 0.9,
-          "share of each batch drawn from the marked transitions, the last train.stall_steps of every episode that "
-          "timed out (the policy stalled), so that its cycles are learned away (0: uniform batches)"),
+          "share of each batch drawn from the marked transitions, the last train.stall_steps of "
+          "every episode that "
+          "timed out (the policy stalled), so that its cycles are learned away (0: uniform "
+          "batches)"),
       num("train.stall_steps", &r.stall_steps, 1, 100000,
           "how many of a timed-out episode's last transitions (per robot) are marked"),
       num("train.priority", &r.priority, 0.0, 1.0,
-          "prioritized replay: a transition is drawn with probability proportional to (its absolute TD error + 0.001)^this, "
-          "new ones at the highest priority so far, and its loss weighted by importance sampling (0: uniform batches)"),
+          "prioritized replay: a transition is drawn with probability proportional to (its "
+          "absolute TD error + 0.001)^this, "
+          "new ones at the highest priority so far, and its loss weighted by importance sampling "
+          "(0: uniform batches)"),
       num("train.priority_beta", &r.priority_beta, 0.0, 1.0,
-          "prioritized replay's importance-sampling exponent at the start; it rises linearly to 1 at train.steps"),
+          "prioritized replay's importance-sampling exponent at the start; it rises linearly to 1 "
+          "at train.steps"),
       num("train.shaping", &r.shaping, 0.0, 1000.0,
-          "scale k of the team potential Φ = -k·(d1 + d2), d = a robot's distance to go through the door; 0 = off"),
+          "scale k of the team potential Φ = -k·(d1 + d2), d = a robot's distance to go through "
+          "the door; 0 = off"),
       num("train.reward_scale", &r.reward_scale, 1e-6, 1e6,
-          "factor on every reward (and Φ) the learner sees; Q-values are shown divided by it, on the paper's scale"),
+          "factor on every reward (and Φ) the learner sees; Q-values are shown divided by it, on "
+          "the paper's scale"),
       num("train.demo_envs", &r.demo_envs, 0, 1024,
-          "how many of the envs the scripted controller drives, filling the replay memory with demonstrations"),
-      num("train.demo_steps", &r.demo_steps, 0, 1e11, "interactions during which those envs demonstrate (0: never)"),
+          "how many of the envs the scripted controller drives, filling the replay memory with "
+          "demonstrations"),
+      num("train.demo_steps", &r.demo_steps, 0, 1e11,
+          "interactions during which those envs demonstrate (0: never)"),
       num("train.average_over", &r.average_over, 0, 1e11,
-          "the saved model is an exponential moving average of the online network's weights over about this many "
+          "the saved model is an exponential moving average of the online network's weights over "
+          "about this many "
           "interactions (0: the online network itself)"),
       num("train.ensemble_lag", &r.ensemble_lag, 0, 1e11,
-          "final/ is the ensemble of the final network and the newest checkpoint's network at least this many "
-          "interactions older (their mean Q decides; docs/learning.md); 0, or a run too short to have a checkpoint that "
+          "final/ is the ensemble of the final network and the newest checkpoint's network at "
+          "least this many "
+          "interactions older (their mean Q decides; docs/learning.md); 0, or a run too short to "
+          "have a checkpoint that "
           "old: the final network alone"),
       choice("train.starts", &r.starts,
-          "start distribution of training episodes and validation runs (docs/design.md §3)"),
+             "start distribution of training episodes and validation runs (docs/design.md §3)"),
       num("train.paper_starts", &r.paper_starts, 0.0, 1.0,
           "share of training episodes drawn from the paper distribution instead of train.starts"),
       num("train.tight_starts", &r.tight_starts, 0.0, 1.0,
-          "share of training episodes drawn from the tight distribution (a robot disc within 0.5 m of a wall, a "
-          "corner or a door jamb) instead of train.starts; train.paper_starts + train.tight_starts is at most 1"),
+          "share of training episodes drawn from the tight distribution (a robot disc within 0.5 m "
+          "of a wall, a "
+          "corner or a door jamb) instead of train.starts; train.paper_starts + train.tight_starts "
+          "is at most 1"),
       num("train.door_starts", &r.door_starts, 0.0, 1.0,
-          "share of training episodes whose start is drawn near the south wall (the door side) instead of uniformly"),
+          "share of training episodes whose start is drawn near the south wall (the door side) "
+          "instead of uniformly"),
       num("train.door_start_depth", &r.door_start_depth, 0.5, 40.0,
-          "those starts have the rod centre within this distance of the south wall's inner face (m)"),
-      num("train.checkpoint_every", &r.checkpoint_every, 1000, 1e11, "interactions between checkpoints"),
+          "those starts have the rod centre within this distance of the south wall's inner face "
+          "(m)"),
+      num("train.checkpoint_every", &r.checkpoint_every, 1000, 1e11,
+          "interactions between checkpoints"),
       flag("train.save_memory", &r.save_memory,
-           "the newest checkpoint holds the replay memory (train.replay_size × 160 bytes per memory), so a resume "
+           "the newest checkpoint holds the replay memory (train.replay_size × 160 bytes per "
+           "memory), so a resume "
            "continues exactly as if never interrupted; false: a resume refills the memory"),
       num("train.torch_threads", &r.torch_threads, 1, 64, "LibTorch intra-op threads"),
       num("train.learner_threads", &r.learner_threads, 1, 2,
-          "heterogeneous: 2 runs the two robots' networks (forward passes and updates) on two threads; the numbers "
+          "heterogeneous: 2 runs the two robots' networks (forward passes and updates) on two "
+          "threads; the numbers "
           "are the same as with 1"),
       num("train.members", &r.members, 0, 4,
-          "independent trainings in the run (0: the learner's own, 2 homogeneous, 3 the others), seeded from its seed (the first with the seed itself), stepped side by "
-          "side on one thread each; its models (final/, best/, every checkpoint's) are their ensemble (docs/design.md §7)"),
+          "independent trainings in the run (0: the learner's own, 2 homogeneous, 3 the others), "
+          "seeded from its seed (the first with the seed itself), stepped side by "
+          "side on one thread each; its models (final/, best/, every checkpoint's) are their "
+          "ensemble (docs/design.md §7)"),
       num("train.select_every", &r.select_every, 0, 1e11,
-          "interactions between greedy validation runs; the best model so far is kept in best/ (0: off)"),
+          "interactions between greedy validation runs; the best model so far is kept in best/ (0: "
+          "off)"),
       num("train.select_trials", &r.select_trials, 1, 100000, "trials per validation run"),
       num("train.select_seed", &r.select_seed, 0, 1e15,
           "seed of the validation starts (keep it apart from the seeds used to report success)"),
@@ -271,9 +302,12 @@ bool parse_into(Field& f, const std::string& text) {
       if (e->names[k] == v) e->set(k), found = true;
     return found;
   } else if (auto b = std::get_if<bool*>(&f.value)) {
-    if (text == "true") **b = true;
-    else if (text == "false") **b = false;
-    else return false;
+    if (text == "true")
+      **b = true;
+    else if (text == "false")
+      **b = false;
+    else
+      return false;
   }
   return true;
 }
@@ -288,14 +322,19 @@ std::string toml_text(const toml::node& node) {
 // Loads `node` (at dotted path `key`) into the fields; `seen` collects the
 // keys it sets. A table where a key's value belongs, or a table no key is
 // under, is an error, like an unknown key.
-void load_node(std::vector<Field>& fields, const toml::node& node, const std::string& key, const std::string& where,
-               std::set<std::string>& seen) {
+void load_node(std::vector<Field>& fields, const toml::node& node, const std::string& key,
+               const std::string& where, std::set<std::string>& seen) {
   if (auto table = node.as_table()) {
     if (!key.empty()) {
       if (const Field* leaf = find(fields, key))
-        throw InputError(where + key + " must be a value, not a table: expected " + accepted(*leaf));
-      const bool under = std::any_of(fields.begin(), fields.end(), [&](const Field& f) { return f.key.rfind(key + ".", 0) == 0; });
-      if (!under) throw InputError(where + "unknown table '[" + key + "]' (every key is listed in docs/config.md)");
+        throw InputError(where + key + " must be a value, not a table: expected " +
+                         accepted(*leaf));
+      const bool under = std::any_of(fields.begin(), fields.end(), [&](const Field& f) {
+        return f.key.rfind(key + ".", 0) == 0;
+      });
+      if (!under)
+        throw InputError(where + "unknown table '[" + key +
+                         "]' (every key is listed in docs/config.md)");
     }
     for (auto&& [k, v] : *table) {
       std::string sub = key.empty() ? std::string(k.str()) : key + "." + std::string(k.str());
@@ -304,35 +343,47 @@ void load_node(std::vector<Field>& fields, const toml::node& node, const std::st
     return;
   }
   Field* f = find(fields, key);
-  if (!f) throw InputError(where + "unknown key '" + key + "' (every key is listed in docs/config.md)");
+  if (!f)
+    throw InputError(where + "unknown key '" + key + "' (every key is listed in docs/config.md)");
   seen.insert(key);
   bool ok = true;
   if (auto d = std::get_if<double*>(&f->value)) {
-    if (auto v = node.value<double>()) **d = *v;
-    else ok = false;
+    if (auto v = node.value<double>())
+      **d = *v;
+    else
+      ok = false;
   } else if (auto i = std::get_if<int*>(&f->value)) {
     if (node.is_integer()) {
       int64_t v = *node.value<int64_t>();
-      if (v < -2147483647LL || v > 2147483647LL) ok = false;
-      else **i = static_cast<int>(v);
+      if (v < -2147483647LL || v > 2147483647LL)
+        ok = false;
+      else
+        **i = static_cast<int>(v);
     } else {
       ok = false;
     }
   } else if (auto l = std::get_if<int64_t*>(&f->value)) {
-    if (node.is_integer()) **l = *node.value<int64_t>();
-    else ok = false;
+    if (node.is_integer())
+      **l = *node.value<int64_t>();
+    else
+      ok = false;
   } else if (auto e = std::get_if<EnumRef>(&f->value)) {
     ok = false;
     if (auto v = node.value<std::string>())
       for (size_t i = 0; i < e->names.size() && !ok; ++i)
         if (e->names[i] == *v) e->set(i), ok = true;
   } else if (auto b = std::get_if<bool*>(&f->value)) {
-    if (node.is_boolean()) **b = *node.value<bool>();
-    else ok = false;
+    if (node.is_boolean())
+      **b = *node.value<bool>();
+    else
+      ok = false;
   }
   if (!ok && std::holds_alternative<EnumRef>(f->value) && node.is_string())
-    throw InputError(where + key + " = \"" + *node.value<std::string>() + "\" is not accepted: expected " + accepted(*f));
-  if (!ok) throw InputError(where + key + " = " + toml_text(node) + " has the wrong type: expected " + accepted(*f));
+    throw InputError(where + key + " = \"" + *node.value<std::string>() +
+                     "\" is not accepted: expected " + accepted(*f));
+  if (!ok)
+    throw InputError(where + key + " = " + toml_text(node) + " has the wrong type: expected " +
+                     accepted(*f));
   check_range(*f, where);
 }
 
@@ -346,25 +397,25 @@ struct Legacy {
   const char* value;
 };
 constexpr Legacy kLegacy[] = {
-    {"train.reward_scale", "1"},        // the learner saw the paper's rewards
-    {"train.demo_envs", "0"},           // no demonstrations
-    {"train.average_over", "0"},        // the saved model was the online network
-    {"train.door_starts", "0"},         // no door-side training starts
-    {"train.starts", "\"paper\""},      // training and validation on the paper's starts
+    {"train.reward_scale", "1"},    // the learner saw the paper's rewards
+    {"train.demo_envs", "0"},       // no demonstrations
+    {"train.average_over", "0"},    // the saved model was the online network
+    {"train.door_starts", "0"},     // no door-side training starts
+    {"train.starts", "\"paper\""},  // training and validation on the paper's starts
     {"train.paper_starts", "0"},
     {"train.input", "\"raw\""},
     {"train.head", "\"plain\""},
     {"train.greedy_envs", "0"},
-    {"train.save_memory", "false"},     // checkpoints held no replay memory
-    {"train.learner_threads", "1"},     // (the numbers do not depend on it)
+    {"train.save_memory", "false"},  // checkpoints held no replay memory
+    {"train.learner_threads", "1"},  // (the numbers do not depend on it)
     {"train.tight_starts", "0"},
-    {"train.ensemble_lag", "0"},        // final/ was the final network alone
-    {"train.stall_replay", "0"},        // uniform batches
-    {"train.stall_steps", "50"},        // (unused without train.stall_replay)
-    {"train.priority", "0"},            // uniform batches
-    {"train.priority_beta", "0.4"},     // (unused without train.priority)
+    {"train.ensemble_lag", "0"},                // final/ was the final network alone
+    {"train.stall_replay", "0"},                // uniform batches
+    {"train.stall_steps", "50"},                // (unused without train.stall_replay)
+    {"train.priority", "0"},                    // uniform batches
+    {"train.priority_beta", "0.4"},             // (unused without train.priority)
     {"train.heterogeneous_update_every", "0"},  // train.update_every for every learner
-    {"train.members", "1"},             // one training
+    {"train.members", "1"},                     // one training
 };
 
 toml::table parse_table(const std::string& text, const std::string& source) {
@@ -390,10 +441,13 @@ Config parse_over(const std::string& text, const std::string& source, bool run_f
   if (run_file)
     for (Field& f : fields) {
       if (seen.count(f.key)) continue;
-      const auto l = std::find_if(std::begin(kLegacy), std::end(kLegacy), [&](const Legacy& x) { return f.key == x.key; });
+      const auto l = std::find_if(std::begin(kLegacy), std::end(kLegacy),
+                                  [&](const Legacy& x) { return f.key == x.key; });
       if (l == std::end(kLegacy))
-        throw InputError(where + f.key + " is missing: the run was written by an older rodcarry, from before a change " +
-                         "this one does not know how to undo; train it again");
+        throw InputError(
+            where + f.key +
+            " is missing: the run was written by an older rodcarry, from before a change " +
+            "this one does not know how to undo; train it again");
       parse_into(f, l->value);
     }
   validate(config);
@@ -402,11 +456,17 @@ Config parse_over(const std::string& text, const std::string& source, bool run_f
 
 }  // namespace
 
-Config parse_config(const std::string& text, const std::string& source) { return parse_over(text, source, false); }
+Config parse_config(const std::string& text, const std::string& source) {
+  return parse_over(text, source, false);
+}
 
-Config parse_run_config(const std::string& text, const std::string& source) { return parse_over(text, source, true); }
+Config parse_run_config(const std::string& text, const std::string& source) {
+  return parse_over(text, source, true);
+}
 
-Config load_config(const std::string& path) { return parse_config(read_file(path, kMaxConfigBytes, "config"), path); }
+Config load_config(const std::string& path) {
+  return parse_config(read_file(path, kMaxConfigBytes, "config"), path);
+}
 
 Config load_run_config(const std::string& path) {
   return parse_run_config(read_file(path, kMaxConfigBytes, "config"), path);
@@ -417,7 +477,8 @@ namespace {
 // read (train.heterogeneous_update_every outside the heterogeneous learner).
 Config compared(const Config& c) {
   Config r = resolved(c);
-  if (r.train.algo != Algo::Heterogeneous) r.train.heterogeneous_update_every = TrainConfig{}.heterogeneous_update_every;
+  if (r.train.algo != Algo::Heterogeneous)
+    r.train.heterogeneous_update_every = TrainConfig{}.heterogeneous_update_every;
   return r;
 }
 }  // namespace
@@ -427,7 +488,8 @@ std::vector<std::string> config_differences(const Config& a, const Config& b) {
   const auto fa = schema(ca), fb = schema(cb);
   std::vector<std::string> out;
   for (size_t i = 0; i < fa.size(); ++i)
-    if (current(fa[i]) != current(fb[i])) out.push_back(fa[i].key + " = " + current(fa[i]) + " (was " + current(fb[i]) + ")");
+    if (current(fa[i]) != current(fb[i]))
+      out.push_back(fa[i].key + " = " + current(fa[i]) + " (was " + current(fb[i]) + ")");
   return out;
 }
 
@@ -439,7 +501,9 @@ void apply_override(Config& config, const std::string& assignment) {
   Config trial = config;  // a refused override leaves `config` untouched
   auto fields = schema(trial);
   Field* f = find(fields, key);
-  if (!f) throw InputError("--set " + assignment + ": unknown key '" + key + "' (every key is listed in docs/config.md)");
+  if (!f)
+    throw InputError("--set " + assignment + ": unknown key '" + key +
+                     "' (every key is listed in docs/config.md)");
   if (!parse_into(*f, text))
     throw InputError("--set " + assignment + ": '" + text + "' is not " + accepted(*f));
   check_range(*f, "--set ");
@@ -454,41 +518,47 @@ void validate(const Config& config) {
     throw InputError("config: task.door_width = " + format_double(t.door_width) +
                      " must be narrower than the room (2 × task.room_half_size)");
   if (config.train.demo_envs >= config.train.num_envs)
-    throw InputError("config: train.demo_envs = " + std::to_string(config.train.demo_envs) +
-                     " must be less than train.num_envs = " + std::to_string(config.train.num_envs) +
-                     " (at least one env runs the learner)");
+    throw InputError(
+        "config: train.demo_envs = " + std::to_string(config.train.demo_envs) +
+        " must be less than train.num_envs = " + std::to_string(config.train.num_envs) +
+        " (at least one env runs the learner)");
   if (config.train.greedy_envs + config.train.demo_envs > config.train.num_envs)
     throw InputError("config: train.greedy_envs = " + std::to_string(config.train.greedy_envs) +
-                     " plus train.demo_envs is more than train.num_envs = " + std::to_string(config.train.num_envs));
+                     " plus train.demo_envs is more than train.num_envs = " +
+                     std::to_string(config.train.num_envs));
   if (member_count(config.train) > 1 && config.train.episodes > 0)
-    throw InputError("config: train.episodes = " + std::to_string(config.train.episodes) + " with train.members = " +
-                     std::to_string(member_count(config.train)) +
-                     ": members end at different interaction counts, so a run of several is as long as train.steps; "
+    throw InputError("config: train.episodes = " + std::to_string(config.train.episodes) +
+                     " with train.members = " + std::to_string(member_count(config.train)) +
+                     ": members end at different interaction counts, so a run of several is as "
+                     "long as train.steps; "
                      "give train.steps (--steps), or train.members = 1");
   if (config.train.paper_starts + config.train.tight_starts > 1)
     throw InputError("config: train.tight_starts = " + format_double(config.train.tight_starts) +
                      " and train.paper_starts = " + format_double(config.train.paper_starts) +
-                     " add up to more than 1: they are shares of the training episodes, and their sum must be at most 1");
+                     " add up to more than 1: they are shares of the training episodes, and their "
+                     "sum must be at most 1");
   if (config.train.priority > 0 && config.train.stall_replay > 0)
     throw InputError("config: train.priority = " + format_double(config.train.priority) +
                      " and train.stall_replay = " + format_double(config.train.stall_replay) +
-                     " are both on: a batch is either prioritized or partly drawn from the marked steps; set one of them to 0");
+                     " are both on: a batch is either prioritized or partly drawn from the marked "
+                     "steps; set one of them to 0");
   if (t.rod_length + 2 * (t.robot_radius + t.start_clearance) >= 2 * t.room_half_size)
     throw InputError("config: task.rod_length = " + format_double(t.rod_length) +
                      " does not fit in the room with the robots and task.start_clearance");
   // The replay memories are allocated up front: refuse what cannot fit
   // (docs/design.md §7: at most half of the machine's physical memory).
-  const double need = double(replay_memory_bytes(config.train)), limit = 0.5 * physical_memory_bytes();
+  const double need = double(replay_memory_bytes(config.train)),
+               limit = 0.5 * physical_memory_bytes();
   if (limit > 0 && need > limit) {
     char buf[256];
     std::snprintf(buf, sizeof buf,
-                  "config: train.replay_size = %lld needs %.1f GB of replay memory (%d memor%s of %d bytes per "
+                  "config: train.replay_size = %lld needs %.1f GB of replay memory (%d memor%s of "
+                  "%d bytes per "
                   "transition), more than half of this machine's %.1f GB",
                   (long long)config.train.replay_size, need / 1e9,
                   network_count(config.train.algo) * member_count(config.train),
                   network_count(config.train.algo) * member_count(config.train) == 1 ? "y" : "ies",
-                  slot_bytes(config.train),
-                  2 * limit / 1e9);
+                  slot_bytes(config.train), 2 * limit / 1e9);
     throw InputError(buf);
   }
 }
@@ -511,8 +581,9 @@ int update_every_of(const TrainConfig& train) {
 }
 
 int update_period(const TrainConfig& train) {
-  return train.algo == Algo::Heterogeneous && train.heterogeneous_update_every > 0 ? train.heterogeneous_update_every
-                                                                                  : update_every_of(train);
+  return train.algo == Algo::Heterogeneous && train.heterogeneous_update_every > 0
+             ? train.heterogeneous_update_every
+             : update_every_of(train);
 }
 
 Config resolved(Config config) {
@@ -553,7 +624,8 @@ std::string config_reference() {
   std::ostringstream os;
   os << "| key | default | accepted | meaning |\n|---|---|---|---|\n";
   for (const auto& f : schema(defaults))
-    os << "| `" << f.key << "` | `" << current(f) << "` | " << accepted(f) << " | " << f.doc << " |\n";
+    os << "| `" << f.key << "` | `" << current(f) << "` | " << accepted(f) << " | " << f.doc
+       << " |\n";
   return os.str();
 }
 

@@ -21,14 +21,21 @@ enum class RewardForm { Dense, Sparse };
 enum class Loss { Huber, Mse };
 enum class TargetUpdate { Polyak, Hard };
 enum class StartDistribution { Paper, Any, Tight };  // docs/design.md §3, core/sim/starts.h
-enum class InputEncoding { Raw, SinCos };            // what the Q-network's first layer sees (docs/design.md §4)
-enum class QHead { Plain, Dueling };                 // how the Q-network's last layer makes the values (docs/design.md §4)
+enum class InputEncoding {
+  Raw,
+  SinCos
+};  // what the Q-network's first layer sees (docs/design.md §4)
+enum class QHead {
+  Plain,
+  Dueling
+};  // how the Q-network's last layer makes the values (docs/design.md §4)
 
 template <class E>
 struct EnumNames;
 template <>
 struct EnumNames<Algo> {
-  static constexpr std::array<const char*, 3> names = {"homogeneous", "heterogeneous", "centralized"};
+  static constexpr std::array<const char*, 3> names = {"homogeneous", "heterogeneous",
+                                                       "centralized"};
 };
 template <>
 struct EnumNames<RewardForm> {
@@ -70,7 +77,8 @@ template <class E>
 std::string names_list() {
   std::string out;
   const auto& n = EnumNames<E>::names;
-  for (size_t i = 0; i < n.size(); ++i) out += (i == 0 ? "" : i + 1 == n.size() ? " or " : ", ") + std::string(n[i]);
+  for (size_t i = 0; i < n.size(); ++i)
+    out += (i == 0 ? "" : i + 1 == n.size() ? " or " : ", ") + std::string(n[i]);
   return out;
 }
 // The names as a vector (CLI11's IsMember, menus).
@@ -108,68 +116,78 @@ struct TaskConfig {
   double rod_mass = 0.04;           // rod mass
   double linear_speed = 1.5;        // |v| commanded by every action
   double turn_rate = 1.0471975511965976;  // |ω| commanded by every action (π/3)
-  double control_period = 0.05;     // seconds per environment step (20 Hz)
-  int substeps = 10;                // physics sub-steps per environment step (5 ms each)
-  int velocity_iterations = 12;     // Box2D velocity solver iterations per sub-step
-  int position_iterations = 6;      // Box2D position solver iterations per sub-step
-  int horizon = 1000;               // steps before truncation
-  double start_clearance = 0.2;     // minimum gap between a robot disc and any wall at start
+  double control_period = 0.05;           // seconds per environment step (20 Hz)
+  int substeps = 10;                      // physics sub-steps per environment step (5 ms each)
+  int velocity_iterations = 12;           // Box2D velocity solver iterations per sub-step
+  int position_iterations = 6;            // Box2D position solver iterations per sub-step
+  int horizon = 1000;                     // steps before truncation
+  double start_clearance = 0.2;           // minimum gap between a robot disc and any wall at start
   RewardForm reward = RewardForm::Dense;  // dense (+400 / -100 / -0.1) or sparse (1 / 0)
-  double reward_success = 400.0;    // dense reward when the assembly is out
-  double reward_wall = -100.0;      // dense reward when a robot touches a wall
-  double reward_step = -0.1;        // dense reward on every other step
+  double reward_success = 400.0;          // dense reward when the assembly is out
+  double reward_wall = -100.0;            // dense reward when a robot touches a wall
+  double reward_step = -0.1;              // dense reward on every other step
 };
 
 // The learners (docs/design.md §4). Defaults are the fast profile; assets/config/paper.toml
 // holds the paper's hyper-parameters. "Interactions" are environment time steps.
 struct TrainConfig {
-  Algo algo = Algo::Homogeneous;     // homogeneous | heterogeneous | centralized
-  int num_envs = 16;                 // environments stepped together
-  int64_t steps = 3000000;           // interactions to train for (when episodes is 0)
-  int64_t episodes = 0;              // episodes to train for instead (0: use steps)
-  int batch = 256;                   // transitions per gradient update
-  int update_every = 0;              // interactions per gradient update (0: the learner's own, update_every_of)
-  int heterogeneous_update_every = 32;  // heterogeneous: per robot network instead (0: update_every)
-  int64_t replay_size = 1000000;     // replay memory capacity (per memory)
-  int64_t learning_starts = 10000;   // transitions stored before the first update
-  double gamma = 0.995;              // discount
-  double lr = 3e-4;                  // Adam learning rate at the start
-  double lr_end = 1e-4;              // learning rate at train.steps (linear decay in between)
-  int n_step = 5;                    // n-step returns (1 = the paper's one-step target)
+  Algo algo = Algo::Homogeneous;  // homogeneous | heterogeneous | centralized
+  int num_envs = 16;              // environments stepped together
+  int64_t steps = 3000000;        // interactions to train for (when episodes is 0)
+  int64_t episodes = 0;           // episodes to train for instead (0: use steps)
+  int batch = 256;                // transitions per gradient update
+  int update_every = 0;  // interactions per gradient update (0: the learner's own, update_every_of)
+  int heterogeneous_update_every =
+      32;                           // heterogeneous: per robot network instead (0: update_every)
+  int64_t replay_size = 1000000;    // replay memory capacity (per memory)
+  int64_t learning_starts = 10000;  // transitions stored before the first update
+  double gamma = 0.995;             // discount
+  double lr = 3e-4;                 // Adam learning rate at the start
+  double lr_end = 1e-4;             // learning rate at train.steps (linear decay in between)
+  int n_step = 5;                   // n-step returns (1 = the paper's one-step target)
   InputEncoding input = InputEncoding::Raw;  // raw 18 floats | sincos: each angle as (cos, sin)
-  QHead head = QHead::Plain;         // plain: one linear layer | dueling: Q = V + A − mean A
-  Loss loss = Loss::Huber;           // huber | mse
+  QHead head = QHead::Plain;  // plain: one linear layer | dueling: Q = V + A − mean A
+  Loss loss = Loss::Huber;    // huber | mse
   TargetUpdate target = TargetUpdate::Polyak;  // polyak | hard
-  double tau = 0.005;                // Polyak factor per update
-  int target_period = 8000;          // updates between hard target copies
-  double eps_start = 1.0;            // initial exploration
-  double eps_end = 0.05;             // final exploration
-  int warmup_episodes = 0;           // episodes of purely random actions first
-  int eps_decay_episodes = 1500;     // episodes of linear ε decay after warm-up
-  int greedy_envs = 0;               // the last this many envs act greedily (ε = 0) once ε has decayed
-  double stall_replay = 0.0;         // share of each batch drawn from the last steps of timed-out episodes
-  int stall_steps = 50;              // those steps: the last this many of such an episode (per robot)
-  double priority = 0.0;             // prioritized replay exponent α (0: uniform batches)
-  double priority_beta = 0.4;        // importance-sampling exponent at the start, rising to 1 at train.steps
-  double shaping = 10.0;             // scale of the team potential Φ = -scale·(d1 + d2); 0 = off
-  double reward_scale = 0.01;        // the learner sees reward · scale (and Φ · scale); Q is shown unscaled
-  int demo_envs = 4;                 // envs driven by the scripted controller (demonstrations)
-  int64_t demo_steps = 500000;       // interactions during which those envs demonstrate
-  int64_t average_over = 250000;     // interactions the saved model's weight average spans (0: off)
-  int64_t ensemble_lag = 1000000;    // final/ also holds the newest checkpoint at least this much older (0: off)
-  StartDistribution starts = StartDistribution::Any;  // of training and validation: paper | any | tight
-  double paper_starts = 0.3;         // share of training episodes drawn from the paper distribution instead
-  double tight_starts = 0.0;         // share of training episodes drawn from the tight distribution instead
-  double door_starts = 0.5;          // share of training episodes started near the south wall
-  double door_start_depth = 3.0;     // those starts: rod centre within this distance of the south wall (m)
+  double tau = 0.005;                          // Polyak factor per update
+  int target_period = 8000;                    // updates between hard target copies
+  double eps_start = 1.0;                      // initial exploration
+  double eps_end = 0.05;                       // final exploration
+  int warmup_episodes = 0;                     // episodes of purely random actions first
+  int eps_decay_episodes = 1500;               // episodes of linear ε decay after warm-up
+  int greedy_envs = 0;        // the last this many envs act greedily (ε = 0) once ε has decayed
+  double stall_replay = 0.0;  // share of each batch drawn from the last steps of timed-out episodes
+  int stall_steps = 50;       // those steps: the last this many of such an episode (per robot)
+  double priority = 0.0;      // prioritized replay exponent α (0: uniform batches)
+  double priority_beta =
+      0.4;                // importance-sampling exponent at the start, rising to 1 at train.steps
+  double shaping = 10.0;  // scale of the team potential Φ = -scale·(d1 + d2); 0 = off
+  double reward_scale =
+      0.01;           // the learner sees reward · scale (and Φ · scale); Q is shown unscaled
+  int demo_envs = 4;  // envs driven by the scripted controller (demonstrations)
+  int64_t demo_steps = 500000;    // interactions during which those envs demonstrate
+  int64_t average_over = 250000;  // interactions the saved model's weight average spans (0: off)
+  int64_t ensemble_lag =
+      1000000;  // final/ also holds the newest checkpoint at least this much older (0: off)
+  StartDistribution starts =
+      StartDistribution::Any;  // of training and validation: paper | any | tight
+  double paper_starts =
+      0.3;  // share of training episodes drawn from the paper distribution instead
+  double tight_starts =
+      0.0;                   // share of training episodes drawn from the tight distribution instead
+  double door_starts = 0.5;  // share of training episodes started near the south wall
+  double door_start_depth =
+      3.0;  // those starts: rod centre within this distance of the south wall (m)
   int64_t checkpoint_every = 1000000;  // interactions between checkpoints
-  bool save_memory = true;           // checkpoints hold the replay memory: a resume is exact
-  int torch_threads = 1;             // LibTorch intra-op threads
-  int learner_threads = 1;           // heterogeneous: 2 updates the two learners on two threads (same results)
-  int members = 0;                   // independent trainings, one thread each; final/ is their ensemble (0: member_count)
-  int64_t select_every = 250000;     // interactions between validation evaluations (0: off)
-  int select_trials = 200;           // greedy trials per validation evaluation
-  int64_t select_seed = 990001;      // seed of the validation starts (disjoint from eval's)
+  bool save_memory = true;             // checkpoints hold the replay memory: a resume is exact
+  int torch_threads = 1;               // LibTorch intra-op threads
+  int learner_threads =
+      1;  // heterogeneous: 2 updates the two learners on two threads (same results)
+  int members =
+      0;  // independent trainings, one thread each; final/ is their ensemble (0: member_count)
+  int64_t select_every = 250000;  // interactions between validation evaluations (0: off)
+  int select_trials = 200;        // greedy trials per validation evaluation
+  int64_t select_seed = 990001;   // seed of the validation starts (disjoint from eval's)
 };
 
 struct Config {

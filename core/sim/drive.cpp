@@ -10,8 +10,8 @@ constexpr double kGravity = 9.81;
 }
 
 DriveCommand action_command(const TaskConfig& t, int action) {
-  const double v = (action == kBackwardLeft || action == kBackwardRight) ? -t.linear_speed
-                                                                          : t.linear_speed;
+  const double v =
+      (action == kBackwardLeft || action == kBackwardRight) ? -t.linear_speed : t.linear_speed;
   const double w = (action == kForwardLeft || action == kBackwardLeft) ? t.turn_rate : -t.turn_rate;
   return {v, w};
 }
@@ -30,7 +30,8 @@ DriveImpulse drive_impulse(const TaskConfig& t, double inertia, const BodyVeloci
   // is limited by its torque. The rod's load makes the effective mass larger, so
   // this never overshoots; it converges over a few sub-steps.
   const double target_l = cmd.v - cmd.omega * half_b, target_r = cmd.v + cmd.omega * half_b;
-  const double speed_l = vel.forward - vel.omega * half_b, speed_r = vel.forward + vel.omega * half_b;
+  const double speed_l = vel.forward - vel.omega * half_b,
+               speed_r = vel.forward + vel.omega * half_b;
   const double dv = 0.5 * ((target_l - speed_l) + (target_r - speed_r));
   const double dw = ((target_r - speed_r) - (target_l - speed_l)) / t.wheel_separation;
   const double force = m * dv / dt, torque = inertia * dw / dt;

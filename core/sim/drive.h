@@ -25,9 +25,9 @@ struct BodyVelocity {
 
 // Impulses for one sub-step of length dt, in the body frame.
 struct DriveImpulse {
-  double forward = 0;  // N·s along the heading
-  double lateral = 0;  // N·s sideways (friction, bounded by μ m g dt)
-  double angular = 0;  // N·m·s about the centre
+  double forward = 0;              // N·s along the heading
+  double lateral = 0;              // N·s sideways (friction, bounded by μ m g dt)
+  double angular = 0;              // N·m·s about the centre
   double wheel_force[2] = {0, 0};  // left, right (N), after the torque limit
 };
 

@@ -10,10 +10,14 @@ namespace rodcarry {
 
 const char* outcome_name(Outcome o) {
   switch (o) {
-    case Outcome::Running: return "running";
-    case Outcome::Success: return "success";
-    case Outcome::Wall: return "wall";
-    case Outcome::Timeout: return "timeout";
+    case Outcome::Running:
+      return "running";
+    case Outcome::Success:
+      return "success";
+    case Outcome::Wall:
+      return "wall";
+    case Outcome::Timeout:
+      return "timeout";
   }
   return "?";
 }
@@ -53,7 +57,8 @@ std::array<Obs, 2> Env::reset(uint64_t seed) {
 }
 
 std::array<Obs, 2> Env::reset(const InitialCondition& start) {
-  if (auto problem = check_start(task_, start)) throw InputError("invalid start: " + problem->message);
+  if (auto problem = check_start(task_, start))
+    throw InputError("invalid start: " + problem->message);
   begin(start);
   return observe();
 }
@@ -75,19 +80,24 @@ void Env::begin(const InitialCondition& start) {
 }
 
 void Env::restore(const EnvTape& tape) {
-  if (auto problem = check_start(task_, tape.start)) throw InputError("invalid start: " + problem->message);
+  if (auto problem = check_start(task_, tape.start))
+    throw InputError("invalid start: " + problem->message);
   for (const auto& a : tape.actions)
     if (a[0] < 0 || a[0] >= kActions || a[1] < 0 || a[1] >= kActions)
       throw InputError("a tape action is not in [0, 3]");
-  if (int(tape.actions.size()) > task_.horizon) throw InputError("a tape is longer than the horizon");
+  if (int(tape.actions.size()) > task_.horizon)
+    throw InputError("a tape is longer than the horizon");
   Env replay(task_, record_);
   replay.begin(tape.start);
   size_t next_push = 0;
   for (size_t k = 0; k < tape.actions.size(); ++k) {
-    if (next_push < tape.pushes.size() && tape.pushes[next_push].first == int(k)) replay.set_push(tape.pushes[next_push++].second);
-    else replay.set_push(std::nullopt);
+    if (next_push < tape.pushes.size() && tape.pushes[next_push].first == int(k))
+      replay.set_push(tape.pushes[next_push++].second);
+    else
+      replay.set_push(std::nullopt);
     replay.step(tape.actions[k]);
-    if (replay.done() && k + 1 != tape.actions.size()) throw InputError("a tape goes on past the end of its episode");
+    if (replay.done() && k + 1 != tape.actions.size())
+      throw InputError("a tape goes on past the end of its episode");
   }
   replay.set_push(std::nullopt);  // the next step is the caller's: no hand unless set again
   *this = std::move(replay);
@@ -107,9 +117,12 @@ std::array<Obs, 2> Env::observe() const {
 float Env::reward_for(const TaskConfig& task, Outcome outcome) {
   const bool sparse = task.reward == RewardForm::Sparse;
   switch (outcome) {
-    case Outcome::Success: return sparse ? 1.0f : float(task.reward_success);
-    case Outcome::Wall: return sparse ? 0.0f : float(task.reward_wall);
-    default: return sparse ? 0.0f : float(task.reward_step);
+    case Outcome::Success:
+      return sparse ? 1.0f : float(task.reward_success);
+    case Outcome::Wall:
+      return sparse ? 0.0f : float(task.reward_wall);
+    default:
+      return sparse ? 0.0f : float(task.reward_step);
   }
 }
 

@@ -24,9 +24,9 @@ const char* outcome_name(Outcome o);
 
 struct StepInfo {
   Outcome outcome = Outcome::Running;
-  int wall_robot = -1;      // 0 or 1 when outcome is Wall
-  Wall wall = Wall::East;   // the wall it touched
-  bool rod_contact = false; // the rod touched a wall during this step (not terminal)
+  int wall_robot = -1;       // 0 or 1 when outcome is Wall
+  Wall wall = Wall::East;    // the wall it touched
+  bool rod_contact = false;  // the rod touched a wall during this step (not terminal)
 };
 
 struct StepResult {
@@ -50,7 +50,8 @@ Frame frame_of(const WorldState& s);
 struct EnvTape {
   InitialCondition start;
   std::vector<std::array<int, 2>> actions;  // per step, both robots'
-  std::vector<std::pair<int, Push>> pushes; // (step, push) for the steps a hand acted, in step order
+  std::vector<std::pair<int, Push>>
+      pushes;  // (step, push) for the steps a hand acted, in step order
 };
 
 class Env {
@@ -97,7 +98,6 @@ class Env {
   static float reward_for(const TaskConfig& task, Outcome outcome);
   // Both robot discs wholly south of the doorway's outer face.
   static bool is_out(const TaskConfig& task, const WorldState& s);
-
 
  private:
   void begin(const InitialCondition& start);

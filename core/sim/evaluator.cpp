@@ -1,15 +1,15 @@
-#include "core/sim/starts.h"
-#include "core/sim/stats.h"
 #include "core/sim/evaluator.h"
-
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <regex>
 #include <thread>
+
+#include "core/sim/starts.h"
+#include "core/sim/stats.h"
 
 namespace rodcarry {
 
@@ -17,7 +17,8 @@ void RandomPolicy::act(const float*, int n, Rng* rngs, Decision* out) {
   for (int e = 0; e < n; ++e) out[e].actions = {rngs[e].below(kActions), rngs[e].below(kActions)};
 }
 
-InitialCondition trial_start(const TaskConfig& task, uint64_t seed, int trial, StartDistribution dist) {
+InitialCondition trial_start(const TaskConfig& task, uint64_t seed, int trial,
+                             StartDistribution dist) {
   Rng rng(seed, 0x7a1a1000ULL + uint64_t(trial));
   return draw_start(task, dist, rng);
 }
@@ -104,7 +105,8 @@ void run_worker(const TaskConfig& task, Policy& policy, const EvalOptions& opt,
           }
         } else {
           for (int r = 0; r < 2; ++r)
-            if (s.noise_rng.uniform() < opt.action_random) d.actions[r] = s.noise_rng.below(kActions);
+            if (s.noise_rng.uniform() < opt.action_random)
+              d.actions[r] = s.noise_rng.below(kActions);
         }
       }
       if (policy.has_q()) {
@@ -136,8 +138,10 @@ EvalResult evaluate(const TaskConfig& task, const Policy& policy, const EvalOpti
   out.trials = opt.trials;
   out.seed = opt.seed;
   out.per_trial.assign(size_t(opt.trials), TrialResult{});
-  int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::max(1, std::min(threads, (opt.trials + std::max(1, opt.batch) - 1) / std::max(1, opt.batch)));
+  int threads =
+      opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::max(
+      1, std::min(threads, (opt.trials + std::max(1, opt.batch) - 1) / std::max(1, opt.batch)));
   std::atomic<int> next{0};
   std::vector<std::unique_ptr<Policy>> copies;
   for (int i = 0; i < threads; ++i) copies.push_back(policy.clone());
@@ -180,7 +184,8 @@ namespace {
 // A start's name less the ": wall (...)" or ": timeout (...)" that
 // failed_trials gave it, so a failures file run again is not named twice.
 std::string without_outcome(const std::string& name) {
-  static const std::regex suffix(R"(( \(trial \d+\))?: (wall \(robot \d, [^()]*, step \d+\)|timeout \(\d+ steps\))$)");
+  static const std::regex suffix(
+      R"(( \(trial \d+\))?: (wall \(robot \d, [^()]*, step \d+\)|timeout \(\d+ steps\))$)");
   return std::regex_replace(name, suffix, "");
 }
 }  // namespace
@@ -191,8 +196,10 @@ std::vector<Preset> failed_trials(const EvalResult& r, const std::vector<std::st
   for (size_t i = 0; i < r.per_trial.size(); ++i) {
     const TrialResult& t = r.per_trial[i];
     if (t.outcome == Outcome::Success || t.outcome == Outcome::Running) continue;
-    std::string name = names.empty() ? label + " trial " + std::to_string(i) : without_outcome(names[i % names.size()]);
-    if (!names.empty() && r.per_trial.size() > names.size()) name += " (trial " + std::to_string(i) + ")";
+    std::string name = names.empty() ? label + " trial " + std::to_string(i)
+                                     : without_outcome(names[i % names.size()]);
+    if (!names.empty() && r.per_trial.size() > names.size())
+      name += " (trial " + std::to_string(i) + ")";
     name += ": ";
     name += outcome_name(t.outcome);
     if (t.outcome == Outcome::Wall)

@@ -20,8 +20,8 @@
 namespace rodcarry {
 
 struct Decision {
-  std::array<int, 2> actions{};    // per robot (the centralized joint action split)
-  std::array<float, 2> max_q{};    // max_a Q of each robot's network (valid if has_q)
+  std::array<int, 2> actions{};  // per robot (the centralized joint action split)
+  std::array<float, 2> max_q{};  // max_a Q of each robot's network (valid if has_q)
 };
 
 class Policy {
@@ -51,12 +51,12 @@ class RandomPolicy : public Policy {
 struct EvalOptions {
   int trials = 1000;
   uint64_t seed = 1;
-  double state_noise = 0;     // σ of Gaussian noise on every controller input
-  double action_random = 0;   // probability that a controller acts at random
+  double state_noise = 0;    // σ of Gaussian noise on every controller input
+  double action_random = 0;  // probability that a controller acts at random
   StartDistribution distribution = StartDistribution::Paper;  // of the random starts
   std::vector<InitialCondition> starts;  // when non-empty, trial i starts from starts[i % size]
-  int threads = 0;            // 0: every core
-  int batch = 64;             // trials stepped together per thread
+  int threads = 0;                       // 0: every core
+  int batch = 64;                        // trials stepped together per thread
   bool keep_trajectories = false;
   // Checked before each new trial: when set, no trial starts and evaluate()
   // returns with `stopped` (signals reach a validation within a second).
@@ -64,16 +64,17 @@ struct EvalOptions {
 };
 
 struct TrialResult {
-  InitialCondition start;    // where the trial began
+  InitialCondition start;  // where the trial began
   Outcome outcome = Outcome::Running;
   int steps = 0;
-  double distance = 0;       // both robots' path lengths
-  double delta_q = 0;        // (1/T) Σ |max Q1 − max Q2|, if the policy has Q
+  double distance = 0;  // both robots' path lengths
+  double delta_q = 0;   // (1/T) Σ |max Q1 − max Q2|, if the policy has Q
   int wall_robot = -1;
   Wall wall = Wall::East;
-  std::vector<Frame> trajectory;          // if keep_trajectories
-  std::vector<std::array<float, 2>> q;    // max-Q per step, if keep_trajectories
-  std::vector<float> observations;        // per step both robots' 2 × 18 (noise-free), if keep_trajectories
+  std::vector<Frame> trajectory;        // if keep_trajectories
+  std::vector<std::array<float, 2>> q;  // max-Q per step, if keep_trajectories
+  std::vector<float>
+      observations;  // per step both robots' 2 × 18 (noise-free), if keep_trajectories
 };
 
 struct EvalResult {

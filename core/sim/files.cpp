@@ -49,7 +49,8 @@ int write_all(int fd, std::string_view data) {
 }
 
 std::string temporary_name(const std::string& path) {
-  return path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(g_temp_counter.fetch_add(1));
+  return path + ".tmp." + std::to_string(::getpid()) + "." +
+         std::to_string(g_temp_counter.fetch_add(1));
 }
 
 // The checks of a target path that need no file to be made.
@@ -60,7 +61,8 @@ void check_target(const std::string& path) {
   std::error_code ec;
   if (fs::is_directory(p, ec)) throw InputError(path + " is a directory, not a file");
   if (!fs::is_directory(dir, ec)) throw InputError(path + ": directory " + dir + " does not exist");
-  if (::access(dir.c_str(), W_OK) != 0) throw InputError(path + ": directory " + dir + " is not writable");
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw InputError(path + ": directory " + dir + " is not writable");
 }
 
 }  // namespace
@@ -73,7 +75,8 @@ void check_writable(const std::string& path) {
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd < 0) {
     const int err = errno;
-    if (err == ENOSPC || err == EIO || err == EDQUOT) throw IoError("cannot write " + path + ": " + os_error(err));
+    if (err == ENOSPC || err == EIO || err == EDQUOT)
+      throw IoError("cannot write " + path + ": " + os_error(err));
     throw InputError(path + ": cannot be created (" + os_error(err) + ")");
   }
   ::close(fd);
@@ -105,7 +108,8 @@ void write_file_atomically(const std::string& path, std::string_view contents) {
 std::string read_file(const std::string& path, int64_t max_bytes, const std::string& what) {
   std::error_code ec;
   const auto status = fs::status(path, ec);
-  if (ec && ec != std::errc::no_such_file_or_directory) throw InputError(what + " " + path + ": " + ec.message());
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw InputError(what + " " + path + ": " + ec.message());
   if (!fs::exists(status)) throw InputError(what + " " + path + ": no such file");
   if (!fs::is_regular_file(status)) throw InputError(what + " " + path + ": not a regular file");
   const auto size = fs::file_size(path, ec);
@@ -129,7 +133,8 @@ std::string read_file(const std::string& path, int64_t max_bytes, const std::str
     out.append(buf, size_t(n));
     if (int64_t(out.size()) > max_bytes) {
       ::close(fd);
-      throw InputError(what + " " + path + " is larger than the " + std::to_string(max_bytes) + " bytes accepted");
+      throw InputError(what + " " + path + " is larger than the " + std::to_string(max_bytes) +
+                       " bytes accepted");
     }
   }
   ::close(fd);
@@ -143,7 +148,8 @@ void remove_stale_temporaries(const std::string& dir, const std::string& only) {
     const auto at = name.find(".tmp.");
     if (at == std::string::npos || (!only.empty() && name.substr(0, at) != only)) continue;
     const long pid = std::atol(name.c_str() + at + 5);
-    const bool alive = pid > 0 && (pid == ::getpid() || ::kill(pid_t(pid), 0) == 0 || errno == EPERM);
+    const bool alive =
+        pid > 0 && (pid == ::getpid() || ::kill(pid_t(pid), 0) == 0 || errno == EPERM);
     if (alive) continue;  // a writer that is still at work
     std::error_code rm;
     fs::remove_all(it->path(), rm);
@@ -175,7 +181,9 @@ AppendFile::~AppendFile() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-AppendFile::AppendFile(AppendFile&& o) noexcept : fd_(o.fd_), path_(std::move(o.path_)) { o.fd_ = -1; }
+AppendFile::AppendFile(AppendFile&& o) noexcept : fd_(o.fd_), path_(std::move(o.path_)) {
+  o.fd_ = -1;
+}
 
 AppendFile& AppendFile::operator=(AppendFile&& o) noexcept {
   if (this != &o) {
@@ -188,11 +196,13 @@ AppendFile& AppendFile::operator=(AppendFile&& o) noexcept {
 }
 
 void AppendFile::append(std::string_view text) {
-  if (const int err = write_all(fd_, text)) throw IoError("cannot append to " + path_ + ": " + os_error(err));
+  if (const int err = write_all(fd_, text))
+    throw IoError("cannot append to " + path_ + ": " + os_error(err));
 }
 
 void AppendFile::sync() {
-  if (fd_ >= 0 && ::fsync(fd_) != 0) throw IoError("cannot write " + path_ + ": " + os_error(errno));
+  if (fd_ >= 0 && ::fsync(fd_) != 0)
+    throw IoError("cannot write " + path_ + ": " + os_error(errno));
 }
 
 DirLock::DirLock(const std::string& dir) {
@@ -207,7 +217,8 @@ DirLock::DirLock(const std::string& dir) {
     fd_ = -1;
     if (err == EWOULDBLOCK) {
       const long pid = n > 0 ? std::atol(buf) : 0;
-      throw InputError(dir + " is in use by " + (pid > 0 ? "process " + std::to_string(pid) : "another process") +
+      throw InputError(dir + " is in use by " +
+                       (pid > 0 ? "process " + std::to_string(pid) : "another process") +
                        " (it holds " + path + ")");
     }
     throw InputError("cannot lock " + dir + ": " + os_error(err));

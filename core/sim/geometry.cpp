@@ -15,11 +15,16 @@ double wrap_angle(double a) {
 
 const char* wall_name(Wall w) {
   switch (w) {
-    case Wall::East: return "east wall";
-    case Wall::West: return "west wall";
-    case Wall::North: return "north wall";
-    case Wall::SouthWest: return "south wall west of the door";
-    case Wall::SouthEast: return "south wall east of the door";
+    case Wall::East:
+      return "east wall";
+    case Wall::West:
+      return "west wall";
+    case Wall::North:
+      return "north wall";
+    case Wall::SouthWest:
+      return "south wall west of the door";
+    case Wall::SouthEast:
+      return "south wall east of the door";
   }
   return "wall";
 }
@@ -28,10 +33,8 @@ std::vector<WallRect> wall_rects(const TaskConfig& t) {
   const double h = t.room_half_size, o = t.room_half_size + t.wall_thickness;
   const double d = t.door_width / 2;
   return {
-      {Wall::East, h, -o, o, o},
-      {Wall::West, -o, -o, -h, o},
-      {Wall::North, -h, h, h, o},
-      {Wall::SouthWest, -h, -o, -d, -h},
+      {Wall::East, h, -o, o, o},       {Wall::West, -o, -o, -h, o},
+      {Wall::North, -h, h, h, o},      {Wall::SouthWest, -h, -o, -d, -h},
       {Wall::SouthEast, d, -o, h, -h},
   };
 }
@@ -49,7 +52,8 @@ Eigen::Isometry2d rod_frame(double x, double y, double phi) {
 
 std::array<Vec2, 2> robot_centres(const TaskConfig& t, double x, double y, double phi) {
   const Eigen::Isometry2d f = rod_frame(x, y, phi);
-  const Eigen::Vector2d c1 = f * Eigen::Vector2d(0.5 * t.rod_length, 0), c2 = f * Eigen::Vector2d(-0.5 * t.rod_length, 0);
+  const Eigen::Vector2d c1 = f * Eigen::Vector2d(0.5 * t.rod_length, 0),
+                        c2 = f * Eigen::Vector2d(-0.5 * t.rod_length, 0);
   return {Vec2{c1.x(), c1.y()}, Vec2{c2.x(), c2.y()}};
 }
 
@@ -77,7 +81,8 @@ double disc_clearance(const TaskConfig& t, Vec2 c, Wall* nearest) {
 
 std::optional<StartProblem> check_start(const TaskConfig& t, const InitialCondition& ic) {
   for (double v : {ic.x, ic.y, ic.phi, ic.theta1, ic.theta2})
-    if (!std::isfinite(v)) return StartProblem{2, "the start has a value that is not a finite number"};
+    if (!std::isfinite(v))
+      return StartProblem{2, "the start has a value that is not a finite number"};
   auto centres = robot_centres(t, ic.x, ic.y, ic.phi);
   const double h = t.room_half_size;
   for (int i = 0; i < 2; ++i) {

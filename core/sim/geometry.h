@@ -1,12 +1,11 @@
 #pragma once
 // Plain geometry of the task (no Box2D here): poses, the walls as rectangles,
 // initial conditions and their validity. The UI draws from these structs.
+#include <Eigen/Geometry>
 #include <array>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "core/sim/config.h"
 
@@ -36,8 +35,8 @@ struct WallRect {
 };
 std::vector<WallRect> wall_rects(const TaskConfig& task);
 
-// The start (docs/design.md §3): the rod centre, the rod angle φ (the rod's x axis points from robot 2
-// towards robot 1) and the two robot headings; all velocities start at zero.
+// The start (docs/design.md §3): the rod centre, the rod angle φ (the rod's x axis points from
+// robot 2 towards robot 1) and the two robot headings; all velocities start at zero.
 struct InitialCondition {
   double x = 0, y = 0, phi = 0;
   double theta1 = 0, theta2 = 0;

@@ -15,7 +15,8 @@ Part hit_test(const TaskConfig& task, const InitialCondition& ic, Vec2 p, double
   return d <= rod_pick ? Part::Rod : Part::None;
 }
 
-InitialCondition drag(const TaskConfig& task, const InitialCondition& ic, Part part, Vec2 from, Vec2 to) {
+InitialCondition drag(const TaskConfig& task, const InitialCondition& ic, Part part, Vec2 from,
+                      Vec2 to) {
   InitialCondition out = ic;
   if (part == Part::Rod) {
     out.x += to.x - from.x;
@@ -27,13 +28,15 @@ InitialCondition drag(const TaskConfig& task, const InitialCondition& ic, Part p
   const int moving = int(part), fixed = 1 - moving;
   // Where the grabbed robot would be, then back onto the circle about the other.
   const Eigen::Vector2d pivot(c[size_t(fixed)].x, c[size_t(fixed)].y);
-  const Eigen::Vector2d target = Eigen::Vector2d(c[size_t(moving)].x, c[size_t(moving)].y) + Eigen::Vector2d(to.x - from.x, to.y - from.y);
+  const Eigen::Vector2d target = Eigen::Vector2d(c[size_t(moving)].x, c[size_t(moving)].y) +
+                                 Eigen::Vector2d(to.x - from.x, to.y - from.y);
   const Eigen::Vector2d toward = target - pivot;
   const double ang = std::atan2(toward.y(), toward.x());
   // The rod's x axis points from robot 2 to robot 1.
   const double phi = moving == 0 ? ang : wrap_angle(ang + kPi);
   const double turn = wrap_angle(phi - ic.phi);
-  const Eigen::Vector2d centre = pivot + 0.5 * task.rod_length * Eigen::Vector2d(std::cos(ang), std::sin(ang));
+  const Eigen::Vector2d centre =
+      pivot + 0.5 * task.rod_length * Eigen::Vector2d(std::cos(ang), std::sin(ang));
   out.x = centre.x();
   out.y = centre.y();
   out.phi = phi;
@@ -50,9 +53,14 @@ InitialCondition rotate(const InitialCondition& ic, Part part, double angle) {
       out.theta1 = wrap_angle(ic.theta1 + angle);
       out.theta2 = wrap_angle(ic.theta2 + angle);
       break;
-    case Part::Robot1: out.theta1 = wrap_angle(ic.theta1 + angle); break;
-    case Part::Robot2: out.theta2 = wrap_angle(ic.theta2 + angle); break;
-    case Part::None: break;
+    case Part::Robot1:
+      out.theta1 = wrap_angle(ic.theta1 + angle);
+      break;
+    case Part::Robot2:
+      out.theta2 = wrap_angle(ic.theta2 + angle);
+      break;
+    case Part::None:
+      break;
   }
   return out;
 }

@@ -20,7 +20,8 @@ Part hit_test(const TaskConfig& task, const InitialCondition& ic, Vec2 p, double
 // Drags `part` by the mouse moving from `from` to `to` (world metres). The rod
 // moves rigidly; a robot swings the rod about the other robot, which stays put
 // (the rod length is fixed), and both headings turn with the rod.
-InitialCondition drag(const TaskConfig& task, const InitialCondition& ic, Part part, Vec2 from, Vec2 to);
+InitialCondition drag(const TaskConfig& task, const InitialCondition& ic, Part part, Vec2 from,
+                      Vec2 to);
 
 // Rotates by `angle` radians: the rod about its centre (headings turn with it),
 // or one robot's heading alone.

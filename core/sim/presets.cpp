@@ -9,32 +9,22 @@
 #include <sstream>
 #include <string_view>
 
+#include "core/sim/error.h"
 #include "core/sim/files.h"
 #include "core/sim/parse.h"
-#include "core/sim/error.h"
-
-#ifndef RODCARRY_SOURCE_ASSETS
-#define RODCARRY_SOURCE_ASSETS "assets"
-#endif
 
 namespace rodcarry {
 
-std::string asset_path(const std::string& relative) {
-  namespace fs = std::filesystem;
-  if (const char* env = std::getenv("RODCARRY_ASSETS")) return (fs::path(env) / relative).string();
-  fs::path src = fs::path(RODCARRY_SOURCE_ASSETS) / relative;
-  if (fs::exists(src)) return src.string();
-  return (fs::path("assets") / relative).string();
-}
-
 std::vector<Preset> load_presets(const std::string& path, const TaskConfig& task) {
-  const std::string text = read_file(path, 16 << 20, "presets");  // InputError: missing, a directory, a device, a loop
+  const std::string text =
+      read_file(path, 16 << 20, "presets");  // InputError: missing, a directory, a device, a loop
   toml::table root;
   try {
     root = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     std::ostringstream os;
-    os << "presets " << path << ": " << e.description() << " (line " << e.source().begin.line << ")";
+    os << "presets " << path << ": " << e.description() << " (line " << e.source().begin.line
+       << ")";
     throw InputError(os.str());
   }
   for (auto&& [k, v] : root)
@@ -42,8 +32,7 @@ std::vector<Preset> load_presets(const std::string& path, const TaskConfig& task
       throw InputError("presets " + path + ": unknown top-level key '" + std::string(k.str()) +
                        "' (expected [[case]] entries)");
   const toml::array* cases = root["case"].as_array();
-  if (!cases || cases->empty())
-    throw InputError("presets " + path + ": no [[case]] entries");
+  if (!cases || cases->empty()) throw InputError("presets " + path + ": no [[case]] entries");
   std::vector<Preset> out;
   int index = 0;
   for (const toml::node& node : *cases) {
@@ -59,7 +48,8 @@ std::vector<Preset> load_presets(const std::string& path, const TaskConfig& task
       std::string key(k.str());
       if (key != "name" && key != "x" && key != "y" && key != "phi" && key != "theta1" &&
           key != "theta2")
-        throw InputError(where + ": unknown key '" + key + "' (accepted: name, x, y, phi, theta1, theta2)");
+        throw InputError(where + ": unknown key '" + key +
+                         "' (accepted: name, x, y, phi, theta1, theta2)");
     }
     auto number = [&](const char* key, bool required, double fallback) {
       const toml::node* n = t->get(key);
@@ -68,7 +58,8 @@ std::vector<Preset> load_presets(const std::string& path, const TaskConfig& task
         return fallback;
       }
       auto v = n->value<double>();
-      if (!v || !std::isfinite(*v)) throw InputError(where + ": '" + key + "' must be a finite number");
+      if (!v || !std::isfinite(*v))
+        throw InputError(where + ": '" + key + "' must be a finite number");
       return *v;
     };
     const double x = number("x", true, 0), y = number("y", true, 0), phi = number("phi", true, 0);
@@ -77,7 +68,8 @@ std::vector<Preset> load_presets(const std::string& path, const TaskConfig& task
     if (has1 != has2) throw InputError(where + ": give both theta1 and theta2, or neither");
     p.start.theta1 = wrap_angle(number("theta1", false, p.start.theta1));
     p.start.theta2 = wrap_angle(number("theta2", false, p.start.theta2));
-    if (auto problem = check_start(task, p.start)) throw InputError(where + ": " + problem->message);
+    if (auto problem = check_start(task, p.start))
+      throw InputError(where + ": " + problem->message);
     out.push_back(p);
   }
   return out;
@@ -101,7 +93,8 @@ InitialCondition parse_pose(const std::string& text) {
   std::stringstream ss(text);
   std::string item;
   auto refuse = [&](const std::string& field, bool angle, const char* what) {
-    throw InputError("--pose " + text + ": '" + field + "' " + what + " (expected x,y,phi or x,y,phi,th1,th2; " +
+    throw InputError("--pose " + text + ": '" + field + "' " + what +
+                     " (expected x,y,phi or x,y,phi,th1,th2; " +
                      (angle ? "angles in radians, or degrees as 90deg)" : "x and y in metres)"));
   };
   while (std::getline(ss, item, ',')) {
@@ -109,9 +102,11 @@ InitialCondition parse_pose(const std::string& text) {
     // suffix ("90deg"), as the app's fields show them; x and y are metres.
     const bool angle = v.size() >= 2;
     std::string_view number = item;
-    if (number.size() > 1 && number[0] == '+' && number[1] != '-' && number[1] != '+') number.remove_prefix(1);  // "+90deg"
+    if (number.size() > 1 && number[0] == '+' && number[1] != '-' && number[1] != '+')
+      number.remove_prefix(1);  // "+90deg"
     const std::string_view deg = "deg";
-    const bool in_degrees = angle && number.size() > deg.size() && number.substr(number.size() - deg.size()) == deg;
+    const bool in_degrees =
+        angle && number.size() > deg.size() && number.substr(number.size() - deg.size()) == deg;
     if (in_degrees) number.remove_suffix(deg.size());
     const auto d = parse_double(number);
     if (!d) refuse(item, angle, "is not a number");
@@ -119,9 +114,11 @@ InitialCondition parse_pose(const std::string& text) {
     if (!std::isfinite(value)) refuse(item, angle, "is out of range");
     v.push_back(value);
   }
-  if (!text.empty() && text.back() == ',') refuse("", v.size() >= 2, "(after the last comma) is not a number");
+  if (!text.empty() && text.back() == ',')
+    refuse("", v.size() >= 2, "(after the last comma) is not a number");
   if (v.size() != 3 && v.size() != 5)
-    throw InputError("--pose " + text + ": expected 3 or 5 comma-separated numbers (x,y,phi[,th1,th2])");
+    throw InputError("--pose " + text +
+                     ": expected 3 or 5 comma-separated numbers (x,y,phi[,th1,th2])");
   InitialCondition ic = perpendicular_start(v[0], v[1], v[2]);
   if (v.size() == 5) {
     ic.theta1 = wrap_angle(v[3]);

@@ -26,8 +26,4 @@ void save_presets(const std::string& path, const std::vector<Preset>& presets);
 // radians or, with a "deg" suffix ("90deg"), degrees; throws InputError.
 InitialCondition parse_pose(const std::string& text);
 
-// Where the shipped presets live: $RODCARRY_ASSETS, else the source tree's
-// assets/ (compiled in), else assets/ beside the working directory.
-std::string asset_path(const std::string& relative);
-
 }  // namespace rodcarry

@@ -32,12 +32,14 @@ std::string progress_line(const EpisodeRow& r) {
   return s + buf;
 }
 
-std::vector<EpisodeRow> parse_progress(const std::string& text, const std::string& path, int64_t last_episode) {
+std::vector<EpisodeRow> parse_progress(const std::string& text, const std::string& path,
+                                       int64_t last_episode) {
   const auto complete = text.rfind('\n');
   std::istringstream in(complete == std::string::npos ? text : text.substr(0, complete + 1));
   std::string line;
   if (!std::getline(in, line) || line != progress_header())
-    throw InputError("progress " + path + ": the first line is not the header " + progress_header());
+    throw InputError("progress " + path + ": the first line is not the header " +
+                     progress_header());
   std::vector<EpisodeRow> rows;
   int number = 1;
   while (std::getline(in, line)) {
@@ -59,7 +61,8 @@ std::vector<EpisodeRow> parse_progress(const std::string& text, const std::strin
     auto bad = [&](const std::string& why) {
       return InputError("progress " + path + " line " + std::to_string(number) + ": " + why);
     };
-    if (n != kColumns) throw bad("expected " + std::to_string(kColumns) + " comma-separated fields");
+    if (n != kColumns)
+      throw bad("expected " + std::to_string(kColumns) + " comma-separated fields");
     EpisodeRow r;
     const auto ep = parse_integer<int64_t>(f[0]), st = parse_integer<int64_t>(f[1]);
     const auto su = parse_integer<int>(f[4]);
@@ -67,7 +70,8 @@ std::vector<EpisodeRow> parse_progress(const std::string& text, const std::strin
     const auto loss = parse_double(f[6]), q = parse_double(f[7]), wall = parse_double(f[9]);
     if (!ep || !st || !su || !ret || !avg || !eps || !loss || !q || !wall || *ep < 1 || *st < 0)
       throw bad("a field is not a number of its column");
-    r.episode = *ep, r.step = *st, r.success = *su, r.ret = *ret, r.avg_return = *avg, r.epsilon = *eps;
+    r.episode = *ep, r.step = *st, r.success = *su, r.ret = *ret, r.avg_return = *avg,
+    r.epsilon = *eps;
     r.loss = *loss, r.mean_max_q = *q, r.wall_time = *wall;
     if (f[8].empty()) {
       r.delta_q = NAN;

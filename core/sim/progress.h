@@ -12,8 +12,8 @@ struct EpisodeRow {
   double ret = 0, avg_return = 0;  // paper reward; avg is R̄_m over all episodes so far
   int success = 0;
   double epsilon = 0, loss = 0, mean_max_q = 0;
-  double delta_q = 0;              // NaN (an empty field) for the centralized learner
-  double wall_time = 0;            // seconds of training so far (resumes continue the count)
+  double delta_q = 0;    // NaN (an empty field) for the centralized learner
+  double wall_time = 0;  // seconds of training so far (resumes continue the count)
 };
 
 std::string progress_header();
@@ -23,7 +23,8 @@ std::string progress_line(const EpisodeRow& r);
 // Parses a progress.csv. Throws InputError naming the file and line of a bad row.
 // Rows after `last_episode` are not read; nor is a last line without its
 // newline (a write cut short by a full disk or a kill).
-std::vector<EpisodeRow> parse_progress(const std::string& text, const std::string& path, int64_t last_episode = INT64_MAX);
+std::vector<EpisodeRow> parse_progress(const std::string& text, const std::string& path,
+                                       int64_t last_episode = INT64_MAX);
 std::vector<EpisodeRow> read_progress(const std::string& path, int64_t last_episode = INT64_MAX);
 
 // Success over the last `window` rows before and including row i (the

@@ -24,9 +24,12 @@ int ScriptedController::steer(int robot, double heading, double desired) {
   const double err_fwd = wrap_angle(desired - heading);
   const double err_back = wrap_angle(desired - heading - kPi);
   int& rev = reverse_[robot];
-  if (rev < 0) rev = std::abs(err_fwd) <= std::abs(err_back) ? 0 : 1;
-  else if (rev == 0 && std::abs(err_fwd) > kPi / 2 + kFlipMargin) rev = 1;
-  else if (rev == 1 && std::abs(err_back) > kPi / 2 + kFlipMargin) rev = 0;
+  if (rev < 0)
+    rev = std::abs(err_fwd) <= std::abs(err_back) ? 0 : 1;
+  else if (rev == 0 && std::abs(err_fwd) > kPi / 2 + kFlipMargin)
+    rev = 1;
+  else if (rev == 1 && std::abs(err_back) > kPi / 2 + kFlipMargin)
+    rev = 0;
   // Turning left (ω > 0) turns the body, and with it the back, anticlockwise.
   if (rev == 0) return err_fwd >= 0 ? kForwardLeft : kForwardRight;
   return err_back >= 0 ? kBackwardLeft : kBackwardRight;

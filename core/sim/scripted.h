@@ -22,8 +22,11 @@ class ScriptedController {
   void reset();
   // Both robots' actions for the current state.
   std::array<int, 2> act(const WorldState& s);
-  // Its memory within an episode (for an exact checkpoint): leader, lined up, and each robot's direction.
-  std::array<int, 4> memory() const { return {leader_, lined_up_ ? 1 : 0, reverse_[0], reverse_[1]}; }
+  // Its memory within an episode (for an exact checkpoint): leader, lined up, and each robot's
+  // direction.
+  std::array<int, 4> memory() const {
+    return {leader_, lined_up_ ? 1 : 0, reverse_[0], reverse_[1]};
+  }
   void set_memory(const std::array<int, 4>& m) {
     leader_ = m[0];
     lined_up_ = m[1] != 0;

@@ -16,6 +16,8 @@ double distance_to_go(const TaskConfig& task, double x, double y);
 double team_potential(const TaskConfig& task, double scale, const float* obs);
 
 // A learner's Q back on the paper's reward scale: Q / reward_scale + Φ(s).
-inline double paper_scale_q(double q, double reward_scale, double phi) { return q / reward_scale + phi; }
+inline double paper_scale_q(double q, double reward_scale, double phi) {
+  return q / reward_scale + phi;
+}
 
 }  // namespace rodcarry

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 
-
 namespace rodcarry {
 
 double start_gap(const TaskConfig& task, const InitialCondition& ic) {
@@ -10,7 +9,8 @@ double start_gap(const TaskConfig& task, const InitialCondition& ic) {
   return std::min(disc_clearance(task, c[0], nullptr), disc_clearance(task, c[1], nullptr));
 }
 
-InitialCondition draw_start(const TaskConfig& task, StartDistribution dist, Rng& rng, double depth) {
+InitialCondition draw_start(const TaskConfig& task, StartDistribution dist, Rng& rng,
+                            double depth) {
   // Uniform over (x_s, y_s, φ) subject to both discs having the clearance: draw
   // the rod centre where a disc could be at all, keep the draw if both fit.
   const double lim = task.room_half_size - task.robot_radius - task.start_clearance;
@@ -23,7 +23,8 @@ InitialCondition draw_start(const TaskConfig& task, StartDistribution dist, Rng&
       const int side = rng.uniform() < 0.5 ? 1 : -1;
       ic = perpendicular_start(x, y, phi, side);
     } else {
-      ic = {x, y, wrap_angle(phi), wrap_angle(rng.uniform(-kPi, kPi)), wrap_angle(rng.uniform(-kPi, kPi))};
+      ic = {x, y, wrap_angle(phi), wrap_angle(rng.uniform(-kPi, kPi)),
+            wrap_angle(rng.uniform(-kPi, kPi))};
     }
     if (check_start(task, ic)) continue;
     if (dist == StartDistribution::Tight && start_gap(task, ic) > kTightBand) continue;

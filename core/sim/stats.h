@@ -2,7 +2,6 @@
 // The paper's cooperation metric and the statistics of reports and sweeps
 // (docs/design.md §5).
 #include <Eigen/Core>
-
 #include <array>
 #include <cmath>
 #include <vector>

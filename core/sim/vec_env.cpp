@@ -1,9 +1,9 @@
-#include "core/sim/starts.h"
 #include "core/sim/vec_env.h"
 
 #include <algorithm>
 
 #include "core/sim/error.h"
+#include "core/sim/starts.h"
 
 namespace rodcarry {
 

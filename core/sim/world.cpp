@@ -103,8 +103,9 @@ Vec2 World::body_point(int part, Vec2 w) const {
 }
 
 void World::set_push(const Push* push) {
-  const bool same_grab = push_joint_ && push && push->part == push_.part && push->anchor.x == push_.anchor.x &&
-                         push->anchor.y == push_.anchor.y && push->max_force == push_.max_force;
+  const bool same_grab = push_joint_ && push && push->part == push_.part &&
+                         push->anchor.x == push_.anchor.x && push->anchor.y == push_.anchor.y &&
+                         push->max_force == push_.max_force;
   if (push_joint_ && !same_grab) {
     world_->DestroyJoint(push_joint_);
     push_joint_ = nullptr;
