@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/sim/learner_layout.h"
 #include "core/sim/stats.h"
 #include "ui/app.h"
 
@@ -33,7 +34,10 @@ void App::draw_q_panel(const Snapshot& s, float height) {
       probe_values = s.probe->action_q;
       C = s.probe->controllers, A = s.probe->actions;
       q = probe_values.data();
-      if (C == 2) dq = std::abs(*std::max_element(q, q + A) - *std::max_element(q + A, q + 2 * A));
+      if (C == 2) {
+        const GreedyDecision g = greedy_decision(q, C, A);
+        dq = std::abs(g.max_q[0] - g.max_q[1]);
+      }
     }
   } else {
     int step = 0;
@@ -98,9 +102,7 @@ void App::draw_q_panel(const Snapshot& s, float height) {
         dl->AddLine(ImVec2(x0 + bar_w, y + lh - 1), ImVec2(x0 + bar_w, y + lh + 2), kGrey);
       }
       y += lh + 2;
-      int best = 0;
-      for (int a = 1; a < A; ++a)
-        if (q[c * A + a] > q[c * A + best]) best = a;
+      const int best = greedy_decision(q, C, A).chosen[size_t(c)];
       for (int a = 0; a < A; ++a) {
         const float v = q[c * A + a];
         const float x1 = x0 + bar_w * (v - base) / (hi - base);
@@ -124,17 +126,14 @@ void App::draw_q_panel(const Snapshot& s, float height) {
       dl->AddText(ImVec2(o.x + head_w + b * cell_w + 4, y), colors::kRobot2, kShort[b]);
     y += lh + 2;
     float lo = 1e30f, hi = -1e30f;
-    int best = 0;
-    for (int i = 0; i < 16; ++i) {
-      lo = std::min(lo, q[i]), hi = std::max(hi, q[i]);
-      if (q[i] > q[best]) best = i;
-    }
+    for (int i = 0; i < kJointActions; ++i) lo = std::min(lo, q[i]), hi = std::max(hi, q[i]);
+    const int best = greedy_decision(q, C, A).chosen[0];
     if (hi - lo < 1e-3f) hi = lo + 1;
     for (int a = 0; a < 4; ++a) {
       const std::string row = std::string("robot 1 ") + kShort[a];
       dl->AddText(ImVec2(o.x, y + 3), colors::kRobot1, row.c_str());
       for (int b = 0; b < 4; ++b) {
-        const int i = a * 4 + b;
+        const int i = joint_action({a, b});
         const float t = (q[i] - lo) / (hi - lo);
         const ImVec2 p0(o.x + head_w + b * cell_w, y), p1(p0.x + cell_w - 2, y + cell_h - 2);
         dl->AddRectFilled(p0, p1, IM_COL32(int(255 - 150 * t), int(255 - 80 * t), 255, 255));

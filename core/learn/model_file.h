@@ -11,6 +11,7 @@
 #include "core/learn/q_network.h"
 #include "core/sim/config.h"
 #include "core/sim/drive.h"
+#include "core/sim/learner_layout.h"
 
 namespace rodcarry {
 
@@ -42,7 +43,7 @@ constexpr int kMaxHidden = 4096;
 constexpr int kMaxMembers = 16;
 
 // Actions of one network of an algorithm: 4, or 16 joint actions.
-inline int network_actions(Algo a) { return a == Algo::Centralized ? kJointActions : kActions; }
+inline int network_actions(Algo a) { return LearnerLayout(a).actions(); }
 
 // A fresh network of a model's shape (sizes, input encoding, head).
 QNetwork network_for(const ModelMeta& meta);

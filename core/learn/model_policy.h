@@ -13,7 +13,8 @@ class ModelPolicy : public Policy {
  public:
   ModelPolicy(LoadedModel model, const TaskConfig& task);
   std::string name() const override { return name_of(model_.meta.algorithm); }
-  int controllers() const override { return rodcarry::controllers(model_.meta.algorithm); }
+  int controllers() const override { return layout_.controllers(); }
+  const LearnerLayout& layout() const { return layout_; }
   bool has_q() const override { return true; }
   void act(const float* obs, int n, Rng* rngs, Decision* out) override;
   std::unique_ptr<Policy> clone() const override;
@@ -27,19 +28,14 @@ class ModelPolicy : public Policy {
   void action_values(const float* obs, int n, std::vector<float>& out);
 
  private:
-  // Network of controller c in ensemble member m.
-  QNetwork& net_for(int controller, int member = 0) {
-    const int per = network_count(model_.meta.algorithm);
-    return model_.nets[size_t(member * per +
-                              (model_.meta.algorithm == Algo::Heterogeneous ? controller : 0))];
-  }
-  // Raw Q of `rows` observations (rows × kObsSize floats) under controller c's
-  // network: the mean over the ensemble's members (one member: its output).
-  const float* mean_q(int controller, const float* rows_obs, int rows);
+  // Raw Q of `rows` observations (rows × kObsSize floats) under network k of
+  // the layout: the mean over the ensemble's members (one member: its output).
+  const float* mean_q(int network, const float* rows_obs, int rows);
 
   LoadedModel model_;
+  LearnerLayout layout_;
   TaskConfig task_;
-  std::vector<float> in_, sum_;
+  std::vector<float> in_, sum_, q_rows_;
   torch::Tensor q_;  // the output mean_q points into (one member)
 };
 

@@ -422,17 +422,10 @@ void Session::Worker::train_step() {
   live.action_q.insert(live.action_q.end(), q.begin(), q.end());
   live.observations.insert(live.observations.end(), t.acted_obs(d), t.acted_obs(d) + 2 * kObsSize);
   live.perturbed.push_back(uint8_t(pushed));
-  std::array<float, 2> mq{};
-  for (int c = 0; c < live.controllers; ++c)
-    mq[size_t(c)] =
-        *std::max_element(q.begin() + c * live.actions, q.begin() + (c + 1) * live.actions);
-  if (live.controllers == 1) mq[1] = mq[0];
-  live.max_q.push_back(mq);
+  const LearnerLayout layout(t.config().train.algo);
+  live.max_q.push_back(layout.greedy(q.data()).max_q);
   state.running_dq = delta_q(live.max_q);
-  if (live.controllers == 1)
-    state.last_actions = {a[0] / kActions, a[0] % kActions};
-  else
-    state.last_actions = {a[0], a[1]};
+  state.last_actions = layout.robot_actions(a.data());
   const VecEnv& v = t.env();
   const bool ended = v.terminated()[size_t(d)] || v.truncated()[size_t(d)];
   if (ended) {
@@ -680,24 +673,10 @@ void Session::Worker::watch_step() {
   live.actions = policy->meta().actions;
   live.has_q = true;
   live.action_q.insert(live.action_q.end(), q.begin(), q.end());
-  std::array<int, 2> best{};
-  std::array<float, 2> mq{};
-  for (int c = 0; c < live.controllers; ++c) {
-    const auto it =
-        std::max_element(q.begin() + c * live.actions, q.begin() + (c + 1) * live.actions);
-    best[size_t(c)] = int(it - (q.begin() + c * live.actions));
-    mq[size_t(c)] = *it;
-  }
-  StepResult r;
-  if (live.controllers == 1) {
-    mq[1] = mq[0];
-    state.last_actions = {best[0] / kActions, best[0] % kActions};
-    r = watch->step_joint(best[0]);
-  } else {
-    state.last_actions = best;
-    r = watch->step(best);
-  }
-  live.max_q.push_back(mq);
+  const GreedyDecision d = policy->layout().greedy(q.data());
+  state.last_actions = d.robot_actions;
+  const StepResult r = watch->step(d.robot_actions);
+  live.max_q.push_back(d.max_q);
   live.frames = watch->trajectory();
   state.running_dq = delta_q(live.max_q);
   if (r.terminated || r.truncated) {

@@ -22,7 +22,6 @@ double now_seconds() {
 }
 constexpr int64_t kMaxTrainerJsonBytes = 1 << 20;
 constexpr int64_t kMaxTrainerPtBytes = int64_t(1) << 30;
-constexpr int64_t kMaxInteractions = int64_t(100000000000);  // train.steps' upper bound
 }  // namespace
 
 double linear_schedule(const TrainConfig& c, int64_t episode) {
@@ -63,16 +62,13 @@ struct Trainer::Pending {
 };
 
 Trainer::Trainer(const Config& config, uint64_t seed)
-    : cfg_(config), seed_(seed), rng_(seed, 0x7a11) {
+    : cfg_(config), seed_(seed), layout_(config.train.algo), rng_(seed, 0x7a11) {
   const TrainConfig& t = cfg_.train;
-  centralized_ = t.algo == Algo::Centralized;
-  heterogeneous_ = t.algo == Algo::Heterogeneous;
-  controllers_ = rodcarry::controllers(t.algo);
   pin_blas_threads();
   torch::set_num_threads(t.torch_threads);
   vec_ = std::make_unique<VecEnv>(cfg_.task, t.num_envs, seed, start_sampler());
   DqnConfig d;
-  d.actions = network_actions(t.algo);
+  d.actions = layout_.actions();
   d.input = t.input;
   d.head = t.head;
   d.lr = t.lr;
@@ -83,14 +79,14 @@ Trainer::Trainer(const Config& config, uint64_t seed)
   // One update per learner every update_every interactions.
   d.average_tau =
       t.average_over > 0 ? std::min(1.0, double(update_period(t)) / double(t.average_over)) : 0.0;
-  for (int i = 0; i < network_count(t.algo); ++i) {
+  for (int i = 0; i < layout_.networks(); ++i) {
     learners_.push_back(std::make_unique<DoubleDqn>(d, seed * 7919 + uint64_t(i)));
     memories_.push_back(std::make_unique<ReplayBuffer>(t.replay_size, kObsSize));
     if (t.priority > 0) memories_.back()->enable_priorities(t.priority);
   }
   batches_.resize(learners_.size());
   if (learners_.size() > 1 && t.learner_threads > 1) helper_ = std::make_unique<Worker>();
-  pending_.resize(size_t(t.num_envs) * controllers_);
+  pending_.resize(size_t(t.num_envs) * layout_.controllers());
   ep_return_.assign(t.num_envs, 0);
   ep_dq_.assign(t.num_envs, DeltaQ{});
   ep_q_.assign(t.num_envs, 0);
@@ -159,14 +155,28 @@ void Trainer::push(int memory, Pending& p, const float* next_obs, bool terminal,
   } while (flush_all && !p.items.empty());
 }
 
+// One interaction of every env (docs/design.md §4): act, step the envs,
+// store the n-step transitions, record the episodes that ended, update.
 void Trainer::step() {
   const double t_start = now_seconds();
   rows_.clear();
-  const TrainConfig& t = cfg_.train;
-  const int E = vec_->size();
-  const std::vector<float>& obs = vec_->obs();
-  const int A = actions();
   const double eps = epsilon();
+  act(eps);
+  // Keep this step's observations: the vector env overwrites them on reset.
+  const std::vector<float>& obs = vec_->obs();
+  shaped_obs_.assign(obs.begin(), obs.end());
+  vec_->step(actions_);
+  interactions_ += vec_->size();
+  store();
+  record(eps);
+  update();
+  times_.total += now_seconds() - t_start;
+}
+
+void Trainer::act(double eps) {
+  const TrainConfig& t = cfg_.train;
+  const int E = vec_->size(), C = layout_.controllers(), A = layout_.actions();
+  const std::vector<float>& obs = vec_->obs();
   // The last train.greedy_envs envs act greedily once ε has decayed: a
   // deterministic policy's dead ends (two robots pushing against each other
   // through the rod) then stay in the memory long enough to be learned away.
@@ -175,7 +185,7 @@ void Trainer::step() {
 
   // One forward pass per network for every env (and both robots); with a
   // helper thread the second network's runs beside the first.
-  q_.assign(size_t(E) * controllers_ * A, 0.f);
+  q_.assign(size_t(E) * C * A, 0.f);
   const double t_act = now_seconds();
   forward_inputs_.resize(learners_.size());
   for (size_t l = 0; l < learners_.size(); ++l) {
@@ -183,11 +193,11 @@ void Trainer::step() {
     in.obs.clear();
     in.rows.clear();  // index into q_ rows (e * controllers + c)
     for (int e = 0; e < E; ++e)
-      for (int c = 0; c < controllers_; ++c) {
-        if (heterogeneous_ && c != int(l)) continue;
-        const float* o = obs.data() + (size_t(e) * 2 + c) * kObsSize;
+      for (int c = 0; c < C; ++c) {
+        if (layout_.network_of(c) != int(l)) continue;
+        const float* o = obs.data() + (size_t(e) * 2 + layout_.observed_robot(c)) * kObsSize;
         in.obs.insert(in.obs.end(), o, o + kObsSize);
-        in.rows.push_back(e * controllers_ + c);
+        in.rows.push_back(e * C + c);
       }
     in.out.resize(in.rows.size() * A);
   }
@@ -206,75 +216,76 @@ void Trainer::step() {
   }
   times_.act_forward += now_seconds() - t_act;
 
-  chosen_.assign(size_t(E) * controllers_, 0);
+  // ε-greedy per controller; a demonstrating env takes the scripted
+  // controller's actions instead (the learner is off-policy).
+  chosen_.assign(size_t(E) * C, 0);
   for (int e = 0; e < E; ++e) {
     const double phi = team_potential(cfg_.task, t.shaping, obs.data() + size_t(e) * 2 * kObsSize);
-    std::array<double, 2> maxq{};
-    for (int c = 0; c < controllers_; ++c) {
-      const float* q = q_.data() + size_t(e * controllers_ + c) * A;
-      const int greedy = int(std::max_element(q, q + A) - q);
-      maxq[c] = paper_scale_q(q[greedy], t.reward_scale, phi);
+    const GreedyDecision g = layout_.greedy(q_.data() + size_t(e) * C * A);
+    int* chosen = chosen_.data() + size_t(e) * C;
+    for (int c = 0; c < C; ++c) {
       const double eps_e = e >= first_greedy ? 0.0 : eps;
-      chosen_[size_t(e * controllers_ + c)] = rng_.uniform() < eps_e ? rng_.below(A) : greedy;
+      chosen[c] = rng_.uniform() < eps_e ? rng_.below(A) : g.chosen[size_t(c)];
     }
     if (demo_flag_[e]) {
-      // A scripted-controller demonstration: its actions go into the memory
-      // like the learner's own (the learner is off-policy).
       const std::array<int, 2> a = demo_[size_t(e)].act(vec_->env(e).state());
-      actions_[size_t(e) * 2] = a[0];
-      actions_[size_t(e) * 2 + 1] = a[1];
-      if (centralized_)
-        chosen_[size_t(e)] = a[0] * kActions + a[1];
-      else
-        chosen_[size_t(e) * 2] = a[0], chosen_[size_t(e) * 2 + 1] = a[1];
-    } else if (centralized_) {
-      actions_[size_t(e) * 2] = chosen_[size_t(e)] / kActions;
-      actions_[size_t(e) * 2 + 1] = chosen_[size_t(e)] % kActions;
-      ep_q_[e] += maxq[0];
+      const std::array<int, 2> as_chosen = layout_.chosen_for(a);
+      std::copy_n(as_chosen.begin(), C, chosen);
     } else {
-      actions_[size_t(e) * 2] = chosen_[size_t(e) * 2];
-      actions_[size_t(e) * 2 + 1] = chosen_[size_t(e) * 2 + 1];
-      ep_q_[e] += 0.5 * (maxq[0] + maxq[1]);
-      ep_dq_[e].add(maxq[0], maxq[1]);
+      const double q1 = paper_scale_q(g.max_q[0], t.reward_scale, phi),
+                   q2 = paper_scale_q(g.max_q[1], t.reward_scale, phi);
+      if (layout_.has_delta_q()) {
+        ep_q_[e] += 0.5 * (q1 + q2);
+        ep_dq_[e].add(q1, q2);
+      } else {
+        ep_q_[e] += q1;
+      }
     }
+    const std::array<int, 2> robot = layout_.robot_actions(chosen);
+    actions_[size_t(e) * 2] = robot[0];
+    actions_[size_t(e) * 2 + 1] = robot[1];
   }
+}
 
-  // Keep this step's observations: the vector env overwrites them on reset.
-  shaped_obs_.assign(obs.begin(), obs.end());
-  vec_->step(actions_);
-  interactions_ += E;
-
-  std::fill(ended_episode_.begin(), ended_episode_.end(), 0);
+void Trainer::store() {
+  const TrainConfig& t = cfg_.train;
+  const int E = vec_->size(), C = layout_.controllers();
   for (int e = 0; e < E; ++e) {
     const bool term = vec_->terminated()[e], trunc = vec_->truncated()[e];
-    const float r = vec_->rewards()[e];
     const float* before = shaped_obs_.data() + size_t(e) * 2 * kObsSize;
     const float* after = vec_->final_obs().data() + size_t(e) * 2 * kObsSize;
     const double phi = team_potential(cfg_.task, t.shaping, before);
     const double phi_next = term ? 0.0 : team_potential(cfg_.task, t.shaping, after);
-    const float shaped = float(t.reward_scale * (r + t.gamma * phi_next - phi));
-    for (int c = 0; c < controllers_; ++c) {
-      Pending& p = pending_[size_t(e * controllers_ + c)];
+    const float shaped = float(t.reward_scale * (vec_->rewards()[e] + t.gamma * phi_next - phi));
+    for (int c = 0; c < C; ++c) {
+      Pending& p = pending_[size_t(e * C + c)];
+      const int robot = layout_.observed_robot(c);
       Pending::Item item;
-      std::copy_n(before + c * kObsSize, kObsSize, item.obs.begin());
-      item.action = chosen_[size_t(e * controllers_ + c)];
+      std::copy_n(before + robot * kObsSize, kObsSize, item.obs.begin());
+      item.action = chosen_[size_t(e * C + c)];
       item.reward = shaped;
       p.items.push_back(item);
-      const int memory = heterogeneous_ ? c : 0;
+      const int memory = layout_.network_of(c);
       if (term || trunc) {
-        push(memory, p, after + c * kObsSize, term, true);
+        push(memory, p, after + robot * kObsSize, term, true);
         // train.stall_replay: an episode that timed out marks its last steps,
         // and a share of every batch is drawn from them (docs/learning.md).
         if (vec_->infos()[e].outcome == Outcome::Timeout)
           for (int64_t seq : p.recent) memories_[size_t(memory)]->mark(seq);
         p.recent.clear();
       } else if (int(p.items.size()) >= t.n_step) {
-        push(memory, p, after + c * kObsSize, false, false);
+        push(memory, p, after + robot * kObsSize, false, false);
       }
     }
-    ep_return_[e] += r;
+  }
+}
+
+void Trainer::record(double eps) {
+  std::fill(ended_episode_.begin(), ended_episode_.end(), 0);
+  for (int e = 0; e < vec_->size(); ++e) {
+    ep_return_[e] += vec_->rewards()[e];
     ++ep_len_[e];
-    if (!(term || trunc)) continue;
+    if (!(vec_->terminated()[e] || vec_->truncated()[e])) continue;
     const bool was_demo = demo_flag_[e];
     demo_flag_[e] = demonstrating(e);  // decided per episode, at its start
     if (e < int(demo_.size())) demo_[size_t(e)].reset();
@@ -293,7 +304,7 @@ void Trainer::step() {
       row.epsilon = eps;
       row.loss = last_loss_;
       row.mean_max_q = ep_q_[e] / ep_len_[e];
-      row.delta_q = centralized_ ? NAN : ep_dq_[e].mean();
+      row.delta_q = layout_.has_delta_q() ? ep_dq_[e].mean() : NAN;
       row.wall_time = now_seconds() - start_time_;
       rows_.push_back(row);
     }
@@ -301,8 +312,11 @@ void Trainer::step() {
     ep_dq_[e] = DeltaQ{};
     ep_len_[e] = 0;
   }
+}
 
-  since_update_ += E;
+void Trainer::update() {
+  const TrainConfig& t = cfg_.train;
+  since_update_ += vec_->size();
   if (t.lr_end != t.lr) {
     const double lr = learning_rate();
     for (auto& l : learners_) l->set_lr(lr);
@@ -344,24 +358,23 @@ void Trainer::step() {
       last_loss_ = losses[l];
     }
   }
-  times_.total += now_seconds() - t_start;
 }
 
 std::vector<float> Trainer::paper_q(int e) const {
   const int A = actions();
-  std::vector<float> out(size_t(controllers_) * A, 0.f);
+  std::vector<float> out(size_t(layout_.controllers()) * A, 0.f);
   if (q_.empty() || shaped_obs_.empty()) return out;
   const double phi = team_potential(cfg_.task, cfg_.train.shaping, acted_obs(e));
-  for (int k = 0; k < controllers_ * A; ++k)
-    out[size_t(k)] = float(
-        paper_scale_q(q_[size_t(e * controllers_) * A + size_t(k)], cfg_.train.reward_scale, phi));
+  for (int k = 0; k < layout_.controllers() * A; ++k)
+    out[size_t(k)] = float(paper_scale_q(q_[size_t(e * layout_.controllers()) * A + size_t(k)],
+                                         cfg_.train.reward_scale, phi));
   return out;
 }
 
 std::vector<int> Trainer::chosen(int e) const {
-  if (chosen_.empty()) return std::vector<int>(size_t(controllers_), 0);
-  return std::vector<int>(chosen_.begin() + e * controllers_,
-                          chosen_.begin() + (e + 1) * controllers_);
+  if (chosen_.empty()) return std::vector<int>(size_t(layout_.controllers()), 0);
+  return std::vector<int>(chosen_.begin() + e * layout_.controllers(),
+                          chosen_.begin() + (e + 1) * layout_.controllers());
 }
 
 namespace {

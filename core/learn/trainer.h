@@ -112,13 +112,21 @@ class Trainer {
   // The learner episode number of the episode that ended in env e in the last
   // step (0 when none ended there, or it was a demonstration).
   int64_t ended_episode(int e) const { return ended_episode_[size_t(e)]; }
-  int controllers() const { return controllers_; }
-  int actions() const { return network_actions(cfg_.train.algo); }
+  int controllers() const { return layout_.controllers(); }
+  int actions() const { return layout_.actions(); }
+  const LearnerLayout& layout() const { return layout_; }
   const Config& config() const { return cfg_; }
   const LoopTimes& times() const { return times_; }
 
  private:
   struct Pending;  // n-step accumulator of one controller in one env
+  // The four parts of step(): choose every controller's action (ε-greedy or
+  // demonstrated), store the n-step transitions of the step just taken,
+  // record the episodes that ended, and run the updates that are due.
+  void act(double eps);
+  void store();
+  void record(double eps);
+  void update();
   void push(int memory, Pending& p, const float* next_obs, bool terminal, bool flush_all);
   bool demonstrating(int env) const;
   // The envs' episodes, n-step accumulators and replay memories of an exact
@@ -128,8 +136,7 @@ class Trainer {
 
   Config cfg_;
   uint64_t seed_;
-  bool centralized_, heterogeneous_;
-  int controllers_;  // per env: 2, or 1 for centralized
+  LearnerLayout layout_;
   std::unique_ptr<VecEnv> vec_;
   std::vector<std::unique_ptr<DoubleDqn>> learners_;
   std::vector<std::unique_ptr<ReplayBuffer>> memories_;

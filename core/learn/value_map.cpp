@@ -43,19 +43,12 @@ ValueMap compute_value_map(ModelPolicy& policy, const TaskConfig& task,
   if (!cells.empty()) {
     std::vector<float> q;
     policy.action_values(obs.data(), int(cells.size()), q);
-    const int C = policy.controllers(), A = policy.meta().actions;
+    const LearnerLayout& layout = policy.layout();
+    const size_t stride = size_t(layout.controllers() * layout.actions());
     for (size_t k = 0; k < cells.size(); ++k) {
-      const float* row = q.data() + k * size_t(C * A);
-      float best[2] = {-1e30f, -1e30f};
-      int arg[2] = {0, 0};
-      for (int c = 0; c < C; ++c)
-        for (int a = 0; a < A; ++a)
-          if (row[c * A + a] > best[c]) best[c] = row[c * A + a], arg[c] = a;
-      if (C == 1) {  // centralized: one joint action, one value for both robots
-        best[1] = best[0];
-        arg[1] = arg[0] % kActions;
-        arg[0] = arg[0] / kActions;
-      }
+      const GreedyDecision d = layout.greedy(q.data() + k * stride);
+      const std::array<float, 2>& best = d.max_q;
+      const std::array<int, 2>& arg = d.robot_actions;
       float v = 0;
       switch (req.kind) {
         case MapKind::Robot1:
@@ -68,13 +61,13 @@ ValueMap compute_value_map(ModelPolicy& policy, const TaskConfig& task,
           v = std::abs(best[0] - best[1]);
           break;
         case MapKind::Action:
-          v = float(arg[0] * kActions + arg[1]);
+          v = float(joint_action(arg));
           break;
         case MapKind::None:
           break;
       }
       grid[cells[k]] = v;
-      m.action[size_t(cells[k])] = uint8_t(arg[0] * kActions + arg[1]);
+      m.action[size_t(cells[k])] = uint8_t(joint_action(arg));
     }
     m.vmin = grid.isNaN().select(Eigen::ArrayXf::Constant(grid.size(), 1e30f), grid).minCoeff();
     m.vmax = grid.isNaN().select(Eigen::ArrayXf::Constant(grid.size(), -1e30f), grid).maxCoeff();

@@ -13,6 +13,7 @@
 
 #include "core/sim/config.h"
 #include "core/sim/env.h"
+#include "core/sim/learner_layout.h"
 #include "core/sim/presets.h"
 #include "core/sim/rng.h"
 #include "core/sim/starts.h"
