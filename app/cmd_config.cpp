@@ -11,20 +11,32 @@ class ConfigCommand : public Command {
  public:
   explicit ConfigCommand(CLI::App& app)
       : Command(app.add_subcommand("config",
-                                   "print the resolved configuration, or the key reference")) {
+                                   "print the resolved configuration (every key with the value a "
+                                   "learner uses), or the key reference")) {
     sub_->add_flag("--reference", reference_, "print the Markdown table of every key");
+    sub_->add_option("--algo", algo_,
+                     "the learner whose values to print: homogeneous | heterogeneous | "
+                     "centralized (default: train.algo of the config)")
+        ->check(non_empty());
     flags_.add_to(sub_);
   }
   int run() override {
     if (reference_)
       std::cout << config_reference();
-    else
-      std::cout << to_toml(flags_.resolve());
+    else {
+      Config c = flags_.resolve();
+      if (!algo_.empty()) {
+        c.train.algo = parse_or_throw<Algo>(algo_, "--algo");
+        validate(c);
+      }
+      std::cout << to_toml(c);
+    }
     return 0;
   }
 
  private:
   bool reference_ = false;
+  std::string algo_;
   ConfigFlags flags_;
 };
 

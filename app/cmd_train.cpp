@@ -22,7 +22,7 @@ class TrainCommand : public Command {
         ->check(CLI::IsMember(names_vector<Algo>()));
     sub_->add_option("--seed", seed_, "seed")->check(seed_value());
     auto* steps = sub_->add_option("--steps", steps_, "interactions to train for")
-                      ->check(integer_in(1, 100000000000LL));
+                      ->check(integer_in(1, kMaxInteractions));
     auto* eps = sub_->add_option("--episodes", episodes_, "episodes to train for")
                     ->check(integer_in(1, 1000000000LL));
     steps->excludes(eps);

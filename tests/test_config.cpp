@@ -124,7 +124,7 @@ TEST(Config, AReplayMemoryOverHalfThePhysicalMemoryIsRefusedCountingItsMarkFlags
 }
 
 TEST(Config, MembersAndUpdateRateDefaultToTheLearnersOwn) {
-  // train.members and train.update_every default to 0, the learner's own:
+  // train.members and train.update_every left unset take the learner's own:
   // 3 members updating every 24 interactions for centralized, 2 members
   // updating every 16 for homogeneous, 3 members for heterogeneous, each of
   // its networks every 32.
@@ -145,7 +145,10 @@ TEST(Config, MembersAndUpdateRateDefaultToTheLearnersOwn) {
     EXPECT_EQ(r.train.members, o.members) << name_of(o.algo);
     EXPECT_EQ(r.train.update_every, o.update_every) << name_of(o.algo);
     EXPECT_EQ(update_period(r.train), o.period) << name_of(o.algo);
-    EXPECT_NE(to_toml(r), to_toml(c));
+    // What a config prints (rodcarry config, a run's config.toml) is always
+    // resolved: the learner's own values, never the unset sentinel.
+    EXPECT_EQ(to_toml(r), to_toml(c));
+    EXPECT_NE(to_toml(c).find("members = " + std::to_string(o.members) + "  #"), std::string::npos);
     // A learner's own value is no difference; another value is one.
     EXPECT_TRUE(config_differences(r, c).empty()) << config_differences(r, c).front();
     Config one = c;
@@ -178,11 +181,20 @@ TEST(Config, MembersAndUpdateRateDefaultToTheLearnersOwn) {
   EXPECT_EQ(config_differences(het48, het),
             std::vector<std::string>{"train.heterogeneous_update_every = 48 (was 32)"});
   EXPECT_TRUE(config_differences(cen48, cen).empty());
-  // Over a file or --set, 0 is accepted and means the learner's own again.
-  Config d =
-      parse_config("[train]\nalgo = \"centralized\"\nmembers = 0\nupdate_every = 0\n", "own.toml");
+  // Left out of a file, both keys take the learner's own values; 0 is no
+  // longer a value a user writes (it was the old "learner's own" sentinel),
+  // and the refusal says how to get the learner's own.
+  Config d = parse_config("[train]\nalgo = \"centralized\"\n", "own.toml");
   EXPECT_EQ(member_count(d.train), 3);
   EXPECT_EQ(update_period(d.train), 24);
+  const std::string zero =
+      message([&] { parse_config("[train]\nalgo = \"centralized\"\nmembers = 0\n", "zero.toml"); });
+  EXPECT_NE(zero.find("train.members = 0 is out of range: expected an integer in [1, 4] (leave the "
+                      "key out for the learner's own value)"),
+            std::string::npos)
+      << zero;
+  EXPECT_NE(message([&] { apply_override(d, "train.update_every=0"); }).find("train.update_every"),
+            std::string::npos);
   EXPECT_NE(message([&] { apply_override(d, "train.members=-1"); }).find("train.members"),
             std::string::npos);
 }
@@ -272,5 +284,28 @@ TEST(Config, ATableWhereAValueBelongsOrUnderNoKeyIsRefused) {
     EXPECT_NE(std::string(e.what()).find("ensemble_lag = '2000' has the wrong type"),
               std::string::npos)
         << e.what();
+  }
+}
+
+// config --reference shows each learner's real value of the keys that
+// depend on the learner, never the unset sentinel.
+TEST(Config, ReferenceShowsEachLearnersOwnValues) {
+  const std::string ref = config_reference();
+  EXPECT_NE(ref.find("| `train.members` | `2` homogeneous, `3` heterogeneous, `3` centralized |"),
+            std::string::npos)
+      << ref;
+  EXPECT_NE(
+      ref.find("| `train.update_every` | `16` homogeneous, `16` heterogeneous, `24` centralized |"),
+      std::string::npos);
+  EXPECT_EQ(ref.find("learner's own"), std::string::npos);
+  EXPECT_EQ(ref.find("| `train.members` | `0`"), std::string::npos);
+  for (int a = 0; a < 3; ++a) {
+    Config c;
+    c.train.algo = Algo(a);
+    const Config r = resolved(c);
+    EXPECT_EQ(r.train.members, learner_defaults(Algo(a)).members);
+    EXPECT_EQ(r.train.update_every, learner_defaults(Algo(a)).update_every);
+    // What `rodcarry config` prints parses back to the same run.
+    EXPECT_TRUE(config_differences(parse_config(to_toml(r), "printed"), c).empty());
   }
 }

@@ -1,8 +1,9 @@
 #include "core/sim/assets.h"
 
+#include <toml++/toml.h>
+
 #include <cstdlib>
 #include <filesystem>
-#include <toml++/toml.h>
 
 #include "core/sim/error.h"
 #include "core/sim/files.h"

@@ -16,6 +16,7 @@
 #include "core/sim/env.h"
 #include "core/sim/error.h"
 #include "core/sim/files.h"
+#include "core/sim/learner_layout.h"
 #include "core/sim/parse.h"
 
 namespace rodcarry {
@@ -35,6 +36,7 @@ struct Field {
   std::variant<double*, int*, int64_t*, bool*, EnumRef> value;
   double min = 0, max = 0;
   std::string doc;
+  bool learners_own = false;  // unset (kLearnersOwn) by default: the learner's own value
 };
 
 template <class E>
@@ -52,6 +54,10 @@ std::vector<Field> schema(Config& c) {
     f.min = lo;
     f.max = hi;
     f.doc = std::move(doc);
+    return f;
+  };
+  auto own = [](Field f) {
+    f.learners_own = true;
     return f;
   };
   auto flag = [](std::string key, bool* v, std::string doc) {
@@ -108,13 +114,13 @@ std::vector<Field> schema(Config& c) {
       choice("train.algo", &r.algo,
              "learner: one shared network, one network per robot, or one over 16 joint actions"),
       num("train.num_envs", &r.num_envs, 1, 1024, "environments stepped together"),
-      num("train.steps", &r.steps, 1, 1e11,
+      num("train.steps", &r.steps, 1, double(kMaxInteractions),
           "interactions (env time steps) to train for, when train.episodes is 0"),
       num("train.episodes", &r.episodes, 0, 1e9,
           "episodes to train for instead of steps (0: use train.steps)"),
       num("train.batch", &r.batch, 1, 65536, "transitions per gradient update"),
-      num("train.update_every", &r.update_every, 0, 100000,
-          "interactions per gradient update (0: the learner's own, 24 centralized, 16 the others)"),
+      own(num("train.update_every", &r.update_every, 1, 100000,
+              "interactions per gradient update")),
       num("train.heterogeneous_update_every", &r.heterogeneous_update_every, 0, 100000,
           "heterogeneous: interactions per gradient update of each robot's network, in place of "
           "train.update_every "
@@ -175,13 +181,13 @@ std::vector<Field> schema(Config& c) {
       num("train.demo_envs", &r.demo_envs, 0, 1024,
           "how many of the envs the scripted controller drives, filling the replay memory with "
           "demonstrations"),
-      num("train.demo_steps", &r.demo_steps, 0, 1e11,
+      num("train.demo_steps", &r.demo_steps, 0, double(kMaxInteractions),
           "interactions during which those envs demonstrate (0: never)"),
-      num("train.average_over", &r.average_over, 0, 1e11,
+      num("train.average_over", &r.average_over, 0, double(kMaxInteractions),
           "the saved model is an exponential moving average of the online network's weights over "
           "about this many "
           "interactions (0: the online network itself)"),
-      num("train.ensemble_lag", &r.ensemble_lag, 0, 1e11,
+      num("train.ensemble_lag", &r.ensemble_lag, 0, double(kMaxInteractions),
           "final/ is the ensemble of the final network and the newest checkpoint's network at "
           "least this many "
           "interactions older (their mean Q decides; docs/learning.md); 0, or a run too short to "
@@ -202,7 +208,7 @@ std::vector<Field> schema(Config& c) {
       num("train.door_start_depth", &r.door_start_depth, 0.5, 40.0,
           "those starts have the rod centre within this distance of the south wall's inner face "
           "(m)"),
-      num("train.checkpoint_every", &r.checkpoint_every, 1000, 1e11,
+      num("train.checkpoint_every", &r.checkpoint_every, 1000, double(kMaxInteractions),
           "interactions between checkpoints"),
       flag("train.save_memory", &r.save_memory,
            "the newest checkpoint holds the replay memory (train.replay_size × 160 bytes per "
@@ -213,12 +219,12 @@ std::vector<Field> schema(Config& c) {
           "heterogeneous: 2 runs the two robots' networks (forward passes and updates) on two "
           "threads; the numbers "
           "are the same as with 1"),
-      num("train.members", &r.members, 0, 4,
-          "independent trainings in the run (0: the learner's own, 2 homogeneous, 3 the others), "
-          "seeded from its seed (the first with the seed itself), stepped side by "
-          "side on one thread each; its models (final/, best/, every checkpoint's) are their "
-          "ensemble (docs/design.md §7)"),
-      num("train.select_every", &r.select_every, 0, 1e11,
+      own(num("train.members", &r.members, 1, 4,
+              "independent trainings in the run, "
+              "seeded from its seed (the first with the seed itself), stepped side by "
+              "side on one thread each; its models (final/, best/, every checkpoint's) are their "
+              "ensemble (docs/design.md §7)")),
+      num("train.select_every", &r.select_every, 0, double(kMaxInteractions),
           "interactions between greedy validation runs; the best model so far is kept in best/ (0: "
           "off)"),
       num("train.select_trials", &r.select_trials, 1, 100000, "trials per validation run"),
@@ -261,10 +267,15 @@ std::string current(const Field& f) {
   return std::visit(V{}, f.value);
 }
 
-void check_range(const Field& f, const std::string& where) {
+// `given`: the value was written by the user (a file or --set), so a
+// learner-dependent key may not be left unset through it.
+void check_range(const Field& f, const std::string& where, bool given) {
   auto bad = [&](const std::string& got) {
-    throw InputError(where + f.key + " = " + got + " is out of range: expected " + accepted(f));
+    throw InputError(where + f.key + " = " + got + " is out of range: expected " + accepted(f) +
+                     (f.learners_own ? " (leave the key out for the learner's own value)" : ""));
   };
+  if (auto i = std::get_if<int*>(&f.value); i && f.learners_own && !given && **i == kLearnersOwn)
+    return;
   if (auto d = std::get_if<double*>(&f.value)) {
     if (!std::isfinite(**d) || **d < f.min || **d > f.max) bad(format_double(**d));
   } else if (auto i = std::get_if<int*>(&f.value)) {
@@ -384,7 +395,7 @@ void load_node(std::vector<Field>& fields, const toml::node& node, const std::st
   if (!ok)
     throw InputError(where + key + " = " + toml_text(node) + " has the wrong type: expected " +
                      accepted(*f));
-  check_range(*f, where);
+  check_range(*f, where, true);
 }
 
 // A run file (a run directory's config.toml, a checkpoint's config) is
@@ -506,13 +517,13 @@ void apply_override(Config& config, const std::string& assignment) {
                      "' (every key is listed in docs/config.md)");
   if (!parse_into(*f, text))
     throw InputError("--set " + assignment + ": '" + text + "' is not " + accepted(*f));
-  check_range(*f, "--set ");
+  check_range(*f, "--set ", true);
   config = trial;
 }
 
 void validate(const Config& config) {
   Config copy = config;
-  for (const auto& f : schema(copy)) check_range(f, "config: ");
+  for (const auto& f : schema(copy)) check_range(f, "config: ", false);
   const TaskConfig& t = config.task;
   if (t.door_width >= 2 * t.room_half_size)
     throw InputError("config: task.door_width = " + format_double(t.door_width) +
@@ -570,14 +581,25 @@ int64_t replay_memory_bytes(const TrainConfig& train) {
   return train.replay_size * network_count(train.algo) * member_count(train) * slot_bytes(train);
 }
 
+LearnerDefaults learner_defaults(Algo algo) {
+  switch (algo) {
+    case Algo::Homogeneous:
+      return {2, 16};
+    case Algo::Heterogeneous:
+      return {3, 16};  // each robot's network every train.heterogeneous_update_every = 32
+    case Algo::Centralized:
+      return {3, 24};
+  }
+  return {1, 16};
+}
+
 int member_count(const TrainConfig& train) {
-  if (train.members > 0) return train.members;
-  return train.algo == Algo::Homogeneous ? 2 : 3;
+  return train.members != kLearnersOwn ? train.members : learner_defaults(train.algo).members;
 }
 
 int update_every_of(const TrainConfig& train) {
-  if (train.update_every > 0) return train.update_every;
-  return train.algo == Algo::Centralized ? 24 : 16;
+  return train.update_every != kLearnersOwn ? train.update_every
+                                            : learner_defaults(train.algo).update_every;
 }
 
 int update_period(const TrainConfig& train) {
@@ -603,7 +625,7 @@ double physical_memory_bytes() {
 }
 
 std::string to_toml(const Config& config) {
-  Config copy = config;
+  Config copy = resolved(config);  // every key with the value the learner uses
   std::ostringstream os;
   os << "# rodcarry configuration (fully resolved). Every key: docs/config.md\n";
   std::string section;
@@ -621,11 +643,29 @@ std::string to_toml(const Config& config) {
 
 std::string config_reference() {
   Config defaults;
+  // Each learner's resolved defaults: a key whose default depends on the
+  // learner shows each learner's value.
+  Config by_algo[3];
+  std::vector<Field> learner_fields[3];
+  for (int a = 0; a < 3; ++a) {
+    by_algo[a].train.algo = Algo(a);
+    by_algo[a] = resolved(by_algo[a]);
+    learner_fields[a] = schema(by_algo[a]);
+  }
   std::ostringstream os;
   os << "| key | default | accepted | meaning |\n|---|---|---|---|\n";
-  for (const auto& f : schema(defaults))
-    os << "| `" << f.key << "` | `" << current(f) << "` | " << accepted(f) << " | " << f.doc
-       << " |\n";
+  const auto fields = schema(defaults);
+  for (size_t i = 0; i < fields.size(); ++i) {
+    const Field& f = fields[i];
+    std::string value = "`" + current(f) + "`";
+    if (f.learners_own) {
+      value.clear();
+      for (int a = 0; a < 3; ++a)
+        value += std::string(a ? ", " : "") + "`" + current(learner_fields[a][i]) + "` " +
+                 name_of(Algo(a));
+    }
+    os << "| `" << f.key << "` | " << value << " | " << accepted(f) << " | " << f.doc << " |\n";
+  }
   return os.str();
 }
 

@@ -96,9 +96,19 @@ E parse_or_throw(const std::string& text, const std::string& what) {
 // Floats in one robot's observation (docs/design.md §2).
 constexpr int kObsSize = 18;
 
-// Networks (docs/design.md §4): one decision per robot, or one joint decision.
-inline int controllers(Algo a) { return a == Algo::Centralized ? 1 : 2; }
-inline int network_count(Algo a) { return a == Algo::Heterogeneous ? 2 : 1; }
+// The largest interaction count any key or flag takes (train.steps and the
+// intervals counted in interactions).
+constexpr int64_t kMaxInteractions = 100000000000LL;
+
+// The keys whose default depends on the learner: a config that leaves one
+// unset (kLearnersOwn) takes the learner's own value (docs/learning.md,
+// "Members" and "Update rate").
+struct LearnerDefaults {
+  int members;       // independent trainings in a run
+  int update_every;  // interactions per gradient update
+};
+LearnerDefaults learner_defaults(Algo algo);
+constexpr int kLearnersOwn = 0;  // train.members / train.update_every not given
 
 // The task (docs/design.md §1–2). Geometry is in metres, the room interior is [-5, 5]².
 struct TaskConfig {
@@ -131,12 +141,12 @@ struct TaskConfig {
 // The learners (docs/design.md §4). Defaults are the fast profile; assets/config/paper.toml
 // holds the paper's hyper-parameters. "Interactions" are environment time steps.
 struct TrainConfig {
-  Algo algo = Algo::Homogeneous;  // homogeneous | heterogeneous | centralized
-  int num_envs = 16;              // environments stepped together
-  int64_t steps = 3000000;        // interactions to train for (when episodes is 0)
-  int64_t episodes = 0;           // episodes to train for instead (0: use steps)
-  int batch = 256;                // transitions per gradient update
-  int update_every = 0;  // interactions per gradient update (0: the learner's own, update_every_of)
+  Algo algo = Algo::Homogeneous;    // homogeneous | heterogeneous | centralized
+  int num_envs = 16;                // environments stepped together
+  int64_t steps = 3000000;          // interactions to train for (when episodes is 0)
+  int64_t episodes = 0;             // episodes to train for instead (0: use steps)
+  int batch = 256;                  // transitions per gradient update
+  int update_every = kLearnersOwn;  // interactions per gradient update (unset: learner_defaults)
   int heterogeneous_update_every =
       32;                           // heterogeneous: per robot network instead (0: update_every)
   int64_t replay_size = 1000000;    // replay memory capacity (per memory)
@@ -183,8 +193,7 @@ struct TrainConfig {
   int torch_threads = 1;               // LibTorch intra-op threads
   int learner_threads =
       1;  // heterogeneous: 2 updates the two learners on two threads (same results)
-  int members =
-      0;  // independent trainings, one thread each; final/ is their ensemble (0: member_count)
+  int members = kLearnersOwn;  // independent trainings, one thread each; final/ is their ensemble
   int64_t select_every = 250000;  // interactions between validation evaluations (0: off)
   int select_trials = 200;        // greedy trials per validation evaluation
   int64_t select_seed = 990001;   // seed of the validation starts (disjoint from eval's)
@@ -228,11 +237,8 @@ constexpr int kSlotBytes = kTransitionBytes + 1;
 // Bytes per stored transition, with prioritized replay's share of its sum tree.
 int slot_bytes(const TrainConfig& train);
 int64_t replay_memory_bytes(const TrainConfig& train);
-// Two keys default to 0, "the learner's own" (docs/learning.md, "Three
-// members for the centralized learner" and "... for the heterogeneous learner"):
-// train.members, 2 homogeneous and 3 for the others;
+// train.members and train.update_every as given, else the learner's own.
 int member_count(const TrainConfig& train);
-// train.update_every, 24 centralized and 16 for the others.
 int update_every_of(const TrainConfig& train);
 // The config with those two written out, as a run records it (its config.toml).
 Config resolved(Config config);
@@ -244,7 +250,7 @@ int update_period(const TrainConfig& train);
 int training_threads(const TrainConfig& train);
 double physical_memory_bytes();
 
-// The fully resolved config as TOML, every key with its comment.
+// The config fully resolved (resolved()) as TOML, every key with its comment.
 std::string to_toml(const Config& config);
 
 // Markdown table of every key: name, default, accepted values, meaning.
