@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# The test job: installs what is missing, builds, runs the whole suite, then
+# The test job: installs what is missing, checks the formatting, builds, runs the whole suite, then
 # builds and runs the core tests again under AddressSanitizer + UBSan, and the
 # app's threading tests (core/session) under ThreadSanitizer.
 set -euo pipefail
 cd "$(dirname "$0")"
 scripts/install-deps.sh
+# Every C++ file is formatted as .clang-format says (Debian's clang-format).
+find app core ui tests \( -name '*.cpp' -o -name '*.h' \) -print0 | xargs -0 clang-format --dry-run --Werror
 jobs="$(nproc)"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"$jobs"

@@ -9,6 +9,7 @@ add_executable(rodcarry_tests
   test_vec_env.cpp
   test_world.cpp
   test_evaluator.cpp
+  test_files.cpp
   test_starts.cpp
 )
 target_link_libraries(rodcarry_tests PRIVATE rodcarry_sim GTest::gtest_main)
@@ -19,9 +20,14 @@ gtest_discover_tests(rodcarry_tests DISCOVERY_TIMEOUT 60)
 if(RODCARRY_WITH_TORCH)
   add_executable(rodcarry_learn_tests
     test_dqn.cpp
-    test_session.cpp
-    test_trainer.cpp
+    test_model_file.cpp
     test_replay.cpp
+    test_replay_buffer.cpp
+    test_run.cpp
+    test_session.cpp
+    test_sweep.cpp
+    test_trainer.cpp
+    test_worker.cpp
   )
   target_link_libraries(rodcarry_learn_tests PRIVATE rodcarry_learn ${TORCH_LIBRARIES} GTest::gtest_main)
   target_compile_definitions(rodcarry_learn_tests PRIVATE RODCARRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -361,8 +361,8 @@ if env -u DISPLAY "$bin" gui --headless --frames 5 --screenshot "$tmp/app2.png" 
 # Ctrl-C mid-training: the learner stops within a second and saves the run.
 env -u DISPLAY "$bin" gui --headless --frames 100000 --train homogeneous --out "$tmp/guiint" >"$tmp/guiint.out" 2>&1 &
 pid=$!
-for i in $(seq 100); do grep -q . "$tmp/guiint/progress.csv" 2>/dev/null && break; sleep 0.1; done
-sleep 1
+# Training is under way once a few episodes are logged (a condition, up to 60 s).
+for i in $(seq 600); do [ "$(wc -l 2>/dev/null <"$tmp/guiint/progress.csv" || echo 0)" -ge 4 ] && break; sleep 0.1; done
 kill -INT $pid
 if wait_bounded $pid 60 && [ -f "$tmp/guiint/final/member1/trainer.json" ] && [ -f "$tmp/guiint/final/member2/trainer.json" ] &&
    awk '/learner stopped in/ { s = $4 } END { exit !(s != "" && s < 1.0) }' "$tmp/guiint.out"; then

@@ -22,9 +22,18 @@ xvfb-run -a -s "-screen 0 1400x900x24" bash -c '
     sleep 0.1
   done
   if [ -z "$win" ]; then echo "FAIL: no window appeared"; kill $pid; cat "$tmp/out.txt"; exit 1; fi
-  sleep 3
+  # Training is under way (episodes logged) before the click, up to 60 s.
+  for i in $(seq 600); do [ "$(wc -l 2>/dev/null < "$tmp/run/progress.csv" || echo 0)" -ge 2 ] && break; sleep 0.1; done
   xdotool mousemove --window "$win" 1020 134 click 1  # the Pause button of the Training panel (after Stop, as wide as "Start training")
-  sleep 1
+  # The click has been taken once the learner stops logging episodes: two
+  # reads of progress.csv a second apart agree (up to 20 s).
+  rows=-1
+  for i in $(seq 20); do
+    now=$(wc -l < "$tmp/run/progress.csv")
+    [ "$now" = "$rows" ] && break
+    rows=$now
+    for j in $(seq 10); do sleep 0.1; done
+  done
   # Ctrl+Q, to the focused window; under a loaded machine a keystroke can be
   # lost between xdotool and the X server, so it is sent up to three times.
   for try in 1 2 3; do
@@ -35,7 +44,9 @@ xvfb-run -a -s "-screen 0 1400x900x24" bash -c '
   done
   if kill -0 $pid 2> /dev/null; then
     echo "FAIL: the app did not close on Ctrl+Q"
-    kill -TERM $pid; sleep 3; kill -9 $pid 2> /dev/null; cat "$tmp/out.txt"  # what it says when stopped by SIGTERM
+    kill -TERM $pid
+    for i in $(seq 100); do kill -0 $pid 2> /dev/null || break; sleep 0.1; done
+    kill -9 $pid 2> /dev/null; cat "$tmp/out.txt"  # what it says when stopped by SIGTERM
     exit 1
   fi
   wait $pid
@@ -44,7 +55,6 @@ xvfb-run -a -s "-screen 0 1400x900x24" bash -c '
 grep -q "Failed to open display" "$tmp/out.txt" 2> /dev/null || break
 echo "(attempt $attempt: the test display did not take the connection; again)" >&2
 rm -rf "$tmp/run" "$tmp/out.txt"
-sleep 2
 done
 cat "$tmp/out.txt"
 fail=0
@@ -65,8 +75,14 @@ xvfb-run -a -s "-screen 0 1280x720x24" bash -c '
     [ -n "$win" ] && break
     sleep 0.1
   done
-  sleep 1
-  [ -n "$win" ] && xdotool getwindowgeometry --shell "$win" > "$tmp/geom.txt"
+  # The first window is sized to the work area once it is mapped: read its
+  # geometry until it fits (up to 10 s); the check below says what it was.
+  for i in $(seq 100); do
+    [ -n "$win" ] || break
+    xdotool getwindowgeometry --shell "$win" > "$tmp/geom.txt" 2> /dev/null
+    ( . "$tmp/geom.txt" && [ $((X + WIDTH)) -le 1280 ] && [ $((Y + HEIGHT)) -le 720 ] && [ "$WIDTH" -ge 1000 ] ) && break
+    sleep 0.1
+  done
   kill $pid; wait $pid
 ' _ "$bin" "$tmp"
 if [ -s "$tmp/geom.txt" ]; then

@@ -98,8 +98,15 @@ TEST(Session, TrainsPausesStepsAndSavesTheRunOnStop) {
   snap = wait_for(s, [](const Snapshot& x) { return x.activity == Activity::Paused; });
   ASSERT_EQ(snap->activity, Activity::Paused);
   const int64_t paused_at = snap->interactions;
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  EXPECT_EQ(s.snapshot()->interactions, paused_at);
+  // Two command round trips (each seen in a published snapshot) while
+  // paused: the worker has gone round its loop and trained nothing.
+  for (double speed : {3.0, 4.0}) {
+    s.command([&](PendingCommands& c) { c.speed = speed; });
+    snap = wait_for(s, [&](const Snapshot& x) { return x.speed == speed; });
+    ASSERT_EQ(snap->speed, speed);
+    EXPECT_EQ(snap->interactions, paused_at);
+  }
+  s.command([](PendingCommands& c) { c.speed = 0; });
   s.command([](PendingCommands& c) { c.single_step = true; });
   snap = wait_for(s, [&](const Snapshot& x) { return x.interactions != paused_at; });
   EXPECT_EQ(snap->interactions, paused_at + 4);  // one vector step of 4 envs
@@ -110,8 +117,14 @@ TEST(Session, TrainsPausesStepsAndSavesTheRunOnStop) {
   s.command([](PendingCommands& c) { c.resume = true; });
   wait_for(s, [](const Snapshot& x) { return x.activity == Activity::Training; });
   const int64_t before = s.snapshot()->interactions;
-  s.command([](PendingCommands&) { std::this_thread::sleep_for(std::chrono::milliseconds(300)); });
-  EXPECT_GT(s.snapshot()->interactions, before);
+  bool trained_while_held = false;
+  s.command([&](PendingCommands&) {
+    // Holding the command lock, wait (with a deadline) for the learner to publish progress.
+    trained_while_held = wait_for(s, [&](const Snapshot& x) {
+                           return x.interactions > before;
+                         })->interactions > before;
+  });
+  EXPECT_TRUE(trained_while_held);
 
   // Stopped from a pause, so that where it stands is known: a count read
   // while training is already stale when the stop is taken (the learner
@@ -182,12 +195,16 @@ TEST(Session, AHandPullsARobotAgainstThePolicyTheEpisodeGoesOnAndTheStepsAreMark
   p.part = 0;
   p.anchor = {0, 0};
   p.target = {before.x, before.y + 3.0};
-  const auto t0 = std::chrono::steady_clock::now();
-  while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(2000)) {
-    s.command([&](PendingCommands& c) { c.push = p; });
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  snap = s.snapshot();
+  // Held for 40 steps (the UI sends the pull every frame while the mouse is down).
+  const size_t pulled_from = snap->live.frames.size();
+  snap = wait_for(
+      s,
+      [&](const Snapshot& x) {
+        s.command([&](PendingCommands& c) { c.push = p; });
+        return x.live.frames.size() >= pulled_from + 40;
+      },
+      60);
+  ASSERT_GE(snap->live.frames.size(), pulled_from + 40);
   const Pose2 pulled = snap->live.frames.back().robots[0];
   s.command([](PendingCommands& c) {
     c.release = true;

@@ -84,7 +84,8 @@ void check_writable(const std::string& path) {
 }
 
 void check_output_file(const std::string& flag, const std::string& path, const std::string& ext) {
-  if (path.size() <= ext.size() || path.compare(path.size() - ext.size(), ext.size(), ext) != 0)
+  const std::string name = fs::path(path).filename().string();  // "DIR/.png" has no name
+  if (name.size() <= ext.size() || name.compare(name.size() - ext.size(), ext.size(), ext) != 0)
     throw InputError(flag + " " + path + ": expected a " + ext + " file");
   check_writable(path);
 }

@@ -1,0 +1,232 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/learn/model_file.h"
+#include "core/learn/model_policy.h"
+#include "core/learn/run.h"
+#include "core/learn/sweep.h"
+#include "core/learn/trainer.h"
+#include "core/sim/error.h"
+#include "core/sim/files.h"
+#include "core/sim/shaping.h"
+#include "core/sim/starts.h"
+#include "tests/learn_test_util.h"
+#include "tests/scratch.h"
+
+using namespace rodcarry;
+using namespace rodcarry::test_util;
+
+TEST(Model, SaveLoadRoundTripGivesTheSameQValues) {
+  Trainer t(small(Algo::Heterogeneous), 5);
+  for (int k = 0; k < 100; ++k) t.step();
+  const std::string dir = tmpdir("hetero");
+  t.save(dir + "/final");
+  LoadedModel m = load_model(dir);  // a run directory: its final/ model
+  EXPECT_EQ(m.meta.algorithm, Algo::Heterogeneous);
+  EXPECT_EQ(m.meta.interactions, 400);
+  ASSERT_EQ(m.nets.size(), 2u);
+  std::vector<float> x(kObsSize, 0.3f);
+  for (int r = 0; r < 2; ++r) {
+    // The saved model is the averaged network (train.average_over, on by default).
+    torch::NoGradGuard g;
+    auto want =
+        t.learners()[size_t(r)]->model()->forward(torch::from_blob(x.data(), {1, kObsSize}));
+    auto q = m.nets[size_t(r)]->forward(torch::from_blob(x.data(), {1, kObsSize}));
+    for (int a = 0; a < 4; ++a) EXPECT_FLOAT_EQ(want[0][a].item<float>(), q[0][a].item<float>());
+  }
+}
+
+TEST(Model, BadModelFilesAreRefusedWithTheirPath) {
+  Trainer t(small(Algo::Homogeneous), 6);
+  const std::string dir = tmpdir("bad");
+  t.save(dir);
+  auto message = [](const std::string& p) { return input_error_of([&] { load_model(p); }); };
+  EXPECT_NE(message(dir + "/nope").find("no such file"), std::string::npos);
+  // Truncated weights.
+  std::filesystem::resize_file(dir + "/weights.pt", 100);
+  EXPECT_NE(message(dir).find("truncated"), std::string::npos) << message(dir);
+  // Wrong observation size.
+  t.save(dir);
+  std::string meta = read_text(dir + "/model.json");
+  const auto at = meta.find("\"obs_size\": 18");
+  ASSERT_NE(at, std::string::npos);
+  meta.replace(at, 14, "\"obs_size\": 20");
+  std::ofstream(dir + "/model.json") << meta;
+  EXPECT_NE(message(dir).find("obs_size 20"), std::string::npos) << message(dir);
+  std::filesystem::remove(dir + "/model.json");
+  EXPECT_NE(message(dir).find("no model.json"), std::string::npos);
+}
+
+TEST(Model, PythonTorchLoadsTheSavedStateDict) {
+  // Debian's python3-torch is the same 1.13.1 as libtorch: a saved model must
+  // load with torch.load as a state dict and give the same Q-values, with
+  // either head.
+  for (const QHead head : {QHead::Plain, QHead::Dueling}) {
+    Config c = small(Algo::Homogeneous);
+    c.train.head = head;
+    Trainer t(c, 7);
+    for (int k = 0; k < 100; ++k) t.step();
+    const std::string dir = tmpdir(std::string("python_") + name_of(head));
+    t.save(dir);
+    std::vector<float> x(kObsSize);
+    for (int k = 0; k < kObsSize; ++k) x[size_t(k)] = 0.1f * float(k) - 0.7f;
+    std::vector<float> q(4);
+    {
+      torch::NoGradGuard g;  // the saved network is the averaged one
+      auto out = t.learners()[0]->model()->forward(torch::from_blob(x.data(), {1, kObsSize}));
+      for (int a = 0; a < 4; ++a) q[size_t(a)] = out[0][a].item<float>();
+    }
+    std::ofstream ref(dir + "/ref.txt");
+    ref.precision(9);
+    for (float v : x) ref << v << " ";
+    ref << "\n";
+    for (float v : q) ref << v << " ";
+    ref << "\n";
+    ref.close();
+    // Debian's interpreter, where python3-torch is installed (not whatever python3 is on PATH).
+    const std::string cmd =
+        "/usr/bin/python3 " + std::string(RODCARRY_SOURCE_DIR) + "/tests/load_model.py " + dir;
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  }
+}
+
+TEST(Model, ADuelingModelSavesItsHeadAndLoadsWithTheSameQValues) {
+  Config c = small(Algo::Centralized);
+  c.train.head = QHead::Dueling;
+  Trainer t(c, 8);
+  for (int k = 0; k < 100; ++k) t.step();
+  const std::string dir = tmpdir("dueling");
+  t.save(dir);
+  std::string meta = read_text(dir + "/model.json");
+  EXPECT_NE(meta.find("\"head\": \"dueling\""), std::string::npos) << meta;
+  LoadedModel m = load_model(dir);
+  EXPECT_EQ(m.meta.head, QHead::Dueling);
+  ASSERT_EQ(m.nets.size(), 1u);
+  std::vector<float> x(kObsSize);
+  for (int k = 0; k < kObsSize; ++k) x[size_t(k)] = 0.07f * float(k) - 0.5f;
+  {
+    torch::NoGradGuard g;
+    auto want = t.learners()[0]->model()->forward(torch::from_blob(x.data(), {1, kObsSize}));
+    auto got = m.nets[0]->forward(torch::from_blob(x.data(), {1, kObsSize}));
+    ASSERT_EQ(got.size(1), 16);
+    EXPECT_TRUE(torch::equal(want, got));
+  }
+  // Read as a plain network, its weights do not fit: refused by name.
+  const auto at = meta.find("\"head\": \"dueling\",\n  ");
+  ASSERT_NE(at, std::string::npos);
+  std::ofstream(dir + "/model.json") << meta.substr(0, at) + meta.substr(at + 21);
+  const std::string lost = input_error_of([&] { load_model(dir); });
+  EXPECT_NE(lost.find("weights.pt lacks 'out.weight'"), std::string::npos) << lost;
+  std::string bad = meta;
+  bad.replace(bad.find("\"dueling\""), 9, "\"duel\"");
+  std::ofstream(dir + "/model.json") << bad;
+  const std::string unknown = input_error_of([&] { load_model(dir); });
+  EXPECT_NE(unknown.find("unknown head 'duel' (expected plain or dueling)"), std::string::npos)
+      << unknown;
+}
+
+TEST(Model, AnEnsembleKeepsItsMembersAndActsOnTheirMeanQ) {
+  // Two heterogeneous models from different seeds: four networks.
+  Trainer t1(small(Algo::Heterogeneous), 11), t2(small(Algo::Heterogeneous), 12);
+  for (int k = 0; k < 100; ++k) {
+    t1.step();
+    t2.step();
+  }
+  const std::string dir = tmpdir("ensemble");
+  t1.save(dir + "/one");
+  EXPECT_EQ(read_text(dir + "/one/model.json").find("members"),
+            std::string::npos);  // a single model: as before
+  std::vector<LoadedModel> parts;
+  parts.push_back(t1.model_copy());
+  parts.push_back(t2.model_copy());
+  LoadedModel e = ensemble_of(std::move(parts), {"a", "b"});
+  ASSERT_EQ(e.meta.members, 2);
+  save_model(dir + "/ens", e.meta, e.nets);
+  EXPECT_NE(read_text(dir + "/ens/model.json").find("\"members\": 2"), std::string::npos);
+  LoadedModel back = load_model(dir + "/ens");
+  ASSERT_EQ(back.meta.members, 2);
+  ASSERT_EQ(back.nets.size(), 4u);
+  std::vector<float> x(kObsSize);
+  for (int k = 0; k < kObsSize; ++k) x[size_t(k)] = 0.05f * float(k) - 0.4f;
+  // Member by member, robot by robot: the networks come back in their order.
+  for (int r = 0; r < 2; ++r) {
+    EXPECT_EQ(q_of(back.nets[size_t(r)], x), q_of(t1.learners()[size_t(r)]->model(), x));
+    EXPECT_EQ(q_of(back.nets[size_t(2 + r)], x), q_of(t2.learners()[size_t(r)]->model(), x));
+  }
+  // The policy's Q is the members' mean, and it acts greedily on it.
+  ModelPolicy p1(t1.model_copy(), Config().task), p2(t2.model_copy(), Config().task),
+      pe(std::move(back), Config().task);
+  std::vector<float> obs(2 * kObsSize);
+  for (size_t k = 0; k < obs.size(); ++k) obs[k] = 0.03f * float(k % 23) - 0.3f;
+  const auto a = p1.action_values(obs.data()), b = p2.action_values(obs.data()),
+             m = pe.action_values(obs.data());
+  ASSERT_EQ(m.size(), 8u);
+  bool differ = false;
+  for (size_t i = 0; i < m.size(); ++i) {
+    EXPECT_NEAR(m[i], 0.5f * (a[i] + b[i]), 1e-4f * (1 + std::abs(m[i])));
+    differ = differ || std::abs(a[i] - b[i]) > 1e-3f;
+  }
+  EXPECT_TRUE(differ);  // two seeds: a mean that is neither member
+  Decision d;
+  pe.act(obs.data(), 1, nullptr, &d);
+  for (int r = 0; r < 2; ++r) {
+    const auto* row = m.data() + 4 * r;
+    EXPECT_EQ(d.actions[size_t(r)], int(std::max_element(row, row + 4) - row));
+  }
+}
+
+TEST(Model, AnEnsembleOfUnlikeModelsIsRefusedNamingTheField) {
+  Trainer h(small(Algo::Homogeneous), 1), c(small(Algo::Centralized), 1);
+  std::vector<LoadedModel> parts;
+  parts.push_back(h.model_copy());
+  parts.push_back(c.model_copy());
+  const std::string algorithm = input_error_of([&] {
+    ensemble_of(std::move(parts), {"runs/h", "runs/c"});
+  });
+  EXPECT_NE(
+      algorithm.find("model runs/c: its algorithm centralized differs from runs/h's homogeneous"),
+      std::string::npos)
+      << algorithm;
+  Config dc = small(Algo::Homogeneous);
+  dc.train.head = QHead::Dueling;
+  Trainer d(dc, 1);
+  parts.clear();
+  parts.push_back(h.model_copy());
+  parts.push_back(d.model_copy());
+  const std::string head = input_error_of([&] {
+    ensemble_of(std::move(parts), {"runs/h", "runs/d"});
+  });
+  EXPECT_NE(head.find("model runs/d: its head dueling differs from runs/h's plain"),
+            std::string::npos)
+      << head;
+  // A model file declaring more members than it holds, or too many.
+  const std::string dir = tmpdir("members");
+  h.save(dir);
+  std::string meta = read_text(dir + "/model.json");
+  meta.replace(meta.find("\"version\""), 0, "\"members\": 2,\n  ");
+  std::ofstream(dir + "/model.json") << meta;
+  const std::string lacks = input_error_of([&] { load_model(dir); });
+  EXPECT_NE(lacks.find("weights.pt lacks 'member1."), std::string::npos) << lacks;
+  // Anything but an integer in [1, 16] is refused by name, not rounded or wrapped.
+  for (const std::string bad : {"17", "0", "2.5", "\"two\"", "true", "4294967298", "1e20"}) {
+    std::string m = meta;
+    m.replace(m.find("\"members\": 2"), 12, "\"members\": " + bad);
+    std::ofstream(dir + "/model.json") << m;
+    try {
+      load_model(dir);
+      ADD_FAILURE() << bad << ": no error";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("model.json \"members\" is "), std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find(": expected an integer in [1, 16]"), std::string::npos)
+          << e.what();
+    }
+  }
+}
