@@ -1,7 +1,8 @@
 // `rodcarry reproduce --out DIR [--budget quick|full] [--seeds N] [--trials N]`:
 // every table and figure of the paper beside this project's numbers, in
-// DIR/report.md (docs/design.md §5–6). quick: the shipped models and their
-// recorded training runs, 200 trials per cell. full: trains the three learners
+// DIR/report.md (docs/design.md §5–6). quick: the one-training models
+// (assets/models/index.toml, [one_training]) and their recorded training runs,
+// 200 trials per cell. full: trains the three learners
 // from scratch (default profile) in this process, as a sweep of N seeds in
 // DIR/sweep/ (so every headline number gets its interval across seeds), then
 // 1000 trials per cell. Evaluated cells are cached in DIR/cells/ and trainings

@@ -49,7 +49,7 @@ QNetwork network_for(const ModelMeta& meta);
 
 // `nets` holds meta.members × network_count(algorithm) networks, member by
 // member. Member 0's weights are stored as a single model's are; member m ≥ 1's
-// names are prefixed "member<m>.", so a one-member file is today's format.
+// names are prefixed "member<m>.", so a one-member file is a single model's file.
 void save_model(const std::string& dir, const ModelMeta& meta, std::vector<QNetwork>& nets);
 
 struct LoadedModel {

@@ -209,7 +209,7 @@ std::unique_ptr<Run> Run::create(const Config& asked, uint64_t seed, RunSetup se
     // --force takes over a run none of whose checkpoints loads (killed
     // before its first, or damaged); one that can be continued is kept.
     // The probe loads it as a resume would: with its own config.toml and seed
-    // (today's defaults may differ from what it was trained with).
+    // (the defaults may differ from what it was trained with).
     bool intact = false;
     if (run->setup_.force) {
       Config recorded = config;

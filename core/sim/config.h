@@ -203,7 +203,7 @@ Config parse_config(const std::string& text, const std::string& source);
 // A run's own record of its configuration (a run directory's config.toml, a
 // checkpoint's trainer.json), written fully resolved: a key it lacks did not
 // exist when it was written, so it takes the value that gives what runs did
-// before the key (its legacy value, config.cpp kLegacy), not today's default;
+// before the key (its legacy value, config.cpp kLegacy), not the default;
 // a missing key with no known legacy value is an InputError.
 Config load_run_config(const std::string& path);
 Config parse_run_config(const std::string& text, const std::string& source);
@@ -228,8 +228,8 @@ constexpr int kSlotBytes = kTransitionBytes + 1;
 // Bytes per stored transition, with prioritized replay's share of its sum tree.
 int slot_bytes(const TrainConfig& train);
 int64_t replay_memory_bytes(const TrainConfig& train);
-// Two keys default to 0, "the learner's own" (docs/learning.md, "Three
-// members for the centralized learner" and "... for the heterogeneous learner"):
+// Two keys default to 0, "the learner's own" (docs/learning.md, "Members and
+// update rates"):
 // train.members, 2 homogeneous and 3 for the others;
 int member_count(const TrainConfig& train);
 // train.update_every, 24 centralized and 16 for the others.
