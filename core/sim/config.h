@@ -102,7 +102,7 @@ constexpr int64_t kMaxInteractions = 100000000000LL;
 
 // The keys whose default depends on the learner: a config that leaves one
 // unset (kLearnersOwn) takes the learner's own value (docs/learning.md,
-// "Members" and "Update rate").
+// "Members and update rates").
 struct LearnerDefaults {
   int members;       // independent trainings in a run
   int update_every;  // interactions per gradient update
@@ -212,7 +212,7 @@ Config parse_config(const std::string& text, const std::string& source);
 // A run's own record of its configuration (a run directory's config.toml, a
 // checkpoint's trainer.json), written fully resolved: a key it lacks did not
 // exist when it was written, so it takes the value that gives what runs did
-// before the key (its legacy value, config.cpp kLegacy), not today's default;
+// before the key (its legacy value, config.cpp kLegacy), not the default;
 // a missing key with no known legacy value is an InputError.
 Config load_run_config(const std::string& path);
 Config parse_run_config(const std::string& text, const std::string& source);
