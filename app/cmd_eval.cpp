@@ -2,7 +2,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "app/commands.h"
@@ -87,12 +86,19 @@ class EvalCommand : public Command {
       std::fprintf(stderr, "rodcarry: eval interrupted before its trials ended; no result\n");
       return 130;
     }
-    const bool random_starts = presets_.empty() && pose_.empty();
-    // The rate's 95 % Wilson interval, when the trials are random draws: random
-    // starts, noise or a random policy. Given starts replayed by a
-    // deterministic policy give each start one outcome, so their rate is exact.
-    const bool drawn =
-        random_starts || !policy_.empty() || opt.state_noise > 0 || opt.action_random > 0;
+    EvalSetup setup;
+    setup.names = names;
+    setup.random_starts = presets_.empty() && pose_.empty();
+    setup.random_policy = !policy_.empty();
+    setup.members = members;
+    for (const std::string& m : models_) setup.models.push_back(resolve_model_dir(m));
+    setup.starts = setup.random_starts ? name_of(opt.distribution)
+                   : presets_.empty()  ? "pose"
+                                       : "presets";
+    setup.state_noise = opt.state_noise;
+    setup.action_random = opt.action_random;
+    const bool random_starts = setup.random_starts;
+    const bool drawn = setup.drawn();
     const Interval iv = wilson_interval(r.success, r.trials);
     std::vector<Preset> failed;
     if (!failures_.empty()) {
@@ -100,25 +106,12 @@ class EvalCommand : public Command {
           r, names,
           std::string(name_of(opt.distribution)) + " starts, seed " + std::to_string(seed_) + ",");
       save_presets(failures_, failed);
+      setup.has_failures = true;
+      setup.failures_file = failures_;
+      setup.failures_count = failed.size();
     }
     if (json_) {
-      auto j = nlohmann::ordered_json::parse(eval_json(r, names));
-      // What it ran with: the model, the starts and the perturbations.
-      if (members > 0) j["members"] = members;
-      if (models_.empty())
-        j["model"] = "random";
-      else if (models_.size() == 1)
-        j["model"] = resolve_model_dir(models_[0]);
-      else
-        for (const std::string& m : models_) j["model"].push_back(resolve_model_dir(m));
-      j["starts"] = random_starts      ? name_of(opt.distribution)
-                    : presets_.empty() ? "pose"
-                                       : "presets";
-      if (drawn) j["success_interval95"] = {iv.lo, iv.hi};
-      j["state_noise"] = opt.state_noise;
-      j["action_random"] = opt.action_random;
-      if (!failures_.empty()) j["failures"] = {{"file", failures_}, {"count", failed.size()}};
-      std::cout << j.dump() << "\n";
+      std::cout << eval_report_json(r, setup) << "\n";
       return 0;
     }
     const std::string label = policy_label(*policy);

@@ -242,4 +242,25 @@ std::string eval_json(const EvalResult& r, const std::vector<std::string>& names
   return j.dump();
 }
 
+std::string eval_report_json(const EvalResult& r, const EvalSetup& setup) {
+  auto j = nlohmann::ordered_json::parse(eval_json(r, setup.names));
+  if (setup.members > 0) j["members"] = setup.members;
+  if (setup.models.empty())
+    j["model"] = setup.policy;
+  else if (setup.models.size() == 1)
+    j["model"] = setup.models[0];
+  else
+    for (const std::string& m : setup.models) j["model"].push_back(m);
+  j["starts"] = setup.starts;
+  if (setup.drawn()) {
+    const Interval iv = wilson_interval(r.success, r.trials);
+    j["success_interval95"] = {iv.lo, iv.hi};
+  }
+  j["state_noise"] = setup.state_noise;
+  j["action_random"] = setup.action_random;
+  if (setup.has_failures)
+    j["failures"] = {{"file", setup.failures_file}, {"count", setup.failures_count}};
+  return j.dump();
+}
+
 }  // namespace rodcarry

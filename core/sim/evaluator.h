@@ -106,7 +106,32 @@ EvalResult evaluate(const TaskConfig& task, const Policy& policy, const EvalOpti
 std::vector<Preset> failed_trials(const EvalResult& r, const std::vector<std::string>& names,
                                   const std::string& label);
 
-// The JSON object of `eval --json` (docs/design.md §6); per-case rows when names are given.
+// The JSON object of the figures alone (docs/design.md §6); per-case rows when names are given.
 std::string eval_json(const EvalResult& r, const std::vector<std::string>& names = {});
+
+// What an evaluation ran with, as `eval --json` reports it beside the figures.
+struct EvalSetup {
+  std::vector<std::string> names;   // the given starts' names (per-case rows)
+  bool random_starts = true;        // drawn from a distribution, not given
+  std::vector<std::string> models;  // the model directories (several: their ensemble)
+  std::string policy = "random";    // the "model" field when `models` is empty
+  bool random_policy = false;       // the policy draws its actions at random
+  int members = 0;                  // a model's ensemble members (0: not a model)
+  std::string starts;               // the distribution's name, "pose" or "presets"
+  double state_noise = 0, action_random = 0;
+  bool has_failures = false;  // --failures: the file and how many starts it got
+  std::string failures_file;
+  size_t failures_count = 0;
+  // The trials are random draws (random starts, noise or a random policy), so
+  // the rate has a 95 % Wilson interval; given starts replayed by a
+  // deterministic policy give each start one outcome, and their rate is exact.
+  bool drawn() const {
+    return random_starts || random_policy || state_noise > 0 || action_random > 0;
+  }
+};
+
+// The object `rodcarry eval --json` prints (and the Python module's evaluate
+// returns): eval_json's fields, then the setup's.
+std::string eval_report_json(const EvalResult& r, const EvalSetup& setup);
 
 }  // namespace rodcarry
