@@ -289,6 +289,7 @@ class CoreVec {
   int size() const { return n_; }
 
   py::array_t<float> reset(uint64_t seed) {
+    Busy busy(busy_);
     make(seed);
     return obs_copy(vec_->obs());
   }
@@ -305,6 +306,9 @@ class CoreVec {
       }
     acts_.assign(a, a + size_t(n_) * 2);
     {
+      // Another thread's call would run into this step while the GIL is
+      // released: it is refused (busy_ is only read and set under the GIL).
+      Busy busy(busy_);
       py::gil_scoped_release nogil;
       vec_->step(acts_);
     }
@@ -338,14 +342,20 @@ class CoreVec {
     return py::make_tuple(obs_copy(vec_->obs()), rewards, terminated, truncated, infos);
   }
 
-  py::array_t<float> obs() const { return obs_copy(vec_->obs()); }
+  py::array_t<float> obs() const {
+    if (busy_) throw std::logic_error("VectorEnv: another thread is stepping this VectorEnv");
+    return obs_copy(vec_->obs());
+  }
   py::array_t<int32_t> episode_steps() {
+    if (busy_) throw std::logic_error("VectorEnv: another thread is stepping this VectorEnv");
     py::array_t<int32_t> out(n_);
     for (int e = 0; e < n_; ++e) out.mutable_data()[e] = vec_->env(e).steps();
     return out;
   }
 
   py::tuple getstate() const {
+    if (busy_)
+      throw std::logic_error("a VectorEnv cannot be pickled while another thread steps it");
     const VecEnv::State s = vec_->state();
     py::list tapes, rngs;
     for (int e = 0; e < n_; ++e) {
@@ -389,9 +399,21 @@ class CoreVec {
     return a;
   }
 
+  struct Busy {
+    explicit Busy(bool& flag) : flag_(flag) {
+      if (flag_)
+        throw std::logic_error(
+            "VectorEnv: another thread is stepping this VectorEnv (one call at a time)");
+      flag_ = true;
+    }
+    ~Busy() { flag_ = false; }
+    bool& flag_;
+  };
+
   Config config_;
   StartDistribution starts_;
   int n_;
+  bool busy_ = false;
   std::unique_ptr<VecEnv> vec_;
   std::vector<int> acts_;
 };

@@ -9,6 +9,7 @@ evaluation protocol of ``rodcarry eval`` and the run directories.
 The API is described in docs/python.md.
 """
 
+import copy
 import json
 import math
 import numbers
@@ -324,6 +325,11 @@ class ParallelEnv:
         self._init_fields(state["render_mode"], state["starts"])
         self.agents = list(state["agents"])
 
+    def __copy__(self):
+        # A copy that shared the simulator would step with the original:
+        # copy.copy gives an independent env, as deepcopy does.
+        return copy.deepcopy(self)
+
     def __repr__(self):
         return f"rodcarry.ParallelEnv(starts={self.starts!r}, step {self._core.steps})"
 
@@ -431,6 +437,9 @@ class VectorEnv:
         self.num_envs = state["num_envs"]
         self._started = state["started"]
         self._init_fields(state["starts"], state["horizon"])
+
+    def __copy__(self):
+        return copy.deepcopy(self)
 
     def __repr__(self):
         return f"rodcarry.VectorEnv({self.num_envs}, starts={self.starts!r})"
@@ -586,6 +595,8 @@ def evaluate(policy, trials=None, seed=1, starts="paper", state_noise=0.0, actio
         trials = len(given) if given else 1000
     trials = _integer(trials, "trials", 1, 10_000_000)
     failures = "" if failures is None else os.fspath(failures)
+    if isinstance(target, Model):
+        target = target._core
     text = _rodcarry.evaluate(target, trials, seed, starts, state_noise, action_random, given,
                               names, kind, cpath, sets, threads, batch, failures)
     return json.loads(text)

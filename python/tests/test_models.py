@@ -125,7 +125,7 @@ def test_evaluate_bad_input_raises(tmp_path):
             rodcarry.evaluate("random", **kwargs)
     with pytest.raises(TypeError, match="policy 3"):
         rodcarry.evaluate(3)
-    with pytest.raises(ValueError, match="policy"):
+    with pytest.raises(ValueError, match="model /no/such/dir: no such file or directory"):
         rodcarry.evaluate("/no/such/dir")
 
 

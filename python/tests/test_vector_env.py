@@ -109,7 +109,7 @@ def test_pickle_and_copy():
     rng = np.random.default_rng(2)
     for _ in range(45):  # past an auto-reset
         vec.step(rng.integers(0, 4, (4, 2)))
-    twins = [pickle.loads(pickle.dumps(vec)), copy.deepcopy(vec)]
+    twins = [pickle.loads(pickle.dumps(vec)), copy.deepcopy(vec), copy.copy(vec)]
     actions = rng.integers(0, 4, (60, 4, 2))
     outs = []
     for v in [vec] + twins:
