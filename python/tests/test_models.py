@@ -2,6 +2,7 @@
 and torch imported in the same process."""
 import os
 import pickle
+import signal
 import subprocess
 import sys
 
@@ -171,3 +172,18 @@ def test_torch_and_rodcarry_in_one_process(first, second):
                        check=False)
     assert p.returncode == 0, p.stderr
     assert "torch.Size([2, 4]) (2, 2, 4)" in p.stdout
+
+
+def test_ctrl_c_stops_an_evaluation():
+    # 200,000 trials take an hour or more: only the interrupt ends it in time.
+    code = ("import sys, rodcarry; m = rodcarry.load_model(%r); print('started', flush=True); "
+            "rodcarry.evaluate(m, trials=200_000, seed=1)" % HOMOGENEOUS)
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    try:
+        assert p.stdout.readline().strip() == "started"
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=60)
+    finally:
+        p.kill()
+    assert p.returncode != 0 and "KeyboardInterrupt" in err, err
