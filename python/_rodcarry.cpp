@@ -274,15 +274,23 @@ class CoreEnv {
 
 // ---------------------------------------------------------------- the vector env
 
-VecEnv::StartSampler sampler_for(const TaskConfig& task, StartDistribution dist) {
-  return [task, dist](Rng& rng, int) { return draw_start(task, dist, rng); };
+// Starts from `dist`, a share `door` of them with the rod centre within
+// `depth` of the south wall (the learners' door-side starts, train.door_starts;
+// no extra draw when the share is 0).
+VecEnv::StartSampler sampler_for(const TaskConfig& task, StartDistribution dist, double door,
+                                 double depth) {
+  return [task, dist, door, depth](Rng& rng, int) {
+    const bool near_door = door > 0 && rng.uniform() < door;
+    return near_door ? draw_start(task, dist, rng, depth) : draw_start(task, dist, rng);
+  };
 }
 
 // N envs in C++ (core/sim/vec_env.h), auto-resetting; numpy in and out.
 class CoreVec {
  public:
-  CoreVec(const Config& config, StartDistribution starts, int n, uint64_t seed)
-      : config_(config), starts_(starts), n_(n) {
+  CoreVec(const Config& config, StartDistribution starts, int n, uint64_t seed, double door = 0,
+          double depth = 3)
+      : config_(config), starts_(starts), n_(n), door_(door), depth_(depth) {
     make(seed);
   }
 
@@ -365,14 +373,14 @@ class CoreVec {
       const auto& r = s.rngs[size_t(e)];
       rngs.append(py::make_tuple(r[0], r[1], r[2], r[3]));
     }
-    return py::make_tuple(to_toml(config_), name_of(starts_), n_, tapes, rngs);
+    return py::make_tuple(to_toml(config_), name_of(starts_), n_, tapes, rngs, door_, depth_);
   }
   static std::unique_ptr<CoreVec> setstate(const py::tuple& t) {
-    if (t.size() != 5) throw InputError("not the state of a rodcarry VectorEnv");
+    if (t.size() != 7) throw InputError("not the state of a rodcarry VectorEnv");
     const Config config = parse_config(t[0].cast<std::string>(), "a pickled VectorEnv's config");
     auto v = std::make_unique<CoreVec>(
         config, parse_or_throw<StartDistribution>(t[1].cast<std::string>(), "starts"),
-        t[2].cast<int>(), 0);
+        t[2].cast<int>(), 0, t[5].cast<double>(), t[6].cast<double>());
     VecEnv::State s;
     for (auto tape : t[3].cast<py::list>()) {
       const auto pair = tape.cast<py::tuple>();
@@ -391,7 +399,8 @@ class CoreVec {
 
  private:
   void make(uint64_t seed) {
-    vec_ = std::make_unique<VecEnv>(config_.task, n_, seed, sampler_for(config_.task, starts_));
+    vec_ = std::make_unique<VecEnv>(config_.task, n_, seed,
+                                    sampler_for(config_.task, starts_, door_, depth_));
   }
   py::array_t<float> obs_copy(const std::vector<float>& src) const {
     py::array_t<float> a({n_, 2, kObsSize});
@@ -413,6 +422,7 @@ class CoreVec {
   Config config_;
   StartDistribution starts_;
   int n_;
+  double door_, depth_;
   bool busy_ = false;
   std::unique_ptr<VecEnv> vec_;
   std::vector<int> acts_;
@@ -867,9 +877,10 @@ PYBIND11_MODULE(_rodcarry, m) {
 
   py::class_<CoreVec>(m, "CoreVec")
       .def(py::init([](int n, const std::string& path, const std::vector<std::string>& sets,
-                       const std::string& starts, uint64_t seed) {
-        return std::make_unique<CoreVec>(
-            make_config(path, sets), parse_or_throw<StartDistribution>(starts, "starts"), n, seed);
+                       const std::string& starts, uint64_t seed, double door, double depth) {
+        return std::make_unique<CoreVec>(make_config(path, sets),
+                                         parse_or_throw<StartDistribution>(starts, "starts"), n,
+                                         seed, door, depth);
       }))
       .def("reset", &CoreVec::reset)
       .def("step", &CoreVec::step)

@@ -138,3 +138,45 @@ TEST(Evaluator, WilsonIntervalOfASuccessRate) {
     EXPECT_LT(wilson_interval(n, n).lo, 1.0) << n;
   }
 }
+
+TEST(Evaluator, ReportJsonAddsWhatTheEvaluationRanWithInEvalsOrder) {
+  TaskConfig t;
+  EvalOptions opt;
+  opt.trials = 20;
+  opt.seed = 5;
+  const EvalResult r = evaluate(t, RandomPolicy{}, opt);
+  EvalSetup setup;
+  setup.random_policy = true;
+  setup.starts = "paper";
+  auto j = nlohmann::ordered_json::parse(eval_report_json(r, setup));
+  std::vector<std::string> keys;
+  for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
+  const std::vector<std::string> want = {
+      "trials", "seed",   "success_rate",       "outcomes",    "seconds",
+      "model",  "starts", "success_interval95", "state_noise", "action_random"};
+  EXPECT_EQ(keys, want);
+  EXPECT_EQ(j["model"], "random");
+  const Interval iv = wilson_interval(r.success, r.trials);
+  EXPECT_EQ(j["success_interval95"][0].get<double>(), iv.lo);
+
+  // Given starts under a deterministic policy, no noise: one outcome each, no
+  // interval; two models are a list, and the failures file is reported.
+  EvalSetup given;
+  given.random_starts = false;
+  given.names = {"a"};
+  given.models = {"m1", "m2"};
+  given.members = 4;
+  given.starts = "pose";
+  given.has_failures = true;
+  given.failures_file = "f.toml";
+  given.failures_count = 3;
+  EXPECT_FALSE(given.drawn());
+  j = nlohmann::ordered_json::parse(eval_report_json(r, given));
+  EXPECT_FALSE(j.contains("success_interval95"));
+  EXPECT_EQ(j["members"], 4);
+  EXPECT_EQ(j["model"], nlohmann::ordered_json::array({"m1", "m2"}));
+  EXPECT_EQ(j["cases"].size(), 20u);
+  EXPECT_EQ(j["failures"]["count"], 3);
+  given.state_noise = 0.1;
+  EXPECT_TRUE(given.drawn());
+}

@@ -2,15 +2,16 @@
 """A short DQN in plain PyTorch on rodcarry.VectorEnv: one Q-network shared by
 both robots (the homogeneous learner's idea), double-DQN targets, uniform
 replay, and the team potential -k (d1 + d2) as potential-based shaping
-(rodcarry.potential). A couple of minutes on one core; it prints the
-greedy policy's evaluation (rodcarry.evaluate, the protocol of `rodcarry
-eval`) before and after, and how far from the exit line its episodes end.
+(rodcarry.potential), half the training starts near the door. A few
+minutes on one core; it prints the greedy policy's evaluation
+(rodcarry.evaluate, the protocol of `rodcarry eval`) before and after, and
+how far from the exit line its episodes end.
 
     PYTHONPATH=build/python python3 python/examples/train_dqn.py [--steps 400000]
 
 This is a demonstration of the API, not the project's learner: `rodcarry
 train` trains the shipped models (3 M interactions per member, with
-n-step returns, weight averaging, door-side starts and ensembles).
+n-step returns, weight averaging, demonstrations and ensembles).
 """
 import argparse
 import time
@@ -26,6 +27,8 @@ parser.add_argument("--steps", type=int, default=400_000, help="env steps to tra
 parser.add_argument("--num-envs", type=int, default=32)
 parser.add_argument("--seed", type=int, default=1)
 parser.add_argument("--eval-trials", type=int, default=200)
+parser.add_argument("--door-starts", type=float, default=0.5,
+                    help="share of training starts within 3 m of the south wall")
 parser.add_argument("--save", default="", help="write the trained network's state dict here")
 args = parser.parse_args()
 
@@ -104,7 +107,8 @@ def measure(label):
 
 
 before = measure("before training")
-vec = rodcarry.VectorEnv(args.num_envs, starts="any", seed=args.seed)
+vec = rodcarry.VectorEnv(args.num_envs, starts="any", seed=args.seed,
+                         door_starts=args.door_starts)
 obs, _ = vec.reset(seed=args.seed)
 phi = rodcarry.potential(obs, SHAPING)
 replay = Replay(CAPACITY)

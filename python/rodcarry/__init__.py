@@ -368,18 +368,24 @@ def parallel_env(config=None, set=None, starts="any", render_mode=None, render_s
 
 class VectorEnv:
     """num_envs environments stepped together in C++ (the GIL released),
-    auto-resetting; numpy arrays in and out, robot 1 then robot 2 on axis 1."""
+    auto-resetting; numpy arrays in and out, robot 1 then robot 2 on axis 1.
+    door_starts: the share of starts drawn with the rod centre within
+    door_start_depth metres of the south wall (the learners' door-side
+    starts, train.door_starts)."""
 
     metadata = {"render_modes": [], "autoreset_mode": "same-step"}
 
-    def __init__(self, num_envs, config=None, set=None, starts="any", seed=None):
+    def __init__(self, num_envs, config=None, set=None, starts="any", seed=None,
+                 door_starts=0.0, door_start_depth=3.0):
         self.num_envs = _integer(num_envs, "num_envs", 1, 65536)
         if not isinstance(starts, str):
             raise TypeError(f"starts {starts!r}: expected paper, any or tight")
         path, sets = _config_args(config, set)
         seed = _seed(seed)
+        door = _real(door_starts, "door_starts", 0, 1)
+        depth = _real(door_start_depth, "door_start_depth", 0.1, 10)
         self._core = _rodcarry.CoreVec(self.num_envs, path, sets, starts,
-                                       secrets.randbits(64) if seed is None else seed)
+                                       secrets.randbits(64) if seed is None else seed, door, depth)
         self._started = False
         self._init_fields(starts, _rodcarry.horizon(path, sets))
 

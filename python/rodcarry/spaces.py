@@ -62,8 +62,8 @@ class FallbackBox(_Space):
 
     def contains(self, x):
         try:
-            x = np.asarray(x)
-        except Exception:
+            x = x if isinstance(x, np.ndarray) else np.asarray(x, dtype=self.dtype)
+        except (TypeError, ValueError):
             return False
         if x.shape != self.shape or not np.can_cast(x.dtype, self.dtype):
             return False
@@ -120,7 +120,7 @@ class FallbackMultiDiscrete(_Space):
     def contains(self, x):
         try:
             x = np.asarray(x)
-        except Exception:
+        except (TypeError, ValueError):
             return False
         return (x.shape == self.shape and x.dtype.kind in "iu"
                 and bool(np.all(x >= 0) and np.all(x < self.nvec)))

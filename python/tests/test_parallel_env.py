@@ -259,3 +259,25 @@ def test_pickle_and_copy_continue_the_same_episode():
     fresh = pickle.loads(pickle.dumps(rodcarry.parallel_env()))
     assert fresh.agents == []
     fresh.reset(seed=1)
+
+
+def test_fallback_spaces_behave_as_gymnasiums():
+    from rodcarry import spaces
+    box = spaces.FallbackBox(-1.0, 2.0, shape=(3,), dtype=np.float32, seed=4)
+    assert box.shape == (3,) and box.dtype == np.float32
+    for _ in range(50):
+        s = box.sample()
+        assert s.dtype == np.float32 and box.contains(s)
+    assert box.contains([0.0, 1.0, 2.0]) and not box.contains([0.0, 1.0, 2.5])
+    assert not box.contains(np.zeros(4, np.float32)) and not box.contains("abc")
+    unbounded = spaces.FallbackBox(-np.inf, np.inf, shape=(18,))
+    assert np.all(np.isfinite(unbounded.sample()))
+    d = spaces.FallbackDiscrete(4, seed=1)
+    assert d.n == 4 and d.shape == () and {int(d.sample()) for _ in range(200)} == {0, 1, 2, 3}
+    assert d.contains(np.int32(3)) and not d.contains(4) and not d.contains(1.0)
+    assert not d.contains(True)
+    md = spaces.FallbackMultiDiscrete(np.full((5, 2), 4), seed=2)
+    assert md.shape == (5, 2) and md.contains(md.sample()) and not md.contains(np.full((5, 2), 4))
+    a, b = spaces.FallbackDiscrete(4, seed=9), spaces.FallbackDiscrete(4, seed=9)
+    assert [a.sample() for _ in range(10)] == [b.sample() for _ in range(10)]
+    assert rodcarry.GYMNASIUM == (spaces.Box is not spaces.FallbackBox)

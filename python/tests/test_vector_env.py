@@ -117,3 +117,18 @@ def test_pickle_and_copy():
         outs.append(np.stack([v.step(a)[0] for a in actions]))
     for o in outs[1:]:
         np.testing.assert_array_equal(o, outs[0])
+
+
+def test_door_side_starts():
+    obs, _ = rodcarry.VectorEnv(64, door_starts=1.0, door_start_depth=2.0).reset(seed=4)
+    rod_y = obs[:, 0, 7]
+    assert np.all(rod_y <= -5.0 + 2.0 + 1e-6)
+    obs, _ = rodcarry.VectorEnv(64, door_starts=0.5, door_start_depth=2.0).reset(seed=4)
+    near = int(np.sum(obs[:, 0, 7] <= -3.0))
+    assert 20 <= near < 64
+    # Without the share, the same starts as a VectorEnv that never had the option.
+    a = rodcarry.VectorEnv(4, door_starts=0.0).reset(seed=8)[0]
+    b = rodcarry.VectorEnv(4).reset(seed=8)[0]
+    np.testing.assert_array_equal(a, b)
+    with pytest.raises(ValueError, match=r"door_starts 1.5: expected a number in \[0, 1\]"):
+        rodcarry.VectorEnv(2, door_starts=1.5)
