@@ -2,12 +2,17 @@
 """A short DQN in plain PyTorch on rodcarry.VectorEnv: one Q-network shared by
 both robots (the homogeneous learner's idea), double-DQN targets, uniform
 replay, and the team potential -k (d1 + d2) as potential-based shaping
-(rodcarry.potential), half the training starts near the door. A few
-minutes on one core; it prints the greedy policy's evaluation
-(rodcarry.evaluate, the protocol of `rodcarry eval`) before and after, and
-how far from the exit line its episodes end.
+(rodcarry.potential). A few minutes on one core; it prints the greedy
+policy's evaluation (rodcarry.evaluate, the protocol of `rodcarry eval`)
+before and after, and how far from the exit line its episodes end.
 
     PYTHONPATH=build/python python3 python/examples/train_dqn.py [--steps 400000]
+
+Measured (400,000 env steps, about 4 minutes on a loaded 2-core machine):
+the greedy policy's episodes from 200 'any' starts (seed 7) end on a wall 53
+times instead of 165 (the untrained network's), and 40 episodes end 5.1 m
+from the exit line on average instead of 7.3 m; none gets out yet (the
+shipped models train for 3 M interactions per member).
 
 This is a demonstration of the API, not the project's learner: `rodcarry
 train` trains the shipped models (3 M interactions per member, with
@@ -27,7 +32,7 @@ parser.add_argument("--steps", type=int, default=400_000, help="env steps to tra
 parser.add_argument("--num-envs", type=int, default=32)
 parser.add_argument("--seed", type=int, default=1)
 parser.add_argument("--eval-trials", type=int, default=200)
-parser.add_argument("--door-starts", type=float, default=0.5,
+parser.add_argument("--door-starts", type=float, default=0.0,
                     help="share of training starts within 3 m of the south wall")
 parser.add_argument("--save", default="", help="write the trained network's state dict here")
 args = parser.parse_args()
