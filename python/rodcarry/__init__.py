@@ -102,7 +102,13 @@ def _integer(value, what, lo, hi):
 def _pose(pose, what="pose"):
     """A 5-tuple start from (x, y, phi), (x, y, phi, th1, th2) or "x,y,phi[,th1,th2]"."""
     if isinstance(pose, str):
-        return tuple(_rodcarry.parse_pose(pose))
+        try:
+            return tuple(_rodcarry.parse_pose(pose))
+        except InputError as e:
+            text = str(e)
+            if text.startswith("--pose "):
+                text = text[len("--pose "):]
+            raise InputError(f"{what} {text}") from None
     try:
         values = list(pose)
     except TypeError:
@@ -263,7 +269,13 @@ class ParallelEnv:
             if "presets" in options and "preset" not in options:
                 raise ValueError("reset option presets names a file for preset: give preset too")
             if "pose" in options:
-                pose = _pose(options["pose"], "reset option pose")
+                value = options["pose"]
+                names = [n for n, _ in self._core.load_presets(_cases_file())] \
+                    if isinstance(value, str) else []
+                if value in names:  # a shipped case's name
+                    pose = _preset_pose(value, None, self._core)
+                else:
+                    pose = _pose(value, "reset option pose")
             elif "preset" in options:
                 pose = _preset_pose(options["preset"], options.get("presets"), self._core)
         if pose is None:

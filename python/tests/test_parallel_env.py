@@ -151,7 +151,9 @@ def test_pose_and_preset_options():
     assert len(cases) == 9
     _, by_name = env.reset(options={"preset": cases[2][0]})
     _, by_index = env.reset(options={"preset": 3})
+    _, as_pose = env.reset(options={"pose": cases[2][0]})  # a case's name as the pose
     assert by_name["robot_1"]["start"] == by_index["robot_1"]["start"] == cases[2][1]
+    assert as_pose["robot_1"]["start"] == cases[2][1]
 
 
 def test_bad_starts_and_options_raise():
@@ -163,6 +165,8 @@ def test_bad_starts_and_options_raise():
     np.testing.assert_array_equal(env.state(), before)  # the env as it was
     with pytest.raises(ValueError, match="reset option 'speed' is not known: accepted pose"):
         env.reset(options={"speed": 2})
+    with pytest.raises(ValueError, match="reset option pose north: 'north' is not a number"):
+        env.reset(options={"pose": "north"})
     with pytest.raises(ValueError, match="reset option pose .*expected \\(x, y, phi\\)"):
         env.reset(options={"pose": (1, 2)})
     with pytest.raises(ValueError, match="reset option pose .*expected"):
