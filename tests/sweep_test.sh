@@ -3,7 +3,7 @@
 # trainings, its summary against `eval` of each run, a rerun that does no work,
 # a changed final/ evaluated again, a kill midway and a rerun, the same sweep under mpirun (byte-identical
 # summary.csv), bad sweep files, and a run trained under another config (and
-# one upgraded to today's train.ensemble_lag). Usage: sweep_test.sh path/to/rodcarry
+# one upgraded to the current train.ensemble_lag). Usage: sweep_test.sh path/to/rodcarry
 set -u
 bin="$1"
 tmp="$(mktemp -d)"
@@ -129,7 +129,7 @@ expect_error 2 "run train.n_step=1/homogeneous__1 was trained with another confi
 [ "$(cksum "$tmp/k/sweep.json" "$tmp/k/summary.csv")" = "$sum_before" ] && ok || bad "a refused sweep rewrote sweep.json or summary.csv"
 # A run whose config.toml predates a key (here train.ensemble_lag, whose
 # default is not what runs did before it) reads as that key's old behaviour,
-# so it is not taken for a run of today's default.
+# so it is not taken for a run of the default.
 sed -i 's/^gamma = 0.9 /gamma = 0.995 /; /^ensemble_lag = /d' "$run/config.toml"
 expect_error 2 "homogeneous__1 was trained with another config (train.ensemble_lag = 1000000 (was 0))" \
   sweep "$tmp/sweep.toml" --out "$tmp/k"

@@ -226,7 +226,7 @@ TEST(Config, AnEnsembleLagLongerThanTheRunIsAccepted) {
 TEST(Config, ARunFileWithoutAKeyGetsItsLegacyValueAUserFileItsDefault) {
   // A run directory's config.toml written before train.ensemble_lag existed:
   // its final/ is the network alone, so it reads as lag 0. The same text as a
-  // user's config file gets today's default.
+  // user's config file gets the default.
   Config now;
   now.train.steps = 2000000;
   const std::string full = to_toml(now);
