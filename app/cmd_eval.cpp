@@ -50,6 +50,7 @@ class EvalCommand : public Command {
             "to replay with --presets or open in gui --presets")
         ->check(non_empty());
     sub_->add_flag("--json", json_, "print one JSON object");
+    partner_.add_to(sub_);
     flags_.add_to(sub_);
   }
 
@@ -78,9 +79,16 @@ class EvalCommand : public Command {
       names.push_back("pose " + pose_);
       if (trials_opt_->count() == 0) opt.trials = 1;
     }
-    const std::unique_ptr<Policy> policy = make_policy(models_, policy_, config.task);
+    // --partner, --partner-robot or --partner-epsilon given: the JSON names both controllers.
+    const bool partnered = sub_->count("--partner") + sub_->count("--partner-robot") +
+                               sub_->count("--partner-epsilon") >
+                           0;
+    if (partnered && models_.empty())
+      throw InputError("--partner needs --model: the partner drives one robot of a model's pair");
+    std::unique_ptr<Policy> policy = make_policy(models_, policy_, config.task);
     const auto* model_policy = dynamic_cast<const ModelPolicy*>(policy.get());
     const int members = model_policy ? model_policy->meta().members : 0;
+    policy = with_partner(std::move(policy), partner_, config.task);
     opt.stop = &stop_requested();
     const EvalResult r = evaluate(config.task, *policy, opt);
     if (r.stopped) {
@@ -91,8 +99,18 @@ class EvalCommand : public Command {
     // The rate's 95 % Wilson interval, when the trials are random draws: random
     // starts, noise or a random policy. Given starts replayed by a
     // deterministic policy give each start one outcome, so their rate is exact.
-    const bool drawn =
-        random_starts || !policy_.empty() || opt.state_noise > 0 || opt.action_random > 0;
+    const bool drawn = random_starts || !policy_.empty() || opt.state_noise > 0 ||
+                       opt.action_random > 0 || partner_.partner == "random" ||
+                       partner_.epsilon > 0;
+    // Who drove each robot: the model's controller, and the partner's.
+    std::string model_name, partner_name;
+    if (partnered) {
+      for (const std::string& m : models_)
+        model_name += (model_name.empty() ? "" : " + ") + resolve_model_dir(m);
+      partner_name = partner_.partner == "same" ? model_name : controller_name(partner_.partner);
+    }
+    const std::string robot1 = partner_.robot == 1 ? partner_name : model_name,
+                      robot2 = partner_.robot == 2 ? partner_name : model_name;
     const Interval iv = wilson_interval(r.success, r.trials);
     std::vector<Preset> failed;
     if (!failures_.empty()) {
@@ -111,6 +129,12 @@ class EvalCommand : public Command {
         j["model"] = resolve_model_dir(models_[0]);
       else
         for (const std::string& m : models_) j["model"].push_back(resolve_model_dir(m));
+      if (partnered) {
+        j["controllers"] = {{"robot1", robot1}, {"robot2", robot2}};
+        j["partner"] = {{"controller", partner_.partner == "same" ? "same" : partner_name},
+                        {"robot", partner_.robot},
+                        {"epsilon", partner_.epsilon}};
+      }
       j["starts"] = random_starts      ? name_of(opt.distribution)
                     : presets_.empty() ? "pose"
                                        : "presets";
@@ -122,6 +146,15 @@ class EvalCommand : public Command {
       return 0;
     }
     const std::string label = policy_label(*policy);
+    if (partnered) {
+      char noisy[64] = "";
+      if (partner_.epsilon > 0)
+        std::snprintf(noisy, sizeof noisy, " (a random action with probability %.2f)",
+                      partner_.epsilon);
+      std::printf("robot 1: %s%s; robot 2: %s%s\n", robot1.c_str(),
+                  partner_.robot == 1 ? noisy : "", robot2.c_str(),
+                  partner_.robot == 2 ? noisy : "");
+    }
     char interval[48] = "";
     if (drawn) std::snprintf(interval, sizeof interval, "; 95 %% interval %.3f–%.3f", iv.lo, iv.hi);
     // The seed draws the starts, the noise, the random actions and a random
@@ -168,6 +201,7 @@ class EvalCommand : public Command {
   bool json_ = false;
   CLI::Option* trials_opt_ = nullptr;
   RunFlags run_flags_;
+  PartnerSpec partner_;
   ConfigFlags flags_;
 };
 

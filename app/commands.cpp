@@ -8,6 +8,7 @@
 #include "core/learn/model_policy.h"
 #include "core/sim/error.h"
 #include "core/sim/parse.h"
+#include "core/sim/partner.h"
 #include "core/sim/presets.h"
 
 namespace rodcarry {
@@ -136,6 +137,54 @@ std::unique_ptr<Policy> make_policy(const std::string& model, const std::string&
                                     const TaskConfig& task) {
   return make_policy(model.empty() ? std::vector<std::string>{} : std::vector<std::string>{model},
                      policy, task);
+}
+
+const char* const kPartnerAccepted = "same, scripted, random, or a model or run directory";
+
+void PartnerSpec::add_to(CLI::App* sub) {
+  sub->add_option("--partner", partner,
+                  "who drives the other robot: same (default: the model drives both), scripted, "
+                  "random, or another model or run directory (its controller of that robot)")
+      ->check(non_empty());
+  sub->add_option("--partner-robot", robot, "the robot the partner drives: 1 or 2 (default 2)")
+      ->check(CLI::IsMember({1, 2}));
+  sub->add_option("--partner-epsilon", epsilon,
+                  "probability that the partner takes a uniformly random action at a step "
+                  "(default 0)")
+      ->check(number_in(0, 1));
+}
+
+std::unique_ptr<Policy> make_controller(const std::string& what, const TaskConfig& task,
+                                        const std::string& flag) {
+  if (what == "scripted") return std::make_unique<ScriptedPolicy>(task);
+  if (what == "random") return std::make_unique<RandomPolicy>();
+  try {
+    return make_policy(what, "", task);
+  } catch (const InputError& e) {
+    // load_model's message names the path; say which flag gave it and what it takes.
+    std::string why = e.what();
+    const std::string prefix = "model " + what + ": ";
+    if (why.rfind(prefix, 0) == 0) why = why.substr(prefix.size());
+    throw InputError(flag + " " + what + ": " + why + " (accepted: " + kPartnerAccepted + ")");
+  }
+}
+
+std::unique_ptr<Policy> with_partner(std::unique_ptr<Policy> policy, const PartnerSpec& p,
+                                     const TaskConfig& task) {
+  if (p.is_default()) return policy;
+  if (p.robot != 1 && p.robot != 2)
+    throw InputError("--partner-robot " + std::to_string(p.robot) + ": accepted: 1 or 2");
+  std::unique_ptr<Policy> partner =
+      p.partner == "same" ? policy->clone() : make_controller(p.partner, task, "--partner");
+  std::array<double, 2> eps{0, 0};
+  eps[size_t(p.robot - 1)] = p.epsilon;
+  if (p.robot == 2) return std::make_unique<PairPolicy>(std::move(policy), std::move(partner), eps);
+  return std::make_unique<PairPolicy>(std::move(partner), std::move(policy), eps);
+}
+
+std::string controller_name(const std::string& what) {
+  if (what == "scripted" || what == "random") return what;
+  return resolve_model_dir(what);
 }
 
 InitialCondition checked_pose(const std::string& pose, const TaskConfig& task) {

@@ -54,6 +54,29 @@ std::string policy_label(const Policy& policy);
 std::unique_ptr<Policy> make_policy(const std::vector<std::string>& models,
                                     const std::string& policy, const TaskConfig& task);
 
+// Cross-play (core/sim/partner.h): --partner, --partner-robot, --partner-epsilon.
+struct PartnerSpec {
+  std::string partner = "same";  // same | scripted | random | a model or run directory
+  int robot = 2;                 // the robot the partner drives (1 or 2)
+  double epsilon = 0;            // the probability that it acts at random at a step
+  // No partner of its own: the model drives both robots, as without the flags.
+  bool is_default() const { return partner == "same" && epsilon == 0; }
+  void add_to(CLI::App* sub);
+};
+// What --partner accepts, for messages.
+extern const char* const kPartnerAccepted;
+// A controller by what a user names it: scripted, random, or a model or run
+// directory. Throws InputError "<flag> <what>: <why> (accepted: ...)".
+std::unique_ptr<Policy> make_controller(const std::string& what, const TaskConfig& task,
+                                        const std::string& flag);
+// `policy` with robot p.robot handed to the partner (PairPolicy); `policy`
+// itself when p is the default. Throws InputError for a bad partner.
+std::unique_ptr<Policy> with_partner(std::unique_ptr<Policy> policy, const PartnerSpec& p,
+                                     const TaskConfig& task);
+// How a controller is named in a report or the JSON: "random", "scripted",
+// or its model directory.
+std::string controller_name(const std::string& what);
+
 // A --pose, parsed and checked like a random start.
 InitialCondition checked_pose(const std::string& pose, const TaskConfig& task);
 

@@ -13,6 +13,7 @@ add_library(rodcarry_sim STATIC
   sim/files.cpp
   sim/geometry.cpp
   sim/placement.cpp
+  sim/partner.cpp
   sim/presets.cpp
   sim/scripted.cpp
   sim/shaping.cpp

@@ -381,6 +381,50 @@ expect_error 2 "broken.toml" gui --headless --frames 2 --presets "$tmp/broken.to
 expect_error 2 "broken.toml" render --policy random --case 1 --presets "$tmp/broken.toml" --out "$tmp/b.png"
 [ ! -e "$tmp/b.png" ] && ok || bad "a refused gui run left a PNG behind"
 
+# Cross-play (eval --partner): `same` is the model alone, number for number;
+# the JSON names both robots' controllers; bad partners are refused in one line.
+h1="$root/assets/models/one-training/homogeneous" he1="$root/assets/models/one-training/heterogeneous"
+if a=$("$bin" eval --model "$h1" --trials 100 --seed 7 --starts any --json) &&
+   b=$("$bin" eval --model "$h1" --trials 100 --seed 7 --starts any --json --partner same) &&
+   python3 - "$a" "$b" "$h1" <<'PY'; then ok; else bad "eval --partner same differs from eval: $a / $b"; fi
+import json, sys
+a, b = json.loads(sys.argv[1]), json.loads(sys.argv[2])
+m = sys.argv[3] + "/final"  # a run directory: its final model
+assert b["controllers"] == {"robot1": m, "robot2": m} and b["model"] == m, b
+assert b["partner"] == {"controller": "same", "robot": 2, "epsilon": 0.0}, b
+for j in (a, b):
+    for k in ("seconds", "controllers", "partner"):
+        j.pop(k, None)
+assert json.dumps(a) == json.dumps(b), (a, b)  # the same numbers, to the last digit
+PY
+if s=$("$bin" eval --model "$h1" --partner scripted --trials 100 --seed 7 --starts any --json) &&
+   x=$("$bin" eval --model "$h1" --partner "$he1" --partner-robot 1 --trials 100 --seed 7 --starts any --json) &&
+   r=$("$bin" eval --model "$h1" --partner random --trials 100 --seed 7 --starts any --json) &&
+   n=$("$bin" eval --model "$h1" --partner-epsilon 0.3 --trials 100 --seed 7 --starts any --json) &&
+   python3 - "$a" "$s" "$x" "$r" "$n" "$h1" "$he1" <<'PY'; then ok; else bad "eval --partner: $s / $x / $r / $n"; fi
+import json, sys
+a, s, x, r, n = (json.loads(v) for v in sys.argv[1:6])
+h1, he1 = sys.argv[6] + "/final", sys.argv[7] + "/final"
+assert s["controllers"] == {"robot1": h1, "robot2": "scripted"}, s
+assert "delta_q" not in s and len(s["success_interval95"]) == 2  # no Q-values for the scripted robot
+assert x["controllers"] == {"robot1": he1, "robot2": h1} and x["partner"]["robot"] == 1, x
+assert "delta_q" in x  # two decentralized networks: ΔQ between them
+assert r["controllers"]["robot2"] == "random" and r["success_rate"] < a["success_rate"] - 0.3, r
+assert n["controllers"] == {"robot1": h1, "robot2": h1} and n["partner"]["epsilon"] == 0.3, n
+for j in (s, x, r, n):
+    o = j["outcomes"]
+    assert o["success"] + o["wall"] + o["timeout"] == 100
+PY
+"$bin" eval --model "$h1" --partner scripted --trials 20 --seed 7 --starts any |
+  grep -q "^robot 1: $h1/final; robot 2: scripted$" && ok || bad "eval --partner: the text names both controllers"
+mkdir -p "$tmp/not_a_model"
+expect_error 2 "^rodcarry: --partner $tmp/nope: no such file or directory (accepted: same, scripted, random, or a model or run directory)" eval --model "$h1" --partner "$tmp/nope" --trials 3
+expect_error 2 "^rodcarry: --partner scriptd: .*(accepted: same, scripted, random" eval --model "$h1" --partner scriptd --trials 3
+expect_error 2 "^rodcarry: --partner $tmp/not_a_model: not a model or run directory" eval --model "$h1" --partner "$tmp/not_a_model" --trials 3
+expect_error 2 "partner-robot" eval --model "$h1" --partner scripted --partner-robot 3 --trials 3
+expect_error 2 "partner-epsilon" eval --model "$h1" --partner-epsilon 1.5 --trials 3
+expect_error 2 "--partner needs --model" eval --policy random --partner scripted --trials 3
+
 # reproduce: a report with every table and at least 4 figures, whose cells are
 # what eval gives for the same model and seed.
 if "$bin" reproduce --budget quick --trials 20 --out "$tmp/rep" >"$tmp/rep.out" 2>&1 &&

@@ -48,7 +48,8 @@ void run_worker(const TaskConfig& task, Policy& policy, const EvalOptions& opt,
   std::vector<Rng> rngs(batch);
   std::vector<int> active;
 
-  auto load = [&](Slot& s, int trial) {
+  auto load = [&](int slot, int trial) {
+    Slot& s = slots[size_t(slot)];
     s.trial = trial;
     if (s.trial >= opt.trials) {
       s.trial = -1;
@@ -63,6 +64,7 @@ void run_worker(const TaskConfig& task, Policy& policy, const EvalOptions& opt,
     s.dq = DeltaQ{};
     s.result = TrialResult{};
     s.result.start = ic;
+    policy.begin(slot);
   };
   for (;;) {
     if (opt.stop && opt.stop->load()) break;  // the result is marked stopped: no need to finish
@@ -73,7 +75,7 @@ void run_worker(const TaskConfig& task, Policy& policy, const EvalOptions& opt,
       // The next chunk, unless a stop was asked for.
       const int chunk = next_chunk.fetch_add(1);
       if (int64_t(chunk) * batch >= opt.trials) break;
-      for (int i = 0; i < batch; ++i) load(slots[size_t(i)], chunk * batch + i);
+      for (int i = 0; i < batch; ++i) load(i, chunk * batch + i);
       continue;
     }
     for (size_t k = 0; k < active.size(); ++k) {
@@ -92,6 +94,7 @@ void run_worker(const TaskConfig& task, Policy& policy, const EvalOptions& opt,
         }
       rngs[k] = s.policy_rng;
     }
+    policy.at(active.data(), int(active.size()));
     policy.act(obs.data(), int(active.size()), rngs.data(), dec.data());
     for (size_t k = 0; k < active.size(); ++k) {
       Slot& s = slots[active[k]];

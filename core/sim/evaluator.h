@@ -36,6 +36,15 @@ class Policy {
   virtual void act(const float* obs, int n, Rng* rngs, Decision* out) = 0;
   // An independent copy for another thread.
   virtual std::unique_ptr<Policy> clone() const = 0;
+  // A controller with memory within an episode (the scripted one) keeps it
+  // per slot of its caller's batch: begin(slot) when an episode starts in a
+  // slot, and before each act, at(slots, n) names the slot of each of act's
+  // n envs. A memoryless policy ignores both.
+  virtual void begin(int slot) { (void)slot; }
+  virtual void at(const int* slots, int n) {
+    (void)slots;
+    (void)n;
+  }
 };
 
 // Uniformly random actions for each robot (the paper's untrained baseline).
