@@ -24,9 +24,9 @@
 #include "app/sweep_runner.h"
 #include "core/learn/model_file.h"
 #include "core/learn/model_policy.h"
+#include "core/sim/assets.h"
 #include "core/sim/error.h"
 #include "core/sim/files.h"
-#include "core/sim/assets.h"
 #include "core/sim/presets.h"
 #include "core/sim/progress.h"
 #include "core/sim/stats.h"
@@ -85,6 +85,7 @@ class Reproduce {
     reproduce::CellCache cache((fs::path(out_) / "cells").string(), trials_, 7, task_);
     for (int a = 0; a < 3; ++a)
       for (auto& r : runs_[a]) evaluate_run(cache, a, r);
+    cross_play(cache);
     timings_.push_back({"evaluation (" + std::to_string(cache.run()) + " cells run, " +
                             std::to_string(cache.cached()) + " from the cache, " +
                             std::to_string(trials_) + " trials each)",
@@ -185,7 +186,7 @@ class Reproduce {
       const std::string model = version_path(r.root, version);
       if (model.empty()) return Cell{};
       return cache.get(
-          {model, tag + "_" + fs::path(model).filename().string(), d, sigma, p, presets});
+          {model, tag + "_" + fs::path(model).filename().string(), d, sigma, p, presets, "", 0});
     };
     for (int i = 0; i <= 5; ++i) r.noise[i] = cell("final", StartDistribution::Paper, 0.1 * i, 0);
     r.random[0] = r.noise[0];
@@ -210,6 +211,43 @@ class Reproduce {
       r.episodes = int64_t(r.progress.size());
       r.seconds = r.progress.back().wall_time;
       r.last100 = windowed_success(r.progress).back();
+    }
+  }
+
+  // --- cross-play: each learner's default model and the scripted controller
+  // as robot 1 × robot 2, and each with a random or ε-noisy partner -------
+  void cross_play(reproduce::CellCache& cache) {
+    reproduce::CrossPlay& x = results_.cross_play;
+    std::vector<std::string> controllers;
+    for (int a = 0; a < 3; ++a) {
+      controllers.push_back(shipped_model(Algo(a), ModelRole::Default));
+      x.rows.push_back(paper::kLearners[a]);
+    }
+    controllers.push_back("scripted");
+    x.rows.push_back("scripted");
+    x.models = controllers;
+    x.pairs = int(controllers.size());
+    x.columns = x.rows;
+    char eps[48];
+    std::snprintf(eps, sizeof eps, "ε = %.1f", x.epsilon);
+    x.columns.push_back("random");
+    x.columns.push_back(std::string("itself, ") + eps);
+    x.columns.push_back(std::string("scripted, ") + eps);
+    const StartDistribution any = StartDistribution::Any;
+    for (size_t i = 0; i < controllers.size(); ++i) {
+      const std::string tag = "xplay_" + x.rows[i];
+      x.own.push_back(cache.get({controllers[i], tag, any, 0, 0, false, "", 0}));
+      std::vector<Cell> row;
+      for (size_t j = 0; j < controllers.size(); ++j)
+        row.push_back(cache.get(
+            {controllers[i], tag + "_with_" + x.rows[j], any, 0, 0, false, controllers[j], 0}));
+      row.push_back(
+          cache.get({controllers[i], tag + "_with_random", any, 0, 0, false, "random", 0}));
+      row.push_back(
+          cache.get({controllers[i], tag + "_with_itself", any, 0, 0, false, "same", x.epsilon}));
+      row.push_back(cache.get(
+          {controllers[i], tag + "_with_noisy_scripted", any, 0, 0, false, "scripted", x.epsilon}));
+      x.cells.push_back(std::move(row));
     }
   }
 

@@ -429,8 +429,9 @@ expect_error 2 "--partner needs --model" eval --policy random --partner scripted
 # what eval gives for the same model and seed.
 if "$bin" reproduce --budget quick --trials 20 --out "$tmp/rep" >"$tmp/rep.out" 2>&1 &&
    [ "$(ls "$tmp"/rep/*.png | wc -l)" -ge 4 ] &&
-   for h in "## Training" "## Success rate" "## Robustness" "## Cooperation" "## Case study: the 9 presets" "## Findings"; do
-     grep -q "^$h" "$tmp/rep/report.md" || exit 1; done; then
+   for h in "## Training" "## Success rate" "## Robustness" "## Cooperation" "## Case study: the 9 presets" "## Partners: cross-play" "## Findings"; do
+     grep -q "^$h" "$tmp/rep/report.md" || exit 1; done &&
+   grep -q "^The diagonal (bold: a controller with a copy of itself) equals each controller's own success" "$tmp/rep/report.md"; then
   ok
 else
   bad "reproduce quick: $(tail -3 "$tmp/rep.out")"
@@ -439,6 +440,11 @@ want=$("$bin" eval --model "$root/assets/models/one-training/heterogeneous" --tr
        python3 -c 'import json,sys; j=json.load(sys.stdin); print("%.3f" % j["success_rate"])')
 got=$(awk '/^## Success rate/ { on = 1 } on && /^\| heterogeneous \|/ { print $4; exit }' "$tmp/rep/report.md")
 [ -n "$want" ] && [ "$want" = "$got" ] && ok || bad "reproduce's heterogeneous success $got differs from eval's $want"
+# Its cross-play cells are what eval --partner gives (the default homogeneous model with a scripted robot 2).
+want=$("$bin" eval --model "$root/assets/models/homogeneous" --partner scripted --trials 20 --seed 7 --starts any --json |
+       python3 -c 'import json,sys; j=json.load(sys.stdin); print("%.3f" % j["success_rate"])')
+got=$(awk -F'|' '/^## Partners/ { on = 1 } on && /^\| homogeneous \|/ { print $6; exit }' "$tmp/rep/report.md" | awk '{ print $1 }')
+[ -n "$want" ] && [ "$want" = "$got" ] && ok || bad "reproduce's homogeneous × scripted $got differs from eval's $want"
 # A rerun takes every cell from the cache.
 "$bin" reproduce --budget quick --trials 20 --out "$tmp/rep" >"$tmp/rep2.out" 2>&1 &&
   grep -q "0 cells run" "$tmp/rep/report.md" && ok || bad "reproduce rerun did not reuse its cells"

@@ -7,8 +7,8 @@
 
 #include "app/commands.h"
 #include "core/learn/model_file.h"
-#include "core/sim/files.h"
 #include "core/sim/assets.h"
+#include "core/sim/files.h"
 #include "core/sim/presets.h"
 
 namespace rodcarry::reproduce {
@@ -60,13 +60,29 @@ Cell from_json(const json& j) {
 CellCache::CellCache(std::string dir, int trials, uint64_t seed, TaskConfig task)
     : dir_(std::move(dir)), trials_(trials), seed_(seed), task_(task) {}
 
+namespace {
+// What a controller is, for the cache: a model's fingerprint, or its word.
+std::string fingerprint_of(const std::string& controller) {
+  if (controller == "scripted" || controller == "random" || controller == "same") return controller;
+  return model_fingerprint(controller);
+}
+}  // namespace
+
 Cell CellCache::get(const CellKey& key) {
-  char name[256];
-  std::snprintf(name, sizeof name, "%s_%s_sigma%.2f_p%.2f_%s_n%d_seed%llu.json", key.tag.c_str(),
-                name_of(key.starts), key.sigma, key.p, key.presets ? "cases" : "random",
-                key.presets ? 9 : trials_, (unsigned long long)seed_);
+  char name[320];
+  std::string partner;
+  if (!key.partner.empty()) {
+    char eps[32];
+    std::snprintf(eps, sizeof eps, "_eps%.2f", key.partner_epsilon);
+    partner = eps;
+  }
+  std::snprintf(name, sizeof name, "%s%s_%s_sigma%.2f_p%.2f_%s_n%d_seed%llu.json", key.tag.c_str(),
+                partner.c_str(), name_of(key.starts), key.sigma, key.p,
+                key.presets ? "cases" : "random", key.presets ? 9 : trials_,
+                (unsigned long long)seed_);
   const fs::path file = fs::path(dir_) / name;
-  const std::string model = model_fingerprint(key.model);
+  const std::string model =
+      fingerprint_of(key.model) + (key.partner.empty() ? "" : "+" + fingerprint_of(key.partner));
   std::error_code ec;
   if (fs::is_regular_file(file, ec)) {
     try {
@@ -83,7 +99,10 @@ Cell CellCache::get(const CellKey& key) {
     }
   }
   const auto t0 = std::chrono::steady_clock::now();
-  std::unique_ptr<Policy> policy = make_policy(key.model, "", task_);
+  std::unique_ptr<Policy> policy = make_controller(key.model, task_, "model");
+  if (!key.partner.empty())
+    policy =
+        with_partner(std::move(policy), PartnerSpec{key.partner, 2, key.partner_epsilon}, task_);
   EvalOptions opt;
   opt.trials = trials_;
   opt.seed = seed_;

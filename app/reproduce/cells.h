@@ -26,11 +26,16 @@ struct Cell {
 };
 
 struct CellKey {
-  std::string model;  // the model directory (a run's final/, best/ or checkpoint)
+  std::string model;  // the model directory (a run's final/, best/ or checkpoint), or "scripted"
   std::string tag;    // names the model in the cache file: "homogeneous_s1_final"
   StartDistribution starts = StartDistribution::Paper;
   double sigma = 0, p = 0;
   bool presets = false;
+  // Cross-play: robot 2 driven by this controller instead (a model directory,
+  // "scripted", "random" or "same"; empty: the model drives both), acting at
+  // random with probability partner_epsilon (core/sim/partner.h).
+  std::string partner;
+  double partner_epsilon = 0;
 };
 
 class CellCache {

@@ -87,6 +87,54 @@ std::string findings(const Results& res) {
   return f.str();
 }
 
+// One cell's success and its 95 % Wilson interval: "0.962 [0.951 – 0.973]".
+std::string rate_of(const Cell& c) {
+  const Interval iv = wilson_interval(c.success, c.trials);
+  return f3(c.rate) + " [" + f3(iv.lo) + " – " + f3(iv.hi) + "]";
+}
+
+std::string cross_play_section(const Results& res) {
+  const CrossPlay& x = res.cross_play;
+  std::ostringstream r;
+  r << "## Partners: cross-play\n\n";
+  r << "Robot 1 driven by the row's controller, robot 2 by the column's (`eval --model ROW "
+       "--partner COLUMN`), on "
+    << x.cells.front().front().trials
+    << " `any` starts (seed 7); success [95 % Wilson interval]. The learners' rows and columns "
+       "are their default models (assets/models/index.toml, whatever the budget); a model's "
+       "controller of a robot is its network for that robot, and a centralized model's is its "
+       "joint action's half for that robot. *itself, ε* is the row's own robot-2 controller "
+       "taking a uniformly random action with probability ε at each step; *scripted, ε* the "
+       "scripted controller so (a partner who knows the task but slips). *alone* is the row's "
+       "controller driving both robots, as `eval --model ROW` runs it.\n\n";
+  r << "| robot 1 ↓ · robot 2 → |";
+  for (const auto& c : x.columns) r << " " << c << " |";
+  r << " alone |\n|---|";
+  for (size_t j = 0; j <= x.columns.size(); ++j) r << "---|";
+  r << "\n";
+  std::string differ;
+  for (size_t i = 0; i < x.rows.size(); ++i) {
+    r << "| " << x.rows[i] << " |";
+    for (size_t j = 0; j < x.cells[i].size(); ++j) {
+      const bool diagonal = int(j) < x.pairs && j == i;
+      r << " " << (diagonal ? "**" : "") << rate_of(x.cells[i][j]) << (diagonal ? "**" : "")
+        << " |";
+    }
+    r << " " << rate_of(x.own[i]) << " |\n";
+    const Cell &d = x.cells[i][i], &own = x.own[i];
+    if (d.success != own.success || d.wall != own.wall || d.timeout != own.timeout)
+      differ += (differ.empty() ? "" : ", ") + x.rows[i];
+  }
+  r << "\n"
+    << (differ.empty()
+            ? "The diagonal (bold: a controller with a copy of itself) equals each controller's "
+              "own success (the same successes, walls and timeouts): the pairing adds nothing of "
+              "its own.\n\n"
+            : "**The diagonal differs from the controllers' own success for " + differ +
+                  "**: the pairing is not what the controllers do alone.\n\n");
+  return r.str();
+}
+
 }  // namespace
 
 void write_report(const std::string& out_, const Results& res) {
@@ -316,6 +364,7 @@ void write_report(const std::string& out_, const Results& res) {
         << ")";
   }
   r << " (paper: 9, 8, 8).\n\n![the 9 cases](fig_cases_grid.png)\n\n";
+  if (!res.cross_play.rows.empty()) r << cross_play_section(res);
   r << "## Findings\n\n" << findings(res) << "\n";
   r << "## Time taken\n\n| part | time |\n|---|---|\n";
   for (const auto& t : res.timings) r << "| " << t.first << " | " << f1(t.second) << " s |\n";

@@ -41,6 +41,17 @@ struct CaseStudy {
   std::string outcome, versions;
 };
 
+// The cross-play table (docs/design.md, "Partners"): robot 1 driven by each
+// row's controller, robot 2 by each column's, on `any` starts.
+struct CrossPlay {
+  std::vector<std::string> rows, columns;  // their names in the report
+  std::vector<std::string> models;         // each row's model directory ("scripted" for it)
+  std::vector<std::vector<Cell>> cells;    // [row][column]
+  std::vector<Cell> own;  // each row's controller driving both robots, as eval runs it alone
+  int pairs = 0;          // the first `pairs` columns are the rows' controllers, in row order
+  double epsilon = 0.3;   // of the ε-noisy partners
+};
+
 struct Results {
   bool full = false;
   int seeds = 1, trials = 200;
@@ -48,6 +59,7 @@ struct Results {
          runs_total = 0;  // full: how many of the sweep's runs this command trained, of how many
   std::vector<SeedRun> runs[3];
   CaseStudy case_study[2];
+  CrossPlay cross_play;
   std::vector<std::pair<std::string, double>> timings;
 };
 
