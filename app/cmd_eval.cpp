@@ -22,8 +22,10 @@ class EvalCommand : public Command {
   explicit EvalCommand(CLI::App& app)
       : Command(
             app.add_subcommand("eval", "evaluate a policy over seeded random starts or presets")) {
-    auto* policy = sub_->add_option("--policy", policy_, "built-in policy: random")
-                       ->check(CLI::IsMember({"random"}));
+    auto* policy =
+        sub_->add_option("--policy", policy_,
+                         "built-in policy: random, or scripted (the hand-written controller)")
+            ->check(CLI::IsMember({"random", "scripted"}));
     auto* model =
         sub_->add_option(
                 "--model", models_,
@@ -83,8 +85,6 @@ class EvalCommand : public Command {
     const bool partnered = sub_->count("--partner") + sub_->count("--partner-robot") +
                                sub_->count("--partner-epsilon") >
                            0;
-    if (partnered && models_.empty())
-      throw InputError("--partner needs --model: the partner drives one robot of a model's pair");
     std::unique_ptr<Policy> policy = make_policy(models_, policy_, config.task);
     const auto* model_policy = dynamic_cast<const ModelPolicy*>(policy.get());
     const int members = model_policy ? model_policy->meta().members : 0;
@@ -99,7 +99,7 @@ class EvalCommand : public Command {
     // The rate's 95 % Wilson interval, when the trials are random draws: random
     // starts, noise or a random policy. Given starts replayed by a
     // deterministic policy give each start one outcome, so their rate is exact.
-    const bool drawn = random_starts || !policy_.empty() || opt.state_noise > 0 ||
+    const bool drawn = random_starts || policy_ == "random" || opt.state_noise > 0 ||
                        opt.action_random > 0 || partner_.partner == "random" ||
                        partner_.epsilon > 0;
     // Who drove each robot: the model's controller, and the partner's.
@@ -107,6 +107,7 @@ class EvalCommand : public Command {
     if (partnered) {
       for (const std::string& m : models_)
         model_name += (model_name.empty() ? "" : " + ") + resolve_model_dir(m);
+      if (models_.empty()) model_name = policy_;
       partner_name = partner_.partner == "same" ? model_name : controller_name(partner_.partner);
     }
     const std::string robot1 = partner_.robot == 1 ? partner_name : model_name,
@@ -124,7 +125,7 @@ class EvalCommand : public Command {
       // What it ran with: the model, the starts and the perturbations.
       if (members > 0) j["members"] = members;
       if (models_.empty())
-        j["model"] = "random";
+        j["model"] = policy_;
       else if (models_.size() == 1)
         j["model"] = resolve_model_dir(models_[0]);
       else
@@ -185,7 +186,8 @@ class EvalCommand : public Command {
     else if (!failures_.empty())
       std::printf("wrote %zu failed start%s to %s (replay: eval --presets %s%s)\n", failed.size(),
                   failed.size() == 1 ? "" : "s", failures_.c_str(), failures_.c_str(),
-                  policy_.empty() && opt.state_noise == 0 && opt.action_random == 0
+                  policy_ != "random" && opt.state_noise == 0 && opt.action_random == 0 &&
+                          partner_.partner != "random" && partner_.epsilon == 0
                       ? ""
                       : "; with noise or a random policy a replay draws new random numbers, so its "
                         "outcomes differ");

@@ -120,6 +120,7 @@ std::unique_ptr<Policy> make_policy(const std::vector<std::string>& models,
   // machine's core count (core/learn/dqn.h).
   pin_blas_threads();
   torch::set_num_threads(1);
+  if (models.empty() && policy == "scripted") return std::make_unique<ScriptedPolicy>(task);
   if (models.empty()) return std::make_unique<RandomPolicy>();
   std::vector<LoadedModel> loaded;
   for (const std::string& m : models) loaded.push_back(load_model(m));

@@ -44,7 +44,7 @@ struct ConfigFlags {
   Config resolve() const;
 };
 
-// --model PATH or --policy random as an evaluation policy (one torch thread
+// --model PATH or --policy random|scripted as an evaluation policy (one torch thread
 // per evaluation thread, so both cores are used without oversubscription).
 std::unique_ptr<Policy> make_policy(const std::string& model, const std::string& policy,
                                     const TaskConfig& task);

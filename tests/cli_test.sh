@@ -423,7 +423,16 @@ expect_error 2 "^rodcarry: --partner scriptd: .*(accepted: same, scripted, rando
 expect_error 2 "^rodcarry: --partner $tmp/not_a_model: not a model or run directory" eval --model "$h1" --partner "$tmp/not_a_model" --trials 3
 expect_error 2 "partner-robot" eval --model "$h1" --partner scripted --partner-robot 3 --trials 3
 expect_error 2 "partner-epsilon" eval --model "$h1" --partner-epsilon 1.5 --trials 3
-expect_error 2 "--partner needs --model" eval --policy random --partner scripted --trials 3
+# The scripted controller alone (--policy scripted), and with a partner.
+if s=$("$bin" eval --policy scripted --trials 50 --seed 7 --starts any --json) &&
+   p=$("$bin" eval --policy scripted --partner random --trials 50 --seed 7 --starts any --json) &&
+   python3 - "$s" "$p" <<'PY'; then ok; else bad "eval --policy scripted: $s / $p"; fi
+import json, sys
+s, p = json.loads(sys.argv[1]), json.loads(sys.argv[2])
+assert s["model"] == "scripted" and s["success_rate"] > 0.4 and "delta_q" not in s, s
+assert p["controllers"] == {"robot1": "scripted", "robot2": "random"}, p
+assert p["success_rate"] < s["success_rate"], p
+PY
 
 # reproduce: a report with every table and at least 4 figures, whose cells are
 # what eval gives for the same model and seed.
