@@ -15,9 +15,9 @@
 #include "app/gui_common.h"
 #include "core/learn/dqn.h"
 #include "core/learn/session.h"
+#include "core/sim/assets.h"
 #include "core/sim/error.h"
 #include "core/sim/files.h"
-#include "core/sim/assets.h"
 #include "core/sim/presets.h"
 #include "ui/app.h"
 #include "ui/offscreen.h"
@@ -84,9 +84,9 @@ class GuiCommand : public Command {
  public:
   explicit GuiCommand(CLI::App& app)
       : Command(app.add_subcommand("gui", "the desktop app (the default command)")) {
-    sub_->add_option(
-            "--model", model_,
-            "model or run directory to load at start (default: the homogeneous learner's model in assets/models/index.toml)")
+    sub_->add_option("--model", model_,
+                     "model or run directory to load at start (default: the homogeneous learner's "
+                     "model in assets/models/index.toml)")
         ->check(non_empty());
     sub_->add_flag("--headless", headless_, "draw off-screen (OSMesa) instead of in a window");
     sub_->add_option("--frames", frames_, "frames to draw with --headless")
@@ -206,6 +206,7 @@ class GuiCommand : public Command {
                 app = std::make_unique<ui::App>(session, config, ao);
                 if (place) app->enter_placement(*place);
               }
+              app->set_gamepad(f.gamepad);
               app->frame();
               if (app->wants_pixels())
                 f.on_pixels = [&](const std::vector<uint8_t>& rgba, int pw, int ph) {

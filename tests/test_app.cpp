@@ -13,10 +13,12 @@
 #include "core/learn/session.h"
 #include "core/sim/presets.h"
 #include "core/sim/progress.h"
+#include "core/sim/scripted.h"
 #include "core/sim/stats.h"
 #include "tests/scratch.h"
 #include "ui/app.h"
 #include "ui/fonts.h"
+#include "ui/key_taps.h"
 #include "ui/offscreen.h"
 
 using namespace rodcarry;
@@ -610,4 +612,202 @@ TEST(App, PlacingAgainAfterAPlacedRunStartsFromThatStart) {
   EXPECT_NEAR(h.app->placement().phi, start.phi, 1e-6);
   EXPECT_NEAR(h.app->placement().theta1, start.theta1, 1e-6);
   EXPECT_NEAR(h.app->placement().theta2, start.theta2, 1e-6);
+}
+
+namespace {
+// Keys as the window delivers them: GLFW's events through the KeyTaps filter
+// into io.KeysDown (what ImGui's GLFW backend does with them), one frame at a
+// time; the app reads them as in the window.
+struct Keys {
+  Live& h;
+  ui::KeyTaps taps{[this](const ui::KeyTaps::Event& e) {
+    h.renderer.io().KeysDown[e.key] = e.action == ui::KeyTaps::kPress;
+  }};
+  explicit Keys(Live& live) : h(live) {}
+  void frame() {
+    h.frame(ImVec2(-10, -10), false);
+    taps.after_frame();
+  }
+  void press(int key) { taps.feed({key, 0, ui::KeyTaps::kPress, 0}); }
+  void release(int key) { taps.feed({key, 0, ui::KeyTaps::kRelease, 0}); }
+  // Down together, then up together: a chord tapped within one poll.
+  void tap(std::initializer_list<int> keys) {
+    for (int k : keys) press(k);
+    for (int k : keys) release(k);
+  }
+  template <class P>
+  bool wait(P pred, double seconds) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < end) {
+      const auto seen = h.session.snapshot();
+      frame();
+      if (pred(*seen)) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return false;
+  }
+};
+// The keys of an action: ↑ or ↓ with ← or →, as arrows or as W/A/S/D.
+std::vector<int> keys_of(int action, bool wasd) {
+  const bool back = action == kBackwardLeft || action == kBackwardRight;
+  const bool left = action == kForwardLeft || action == kBackwardLeft;
+  if (wasd) return {back ? ui::kKeyS : ui::kKeyW, left ? ui::kKeyA : ui::kKeyD};
+  return {back ? ui::kKeyDown : ui::kKeyUp, left ? ui::kKeyLeft : ui::kKeyRight};
+}
+int greedy(const float* q) { return int(std::max_element(q, q + 4) - q); }
+}  // namespace
+
+TEST(App, APersonDrivesRobotOneOutOfTheRoomFromCaseThreeWithThePolicyDrivingRobotTwo) {
+  // The person: a driver who looks at the scene and steers robot 1 as the
+  // scripted controller would (core/sim/scripted.h), pressing the keys of
+  // that action, one press a step, while the homogeneous policy drives robot 2.
+  Live h;
+  Keys k(h);
+  k.tap({'1'});  // take the wheel of robot 1
+  ASSERT_TRUE(k.wait([](const Snapshot& s) { return s.wheel == 0; }, 30));
+  h.click("tab Placement");
+  h.click("case 3");
+  h.click("run from here");
+  // With the wheel taken the run waits at its start for the driver.
+  ASSERT_TRUE(k.wait(
+      [](const Snapshot& s) {
+        return s.activity == Activity::Paused && s.live.frames.size() == 1 &&
+               s.status.find("case 3") != std::string::npos;
+      },
+      30));
+  ScriptedController person(h.config.task);
+  person.reset();
+  std::vector<int> pressed;
+  for (int step = 0; step < h.config.task.horizon; ++step) {
+    const auto s = h.session.snapshot();
+    if (s->live.outcome != Outcome::Running) break;
+    ASSERT_EQ(int(s->live.frames.size()), step + 1);
+    const Frame& f = s->live.frames.back();
+    WorldState w;
+    w.robots[0].pose = f.robots[0], w.robots[1].pose = f.robots[1], w.rod.pose = f.rod;
+    const int a = person.act(w)[0];
+    pressed.push_back(a);
+    const auto chord = keys_of(a, step % 3 == 0);  // arrows mostly, W/A/S/D now and then
+    for (int key : chord) k.press(key);
+    for (int key : chord) k.release(key);
+    ASSERT_TRUE(k.wait(
+        [&](const Snapshot& x) {
+          return int(x.live.frames.size()) > step + 1 || x.live.outcome != Outcome::Running;
+        },
+        30))
+        << "step " << step;
+  }
+  ASSERT_TRUE(k.wait([](const Snapshot& s) { return !s.recorded.empty(); }, 30));
+  // The presses, as xdotool names them (the window's screenshot in docs/app.md replays them).
+  std::string line;
+  const char* names[] = {"Up+Left", "Up+Right", "Down+Left", "Down+Right"};
+  for (int a : pressed) line += std::string(line.empty() ? "" : " ") + names[a];
+  std::printf("keys: %s\n", line.c_str());
+  const auto s = h.session.snapshot();
+  const EpisodeRecord& rec = *s->recorded.back();
+  EXPECT_EQ(rec.outcome, Outcome::Success) << rec.steps << " steps";
+  EXPECT_NE(rec.source.find("from case 3, robot 1 driven by hand"), std::string::npos)
+      << rec.source;
+  ASSERT_EQ(rec.tape.actions.size(), pressed.size());
+  ASSERT_EQ(rec.driven.size(), pressed.size());
+  ASSERT_EQ(rec.action_q.size(), pressed.size() * 8);  // both robots' policy Q at every step
+  for (size_t t = 0; t < pressed.size(); ++t) {
+    EXPECT_EQ(rec.driven[t], 1) << "step " << t;                    // marked as driven
+    EXPECT_EQ(rec.tape.actions[t][0], pressed[t]) << "step " << t;  // robot 1 followed the keys
+    EXPECT_EQ(rec.tape.actions[t][1], greedy(&rec.action_q[t * 8 + 4]))  // robot 2: the policy
+        << "step " << t;
+  }
+  // The person did not drive as the policy would have at every step: the Q
+  // panel's greedy robot-1 action differs from the one driven somewhere.
+  int other = 0;
+  for (size_t t = 0; t < pressed.size(); ++t) other += greedy(&rec.action_q[t * 8]) != pressed[t];
+  EXPECT_GT(other, 0);
+  // A replay like any other: the scene marks the driven steps with a teal
+  // band under robot 1's path (the floor seen through it), and none under robot 2's.
+  h.click("tab Replay");
+  h.app->select_replay(rec.id);
+  h.frame(ImVec2(-10, -10), false);
+  const auto& img = h.frame(ImVec2(-10, -10), false);
+  // Teal: green and blue alike and well above red (the floor is grey-beige,
+  // robot 1's path blue, robot 2's orange, the rod grey).
+  auto teal = [](ImU32 c) {
+    return channel(c, 1) - channel(c, 0) > 25 && std::abs(channel(c, 1) - channel(c, 2)) < 25;
+  };
+  // Beside a point of a path (off its line, within the band's 4.5 px).
+  auto banded = [&](const Pose2& p) {
+    const ImVec2 at = h.app->scene_transform().to_screen(p.x, p.y);
+    for (ImVec2 d : {ImVec2(3, 0), ImVec2(-3, 0), ImVec2(0, 3), ImVec2(0, -3)})
+      if (teal(pixel(img, ImVec2(at.x + d.x, at.y + d.y)))) return true;
+    return false;
+  };
+  // How far a point is from robot 1's path (robot 2 follows it through the doorway).
+  auto off_path1 = [&](const Pose2& p) {
+    double d = 1e9;
+    for (const Frame& f : rec.frames)
+      d = std::min(d, std::hypot(f.robots[0].x - p.x, f.robots[0].y - p.y));
+    return d;
+  };
+  int teal1 = 0, teal2 = 0, looked1 = 0, looked2 = 0;
+  for (size_t t = 10; t + 1 < rec.frames.size(); t += 15) {
+    const Pose2 &p1 = rec.frames[t + 1].robots[0], &p2 = rec.frames[t + 1].robots[1];
+    if (p1.y > -h.config.task.room_half_size) ++looked1, teal1 += banded(p1);
+    if (off_path1(p2) > 0.4) ++looked2, teal2 += banded(p2);
+  }
+  EXPECT_GT(looked1, 5);
+  EXPECT_GE(teal1, looked1 - 1);
+  EXPECT_GT(looked2, 3);
+  EXPECT_EQ(teal2, 0);
+}
+
+TEST(App, WithNoKeyHeldTheDrivenRobotHandsBackToThePolicyOrHoldsItsLastAction) {
+  Live h;
+  Keys k(h);
+  k.tap({'2'});  // robot 2 this time
+  ASSERT_TRUE(k.wait([](const Snapshot& s) { return s.wheel == 1 && !s.wheel_hold; }, 30));
+  // From the middle of the room, with room to drive; it waits paused, Space runs it.
+  h.app->enter_placement(perpendicular_start(0, 1, 0));
+  h.frame(ImVec2(-10, -10), false);
+  h.click("run from here");
+  ASSERT_TRUE(k.wait([](const Snapshot& s) { return s.activity == Activity::Paused; }, 30));
+  k.tap({' '});
+  ASSERT_TRUE(k.wait([](const Snapshot& s) { return s.activity == Activity::Watching; }, 30));
+  auto last_driven = [](const Snapshot& s, size_t n, uint8_t who) {
+    const auto& d = s.live.driven;
+    if (d.size() < n) return false;
+    return std::all_of(d.end() - long(n), d.end(), [&](uint8_t x) { return x == who; });
+  };
+  // ↑ and → held: robot 2 drives forward-right, step after step, marked.
+  k.press(ui::kKeyUp);
+  k.press(ui::kKeyRight);
+  ASSERT_TRUE(k.wait(
+      [&](const Snapshot& s) { return last_driven(s, 8, 2) && s.last_actions[1] == kForwardRight; },
+      30));
+  k.release(ui::kKeyUp);
+  k.release(ui::kKeyRight);
+  // Nothing held, "no key: policy": the policy drives it again.
+  ASSERT_TRUE(k.wait([&](const Snapshot& s) { return last_driven(s, 8, 0); }, 30));
+  // "no key: hold last": ↓ ← held a while, then nothing held: it keeps backing left.
+  h.click("wheel hold");
+  ASSERT_TRUE(k.wait([](const Snapshot& s) { return s.wheel_hold; }, 30));
+  k.press(ui::kKeyDown);
+  k.press(ui::kKeyLeft);
+  ASSERT_TRUE(k.wait(
+      [&](const Snapshot& s) { return last_driven(s, 3, 2) && s.last_actions[1] == kBackwardLeft; },
+      30));
+  k.release(ui::kKeyDown);
+  k.release(ui::kKeyLeft);
+  ASSERT_TRUE(k.wait([](const Snapshot& s) { return s.wheel_input == WheelInput{}; }, 30));
+  const size_t from = h.session.snapshot()->live.driven.size();
+  ASSERT_TRUE(k.wait(
+      [&](const Snapshot& s) {
+        return s.live.outcome == Outcome::Running && s.live.driven.size() >= from + 10;
+      },
+      30));
+  const auto s = h.session.snapshot();
+  EXPECT_TRUE(last_driven(*s, 10, 2));
+  EXPECT_EQ(s->last_actions[1], kBackwardLeft);
+  // 2 again gives the wheel back: the policy drives both.
+  k.tap({'2'});
+  ASSERT_TRUE(k.wait([](const Snapshot& x) { return x.wheel == -1; }, 30));
+  ASSERT_TRUE(k.wait([&](const Snapshot& x) { return last_driven(x, 5, 0); }, 30));
 }

@@ -111,13 +111,65 @@ void App::save_model() {
   act([p](PendingCommands& c) { c.save_model = p; });
 }
 
+void App::take_wheel(int robot) {
+  wheel_sent_ = {};
+  act([robot](PendingCommands& c) {
+    c.wheel = robot;
+    c.wheel_input = WheelInput{};
+  });
+}
+
+void App::wheel_input(const Snapshot& s, bool typing) {
+  if (s.wheel < 0) {
+    wheel_sent_ = chord_ = {};
+    return;
+  }
+  const ImGuiIO& io = ImGui::GetIO();
+  // The keys drive the live episode: not a replay or a placement on screen, nor Ctrl+S.
+  const bool driving = !replay_ && !placing_ && !typing;
+  WheelInput in;
+  if (driving && !io.KeyCtrl) in = keyboard_wheel([](int k) { return ImGui::IsKeyDown(k); });
+  if (driving && gamepad_) in = either(in, gamepad_wheel(*gamepad_));
+  const bool paused_live = s.activity == Activity::Paused && !s.live.frames.empty() &&
+                           s.live.outcome == Outcome::Running;
+  if (paused_live && driving) {
+    // Paused: a press drives one step, when its keys are let go, with every
+    // direction held since it began (a chord whose keys went down one poll
+    // apart is one step).
+    if (in != WheelInput{}) {
+      chord_ = either(chord_, in);
+      return;
+    }
+    if (chord_ != WheelInput{}) {
+      const WheelInput step = chord_;
+      act([step](PendingCommands& c) {
+        c.wheel_step = step;
+        c.single_step = true;
+      });
+      chord_ = {};
+    }
+  } else {
+    chord_ = {};
+  }
+  if (in != wheel_sent_) {
+    session_.command([in](PendingCommands& c) { c.wheel_input = in; });
+    wheel_sent_ = in;
+  }
+}
+
 void App::keyboard(const Snapshot& s) {
   const ImGuiIO& io = ImGui::GetIO();
   if (io.KeyCtrl && ImGui::IsKeyPressed('Q', false)) quit_ = true;
   if (io.KeyCtrl && ImGui::IsKeyPressed('S', false)) save_model();
+  wheel_input(s, io.WantTextInput);
   if (io.WantTextInput) return;  // typing in a field: the keys are the field's
+  // 1 / 2: take the wheel of that robot; the same key again gives it back.
+  for (int r = 0; r < 2; ++r)
+    if (!io.KeyCtrl && ImGui::IsKeyPressed('1' + r, false)) take_wheel(s.wheel == r ? -1 : r);
+  // While a robot is driven the arrow keys are its wheel, not Step.
+  const bool arrows_drive = s.wheel >= 0 && !replay_ && !placing_;
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false)) pause_or_resume(s);
-  if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow), true)) {
+  if (!arrows_drive && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow), true)) {
     if (replay_)
       replay_step_ = std::min(replay_step_ + 1, int(replay_->frames.size()) - 1),
       replay_playing_ = false;

@@ -24,6 +24,7 @@
 #include "core/sim/progress.h"
 #include "ui/plot.h"
 #include "ui/scene_view.h"
+#include "ui/wheel_input.h"
 
 namespace rodcarry::ui {
 
@@ -98,6 +99,8 @@ class App {
       const std::string& path);  // a run directory or a sweep directory (throws InputError)
   const std::vector<LoadedRun>& loaded_runs() const { return loaded_; }
   const std::string& message() const { return message_; }
+  // The gamepad the window found connected this frame (none: nullopt).
+  void set_gamepad(const std::optional<GamepadState>& g) { gamepad_ = g; }
 
  private:
   // Panels (their own files).
@@ -118,6 +121,10 @@ class App {
   void draw_runs_tab();
   void draw_q_panel(const Snapshot& s, float height);
   void keyboard(const Snapshot& s);
+  // The wheel (docs/app.md, "Take the wheel"): the directions held, sent to
+  // the session; paused, a direction pressed drives one step.
+  void wheel_input(const Snapshot& s, bool typing);
+  void take_wheel(int robot);
   void requests(const Snapshot& s);        // probes, value maps, version curves the frame needs
   void remember(const std::string& name);  // the last item's rectangle, under `name`
 
@@ -195,6 +202,11 @@ class App {
   char model_path_[512] = {}, save_path_[512] = {}, presets_path_[512] = {}, runs_path_[512] = {},
        versions_path_[512] = {};
   bool quit_ = false;
+
+  // The wheel.
+  std::optional<GamepadState> gamepad_;
+  WheelInput wheel_sent_;
+  WheelInput chord_;  // paused: the directions pressed since the last driven step
 
   // Screenshot and recording.
   bool screenshot_pending_ = false;

@@ -393,8 +393,16 @@ void App::draw_replay_tab(const Snapshot& s) {
   for (int i = int(replay_rows_.size()) - 1; i >= 0; --i) {
     const auto r = replay_rows_[size_t(i)];
     pinned_listed = pinned_listed || (replay_ && replay_->id == r->id);
+    // The steps a person drove and pulled, before what the row may cut short.
+    const auto driven =
+        std::count_if(r->driven.begin(), r->driven.end(), [](uint8_t d) { return d; });
+    const auto pulled =
+        std::count_if(r->perturbed.begin(), r->perturbed.end(), [](uint8_t d) { return d; });
     std::string l = "#" + std::to_string(r->id) + "  " + outcome_name(r->outcome) + ", " +
-                    std::to_string(r->steps) + " steps · " + r->source;
+                    std::to_string(r->steps) + " steps";
+    if (driven) l += ", " + std::to_string(driven) + " driven";
+    if (pulled) l += ", " + std::to_string(pulled) + " pulled";
+    l += " · " + r->source;
     // A row longer than the list ends in "…"; the whole of it is in its tooltip.
     const std::string shown = elided(l, ImGui::GetContentRegionAvail().x);
     if (ImGui::Selectable((shown + "##" + std::to_string(r->id)).c_str(),

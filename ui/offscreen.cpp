@@ -12,6 +12,7 @@
 #include "core/sim/files.h"
 #include "core/sim/parse.h"
 #include "ui/fonts.h"
+#include "ui/wheel_input.h"
 
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb_image_write.h>
@@ -49,6 +50,13 @@ OffscreenRenderer::OffscreenRenderer(int width, int height) : width_(width), hei
   ImGuiIO& io = ImGui::GetIO();
   io.IniFilename = nullptr;
   io.DisplaySize = ImVec2(float(width), float(height));
+  // Keys by GLFW's codes, as ImGui's GLFW backend maps them in the window, so
+  // that keys fed to io.KeysDown (a test) reach the app as a window's do.
+  io.KeyMap[ImGuiKey_LeftArrow] = kKeyLeft;
+  io.KeyMap[ImGuiKey_RightArrow] = kKeyRight;
+  io.KeyMap[ImGuiKey_UpArrow] = kKeyUp;
+  io.KeyMap[ImGuiKey_DownArrow] = kKeyDown;
+  io.KeyMap[ImGuiKey_Space] = ' ';  // GLFW_KEY_SPACE
   ImGui::StyleColorsLight();
   add_fonts(io);
   ImGui_ImplOpenGL2_Init();

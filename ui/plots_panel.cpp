@@ -102,29 +102,40 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   PlotOptions opt;
   opt.title = replay_ ? "Q along the replayed episode (paper scale)"
                       : "Q along the current episode (paper scale)";
+  // The policy's Q throughout, also where a person drove: the legend names the shading.
+  if (ep && std::any_of(ep->driven.begin(), ep->driven.end(), [](uint8_t d) { return d != 0; })) {
+    Series band;
+    band.label = "driven by hand";
+    band.color = colors::with_alpha(colors::kDriven, 110);
+    q.push_back(band);
+  }
   opt.x_name = "step";
   opt.integer_x = true;
   const size_t n = q1.y.size();
   opt.hover = plot_hover_index(a, b, q, opt, n, mouse);
   if (opt.hover < 0 && replay_) opt.hover = std::min(step, int(n) - 1);
   episode_plot_ = draw_plot(dl, a, b, q, opt);
-  // Steps where a hand pulled a body: shaded.
-  if (ep && !ep->perturbed.empty() && n > 1) {
+  // Steps where a hand pulled a body (pink) or a person drove a robot (teal): shaded.
+  auto bands = [&](const std::vector<uint8_t>& marked, ImU32 colour) {
+    if (!ep || marked.empty() || n <= 1) return;
     const ImVec2 pa = episode_plot_.area_min, pb = episode_plot_.area_max;
-    // One band per run of pushed steps, from half a step before its first to
+    // One band per run of marked steps, from half a step before its first to
     // half a step after its last, so that a long push is one even band.
     const float dx = (pb.x - pa.x) / float(n - 1);
-    const size_t m = std::min(ep->perturbed.size(), n);
+    const size_t m = std::min(marked.size(), n);
     for (size_t k = 0; k < m; ++k) {
-      if (!ep->perturbed[k]) continue;
+      if (!marked[k]) continue;
       size_t e = k;
-      while (e + 1 < m && ep->perturbed[e + 1]) ++e;
+      while (e + 1 < m && marked[e + 1]) ++e;
       const float x0 = std::max(pa.x, pa.x + (float(k) - 0.5f) * dx),
                   x1 = std::min(pb.x, pa.x + (float(e) + 0.5f) * dx);
-      dl->AddRectFilled(ImVec2(x0, pa.y + 1), ImVec2(std::max(x1, x0 + 2), pb.y - 1),
-                        IM_COL32(200, 30, 120, 60));
+      dl->AddRectFilled(ImVec2(x0, pa.y + 1), ImVec2(std::max(x1, x0 + 2), pb.y - 1), colour);
       k = e;
     }
+  };
+  if (ep) {
+    bands(ep->perturbed, IM_COL32(200, 30, 120, 60));
+    bands(ep->driven, colors::with_alpha(colors::kDriven, 55));
   }
   PlotOptions dopt;
   dopt.title = ep && ep->controllers == 1

@@ -27,6 +27,7 @@ void App::draw_q_panel(const Snapshot& s, float height) {
   std::string title = "Q-values now";
   double dq = NAN;
   std::vector<float> probe_values;
+  int driven = -1, driven_action = -1;  // the robot a person drove at the step shown, and how
   if (placing_) {
     title = "Q-values at the placed start";
     if (s.probe && probed_ && s.probe->start == place_) {
@@ -50,6 +51,13 @@ void App::draw_q_panel(const Snapshot& s, float height) {
                 (size_t(step) > k ? ", the last action" : " of the replay");
       }
       q = ep->action_q.data() + k * per;
+      if (k < ep->driven.size() && ep->driven[k]) {
+        driven = ep->driven[k] - 1;
+        if (replay_ && k < ep->tape.actions.size())
+          driven_action = ep->tape.actions[k][size_t(driven)];
+        else if (!replay_)
+          driven_action = s.last_actions[size_t(driven)];
+      }
       // The running ΔQ up to the step shown (the replayed one, not the live one).
       DeltaQ acc;
       for (size_t i = 0; i <= k && i < ep->max_q.size(); ++i)
@@ -79,7 +87,9 @@ void App::draw_q_panel(const Snapshot& s, float height) {
     const float base = lo - 0.15f * (hi - lo);
     float label_w = 0;
     for (const char* n : kActionNames) label_w = std::max(label_w, ImGui::CalcTextSize(n).x);
-    const float value_w = ImGui::CalcTextSize("-000.0  greedy").x;
+    label_w = std::max(label_w, ImGui::CalcTextSize("robot 1 (you)").x);
+    // The policy's values, also for a robot a person drives: "you" marks their action.
+    const float value_w = ImGui::CalcTextSize("-000.0  greedy  you").x;
     const float x0 = o.x + label_w + 8, bar_w = std::max(20.f, width - label_w - 8 - value_w - 6);
     // The bars share one scale, which does not start at zero (the values
     // are close together, far from it): its two ends are labelled on robot
@@ -90,7 +100,9 @@ void App::draw_q_panel(const Snapshot& s, float height) {
     const float to_x = x0 + bar_w - ImGui::CalcTextSize(to).x;
     for (int c = 0; c < 2; ++c) {
       const ImU32 colour = c == 0 ? colors::kRobot1 : colors::kRobot2;
-      dl->AddText(ImVec2(o.x, y), colour, c == 0 ? "robot 1" : "robot 2");
+      dl->AddText(ImVec2(o.x, y), colour,
+                  c == driven ? (c == 0 ? "robot 1 (you)" : "robot 2 (you)")
+                              : (c == 0 ? "robot 1" : "robot 2"));
       if (c == 0 && to_x > x0 + ImGui::CalcTextSize(from).x + 8) {
         dl->AddText(ImVec2(x0, y), kGrey, from);
         dl->AddText(ImVec2(to_x, y), kGrey, to);
@@ -110,6 +122,9 @@ void App::draw_q_panel(const Snapshot& s, float height) {
         char t[48];
         std::snprintf(t, sizeof t, "%.1f%s", double(v), a == best ? "  greedy" : "");
         dl->AddText(ImVec2(x0 + bar_w + 6, y), colors::kText, t);
+        if (c == driven && a == driven_action)
+          dl->AddText(ImVec2(x0 + bar_w + 6 + ImGui::CalcTextSize(t).x + 8, y), colors::kDriven,
+                      "you");
         y += lh + 2;
       }
       y += 4;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "ui/app.h"
 #include "ui/fonts.h"
@@ -16,6 +17,26 @@ namespace {
 constexpr ImU32 kGreen = IM_COL32(40, 150, 70, 255);
 constexpr ImU32 kGrey = IM_COL32(120, 120, 120, 255);
 constexpr ImU32 kHand = IM_COL32(200, 30, 120, 255);
+
+// The steps a person drove (the wheel): a pale teal band under the driven
+// robot's path, along each run of driven steps (drawn before the paths, so
+// that the robot's own colour stays on top).
+void draw_driven_steps(ImDrawList* dl, const SceneTransform& tf, const EpisodeRecord& ep) {
+  const size_t n = std::min(ep.driven.size(), ep.frames.empty() ? 0 : ep.frames.size() - 1);
+  size_t k = 0;
+  while (k < n) {
+    const uint8_t who = ep.driven[k];
+    if (!who) {
+      ++k;
+      continue;
+    }
+    const size_t r = size_t(who - 1);
+    std::vector<ImVec2> run = {tf.to_screen(ep.frames[k].robots[r].x, ep.frames[k].robots[r].y)};
+    for (; k < n && ep.driven[k] == who; ++k)
+      run.push_back(tf.to_screen(ep.frames[k + 1].robots[r].x, ep.frames[k + 1].robots[r].y));
+    dl->AddPolyline(run.data(), int(run.size()), colors::with_alpha(colors::kDriven, 85), 0, 9.f);
+  }
+}
 
 // The part of the assembly at world point p for a frame (robots first).
 int part_at(const TaskConfig& task, const Frame& f, Vec2 p) {
@@ -33,7 +54,6 @@ Pose2 pose_of(const Frame& f, int part) { return part == 2 ? f.rod : f.robots[si
 }  // namespace
 
 void App::draw_toolbar(const Snapshot& s) {
-  (void)s;
   const float w_combo = ImGui::GetFontSize() * 9;
   ImGui::SetNextItemWidth(w_combo);
   const char* kinds[] = {"no overlay", "max-Q robot 1", "max-Q robot 2", "ΔQ", "greedy actions"};
@@ -79,6 +99,36 @@ void App::draw_toolbar(const Snapshot& s) {
   }
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("UI scale");
   remember("scale");
+  // The wheel: on this row while it fits, else on the next.
+  const float right = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x;
+  auto beside = [&](float w) {
+    if (ImGui::GetItemRectMax().x + ImGui::GetStyle().ItemSpacing.x + w <= right) ImGui::SameLine();
+  };
+  const float w_wheel = ImGui::GetFontSize() * 8;
+  beside(w_wheel);
+  ImGui::SetNextItemWidth(w_wheel);
+  const char* wheels[] = {"wheel: off", "wheel: robot 1", "wheel: robot 2"};
+  int wheel = s.wheel + 1;
+  if (ImGui::Combo("##wheel", &wheel, wheels, 3)) take_wheel(wheel - 1);
+  remember("wheel");
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip(
+        "Drive a robot yourself (keys 1 and 2): the arrow keys or W/A/S/D, or a gamepad's left\n"
+        "stick or d-pad; the policy drives the other. Paused, each press drives one step.\n"
+        "The Q panel keeps the policy's values for both robots; driven steps are marked teal.");
+  const char *kHold = "no key: hold last", *kPolicy = "no key: policy";
+  const float w_hold = std::max(ImGui::CalcTextSize(kHold).x, ImGui::CalcTextSize(kPolicy).x) +
+                       2 * ImGui::GetStyle().FramePadding.x;
+  beside(w_hold);
+  if (steady_button(s.wheel_hold ? kHold : kPolicy, {kHold, kPolicy})) {
+    const bool hold = !s.wheel_hold;
+    act([hold](PendingCommands& c) { c.wheel_hold = hold; });
+  }
+  remember("wheel hold");
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip(
+        "With no direction held the driven robot holds the last action you drove (hold last),\n"
+        "or the policy drives it until you press again (policy). Click to switch.");
 }
 
 void App::scene_input(const Snapshot& s, const ImVec2& min, const ImVec2& max) {
@@ -228,6 +278,7 @@ void App::draw_scene(const Snapshot& s) {
       if (ep->branch_of)
         for (const auto& r : s.recorded)
           if (r->id == ep->branch_of) draw_episode_ghost(dl, tf, config_.task, r->frames);
+      draw_driven_steps(dl, tf, *ep);
       draw_episode(dl, tf, config_.task, ep->frames, 10);
       for (size_t k = 0; k < ep->perturbed.size() && k + 1 < ep->frames.size(); ++k)
         if (ep->perturbed[k])
@@ -245,10 +296,17 @@ void App::draw_scene(const Snapshot& s) {
                 outcome_name(ep->outcome) + " in " + std::to_string(ep->steps) + " steps · step " +
                 std::to_string(step);
     } else if (ep && !ep->frames.empty()) {
+      draw_driven_steps(dl, tf, *ep);
       if (s.activity == Activity::Paused && ep->outcome != Outcome::Running)
         draw_episode(dl, tf, config_.task, ep->frames, 10);
       else
         draw_live(dl, tf, config_.task, ep->frames, 200);
+      if (s.wheel >= 0 && ep->outcome == Outcome::Running) {
+        // The robot the person drives: ringed.
+        const Pose2& p = ep->frames.back().robots[size_t(s.wheel)];
+        dl->AddCircle(tf.to_screen(p.x, p.y), float(config_.task.robot_radius) * tf.scale + 5,
+                      colors::kDriven, 32, 3.f);
+      }
       if (pushing_ >= 0) {  // the hand: from the grabbed point to the mouse
         const Pose2 p = pose_of(ep->frames.back(), pushing_);
         const double c = std::cos(p.theta), sn = std::sin(p.theta);
@@ -258,10 +316,15 @@ void App::draw_scene(const Snapshot& s) {
                     2.5f);
         dl->AddCircleFilled(tf.to_screen(push_target_.x, push_target_.y), 5.f, kHand);
       }
-      const char* hint = s.activity != Activity::Paused ? "   (drag a robot or the rod to pull it)"
+      std::string hint = s.activity != Activity::Paused ? "   (drag a robot or the rod to pull it)"
                          : ep->outcome == Outcome::Running
                              ? "   (drag a robot or the rod and press → to pull it a step)"
                              : "";
+      if (s.wheel >= 0 && ep->outcome == Outcome::Running)
+        hint = " · robot " + std::to_string(s.wheel + 1) + " yours: ↑↓←→ or W/A/S/D" +
+               (s.activity == Activity::Paused ? ", a press drives a step, Space runs"
+                : s.wheel_hold                 ? "; no key: it holds the last action"
+                                               : "; no key: the policy drives it");
       caption = activity_line(s) + " · step " + std::to_string(ep->frames.size() - 1) + hint;
     } else {
       caption = "no policy: load a model or start training";

@@ -21,6 +21,7 @@ constexpr ImU32 kRobot2 = IM_COL32(232, 118, 28, 255);
 constexpr ImU32 kRod = IM_COL32(60, 60, 60, 255);
 constexpr ImU32 kInvalid = IM_COL32(220, 30, 40, 255);
 constexpr ImU32 kText = IM_COL32(30, 30, 34, 255);
+constexpr ImU32 kDriven = IM_COL32(20, 150, 160, 255);  // steps a person drove (the wheel)
 // A colour with another alpha.
 inline ImU32 with_alpha(ImU32 c, int a) { return (c & 0x00FFFFFF) | (ImU32(a) << 24); }
 }  // namespace colors

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <iterator>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -25,6 +26,30 @@ namespace rodcarry::ui {
 
 namespace {
 static_assert(KeyTaps::kRelease == GLFW_RELEASE && KeyTaps::kPress == GLFW_PRESS);
+// ui/wheel_input.h mirrors GLFW's codes.
+static_assert(kKeyRight == GLFW_KEY_RIGHT && kKeyLeft == GLFW_KEY_LEFT &&
+              kKeyDown == GLFW_KEY_DOWN && kKeyUp == GLFW_KEY_UP && kKeyW == GLFW_KEY_W &&
+              kKeyA == GLFW_KEY_A && kKeyS == GLFW_KEY_S && kKeyD == GLFW_KEY_D);
+static_assert(kPadLeftX == GLFW_GAMEPAD_AXIS_LEFT_X && kPadLeftY == GLFW_GAMEPAD_AXIS_LEFT_Y &&
+              kPadDpadUp == GLFW_GAMEPAD_BUTTON_DPAD_UP &&
+              kPadDpadRight == GLFW_GAMEPAD_BUTTON_DPAD_RIGHT &&
+              kPadDpadDown == GLFW_GAMEPAD_BUTTON_DPAD_DOWN &&
+              kPadDpadLeft == GLFW_GAMEPAD_BUTTON_DPAD_LEFT);
+static_assert(sizeof(GLFWgamepadstate::axes) == sizeof(float) * 6 &&
+              sizeof(GLFWgamepadstate::buttons) == 15);
+
+// The first joystick with a gamepad mapping, if one is connected.
+std::optional<GamepadState> first_gamepad() {
+  for (int jid = GLFW_JOYSTICK_1; jid <= GLFW_JOYSTICK_LAST; ++jid) {
+    GLFWgamepadstate st;
+    if (!glfwJoystickIsGamepad(jid) || !glfwGetGamepadState(jid, &st)) continue;
+    GamepadState g;
+    std::copy(std::begin(st.axes), std::end(st.axes), g.axes.begin());
+    std::copy(std::begin(st.buttons), std::end(st.buttons), g.buttons.begin());
+    return g;
+  }
+  return std::nullopt;
+}
 // The filter of each window (GLFW's user pointer) and what it passes to.
 struct WindowKeys {
   GLFWwindow* window = nullptr;
@@ -117,6 +142,7 @@ WindowResult run_window(const std::string& title, int width, int height,
     WindowFrame frame;
     frame.width = w;
     frame.height = h;
+    frame.gamepad = first_gamepad();
     go = draw(frame);
     ImGui::Render();
     glViewport(0, 0, w, h);

@@ -3,8 +3,11 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "ui/wheel_input.h"
 
 namespace rodcarry::ui {
 
@@ -16,6 +19,9 @@ struct WindowResult {
 // What a frame callback may ask of the window it draws in.
 struct WindowFrame {
   int width = 0, height = 0;  // framebuffer pixels
+  // The first connected gamepad's state (GLFW's joystick API, a joystick
+  // with a gamepad mapping), or none.
+  std::optional<GamepadState> gamepad;
   // Set by the callback to receive this frame's pixels once it is rendered
   // (RGBA, top row first), e.g. for a screenshot or a recording.
   std::function<void(const std::vector<uint8_t>& rgba, int width, int height)> on_pixels;

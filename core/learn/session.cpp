@@ -98,6 +98,7 @@ struct Session::Worker {
   uint64_t branch_of = 0;
   std::string start_name = "the placed start";  // what a single episode's start is called
   int branch_step = 0;
+  int wheel_last = -1;  // the action last driven by hand in this episode (-1: none yet)
 };
 
 Session::Session(const Config& config, SessionOptions options)
@@ -233,6 +234,18 @@ void Session::Worker::watch_new_episode() {
 void Session::Worker::apply(const PendingCommands& c) {
   state.error = {};
   try {
+    // The wheel first.
+    if (c.wheel_hold) state.wheel_hold = *c.wheel_hold;
+    if (c.wheel_input) state.wheel_input = *c.wheel_input;
+    if (c.wheel && std::clamp(*c.wheel, -1, 1) != state.wheel) {
+      state.wheel = std::clamp(*c.wheel, -1, 1);
+      state.wheel_input = {};
+      wheel_last = -1;
+      state.status = state.wheel < 0 ? std::string("the policy drives both robots again")
+                                     : "robot " + std::to_string(state.wheel + 1) +
+                                           " is yours: the arrow keys or W/A/S/D drive it, the "
+                                           "policy drives the other";
+    }
     if (c.speed) {
       state.speed = std::max(0.0, *c.speed);
       next_tick = now_s();
@@ -282,6 +295,12 @@ void Session::Worker::apply(const PendingCommands& c) {
       if (!c.run_from_name.empty()) start_name = c.run_from_name;
       state.status = std::string("running the ") + name_of(*state.algo) + " policy greedily from " +
                      start_name;
+      if (state.wheel >= 0) {
+        // A driver starts when ready: at the start, paused.
+        state.activity = Activity::Paused;
+        state.status = start_name + " placed with robot " + std::to_string(state.wheel + 1) +
+                       " yours, paused: a direction key drives one step, Space runs on";
+      }
     }
     if (c.push || c.release) apply_push(c);
     if (c.probe) do_probe(*c.probe);
@@ -312,8 +331,14 @@ void Session::Worker::apply(const PendingCommands& c) {
     if (c.single_step && state.activity == Activity::Paused) {
       if (run && (!watch || watch->done() || !single_episode))
         train_step();
-      else if (watch && !watch->done())
+      else if (watch && !watch->done()) {
+        // A Step a person drove (a press of a direction while paused): those directions for
+        // this one step, whatever is held by the time it is taken.
+        const WheelInput held = state.wheel_input;
+        if (c.wheel_step) state.wheel_input = *c.wheel_step;
         watch_step();
+        state.wheel_input = held;
+      }
       if (state.activity != Activity::Idle) state.activity = Activity::Paused;
     }
   } catch (const IoError& e) {
@@ -584,6 +609,9 @@ void Session::Worker::do_branch(const BranchRequest& b) {
     live.perturbed.assign(
         rec->perturbed.begin(),
         rec->perturbed.begin() + std::min<size_t>(size_t(k), rec->perturbed.size()));
+    live.driven.assign(rec->driven.begin(),
+                       rec->driven.begin() + std::min<size_t>(size_t(k), rec->driven.size()));
+    wheel_last = -1;
     state.live = std::move(live);
     state.running_dq = delta_q(state.live.max_q);
     state.activity = Activity::Watching;
@@ -654,6 +682,7 @@ void Session::Worker::begin_watch(const InitialCondition& start, bool single) {
   watch = std::move(env);
   single_episode = single;
   branch_of = 0;
+  wheel_last = -1;
   start_name = "the placed start";
   state.live = EpisodeRecord{};
   state.live.frames = watch->trajectory();
@@ -688,15 +717,26 @@ void Session::Worker::watch_step() {
     best[size_t(c)] = int(it - (q.begin() + c * live.actions));
     mq[size_t(c)] = *it;
   }
-  StepResult r;
+  // The policy's actions (a centralized joint action split into the robots'),
+  // and the wheel's in place of one of them where a person drives.
+  std::array<int, 2> actions = best;
   if (live.controllers == 1) {
     mq[1] = mq[0];
-    state.last_actions = {best[0] / kActions, best[0] % kActions};
-    r = watch->step_joint(best[0]);
-  } else {
-    state.last_actions = best;
-    r = watch->step(best);
+    actions = {best[0] / kActions, best[0] % kActions};
   }
+  uint8_t driven = 0;
+  if (state.wheel >= 0) {
+    std::optional<int> a = wheel_action(state.wheel_input, wheel_last, watch->steps());
+    if (!a && state.wheel_hold && wheel_last >= 0) a = wheel_last;
+    if (a) {
+      actions[size_t(state.wheel)] = *a;
+      wheel_last = *a;
+      driven = uint8_t(state.wheel + 1);
+    }
+  }
+  live.driven.push_back(driven);
+  state.last_actions = actions;
+  const StepResult r = watch->step(actions);
   live.max_q.push_back(mq);
   live.frames = watch->trajectory();
   state.running_dq = delta_q(live.max_q);
@@ -716,6 +756,9 @@ void Session::Worker::watch_step() {
       live.branch_step = branch_step;
       branch_of = 0;
     }
+    for (int robot = 1; robot <= 2; ++robot)
+      if (std::count(live.driven.begin(), live.driven.end(), uint8_t(robot)))
+        source += ", robot " + std::to_string(robot) + " driven by hand";
     finish_live(r.info.outcome == Outcome::Running ? Outcome::Timeout : r.info.outcome, source, 0);
     if (single_episode) {
       state.activity = Activity::Paused;  // keep the finished run on screen

@@ -13,6 +13,7 @@
 
 #include "core/sim/config.h"
 #include "core/sim/env.h"
+#include "core/sim/wheel.h"
 
 namespace rodcarry {
 
@@ -32,6 +33,8 @@ struct EpisodeRecord {
   uint64_t id = 0;  // unique within a session: a replay slot shows the same record while it lives
   std::vector<float> observations;  // per step: both robots' 2 × 18 floats (what the policy saw)
   std::vector<uint8_t> perturbed;   // per step: 1 where a hand pulled a body
+  // Per step: 1 or 2 where a person drove that robot (the wheel), 0 where the policy drove both.
+  std::vector<uint8_t> driven;
   EnvTape tape;            // start, actions and pushes: branching restores any step exactly
   uint64_t branch_of = 0;  // a branch: the record it was branched from, and at which step
   int branch_step = 0;
@@ -155,6 +158,12 @@ struct Snapshot {
   // The episode on screen, in progress.
   EpisodeRecord live;
   std::array<int, 2> last_actions{};  // per robot
+  // The wheel: the robot a person drives (0 or 1; -1 none), what they hold,
+  // and what the robot does with nothing held: the last action driven (hold)
+  // or the policy's (hand back).
+  int wheel = -1;
+  bool wheel_hold = false;
+  WheelInput wheel_input;
   double running_dq = 0;
   // One point per training episode of the run.
   History history;
@@ -194,10 +203,15 @@ struct PendingCommands {
   std::optional<BranchRequest> branch;
   std::optional<std::string> open_versions;  // list a run's checkpoints
   std::optional<VersionRequest> version_curves;
+  std::optional<int> wheel;               // take the wheel of robot 0 or 1; -1: give it back
+  std::optional<WheelInput> wheel_input;  // the directions held now
+  std::optional<WheelInput> wheel_step;   // a Step driven by these directions (paused)
+  std::optional<bool> wheel_hold;         // nothing held: hold the last action, or the policy's
   bool any() const {
     return start_training || pause || resume || stop || single_step || reset || new_episode ||
            speed || load_model || save_model || run_from || probe || push || release || value_map ||
-           branch || open_versions || version_curves;
+           branch || open_versions || version_curves || wheel || wheel_input || wheel_step ||
+           wheel_hold;
   }
 };
 
