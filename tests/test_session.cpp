@@ -3,6 +3,7 @@
 // also run under ThreadSanitizer (test.sh).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -242,4 +243,67 @@ TEST(Session, BranchingAReplayedStepRestoresItsExactState) {
   }
   EXPECT_EQ(branch->outcome, original->outcome);
   s.stop();
+}
+
+TEST(Session, ACentralizedModelDrivenByHandTakesThePersonsHalfAndABranchKeepsTheMarks) {
+  // The centralized network chooses a joint action; a person at the wheel of
+  // robot 2 replaces its half for robot 2, robot 1 keeps the network's half.
+  Session s(small(), SessionOptions{});
+  s.load_model(shipped_model(Algo::Centralized));
+  s.start();
+  s.command([](PendingCommands& c) {
+    c.wheel = 1;
+    c.run_from = perpendicular_start(0, 1, 0);
+  });
+  auto snap =
+      wait_for(s, [](const Snapshot& x) { return x.wheel == 1 && x.activity == Activity::Paused; });
+  ASSERT_EQ(snap->live.frames.size(), 1u);  // a placed run with the wheel taken waits at its start
+  WheelInput back_left;
+  back_left.backward = back_left.left = true;
+  for (int k = 0; k < 6; ++k) {
+    s.command([&](PendingCommands& c) {
+      c.single_step = true;
+      c.wheel_step = back_left;
+    });
+    snap = wait_for(s, [&](const Snapshot& x) { return int(x.live.frames.size()) == k + 2; });
+    ASSERT_EQ(int(snap->live.frames.size()), k + 2);
+    EXPECT_EQ(snap->last_actions[1], kBackwardLeft);
+    const std::vector<float>& q = snap->live.action_q;  // 16 joint values a step
+    ASSERT_EQ(q.size(), size_t(k + 1) * 16);
+    const int joint = int(std::max_element(q.end() - 16, q.end()) - (q.end() - 16));
+    EXPECT_EQ(snap->last_actions[0], joint / kActions);  // robot 1: the network's half
+  }
+  // A step with nothing held hands robot 2 back to the network ("no key: policy").
+  s.command([](PendingCommands& c) { c.single_step = true; });
+  snap = wait_for(s, [](const Snapshot& x) { return x.live.frames.size() == 8; });
+  ASSERT_EQ(snap->live.driven.size(), 7u);
+  EXPECT_EQ(snap->live.driven, (std::vector<uint8_t>{2, 2, 2, 2, 2, 2, 0}));
+  // Run it to its end with the policy, then branch at step 4: the branch
+  // carries the first 4 steps' marks and drives on with the policy alone.
+  s.command([](PendingCommands& c) {
+    c.wheel = -1;
+    c.speed = 0;
+    c.resume = true;
+  });
+  snap = wait_for(
+      s, [](const Snapshot& x) { return !x.recorded.empty(); }, 60);
+  ASSERT_FALSE(snap->recorded.empty());
+  const auto rec = snap->recorded.back();
+  EXPECT_NE(rec->source.find("robot 2 driven by hand"), std::string::npos) << rec->source;
+  EXPECT_EQ(std::count(rec->driven.begin(), rec->driven.end(), uint8_t(2)), 6);
+  s.command([&](PendingCommands& c) { c.branch = BranchRequest{rec->id, 4, std::nullopt}; });
+  snap = wait_for(
+      s,
+      [&](const Snapshot& x) {
+        return x.recorded.size() >= 2 && x.recorded.back()->branch_of == rec->id;
+      },
+      60);
+  ASSERT_GE(snap->recorded.size(), 2u);
+  const auto branch = snap->recorded.back();
+  ASSERT_EQ(branch->branch_of, rec->id);
+  ASSERT_GE(branch->driven.size(), 5u);
+  EXPECT_EQ(std::vector<uint8_t>(branch->driven.begin(), branch->driven.begin() + 5),
+            (std::vector<uint8_t>{2, 2, 2, 2, 0}));
+  EXPECT_NE(branch->source.find("robot 2 driven by hand"), std::string::npos) << branch->source;
+  for (size_t t = 0; t < 4; ++t) EXPECT_EQ(branch->tape.actions[t], rec->tape.actions[t]);
 }
