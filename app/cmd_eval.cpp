@@ -21,8 +21,10 @@ class EvalCommand : public Command {
   explicit EvalCommand(CLI::App& app)
       : Command(
             app.add_subcommand("eval", "evaluate a policy over seeded random starts or presets")) {
-    auto* policy = sub_->add_option("--policy", policy_, "built-in policy: random")
-                       ->check(CLI::IsMember({"random"}));
+    auto* policy =
+        sub_->add_option("--policy", policy_,
+                         "built-in policy: random, or scripted (the hand-written controller)")
+            ->check(CLI::IsMember({"random", "scripted"}));
     auto* model =
         sub_->add_option(
                 "--model", models_,
@@ -49,6 +51,7 @@ class EvalCommand : public Command {
             "to replay with --presets or open in gui --presets")
         ->check(non_empty());
     sub_->add_flag("--json", json_, "print one JSON object");
+    partner_.add_to(sub_);
     flags_.add_to(sub_);
   }
 
@@ -77,9 +80,14 @@ class EvalCommand : public Command {
       names.push_back("pose " + pose_);
       if (trials_opt_->count() == 0) opt.trials = 1;
     }
-    const std::unique_ptr<Policy> policy = make_policy(models_, policy_, config.task);
+    // --partner, --partner-robot or --partner-epsilon given: the JSON names both controllers.
+    const bool partnered = sub_->count("--partner") + sub_->count("--partner-robot") +
+                               sub_->count("--partner-epsilon") >
+                           0;
+    std::unique_ptr<Policy> policy = make_policy(models_, policy_, config.task);
     const auto* model_policy = dynamic_cast<const ModelPolicy*>(policy.get());
     const int members = model_policy ? model_policy->meta().members : 0;
+    policy = with_partner(std::move(policy), partner_, config.task);
     opt.stop = &stop_requested();
     const EvalResult r = evaluate(config.task, *policy, opt);
     if (r.stopped) {
@@ -89,7 +97,8 @@ class EvalCommand : public Command {
     EvalSetup setup;
     setup.names = names;
     setup.random_starts = presets_.empty() && pose_.empty();
-    setup.random_policy = !policy_.empty();
+    setup.policy = policy_;
+    setup.random_policy = policy_ == "random";
     setup.members = members;
     for (const std::string& m : models_) setup.models.push_back(resolve_model_dir(m));
     setup.starts = setup.random_starts ? name_of(opt.distribution)
@@ -97,6 +106,21 @@ class EvalCommand : public Command {
                                        : "presets";
     setup.state_noise = opt.state_noise;
     setup.action_random = opt.action_random;
+    // Who drove each robot: the model's controller, and the partner's.
+    if (partnered) {
+      std::string model_name;
+      for (const std::string& m : setup.models) model_name += (model_name.empty() ? "" : " + ") + m;
+      if (models_.empty()) model_name = policy_;
+      const std::string partner_name =
+          partner_.partner == "same" ? model_name : controller_name(partner_.partner);
+      setup.partnered = true;
+      setup.robot1 = partner_.robot == 1 ? partner_name : model_name;
+      setup.robot2 = partner_.robot == 2 ? partner_name : model_name;
+      setup.partner_controller = partner_.partner == "same" ? "same" : partner_name;
+      setup.partner_robot = partner_.robot;
+      setup.partner_epsilon = partner_.epsilon;
+      setup.random_partner = partner_.partner == "random";
+    }
     const bool random_starts = setup.random_starts;
     const bool drawn = setup.drawn();
     const Interval iv = wilson_interval(r.success, r.trials);
@@ -115,6 +139,15 @@ class EvalCommand : public Command {
       return 0;
     }
     const std::string label = policy_label(*policy);
+    if (partnered) {
+      char noisy[64] = "";
+      if (partner_.epsilon > 0)
+        std::snprintf(noisy, sizeof noisy, " (a random action with probability %.2f)",
+                      partner_.epsilon);
+      std::printf("robot 1: %s%s; robot 2: %s%s\n", robot1.c_str(),
+                  partner_.robot == 1 ? noisy : "", robot2.c_str(),
+                  partner_.robot == 2 ? noisy : "");
+    }
     char interval[48] = "";
     if (drawn) std::snprintf(interval, sizeof interval, "; 95 %% interval %.3f–%.3f", iv.lo, iv.hi);
     // The seed draws the starts, the noise, the random actions and a random
@@ -145,7 +178,8 @@ class EvalCommand : public Command {
     else if (!failures_.empty())
       std::printf("wrote %zu failed start%s to %s (replay: eval --presets %s%s)\n", failed.size(),
                   failed.size() == 1 ? "" : "s", failures_.c_str(), failures_.c_str(),
-                  policy_.empty() && opt.state_noise == 0 && opt.action_random == 0
+                  policy_ != "random" && opt.state_noise == 0 && opt.action_random == 0 &&
+                          partner_.partner != "random" && partner_.epsilon == 0
                       ? ""
                       : "; with noise or a random policy a replay draws new random numbers, so its "
                         "outcomes differ");
@@ -161,6 +195,7 @@ class EvalCommand : public Command {
   bool json_ = false;
   CLI::Option* trials_opt_ = nullptr;
   RunFlags run_flags_;
+  PartnerSpec partner_;
   ConfigFlags flags_;
 };
 

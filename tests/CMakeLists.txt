@@ -22,6 +22,7 @@ if(RODCARRY_WITH_TORCH)
     test_dqn.cpp
     test_model_file.cpp
     test_replay.cpp
+    test_partner.cpp
     test_replay_buffer.cpp
     test_run.cpp
     test_session.cpp
@@ -40,7 +41,7 @@ if(RODCARRY_WITH_TORCH)
 endif()
 
 if(RODCARRY_BUILD_APP)
-  add_executable(rodcarry_ui_tests test_render.cpp test_app.cpp test_key_taps.cpp)
+  add_executable(rodcarry_ui_tests test_render.cpp test_app.cpp test_key_taps.cpp test_wheel.cpp)
   target_compile_definitions(rodcarry_ui_tests PRIVATE RODCARRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(rodcarry_ui_tests PRIVATE rodcarry_ui ${TORCH_LIBRARIES} GTest::gtest_main)
   gtest_discover_tests(rodcarry_ui_tests DISCOVERY_TIMEOUT 60)

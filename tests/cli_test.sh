@@ -381,12 +381,66 @@ expect_error 2 "broken.toml" gui --headless --frames 2 --presets "$tmp/broken.to
 expect_error 2 "broken.toml" render --policy random --case 1 --presets "$tmp/broken.toml" --out "$tmp/b.png"
 [ ! -e "$tmp/b.png" ] && ok || bad "a refused gui run left a PNG behind"
 
+# Cross-play (eval --partner): `same` is the model alone, number for number;
+# the JSON names both robots' controllers; bad partners are refused in one line.
+h1="$root/assets/models/one-training/homogeneous" he1="$root/assets/models/one-training/heterogeneous"
+if a=$("$bin" eval --model "$h1" --trials 100 --seed 7 --starts any --json) &&
+   b=$("$bin" eval --model "$h1" --trials 100 --seed 7 --starts any --json --partner same) &&
+   python3 - "$a" "$b" "$h1" <<'PY'; then ok; else bad "eval --partner same differs from eval: $a / $b"; fi
+import json, sys
+a, b = json.loads(sys.argv[1]), json.loads(sys.argv[2])
+m = sys.argv[3] + "/final"  # a run directory: its final model
+assert b["controllers"] == {"robot1": m, "robot2": m} and b["model"] == m, b
+assert b["partner"] == {"controller": "same", "robot": 2, "epsilon": 0.0}, b
+for j in (a, b):
+    for k in ("seconds", "controllers", "partner"):
+        j.pop(k, None)
+assert json.dumps(a) == json.dumps(b), (a, b)  # the same numbers, to the last digit
+PY
+if s=$("$bin" eval --model "$h1" --partner scripted --trials 100 --seed 7 --starts any --json) &&
+   x=$("$bin" eval --model "$h1" --partner "$he1" --partner-robot 1 --trials 100 --seed 7 --starts any --json) &&
+   r=$("$bin" eval --model "$h1" --partner random --trials 100 --seed 7 --starts any --json) &&
+   n=$("$bin" eval --model "$h1" --partner-epsilon 0.3 --trials 100 --seed 7 --starts any --json) &&
+   python3 - "$a" "$s" "$x" "$r" "$n" "$h1" "$he1" <<'PY'; then ok; else bad "eval --partner: $s / $x / $r / $n"; fi
+import json, sys
+a, s, x, r, n = (json.loads(v) for v in sys.argv[1:6])
+h1, he1 = sys.argv[6] + "/final", sys.argv[7] + "/final"
+assert s["controllers"] == {"robot1": h1, "robot2": "scripted"}, s
+assert "delta_q" not in s and len(s["success_interval95"]) == 2  # no Q-values for the scripted robot
+assert x["controllers"] == {"robot1": he1, "robot2": h1} and x["partner"]["robot"] == 1, x
+assert "delta_q" in x  # two decentralized networks: ΔQ between them
+assert r["controllers"]["robot2"] == "random" and r["success_rate"] < a["success_rate"] - 0.3, r
+assert n["controllers"] == {"robot1": h1, "robot2": h1} and n["partner"]["epsilon"] == 0.3, n
+for j in (s, x, r, n):
+    o = j["outcomes"]
+    assert o["success"] + o["wall"] + o["timeout"] == 100
+PY
+"$bin" eval --model "$h1" --partner scripted --trials 20 --seed 7 --starts any |
+  grep -q "^robot 1: $h1/final; robot 2: scripted$" && ok || bad "eval --partner: the text names both controllers"
+mkdir -p "$tmp/not_a_model"
+expect_error 2 "^rodcarry: --partner $tmp/nope: no such file or directory (accepted: same, scripted, random, or a model or run directory)" eval --model "$h1" --partner "$tmp/nope" --trials 3
+expect_error 2 "^rodcarry: --partner scriptd: .*(accepted: same, scripted, random" eval --model "$h1" --partner scriptd --trials 3
+expect_error 2 "^rodcarry: --partner $tmp/not_a_model: not a model or run directory" eval --model "$h1" --partner "$tmp/not_a_model" --trials 3
+expect_error 2 "partner-robot" eval --model "$h1" --partner scripted --partner-robot 3 --trials 3
+expect_error 2 "partner-epsilon" eval --model "$h1" --partner-epsilon 1.5 --trials 3
+# The scripted controller alone (--policy scripted), and with a partner.
+if s=$("$bin" eval --policy scripted --trials 50 --seed 7 --starts any --json) &&
+   p=$("$bin" eval --policy scripted --partner random --trials 50 --seed 7 --starts any --json) &&
+   python3 - "$s" "$p" <<'PY'; then ok; else bad "eval --policy scripted: $s / $p"; fi
+import json, sys
+s, p = json.loads(sys.argv[1]), json.loads(sys.argv[2])
+assert s["model"] == "scripted" and s["success_rate"] > 0.4 and "delta_q" not in s, s
+assert p["controllers"] == {"robot1": "scripted", "robot2": "random"}, p
+assert p["success_rate"] < s["success_rate"], p
+PY
+
 # reproduce: a report with every table and at least 4 figures, whose cells are
 # what eval gives for the same model and seed.
 if "$bin" reproduce --budget quick --trials 20 --out "$tmp/rep" >"$tmp/rep.out" 2>&1 &&
    [ "$(ls "$tmp"/rep/*.png | wc -l)" -ge 4 ] &&
-   for h in "## Training" "## Success rate" "## Robustness" "## Cooperation" "## Case study: the 9 presets" "## Findings"; do
-     grep -q "^$h" "$tmp/rep/report.md" || exit 1; done; then
+   for h in "## Training" "## Success rate" "## Robustness" "## Cooperation" "## Case study: the 9 presets" "## Partners: cross-play" "## Findings"; do
+     grep -q "^$h" "$tmp/rep/report.md" || exit 1; done &&
+   grep -q "^The diagonal (bold: a controller with a copy of itself) equals each controller's own success" "$tmp/rep/report.md"; then
   ok
 else
   bad "reproduce quick: $(tail -3 "$tmp/rep.out")"
@@ -395,6 +449,11 @@ want=$("$bin" eval --model "$root/assets/models/one-training/heterogeneous" --tr
        python3 -c 'import json,sys; j=json.load(sys.stdin); print("%.3f" % j["success_rate"])')
 got=$(awk '/^## Success rate/ { on = 1 } on && /^\| heterogeneous \|/ { print $4; exit }' "$tmp/rep/report.md")
 [ -n "$want" ] && [ "$want" = "$got" ] && ok || bad "reproduce's heterogeneous success $got differs from eval's $want"
+# Its cross-play cells are what eval --partner gives (the default homogeneous model with a scripted robot 2).
+want=$("$bin" eval --model "$root/assets/models/homogeneous" --partner scripted --trials 20 --seed 7 --starts any --json |
+       python3 -c 'import json,sys; j=json.load(sys.stdin); print("%.3f" % j["success_rate"])')
+got=$(awk -F'|' '/^## Partners/ { on = 1 } on && /^\| homogeneous \|/ { print $6; exit }' "$tmp/rep/report.md" | awk '{ print $1 }')
+[ -n "$want" ] && [ "$want" = "$got" ] && ok || bad "reproduce's homogeneous × scripted $got differs from eval's $want"
 # A rerun takes every cell from the cache.
 "$bin" reproduce --budget quick --trials 20 --out "$tmp/rep" >"$tmp/rep2.out" 2>&1 &&
   grep -q "0 cells run" "$tmp/rep/report.md" && ok || bad "reproduce rerun did not reuse its cells"

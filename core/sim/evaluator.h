@@ -37,6 +37,15 @@ class Policy {
   virtual void act(const float* obs, int n, Rng* rngs, Decision* out) = 0;
   // An independent copy for another thread.
   virtual std::unique_ptr<Policy> clone() const = 0;
+  // A controller with memory within an episode (the scripted one) keeps it
+  // per slot of its caller's batch: begin(slot) when an episode starts in a
+  // slot, and before each act, at(slots, n) names the slot of each of act's
+  // n envs. A memoryless policy ignores both.
+  virtual void begin(int slot) { (void)slot; }
+  virtual void at(const int* slots, int n) {
+    (void)slots;
+    (void)n;
+  }
 };
 
 // Uniformly random actions for each robot (the paper's untrained baseline).
@@ -120,14 +129,22 @@ struct EvalSetup {
   int members = 0;                  // a model's ensemble members (0: not a model)
   std::string starts;               // the distribution's name, "pose" or "presets"
   double state_noise = 0, action_random = 0;
-  bool has_failures = false;  // --failures: the file and how many starts it got
+  // --partner: who drove each robot, the partner's controller (or "same"),
+  // the robot it drove and its ε.
+  bool partnered = false;
+  std::string robot1, robot2, partner_controller;
+  int partner_robot = 2;
+  double partner_epsilon = 0;
+  bool random_partner = false;  // the partner draws its actions at random
+  bool has_failures = false;    // --failures: the file and how many starts it got
   std::string failures_file;
   size_t failures_count = 0;
   // The trials are random draws (random starts, noise or a random policy), so
   // the rate has a 95 % Wilson interval; given starts replayed by a
   // deterministic policy give each start one outcome, and their rate is exact.
   bool drawn() const {
-    return random_starts || random_policy || state_noise > 0 || action_random > 0;
+    return random_starts || random_policy || state_noise > 0 || action_random > 0 ||
+           random_partner || partner_epsilon > 0;
   }
 };
 
