@@ -1,9 +1,11 @@
 #include "core/learn/model_file.h"
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <stdexcept>
 
 #include "core/sim/error.h"
@@ -53,6 +55,117 @@ std::string number_text(double v) {
 bool is_file(const fs::path& p) {
   std::error_code ec;
   return fs::is_regular_file(p, ec);
+}
+
+// CRC-32 (the zip format's: reflected polynomial 0xEDB88320), table-driven.
+uint32_t crc32_of(const unsigned char* data, size_t n) {
+  static const auto table = [] {
+    std::array<uint32_t, 256> t{};
+    for (uint32_t i = 0; i < 256; ++i) {
+      uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  uint32_t c = 0xFFFFFFFFu;
+  for (size_t i = 0; i < n; ++i) c = table[(c ^ data[i]) & 0xFF] ^ (c >> 8);
+  return c ^ 0xFFFFFFFFu;
+}
+
+// Little-endian fields of the zip structures; reads past the end are refused
+// by the caller's bounds checks before they are made.
+uint64_t le(const std::string& b, size_t at, int bytes) {
+  uint64_t v = 0;
+  for (int i = bytes - 1; i >= 0; --i) v = (v << 8) | static_cast<unsigned char>(b[at + size_t(i)]);
+  return v;
+}
+
+// weights.pt is a zip archive (torch::pickle_save) whose records LibTorch
+// reads without checking their CRC-32. Walks the central directory and checks
+// that every record lies inside the file, is stored uncompressed, and has
+// the CRC-32 the directory records, so a flipped or cut byte is refused
+// rather than loaded as a different weight.
+std::vector<uint64_t> check_zip(const std::string& b, const std::string& where) {
+  std::vector<uint64_t> storage_sizes;  // of the tensor records, ".../data/<key>"
+  const std::string damaged = where + "weights.pt is damaged: ";
+  const size_t n = b.size();
+  if (n < 22) throw InputError(damaged + "too short to be a zip archive");
+  // The end-of-central-directory record: its signature, searched backwards
+  // (a comment of up to 65535 bytes may follow it).
+  size_t eocd = std::string::npos;
+  for (size_t i = n - 22 + 1; i-- > 0 && n - i <= 22 + 65535;)
+    if (le(b, i, 4) == 0x06054b50) {
+      eocd = i;
+      break;
+    }
+  if (eocd == std::string::npos) throw InputError(damaged + "no zip central directory");
+  uint64_t entries = le(b, eocd + 10, 2), cd_size = le(b, eocd + 12, 4),
+           cd_offset = le(b, eocd + 16, 4);
+  if (entries == 0xFFFF || cd_size == 0xFFFFFFFF || cd_offset == 0xFFFFFFFF) {
+    // Zip64: its locator sits just before the record and points at the zip64 record.
+    if (eocd < 20 || le(b, eocd - 20, 4) != 0x07064b50)
+      throw InputError(damaged + "its zip64 directory locator is missing");
+    const uint64_t z = le(b, eocd - 20 + 8, 8);
+    if (z > n || n - z < 56 || le(b, size_t(z), 4) != 0x06064b50)
+      throw InputError(damaged + "its zip64 directory record is missing");
+    entries = le(b, size_t(z) + 32, 8);
+    cd_size = le(b, size_t(z) + 40, 8);
+    cd_offset = le(b, size_t(z) + 48, 8);
+  }
+  if (cd_offset > n || cd_size > n - cd_offset || entries > cd_size / 46)
+    throw InputError(damaged + "its zip central directory lies outside the file");
+  size_t at = size_t(cd_offset);
+  const size_t cd_end = size_t(cd_offset + cd_size);
+  for (uint64_t e = 0; e < entries; ++e) {
+    if (cd_end - at < 46 || le(b, at, 4) != 0x02014b50)
+      throw InputError(damaged + "its zip central directory is cut or malformed");
+    const uint64_t method = le(b, at + 10, 2), crc = le(b, at + 16, 4);
+    uint64_t csize = le(b, at + 20, 4), usize = le(b, at + 24, 4), offset = le(b, at + 42, 4);
+    const size_t name_len = size_t(le(b, at + 28, 2)), extra_len = size_t(le(b, at + 30, 2)),
+                 comment_len = size_t(le(b, at + 32, 2));
+    if (cd_end - at - 46 < name_len + extra_len + comment_len)
+      throw InputError(damaged + "its zip central directory is cut or malformed");
+    const std::string name = b.substr(at + 46, name_len);
+    // Zip64 sizes and offset, in that order, for the fields that are 0xFFFFFFFF.
+    for (size_t x = at + 46 + name_len, x_end = x + extra_len; x + 4 <= x_end;) {
+      const uint64_t id = le(b, x, 2), len = le(b, x + 2, 2);
+      if (len > x_end - x - 4) break;
+      if (id == 0x0001) {
+        size_t f = x + 4;
+        auto take = [&](uint64_t& field) {
+          if (field == 0xFFFFFFFF && f + 8 <= x + 4 + len) field = le(b, f, 8), f += 8;
+        };
+        take(usize);
+        take(csize);
+        take(offset);
+      }
+      x += 4 + size_t(len);
+    }
+    const std::string record = damaged + "record " + name + " ";
+    if (method != 0 || csize != usize)
+      throw InputError(record + "is compressed (LibTorch stores records as they are)");
+    if (offset > n || n - offset < 30 || le(b, size_t(offset), 4) != 0x04034b50)
+      throw InputError(record + "has no local header");
+    const uint64_t data =
+        offset + 30 + le(b, size_t(offset) + 26, 2) + le(b, size_t(offset) + 28, 2);
+    if (data > n || usize > n - data) throw InputError(record + "runs past the end of the file");
+    if (crc32_of(reinterpret_cast<const unsigned char*>(b.data()) + data, size_t(usize)) != crc)
+      throw InputError(record + "fails its CRC-32 check");
+    const size_t slash = name.rfind('/');
+    if (slash != std::string::npos && slash >= 5 && name.compare(slash - 5, 6, "/data/") == 0)
+      storage_sizes.push_back(usize);
+    at += 46 + name_len + extra_len + comment_len;
+  }
+  return storage_sizes;
+}
+
+// Bytes a tensor's elements reach in its storage, from its sizes and strides.
+uint64_t bytes_reached(const at::Tensor& t) {
+  if (t.numel() == 0) return 0;
+  uint64_t last = uint64_t(t.storage_offset());
+  for (int64_t d = 0; d < t.dim(); ++d) last += uint64_t(t.size(d) - 1) * uint64_t(t.stride(d));
+  return (last + 1) * uint64_t(t.element_size());
 }
 }  // namespace
 
@@ -176,6 +289,7 @@ LoadedModel load_model(const std::string& path) {
         where + "model.json has a reward_scale, shaping, interactions or episodes out of range");
   const std::string bytes =
       read_file((dir / "weights.pt").string(), kMaxWeightsBytes, "weights.pt of");
+  std::vector<uint64_t> record_sizes = check_zip(bytes, where);
   c10::IValue loaded;
   try {
     loaded = torch::pickle_load(std::vector<char>(bytes.begin(), bytes.end()));
@@ -184,6 +298,35 @@ LoadedModel load_model(const std::string& path) {
   }
   if (!loaded.isGenericDict()) throw InputError(where + "weights.pt is not a tensor dictionary");
   const auto dict = loaded.toGenericDict();
+  // LibTorch sizes each storage as the pickle declares, not as its record
+  // holds: a record cut short would be read past its end. Each storage is
+  // one record of exactly its size, so the two lists of sizes must agree
+  // before any weight is read.
+  {
+    std::vector<uint64_t> storage_sizes;
+    std::vector<std::pair<uint64_t, std::string>> named;
+    std::set<const void*> seen;
+    for (const auto& kv : dict) {
+      if (!kv.value().isTensor()) continue;
+      const at::Tensor t = kv.value().toTensor();
+      if (!t.has_storage() || !seen.insert(t.storage().unsafeGetStorageImpl()).second) continue;
+      storage_sizes.push_back(uint64_t(t.storage().nbytes()));
+      named.push_back({storage_sizes.back(), kv.key().isString() ? kv.key().toStringRef() : "?"});
+    }
+    std::sort(storage_sizes.begin(), storage_sizes.end());
+    std::sort(record_sizes.begin(), record_sizes.end());
+    if (storage_sizes != record_sizes) {
+      std::string which = "a tensor";
+      for (const auto& [size, key] : named)
+        if (!std::binary_search(record_sizes.begin(), record_sizes.end(), size)) {
+          which = "'" + key + "'";
+          break;
+        }
+      throw InputError(where + "weights.pt is damaged: " + which +
+                       " holds fewer bytes than its shape needs (its record is cut short)");
+    }
+  }
+  size_t expected = 0;  // names the declared members have
   for (int i = 0; i < network_count(*algo) * m.meta.members; ++i) {
     QNetwork net = network_for(m.meta);
     torch::NoGradGuard g;
@@ -195,10 +338,36 @@ LoadedModel load_model(const std::string& path) {
       const at::Tensor t = it->value().toTensor();
       if (t.sizes() != p.value().sizes() || t.scalar_type() != p.value().scalar_type())
         throw InputError(where + "'" + key + "' has the wrong shape or type");
+      // A record shorter than its shape (a damaged file) would be read past its end.
+      if (!t.has_storage() || bytes_reached(t) > uint64_t(t.storage().nbytes()))
+        throw InputError(where + "weights.pt is damaged: '" + key + "' holds fewer bytes than " +
+                         "its shape needs");
+      if (!torch::isfinite(t).all().item<bool>())
+        throw InputError(where + "'" + key + "' holds NaN or infinite weights");
       p.value().copy_(t);
+      ++expected;
     }
     net->eval();
     m.nets.push_back(net);
+  }
+  // Every tensor belongs to a declared member: "members": 1 over a
+  // two-member file is refused, not read as its first member.
+  if (dict.size() != expected) {
+    std::string extra;
+    for (const auto& kv : dict) {
+      const std::string k = kv.key().isString() ? kv.key().toStringRef() : "?";
+      bool known = false;
+      for (int i = 0; i < network_count(*algo) * m.meta.members && !known; ++i)
+        for (const auto& p : m.nets[size_t(i)]->named_parameters())
+          if (prefix(m.meta, size_t(i)) + p.key() == k) known = true;
+      if (!known) {
+        extra = k;
+        break;
+      }
+    }
+    throw InputError(where + "weights.pt holds '" + extra + "', which a model of " +
+                     std::to_string(m.meta.members) + " member" + (m.meta.members > 1 ? "s" : "") +
+                     " does not have (model.json \"members\" and the weights disagree)");
   }
   return m;
 }
