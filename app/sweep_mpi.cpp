@@ -72,9 +72,13 @@ int run_sweep_mpi(const std::string& out, const std::string& file, int threads_p
   } catch (const std::exception& e) {
     status = 1, message = e.what();
   }
+  // One line for the user, not one per rank: the lowest rank with a message
+  // prints it (rank 0 when every rank read the same bad file).
+  int speaker = message.empty() ? size : rank;
   MPI_Allreduce(MPI_IN_PLACE, &status, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  MPI_Allreduce(MPI_IN_PLACE, &speaker, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
   if (status != 0) {
-    if (!message.empty()) std::fprintf(stderr, "rodcarry: %s\n", message.c_str());
+    if (rank == speaker) std::fprintf(stderr, "rodcarry: %s\n", message.c_str());
     MPI_Finalize();
     return status;
   }

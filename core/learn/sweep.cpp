@@ -137,6 +137,12 @@ SweepSpec parse_sweep(const std::string& text, const std::string& source,
       spec.seeds.push_back(uint64_t(*v));
     }
   } else if (auto range = seeds->as_table()) {
+    for (auto&& [k, v] : *range) {
+      (void)v;
+      if (k.str() != "from" && k.str() != "to")
+        throw InputError(where + "seeds: unknown key '" + std::string(k.str()) +
+                         "' in the range (accepted: from, to)");
+    }
     const auto from = (*range)["from"].value_exact<int64_t>(),
                to = (*range)["to"].value_exact<int64_t>();
     if (!from || !to || *from < 0 || *to < *from || *to - *from >= int64_t(kMaxJobs))
@@ -169,6 +175,10 @@ SweepSpec parse_sweep(const std::string& text, const std::string& source,
       const auto text = scalar_text(*node);
       if (!text) throw InputError(where + "[set] " + key + " must be a number, string or boolean");
       const std::string a = key + "=" + *text;
+      if (key == "train.algo")
+        throw InputError(where +
+                         "[set] train.algo: the learners are given by 'learners' (every "
+                         "job sets train.algo to its learner)");
       try {
         apply_override(base, a);
       } catch (const InputError& e) {
@@ -185,11 +195,30 @@ SweepSpec parse_sweep(const std::string& text, const std::string& source,
       throw InputError(where + "'grid' must be a table of config keys, each with a list of values");
     std::vector<std::pair<std::string, const toml::node*>> kv;
     flatten(*t, "", kv);
+    // Count the combinations before building any: a small file can name
+    // billions of them (7 keys of 10 values are 10 million configs).
+    size_t combinations = 1;
     for (const auto& [key, node] : kv) {
       const toml::array* values = node->as_array();
       if (!values || values->empty())
         throw InputError(where + "[grid] " + key + " must be a non-empty list of values");
+      if (key == "train.algo")
+        throw InputError(where +
+                         "[grid] train.algo: the learners are given by 'learners' (every "
+                         "job sets train.algo to its learner)");
+      for (const std::string& s : spec.sets)
+        if (s.compare(0, key.size() + 1, key + "=") == 0)
+          throw InputError(where + "[grid] " + key +
+                           " is also in [set]: a key is either fixed ([set]) or varied ([grid])");
+      combinations *= values->size();
+      if (combinations * spec.learners.size() * spec.seeds.size() > kMaxJobs)
+        throw InputError(where + "[grid] makes more than " + std::to_string(kMaxJobs) +
+                         " jobs (its combinations × learners × seeds)");
+    }
+    for (const auto& [key, node] : kv) {
+      const toml::array* values = node->as_array();
       std::vector<std::string> texts;
+      std::vector<Config> seen;
       for (const auto& v : *values) {
         const auto text = scalar_text(v);
         if (!text)
@@ -204,6 +233,13 @@ SweepSpec parse_sweep(const std::string& text, const std::string& source,
           if (m.rfind("--set ", 0) == 0) m = m.substr(6);
           throw InputError(where + "[grid] " + m);
         }
+        // Two values that make the same config (3 and 3.0, say) would be two
+        // identical jobs on one run directory.
+        for (size_t i = 0; i < seen.size(); ++i)
+          if (config_differences(trial, seen[i]).empty())
+            throw InputError(where + "[grid] " + key + ": the value " + *text +
+                             " is listed twice (as " + texts[i] + ")");
+        seen.push_back(trial);
         texts.push_back(*text);
       }
       axes.push_back({key, texts});
@@ -255,6 +291,9 @@ SweepSpec parse_sweep(const std::string& text, const std::string& source,
           if (!d)
             throw InputError(where + "eval.starts: '" + s.value_or("?") + "' is not one of " +
                              names_list<StartDistribution>());
+          if (std::find(spec.eval.starts.begin(), spec.eval.starts.end(), *d) !=
+              spec.eval.starts.end())
+            throw InputError(where + "eval.starts: '" + *s + "' is listed twice");
           spec.eval.starts.push_back(*d);
         }
       } else if (key == "state_noise" || key == "action_random") {
@@ -268,6 +307,8 @@ SweepSpec parse_sweep(const std::string& text, const std::string& source,
           if (!d || !(*d >= 0 && *d <= hi))
             throw InputError(where + "eval." + key + ": every value must be a number in [0, " +
                              format_number(hi) + "]");
+          if (std::find(xs.begin(), xs.end(), *d) != xs.end())
+            throw InputError(where + "eval." + key + ": " + format_number(*d) + " is listed twice");
           xs.push_back(*d);
         }
         (key == "state_noise" ? spec.eval.state_noise : spec.eval.action_random) = xs;

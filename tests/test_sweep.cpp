@@ -1,0 +1,80 @@
+// Sweep files (core/learn/sweep.h): what parse_sweep refuses, up front and by name.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "core/learn/sweep.h"
+#include "core/sim/error.h"
+
+using namespace rodcarry;
+
+namespace {
+// The message parse_sweep refuses `text` with ("" when it accepts it).
+std::string refusal(const std::string& text) {
+  try {
+    parse_sweep(text, "s.toml", ".");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+const std::string kHead = "learners = [\"homogeneous\"]\nseeds = [1, 2]\n";
+}  // namespace
+
+TEST(Sweep, AGridTooLargeIsRefusedBeforeItIsBuilt) {
+  // 7 keys of 10 values: 10 million combinations, 20 million jobs. Built
+  // before the count was checked, they took 5.7 GB; counted first, the file
+  // is refused at once.
+  std::string grid = "[grid]\n";
+  const char* keys[] = {"train.lr",      "train.gamma",         "train.tau",        "train.eps_end",
+                        "train.shaping", "train.priority_beta", "train.door_starts"};
+  for (const char* k : keys) {
+    grid += std::string("\"") + k + "\" = [";
+    for (int v = 0; v < 10; ++v) grid += (v ? ", " : "") + std::to_string(0.01 + 0.01 * v);
+    grid += "]\n";
+  }
+  const std::string m = refusal(kHead + grid);
+  EXPECT_NE(m.find("more than 100000 jobs"), std::string::npos) << m;
+}
+
+TEST(Sweep, ADuplicateGridValueIsRefused) {
+  const std::string m = refusal(kHead + "[grid]\n\"train.n_step\" = [3, 5, 3]\n");
+  EXPECT_NE(m.find("[grid] train.n_step: the value 3 is listed twice"), std::string::npos) << m;
+  // 0.001 and 1e-3 are one value.
+  const std::string m2 = refusal(kHead + "[grid]\n\"train.lr\" = [0.001, 1e-3]\n");
+  EXPECT_NE(m2.find("listed twice"), std::string::npos) << m2;
+  EXPECT_EQ(refusal(kHead + "[grid]\n\"train.n_step\" = [3, 5]\n"), "");
+}
+
+TEST(Sweep, ASeedRangeTakesFromAndToOnly) {
+  const std::string m =
+      refusal("learners = [\"homogeneous\"]\nseeds = { from = 1, to = 3, step = 2 }\n");
+  EXPECT_NE(m.find("seeds: unknown key 'step'"), std::string::npos) << m;
+  EXPECT_EQ(refusal("learners = [\"homogeneous\"]\nseeds = { from = 1, to = 3 }\n"), "");
+}
+
+TEST(Sweep, TrainAlgoIsGivenByLearnersOnly) {
+  const std::string m = refusal(kHead + "[set]\n\"train.algo\" = \"centralized\"\n");
+  EXPECT_NE(m.find("[set] train.algo"), std::string::npos) << m;
+  EXPECT_NE(m.find("learners"), std::string::npos) << m;
+  const std::string m2 = refusal(kHead + "[grid]\n\"train.algo\" = [\"centralized\"]\n");
+  EXPECT_NE(m2.find("[grid] train.algo"), std::string::npos) << m2;
+}
+
+TEST(Sweep, AKeyIsEitherSetOrGridded) {
+  const std::string m =
+      refusal(kHead + "[set]\n\"train.n_step\" = 1\n[grid]\n\"train.n_step\" = [3, 5]\n");
+  EXPECT_NE(m.find("[grid] train.n_step is also in [set]"), std::string::npos) << m;
+  // Nested tables name the same key.
+  const std::string m2 =
+      refusal(kHead + "[set.train]\nn_step = 1\n[grid.train]\nn_step = [3, 5]\n");
+  EXPECT_NE(m2.find("is also in [set]"), std::string::npos) << m2;
+}
+
+TEST(Sweep, DuplicateEvalCellsAreRefused) {
+  const std::string m = refusal(kHead + "[eval]\nstarts = [\"paper\", \"paper\"]\n");
+  EXPECT_NE(m.find("eval.starts: 'paper' is listed twice"), std::string::npos) << m;
+  const std::string m2 = refusal(kHead + "[eval]\nstate_noise = [0.1, 0.1]\n");
+  EXPECT_NE(m2.find("eval.state_noise: 0.1 is listed twice"), std::string::npos) << m2;
+  EXPECT_EQ(refusal(kHead + "[eval]\nstarts = [\"paper\", \"tight\"]\n"), "");
+}
