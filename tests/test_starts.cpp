@@ -95,3 +95,39 @@ TEST(Starts, NamesParseAndUnknownOnesAreRefusedWithTheAcceptedValues) {
     EXPECT_STREQ(e.what(), "--starts anywhere: expected paper, any or tight");
   }
 }
+
+TEST(Starts, ADistributionWithNoStartIsNamedUpFront) {
+  TaskConfig t;
+  t.start_clearance = 2;
+  const auto why = start_distribution_problem(t, StartDistribution::Tight);
+  ASSERT_TRUE(why);
+  EXPECT_NE(why->find("task.start_clearance = 2"), std::string::npos) << *why;
+  EXPECT_FALSE(start_distribution_problem(t, StartDistribution::Any));
+  // Evaluation refuses it before any trial (it used to loop forever).
+  EvalOptions opt;
+  opt.trials = 5;
+  opt.distribution = StartDistribution::Tight;
+  try {
+    evaluate(t, RandomPolicy{}, opt);
+    FAIL() << "tight starts with a 2 m clearance were evaluated";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("task.start_clearance"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Starts, SamplingIsBoundedWhenAlmostNoStartFits) {
+  // A band of 10 nm between the clearance and the tight band: possible on
+  // paper, never drawn in practice. The sampler gives up with the keys named.
+  TaskConfig t;
+  t.start_clearance = kTightBand - 1e-8;
+  EXPECT_FALSE(start_distribution_problem(t, StartDistribution::Tight));
+  Rng rng(3);
+  try {
+    draw_start(t, StartDistribution::Tight, rng);
+    FAIL() << "a start was drawn from a 10 nm band";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("no tight start found in 2000000 draws"), std::string::npos) << m;
+    EXPECT_NE(m.find("task.start_clearance"), std::string::npos) << m;
+  }
+}

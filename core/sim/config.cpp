@@ -17,6 +17,7 @@
 #include "core/sim/error.h"
 #include "core/sim/files.h"
 #include "core/sim/parse.h"
+#include "core/sim/starts.h"
 
 namespace rodcarry {
 namespace {
@@ -542,9 +543,34 @@ void validate(const Config& config) {
                      " and train.stall_replay = " + format_double(config.train.stall_replay) +
                      " are both on: a batch is either prioritized or partly drawn from the marked "
                      "steps; set one of them to 0");
+  // A task no policy can solve: the robots cannot pass the door, or overlap each other.
+  if (2 * t.robot_radius >= t.door_width)
+    throw InputError(
+        "config: task.robot_radius = " + format_double(t.robot_radius) + " makes a robot " +
+        format_double(2 * t.robot_radius) +
+        " m wide, which cannot pass through task.door_width = " + format_double(t.door_width) +
+        " m: the door must be wider than a robot (2 × task.robot_radius)");
+  if (t.rod_length <= 2 * t.robot_radius)
+    throw InputError(
+        "config: task.rod_length = " + format_double(t.rod_length) +
+        " puts the two robots of task.robot_radius = " + format_double(t.robot_radius) +
+        " into each other: the rod must be longer than 2 × task.robot_radius");
   if (t.rod_length + 2 * (t.robot_radius + t.start_clearance) >= 2 * t.room_half_size)
     throw InputError("config: task.rod_length = " + format_double(t.rod_length) +
                      " does not fit in the room with the robots and task.start_clearance");
+  // Every start distribution training draws from must have starts to draw.
+  {
+    const TrainConfig& r = config.train;
+    std::vector<std::pair<StartDistribution, std::string>> used = {
+        {r.starts, "train.starts = " + std::string(name_of(r.starts))}};
+    if (r.paper_starts > 0) used.push_back({StartDistribution::Paper, "train.paper_starts"});
+    if (r.tight_starts > 0) used.push_back({StartDistribution::Tight, "train.tight_starts"});
+    for (const auto& [d, key] : used) {
+      auto why = start_distribution_problem(t, d);
+      if (!why && r.door_starts > 0) why = start_distribution_problem(t, d, r.door_start_depth);
+      if (why) throw InputError("config: " + key + ": " + *why);
+    }
+  }
   // The replay memories are allocated up front: refuse what cannot fit
   // (docs/design.md §7: at most half of the machine's physical memory).
   const double need = double(replay_memory_bytes(config.train)),
