@@ -82,6 +82,12 @@ class EvalCommand : public Command {
     const auto* model_policy = dynamic_cast<const ModelPolicy*>(policy.get());
     const int members = model_policy ? model_policy->meta().members : 0;
     opt.stop = &stop_requested();
+    // Each trial's result is kept only when it is shown or written: a
+    // million random starts are streamed into the totals.
+    opt.keep_per_trial = !names.empty();
+    // Failures are kept up to what a presets file can hold (an entry is
+    // more than 64 bytes), not one result per trial.
+    if (!failures_.empty()) opt.keep_failures = int(kMaxPresetsBytes / 64);
     const EvalResult r = evaluate(config.task, *policy, opt);
     if (r.stopped) {
       std::fprintf(stderr, "rodcarry: eval interrupted before its trials ended; no result\n");
@@ -95,11 +101,18 @@ class EvalCommand : public Command {
         random_starts || !policy_.empty() || opt.state_noise > 0 || opt.action_random > 0;
     const Interval iv = wilson_interval(r.success, r.trials);
     std::vector<Preset> failed;
+    size_t written = 0;
     if (!failures_.empty()) {
       failed = failed_trials(
           r, names,
           std::string(name_of(opt.distribution)) + " starts, seed " + std::to_string(seed_) + ",");
-      save_presets(failures_, failed);
+      written = save_presets(failures_, failed);
+      const size_t all_failed = size_t(r.wall) + size_t(r.timeout);
+      if (written < all_failed)
+        std::fprintf(stderr,
+                     "rodcarry: note: %s holds the first %zu of the %zu failed starts: a presets "
+                     "file holds at most %d MiB (what --presets reads)\n",
+                     failures_.c_str(), written, all_failed, int(kMaxPresetsBytes >> 20));
     }
     if (json_) {
       auto j = nlohmann::ordered_json::parse(eval_json(r, names));
@@ -117,7 +130,8 @@ class EvalCommand : public Command {
       if (drawn) j["success_interval95"] = {iv.lo, iv.hi};
       j["state_noise"] = opt.state_noise;
       j["action_random"] = opt.action_random;
-      if (!failures_.empty()) j["failures"] = {{"file", failures_}, {"count", failed.size()}};
+      if (!failures_.empty())
+        j["failures"] = {{"file", failures_}, {"count", r.wall + r.timeout}, {"written", written}};
       std::cout << j.dump() << "\n";
       return 0;
     }
@@ -144,14 +158,15 @@ class EvalCommand : public Command {
     if (!names.empty())
       for (size_t i = 0; i < r.per_trial.size(); ++i) {
         const auto& t = r.per_trial[i];
-        std::printf("  %-40s %-8s %4d steps  %6.2f m\n", names[i % names.size()].c_str(),
-                    outcome_name(t.outcome), t.steps, t.distance);
+        std::printf("  %-40s %-8s %4d steps  %6.2f m\n",
+                    printable_name(names[i % names.size()]).c_str(), outcome_name(t.outcome),
+                    t.steps, t.distance);
       }
     if (!failures_.empty() && failed.empty())
       std::printf("no trial failed: %s holds no starts\n", failures_.c_str());
     else if (!failures_.empty())
-      std::printf("wrote %zu failed start%s to %s (replay: eval --presets %s%s)\n", failed.size(),
-                  failed.size() == 1 ? "" : "s", failures_.c_str(), failures_.c_str(),
+      std::printf("wrote %zu failed start%s to %s (replay: eval --presets %s%s)\n", written,
+                  written == 1 ? "" : "s", failures_.c_str(), failures_.c_str(),
                   policy_.empty() && opt.state_noise == 0 && opt.action_random == 0
                       ? ""
                       : "; with noise or a random policy a replay draws new random numbers, so its "

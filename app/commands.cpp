@@ -3,8 +3,11 @@
 #include <torch/torch.h>
 
 #include <csignal>
+#include <cstdio>
+#include <map>
 
 #include "core/learn/dqn.h"
+#include "core/learn/model_file.h"
 #include "core/learn/model_policy.h"
 #include "core/sim/error.h"
 #include "core/sim/parse.h"
@@ -33,6 +36,11 @@ void install_signal_handlers() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);  // also undoes the SIG_IGN a background job starts with
   sigaction(SIGTERM, &sa, nullptr);
+  // A closed terminal (SIGHUP) stops cleanly too, unless the job was started
+  // to outlive it (nohup leaves SIGHUP ignored, and so does this).
+  struct sigaction hup = {};
+  if (sigaction(SIGHUP, nullptr, &hup) == 0 && hup.sa_handler != SIG_IGN)
+    sigaction(SIGHUP, &sa, nullptr);
   signal(SIGPIPE,
          SIG_IGN);  // a video's ffmpeg that dies is an error to report, not a reason to die
 }
@@ -121,7 +129,17 @@ std::unique_ptr<Policy> make_policy(const std::vector<std::string>& models,
   torch::set_num_threads(1);
   if (models.empty()) return std::make_unique<RandomPolicy>();
   std::vector<LoadedModel> loaded;
-  for (const std::string& m : models) loaded.push_back(load_model(m));
+  std::map<std::string, std::string> seen;  // fingerprint -> the first --model with it
+  for (const std::string& m : models) {
+    loaded.push_back(load_model(m));
+    if (models.size() < 2) continue;
+    const std::string fingerprint = model_fingerprint(m);
+    if (const auto [it, added] = seen.emplace(fingerprint, m); !added)
+      std::fprintf(stderr,
+                   "note: --model %s is the same model as --model %s (fingerprint %s): the "
+                   "ensemble counts it twice\n",
+                   m.c_str(), it->second.c_str(), fingerprint.c_str());
+  }
   return std::make_unique<ModelPolicy>(ensemble_of(std::move(loaded), models),
                                        task);  // one model: itself
 }

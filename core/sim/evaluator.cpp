@@ -4,10 +4,13 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <thread>
 
+#include "core/sim/error.h"
 #include "core/sim/starts.h"
 #include "core/sim/stats.h"
 
@@ -34,12 +37,64 @@ struct Slot {
   TrialResult result;
 };
 
+// What the totals need of one trial.
+struct Tally {
+  Outcome outcome = Outcome::Running;
+  int steps = 0;
+  double delta_q = 0;
+  std::unique_ptr<TrialResult> failed;  // a trial that did not succeed, when they are kept
+};
+
+// The totals of a streamed evaluation: each finished chunk is handed in and
+// folded in trial order (chunks that finish early wait for the ones before
+// them), so the sums are those of a pass over every trial in order.
+class Fold {
+ public:
+  explicit Fold(int keep_failures) : keep_failures_(keep_failures) {}
+  void add(int chunk, std::vector<Tally> tallies) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    waiting_.emplace(chunk, std::move(tallies));
+    for (auto it = waiting_.find(next_); it != waiting_.end(); it = waiting_.find(next_)) {
+      for (const Tally& t : it->second) {
+        if (t.outcome == Outcome::Success) {
+          ++success;
+          steps_success += t.steps;
+        } else if (t.outcome == Outcome::Wall) {
+          ++wall;
+        } else {
+          ++timeout;
+        }
+        dq.add(t.delta_q);
+        if (t.failed && int(failed.size()) < keep_failures_) {
+          failed_index.push_back(first_trial_);
+          failed.push_back(std::move(*t.failed));
+        }
+        ++first_trial_;
+      }
+      waiting_.erase(it);
+      ++next_;
+    }
+  }
+  int success = 0, wall = 0, timeout = 0;
+  double steps_success = 0;
+  RunningMeanStd dq;
+  std::vector<int> failed_index;
+  std::vector<TrialResult> failed;
+
+ private:
+  int keep_failures_ = 0;
+  int first_trial_ = 0;  // the trial the next folded tally is of
+  std::mutex mutex_;
+  int next_ = 0;
+  std::map<int, std::vector<Tally>> waiting_;
+};
+
 // Trials go in fixed chunks of `batch` (chunk c is trials c·batch ...), each
 // run in lockstep until its last trial ends. A chunk's forward passes then
 // see the same rows whatever the thread count or timing, so results, ΔQ
 // included, are the same bit for bit from run to run.
 void run_worker(const TaskConfig& task, Policy& policy, const EvalOptions& opt,
-                std::atomic<int>& next_chunk, std::vector<TrialResult>& results) {
+                std::atomic<int>& next_chunk, std::vector<TrialResult>& results, Fold* fold) {
   const int batch = std::max(1, opt.batch);
   std::vector<Slot> slots(batch);
   for (auto& s : slots) s.env = std::make_unique<Env>(task, opt.keep_trajectories);
@@ -47,6 +102,8 @@ void run_worker(const TaskConfig& task, Policy& policy, const EvalOptions& opt,
   std::vector<Decision> dec(batch);
   std::vector<Rng> rngs(batch);
   std::vector<int> active;
+  int chunk = -1;
+  std::vector<Tally> tallies;  // of the chunk, when streaming
 
   auto load = [&](Slot& s, int trial) {
     s.trial = trial;
@@ -70,9 +127,12 @@ void run_worker(const TaskConfig& task, Policy& policy, const EvalOptions& opt,
     for (int i = 0; i < batch; ++i)
       if (slots[i].trial >= 0) active.push_back(i);
     if (active.empty()) {
+      if (fold && chunk >= 0) fold->add(chunk, std::move(tallies));
       // The next chunk, unless a stop was asked for.
-      const int chunk = next_chunk.fetch_add(1);
+      chunk = next_chunk.fetch_add(1);
       if (int64_t(chunk) * batch >= opt.trials) break;
+      tallies.clear();
+      tallies.resize(size_t(std::min<int64_t>(batch, opt.trials - int64_t(chunk) * batch)));
       for (int i = 0; i < batch; ++i) load(slots[size_t(i)], chunk * batch + i);
       continue;
     }
@@ -123,7 +183,13 @@ void run_worker(const TaskConfig& task, Policy& policy, const EvalOptions& opt,
         t.wall_robot = r.info.wall_robot;
         t.wall = r.info.wall;
         if (opt.keep_trajectories) t.trajectory = s.env->trajectory();
-        results[size_t(s.trial)] = std::move(t);
+        if (fold) {
+          Tally& y = tallies[size_t(s.trial - chunk * batch)];
+          y.outcome = t.outcome, y.steps = t.steps, y.delta_q = t.delta_q;
+          if (opt.keep_failures > 0 && t.outcome != Outcome::Success)
+            y.failed = std::make_unique<TrialResult>(std::move(t));
+        } else
+          results[size_t(s.trial)] = std::move(t);
         s.trial = -1;
       }
     }
@@ -133,11 +199,18 @@ void run_worker(const TaskConfig& task, Policy& policy, const EvalOptions& opt,
 }  // namespace
 
 EvalResult evaluate(const TaskConfig& task, const Policy& policy, const EvalOptions& opt) {
+  if (opt.starts.empty())  // refused up front, not sampled forever
+    if (auto why = start_distribution_problem(task, opt.distribution))
+      throw InputError(std::string(name_of(opt.distribution)) + " starts cannot be drawn: " + *why);
   const auto t0 = std::chrono::steady_clock::now();
   EvalResult out;
   out.trials = opt.trials;
   out.seed = opt.seed;
-  out.per_trial.assign(size_t(opt.trials), TrialResult{});
+  std::unique_ptr<Fold> fold;
+  if (opt.keep_per_trial)
+    out.per_trial.assign(size_t(opt.trials), TrialResult{});
+  else
+    fold = std::make_unique<Fold>(opt.keep_failures);
   int threads =
       opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
   threads = std::max(
@@ -146,18 +219,25 @@ EvalResult evaluate(const TaskConfig& task, const Policy& policy, const EvalOpti
   std::vector<std::unique_ptr<Policy>> copies;
   for (int i = 0; i < threads; ++i) copies.push_back(policy.clone());
   if (threads == 1) {
-    run_worker(task, *copies[0], opt, next, out.per_trial);
+    run_worker(task, *copies[0], opt, next, out.per_trial, fold.get());
   } else {
     std::vector<std::thread> pool;
     for (int i = 0; i < threads; ++i)
-      pool.emplace_back([&, i] { run_worker(task, *copies[i], opt, next, out.per_trial); });
+      pool.emplace_back(
+          [&, i] { run_worker(task, *copies[i], opt, next, out.per_trial, fold.get()); });
     for (auto& t : pool) t.join();
   }
 
   out.stopped = opt.stop && opt.stop->load();
   double steps_success = 0;
-  std::vector<double> dq;
-  dq.reserve(out.per_trial.size());
+  RunningMeanStd dq;
+  if (fold) {
+    out.success = fold->success, out.wall = fold->wall, out.timeout = fold->timeout;
+    steps_success = fold->steps_success;
+    dq = fold->dq;
+    out.failed_index = std::move(fold->failed_index);
+    out.failed = std::move(fold->failed);
+  }
   for (const auto& t : out.per_trial) {
     if (t.outcome == Outcome::Success) {
       ++out.success;
@@ -167,12 +247,12 @@ EvalResult evaluate(const TaskConfig& task, const Policy& policy, const EvalOpti
     } else {
       ++out.timeout;
     }
-    dq.push_back(t.delta_q);
+    dq.add(t.delta_q);
   }
   out.success_rate = opt.trials ? double(out.success) / opt.trials : 0;
   if (out.success) out.mean_steps_success = steps_success / out.success;
   if (policy.has_q() && policy.controllers() == 2 && opt.trials > 0) {
-    const MeanStd m = mean_std(dq);
+    const MeanStd m = dq.get();
     out.delta_q_mean = m.mean;
     out.delta_q_std = m.std;
   }
@@ -193,8 +273,11 @@ std::string without_outcome(const std::string& name) {
 std::vector<Preset> failed_trials(const EvalResult& r, const std::vector<std::string>& names,
                                   const std::string& label) {
   std::vector<Preset> out;
-  for (size_t i = 0; i < r.per_trial.size(); ++i) {
-    const TrialResult& t = r.per_trial[i];
+  const bool streamed = r.per_trial.empty();
+  const size_t n = streamed ? r.failed.size() : r.per_trial.size();
+  for (size_t k = 0; k < n; ++k) {
+    const size_t i = streamed ? size_t(r.failed_index[k]) : k;
+    const TrialResult& t = streamed ? r.failed[k] : r.per_trial[k];
     if (t.outcome == Outcome::Success || t.outcome == Outcome::Running) continue;
     std::string name = names.empty() ? label + " trial " + std::to_string(i)
                                      : without_outcome(names[i % names.size()]);

@@ -58,6 +58,13 @@ struct EvalOptions {
   int threads = 0;                       // 0: every core
   int batch = 64;                        // trials stepped together per thread
   bool keep_trajectories = false;
+  // false: EvalResult::per_trial stays empty and each finished chunk of
+  // trials is folded into the totals in trial order (the same figures, bit
+  // for bit), so memory does not grow with the trial count.
+  bool keep_per_trial = true;
+  // Without per_trial: the first this many trials that did not succeed are
+  // kept all the same (EvalResult::failed), in trial order, for failed_trials.
+  int keep_failures = 0;
   // Checked before each new trial: when set, no trial starts and evaluate()
   // returns with `stopped` (signals reach a validation within a second).
   const std::atomic<bool>* stop = nullptr;
@@ -84,7 +91,9 @@ struct EvalResult {
   double success_rate = 0;
   std::optional<double> mean_steps_success;
   std::optional<double> delta_q_mean, delta_q_std;
-  std::vector<TrialResult> per_trial;
+  std::vector<TrialResult> per_trial;  // empty unless EvalOptions::keep_per_trial
+  std::vector<int> failed_index;       // streamed: the trials EvalOptions::keep_failures kept
+  std::vector<TrialResult> failed;     // and their results
   double seconds = 0;
   bool stopped = false;  // EvalOptions::stop ended it early: the figures are not valid
 };

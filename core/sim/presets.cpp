@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -16,8 +17,8 @@
 namespace rodcarry {
 
 std::vector<Preset> load_presets(const std::string& path, const TaskConfig& task) {
-  const std::string text =
-      read_file(path, 16 << 20, "presets");  // InputError: missing, a directory, a device, a loop
+  const std::string text = read_file(
+      path, kMaxPresetsBytes, "presets");  // InputError: missing, a directory, a device, a loop
   toml::table root;
   try {
     root = toml::parse(text, path);
@@ -75,17 +76,45 @@ std::vector<Preset> load_presets(const std::string& path, const TaskConfig& task
   return out;
 }
 
-void save_presets(const std::string& path, const std::vector<Preset>& presets) {
-  std::ostringstream os;
-  os.precision(17);
-  os << "# rodcarry presets: named initial conditions (m, rad)\n";
+size_t save_presets(const std::string& path, const std::vector<Preset>& presets) {
+  std::string text = "# rodcarry presets: named initial conditions (m, rad)\n";
+  size_t written = 0;
   for (const auto& p : presets) {
+    std::ostringstream os;
+    os.precision(17);
     toml::table t{{"name", p.name}};
     os << "\n[[case]]\nname = " << t["name"] << "\nx = " << p.start.x << "\ny = " << p.start.y
        << "\nphi = " << p.start.phi << "\ntheta1 = " << p.start.theta1
        << "\ntheta2 = " << p.start.theta2 << "\n";
+    const std::string entry = os.str();
+    if (int64_t(text.size() + entry.size()) > kMaxPresetsBytes) break;
+    text += entry;
+    ++written;
   }
-  write_file_atomically(path, os.str());
+  write_file_atomically(path, text);
+  return written;
+}
+
+std::string printable_name(const std::string& name) {
+  std::string out;
+  for (size_t i = 0; i < name.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(name[i]);
+    char buf[12];
+    if (c < 0x20 || c == 0x7f) {
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    } else if (c == 0xC2 && i + 1 < name.size() &&
+               static_cast<unsigned char>(name[i + 1]) >= 0x80 &&
+               static_cast<unsigned char>(name[i + 1]) <= 0x9F) {
+      // U+0080..U+009F, the C1 controls (CSI among them).
+      std::snprintf(buf, sizeof buf, "\\u{%02x}", static_cast<unsigned char>(name[i + 1]));
+      out += buf;
+      ++i;
+    } else {
+      out += char(c);
+    }
+  }
+  return out;
 }
 
 InitialCondition parse_pose(const std::string& text) {

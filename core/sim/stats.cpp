@@ -91,12 +91,16 @@ Summary summarize(const Eigen::VectorXd& v) {
 MeanStd mean_std(const std::vector<double>& v) {
   // Sequential sums in trial order, so a report's figures do not depend on
   // how a vector library groups the additions.
+  RunningMeanStd r;
+  for (double x : v) r.add(x);
+  return r.get();
+}
+
+MeanStd RunningMeanStd::get() const {
   MeanStd m;
-  if (v.empty()) return m;
-  double sum = 0, sum2 = 0;
-  for (double x : v) sum += x, sum2 += x * x;
-  m.mean = sum / double(v.size());
-  m.std = std::sqrt(std::max(0.0, sum2 / double(v.size()) - m.mean * m.mean));
+  if (n_ == 0) return m;
+  m.mean = sum_ / double(n_);
+  m.std = std::sqrt(std::max(0.0, sum2_ / double(n_) - m.mean * m.mean));
   return m;
 }
 

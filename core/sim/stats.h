@@ -45,4 +45,15 @@ struct MeanStd {
 };
 MeanStd mean_std(const std::vector<double>& values);
 
+// mean_std over values given one at a time (the same sums, in the same order).
+class RunningMeanStd {
+ public:
+  void add(double x) { sum_ += x, sum2_ += x * x, ++n_; }
+  MeanStd get() const;
+
+ private:
+  double sum_ = 0, sum2_ = 0;
+  size_t n_ = 0;
+};
+
 }  // namespace rodcarry
