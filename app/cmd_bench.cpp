@@ -17,8 +17,8 @@
 #include "core/learn/snapshot.h"
 #include "core/learn/trainer.h"
 #include "core/learn/value_map.h"
-#include "core/sim/bench.h"
 #include "core/sim/assets.h"
+#include "core/sim/bench.h"
 #include "core/sim/presets.h"
 
 namespace rodcarry {
@@ -45,7 +45,8 @@ class BenchCommand : public Command {
     Config config = flags_.resolve();
     if (what_ == "learner") return learner(config);
     if (what_ == "gui") return gui(config);
-    const EnvBench b = bench_env(config.task, seconds_);
+    const EnvBench b = bench_env(config.task, seconds_, &stop_requested());
+    if (b.stopped) return interrupted();
     if (json_) {
       std::cout << bench_env_json(b) << "\n";
     } else {
@@ -65,13 +66,16 @@ class BenchCommand : public Command {
     config.train.steps = int64_t(1) << 36;
     Trainer trainer(config, 1);
     while (trainer.memories()[0]->size() <
-           std::max<int64_t>(config.train.learning_starts, config.train.batch))
+           std::max<int64_t>(config.train.learning_starts, config.train.batch)) {
+      if (stop_requested()) return interrupted();
       trainer.step();
+    }
     const LoopTimes before = trainer.times();
     const int64_t steps0 = trainer.interactions();
     const auto t0 = std::chrono::steady_clock::now();
     double elapsed = 0;
     while (elapsed < seconds_) {
+      if (stop_requested()) return interrupted();
       trainer.step();
       elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
@@ -121,6 +125,7 @@ class BenchCommand : public Command {
       for (auto s = session.snapshot(); s->interactions < 2 * config.train.learning_starts;
            s = session.snapshot()) {
         if (s->error) throw std::runtime_error("bench gui: " + s->error.message);
+        if (stop_requested()) break;
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
       const int64_t i0 = session.snapshot()->interactions;
@@ -131,9 +136,12 @@ class BenchCommand : public Command {
         options.overlay =
             MapKind::DeltaQ;  // the value map shown, following the live episode's pose
         ui::App app(session, config, options);
-        *stats = run_headless(app, renderer, int(seconds_ * fps_), fps_, nullptr).stats;
+        *stats = run_headless(app, renderer, int(seconds_ * fps_), fps_, &stop_requested()).stats;
       } else {
-        std::this_thread::sleep_for(std::chrono::duration<double>(seconds_));
+        // In slices, so a Ctrl-C ends the measurement within a few milliseconds.
+        const auto until = t0 + std::chrono::duration<double>(seconds_);
+        while (std::chrono::steady_clock::now() < until && !stop_requested())
+          std::this_thread::sleep_for(std::chrono::milliseconds(10));
       }
       const double dt =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -145,11 +153,12 @@ class BenchCommand : public Command {
     // Headless before and after the UI run, so a drift of the machine shows
     // in neither direction; the ratio is against their mean.
     FrameStats stats;
-    const double plain1 = measure(false, nullptr);
-    const double with_ui = measure(true, &stats);
-    const double plain2 = measure(false, nullptr);
+    const double plain1 = stop_requested() ? 0 : measure(false, nullptr);
+    const double with_ui = stop_requested() ? 0 : measure(true, &stats);
+    const double plain2 = stop_requested() ? 0 : measure(false, nullptr);
     const double plain = 0.5 * (plain1 + plain2);
     fs::remove_all(tmp);
+    if (stop_requested()) return interrupted();
     // What one publish costs (a Snapshot copy) with a short and a long history.
     const double publish_10k = publish_us(10000), publish_500k = publish_us(500000);
     // One 64 × 64 value map of the shipped model (what the learner thread
@@ -242,6 +251,12 @@ class BenchCommand : public Command {
     }
     std::nth_element(ms.begin(), ms.begin() + 4, ms.end());
     return ms[4];
+  }
+
+  // A Ctrl-C or SIGTERM: no figures (a part of a measurement is not one).
+  static int interrupted() {
+    std::fprintf(stderr, "rodcarry: bench interrupted before it finished; no result\n");
+    return 130;
   }
 
   std::string algo_ = "homogeneous";

@@ -15,9 +15,10 @@
 #include "app/gui_common.h"
 #include "core/learn/dqn.h"
 #include "core/learn/session.h"
+#include "core/sim/assets.h"
 #include "core/sim/error.h"
 #include "core/sim/files.h"
-#include "core/sim/assets.h"
+#include "core/sim/parse.h"
 #include "core/sim/presets.h"
 #include "ui/app.h"
 #include "ui/offscreen.h"
@@ -84,9 +85,9 @@ class GuiCommand : public Command {
  public:
   explicit GuiCommand(CLI::App& app)
       : Command(app.add_subcommand("gui", "the desktop app (the default command)")) {
-    sub_->add_option(
-            "--model", model_,
-            "model or run directory to load at start (default: the homogeneous learner's model in assets/models/index.toml)")
+    sub_->add_option("--model", model_,
+                     "model or run directory to load at start (default: the homogeneous learner's "
+                     "model in assets/models/index.toml)")
         ->check(non_empty());
     sub_->add_flag("--headless", headless_, "draw off-screen (OSMesa) instead of in a window");
     sub_->add_option("--frames", frames_, "frames to draw with --headless")
@@ -114,18 +115,37 @@ class GuiCommand : public Command {
     sub_->add_option("--seed", seed_, "seed of training and of the shown starts")
         ->check(seed_value());
     sub_->add_option("--ui-scale", ui_scale_, "UI scale: 1, 1.25, 1.5 or 2")
-        ->check(CLI::IsMember({"1", "1.25", "1.5", "2"}));
+        ->transform(CLI::Validator(
+            [](std::string& text) -> std::string {
+              // A number, so 1.0, 2.00 and 1.50 are the scales they equal.
+              const auto v = parse_double(text);
+              for (const char* s : {"1", "1.25", "1.5", "2"})
+                if (v && *v == std::stod(s)) {
+                  text = s;
+                  return "";
+                }
+              return "'" + text + "' is not one of 1, 1.25, 1.5 or 2";
+            },
+            "1|1.25|1.5|2"));
     flags_.add_to(sub_);
   }
 
   int run() override {
     namespace fs = std::filesystem;
     int w = 0, h = 0;  // the window fits the screen unless --size says otherwise
-    if (!size_.empty()) ui::parse_size(size_, w, h);
+    if (!size_.empty()) {
+      // One range, said once: the app's layout needs 1280x720, an image at most 8192 a side.
+      const std::string range =
+          ": expected WxH from 1280x720 to 8192x8192 (the app needs at least 1280x720)";
+      try {
+        ui::parse_size(size_, w, h);
+      } catch (const InputError&) {
+        throw InputError("--size " + size_ + range);
+      }
+      if (w < 1280 || h < 720) throw InputError("--size " + size_ + range);
+    }
     if (headless_) {
       if (size_.empty()) w = 1280, h = 800;
-      if (w < 1280 || h < 720)
-        throw InputError("--size " + size_ + ": the app needs at least 1280x720");
       if (!screenshot_.empty()) check_output_file("--screenshot", screenshot_, ".png");
     } else {
       if (!screenshot_.empty() || frames_ > 0)
@@ -169,6 +189,9 @@ class GuiCommand : public Command {
            i < 2000 && !stop && !session.snapshot()->has_trainer && !session.snapshot()->error; ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
       const auto s = session.snapshot();
+      // A full disk or an I/O error is the machine's failure (exit 1), not bad input.
+      if (!s->has_trainer && !stop && s->error.kind == SessionError::Kind::Io)
+        throw IoError("training could not start: " + s->error.message);
       if (!s->has_trainer && !stop)
         throw InputError("training could not start: " + s->error.message);
     }
@@ -230,7 +253,7 @@ class GuiCommand : public Command {
     const auto snap = session.snapshot();
     std::printf("learner stopped in %.2f s (it was %s)%s%s\n", stop_s, activity_name(last_activity),
                 snap->run_dir.empty() ? "" : "; run saved in ", snap->run_dir.c_str());
-    return 0;
+    return stop_requested() ? 130 : 0;  // ended by Ctrl-C or SIGTERM, not by its window
   }
 
  private:

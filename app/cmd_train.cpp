@@ -168,7 +168,9 @@ class TrainCommand : public Command {
           "%strained %s for %lld interactions, %lld episodes in %.1f s; model in %s/final\n",
           tty ? "\n" : "", name_of(config.train.algo), (long long)run->trainer().interactions(),
           (long long)run->total_episodes(), seconds(), run->dir().c_str());
-    return 0;
+    // Stopped by Ctrl-C or SIGTERM: saved and resumable, but not the training
+    // asked for, so a script's `train && eval` does not go on (exit 130).
+    return interrupted ? 130 : 0;
   }
 
  private:

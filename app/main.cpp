@@ -3,14 +3,18 @@
 // work itself lives in core/.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #ifdef __GLIBC__
 #include <malloc.h>
 #endif
+#include <new>
 #include <string>
 #include <vector>
 
 #include "app/commands.h"
+#include "app/interrupted.h"
 #include "core/sim/error.h"
 #include "core/sim/files.h"
 
@@ -71,6 +75,49 @@ void keep_freed_memory() {
   mallopt(M_TOP_PAD, 16 << 20);
 #endif
 }
+// What a parse error means to a user, when CLI11's own words mislead: an
+// unknown subcommand (CLI11: "A subcommand is required"), or an unknown
+// option of a subcommand whose required arguments are missing too (CLI11
+// reports only those). `args` are in order.
+std::string clearer_parse_error(const CLI::App& app, const std::vector<std::string>& args) {
+  if (args.empty()) return "";
+  std::string accepted;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+    accepted += (accepted.empty() ? "" : ", ") + sub->get_name();
+  const CLI::App* sub = nullptr;
+  for (const CLI::App* s : app.get_subcommands([](const CLI::App*) { return true; }))
+    if (s->get_name() == args[0]) sub = s;
+  if (!sub) {
+    if (args[0] == "-h" || args[0] == "--help") return "";
+    return "unknown command '" + args[0] + "' (accepted: " + accepted + "; see rodcarry --help)";
+  }
+  // The first word that looks like an option and is none of the subcommand's
+  // (a value after an option that takes one is not looked at).
+  for (size_t i = 1; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--") break;
+    if (a.size() < 2 || a[0] != '-' || (a[1] >= '0' && a[1] <= '9') || a[1] == '.') continue;
+    const std::string name = a.substr(0, a.find('='));
+    const CLI::Option* opt = sub->get_option_no_throw(name);
+    if (!opt && name != "-h" && name != "--help")
+      return "unknown option " + name + " for `rodcarry " + sub->get_name() + "` (see rodcarry " +
+             sub->get_name() + " --help)";
+    if (opt && opt->get_type_size() != 0 && a.find('=') == std::string::npos) ++i;
+  }
+  return "";
+}
+}  // namespace
+
+// The handlers go in before any shared library's initializers run (LibTorch's
+// take about half a second): a background job starts with SIGINT ignored,
+// and a SIGINT sent while it is still ignored is lost. The executable's
+// .preinit_array runs before every library's constructors; main installs them
+// again (harmless) for a build where it does not run.
+namespace {
+void early_signal_handlers(int, char**, char**) { rodcarry::install_signal_handlers(); }
+__attribute__((section(".preinit_array"),
+               used)) void (*const preinit_signal_handlers)(int, char**,
+                                                            char**) = early_signal_handlers;
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -90,6 +137,7 @@ int main(int argc, char** argv) {
   if (args.empty() ||
       (args[0].size() > 1 && args[0][0] == '-' && args[0] != "-h" && args[0] != "--help"))
     args.insert(args.begin(), "gui");
+  const std::vector<std::string> in_order = args;
   std::reverse(args.begin(), args.end());  // CLI11 takes the arguments reversed
   try {
     app.parse(args);
@@ -98,18 +146,43 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    const std::string clearer = clearer_parse_error(app, in_order);
+    if (!clearer.empty()) {
+      std::fprintf(stderr, "rodcarry: %s\n", one_line(clearer, false).c_str());
+      return 2;
+    }
     std::string msg = e.what();
     if (msg.empty()) msg = e.get_name();
     std::fprintf(stderr, "rodcarry: %s (see rodcarry --help)\n", one_line(msg, false).c_str());
     return 2;
   }
 
+  // What a command printed must have reached its file: `eval > /dev/full`
+  // fails (exit 1) rather than exiting 0 with its result lost.
+  auto flushed = [](int status) {
+    if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+      const int err = errno;
+      std::fprintf(stderr, "rodcarry: cannot write the standard output: %s\n",
+                   std::strerror(err ? err : EIO));
+      return status == 0 || status == 2 ? 1 : status;
+    }
+    return status;
+  };
   try {
     for (auto& c : commands)
-      if (c->parsed()) return c->run();
+      if (c->parsed()) return flushed(c->run());
   } catch (const InputError& e) {
     std::fprintf(stderr, "rodcarry: %s\n", one_line(e.what(), false).c_str());
     return 2;
+  } catch (const Interrupted& e) {
+    std::fprintf(stderr, "rodcarry: %s\n", one_line(e.what(), false).c_str());
+    return 130;
+  } catch (const std::bad_alloc&) {
+    // Not a bug and not bad input: the machine ran out (docs/design.md §7).
+    std::fprintf(stderr,
+                 "rodcarry: out of memory: this machine could not allocate what the command needs "
+                 "(a smaller train.replay_size, --trials or fewer jobs at once need less)\n");
+    return 1;
   } catch (const IoError& e) {
     std::fprintf(stderr, "rodcarry: %s\n", one_line(e.what(), false).c_str());
     return 1;

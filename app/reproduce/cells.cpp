@@ -6,9 +6,10 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
+#include "app/interrupted.h"
 #include "core/learn/model_file.h"
-#include "core/sim/files.h"
 #include "core/sim/assets.h"
+#include "core/sim/files.h"
 #include "core/sim/presets.h"
 
 namespace rodcarry::reproduce {
@@ -97,7 +98,7 @@ Cell CellCache::get(const CellKey& key) {
     for (const auto& x : cases) opt.starts.push_back(x.start);
   }
   const EvalResult r = evaluate(task_, *policy, opt);
-  if (r.stopped) throw InputError("reproduce: interrupted; rerun the same command to continue");
+  if (r.stopped) throw Interrupted("reproduce: interrupted; rerun the same command to continue");
   Cell c;
   c.trials = r.trials;
   c.success = r.success;

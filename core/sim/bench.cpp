@@ -16,13 +16,15 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // Random-action env steps with resets, for about `seconds`; returns steps/s.
-double time_env(const TaskConfig& task, Rng& rng, double seconds) {
+bool stopping(const std::atomic<bool>* stop) { return stop && stop->load(); }
+
+double time_env(const TaskConfig& task, Rng& rng, double seconds, const std::atomic<bool>* stop) {
   Env env(task, /*record_trajectory=*/false);
   env.reset(rng.next());
   long steps = 0;
   const auto t0 = Clock::now();
   double elapsed = 0;
-  while (elapsed < seconds) {
+  while (elapsed < seconds && !stopping(stop)) {
     for (int k = 0; k < 500; ++k) {
       StepResult r = env.step({rng.below(kActions), rng.below(kActions)});
       ++steps;
@@ -35,11 +37,11 @@ double time_env(const TaskConfig& task, Rng& rng, double seconds) {
 
 // The bare Box2D step of the same world (walls, robots, rod, joints), with the
 // bodies moving so contacts and joints do real work; rebuilding is not timed.
-double time_raw(const TaskConfig& task, Rng& rng, double seconds) {
+double time_raw(const TaskConfig& task, Rng& rng, double seconds, const std::atomic<bool>* stop) {
   const float dt = float(task.control_period / task.substeps);
   long steps = 0;
   double elapsed = 0;
-  while (elapsed < seconds) {
+  while (elapsed < seconds && !stopping(stop)) {
     World world(task, draw_start(task, StartDistribution::Paper, rng));
     b2World& w = world.box2d();
     for (b2Body* b = w.GetBodyList(); b; b = b->GetNext())
@@ -50,22 +52,24 @@ double time_raw(const TaskConfig& task, Rng& rng, double seconds) {
     elapsed += std::chrono::duration<double>(Clock::now() - t0).count();
     steps += 200;
   }
-  return steps / elapsed;
+  return elapsed > 0 ? steps / elapsed : 0.0;
 }
 }  // namespace
 
-EnvBench bench_env(const TaskConfig& task, double seconds) {
+EnvBench bench_env(const TaskConfig& task, double seconds, const std::atomic<bool>* stop) {
   EnvBench b;
   b.substeps_per_env_step = task.substeps;
   Rng rng(12345);
   // Interleave rounds and keep each side's best, so a burst of load from
   // another process hits both measurements alike.
   const int rounds = 3;
-  for (int r = 0; r < rounds; ++r) {
-    b.env_steps_per_s = std::max(b.env_steps_per_s, time_env(task, rng, seconds / (2 * rounds)));
+  for (int r = 0; r < rounds && !stopping(stop); ++r) {
+    b.env_steps_per_s =
+        std::max(b.env_steps_per_s, time_env(task, rng, seconds / (2 * rounds), stop));
     b.raw_physics_steps_per_s =
-        std::max(b.raw_physics_steps_per_s, time_raw(task, rng, seconds / (2 * rounds)));
+        std::max(b.raw_physics_steps_per_s, time_raw(task, rng, seconds / (2 * rounds), stop));
   }
+  b.stopped = stopping(stop);
   return b;
 }
 
