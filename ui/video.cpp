@@ -43,8 +43,16 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, int fps
   if (ffmpeg.empty())
     throw InputError("--video " + path +
                      ": the ffmpeg program is not installed (apt-get install ffmpeg)");
+  // What a killed render left beside this file (its .mp4 and .log of a pid
+  // that is gone) is removed, as the staging directories of ensemble are.
+  const fs::path target(path);
+  remove_stale_temporaries(target.parent_path().empty() ? "." : target.parent_path().string(),
+                           target.filename().string());
   tmp_ = path + ".tmp." + std::to_string(::getpid()) + ".mp4";
   log_ = path + ".tmp." + std::to_string(::getpid()) + ".log";
+  // ffmpeg reads "-x.mp4" as an option and "case:3.mp4" or "file:x.mp4" as a
+  // protocol; through its file: protocol every name is the file it names.
+  const std::string output = "file:" + tmp_;
   int fds[2];
   if (::pipe(fds) != 0) throw IoError("cannot start ffmpeg: " + std::string(std::strerror(errno)));
   const std::string size = std::to_string(width) + "x" + std::to_string(height),
@@ -59,7 +67,7 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, int fps
                                    "veryfast", "-crf",         "20",
                                    "-pix_fmt", "yuv420p",      "-threads",
                                    "1",        "-movflags",    "+faststart",
-                                   "-f",       "mp4",          tmp_};
+                                   "-f",       "mp4",          output};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

@@ -145,9 +145,15 @@ void remove_stale_temporaries(const std::string& dir, const std::string& only) {
   std::error_code ec;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
-    const auto at = name.find(".tmp.");
-    if (at == std::string::npos || (!only.empty() && name.substr(0, at) != only)) continue;
-    const long pid = std::atol(name.c_str() + at + 5);
+    // With `only`, the name is only's own temporary: "<only>.tmp.<pid>...",
+    // also when `only` itself holds ".tmp.".
+    const auto at = only.empty()
+                        ? name.find(".tmp.")
+                        : (name.rfind(only + ".tmp.", 0) == 0 ? only.size() : std::string::npos);
+    if (at == std::string::npos) continue;
+    const char* digits = name.c_str() + at + 5;
+    if (*digits < '0' || *digits > '9') continue;  // not a pid: not a temporary of ours
+    const long pid = std::atol(digits);
     const bool alive =
         pid > 0 && (pid == ::getpid() || ::kill(pid_t(pid), 0) == 0 || errno == EPERM);
     if (alive) continue;  // a writer that is still at work
