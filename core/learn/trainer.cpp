@@ -608,7 +608,9 @@ bool Trainer::load_checkpoint(const std::string& dir) {
 }
 
 bool Trainer::restore_in_flight(const std::filesystem::path& dir, const nlohmann::json& j) {
-  if (!j.contains("state") || !cfg_.train.save_memory) return false;
+  // A memory the checkpoint holds is used whatever train.save_memory says now:
+  // that key decides what the next checkpoints hold, not what this one gives.
+  if (!j.contains("state")) return false;
   const auto& st = j["state"];
   if (!st.value("memory", false)) return false;
   for (size_t l = 0; l < memories_.size(); ++l) {
