@@ -11,6 +11,7 @@
 #include "core/sim/error.h"
 #include "core/sim/geometry.h"
 #include "ui/app.h"
+#include "ui/fonts.h"
 #include "ui/plot.h"
 
 namespace rodcarry::ui {
@@ -327,10 +328,10 @@ void App::draw_placement_tab(const Snapshot& s) {
     const std::string l = "case " + std::to_string(i + 1);
     if (ImGui::Button(l.c_str())) {
       enter_placement(cases_[i].start);
-      say(l + " placed: " + cases_[i].name);
+      say(l + " placed: " + with_glyph_note(cases_[i].name));
     }
     remember(l);
-    tooltip(cases_[i].name.c_str());
+    tooltip(with_glyph_note(cases_[i].name).c_str());
   }
   ImGui::SetNextItemWidth(-ImGui::GetFontSize() * 6);
   const bool enter = ImGui::InputText("presets file", presets_path_, sizeof presets_path_, kEnter);
@@ -370,8 +371,11 @@ void App::draw_placement_tab(const Snapshot& s) {
     if (i % 4) ImGui::SameLine();
     if (ImGui::Button((user_presets_[i].name + "##u" + std::to_string(i)).c_str())) {
       enter_placement(user_presets_[i].start);
-      say(user_presets_[i].name + " of " + user_presets_file_ + " placed");
+      say(with_glyph_note(user_presets_[i].name) + " of " + user_presets_file_ + " placed");
     }
+    if (!font_has_glyphs(ImGui::GetFont(), user_presets_[i].name))
+      tooltip((user_presets_[i].name + ": the UI font has no glyph for some of its characters")
+                  .c_str());
   }
 }
 

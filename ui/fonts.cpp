@@ -1,5 +1,6 @@
 #include "ui/fonts.h"
 
+#include <imgui_internal.h>
 #include <sys/stat.h>
 
 namespace rodcarry::ui {
@@ -41,6 +42,25 @@ ImFont* font_for_scale(int index) {
   if (io.Fonts->Fonts.Size < kUiScaleCount)
     return io.Fonts->Fonts.empty() ? nullptr : io.Fonts->Fonts[0];
   return io.Fonts->Fonts[index < 0 || index >= kUiScaleCount ? 0 : index];
+}
+
+bool font_has_glyphs(const ImFont* font, const std::string& text) {
+  if (!font) return true;
+  const char* p = text.c_str();
+  const char* end = p + text.size();
+  while (p < end) {
+    unsigned int c = 0;
+    const int n = ImTextCharFromUtf8(&c, p, end);
+    if (n <= 0) break;
+    p += n;
+    if (c >= 0x20 && c != 0x7f && !font->FindGlyphNoFallback(ImWchar(c))) return false;
+  }
+  return true;
+}
+
+std::string with_glyph_note(const std::string& text) {
+  if (font_has_glyphs(ImGui::GetFont(), text)) return text;
+  return text + " (the UI font has no glyph for some characters of this name)";
 }
 
 }  // namespace rodcarry::ui
