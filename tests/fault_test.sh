@@ -56,6 +56,13 @@ if [ "$(id -u)" = 0 ] && mkdir -p "$tmp/full" && mount -t tmpfs -o size=12m tmpf
     bad "reproduce on a full disk: exit $st, $bad_png broken PNGs, $(head -c 300 "$tmp/err")"
   unfill
   rm -rf "$mnt/rep"
+  # The app's training on a full disk: the machine's failure (exit 1), not bad input.
+  fill
+  env -u DISPLAY timeout 120 "$bin" gui --headless --frames 2 --train homogeneous --out "$mnt/gui_run" "${tiny[@]}" >"$tmp/out" 2>"$tmp/err"
+  st=$?
+  [ "$st" = 1 ] && grep -q "No space left" "$tmp/err" && ok || bad "gui --train on a full disk: exit $st, $(head -c 300 "$tmp/err")"
+  unfill
+  rm -rf "$mnt/gui_run"
   # Training: the disk fills while it runs. It stops with one line, exit 1,
   # its last good checkpoint intact; with room again it resumes.
   "$bin" train --algo homogeneous --steps 400000 --out "$mnt/run2" "${tiny[@]}" --set train.save_memory=false >"$tmp/t.out" 2>"$tmp/t.err" &
@@ -110,7 +117,7 @@ for sig in INT TERM; do
   wait_bounded $pid 30 >/dev/null
   st=$?
   dt=$(echo "$(date +%s.%N) - $t0" | bc)
-  awk -v d="$dt" 'BEGIN { exit !(d < 5.0) }' && [ "$st" = 0 ] && [ -f "$tmp/val$sig/final/trainer.json" ] && ok ||
+  awk -v d="$dt" 'BEGIN { exit !(d < 5.0) }' && [ "$st" = 130 ] && [ -f "$tmp/val$sig/final/trainer.json" ] && ok ||
     bad "SIG$sig during validation: exit $st after $dt s"
 done
 # A SIGINT in the first moments of a background training (which starts with
@@ -124,7 +131,8 @@ for i in $(seq 500); do
   sleep 0.01
 done
 kill -INT $pid
-wait_bounded $pid 60 >/dev/null && ok || bad "an early SIGINT was lost"
+wait_bounded $pid 60 >/dev/null
+[ $? = 130 ] && ok || bad "an early SIGINT was lost"
 
 # --- 7. Killed before its first checkpoint ------------------------------------
 section "killed before the first checkpoint"
@@ -219,6 +227,177 @@ env PATH=/nonexistent "$bin" render --model "$model" --case 3 --video "$tmp/v.mp
 [ $? = 2 ] && [ "$(wc -l <"$tmp/err")" = 1 ] && grep -q "ffmpeg" "$tmp/err" && ok || bad "no ffmpeg: $(cat "$tmp/err")"
 [ ! -e "$tmp/v.mp4" ] && [ ! -e "$tmp/v.png" ] && ! ls "$tmp"/v.mp4.tmp.* >/dev/null 2>&1 && ok || bad "a refused render left a file"
 expect_error 2 "expected paper, any or tight" eval --policy random --starts anywhere
+
+# --- Impossible starts and tasks: refused up front, never sampled forever ----
+section "impossible starts and tasks"
+expect_error 2 "task.start_clearance = 2" eval --policy random --trials 5 --starts tight --set task.start_clearance=2
+expect_error 2 "task.start_clearance" render --policy random --starts tight --set task.start_clearance=0.6 --out "$tmp/t.png"
+expect_error 2 "train.tight_starts: tight starts" train --algo homogeneous --steps 1000 --out "$tmp/tightrun" --set train.tight_starts=0.2 --set task.start_clearance=0.7
+[ ! -e "$tmp/tightrun" ] && ok || bad "a refused training left $tmp/tightrun"
+expect_error 2 "train.door_start_depth = 0.5" train --algo homogeneous --steps 1000 --out "$tmp/deep" --set task.start_clearance=0.4 --set train.door_start_depth=0.5
+expect_error 2 "task.robot_radius = 1.0 .*task.door_width = 0.6" eval --policy random --trials 5 --set task.robot_radius=1 --set task.door_width=0.6
+expect_error 2 "task.rod_length = 0.5 .*into each other" eval --policy random --trials 5 --set task.robot_radius=0.3 --set task.rod_length=0.5
+# A start distribution that is barely possible is bounded: it ends (exit 0, or
+# exit 2 naming the keys), within the time limit, never hangs.
+timeout 120 "$bin" eval --policy random --trials 3 --starts tight --set task.start_clearance=0.4999 >"$tmp/out" 2>"$tmp/err"
+st=$?
+{ [ "$st" = 0 ] || { [ "$st" = 2 ] && grep -q "task.start_clearance" "$tmp/err"; }; } && ok ||
+  bad "a barely possible tight distribution: exit $st, $(head -c 300 "$tmp/err")"
+
+# --- Damaged model files: refused by name, never read past their end ---------
+section "damaged model files"
+damage() {  # damage KIND DIR: a copy of the shipped one-member model, damaged with python's zipfile
+  rm -rf "$2" && cp -r "$root/assets/models/one-training/homogeneous/final" "$2"
+  python3 - "$1" "$2" <<'PY'
+import json, struct, sys, zipfile
+kind, d = sys.argv[1], sys.argv[2]
+w = d + "/weights.pt"
+zin = zipfile.ZipFile(w)
+items = [(i, zin.read(i.filename)) for i in zin.infolist()]
+zin.close()
+def rewrite(change):
+    with zipfile.ZipFile(w, "w", zipfile.ZIP_STORED) as z:
+        for i, data in items:
+            z.writestr(i.filename, change(i.filename, data))
+if kind == "short":      # a valid zip whose first tensor record is cut to half
+    rewrite(lambda n, b: b[: len(b) // 2] if n.endswith("/data/0") else b)
+elif kind == "nan":      # a NaN in the first tensor
+    rewrite(lambda n, b: struct.pack("<f", float("nan")) + b[4:] if n.endswith("/data/0") else b)
+elif kind == "inf":
+    rewrite(lambda n, b: b[:8] + struct.pack("<f", float("inf")) + b[12:] if n.endswith("/data/1") else b)
+elif kind == "flip":     # one byte of tensor data flipped, the CRC left as it was
+    raw = bytearray(open(w, "rb").read())
+    z = zipfile.ZipFile(w); info = z.getinfo([n for n in z.namelist() if n.endswith("/data/2")][0]); z.close()
+    off = info.header_offset + 30 + len(info.filename.encode()) + len(info.extra)
+    raw[off + 101] ^= 0x04
+    open(w, "wb").write(bytes(raw))
+elif kind == "members2": # model.json says 2 members, the weights hold 1
+    j = json.load(open(d + "/model.json")); j["members"] = 2; json.dump(j, open(d + "/model.json", "w"))
+PY
+}
+for kind in short flip nan inf; do
+  damage $kind "$tmp/dm_$kind"
+done
+expect_error 2 "fewer bytes than its shape needs" eval --model "$tmp/dm_short" --trials 1
+expect_error 2 "fails its CRC-32 check" eval --model "$tmp/dm_flip" --trials 1
+expect_error 2 "holds NaN or infinite weights" eval --model "$tmp/dm_nan" --trials 1
+expect_error 2 "holds NaN or infinite weights" eval --model "$tmp/dm_inf" --trials 1
+expect_error 2 "holds NaN or infinite weights" render --model "$tmp/dm_nan" --case 3 --out "$tmp/nan.png"
+expect_error 2 "model $tmp/dm_nan" gui --headless --frames 1 --model "$tmp/dm_nan"
+# "members": 1 over a two-member model, and 2 over a one-member one.
+rm -rf "$tmp/dm_m1" && cp -r "$model/final" "$tmp/dm_m1"
+sed -i 's/"members": 2/"members": 1/' "$tmp/dm_m1/model.json"
+expect_error 2 "weights.pt holds 'member1\." eval --model "$tmp/dm_m1" --trials 1
+damage members2 "$tmp/dm_m2"
+expect_error 2 "lacks 'member1\." eval --model "$tmp/dm_m2" --trials 1
+# The same model twice: said (on stderr, so --json stays one object), and counted twice.
+timeout 120 "$bin" eval --model "$model" --model "$model/" --trials 2 --json >"$tmp/out" 2>"$tmp/err"
+[ $? = 0 ] && grep -q "is the same model as --model" "$tmp/err" && python3 -c "import json,sys; json.load(open(sys.argv[1]))" "$tmp/out" && ok ||
+  bad "eval --model A --model A: $(head -c 300 "$tmp/err")"
+
+# --- Sweep files: refused at once, with bounded memory -------------------------
+section "sweep files"
+{ printf 'learners = ["homogeneous"]\nseeds = [1, 2]\n[grid]\n'
+  for k in lr gamma tau eps_end shaping priority_beta door_starts; do printf '"train.%s" = [0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.1]\n' $k; done
+} >"$tmp/big.toml"
+( ulimit -v 4000000; expect_error 2 "more than 100000 jobs" sweep "$tmp/big.toml" --out "$tmp/bigsweep"; echo "$pass $fail" >"$tmp/pf" )
+read -r pass fail <"$tmp/pf"; [ ! -e "$tmp/bigsweep" ] && ok || bad "a refused sweep made its directory"
+printf 'learners = ["homogeneous"]\nseeds = [1]\n[grid]\n"train.n_step" = [3, 5, 3]\n' >"$tmp/dup.toml"
+expect_error 2 "the value 3 is listed twice" sweep "$tmp/dup.toml" --out "$tmp/dupsweep"
+printf 'learners = ["homogeneous"]\nseeds = { from = 1, to = 3, step = 2 }\n' >"$tmp/step.toml"
+expect_error 2 "seeds: unknown key 'step'" sweep "$tmp/step.toml" --out "$tmp/s2"
+printf 'learners = ["homogeneous"]\nseeds = [1]\n[set]\n"train.algo" = "centralized"\n' >"$tmp/algo.toml"
+expect_error 2 "\[set\] train.algo" sweep "$tmp/algo.toml" --out "$tmp/s3"
+printf 'learners = ["homogeneous"]\nseeds = [1]\n[set]\n"train.n_step" = 1\n[grid]\n"train.n_step" = [3, 5]\n' >"$tmp/both.toml"
+expect_error 2 "is also in \[set\]" sweep "$tmp/both.toml" --out "$tmp/s4"
+printf 'learners = ["homogeneous"]\nseeds = [1]\n[eval]\nstarts = ["paper", "paper"]\n' >"$tmp/st.toml"
+expect_error 2 "'paper' is listed twice" sweep "$tmp/st.toml" --out "$tmp/s5"
+if command -v mpirun >/dev/null; then
+  timeout 120 mpirun --allow-run-as-root --oversubscribe -np 2 "$bin" sweep "$tmp/dup.toml" --out "$tmp/mpisweep" >"$tmp/out" 2>"$tmp/err"
+  [ "$(grep -c "listed twice" "$tmp/err")" = 1 ] && ok || bad "mpirun -np 2 with a bad sweep file: $(grep -c "listed twice" "$tmp/err") error lines"
+fi
+
+# --- Long loops honour Ctrl-C; exit codes -------------------------------------
+section "stops and exit codes"
+for what in env learner; do
+  "$bin" bench $what --seconds 300 >/dev/null 2>"$tmp/err" &
+  pid=$!
+  sleep 2
+  kill -INT $pid
+  wait_bounded $pid 30 >/dev/null
+  st=$?
+  [ "$st" = 130 ] && grep -q "interrupted" "$tmp/err" && ok || bad "bench $what ignored Ctrl-C: exit $st"
+done
+"$bin" eval --policy random --trials 10000000 >/dev/null 2>"$tmp/err" &
+pid=$!
+sleep 2
+kill -TERM $pid
+wait_bounded $pid 30 >/dev/null
+[ $? = 130 ] && ok || bad "eval ignored SIGTERM"
+"$bin" reproduce --trials 200000 --out "$tmp/repint" >/dev/null 2>"$tmp/err" &
+pid=$!
+sleep 3
+kill -INT $pid
+wait_bounded $pid 60 >/dev/null
+st=$?
+[ "$st" = 130 ] && ok || bad "reproduce on Ctrl-C: exit $st, $(head -c 200 "$tmp/err")"
+# A background job starts with SIGINT ignored: a SIGINT sent as soon as the
+# process exists (before main) is still not lost.
+"$bin" eval --policy random --trials 10000000 >/dev/null 2>&1 &
+pid=$!
+for i in $(seq 500); do [ "$(readlink /proc/$pid/exe 2>/dev/null)" = "$bin" ] && break; sleep 0.002; done
+kill -INT $pid
+wait_bounded $pid 30 >/dev/null
+[ $? = 130 ] && ok || bad "a SIGINT right after exec was lost"
+
+# --- Video names: any name is a file name; stale temporaries cleaned ----------
+section "video names"
+if command -v ffmpeg >/dev/null; then
+  mkdir -p "$tmp/vid" && cd "$tmp/vid" || exit 1
+  for name in -x.mp4 case:3.mp4 file:x.mp4 "a b.mp4" pipe:1.mp4; do
+    timeout 300 "$bin" render --policy random --case 3 --video="$name" --set task.horizon=20 >"$tmp/out" 2>"$tmp/err"
+    st=$?
+    [ "$st" = 0 ] && [ -s "./$name" ] && [ "$(ls | grep -c tmp)" = 0 ] && ok ||
+      bad "render --video=$name: exit $st, $(head -c 200 "$tmp/err"), files: $(ls | tr '\n' ' ')"
+    rm -f "./$name"
+  done
+  # A SIGKILLed render's temporaries are removed by the next render of that name.
+  : >"v.mp4.tmp.999999999.mp4"; : >"v.mp4.tmp.999999999.log"; : >"other.mp4.tmp.999999999.mp4"
+  timeout 300 "$bin" render --policy random --case 3 --video=v.mp4 --set task.horizon=20 >/dev/null 2>&1
+  [ -s v.mp4 ] && [ ! -e v.mp4.tmp.999999999.mp4 ] && [ ! -e v.mp4.tmp.999999999.log ] && [ -e other.mp4.tmp.999999999.mp4 ] && ok ||
+    bad "stale video temporaries: $(ls | tr '\n' ' ')"
+  cd - >/dev/null || exit 1
+fi
+
+# --- Presets and failures files -------------------------------------------------
+section "presets and failures"
+# Control characters in a preset name do not reach the terminal raw.
+printf '[[case]]\nname = "bell\\u0007 red\\u001b[31m c1\\u009b"\nx = 0\ny = 0\nphi = 0\n' >"$tmp/ctl.toml"
+timeout 60 "$bin" eval --policy random --presets "$tmp/ctl.toml" >"$tmp/out" 2>"$tmp/err"
+[ $? = 0 ] && ! grep -q "$(printf '[\a\033]')" "$tmp/out" && ! grep -q "$(printf '\xc2\x9b')" "$tmp/out" && grep -q 'bell\\x07' "$tmp/out" && ok ||
+  bad "control characters in a preset name: $(cat -v "$tmp/out" | head -3)"
+# --failures never writes a file --presets refuses: the first that fit, and a note.
+timeout 600 "$bin" eval --policy random --trials 100000 --set task.horizon=2 --failures "$tmp/many.toml" >"$tmp/out" 2>"$tmp/err"
+st=$?
+[ "$st" = 0 ] && [ "$(stat -c %s "$tmp/many.toml")" -le $((16 << 20)) ] && grep -q "holds the first" "$tmp/err" &&
+  timeout 600 "$bin" eval --policy random --presets "$tmp/many.toml" --trials 1 >/dev/null 2>&1 && ok ||
+  bad "eval --failures with 100,000 failures: exit $st, $(stat -c %s "$tmp/many.toml") bytes, $(head -c 200 "$tmp/err")"
+
+# --- Memory: eval streams its trials ------------------------------------------
+section "memory"
+rss() { /usr/bin/time -f %M "$bin" eval --policy random --trials "$1" --set task.horizon=1 2>&1 >/dev/null | tail -1; }
+if [ -x /usr/bin/time ]; then
+  small=$(rss 200000); large=$(rss 2000000)
+  awk -v s="$small" -v l="$large" 'BEGIN { exit !(l < 1.3 * s) }' && ok ||
+    bad "eval's memory grows with its trials: $small kB for 200,000, $large kB for 2,000,000"
+fi
+
+# --- Resume and train.save_memory ------------------------------------------
+section "resume with train.save_memory = false"
+rm -rf "$tmp/sm" && cp -r "$tmp/dmg" "$tmp/sm"
+timeout 300 "$bin" train --resume "$tmp/sm" --steps 6000 --set train.save_memory=false >"$tmp/sm.out" 2>&1
+st=$?
+[ "$st" = 0 ] && ! grep -q "holds none" "$tmp/sm.out" && ok || bad "resume with save_memory=false: exit $st, $(grep -m1 "holds none\|resuming" "$tmp/sm.out")"
 
 printf '%-42s %6s %8s\n' "category" "cases" "handled"
 for c in "${order[@]}"; do
