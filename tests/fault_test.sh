@@ -271,8 +271,10 @@ elif kind == "flip":     # one byte of tensor data flipped, the CRC left as it w
     off = info.header_offset + 30 + len(info.filename.encode()) + len(info.extra)
     raw[off + 101] ^= 0x04
     open(w, "wb").write(bytes(raw))
-elif kind == "members2": # model.json says 2 members, the weights hold 1
-    j = json.load(open(d + "/model.json")); j["members"] = 2; json.dump(j, open(d + "/model.json", "w"))
+elif kind in ("fewer", "more"):  # model.json declares one member fewer or more than the weights hold
+    j = json.load(open(d + "/model.json"))
+    j["members"] = j.get("members", 1) + (1 if kind == "more" else -1)
+    json.dump(j, open(d + "/model.json", "w"))
 PY
 }
 for kind in short flip nan inf; do
@@ -284,12 +286,12 @@ expect_error 2 "holds NaN or infinite weights" eval --model "$tmp/dm_nan" --tria
 expect_error 2 "holds NaN or infinite weights" eval --model "$tmp/dm_inf" --trials 1
 expect_error 2 "holds NaN or infinite weights" render --model "$tmp/dm_nan" --case 3 --out "$tmp/nan.png"
 expect_error 2 "model $tmp/dm_nan" gui --headless --frames 1 --model "$tmp/dm_nan"
-# "members": 1 over a two-member model, and 2 over a one-member one.
-rm -rf "$tmp/dm_m1" && cp -r "$model/final" "$tmp/dm_m1"
-sed -i 's/"members": 2/"members": 1/' "$tmp/dm_m1/model.json"
+# "members": one fewer than the weights hold (the shipped one-training model
+# has 2: its final network and an older one), and one more.
+damage fewer "$tmp/dm_m1"
 expect_error 2 "weights.pt holds 'member1\." eval --model "$tmp/dm_m1" --trials 1
-damage members2 "$tmp/dm_m2"
-expect_error 2 "lacks 'member1\." eval --model "$tmp/dm_m2" --trials 1
+damage more "$tmp/dm_m2"
+expect_error 2 "lacks 'member2\." eval --model "$tmp/dm_m2" --trials 1
 # The same model twice: said (on stderr, so --json stays one object), and counted twice.
 timeout 120 "$bin" eval --model "$model" --model "$model/" --trials 2 --json >"$tmp/out" 2>"$tmp/err"
 [ $? = 0 ] && grep -q "is the same model as --model" "$tmp/err" && python3 -c "import json,sys; json.load(open(sys.argv[1]))" "$tmp/out" && ok ||
@@ -334,7 +336,7 @@ sleep 2
 kill -TERM $pid
 wait_bounded $pid 30 >/dev/null
 [ $? = 130 ] && ok || bad "eval ignored SIGTERM"
-"$bin" reproduce --trials 200000 --out "$tmp/repint" >/dev/null 2>"$tmp/err" &
+"$bin" reproduce --trials 100000 --out "$tmp/repint" >/dev/null 2>"$tmp/err" &
 pid=$!
 sleep 3
 kill -INT $pid

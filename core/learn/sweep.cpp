@@ -237,8 +237,8 @@ SweepSpec parse_sweep(const std::string& text, const std::string& source,
         // identical jobs on one run directory.
         for (size_t i = 0; i < seen.size(); ++i)
           if (config_differences(trial, seen[i]).empty())
-            throw InputError(where + "[grid] " + key + ": the value " + *text +
-                             " is listed twice (as " + texts[i] + ")");
+            throw InputError(where + "[grid] " + key + ": the value " + *text + " is listed twice" +
+                             (texts[i] != *text ? " (as " + texts[i] + ")" : std::string()));
         seen.push_back(trial);
         texts.push_back(*text);
       }
