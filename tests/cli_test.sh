@@ -11,6 +11,11 @@ trap 'rm -rf "$tmp"' EXIT
 expect_error 2 "trials" eval --policy random --trials -5
 expect_error 2 "abc" eval --policy random --trials abc
 expect_error 2 "--frobnicate" eval --policy random --frobnicate
+# An unknown option is named with its command, even when a required argument is missing too.
+for sub in sweep bench reproduce ensemble; do
+  expect_error 2 "unknown option --x for \`rodcarry $sub\`" $sub --x
+done
+expect_error 2 "unknown command 'frobnicate' (accepted: gui, train, eval" frobnicate
 expect_error 2 "robot 2.*west wall" eval --policy random --pose -4.0,0,0
 expect_error 2 "robot 1.*overlaps the east wall" eval --policy random --pose 4.9,0,1.5707963
 expect_error 2 "not a number" eval --policy random --pose 1,zz,0
@@ -168,8 +173,10 @@ pid=$!
 # of a non-interactive shell starts, before main installs its handler.
 for i in $(seq 600); do [ "$(wc -l 2>/dev/null <"$tmp/intr/progress.csv" || echo 0)" -ge 2 ] && break; sleep 0.1; done
 kill -INT $pid
-if wait_bounded $pid 60 && grep -q "interrupted" "$tmp/intr.out" && ls "$tmp"/intr/checkpoints/step_*/trainer.json >/dev/null 2>&1 &&
-   [ -f "$tmp/intr/final/weights.pt" ]; then ok; else bad "Ctrl-C: $(cat "$tmp/intr.out")"; fi
+wait_bounded $pid 60
+st=$?
+if [ "$st" = 130 ] && grep -q "interrupted" "$tmp/intr.out" && ls "$tmp"/intr/checkpoints/step_*/trainer.json >/dev/null 2>&1 &&
+   [ -f "$tmp/intr/final/weights.pt" ]; then ok; else bad "Ctrl-C: exit $st, $(cat "$tmp/intr.out")"; fi
 # Two members (the homogeneous default): one `train`, two trainings side by side (one
 # thread each), one model, their ensemble; a resume continues both and may
 # not change how many there are.
@@ -364,16 +371,24 @@ pid=$!
 for i in $(seq 100); do grep -q . "$tmp/guiint/progress.csv" 2>/dev/null && break; sleep 0.1; done
 sleep 1
 kill -INT $pid
-if wait_bounded $pid 60 && [ -f "$tmp/guiint/final/member1/trainer.json" ] && [ -f "$tmp/guiint/final/member2/trainer.json" ] &&
+wait_bounded $pid 60
+st=$?
+if [ "$st" = 130 ] && [ -f "$tmp/guiint/final/member1/trainer.json" ] && [ -f "$tmp/guiint/final/member2/trainer.json" ] &&
    awk '/learner stopped in/ { s = $4 } END { exit !(s != "" && s < 1.0) }' "$tmp/guiint.out"; then
   ok
 else
-  bad "gui Ctrl-C: $(cat "$tmp/guiint.out")"
+  bad "gui Ctrl-C: exit $st, $(cat "$tmp/guiint.out")"
 fi
 DISPLAY= WAYLAND_DISPLAY= expect_error 2 "no display" gui
 expect_error 2 "--size 0x0" gui --headless --frames 2 --size 0x0 --screenshot "$tmp/b.png"
 expect_error 2 "--size 100000x100000" gui --headless --frames 2 --size 100000x100000 --screenshot "$tmp/b.png"
 expect_error 2 "at least 1280x720" gui --headless --frames 2 --size 640x480 --screenshot "$tmp/b.png"
+# One range for gui --size, said the same way below the image limit and below the app's.
+expect_error 2 "from 1280x720 to 8192x8192" gui --headless --frames 2 --size 64x64 --screenshot "$tmp/b.png"
+expect_error 2 "from 1280x720 to 8192x8192" gui --headless --frames 2 --size 32x32 --screenshot "$tmp/b.png"
+# --ui-scale takes the scales as numbers.
+env -u DISPLAY timeout 120 "$bin" gui --headless --frames 1 --ui-scale 1.0 --screenshot "$tmp/scale.png" >/dev/null 2>&1 && [ -s "$tmp/scale.png" ] && ok ||
+  bad "gui --ui-scale 1.0 was refused"
 expect_error 2 "not exist" gui --headless --frames 2 --screenshot "$tmp/no/such/dir/b.png"
 expect_error 2 "obs_size 20" gui --headless --frames 2 --model "$tmp/wrong" --screenshot "$tmp/b.png"
 expect_error 2 "truncated" gui --headless --frames 2 --model "$tmp/trunc" --screenshot "$tmp/b.png"
