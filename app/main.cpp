@@ -109,8 +109,9 @@ std::string clearer_parse_error(const CLI::App& app, const std::vector<std::stri
 }  // namespace
 
 // The handlers go in before any shared library's initializers run (LibTorch's
-// take about half a second): a background job starts with SIGINT ignored,
-// and a SIGINT sent while it is still ignored is lost. The executable's
+// among them): a background job starts with SIGINT ignored, and a SIGINT
+// sent while it is still ignored is lost. (The dynamic loader's relocation of
+// LibTorch comes before even this; no code of ours runs then.) The executable's
 // .preinit_array runs before every library's constructors; main installs them
 // again (harmless) for a build where it does not run.
 namespace {
@@ -162,6 +163,8 @@ int main(int argc, char** argv) {
   auto flushed = [](int status) {
     if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
       const int err = errno;
+      // A reader that stopped reading (`rodcarry config | head`) is no failure to report.
+      if (err == EPIPE) return status;
       std::fprintf(stderr, "rodcarry: cannot write the standard output: %s\n",
                    std::strerror(err ? err : EIO));
       return status == 0 || status == 2 ? 1 : status;

@@ -343,14 +343,6 @@ kill -INT $pid
 wait_bounded $pid 60 >/dev/null
 st=$?
 [ "$st" = 130 ] && ok || bad "reproduce on Ctrl-C: exit $st, $(head -c 200 "$tmp/err")"
-# A background job starts with SIGINT ignored: a SIGINT sent as soon as the
-# process exists (before main) is still not lost.
-"$bin" eval --policy random --trials 10000000 >/dev/null 2>&1 &
-pid=$!
-for i in $(seq 500); do [ "$(readlink /proc/$pid/exe 2>/dev/null)" = "$bin" ] && break; sleep 0.002; done
-kill -INT $pid
-wait_bounded $pid 30 >/dev/null
-[ $? = 130 ] && ok || bad "a SIGINT right after exec was lost"
 
 # --- Video names: any name is a file name; stale temporaries cleaned ----------
 section "video names"
