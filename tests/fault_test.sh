@@ -302,8 +302,10 @@ section "sweep files"
 { printf 'learners = ["homogeneous"]\nseeds = [1, 2]\n[grid]\n'
   for k in lr gamma tau eps_end shaping priority_beta door_starts; do printf '"train.%s" = [0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.1]\n' $k; done
 } >"$tmp/big.toml"
-( ulimit -v 4000000; expect_error 2 "more than 100000 jobs" sweep "$tmp/big.toml" --out "$tmp/bigsweep"; echo "$pass $fail" >"$tmp/pf" )
-read -r pass fail <"$tmp/pf"; [ ! -e "$tmp/bigsweep" ] && ok || bad "a refused sweep made its directory"
+# With 4 GB of address space at most (it took 5.7 GB before it was refused).
+printf '#!/bin/sh\nulimit -v 4000000\nexec "%s" "$@"\n' "$bin" >"$tmp/limited" && chmod +x "$tmp/limited"
+bin="$tmp/limited" expect_error 2 "more than 100000 jobs" sweep "$tmp/big.toml" --out "$tmp/bigsweep"
+[ ! -e "$tmp/bigsweep" ] && ok || bad "a refused sweep made its directory"
 printf 'learners = ["homogeneous"]\nseeds = [1]\n[grid]\n"train.n_step" = [3, 5, 3]\n' >"$tmp/dup.toml"
 expect_error 2 "the value 3 is listed twice" sweep "$tmp/dup.toml" --out "$tmp/dupsweep"
 printf 'learners = ["homogeneous"]\nseeds = { from = 1, to = 3, step = 2 }\n' >"$tmp/step.toml"
