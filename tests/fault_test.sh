@@ -346,6 +346,32 @@ wait_bounded $pid 60 >/dev/null
 st=$?
 [ "$st" = 130 ] && ok || bad "reproduce on Ctrl-C: exit $st, $(head -c 200 "$tmp/err")"
 
+# Output that cannot be written is the machine's failure (exit 1, one line);
+# a reader that stops reading (| head) is none.
+for args in "eval --policy random --trials 2" "eval --policy random --trials 2 --json" "config --reference"; do
+  # shellcheck disable=SC2086
+  timeout 120 "$bin" $args >/dev/full 2>"$tmp/err"
+  st=$?
+  [ "$st" = 1 ] && [ "$(wc -l <"$tmp/err")" = 1 ] && grep -q "No space left" "$tmp/err" && ok || bad "$args >/dev/full: exit $st, $(head -c 200 "$tmp/err")"
+done
+timeout 120 "$bin" config --reference 2>"$tmp/err" | head -1 >/dev/null
+[ "${PIPESTATUS[0]}" = 0 ] && [ ! -s "$tmp/err" ] && ok || bad "config --reference | head: $(head -c 200 "$tmp/err")"
+# A closed terminal (SIGHUP) stops cleanly; under nohup it does not.
+"$bin" eval --policy random --trials 10000000 >/dev/null 2>&1 &
+pid=$!
+for i in $(seq 500); do cgt=$(awk '/^SigCgt/ { print $2 }' /proc/$pid/status 2>/dev/null); [ -n "$cgt" ] && [ $((0x$cgt & 2)) != 0 ] && break; sleep 0.01; done
+kill -HUP $pid
+wait_bounded $pid 30 >/dev/null
+[ $? = 130 ] && ok || bad "SIGHUP did not stop eval cleanly"
+nohup "$bin" eval --policy random --trials 10000000 >/dev/null 2>&1 &
+pid=$!
+for i in $(seq 500); do cgt=$(awk '/^SigCgt/ { print $2 }' /proc/$pid/status 2>/dev/null); [ -n "$cgt" ] && [ $((0x$cgt & 2)) != 0 ] && break; sleep 0.01; done
+kill -HUP $pid
+sleep 1
+kill -0 $pid 2>/dev/null && ok || bad "nohup's SIGHUP was not left ignored"
+kill -INT $pid
+wait_bounded $pid 30 >/dev/null
+
 # --- Video names: any name is a file name; stale temporaries cleaned ----------
 section "video names"
 if command -v ffmpeg >/dev/null; then
