@@ -89,6 +89,12 @@ class EvalCommand : public Command {
     const int members = model_policy ? model_policy->meta().members : 0;
     policy = with_partner(std::move(policy), partner_, config.task);
     opt.stop = &stop_requested();
+    // Each trial's result is kept only when it is shown or written: a
+    // million random starts are streamed into the totals.
+    opt.keep_per_trial = !names.empty();
+    // Failures are kept up to what a presets file can hold (an entry is
+    // more than 64 bytes), not one result per trial.
+    if (!failures_.empty()) opt.keep_failures = int(kMaxPresetsBytes / 64);
     const EvalResult r = evaluate(config.task, *policy, opt);
     if (r.stopped) {
       std::fprintf(stderr, "rodcarry: eval interrupted before its trials ended; no result\n");
@@ -125,14 +131,22 @@ class EvalCommand : public Command {
     const bool drawn = setup.drawn();
     const Interval iv = wilson_interval(r.success, r.trials);
     std::vector<Preset> failed;
+    size_t written = 0;
     if (!failures_.empty()) {
       failed = failed_trials(
           r, names,
           std::string(name_of(opt.distribution)) + " starts, seed " + std::to_string(seed_) + ",");
-      save_presets(failures_, failed);
+      written = save_presets(failures_, failed);
+      const size_t all_failed = size_t(r.wall) + size_t(r.timeout);
+      if (written < all_failed)
+        std::fprintf(stderr,
+                     "rodcarry: note: %s holds the first %zu of the %zu failed starts: a presets "
+                     "file holds at most %d MiB (what --presets reads)\n",
+                     failures_.c_str(), written, all_failed, int(kMaxPresetsBytes >> 20));
       setup.has_failures = true;
       setup.failures_file = failures_;
-      setup.failures_count = failed.size();
+      setup.failures_count = all_failed;
+      setup.failures_written = written;
     }
     if (json_) {
       std::cout << eval_report_json(r, setup) << "\n";
@@ -170,14 +184,15 @@ class EvalCommand : public Command {
     if (!names.empty())
       for (size_t i = 0; i < r.per_trial.size(); ++i) {
         const auto& t = r.per_trial[i];
-        std::printf("  %-40s %-8s %4d steps  %6.2f m\n", names[i % names.size()].c_str(),
-                    outcome_name(t.outcome), t.steps, t.distance);
+        std::printf("  %-40s %-8s %4d steps  %6.2f m\n",
+                    printable_name(names[i % names.size()]).c_str(), outcome_name(t.outcome),
+                    t.steps, t.distance);
       }
     if (!failures_.empty() && failed.empty())
       std::printf("no trial failed: %s holds no starts\n", failures_.c_str());
     else if (!failures_.empty())
-      std::printf("wrote %zu failed start%s to %s (replay: eval --presets %s%s)\n", failed.size(),
-                  failed.size() == 1 ? "" : "s", failures_.c_str(), failures_.c_str(),
+      std::printf("wrote %zu failed start%s to %s (replay: eval --presets %s%s)\n", written,
+                  written == 1 ? "" : "s", failures_.c_str(), failures_.c_str(),
                   policy_ != "random" && opt.state_noise == 0 && opt.action_random == 0 &&
                           partner_.partner != "random" && partner_.epsilon == 0
                       ? ""

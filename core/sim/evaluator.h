@@ -68,6 +68,13 @@ struct EvalOptions {
   int threads = 0;                       // 0: every core
   int batch = 64;                        // trials stepped together per thread
   bool keep_trajectories = false;
+  // false: EvalResult::per_trial stays empty and each finished chunk of
+  // trials is folded into the totals in trial order (the same figures, bit
+  // for bit), so memory does not grow with the trial count.
+  bool keep_per_trial = true;
+  // Without per_trial: the first this many trials that did not succeed are
+  // kept all the same (EvalResult::failed), in trial order, for failed_trials.
+  int keep_failures = 0;
   // Checked before each new trial: when set, no trial starts and evaluate()
   // returns with `stopped` (signals reach a validation within a second).
   const std::atomic<bool>* stop = nullptr;
@@ -94,7 +101,9 @@ struct EvalResult {
   double success_rate = 0;
   std::optional<double> mean_steps_success;
   std::optional<double> delta_q_mean, delta_q_std;
-  std::vector<TrialResult> per_trial;
+  std::vector<TrialResult> per_trial;  // empty unless EvalOptions::keep_per_trial
+  std::vector<int> failed_index;       // streamed: the trials EvalOptions::keep_failures kept
+  std::vector<TrialResult> failed;     // and their results
   double seconds = 0;
   bool stopped = false;  // EvalOptions::stop ended it early: the figures are not valid
 };
@@ -138,7 +147,8 @@ struct EvalSetup {
   bool random_partner = false;  // the partner draws its actions at random
   bool has_failures = false;    // --failures: the file and how many starts it got
   std::string failures_file;
-  size_t failures_count = 0;
+  size_t failures_count = 0;    // the failed starts
+  size_t failures_written = 0;  // those the file holds (at most what a presets file may)
   // The trials are random draws (random starts, noise or a random policy), so
   // the rate has a 95 % Wilson interval; given starts replayed by a
   // deterministic policy give each start one outcome, and their rate is exact.
