@@ -24,11 +24,12 @@
 #include "app/sweep_runner.h"
 #include "core/learn/model_file.h"
 #include "core/learn/model_policy.h"
+#include "core/sim/assets.h"
 #include "core/sim/error.h"
 #include "core/sim/files.h"
-#include "core/sim/assets.h"
 #include "core/sim/presets.h"
 #include "core/sim/progress.h"
+#include "core/sim/run_dir.h"
 #include "core/sim/stats.h"
 #include "ui/report_figures.h"
 #include "ui/scene_view.h"
@@ -158,21 +159,16 @@ class Reproduce {
   // --- evaluation -------------------------------------------------------
   // "final", "best", or the saved checkpoint nearest to N interactions ("step_N").
   static std::string version_path(const std::string& root, const std::string& version) {
-    if (version == "final") return (fs::path(root) / "final").string();
+    if (version == "final") return run_final_dir(root);
     std::error_code ec;
     if (version == "best")
-      return fs::exists(fs::path(root) / "best" / "model.json", ec)
-                 ? (fs::path(root) / "best").string()
-                 : "";
+      return fs::exists(fs::path(run_best_dir(root)) / "model.json", ec) ? run_best_dir(root) : "";
     const int64_t want = std::atoll(version.c_str() + 5);
     std::string best;
     int64_t dist = INT64_MAX;
-    for (fs::directory_iterator it(fs::path(root) / "checkpoints", ec), end; !ec && it != end;
-         it.increment(ec)) {
-      const std::string n = it->path().filename().string();
-      if (n.rfind("step_", 0) != 0 || !fs::exists(it->path() / "model.json")) continue;
-      const int64_t s = std::atoll(n.c_str() + 5);
-      if (std::llabs(s - want) < dist) dist = std::llabs(s - want), best = it->path().string();
+    for (const CheckpointDir& c : model_checkpoints(root)) {
+      const int64_t s = std::atoll(fs::path(c.path).filename().string().c_str() + 5);
+      if (std::llabs(s - want) < dist) dist = std::llabs(s - want), best = c.path;
     }
     return best;
   }
@@ -199,7 +195,7 @@ class Reproduce {
     r.best = cell("best", StartDistribution::Paper, 0, 0);
     const std::string b = version_path(r.root, "best");
     if (!b.empty()) r.best_at = load_model(b).meta.interactions;
-    r.progress = read_progress((fs::path(r.root) / "progress.csv").string());
+    r.progress = read_progress(run_progress_path(r.root));
     if (!r.progress.empty()) {
       // Every member's: a run of train.members trainings has that many times its steps.
       try {
@@ -365,13 +361,7 @@ class ReproduceCommand : public Command {
     if (seeds_ > 1 && budget_ != "full")
       throw InputError("--seeds " + std::to_string(seeds_) +
                        " needs --budget full (the shipped models are one training each)");
-    std::error_code ec;
-    const auto st = fs::status(out_, ec);
-    if (fs::exists(st) && !fs::is_directory(st))
-      throw InputError("--out " + out_ + " is a file, not a directory");
-    fs::create_directories(out_, ec);
-    if (ec || ::access(out_.c_str(), W_OK) != 0)
-      throw InputError("--out " + out_ + " is not writable");
+    make_out_dir("--out", out_);
     setenv("LP_NUM_THREADS", "0", 0);
     Reproduce r(out_, budget_ == "full", seeds_, trials_);
     return r.run();

@@ -1,6 +1,5 @@
 // `rodcarry train`: trains one learner in a run directory (docs/design.md §7,
-// core/learn/run.h): config.toml, run.json, progress.csv, checkpoints/step_<N>/,
-// best/, final/.
+// core/sim/run_dir.h, core/learn/run.h).
 #include <unistd.h>
 
 #include <chrono>
@@ -34,7 +33,8 @@ class TrainCommand : public Command {
                        ->check(non_empty());
     resume->excludes(out);
     sub_->add_flag("--force", force_,
-                   "with --out: start over a run that was stopped before its first checkpoint");
+                   "with --out: start over a run none of whose checkpoints resumes (the old run "
+                   "is moved to DIR.replaced-<time> unless it holds no model)");
     flags_.add_to(sub_);
   }
 
@@ -122,34 +122,31 @@ class TrainCommand : public Command {
     };
     double last_print = -1;
     const int64_t start_steps = run->trainer().interactions();
+    const auto report = [&](const Run& at) {
+      const double s = seconds();
+      if (s - last_print < (tty ? 0.5 : 10.0)) return;
+      last_print = s;
+      const EpisodeRow& r = at.recent().back();
+      const double total =
+          config.train.episodes > 0 ? double(config.train.episodes) : double(config.train.steps);
+      const double done = config.train.episodes > 0 ? double(r.episode) : double(r.step);
+      const double sps = double(r.step - start_steps) / std::max(1e-9, s);
+      const double start = config.train.episodes > 0 ? 0.0 : double(start_steps);
+      std::printf(
+          "%sstep %lld  episode %lld  success(100) %.2f  eps %.3f  loss %.4g  %.0f steps/s  ETA "
+          "%.0f s%s",
+          tty ? "\r" : "", (long long)r.step, (long long)r.episode, at.success100(), r.epsilon,
+          r.loss, sps, (total - done) / std::max(1e-9, done - start) * s, tty ? "   " : "\n");
+      std::fflush(stdout);
+    };
     try {
-      while (!run->done() && !stop_requested()) {
-        run->step();
-        if (run->recent().empty()) continue;
-        const double s = seconds();
-        if (s - last_print < (tty ? 0.5 : 10.0)) continue;
-        last_print = s;
-        const EpisodeRow& r = run->recent().back();
-        const double total =
-            config.train.episodes > 0 ? double(config.train.episodes) : double(config.train.steps);
-        const double done = config.train.episodes > 0 ? double(r.episode) : double(r.step);
-        const double sps = double(r.step - start_steps) / std::max(1e-9, s);
-        const double start = config.train.episodes > 0 ? 0.0 : double(start_steps);
-        std::printf(
-            "%sstep %lld  episode %lld  success(100) %.2f  eps %.3f  loss %.4g  %.0f steps/s  ETA "
-            "%.0f s%s",
-            tty ? "\r" : "", (long long)r.step, (long long)r.episode, run->success100(), r.epsilon,
-            r.loss, sps, (total - done) / std::max(1e-9, done - start) * s, tty ? "   " : "\n");
-        std::fflush(stdout);
-      }
+      run->train(report);  // the one training loop: to the end or a signal, then finish()
     } catch (const TrainingDiverged& e) {
       std::fprintf(stderr, "%srodcarry: training stopped: %s in %s/checkpoints\n", tty ? "\n" : "",
                    e.what(), run->dir().c_str());
       return 1;  // no final/ model: its weights are not finite
     }
-    const bool interrupted = stop_requested();
-    run->finish(interrupted);
-    if (interrupted)
+    if (run->interrupted())
       std::printf("\ninterrupted: checkpoint at step %lld saved in %s\n",
                   (long long)run->trainer().interactions(), run->dir().c_str());
     if (config.train.select_every > 0 && run->best_rate() >= 0)

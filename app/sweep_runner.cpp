@@ -20,6 +20,7 @@
 #include "core/sim/error.h"
 #include "core/sim/files.h"
 #include "core/sim/progress.h"
+#include "core/sim/run_dir.h"
 #include "ui/plot.h"
 #include "ui/scene_view.h"
 
@@ -46,14 +47,7 @@ bool launched_by_mpi() {
 }
 
 DirLock lock_sweep_dir(const std::string& out) {
-  std::error_code ec;
-  const auto st = fs::status(out, ec);
-  if (ec && ec != std::errc::no_such_file_or_directory)
-    throw InputError("--out " + out + ": " + ec.message());
-  if (fs::exists(st) && !fs::is_directory(st))
-    throw InputError("--out " + out + " is a file, not a directory");
-  fs::create_directories(out, ec);
-  if (ec || ::access(out.c_str(), W_OK) != 0) throw InputError("--out " + out + " is not writable");
+  make_out_dir("--out", out);
   return DirLock(out);
 }
 
@@ -109,25 +103,9 @@ std::string sweep_progress_line(int done, int total, const std::vector<RunningJo
 }
 
 double job_fraction(const std::string& out, const SweepSpec& spec, const SweepJob& job) {
-  const std::string csv = (fs::path(job_dir(out, job)) / "progress.csv").string();
-  std::error_code ec;
-  const auto size = fs::file_size(csv, ec);
-  if (ec || size == 0) return 0;
-  // The last line is enough: read the file's tail.
-  std::string text;
-  try {
-    text = read_file(csv, int64_t(1) << 31, "progress");
-  } catch (const InputError&) {
-    return 0;
-  }
-  const auto end = text.find_last_not_of('\n');
-  if (end == std::string::npos) return 0;
-  const auto start = text.rfind('\n', end);
-  const std::string line = text.substr(start == std::string::npos ? 0 : start + 1,
-                                       end - (start == std::string::npos ? 0 : start + 1) + 1);
-  const auto c1 = line.find(','), c2 = line.find(',', c1 + 1);
-  if (c1 == std::string::npos || c2 == std::string::npos) return 0;
-  const double step = std::atof(line.substr(c1 + 1, c2 - c1 - 1).c_str());
+  const auto last = last_progress_row(run_progress_path(job_dir(out, job)));
+  if (!last) return 0;
+  const double step = double(last->step);
   const double total = double(job_config(spec, job).train.steps);
   return total > 0 ? std::clamp(step / total, 0.0, 1.0) : 0;
 }

@@ -19,6 +19,7 @@ add_library(rodcarry_sim STATIC
   sim/starts.cpp
   sim/stats.cpp
   sim/progress.cpp
+  sim/run_dir.cpp
   sim/vec_env.cpp
   sim/world.cpp
 )
@@ -38,12 +39,15 @@ endif()
 # cannot include a Torch header even by accident (the build fails). The
 # headers the UI reads (session.h, snapshot.h) include none.
 add_library(rodcarry_learn STATIC
+  learn/checkpoint.cpp
   learn/dqn.cpp
   learn/model_file.cpp
+  learn/members.cpp
   learn/model_policy.cpp
   learn/q_network.cpp
   learn/replay_buffer.cpp
   learn/run.cpp
+  learn/run_final.cpp
   learn/session.cpp
   learn/snapshot.cpp
   learn/sweep.cpp

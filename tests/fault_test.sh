@@ -174,6 +174,53 @@ rm -rf "$tmp/pc" && cp -r "$tmp/dmg" "$tmp/pc"
 sed -i '3s/^[0-9]*,/x,/' "$tmp/pc/progress.csv"
 expect_error 2 "progress.csv line 3" train --resume "$tmp/pc" --steps 6000
 
+# --- 9. The run directory: --force, --out, a resume's history, locks -----------
+section "run directory (force, out, history, locks)"
+# A shipped run holds models but no trainer state: a resume is refused, and
+# neither it nor its copy gets a lock file.
+rm -f "$model/lock"
+rm -rf "$tmp/ship" && cp -r "$model" "$tmp/ship"
+expect_error 2 "no trainer state" train --resume "$tmp/ship"
+[ ! -e "$tmp/ship/lock" ] && ok || bad "a refused resume left a lock file"
+expect_error 2 "no trainer state" train --resume "$model"
+[ ! -e "$model/lock" ] && ok || bad "a refused resume left $model/lock"
+# Following its hint (--force) loses nothing: the old run is moved aside, whole.
+timeout 120 "$bin" train --algo homogeneous --steps 1200 --out "$tmp/ship" --force "${tiny[@]}" >"$tmp/f.out" 2>&1
+aside=$(ls -d "$tmp"/ship.replaced-* 2>/dev/null | head -1)
+if [ -n "$aside" ] && cmp -s "$aside/final/weights.pt" "$model/final/weights.pt" &&
+   [ -f "$aside/checkpoints/step_3000000/weights.pt" ] && [ -f "$aside/best/model.json" ] &&
+   grep -q "moved to $aside" "$tmp/f.out" && [ -f "$tmp/ship/final/weights.pt" ]; then ok
+else bad "--force on a run with models: $(tail -2 "$tmp/f.out")"; fi
+# A folder of other things is no run: refused, with or without --force, untouched.
+mkdir -p "$tmp/mine" && echo notes >"$tmp/mine/notes.txt"
+expect_error 2 "holds no run" train --algo homogeneous --steps 1200 --out "$tmp/mine" "${tiny[@]}"
+expect_error 2 "holds no run" train --algo homogeneous --steps 1200 --out "$tmp/mine" --force "${tiny[@]}"
+if [ "$(ls "$tmp/mine")" = notes.txt ]; then
+  ok
+  # Only a build that refuses a folder of other things is given the root: one
+  # that does not would write a run there.
+  expect_error 2 "root" train --algo homogeneous --steps 1200 --out / "${tiny[@]}"
+else bad "--out into a folder of other things wrote: $(ls "$tmp/mine")"; fi
+# A history that contradicts the checkpoint is refused, naming the file and both values.
+rm -rf "$tmp/h1" && cp -r "$tmp/dmg" "$tmp/h1" && head -3 "$tmp/dmg/progress.csv" >"$tmp/h1/progress.csv"
+expect_error 2 "progress.csv holds 2 episodes" train --resume "$tmp/h1" --steps 6000
+rm -rf "$tmp/h2" && cp -r "$tmp/dmg" "$tmp/h2"
+for d in "$tmp"/h2/final "$tmp"/h2/checkpoints/*; do sed -i 's/"episodes": [0-9]*/"episodes": 2/' "$d/trainer.json"; done
+expect_error 2 "records 2 episodes" train --resume "$tmp/h2" --steps 6000
+rm -rf "$tmp/h3" && cp -r "$tmp/dmg" "$tmp/h3"
+for d in "$tmp"/h3/final "$tmp"/h3/checkpoints/*; do sed -i 's/"interactions": [0-9]*/"interactions": 3000/' "$d/trainer.json"; done
+expect_error 2 "after the 3000 interactions" train --resume "$tmp/h3" --steps 6000
+rm -rf "$tmp/h4" && cp -r "$tmp/dmg" "$tmp/h4" && sed -i 's/"seed": [0-9]*/"seed": 77/' "$tmp/h4/run.json"
+expect_error 2 "run.json's seed 77 differs from the seed 1" train --resume "$tmp/h4" --steps 6000
+# A run still training (no final/ yet): eval names its newest checkpoint.
+rm -rf "$tmp/h5" && cp -r "$tmp/dmg" "$tmp/h5" && rm -rf "$tmp/h5/final"
+expect_error 2 "final/ does not exist yet.*checkpoints/step_4000" eval --model "$tmp/h5" --trials 1
+# Killed before progress.csv: it resumes from nothing (its run.json seed).
+rm -rf "$tmp/h6" && mkdir -p "$tmp/h6" && cp "$tmp/dmg/run.json" "$tmp/dmg/config.toml" "$tmp/h6/"
+if timeout 120 "$bin" train --resume "$tmp/h6" --steps 1200 >"$tmp/h6.out" 2>&1 &&
+   grep -q "starting the run over (seed 1)" "$tmp/h6.out" && [ -f "$tmp/h6/final/weights.pt" ]; then ok
+else bad "resume of a run killed before its progress.csv: $(tail -2 "$tmp/h6.out")"; fi
+
 # --- Input that must be refused: exit 2, one line ----------------------------
 section "bad input refused (exit 2, one line)"
 expect_error 2 "state-noise" eval --policy random --state-noise nan

@@ -10,6 +10,7 @@
 
 #include "core/sim/error.h"
 #include "core/sim/geometry.h"
+#include "core/sim/run_dir.h"
 #include "ui/app.h"
 #include "ui/plot.h"
 
@@ -550,33 +551,29 @@ void App::add_runs(const std::string& path) {
   std::error_code ec;
   if (!fs::is_directory(path, ec)) throw InputError("runs: " + path + " is not a directory");
   auto colour = [&] { return palette[loaded_.size() % 6]; };
-  if (fs::is_regular_file(fs::path(path) / "progress.csv", ec)) {
-    LoadedRun r{fs::path(path).filename().string(),
-                path,
-                {read_progress((fs::path(path) / "progress.csv").string())},
-                colour()};
+  // A run, or a folder with a progress.csv alone (the curves need no more).
+  if (is_run_dir(path) || fs::is_regular_file(run_progress_path(path), ec)) {
+    LoadedRun r{fs::path(path).filename().string(), path, {read_run_progress(path)}, colour()};
     loaded_.push_back(std::move(r));
     say("added the run " + path);
     return;
   }
   if (!fs::is_directory(fs::path(path) / "runs", ec))
-    throw InputError("runs: " + path + " is neither a run (progress.csv) nor a sweep (runs/)");
+    throw InputError("runs: " + path +
+                     " is neither a run (run.json, progress.csv) nor a sweep (runs/)");
   // A sweep: runs/<config>/<learner>__<seed>/ — one group per config and learner.
   std::map<std::string, std::vector<std::string>> groups;
-  for (fs::directory_iterator c(fs::path(path) / "runs", ec), end; !ec && c != end; c.increment(ec))
-    for (fs::directory_iterator j(c->path(), ec), e2; !ec && j != e2; j.increment(ec)) {
-      const std::string n = j->path().filename().string();
-      const auto cut = n.rfind("__");
-      if (cut == std::string::npos || !fs::is_regular_file(j->path() / "progress.csv", ec))
-        continue;
-      groups[c->path().filename().string() + " " + n.substr(0, cut)].push_back(j->path().string());
-    }
+  for (const std::string& d : runs_below((fs::path(path) / "runs").string(), 2)) {
+    const fs::path j(d);
+    const std::string n = j.filename().string();
+    const auto cut = n.rfind("__");
+    if (cut == std::string::npos) continue;
+    groups[j.parent_path().filename().string() + " " + n.substr(0, cut)].push_back(d);
+  }
   if (groups.empty()) throw InputError("runs: " + path + "/runs holds no run directories");
   for (auto& [name, dirs] : groups) {
     LoadedRun r{name, path, {}, colour()};
-    std::sort(dirs.begin(), dirs.end());
-    for (const auto& d : dirs)
-      r.runs.push_back(read_progress((fs::path(d) / "progress.csv").string()));
+    for (const auto& d : dirs) r.runs.push_back(read_run_progress(d));
     loaded_.push_back(std::move(r));
   }
   say("added " + count_of(groups.size(), "group") + " of the sweep " + path);

@@ -8,6 +8,7 @@
 
 #include "core/sim/error.h"
 #include "core/sim/files.h"
+#include "core/sim/run_dir.h"
 
 namespace rodcarry {
 
@@ -49,11 +50,6 @@ std::string number_text(double v) {
   std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
 }
-
-bool is_file(const fs::path& p) {
-  std::error_code ec;
-  return fs::is_regular_file(p, ec);
-}
 }  // namespace
 
 void save_model(const std::string& dir, const ModelMeta& meta, std::vector<QNetwork>& nets) {
@@ -86,18 +82,7 @@ void save_model(const std::string& dir, const ModelMeta& meta, std::vector<QNetw
   write_file_atomically((fs::path(dir) / "model.json").string(), j.dump(2) + "\n");
 }
 
-std::string resolve_model_dir(const std::string& path) {
-  std::error_code ec;
-  const auto st = fs::status(path, ec);
-  if (ec && ec != std::errc::no_such_file_or_directory)
-    throw InputError("model " + path + ": " + ec.message());
-  if (!fs::exists(st)) throw InputError("model " + path + ": no such file or directory");
-  fs::path dir(path);
-  if (is_file(dir / "final" / "model.json")) dir /= "final";
-  if (!is_file(dir / "model.json"))
-    throw InputError("model " + path + ": not a model or run directory (no model.json)");
-  return dir.string();
-}
+std::string resolve_model_dir(const std::string& path) { return resolve_model_path(path); }
 
 std::string model_fingerprint(const std::string& path) {
   const fs::path dir = resolve_model_dir(path);

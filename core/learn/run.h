@@ -1,35 +1,34 @@
 #pragma once
-// A run directory (docs/design.md §7), the one owner of its format:
-//   config.toml      the fully resolved config
-//   run.json         the seed and algorithm the run was started with
-//   progress.csv     one row per learner episode (core/sim/progress.h)
-//   checkpoints/step_<N>/, final/   resumable checkpoints (model + trainer state)
-//   best/            the best model on validation starts, with selection.json
-//   lock             held (flock) by the process that trains in it
+// A training run in its run directory (docs/design.md §7; the directory's
+// layout is core/sim/run_dir.h's, its checkpoints core/learn/checkpoint.h's).
 // A run of train.members > 1 trains that many independent members side by
-// side, one thread each: a checkpoint directory then holds member<k>/ (each
-// member's trainer state, as a one-member checkpoint does at its top) and, at
-// its top, the model: the members' ensemble. progress.csv holds every
+// side (core/learn/members.h): a checkpoint directory then holds member<k>/
+// (each member's trainer state, as a one-member checkpoint does at its top)
+// and, at its top, the model: the members' ensemble. progress.csv holds every
 // member's episodes, numbered through the run; "step" counts each member's
 // interactions (the members meet, at the same count, at every checkpoint).
-// `rodcarry train`, the app's Session and the sweep all train through Run, so
-// their run directories are the same.
+// Validation, best/ and final/'s snapshot ensembles: core/learn/run_final.h.
+// `rodcarry train`, the app's Session and the sweep all train through Run's
+// one loop (advance(), train()), so their run directories are the same.
 #include <atomic>
 #include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "core/learn/members.h"
+#include "core/learn/run_final.h"
 #include "core/learn/trainer.h"
-#include "core/learn/worker.h"
 #include "core/sim/files.h"
 
 namespace rodcarry {
 
 struct RunSetup {
   std::string dir;
-  // A new run may take a directory that holds a run without any checkpoint
-  // (one killed before its first), starting it over.
+  // A new run may take a directory that holds a run none of whose
+  // checkpoints resumes: one with no checkpoint nor model (killed before its
+  // first) is started over in place; any other is moved aside first
+  // (core/sim/run_dir.h move_run_aside), never deleted.
   bool force = false;
   // Validation stops between trials when set (signals take effect within a second).
   const std::atomic<bool>* stop = nullptr;
@@ -48,29 +47,33 @@ uint64_t member_seed(uint64_t seed, int k);
 
 class Run {
  public:
-  // A new run in setup.dir (created). Throws InputError if it already holds a
-  // run (unless setup.force and the run has no checkpoint) or is locked.
+  // A new run in setup.dir (created). Throws InputError if it is not empty
+  // and holds no run, holds a run (unless setup.force and none of its
+  // checkpoints resumes), or is locked.
   static std::unique_ptr<Run> create(const Config& config, uint64_t seed, RunSetup setup);
   // Continues setup.dir from its newest intact checkpoint, with its
   // config.toml changed by `edit` (a resume's --set, --steps). A checkpoint
   // that does not load is skipped for the next older one; a run with none
-  // starts over from its run.json seed. Both say so through setup.say.
+  // (killed before its first, even before progress.csv) starts over from its
+  // run.json seed. Both say so through setup.say. A history that contradicts
+  // the checkpoint (progress.csv, run.json) is refused with InputError, and
+  // a refused resume leaves no lock file behind.
   static std::unique_ptr<Run> resume(RunSetup setup, const std::function<void(Config&)>& edit);
   ~Run();
 
   // Member 0's trainer: its envs are the ones shown, its interaction count
   // the run's (every member has the same).
-  Trainer& trainer() { return *members_[0]; }
-  const Trainer& trainer() const { return *members_[0]; }
+  Trainer& trainer() { return members_[0]; }
+  const Trainer& trainer() const { return members_[0]; }
   int members() const { return int(members_.size()); }
   // Member k's trainer: only where no member steps, before the first step()
   // or right after one that met (a checkpoint's or a validation's).
-  Trainer& member(int k) { return *members_[size_t(k)]; }
+  Trainer& member(int k) { return members_[size_t(k)]; }
   // Interactions of all members together: between steps only before the
   // first or after finish() (the other members may be stepping).
-  int64_t total_interactions() const;
+  int64_t total_interactions() const { return members_.total_interactions(); }
   // The episodes written to progress.csv so far (every member's).
-  int64_t total_episodes() const;
+  int64_t total_episodes() const { return episodes_; }
   // The run's model now: the members' ensemble (member 0's alone for one),
   // after the chunks running meanwhile end (members a few steps ahead of member 0).
   LoadedModel model_copy();
@@ -97,7 +100,19 @@ class Run {
   // train.select_every. Throws TrainingDiverged (the last checkpoint stands)
   // and IoError (a write failed; the last good checkpoint stands).
   void step();
-  bool done() const;
+  bool done() const { return members_.done(); }
+
+  // The training loop's one pass: a step() while the run is not done and
+  // setup.stop is not set; else finish() (interrupted when stopped) and
+  // false. `rodcarry train`, the sweep (train()) and the app's Session (one
+  // pass per frame of its worker) all go through here.
+  bool advance();
+  // advance() until it returns false, `after_step` seeing the run after
+  // every step with finished episodes. Returns false when setup.stop ended it
+  // (the run is then checkpointed, resumable).
+  bool train(const std::function<void(const Run&)>& after_step = nullptr);
+  // The run was ended by setup.stop (an interrupted finish()).
+  bool interrupted() const { return interrupted_; }
   // The episodes written to progress.csv in the last step, every member's,
   // numbered through the run: those of the vector steps every member has
   // made, in the order of lockstep (by step, then member).
@@ -113,35 +128,36 @@ class Run {
   void finish(bool interrupted);
 
   // Validation so far: the best greedy success and where (-1 when none).
-  double best_rate() const { return best_rate_; }
-  int64_t best_at() const { return best_at_; }
+  double best_rate() const { return selection_.best_rate(); }
+  int64_t best_at() const { return selection_.best_at(); }
 
  private:
   Run(RunSetup setup, Config config, uint64_t seed);
+  // setup.dir holds a run and a new one is to be made there: refused, or
+  // (setup.force) started over in place or after moving the old one aside.
+  void take_over(const Config& config, uint64_t seed);
+  // resume() once setup.dir is locked.
+  static std::unique_ptr<Run> resume_locked(RunSetup setup,
+                                            const std::function<void(Config&)>& edit);
+  // Loads `members` from the newest checkpoint that loads (resumed_from_),
+  // saying why each newer one did not; true when the load is exact.
+  // InputError when there are checkpoints and none loads.
+  bool load_newest_checkpoint(std::vector<std::unique_ptr<Trainer>>& members);
+  // A length (--steps, --episodes) shorter than what is trained: InputError.
+  void refuse_shorter(const TrainConfig& was) const;
+  // Checks `keep` (progress.csv's rows up to the checkpoint) and run.json
+  // against the checkpoint resumed; InputError naming the file and values.
+  void check_history(const std::vector<EpisodeRow>& rows,
+                     const std::vector<EpisodeRow>& keep) const;
   void open_progress(const std::vector<EpisodeRow>& keep);
   void checkpoint_named(int64_t n);
   void save_checkpoint_to(const std::string& target, bool final_model = false);
-  // train.ensemble_lag: member k's staged final model becomes the ensemble of
-  // its network and member k's in the newest checkpoint at least that many
-  // interactions older.
-  void add_ensemble_member(const std::string& staged, int k);
   // Trainers for every member, fresh (the run's seed and config).
   std::vector<std::unique_ptr<Trainer>> new_members() const;
-  // Members 1..: a chunk of steps on member k's thread, up to `target`
-  // interactions; collect() takes a finished chunk's rows (waiting for it
-  // when `block`), rethrowing what the chunk threw.
-  void start_chunk(size_t k, int64_t target);
-  void collect(size_t k, bool block);
-  // Every member at `n` interactions (or done), waiting for them.
-  void bring_members_to(int64_t n);
-  // Waits for every running chunk (their errors wait for the next step()).
-  void quiesce();
-  // Throws what a collected chunk threw.
-  void rethrow_chunk_error();
   // Every member at the count of the one furthest on, and every row written:
   // before a checkpoint, a validation, the end.
   void sync_members();
-  // Writes the queued rows of steps every member has made.
+  // Numbers and writes the rows every member has made so far.
   void emit_rows();
   void validate_now();
   void say(const std::string& text) const;
@@ -150,28 +166,21 @@ class Run {
   Config config_;
   uint64_t seed_ = 0;
   DirLock lock_;
-  std::vector<std::unique_ptr<Trainer>> members_;
-  std::vector<std::unique_ptr<Worker>> workers_;  // members 1.. step on these (destroyed first)
-  std::vector<char> busy_;                        // member k's chunk is running
-  std::vector<int64_t> reached_;                  // member k's interactions when last seen
-  std::vector<std::vector<EpisodeRow>>
-      chunk_rows_;  // a running chunk's rows (its thread's until collected)
-  std::vector<std::vector<EpisodeRow>> queued_;  // rows not yet written, per member
+  Members members_;
+  Selection selection_;
   std::vector<EpisodeRow> recent_;
-  std::exception_ptr chunk_error_;  // what a member's chunk threw, for the next step()
-  bool validate_first_ = false;     // resumed at a validation point
-  int64_t episodes_ = 0;            // rows numbered so far
+  bool validate_first_ = false;  // resumed at a validation point
+  bool interrupted_ = false;
+  int64_t episodes_ = 0;  // rows numbered so far
   AppendFile progress_;
   std::string resumed_from_;
   bool lag_changed_ = false;  // a resume changed train.ensemble_lag
   std::vector<int> last100_;
   std::vector<float> recent_success100_;
   int64_t next_checkpoint_ = 0, next_select_ = 0, last_checkpoint_ = -1;
-  double best_rate_ = -1;
-  int64_t best_at_ = -1, last_validated_ = -1;
 };
 
-// Trains setup.dir to the end of `config`'s length, in this process: a new
+// Trains setup.dir to the end of `config`'s length, in this process (Run::train): a new
 // run, or the resume of one that holds a checkpoint (a rerun continues it; a
 // complete one returns at once). `progress` sees a resumed run once before
 // its first step, then the run after every step with finished episodes.

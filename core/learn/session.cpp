@@ -14,6 +14,7 @@
 #include "core/learn/value_map.h"
 #include "core/sim/error.h"
 #include "core/sim/files.h"
+#include "core/sim/run_dir.h"
 #include "core/sim/starts.h"
 #include "core/sim/stats.h"
 
@@ -384,7 +385,12 @@ void Session::Worker::stop_training(bool finished) {
   state.stopping = true;
   publish(true);
   try {
-    run->finish(!finished);
+    // At its end the loop's pass finishes the run (final/, the last
+    // validation); a Stop ends it early (a checkpoint, final/).
+    if (finished)
+      run->advance();
+    else
+      run->finish(true);
   } catch (...) {
     state.stopping = false;  // the run stands (its last checkpoint): Stop may be tried again
     throw;
@@ -409,7 +415,12 @@ void Session::Worker::train_step() {
   if (state.live.frames.empty()) state.live.frames.push_back(frame_of(t.env().env(d).state()));
   const bool demo = t.demonstration(d);
   const bool pushed = t.env().env(d).push().has_value();  // a hand acts during this step
-  run->step();  // throws TrainingDiverged / IoError: handled in loop()
+  if (!run->advance()) {  // the app quits (the stop flag): the loop's pass has finished the run
+    take_final_rows();
+    state.status = "stopped; checkpoint saved in " + state.run_dir;
+    run.reset();
+    return;
+  }  // (throws TrainingDiverged / IoError: handled in loop())
   const auto& rows = run->recent();
   push_history(rows.size());
   // The displayed env: its Q-values at the observation it acted on.
@@ -602,20 +613,13 @@ void Session::Worker::do_open_versions(const std::string& path) {
   if (!fs::is_directory(path, ec))
     throw InputError("versions: " + path + " is not a run directory");
   std::vector<ModelVersion> list;
-  for (fs::directory_iterator it(fs::path(path) / "checkpoints", ec), end; !ec && it != end;
-       it.increment(ec)) {
-    const std::string n = it->path().filename().string();
-    if (n.rfind("step_", 0) != 0 || n.find(".tmp.") != std::string::npos ||
-        !fs::exists(it->path() / "model.json"))
-      continue;
-    list.push_back({n, it->path().string(), std::atoll(n.c_str() + 5)});
-  }
-  std::sort(list.begin(), list.end(),
-            [](const auto& a, const auto& b) { return a.interactions < b.interactions; });
-  for (const char* n : {"best", "final"})
-    if (fs::exists(fs::path(path) / n / "model.json", ec))
-      list.push_back({n, (fs::path(path) / n).string(),
-                      rodcarry::load_model((fs::path(path) / n).string()).meta.interactions});
+  for (const CheckpointDir& c : model_checkpoints(path))
+    list.push_back({fs::path(c.path).filename().string(), c.path,
+                    std::atoll(fs::path(c.path).filename().string().c_str() + 5)});
+  for (const std::string& d : {run_best_dir(path), run_final_dir(path)})
+    if (fs::exists(fs::path(d) / "model.json", ec))
+      list.push_back(
+          {fs::path(d).filename().string(), d, rodcarry::load_model(d).meta.interactions});
   if (list.empty())
     throw InputError("versions: " + path +
                      " has no checkpoints (checkpoints/step_<N>/, best/, final/)");

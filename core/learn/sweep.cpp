@@ -18,6 +18,7 @@
 #include "core/sim/evaluator.h"
 #include "core/sim/files.h"
 #include "core/sim/progress.h"
+#include "core/sim/run_dir.h"
 
 namespace rodcarry {
 
@@ -366,7 +367,7 @@ std::string job_dir(const std::string& out, const SweepJob& job) {
 std::optional<ConfigMismatch> job_config_mismatch(const std::string& out, const SweepSpec& spec,
                                                   const SweepJob& job) {
   const std::string dir = job_dir(out, job);
-  const fs::path path = fs::path(dir) / "config.toml";
+  const fs::path path = run_config_path(dir);
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return std::nullopt;
   const std::string new_out = "use a new --out for this sweep";
@@ -481,7 +482,7 @@ std::optional<JobResult> run_job(const std::string& out, const SweepSpec& spec, 
   r.interactions = model.meta.interactions * model.meta.trainings;  // every member's
   r.episodes = model.meta.episodes;
   if (progress) progress->interactions = r.interactions;
-  const auto rows = read_progress((fs::path(dir) / "progress.csv").string());
+  const auto rows = read_progress(run_progress_path(dir));
   r.train_seconds = rows.empty() ? 0 : rows.back().wall_time;
   ModelPolicy policy(std::move(model), config.task);
   for (CellResult c : spec_cells(spec.eval)) {
@@ -564,7 +565,7 @@ std::vector<SweepCurve> sweep_curves(const std::string& out, const SweepSpec& sp
       for (const auto& j : jobs) {
         if (j.config != &c || j.learner != a) continue;
         try {
-          runs.push_back(read_progress((fs::path(job_dir(out, j)) / "progress.csv").string()));
+          runs.push_back(read_progress(run_progress_path(job_dir(out, j))));
           if (!runs.back().empty()) longest = std::max(longest, runs.back().back().step);
         } catch (const InputError&) {
         }

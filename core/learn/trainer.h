@@ -5,8 +5,10 @@
 // per-episode progress rows. homogeneous: one network and memory, both
 // robots' transitions stored every step; heterogeneous: a network and memory
 // per robot, each trained on its own; centralized: one network over the 16
-// joint actions, one transition per step. The run directory around it (files,
-// checkpoints, validation) is core/learn/run.h.
+// joint actions, one transition per step. The run around it is
+// core/learn/run.h; its checkpoints are read and written in
+// core/learn/checkpoint.cpp.
+#include <deque>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -86,6 +88,7 @@ class Trainer {
   LoadedModel model_copy();
   // The model only (weights.pt + model.json) into `dir`.
   void save(const std::string& dir);
+  // (save_checkpoint and load_checkpoint: core/learn/checkpoint.cpp.)
   // A resumable checkpoint into `dir`: the model (the averaged networks when
   // averaging) plus trainer.pt (target networks, the online networks when
   // averaging, Adam state), trainer.json (counters, RNG, the resolved config,
@@ -118,7 +121,18 @@ class Trainer {
   const LoopTimes& times() const { return times_; }
 
  private:
-  struct Pending;  // n-step accumulator of one controller in one env
+  // The n-step accumulator of one controller in one env (a checkpoint holds it).
+  struct Pending {
+    struct Item {
+      Obs obs;
+      int action;
+      float reward;
+    };
+    std::vector<Item> items;
+    // train.stall_replay: the sequence numbers of the last train.stall_steps
+    // transitions this controller stored in this episode (oldest first).
+    std::deque<int64_t> recent;
+  };
   void push(int memory, Pending& p, const float* next_obs, bool terminal, bool flush_all);
   bool demonstrating(int env) const;
   // The envs' episodes, n-step accumulators and replay memories of an exact

@@ -205,9 +205,11 @@ void AppendFile::sync() {
     throw IoError("cannot write " + path_ + ": " + os_error(errno));
 }
 
-DirLock::DirLock(const std::string& dir) {
-  const std::string path = (fs::path(dir) / "lock").string();
-  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+DirLock::DirLock(const std::string& dir) : path_((fs::path(dir) / "lock").string()) {
+  const std::string& path = path_;
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  created_ = fd_ >= 0;
+  if (fd_ < 0 && errno == EEXIST) fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0) throw InputError("cannot lock " + dir + ": " + os_error(errno));
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;
@@ -231,15 +233,27 @@ DirLock::~DirLock() {
   if (fd_ >= 0) ::close(fd_);  // closing releases the flock
 }
 
-DirLock::DirLock(DirLock&& o) noexcept : fd_(o.fd_) { o.fd_ = -1; }
+DirLock::DirLock(DirLock&& o) noexcept
+    : fd_(o.fd_), created_(o.created_), path_(std::move(o.path_)) {
+  o.fd_ = -1;
+}
 
 DirLock& DirLock::operator=(DirLock&& o) noexcept {
   if (this != &o) {
     if (fd_ >= 0) ::close(fd_);
     fd_ = o.fd_;
+    created_ = o.created_;
+    path_ = std::move(o.path_);
     o.fd_ = -1;
   }
   return *this;
+}
+
+void DirLock::discard() {
+  if (fd_ < 0) return;
+  if (created_) ::unlink(path_.c_str());  // while held: no other process has it
+  ::close(fd_);
+  fd_ = -1;
 }
 
 }  // namespace rodcarry

@@ -88,9 +88,14 @@ class DirLock {
   DirLock(const DirLock&) = delete;
   DirLock& operator=(const DirLock&) = delete;
   bool held() const { return fd_ >= 0; }
+  // Releases the lock; the lock file goes too when this lock made it (a
+  // refused command leaves the directory as it found it).
+  void discard();
 
  private:
   int fd_ = -1;
+  bool created_ = false;  // the lock file did not exist before
+  std::string path_;
 };
 
 }  // namespace rodcarry

@@ -89,6 +89,23 @@ std::vector<EpisodeRow> read_progress(const std::string& path, int64_t last_epis
   return parse_progress(read_file(path, kMaxProgressBytes, "progress"), path, last_episode);
 }
 
+std::optional<EpisodeRow> last_progress_row(const std::string& path) {
+  try {
+    const std::string text = read_file(path, kMaxProgressBytes, "progress");
+    const auto end = text.rfind('\n');
+    if (end == std::string::npos || end == 0) return std::nullopt;
+    const auto start = text.rfind('\n', end - 1);
+    const std::string line = text.substr(start == std::string::npos ? 0 : start + 1,
+                                         end - (start == std::string::npos ? 0 : start + 1));
+    if (line == progress_header()) return std::nullopt;
+    const auto rows = parse_progress(progress_header() + "\n" + line + "\n", path);
+    if (rows.empty()) return std::nullopt;
+    return rows.back();
+  } catch (const InputError&) {
+    return std::nullopt;
+  }
+}
+
 std::vector<float> windowed_success(const std::vector<EpisodeRow>& rows, int window) {
   std::vector<float> out;
   out.reserve(rows.size());

@@ -2,6 +2,7 @@
 // progress.csv of a run directory (docs/design.md §7): one row per learner
 // episode. The format has one owner: this file writes and reads it.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,9 @@ std::string progress_line(const EpisodeRow& r);
 std::vector<EpisodeRow> parse_progress(const std::string& text, const std::string& path,
                                        int64_t last_episode = INT64_MAX);
 std::vector<EpisodeRow> read_progress(const std::string& path, int64_t last_episode = INT64_MAX);
+// The last complete row of a progress.csv (std::nullopt when it has none, or
+// the file is missing or does not read): where a run stands.
+std::optional<EpisodeRow> last_progress_row(const std::string& path);
 
 // Success over the last `window` rows before and including row i (the
 // "success(100)" curve of the app and reports).

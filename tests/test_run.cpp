@@ -1,0 +1,243 @@
+// The run directory (core/sim/run_dir.h) and a run in it (core/learn/run.h):
+// what --out and --force may take, what a resume refuses, what a model path
+// names. Real runs in scratch directories, fixed seeds.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/learn/model_file.h"
+#include "core/learn/run.h"
+#include "core/sim/error.h"
+#include "core/sim/files.h"
+#include "core/sim/run_dir.h"
+#include "tests/scratch.h"
+
+using namespace rodcarry;
+namespace fs = std::filesystem;
+
+namespace {
+
+Config tiny() {
+  Config c;
+  c.train.algo = Algo::Homogeneous;
+  c.train.num_envs = 4;
+  c.train.batch = 32;
+  c.train.learning_starts = 200;
+  c.train.replay_size = 20000;
+  c.train.torch_threads = 1;
+  c.train.demo_envs = 0;
+  c.train.members = 1;
+  c.train.steps = 2400;
+  c.train.checkpoint_every = 1200;
+  c.train.select_every = 0;
+  c.train.ensemble_lag = 0;
+  c.task.horizon = 60;
+  return c;
+}
+
+std::string dir_of(const std::string& name) { return scratch::path("run_" + name); }
+
+template <class F>
+std::string input_error_of(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+void train_to_end(const std::string& dir, uint64_t seed = 3) {
+  RunSetup s;
+  s.dir = dir;
+  auto run = Run::create(tiny(), seed, s);
+  ASSERT_TRUE(run->train());
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::trunc) << text;
+}
+
+// progress.csv cut to its header and first `rows` rows.
+void keep_rows(const std::string& dir, size_t rows) {
+  std::istringstream in(read_text(run_progress_path(dir)));
+  std::string line, out;
+  for (size_t k = 0; k <= rows && std::getline(in, line); ++k) out += line + "\n";
+  write_text(run_progress_path(dir), out);
+}
+
+void edit_trainer_json(const std::string& cp, const char* key, int64_t value) {
+  const std::string path = (fs::path(cp) / "trainer.json").string();
+  auto j = nlohmann::json::parse(read_text(path));
+  j[key] = value;
+  write_text(path, j.dump(1) + "\n");
+}
+
+std::unique_ptr<Run> resume(const std::string& dir) {
+  RunSetup s;
+  s.dir = dir;
+  return Run::resume(s, nullptr);
+}
+
+}  // namespace
+
+TEST(RunDir, EveryRunWritesRunJsonWithItsFormatFirst) {
+  const std::string dir = dir_of("format");
+  RunSetup s;
+  s.dir = dir;
+  auto run = Run::create(tiny(), 5, s);
+  const auto record = read_run_record(dir);
+  ASSERT_TRUE(record.has_value());
+  EXPECT_EQ(record->format, kRunFormat);
+  EXPECT_EQ(record->seed, 5u);
+  EXPECT_EQ(record->algo, "homogeneous");
+  EXPECT_TRUE(is_run_dir(dir));
+}
+
+TEST(RunDir, OutRefusesAFolderThatIsNotARunAndTheRoot) {
+  const std::string dir = dir_of("foreign");
+  fs::create_directories(dir);
+  write_text(dir + "/thesis.tex", "mine");
+  RunSetup s;
+  s.dir = dir;
+  s.force = true;
+  EXPECT_NE(input_error_of([&] { Run::create(tiny(), 1, s); }).find("holds no run"),
+            std::string::npos);
+  EXPECT_EQ(read_text(dir + "/thesis.tex"), "mine");
+  EXPECT_FALSE(fs::exists(dir + "/run.json"));
+  EXPECT_FALSE(fs::exists(dir + "/lock"));
+  // The root through make_out_dir alone: a build that took it would write nothing there.
+  EXPECT_NE(input_error_of([&] { make_out_dir("--out", "/"); }).find("root"), std::string::npos);
+  EXPECT_NE(input_error_of([&] { make_out_dir("--out", "/tmp/.."); }).find("root"),
+            std::string::npos);
+}
+
+TEST(RunDir, ForceMovesARunWithModelsAsideNeverDeletingThem) {
+  // A shipped-model-like run: models in final/, best/ and checkpoints, no trainer state.
+  const std::string dir = dir_of("force");
+  train_to_end(dir);
+  for (const CheckpointDir& c : list_checkpoints(dir)) {
+    fs::remove(fs::path(c.path) / "trainer.json");
+    fs::remove(fs::path(c.path) / "trainer.pt");
+  }
+  const std::string weights = read_text(run_final_dir(dir) + "/weights.pt");
+  const std::string why = input_error_of([&] { resume(dir); });
+  EXPECT_NE(why.find("no trainer state"), std::string::npos) << why;
+  EXPECT_NE(why.find(".replaced-"), std::string::npos) << why;
+  std::string said;
+  RunSetup s;
+  s.dir = dir;
+  s.force = true;
+  s.say = [&](const std::string& t) { said += t; };
+  auto run = Run::create(tiny(), 3, s);
+  const auto at = said.find("moved to ");
+  ASSERT_NE(at, std::string::npos) << said;
+  const std::string aside = said.substr(at + 9, said.find(' ', at + 9) - at - 9);
+  EXPECT_EQ(read_text(run_final_dir(aside) + "/weights.pt"), weights);
+  EXPECT_EQ(model_checkpoints(aside).size(), 2u);
+  EXPECT_FALSE(fs::exists(run_final_dir(dir)));
+}
+
+TEST(RunDir, ARunStoppedBeforeItsProgressCsvResumesFromNothing) {
+  const std::string dir = dir_of("early");
+  {
+    RunSetup s;
+    s.dir = dir;
+    auto run = Run::create(tiny(), 4, s);
+  }
+  fs::remove(run_progress_path(dir));
+  auto run = resume(dir);
+  EXPECT_TRUE(run->resumed_from().empty());
+  EXPECT_EQ(run->seed(), 4u);
+  EXPECT_TRUE(run->train());
+  EXPECT_TRUE(fs::exists(run_final_dir(dir) + "/model.json"));
+}
+
+TEST(RunDir, ResumeRefusesAProgressCsvShorterThanTheCheckpoint) {
+  const std::string dir = dir_of("short");
+  train_to_end(dir);
+  keep_rows(dir, 3);
+  const std::string why = input_error_of([&] { resume(dir); });
+  EXPECT_NE(why.find("progress.csv holds 3 episodes"), std::string::npos) << why;
+  EXPECT_NE(why.find("trainer.json"), std::string::npos) << why;
+}
+
+TEST(RunDir, ResumeRefusesEpisodesEditedBackwards) {
+  const std::string dir = dir_of("episodes");
+  train_to_end(dir);
+  for (const CheckpointDir& c : list_checkpoints(dir)) edit_trainer_json(c.path, "episodes", 2);
+  const std::string why = input_error_of([&] { resume(dir); });
+  EXPECT_NE(why.find("records 2 episodes"), std::string::npos) << why;
+}
+
+TEST(RunDir, ResumeRefusesInteractionsEditedBackwards) {
+  const std::string dir = dir_of("interactions");
+  train_to_end(dir);
+  for (const CheckpointDir& c : list_checkpoints(dir))
+    edit_trainer_json(c.path, "interactions", 1000);
+  const std::string why = input_error_of([&] { resume(dir); });
+  EXPECT_NE(why.find("after the 1000 interactions"), std::string::npos) << why;
+}
+
+TEST(RunDir, ResumeRefusesARunJsonOfAnotherSeedOrAlgorithm) {
+  const std::string dir = dir_of("record");
+  train_to_end(dir, 3);
+  RunRecord r = *read_run_record(dir);
+  r.seed = 99;
+  write_run_record(dir, r);
+  std::string why = input_error_of([&] { resume(dir); });
+  EXPECT_NE(why.find("seed 99"), std::string::npos) << why;
+  EXPECT_NE(why.find("seed 3"), std::string::npos) << why;
+  r.seed = 3;
+  r.algo = "centralized";
+  write_run_record(dir, r);
+  why = input_error_of([&] { resume(dir); });
+  EXPECT_NE(why.find("'centralized'"), std::string::npos) << why;
+  EXPECT_NE(why.find("'homogeneous'"), std::string::npos) << why;
+}
+
+TEST(RunDir, ARefusedResumeLeavesNoLockFile) {
+  const std::string dir = dir_of("nolock");
+  train_to_end(dir);
+  fs::remove(dir + "/lock");
+  keep_rows(dir, 1);
+  EXPECT_NE(input_error_of([&] { resume(dir); }), "no error");
+  EXPECT_FALSE(fs::exists(dir + "/lock"));
+}
+
+TEST(RunDir, AModelPathOfARunWithoutFinalNamesItsNewestCheckpoint) {
+  const std::string dir = dir_of("training");
+  train_to_end(dir);
+  fs::remove_all(run_final_dir(dir));
+  const std::string why = input_error_of([&] { load_model(dir); });
+  EXPECT_NE(why.find("final/ does not exist yet"), std::string::npos) << why;
+  EXPECT_NE(why.find(run_checkpoint_dir(dir, 2400)), std::string::npos) << why;
+  EXPECT_EQ(resolve_model_path(run_checkpoint_dir(dir, 1200)), run_checkpoint_dir(dir, 1200));
+}
+
+TEST(RunDir, AResumedRunGoesOnAsOneThatWasNeverStopped) {
+  // One loop (Run::train) whether the run is stopped and resumed or not.
+  const std::string whole = dir_of("whole"), parts = dir_of("parts");
+  train_to_end(whole);
+  {
+    std::atomic<bool> stop{false};
+    RunSetup s;
+    s.dir = parts;
+    s.stop = &stop;
+    auto run = Run::create(tiny(), 3, s);
+    EXPECT_FALSE(run->train([&](const rodcarry::Run& r) {
+      if (r.trainer().interactions() >= 1500) stop = true;
+    }));
+    EXPECT_TRUE(run->interrupted());
+  }
+  EXPECT_TRUE(resume(parts)->train());
+  EXPECT_EQ(read_text(run_final_dir(whole) + "/weights.pt"),
+            read_text(run_final_dir(parts) + "/weights.pt"));
+}
