@@ -137,12 +137,11 @@ void Run::take_over(const Config& config, uint64_t seed) {
 std::unique_ptr<Run> Run::create(const Config& asked, uint64_t seed, RunSetup setup) {
   const Config config = resolved(asked);  // its config.toml names the learner's own values
   const DirKind kind = dir_kind(setup.dir);
-  std::error_code ec;
-  if (kind == DirKind::Other && fs::is_directory(setup.dir, ec))
+  make_out_dir("--out", setup.dir);  // a file, the root: refused (nothing to create for those)
+  if (kind == DirKind::Other)
     throw InputError("--out " + setup.dir +
                      " is not empty and holds no run (no run.json); accepted: a new or empty "
                      "directory, or a run of rodcarry's");
-  make_out_dir("--out", setup.dir);
   std::unique_ptr<Run> run(new Run(std::move(setup), config, seed));
   run->lock_ = DirLock(run->setup_.dir);  // a second trainer on this directory stops here
   try {
