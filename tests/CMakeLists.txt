@@ -25,6 +25,7 @@ if(RODCARRY_WITH_TORCH)
     test_partner.cpp
     test_replay_buffer.cpp
     test_run.cpp
+    test_run_dir.cpp
     test_session.cpp
     test_sweep.cpp
     test_trainer.cpp

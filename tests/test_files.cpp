@@ -1,7 +1,5 @@
 // core/sim/files: atomic whole-file writes, bounded reads, stale temporaries,
 // directory replacement, checked appends and the run directory's lock.
-#include "core/sim/files.h"
-
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -11,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "core/sim/files.h"
 #include "tests/scratch.h"
 
 using namespace rodcarry;
@@ -58,8 +57,9 @@ TEST(Files, ReadsAreBoundedAndRefuseWhatIsNotARegularFile) {
   const std::string big = error_of<InputError>([&] { read_file(f, 9, "test file"); });
   EXPECT_NE(big.find(f), std::string::npos) << big;
   EXPECT_NE(error_of<InputError>([&] { read_file(dir.string(), 10, "test file"); }), "no error");
-  EXPECT_NE(error_of<InputError>([&] { read_file((dir / "none").string(), 10, "test file"); })
-                .find("none"),
+  EXPECT_NE(error_of<InputError>([&] {
+              read_file((dir / "none").string(), 10, "test file");
+            }).find("none"),
             std::string::npos);
   fs::create_symlink(dir / "loop", dir / "loop");
   EXPECT_NE(error_of<InputError>([&] { read_file((dir / "loop").string(), 10, "test file"); }),
