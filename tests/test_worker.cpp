@@ -1,12 +1,12 @@
 // core/learn/worker: one job at a time on its own thread; exceptions travel
 // back to wait().
-#include "core/learn/worker.h"
-
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <stdexcept>
 #include <thread>
+
+#include "core/learn/worker.h"
 
 using namespace rodcarry;
 
