@@ -18,3 +18,7 @@ cmake --build build-asan -j"$jobs"
 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRODCARRY_SANITIZE=thread -DRODCARRY_BUILD_APP=OFF >/dev/null
 cmake --build build-tsan -j"$jobs" --target rodcarry_learn_tests
 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ./build-tsan/tests/rodcarry_learn_tests --gtest_filter='Session.*'
+# Fuzz smoke (docs/fuzzing.md): each parser's libFuzzer target (clang, ASan +
+# UBSan, build-fuzz) for 20 s from its corpus, two at a time; a finding fails
+# the run and prints the input.
+scripts/fuzz.sh --smoke 20

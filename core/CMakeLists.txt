@@ -12,6 +12,7 @@ add_library(rodcarry_sim STATIC
   sim/evaluator.cpp
   sim/files.cpp
   sim/geometry.cpp
+  sim/image_size.cpp
   sim/placement.cpp
   sim/presets.cpp
   sim/scripted.cpp

@@ -9,12 +9,14 @@
 #include <string>
 #include <vector>
 
+#include "core/sim/image_size.h"
+
 namespace rodcarry::ui {
 
-// Sizes `rodcarry render` and `gui --headless` accept.
-constexpr int kMinImageSide = 64, kMaxImageSide = 8192;
-// Parses "WxH"; throws InputError naming the value and the accepted range.
-void parse_size(const std::string& text, int& width, int& height);
+// The size parser and its limits live in core (core/sim/image_size.h).
+using rodcarry::kMaxImageSide;
+using rodcarry::kMinImageSide;
+using rodcarry::parse_size;
 
 class OffscreenRenderer {
  public:

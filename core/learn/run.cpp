@@ -150,18 +150,16 @@ std::vector<std::unique_ptr<Trainer>> Run::new_members() const {
   return make_members(config_, seed_);
 }
 
-namespace {
-// The seed run.json records, if it is there and reads.
-std::optional<uint64_t> recorded_run_seed(const fs::path& dir) {
+std::optional<uint64_t> recorded_run_seed(const std::string& dir) {
   try {
-    return nlohmann::json::parse(read_file((dir / "run.json").string(), kMaxSmallJson, "run"))
+    return nlohmann::json::parse(
+               read_file((fs::path(dir) / "run.json").string(), kMaxSmallJson, "run"))
         .at("seed")
         .get<uint64_t>();
   } catch (const std::exception&) {
     return std::nullopt;
   }
 }
-}  // namespace
 
 bool Run::done() const {
   for (const auto& m : members_)
@@ -217,7 +215,7 @@ std::unique_ptr<Run> Run::create(const Config& asked, uint64_t seed, RunSetup se
         recorded = load_run_config((dir / "config.toml").string());
       } catch (const std::exception&) {
       }
-      const uint64_t recorded_seed = recorded_run_seed(dir).value_or(seed);
+      const uint64_t recorded_seed = recorded_run_seed(dir.string()).value_or(seed);
       for (const fs::path& cp : checkpoints_newest_first(dir)) {
         try {
           auto probe = make_members(recorded, recorded_seed);
@@ -284,7 +282,7 @@ std::unique_ptr<Run> Run::resume(RunSetup setup, const std::function<void(Config
                        ": a resume may change only " + resumable_keys() +
                        "; train a new run (--out) for the other value");
   validate(config);
-  const std::optional<uint64_t> recorded_seed = recorded_run_seed(dir);
+  const std::optional<uint64_t> recorded_seed = recorded_run_seed(dir.string());
   const bool have_seed = recorded_seed.has_value();
   const uint64_t seed = recorded_seed.value_or(0);
   std::unique_ptr<Run> run(new Run(std::move(setup), config, seed));

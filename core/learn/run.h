@@ -17,6 +17,7 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,10 @@ std::string default_run_dir(const std::string& root, const std::string& prefix, 
 // The seed member k (from 0) of a run of seed `seed` trains with: the seed
 // itself for member 0, so that a one-member run is member 0 of any larger one.
 uint64_t member_seed(uint64_t seed, int k);
+
+// The seed `dir`/run.json records; nullopt when the file is missing, damaged
+// or has no unsigned integer "seed" (a resume then needs a checkpoint).
+std::optional<uint64_t> recorded_run_seed(const std::string& dir);
 
 class Run {
  public:
