@@ -9,6 +9,7 @@
 # build-fuzz/work/TARGET/corpus (copy the interesting ones into
 # tests/fuzz/corpus/TARGET/), findings to build-fuzz/work/TARGET/findings/. A
 # finding fails the run and prints the input.
+# RODCARRY_FUZZ_NO_BUILD=1 skips the build (a build is running in build-fuzz).
 # A target whose tests/fuzz/findings/TARGET/ holds inputs has a known defect
 # that is not fixed yet: the smoke only replays its corpus (fuzzing it would
 # find the known defect again), and says so.
@@ -54,6 +55,7 @@ valid_target() {
 }
 
 build_targets() {
+  [ -n "${RODCARRY_FUZZ_NO_BUILD:-}" ] && return 0  # the binaries are built already
   local launcher=()
   command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
   cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_CXX_COMPILER=clang++-14 \

@@ -1,8 +1,8 @@
 // A config TOML and --set overrides: parse_config (a --config file) and
 // parse_run_config (a run's config.toml, checkpoint's recorded config) on the
 // text before the first NUL byte; each line after it is one `--set key=value`
-// applied to the parsed config. A config that loads must write back (to_toml)
-// as TOML that loads again to the same config.
+// applied to the parsed config, then validate as the commands do. A config
+// that loads must write back (to_toml) as TOML that loads to the same config.
 #include <string>
 
 #include "core/sim/config.h"
@@ -25,6 +25,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         apply_override(c, input.substr(at, end - at));
         at = end + 1;
       }
+      validate(c);  // as the commands do after their --set list
     }
     const std::string written = to_toml(c);
     try {

@@ -2,7 +2,8 @@
 // replay memory memory0.bin. The first input byte chooses the file (0:
 // trainer.json, 1: trainer.pt, 2: memory0.bin, modulo 3), the rest replaces
 // it in a copy of a real checkpoint of a short training, which a fresh Trainer
-// of that training's config loads with load_checkpoint, as a resume does.
+// of that training's config loads with load_checkpoint, as a resume does;
+// a checkpoint it accepts must then train (a few steps, with an update).
 #include <filesystem>
 
 #include "tests/fuzz/fuzz_fixtures.h"
@@ -34,6 +35,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fuzz::expect_clean([&] {
     Trainer t(fuzz::tiny_training_config(), 5);
     t.load_checkpoint(work);
+    // What it accepted must train: four vector steps, at least one update.
+    for (int k = 0; k < 4; ++k) t.step();
   });
   return 0;
 }
