@@ -216,6 +216,29 @@ TEST(ReplayBuffer, MarkedShareIsDrawnFromMarkedTransitionsStillStored) {
   EXPECT_THROW(copy.load(bytes), InputError);
 }
 
+// Found by fuzzing (tests/fuzz/corpus/trainer_state/memory0_bin, a real
+// checkpoint's memory): a memory without marks, or without transitions, loads
+// through empty copies (the UBSan build refused a memcpy to an empty vector's
+// null data()) and comes back the same.
+TEST(ReplayBuffer, MemoryWithoutMarksOrTransitionsSavesAndLoads) {
+  ReplayBuffer rb(4, 2);
+  for (int i = 0; i < 3; ++i) {
+    float o[2] = {float(i), 1}, o2[2] = {float(i) + 0.5f, 1};
+    rb.push(o, i % 4, float(i), o2, 0.99f);
+  }
+  ASSERT_EQ(rb.marked(), 0);
+  ReplayBuffer copy(4, 2);
+  copy.load(rb.save());
+  EXPECT_EQ(copy.size(), 3);
+  EXPECT_EQ(copy.pushed(), 3);
+  EXPECT_EQ(copy.marked(), 0);
+  EXPECT_EQ(copy.save(), rb.save());
+  ReplayBuffer empty(4, 2), empty_copy(4, 2);
+  empty_copy.load(empty.save());
+  EXPECT_EQ(empty_copy.size(), 0);
+  EXPECT_EQ(empty_copy.save(), empty.save());
+}
+
 TEST(ReplayBuffer, RingOverwritesOldestAndSamplesStoredTransitions) {
   ReplayBuffer rb(3, 2);
   for (int i = 0; i < 5; ++i) {

@@ -72,6 +72,7 @@ void put(std::string& out, const T* p, size_t n) {
 template <class T>
 bool take(const std::string& in, size_t& at, T* p, size_t n) {
   if (in.size() - at < sizeof(T) * n) return false;
+  if (n == 0) return true;  // p may be an empty vector's null data(): no memcpy
   std::memcpy(p, in.data() + at, sizeof(T) * n);
   at += sizeof(T) * n;
   return true;

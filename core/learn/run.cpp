@@ -152,10 +152,13 @@ std::vector<std::unique_ptr<Trainer>> Run::new_members() const {
 
 std::optional<uint64_t> recorded_run_seed(const std::string& dir) {
   try {
-    return nlohmann::json::parse(
-               read_file((fs::path(dir) / "run.json").string(), kMaxSmallJson, "run"))
-        .at("seed")
-        .get<uint64_t>();
+    const auto j = nlohmann::json::parse(
+        read_file((fs::path(dir) / "run.json").string(), kMaxSmallJson, "run"));
+    const auto& seed = j.at("seed");
+    // A fraction, a negative or a number past 2^64 is no seed (and converting
+    // such a float to an integer is undefined).
+    if (!seed.is_number_unsigned()) return std::nullopt;
+    return seed.get<uint64_t>();
   } catch (const std::exception&) {
     return std::nullopt;
   }

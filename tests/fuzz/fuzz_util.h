@@ -28,7 +28,8 @@ inline std::string as_text(const uint8_t* data, size_t size) {
 // A directory of this process's own on tmpfs (/dev/shm, else the temp dir),
 // made once and removed at exit.
 inline const std::string& scratch() {
-  static const std::string dir = [] {
+  // Never destroyed: the exit handler that removes it runs after static destructors.
+  static const std::string* dir = [] {
     std::error_code ec;
     std::filesystem::path base = "/dev/shm";
     if (!std::filesystem::is_directory(base, ec)) base = std::filesystem::temp_directory_path();
@@ -36,11 +37,11 @@ inline const std::string& scratch() {
     std::filesystem::create_directories(d);
     std::atexit([] {
       std::error_code e;
-      std::filesystem::remove_all(scratch(), e);
+      std::filesystem::remove_all(*dir, e);
     });
-    return d.string();
+    return new std::string(d.string());
   }();
-  return dir;
+  return *dir;
 }
 
 inline void write_bytes(const std::string& path, std::string_view bytes) {
