@@ -22,6 +22,7 @@ if(RODCARRY_WITH_TORCH)
     test_session.cpp
     test_trainer.cpp
     test_replay.cpp
+    test_run_json.cpp
   )
   target_link_libraries(rodcarry_learn_tests PRIVATE rodcarry_learn ${TORCH_LIBRARIES} GTest::gtest_main)
   target_compile_definitions(rodcarry_learn_tests PRIVATE RODCARRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
