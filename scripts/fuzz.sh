@@ -4,10 +4,13 @@
 #   scripts/fuzz.sh --smoke [SECONDS] every target SECONDS (default 20) from its corpus, two
 #                                    at a time: the CI run of ./test.sh
 #   scripts/fuzz.sh --replay TARGET  every input of its corpus once (no new inputs)
+#   scripts/fuzz.sh --merge TARGET   add the hand runs' new inputs that reach new coverage
+#                                    to the corpus
 #   scripts/fuzz.sh --list           the targets
 # Builds build-fuzz (clang-14, libFuzzer, ASan + UBSan) first. New inputs go to
-# build-fuzz/work/TARGET/corpus (copy the interesting ones into
-# tests/fuzz/corpus/TARGET/), findings to build-fuzz/work/TARGET/findings/. A
+# build-fuzz/work/TARGET/corpus (the smoke's to build-fuzz/smoke/), findings
+# to build-fuzz/work/TARGET/findings/; scripts/fuzz.sh --merge TARGET adds the
+# new inputs that reach new coverage to tests/fuzz/corpus/TARGET/. A
 # finding fails the run and prints the input.
 # RODCARRY_FUZZ_NO_BUILD=1 skips the build (a build is running in build-fuzz).
 # A target whose tests/fuzz/findings/TARGET/ holds inputs has a known defect
@@ -20,7 +23,7 @@ build="${RODCARRY_FUZZ_BUILD:-$root/build-fuzz}"
 targets=(config presets pose size progress sweep run_json model_json weights trainer_state)
 
 usage() {
-  sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//' >&2
+  sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//' >&2
   exit 2
 }
 
@@ -83,9 +86,10 @@ report_finding() {
   done
 }
 
-# run TARGET SECONDS: fuzzes from the corpus; 0 when nothing was found.
+# run TARGET SECONDS [DIR]: fuzzes from the corpus, new inputs and findings in
+# DIR/TARGET (build-fuzz/work); 0 when nothing was found.
 run() {
-  local t="$1" seconds="$2" work="$build/work/$1"
+  local t="$1" seconds="$2" work="${3:-$build/work}/$1"
   mkdir -p "$work/corpus" "$work/findings"
   rm -f "$work"/findings/*
   local log="$work/fuzz.log" dict opts
@@ -94,6 +98,10 @@ run() {
   dict="$(dict_of "$t")"
   [ -n "$dict" ] && opts+=(-dict="$dict")
   [ "$(max_len_of "$t")" != 0 ] && opts+=(-max_len="$(max_len_of "$t")")
+  # More libFuzzer flags by hand, e.g. RODCARRY_FUZZ_ARGS="-fork=1 -ignore_crashes=1"
+  # to go on past a known finding.
+  read -r -a extra <<<"${RODCARRY_FUZZ_ARGS:-}"
+  opts+=("${extra[@]}")
   if ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=0}" UBSAN_OPTIONS=print_stacktrace=1 \
     "$build/tests/fuzz/fuzz_$t" "${opts[@]}" "$work/corpus" "$root/tests/fuzz/corpus/$t" \
     >"$log" 2>&1; then
@@ -104,9 +112,9 @@ run() {
   fi
 }
 
-# replay TARGET: each corpus input once.
+# replay TARGET [DIR]: each corpus input once.
 replay() {
-  local t="$1" work="$build/work/$1"
+  local t="$1" work="${2:-$build/work}/$1"
   mkdir -p "$work/findings"
   rm -f "$work"/findings/*
   local log="$work/replay.log" inputs
@@ -132,15 +140,16 @@ stats() {  # executions and coverage of a libFuzzer log
 smoke() {
   local seconds="$1" failed=0 t pids=() names=()
   build_targets "${targets[@]}"
-  # Two at a time; each writes its own log, printed in order afterwards.
-  local out="$build/work/smoke"
+  # Two at a time; each writes its own log, printed in order afterwards. The
+  # smoke's inputs and findings are kept apart from the hand runs' (work/).
+  local out="$build/smoke"
   mkdir -p "$out"
   for t in "${targets[@]}"; do
     while [ "$(jobs -rp | wc -l)" -ge 2 ]; do wait -n || true; done
     if [ -n "$(known_findings "$t")" ]; then
-      (replay "$t" >"$out/$t.txt" 2>&1; echo $? >"$out/$t.rc") &
+      (replay "$t" "$out" >"$out/$t.txt" 2>&1; echo $? >"$out/$t.rc") &
     else
-      (run "$t" "$seconds" >"$out/$t.txt" 2>&1; echo $? >"$out/$t.rc") &
+      (run "$t" "$seconds" "$out" >"$out/$t.txt" 2>&1; echo $? >"$out/$t.rc") &
     fi
   done
   wait || true
@@ -162,6 +171,14 @@ smoke() {
 case "$1" in
   --list) printf '%s\n' "${targets[@]}" ;;
   --smoke) smoke "${2:-20}" ;;
+  --merge)
+    [ $# -eq 2 ] && valid_target "$2" || usage
+    build_targets "$2"
+    mkdir -p "$build/work/$2/corpus"
+    "$build/tests/fuzz/fuzz_$2" -merge=1 -rss_limit_mb=2560 -timeout="$(timeout_of "$2")" \
+      "$root/tests/fuzz/corpus/$2" "$build/work/$2/corpus" >"$build/work/$2/merge.log" 2>&1
+    tail -1 "$build/work/$2/merge.log"
+    ;;
   --replay)
     [ $# -eq 2 ] && valid_target "$2" || usage
     build_targets "$2"

@@ -23,6 +23,8 @@ if(RODCARRY_WITH_TORCH)
     test_trainer.cpp
     test_replay.cpp
     test_run_json.cpp
+    test_model_json.cpp
+    test_trainer_state.cpp
   )
   target_link_libraries(rodcarry_learn_tests PRIVATE rodcarry_learn ${TORCH_LIBRARIES} GTest::gtest_main)
   target_compile_definitions(rodcarry_learn_tests PRIVATE RODCARRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

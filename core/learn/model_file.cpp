@@ -128,6 +128,11 @@ LoadedModel load_model(const std::string& path) {
   try {
     const auto j = nlohmann::json::parse(
         read_file((dir / "model.json").string(), kMaxMetaBytes, "model.json of"));
+    // nlohmann converts a float to an integer too, undefined past its range (1e30).
+    for (const char* key : {"obs_size", "actions", "interactions", "episodes", "version"})
+      if (j.contains(key) && !j[key].is_number_integer())
+        throw InputError(where + "model.json \"" + key + "\" is " + j[key].dump() +
+                         ": expected an integer");
     algorithm = j.at("algorithm").get<std::string>();
     m.meta.obs_size = j.at("obs_size").get<int>();
     m.meta.actions = j.at("actions").get<int>();

@@ -40,7 +40,8 @@ int64_t checkpoint_interactions(const fs::path& dir) {
     try {
       const auto j =
           nlohmann::json::parse(read_file(state.string(), kMaxSmallJson, "trainer state"));
-      return j.at("interactions").get<int64_t>();
+      const auto& n = j.at("interactions");  // a float would convert, undefined past int64
+      return n.is_number_integer() ? n.get<int64_t>() : -1;
     } catch (const std::exception&) {
       return -1;
     }

@@ -1,10 +1,12 @@
 #include "core/learn/trainer.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <deque>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -23,6 +25,38 @@ double now_seconds() {
 constexpr int64_t kMaxTrainerJsonBytes = 1 << 20;
 constexpr int64_t kMaxTrainerPtBytes = int64_t(1) << 30;
 constexpr int64_t kMaxInteractions = int64_t(100000000000);  // train.steps' upper bound
+
+// An integer of trainer.json: a JSON integer within Int's range. nlohmann's
+// get<Int>() also converts a fraction or a float like 1e30, which is undefined
+// past Int's range (a damaged or hand-edited file); std::runtime_error here
+// becomes the caller's InputError.
+template <class Int>
+Int integer(const nlohmann::json& v) {
+  using L = std::numeric_limits<Int>;
+  bool ok = false;
+  if (v.is_number_unsigned())
+    ok = v.get<uint64_t>() <= uint64_t(L::max());
+  else if (v.is_number_integer())  // negative (a parsed non-negative one is unsigned)
+    ok = L::is_signed && v.get<int64_t>() >= int64_t(L::min()) &&
+         (v.get<int64_t>() < 0 || uint64_t(v.get<int64_t>()) <= uint64_t(L::max()));
+  if (!ok) throw std::runtime_error("not an integer in range");
+  return v.is_number_unsigned() ? Int(v.get<uint64_t>()) : Int(v.get<int64_t>());
+}
+template <class Int>
+std::vector<Int> integers(const nlohmann::json& v) {
+  if (!v.is_array()) throw std::runtime_error("not a list");
+  std::vector<Int> out;
+  for (const auto& x : v) out.push_back(integer<Int>(x));
+  return out;
+}
+template <class Int, size_t N>
+std::array<Int, N> integer_array(const nlohmann::json& v) {
+  const auto xs = integers<Int>(v);
+  if (xs.size() != N) throw std::runtime_error("not a list of " + std::to_string(N));
+  std::array<Int, N> out{};
+  std::copy(xs.begin(), xs.end(), out.begin());
+  return out;
+}
 }  // namespace
 
 double linear_schedule(const TrainConfig& c, int64_t episode) {
@@ -512,14 +546,14 @@ bool Trainer::load_checkpoint(const std::string& dir) {
     std::string algo;
   } c{};
   try {
-    c.interactions = j.at("interactions").get<int64_t>();
-    c.episodes = j.at("episodes").get<int64_t>();
-    c.demo_episodes = j.at("demo_episodes").get<int64_t>();
-    c.updates = j.at("updates").get<int64_t>();
+    c.interactions = integer<int64_t>(j.at("interactions"));
+    c.episodes = integer<int64_t>(j.at("episodes"));
+    c.demo_episodes = integer<int64_t>(j.at("demo_episodes"));
+    c.updates = integer<int64_t>(j.at("updates"));
     c.return_sum = j.at("return_sum").get<double>();
     c.last_loss = j.at("last_loss").get<double>();
-    c.rng = j.at("rng").get<std::array<uint64_t, 4>>();
-    c.seed = j.at("seed").get<uint64_t>();
+    c.rng = integer_array<uint64_t, 4>(j.at("rng"));
+    c.seed = integer<uint64_t>(j.at("seed"));
     c.algo = j.value("algo", std::string());
   } catch (const std::exception&) {
     throw InputError(where + "trainer.json lacks a field or has one of the wrong type");
@@ -624,18 +658,23 @@ bool Trainer::restore_in_flight(const std::filesystem::path& dir, const nlohmann
       const auto s = t.at("start").get<std::vector<double>>();
       if (s.size() != 5) throw std::runtime_error("start");
       tape.start = {s[0], s[1], s[2], s[3], s[4]};
-      for (int a : t.at("actions").get<std::vector<int>>())
+      for (int a : integers<int>(t.at("actions")))
         tape.actions.push_back({a / kActions, a % kActions});
       vs.tapes.push_back(tape);
     }
-    vs.rngs = st.at("env_rngs").get<std::vector<std::array<uint64_t, 4>>>();
+    for (const auto& r : st.at("env_rngs")) vs.rngs.push_back(integer_array<uint64_t, 4>(r));
     const auto& pend = st.at("pending");
     const auto ep_return = st.at("ep_return").get<std::vector<double>>();
     const auto ep_q = st.at("ep_q").get<std::vector<double>>();
-    const auto ep_dq = st.at("ep_dq").get<std::vector<std::pair<double, int>>>();
-    const auto ep_len = st.at("ep_len").get<std::vector<int>>();
-    const auto demo_flag = st.at("demo_flag").get<std::vector<int>>();
-    const auto demo = st.at("demo").get<std::vector<std::array<int, 4>>>();
+    std::vector<std::pair<double, int>> ep_dq;
+    for (const auto& d : st.at("ep_dq")) {
+      if (!d.is_array() || d.size() != 2) throw std::runtime_error("ep_dq");
+      ep_dq.push_back({d[0].get<double>(), integer<int>(d[1])});
+    }
+    const auto ep_len = integers<int>(st.at("ep_len"));
+    const auto demo_flag = integers<int>(st.at("demo_flag"));
+    std::vector<std::array<int, 4>> demo;
+    for (const auto& d : st.at("demo")) demo.push_back(integer_array<int, 4>(d));
     const size_t E = size_t(cfg_.train.num_envs);
     if (pend.size() != pending_.size() || ep_return.size() != E || ep_q.size() != E ||
         ep_dq.size() != E || ep_len.size() != E || demo_flag.size() != E ||
@@ -649,7 +688,7 @@ bool Trainer::restore_in_flight(const std::filesystem::path& dir, const nlohmann
         const auto obs = it.at("obs").get<std::vector<float>>();
         if (obs.size() != size_t(kObsSize)) throw std::runtime_error("obs");
         std::copy(obs.begin(), obs.end(), item.obs.begin());
-        item.action = it.at("action").get<int>();
+        item.action = integer<int>(it.at("action"));
         item.reward = it.at("reward").get<float>();
         pending_[k].items.push_back(item);
       }
@@ -657,7 +696,7 @@ bool Trainer::restore_in_flight(const std::filesystem::path& dir, const nlohmann
       // not trained with it).
       pending_[k].recent.clear();
       if (st.contains("recent")) {
-        const auto r = st.at("recent").at(k).get<std::vector<int64_t>>();
+        const auto r = integers<int64_t>(st.at("recent").at(k));
         if (int(r.size()) > cfg_.train.stall_steps) throw std::runtime_error("recent");
         pending_[k].recent.assign(r.begin(), r.end());
       }
@@ -670,7 +709,7 @@ bool Trainer::restore_in_flight(const std::filesystem::path& dir, const nlohmann
       demo_flag_[e] = uint8_t(demo_flag[e] != 0);
     }
     for (size_t d = 0; d < demo_.size(); ++d) demo_[d].set_memory(demo[d]);
-    since_update_ = st.at("since_update").get<int64_t>();
+    since_update_ = integer<int64_t>(st.at("since_update"));
     for (size_t l = 0; l < memories_.size(); ++l)
       memories_[l]->load(read_file((dir / ("memory" + std::to_string(l) + ".bin")).string(),
                                    int64_t(1) << 40, "replay memory"));
