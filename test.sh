@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The test job: installs what is missing, builds, runs the whole suite, then
 # builds and runs the core tests again under AddressSanitizer + UBSan, and the
-# app's threading tests (core/session) under ThreadSanitizer.
+# app's threading tests (core/session) under ThreadSanitizer, and runs each
+# parser's fuzz target for 20 s (docs/fuzzing.md).
 set -euo pipefail
 cd "$(dirname "$0")"
 scripts/install-deps.sh
