@@ -19,6 +19,7 @@ include(GoogleTest)
 gtest_discover_tests(rodcarry_tests DISCOVERY_TIMEOUT 60)
 if(RODCARRY_WITH_TORCH)
   add_executable(rodcarry_learn_tests
+    test_checkpoint.cpp
     test_dqn.cpp
     test_model_file.cpp
     test_replay.cpp

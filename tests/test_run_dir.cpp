@@ -241,3 +241,39 @@ TEST(RunDir, AResumedRunGoesOnAsOneThatWasNeverStopped) {
   EXPECT_EQ(read_text(run_final_dir(whole) + "/weights.pt"),
             read_text(run_final_dir(parts) + "/weights.pt"));
 }
+
+namespace {
+std::string run_json_dir(const std::string& name, const std::string& run_json) {
+  const std::string dir = scratch::path("run_json_" + name);
+  fs::create_directories(dir);
+  std::ofstream(dir + "/run.json") << run_json;
+  return dir;
+}
+}  // namespace
+
+TEST(RunJson, TheSeedItRecordsIsRead) {
+  EXPECT_EQ(read_run_record(run_json_dir("plain", R"({"seed": 7, "algo": "homogeneous"})"))->seed,
+            7u);
+  EXPECT_EQ(read_run_record(
+                run_json_dir("top", R"({"seed": 18446744073709551615, "algo": "homogeneous"})"))
+                ->seed,
+            18446744073709551615ull);
+  EXPECT_EQ(read_run_record(scratch::path("no_such_run")), std::nullopt);
+}
+
+// Found by fuzzing (tests/fuzz/corpus/run_json/big_seed.json): a seed past
+// 2^64 is read as a double, and converting it to an integer was undefined
+// (UBSan). A seed that is not a whole number in [0, 2^64) makes run.json not
+// rodcarry's: refused, naming the file.
+TEST(RunJson, ASeedThatIsNotAnUnsignedIntegerIsRefused) {
+  for (const char* seed :
+       {"18446744073709551616", "1e300", "-1", "-1e300", "1.5", "\"7\"", "null"}) {
+    const std::string dir =
+        run_json_dir("bad", std::string(R"({"algo": "homogeneous", "seed": )") + seed + "}");
+    const std::string e = input_error_of([&] { read_run_record(dir); });
+    EXPECT_NE(e.find("run.json"), std::string::npos) << seed << ": " << e;
+  }
+  for (const char* text : {R"({"algo": "homogeneous"})", R"({"seed": 7)", "", "[7]"})
+    EXPECT_NE(input_error_of([&] { read_run_record(run_json_dir("bad", text)); }), "no error")
+        << text;
+}

@@ -95,6 +95,9 @@ std::optional<RunRecord> read_run_record(const std::string& dir) {
   try {
     const auto j = nlohmann::json::parse(read_file(path, kMaxSmallJson, "run record"));
     r.format = j.value("format", kRunFormat);  // (absent in runs written before the marker)
+    // A fraction, a negative or a number past 2^64 is no seed (and converting
+    // such a float to an integer is undefined; found by fuzzing).
+    if (!j.at("seed").is_number_unsigned()) throw std::runtime_error("seed");
     r.seed = j.at("seed").get<uint64_t>();
     r.algo = j.at("algo").get<std::string>();
     r.members = j.value("members", 1);
@@ -169,7 +172,8 @@ int64_t checkpoint_interactions(const std::string& cp) {
     try {
       const auto j =
           nlohmann::json::parse(read_file(state.string(), kMaxSmallJson, "trainer state"));
-      return j.at("interactions").get<int64_t>();
+      const auto& n = j.at("interactions");  // a float would convert, undefined past int64
+      return n.is_number_integer() ? n.get<int64_t>() : -1;
     } catch (const std::exception&) {
       return -1;
     }
