@@ -88,7 +88,7 @@ uint64_t le(const std::string& b, size_t at, int bytes) {
 // rather than loaded as a different weight.
 std::vector<uint64_t> check_zip(const std::string& b, const std::string& where) {
   std::vector<uint64_t> storage_sizes;  // of the tensor records, ".../data/<key>"
-  const std::string damaged = where + "weights.pt is damaged: ";
+  const std::string damaged = where + "weights.pt is truncated or damaged: ";
   const size_t n = b.size();
   if (n < 22) throw InputError(damaged + "too short to be a zip archive");
   // The end-of-central-directory record: its signature, searched backwards
