@@ -65,7 +65,7 @@ class EnsembleCommand : public Command {
             m.c_str(), it->second.c_str(), fingerprint.c_str());
       sources.push_back({{"model", m},
                          {"fingerprint", fingerprint},
-                         {"members", meta.members},
+                         {"networks", meta.members},
                          {"interactions", meta.interactions},
                          {"episodes", meta.episodes}});
     }

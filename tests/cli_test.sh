@@ -140,14 +140,14 @@ ens_eval() { "$bin" eval "$@" --trials 30 --seed 4 --starts any --json | python3
 if "$bin" train --resume "$tmp/run" --set train.ensemble_lag=2000 >"$tmp/lag.out" 2>&1 &&
    grep -q "final/ is the ensemble of the final network and the one of .*step_2000 (2000 interactions)" "$tmp/lag.out" &&
    grep -q "final/ rebuilt for train.ensemble_lag = 2000, nothing trained" "$tmp/lag.out" &&
-   grep -q '"members": 2' "$tmp/run/final/model.json" && grep -q '^ensemble_lag = 2000 ' "$tmp/run/config.toml" &&
+   grep -q '"networks": 2' "$tmp/run/final/model.json" && grep -q '^ensemble_lag = 2000 ' "$tmp/run/config.toml" &&
    cmp -s "$tmp/run/progress.csv" "$tmp/progress.before" &&
    [ "$(ens_eval --model "$tmp/run")" = "$(ens_eval --model "$tmp/alone" --model "$tmp/run/checkpoints/step_2000")" ]; then
   ok
 else
   bad "resume with another train.ensemble_lag: $(cat "$tmp/lag.out")"
 fi
-if "$bin" train --resume "$tmp/run" --set train.ensemble_lag=0 >"$tmp/lag0.out" 2>&1 && ! grep -q '"members"' "$tmp/run/final/model.json" &&
+if "$bin" train --resume "$tmp/run" --set train.ensemble_lag=0 >"$tmp/lag0.out" 2>&1 && ! grep -q '"networks"' "$tmp/run/final/model.json" &&
    [ "$(ens_eval --model "$tmp/run")" = "$(ens_eval --model "$tmp/alone")" ]; then
   ok
 else
@@ -188,7 +188,7 @@ d = sys.argv[1]
 run = json.load(open(d + "/run.json"))
 assert run["members"] == 2 and run["member_seeds"][0] == 5 and run["member_seeds"][1] != 5, run
 m = json.load(open(d + "/final/model.json"))
-assert m["members"] == 2 and m["trainings"] == 2 and m["interactions"] == 1200, m
+assert m["networks"] == 2 and m["trainings"] == 2 and m["interactions"] == 1200, m
 for k in (1, 2):
     mk = json.load(open(d + "/final/member%d/model.json" % k))
     assert "trainings" not in mk and mk["interactions"] == 1200, mk
@@ -313,7 +313,7 @@ expect_error 2 "^rodcarry: --size 600x600: $n16 starts in 4 columns and 4 rows n
 
 # Several models packed into one: the same policy as eval's ensemble of them.
 if "$bin" ensemble --model "$model" --model "$tmp/run" --out "$tmp/ens" >"$tmp/ens.out" 2>&1 &&
-   python3 -c 'import json,sys; m=json.load(open(sys.argv[1]+"/model.json")); s=json.load(open(sys.argv[1]+"/sources.json"))["sources"]; assert m["members"]==3 and m["trainings"]==2 and [x["members"] for x in s]==[2,1], (m, s)' "$tmp/ens" &&
+   python3 -c 'import json,sys; m=json.load(open(sys.argv[1]+"/model.json")); s=json.load(open(sys.argv[1]+"/sources.json"))["sources"]; assert m["networks"]==3 and m["trainings"]==2 and [x["networks"] for x in s]==[2,1], (m, s)' "$tmp/ens" &&
    a=$("$bin" eval --model "$tmp/ens" --trials 30 --seed 7 --starts any --json) &&
    b=$("$bin" eval --model "$model" --model "$tmp/run" --trials 30 --seed 7 --starts any --json) &&
    python3 -c 'import json,sys; a,b=(json.loads(x) for x in sys.argv[1:]); k=["success_rate","outcomes","mean_steps_success"]; assert [a.get(x) for x in k]==[b.get(x) for x in k], (a, b)' "$a" "$b"; then
@@ -345,7 +345,7 @@ for spec in homogeneous:4:2 heterogeneous:6:3 centralized:6:3; do
   m="$root/assets/models/$a"
   grep -q "^$a = \"$a\"$" "$root/assets/models/index.toml" || bad "index.toml does not name $a as its default"
   if out=$("$bin" eval --model "$m" --presets "$root/assets/presets/cases.toml" --json) &&
-     python3 -c 'import json,sys; j=json.load(open(sys.argv[1]+"/final/model.json")); assert j["members"]==int(sys.argv[4]) and j["trainings"]==int(sys.argv[5]) and j["algorithm"]==sys.argv[3], j; e=json.loads(sys.argv[2]); assert e["outcomes"]["success"]==9, e["outcomes"]' "$m" "$out" "$a" "$nets" "$trainings"; then
+     python3 -c 'import json,sys; j=json.load(open(sys.argv[1]+"/final/model.json")); assert j.get("networks", j.get("members"))==int(sys.argv[4]) and j["trainings"]==int(sys.argv[5]) and j["algorithm"]==sys.argv[3], j; e=json.loads(sys.argv[2]); assert e["outcomes"]["success"]==9, e["outcomes"]' "$m" "$out" "$a" "$nets" "$trainings"; then
     ok
   else
     bad "$m: not $nets $a networks of $trainings trainings solving the 9 cases: $out"

@@ -320,7 +320,8 @@ elif kind == "flip":     # one byte of tensor data flipped, the CRC left as it w
     open(w, "wb").write(bytes(raw))
 elif kind in ("fewer", "more"):  # model.json declares one member fewer or more than the weights hold
     j = json.load(open(d + "/model.json"))
-    j["members"] = j.get("members", 1) + (1 if kind == "more" else -1)
+    key = "networks" if "networks" in j else "members"  # (files written before say "members")
+    j[key] = j.get(key, 1) + (1 if kind == "more" else -1)
     json.dump(j, open(d + "/model.json", "w"))
 PY
 }

@@ -147,7 +147,7 @@ TEST(Model, AnEnsembleKeepsItsMembersAndActsOnTheirMeanQ) {
   }
   const std::string dir = tmpdir("ensemble");
   t1.save(dir + "/one");
-  EXPECT_EQ(read_text(dir + "/one/model.json").find("members"),
+  EXPECT_EQ(read_text(dir + "/one/model.json").find("networks"),
             std::string::npos);  // a single model: as before
   std::vector<LoadedModel> parts;
   parts.push_back(t1.model_copy());
@@ -155,7 +155,7 @@ TEST(Model, AnEnsembleKeepsItsMembersAndActsOnTheirMeanQ) {
   LoadedModel e = ensemble_of(std::move(parts), {"a", "b"});
   ASSERT_EQ(e.meta.members, 2);
   save_model(dir + "/ens", e.meta, e.nets);
-  EXPECT_NE(read_text(dir + "/ens/model.json").find("\"members\": 2"), std::string::npos);
+  EXPECT_NE(read_text(dir + "/ens/model.json").find("\"networks\": 2"), std::string::npos);
   LoadedModel back = load_model(dir + "/ens");
   ASSERT_EQ(back.meta.members, 2);
   ASSERT_EQ(back.nets.size(), 4u);
@@ -358,13 +358,13 @@ TEST(ModelFile, NaNOrInfiniteWeightsAreRefusedByName) {
 TEST(ModelFile, TheTensorsMustMatchTheDeclaredMembersExactly) {
   const std::string dir = saved_model("members", 2);
   std::string json = slurp(dir + "/model.json");
-  const size_t at = json.find("\"members\": 2");
+  const size_t at = json.find("\"networks\": 2");
   ASSERT_NE(at, std::string::npos) << json;
-  json.replace(at, 12, "\"members\": 1");
+  json.replace(at, 13, "\"networks\": 1");
   spit(dir + "/model.json", json);
   const std::string m = refusal(dir);
   EXPECT_NE(m.find("weights.pt holds 'member1."), std::string::npos) << m;
-  EXPECT_NE(m.find("\"members\""), std::string::npos) << m;
+  EXPECT_NE(m.find("\"networks\""), std::string::npos) << m;
 }
 
 // Found by fuzzing (the class fuzz_run_json and fuzz_trainer_state found:

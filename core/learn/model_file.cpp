@@ -189,7 +189,8 @@ void save_model(const std::string& dir, const ModelMeta& meta, std::vector<QNetw
   j["episodes"] = meta.episodes;
   j["shaping"] = meta.shaping;
   j["reward_scale"] = meta.reward_scale;
-  if (meta.members > 1) j["members"] = meta.members;
+  // The networks of an ensemble ("members" in files written before: still read).
+  if (meta.members > 1) j["networks"] = meta.members;
   if (meta.trainings > 1) j["trainings"] = meta.trainings;
   j["version"] = meta.version;
   write_file_atomically((fs::path(dir) / "model.json").string(), j.dump(2) + "\n");
@@ -227,7 +228,8 @@ LoadedModel load_model(const std::string& path) {
     const auto j = nlohmann::json::parse(
         read_file((dir / "model.json").string(), kMaxMetaBytes, "model.json of"));
     // nlohmann converts a float to an integer too, undefined past its range (1e30).
-    for (const char* key : {"obs_size", "actions", "interactions", "episodes", "version"})
+    for (const char* key :
+         {"obs_size", "actions", "interactions", "episodes", "version", "networks", "trainings"})
       if (j.contains(key) && !j[key].is_number_integer())
         throw InputError(where + "model.json \"" + key + "\" is " + j[key].dump() +
                          ": expected an integer");
@@ -242,7 +244,8 @@ LoadedModel load_model(const std::string& path) {
     m.meta.episodes = j.value("episodes", int64_t(0));
     m.meta.shaping = j.value("shaping", 0.0);
     m.meta.reward_scale = j.value("reward_scale", 1.0);
-    m.meta.members = int_field(j, "members", 1, 1, kMaxMembers, where);
+    m.meta.members =
+        int_field(j, j.contains("networks") ? "networks" : "members", 1, 1, kMaxMembers, where);
     m.meta.trainings = int_field(j, "trainings", 1, 1, kMaxMembers, where);
     m.meta.version = j.at("version").get<int>();
   } catch (const InputError&) {
@@ -356,8 +359,8 @@ LoadedModel load_model(const std::string& path) {
       }
     }
     throw InputError(where + "weights.pt holds '" + extra + "', which a model of " +
-                     std::to_string(m.meta.members) + " member" + (m.meta.members > 1 ? "s" : "") +
-                     " does not have (model.json \"members\" and the weights disagree)");
+                     std::to_string(m.meta.members) + " network" + (m.meta.members > 1 ? "s" : "") +
+                     " does not have (model.json \"networks\" and the weights disagree)");
   }
   return m;
 }
