@@ -38,7 +38,7 @@ class EnsembleCommand : public Command {
   int run() override {
     if (models_.size() < 2)
       throw InputError("--model is given once: accepted: --model given 2 or more times (at most " +
-                       std::to_string(kMaxMembers) + " members in all)");
+                       std::to_string(kMaxMembers) + " networks in all)");
     // "DIR/" names DIR: the staging directory goes beside it, not inside.
     while (out_.size() > 1 && out_.back() == '/') out_.pop_back();
     std::error_code ec;

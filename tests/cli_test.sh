@@ -239,8 +239,9 @@ expect_error 2 "obs_size 20" render --model "$tmp/wrong" --case 1 --out "$tmp/a.
 [ ! -e "$tmp/a.png" ] && ! ls "$tmp"/*.tmp.* >/dev/null 2>&1 && ok || bad "a refused render left a file behind"
 
 # An episode as MP4 (through ffmpeg): ffprobe sees H.264 at the asked size and
-# 20 frames/s, one frame per environment step plus the start.
-model="$root/assets/models/homogeneous"
+# 20 frames/s, one frame per environment step plus the start. (The model here
+# and in the ensemble checks below: the one-training homogeneous run, 2 networks.)
+model="$root/assets/models/one-training/homogeneous"
 steps=$("$bin" eval --model "$model" --pose 0,0,1.5707963 --json | python3 -c 'import json,sys; j=json.load(sys.stdin); print(j.get("mean_steps_success", 0))')
 if "$bin" render --model "$model" --pose 0,0,1.5707963 --video "$tmp/ep.mp4" --size 640x480 >/dev/null 2>"$tmp/v.err" &&
    probe=$(ffprobe -v error -select_streams v:0 -count_frames -show_entries stream=codec_name,width,height,avg_frame_rate,nb_read_frames -of json "$tmp/ep.mp4") &&
@@ -333,7 +334,7 @@ mkdir -p "$tmp/ens_slash.tmp.4000000/final" && touch "$tmp/ens_other.tmp.4000000
   ! ls -d "$tmp"/ens_slash*.tmp.* "$tmp"/ens_slash/.tmp.* >/dev/null 2>&1 && ok || bad "ensemble --out DIR/: $(cat "$tmp/slash.out")"
 expect_error 2 "its algorithm centralized differs" ensemble --model "$model" --model "$root/assets/models/centralized" --out "$tmp/ens2"
 nine=(); for i in 1 2 3 4 5 6 7 8 9; do nine+=(--model "$model"); done
-expect_error 2 "18 members is too large: at most 16" ensemble "${nine[@]}" --out "$tmp/ens3"
+expect_error 2 "18 networks is too large: at most 16" ensemble "${nine[@]}" --out "$tmp/ens3"
 [ ! -e "$tmp/ens1" ] && [ ! -e "$tmp/ens2" ] && [ ! -e "$tmp/ens3" ] && ! ls -d "$tmp"/ens*.tmp.* >/dev/null 2>&1 && ok ||
   bad "a refused ensemble left a directory"
 # Each learner's default model (assets/models/index.toml): one training

@@ -413,7 +413,7 @@ LoadedModel ensemble_of(std::vector<LoadedModel> models, const std::vector<std::
   }
   if (out.meta.members > kMaxMembers)
     throw InputError("an ensemble of " + std::to_string(out.meta.members) +
-                     " members is too large: at most " + std::to_string(kMaxMembers));
+                     " networks is too large: at most " + std::to_string(kMaxMembers));
   return out;
 }
 
