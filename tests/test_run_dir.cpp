@@ -12,9 +12,12 @@
 #include "core/sim/error.h"
 #include "core/sim/files.h"
 #include "core/sim/run_dir.h"
+#include "tests/learn_test_util.h"
 #include "tests/scratch.h"
 
 using namespace rodcarry;
+using test_util::input_error_of;
+using test_util::read_text;
 namespace fs = std::filesystem;
 
 namespace {
@@ -39,26 +42,11 @@ Config tiny() {
 
 std::string dir_of(const std::string& name) { return scratch::path("run_" + name); }
 
-template <class F>
-std::string input_error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
-
 void train_to_end(const std::string& dir, uint64_t seed = 3) {
   RunSetup s;
   s.dir = dir;
   auto run = Run::create(tiny(), seed, s);
   ASSERT_TRUE(run->train());
-}
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
 void write_text(const std::string& path, const std::string& text) {
