@@ -354,6 +354,14 @@ section "sweep files"
 printf '#!/bin/sh\nulimit -v 4000000\nexec "%s" "$@"\n' "$bin" >"$tmp/limited" && chmod +x "$tmp/limited"
 bin="$tmp/limited" expect_error 2 "more than 100000 jobs" sweep "$tmp/big.toml" --out "$tmp/bigsweep"
 [ ! -e "$tmp/bigsweep" ] && ok || bad "a refused sweep made its directory"
+# A training whose replay memories do not fit that address space (two members
+# of 8 M transitions, about 2.6 GB): out of memory, exit 1, and no run
+# directory left behind (the members are made before any file).
+timeout 120 "$tmp/limited" train --algo homogeneous --steps 1000 --set train.replay_size=8000000 \
+  --out "$tmp/oom" >"$tmp/oom.out" 2>"$tmp/oom.err" </dev/null
+st=$?
+[ "$st" = 1 ] && grep -q "out of memory" "$tmp/oom.err" && [ ! -e "$tmp/oom" ] && ok ||
+  bad "train out of memory: exit $st, $(head -c 300 "$tmp/oom.err"), left: $(ls -A "$tmp/oom" 2>/dev/null | tr '\n' ' ')"
 printf 'learners = ["homogeneous"]\nseeds = [1]\n[grid]\n"train.n_step" = [3, 5, 3]\n' >"$tmp/dup.toml"
 expect_error 2 "the value 3 is listed twice" sweep "$tmp/dup.toml" --out "$tmp/dupsweep"
 printf 'learners = ["homogeneous"]\nseeds = { from = 1, to = 3, step = 2 }\n' >"$tmp/step.toml"

@@ -151,6 +151,17 @@ std::unique_ptr<Run> Run::create(const Config& asked, uint64_t seed, RunSetup se
     throw;
   }
   const std::string& dir = run->setup_.dir;
+  // The members (their replay memories are the large allocation) before any
+  // file: a run that cannot be made (out of memory) leaves the directory as
+  // it found it.
+  try {
+    run->members_ = Members(run->new_members(), config.train.torch_threads);
+  } catch (...) {
+    run->lock_.discard();
+    std::error_code ec;
+    if (kind == DirKind::Missing) fs::remove(dir, ec);  // made by make_out_dir, still empty
+    throw;
+  }
   remove_stale_temporaries(dir);
   // run.json first: from here on the directory is a run, whatever stops it.
   RunRecord record;
@@ -161,7 +172,6 @@ std::unique_ptr<Run> Run::create(const Config& asked, uint64_t seed, RunSetup se
     record.member_seeds.push_back(member_seed(seed, k));
   write_run_record(dir, record);
   write_file_atomically(run_config_path(dir), to_toml(config));
-  run->members_ = Members(run->new_members(), config.train.torch_threads);
   run->selection_ = Selection(dir, config, run->setup_.stop);
   run->open_progress({});
   run->next_checkpoint_ = config.train.checkpoint_every;
