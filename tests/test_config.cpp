@@ -308,43 +308,45 @@ TEST(Config, ReferenceShowsEachLearnersOwnValues) {
     // What `rodcarry config` prints parses back to the same run.
     EXPECT_TRUE(config_differences(parse_config(to_toml(r), "printed"), c).empty());
   }
-  namespace {
-  std::string validate_refusal(const std::vector<std::string>& sets) {
-    Config c;
-    try {
-      for (const auto& s : sets) apply_override(c, s);
-      validate(c);
-    } catch (const InputError& e) {
-      return e.what();
-    }
-    return "";
-  }
-  }  // namespace
+}
 
-  TEST(Config, AnImpossibleTaskIsRefusedNamingTheKeys) {
-    // A 2 m robot cannot pass a 0.6 m door.
-    const std::string door = validate_refusal({"task.robot_radius=1", "task.door_width=0.6"});
-    EXPECT_NE(door.find("task.robot_radius = 1"), std::string::npos) << door;
-    EXPECT_NE(door.find("task.door_width = 0.6"), std::string::npos) << door;
-    // Two robots of 0.3 m radius 0.5 m apart overlap.
-    const std::string rod = validate_refusal({"task.robot_radius=0.3", "task.rod_length=0.5"});
-    EXPECT_NE(rod.find("task.rod_length = 0.5"), std::string::npos) << rod;
-    EXPECT_EQ(validate_refusal({"task.robot_radius=0.29", "task.door_width=0.6"}), "");
+namespace {
+std::string validate_refusal(const std::vector<std::string>& sets) {
+  Config c;
+  try {
+    for (const auto& s : sets) apply_override(c, s);
+    validate(c);
+  } catch (const InputError& e) {
+    return e.what();
   }
+  return "";
+}
+}  // namespace
 
-  TEST(Config, TrainingStartsThatCannotBeDrawnAreRefused) {
-    // Tight starts need a robot within 0.5 m of a wall; a clearance of 0.7 keeps it out.
-    const std::string tight =
-        validate_refusal({"train.tight_starts=0.2", "task.start_clearance=0.7"});
-    EXPECT_NE(tight.find("train.tight_starts"), std::string::npos) << tight;
-    EXPECT_NE(tight.find("task.start_clearance = 0.7"), std::string::npos) << tight;
-    const std::string main = validate_refusal({"train.starts=tight", "task.start_clearance=0.5"});
-    EXPECT_NE(main.find("train.starts = tight"), std::string::npos) << main;
-    // Door starts within 0.5 m of the south wall cannot hold a robot 0.25 m
-    // wide kept 0.4 m from it.
-    const std::string door =
-        validate_refusal({"task.start_clearance=0.4", "train.door_start_depth=0.5"});
-    EXPECT_NE(door.find("train.door_start_depth = 0.5"), std::string::npos) << door;
-    // Without tight starts the same clearance is fine.
-    EXPECT_EQ(validate_refusal({"task.start_clearance=0.7"}), "");
-  }
+TEST(Config, AnImpossibleTaskIsRefusedNamingTheKeys) {
+  // A 2 m robot cannot pass a 0.6 m door.
+  const std::string door = validate_refusal({"task.robot_radius=1", "task.door_width=0.6"});
+  EXPECT_NE(door.find("task.robot_radius = 1"), std::string::npos) << door;
+  EXPECT_NE(door.find("task.door_width = 0.6"), std::string::npos) << door;
+  // Two robots of 0.3 m radius 0.5 m apart overlap.
+  const std::string rod = validate_refusal({"task.robot_radius=0.3", "task.rod_length=0.5"});
+  EXPECT_NE(rod.find("task.rod_length = 0.5"), std::string::npos) << rod;
+  EXPECT_EQ(validate_refusal({"task.robot_radius=0.29", "task.door_width=0.6"}), "");
+}
+
+TEST(Config, TrainingStartsThatCannotBeDrawnAreRefused) {
+  // Tight starts need a robot within 0.5 m of a wall; a clearance of 0.7 keeps it out.
+  const std::string tight =
+      validate_refusal({"train.tight_starts=0.2", "task.start_clearance=0.7"});
+  EXPECT_NE(tight.find("train.tight_starts"), std::string::npos) << tight;
+  EXPECT_NE(tight.find("task.start_clearance = 0.7"), std::string::npos) << tight;
+  const std::string main = validate_refusal({"train.starts=tight", "task.start_clearance=0.5"});
+  EXPECT_NE(main.find("train.starts = tight"), std::string::npos) << main;
+  // Door starts within 0.5 m of the south wall cannot hold a robot 0.25 m
+  // wide kept 0.4 m from it.
+  const std::string door =
+      validate_refusal({"task.start_clearance=0.4", "train.door_start_depth=0.5"});
+  EXPECT_NE(door.find("train.door_start_depth = 0.5"), std::string::npos) << door;
+  // Without tight starts the same clearance is fine.
+  EXPECT_EQ(validate_refusal({"task.start_clearance=0.7"}), "");
+}

@@ -179,54 +179,56 @@ TEST(Evaluator, ReportJsonAddsWhatTheEvaluationRanWithInEvalsOrder) {
   EXPECT_EQ(j["failures"]["count"], 3);
   given.state_noise = 0.1;
   EXPECT_TRUE(given.drawn());
-  namespace {
-  // Random actions, and max-Q values made from the observation, so that ΔQ is
-  // defined and differs from trial to trial.
-  class QFromObservation : public Policy {
-   public:
-    std::string name() const override { return "q-from-obs"; }
-    int controllers() const override { return 2; }
-    bool has_q() const override { return true; }
-    void act(const float* obs, int n, Rng* rngs, Decision* out) override {
-      for (int e = 0; e < n; ++e) {
-        out[e].actions = {rngs[e].below(kActions), rngs[e].below(kActions)};
-        out[e].max_q = {obs[e * 2 * kObsSize], obs[e * 2 * kObsSize + kObsSize + 1]};
-      }
-    }
-    std::unique_ptr<Policy> clone() const override { return std::make_unique<QFromObservation>(); }
-  };
-  }  // namespace
+}
 
-  TEST(Evaluator, StreamedTrialsGiveTheSameFiguresBitForBit) {
-    TaskConfig t;
-    t.horizon = 60;
-    EvalOptions opt;
-    opt.trials = 1000;
-    opt.seed = 11;
-    opt.distribution = StartDistribution::Any;
-    opt.batch = 16;
-    opt.threads = 2;
-    const EvalResult kept = evaluate(t, QFromObservation{}, opt);
-    opt.keep_per_trial = false;
-    opt.keep_failures = 1000000;
-    const EvalResult streamed = evaluate(t, QFromObservation{}, opt);
-    EXPECT_TRUE(streamed.per_trial.empty());
-    EXPECT_EQ(kept.per_trial.size(), 1000u);
-    EXPECT_EQ(streamed.success, kept.success);
-    EXPECT_EQ(streamed.wall, kept.wall);
-    EXPECT_EQ(streamed.timeout, kept.timeout);
-    ASSERT_TRUE(kept.delta_q_mean && streamed.delta_q_mean);
-    EXPECT_EQ(*streamed.delta_q_mean, *kept.delta_q_mean);
-    EXPECT_EQ(*streamed.delta_q_std, *kept.delta_q_std);
-    EXPECT_EQ(streamed.mean_steps_success.has_value(), kept.mean_steps_success.has_value());
-    if (kept.mean_steps_success) EXPECT_EQ(*streamed.mean_steps_success, *kept.mean_steps_success);
-    // The failures kept while streaming are the same presets, in the same order.
-    const auto a = failed_trials(kept, {}, "any starts, seed 11,");
-    const auto b = failed_trials(streamed, {}, "any starts, seed 11,");
-    ASSERT_EQ(a.size(), b.size());
-    ASSERT_GT(a.size(), 0u);
-    for (size_t i = 0; i < a.size(); ++i) {
-      EXPECT_EQ(a[i].name, b[i].name);
-      EXPECT_EQ(a[i].start.x, b[i].start.x);
+namespace {
+// Random actions, and max-Q values made from the observation, so that ΔQ is
+// defined and differs from trial to trial.
+class QFromObservation : public Policy {
+ public:
+  std::string name() const override { return "q-from-obs"; }
+  int controllers() const override { return 2; }
+  bool has_q() const override { return true; }
+  void act(const float* obs, int n, Rng* rngs, Decision* out) override {
+    for (int e = 0; e < n; ++e) {
+      out[e].actions = {rngs[e].below(kActions), rngs[e].below(kActions)};
+      out[e].max_q = {obs[e * 2 * kObsSize], obs[e * 2 * kObsSize + kObsSize + 1]};
     }
   }
+  std::unique_ptr<Policy> clone() const override { return std::make_unique<QFromObservation>(); }
+};
+}  // namespace
+
+TEST(Evaluator, StreamedTrialsGiveTheSameFiguresBitForBit) {
+  TaskConfig t;
+  t.horizon = 60;
+  EvalOptions opt;
+  opt.trials = 1000;
+  opt.seed = 11;
+  opt.distribution = StartDistribution::Any;
+  opt.batch = 16;
+  opt.threads = 2;
+  const EvalResult kept = evaluate(t, QFromObservation{}, opt);
+  opt.keep_per_trial = false;
+  opt.keep_failures = 1000000;
+  const EvalResult streamed = evaluate(t, QFromObservation{}, opt);
+  EXPECT_TRUE(streamed.per_trial.empty());
+  EXPECT_EQ(kept.per_trial.size(), 1000u);
+  EXPECT_EQ(streamed.success, kept.success);
+  EXPECT_EQ(streamed.wall, kept.wall);
+  EXPECT_EQ(streamed.timeout, kept.timeout);
+  ASSERT_TRUE(kept.delta_q_mean && streamed.delta_q_mean);
+  EXPECT_EQ(*streamed.delta_q_mean, *kept.delta_q_mean);
+  EXPECT_EQ(*streamed.delta_q_std, *kept.delta_q_std);
+  EXPECT_EQ(streamed.mean_steps_success.has_value(), kept.mean_steps_success.has_value());
+  if (kept.mean_steps_success) EXPECT_EQ(*streamed.mean_steps_success, *kept.mean_steps_success);
+  // The failures kept while streaming are the same presets, in the same order.
+  const auto a = failed_trials(kept, {}, "any starts, seed 11,");
+  const auto b = failed_trials(streamed, {}, "any starts, seed 11,");
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(a.size(), 0u);
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].name, b[i].name);
+    EXPECT_EQ(a[i].start.x, b[i].start.x);
+  }
+}
