@@ -158,8 +158,8 @@ class EvalCommand : public Command {
       if (partner_.epsilon > 0)
         std::snprintf(noisy, sizeof noisy, " (a random action with probability %.2f)",
                       partner_.epsilon);
-      std::printf("robot 1: %s%s; robot 2: %s%s\n", robot1.c_str(),
-                  partner_.robot == 1 ? noisy : "", robot2.c_str(),
+      std::printf("robot 1: %s%s; robot 2: %s%s\n", setup.robot1.c_str(),
+                  partner_.robot == 1 ? noisy : "", setup.robot2.c_str(),
                   partner_.robot == 2 ? noisy : "");
     }
     char interval[48] = "";
