@@ -167,7 +167,7 @@ class TrainCommand : public Command {
           (long long)run->total_episodes(), seconds(), run->dir().c_str());
     // Stopped by Ctrl-C or SIGTERM: saved and resumable, but not the training
     // asked for, so a script's `train && eval` does not go on (exit 130).
-    return interrupted ? 130 : 0;
+    return run->interrupted() ? 130 : 0;
   }
 
  private:
