@@ -386,8 +386,9 @@ class ReproduceCommand : public Command {
       : Command(app.add_subcommand(
             "reproduce", "write every table and figure of the paper beside ours (DIR/report.md)")) {
     sub_->add_option("--out", out_, "report directory")->required()->check(non_empty());
-    sub_->add_option("--budget", budget_,
-                     "quick (shipped models, 200 trials per cell) | full (train all, 1000 trials)")
+    sub_->add_option(
+            "--budget", budget_,
+            "quick (the one-training models, 200 trials per cell) | full (train all, 1000 trials)")
         ->check(CLI::IsMember({"quick", "full"}));
     sub_->add_option(
             "--seeds", seeds_,
@@ -398,8 +399,9 @@ class ReproduceCommand : public Command {
   }
   int run() override {
     if (seeds_ > 1 && budget_ != "full")
-      throw InputError("--seeds " + std::to_string(seeds_) +
-                       " needs --budget full (the shipped models are one training each)");
+      throw InputError(
+          "--seeds " + std::to_string(seeds_) +
+          " needs --budget full (--budget quick evaluates the one-training models, one seed each)");
     make_out_dir("--out", out_);
     setenv("LP_NUM_THREADS", "0", 0);
     Reproduce r(out_, budget_ == "full", seeds_, trials_);

@@ -161,7 +161,9 @@ void write_report(const std::string& out_, const Results& res) {
                              (res.trained_here == 0 ? "they" : "the others") +
                              " were complete in `sweep/` before it started (the same jobs, run "
                              "beforehand) and were only evaluated")
-            : "the shipped models in `assets/models/` and their recorded training runs")
+            : "the one-training models in `assets/models/one-training/` and their recorded "
+              "training runs (the cross-play table: each learner's default model, "
+              "`assets/models/index.toml`)")
     << ".\n";
   r << "- Evaluation: " << res.trials
     << " seeded starts per cell (seed 7: the same starts for every learner, seed and "
