@@ -690,10 +690,10 @@ std::string evaluate_policy(py::object policy, int trials, uint64_t seed, const 
     const std::vector<Preset> failed = failed_trials(
         r, names,
         std::string(name_of(opt.distribution)) + " starts, seed " + std::to_string(seed) + ",");
-    save_presets(failures, failed);
+    setup.failures_written = save_presets(failures, failed);
     setup.has_failures = true;
     setup.failures_file = failures;
-    setup.failures_count = failed.size();
+    setup.failures_count = size_t(r.wall) + size_t(r.timeout);
   }
   return eval_report_json(r, setup);
 }

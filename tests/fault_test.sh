@@ -355,9 +355,9 @@ printf '#!/bin/sh\nulimit -v 4000000\nexec "%s" "$@"\n' "$bin" >"$tmp/limited" &
 bin="$tmp/limited" expect_error 2 "more than 100000 jobs" sweep "$tmp/big.toml" --out "$tmp/bigsweep"
 [ ! -e "$tmp/bigsweep" ] && ok || bad "a refused sweep made its directory"
 # A training whose replay memories do not fit that address space (two members
-# of 8 M transitions, about 2.6 GB): out of memory, exit 1, and no run
+# of 20 M transitions, about 6.4 GB): out of memory, exit 1, and no run
 # directory left behind (the members are made before any file).
-timeout 120 "$tmp/limited" train --algo homogeneous --steps 1000 --set train.replay_size=8000000 \
+timeout 120 "$tmp/limited" train --algo homogeneous --steps 1000 --set train.replay_size=20000000 \
   --out "$tmp/oom" >"$tmp/oom.out" 2>"$tmp/oom.err" </dev/null
 st=$?
 [ "$st" = 1 ] && grep -q "out of memory" "$tmp/oom.err" && [ ! -e "$tmp/oom" ] && ok ||

@@ -133,7 +133,9 @@ def test_evaluate_bad_input_raises(tmp_path):
 def test_failures_file(tmp_path):
     f = tmp_path / "failed.toml"
     got = rodcarry.evaluate("random", trials=5, seed=1, failures=f)
-    assert got["failures"] == {"file": str(f), "count": 5 - got["outcomes"]["success"]}
+    failed = 5 - got["outcomes"]["success"]
+    # as eval --json: how many starts failed, and how many the file holds
+    assert got["failures"] == {"file": str(f), "count": failed, "written": failed}
     assert len(rodcarry.presets(f)) == got["failures"]["count"]
 
 
