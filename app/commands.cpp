@@ -122,7 +122,8 @@ std::unique_ptr<Policy> make_policy(const std::vector<std::string>& models,
   if (models.empty() && policy.empty()) throw InputError("give --model PATH or --policy random");
   if (models.size() > size_t(kMaxMembers))  // before loading any of them
     throw InputError("--model is given " + std::to_string(models.size()) +
-                     " times: an ensemble has at most " + std::to_string(kMaxMembers) + " networks");
+                     " times: an ensemble has at most " + std::to_string(kMaxMembers) +
+                     " networks");
   // One thread each for torch and OpenBLAS per evaluation thread: every core
   // is used without oversubscription, and the numbers do not depend on the
   // machine's core count (core/learn/dqn.h).
