@@ -125,11 +125,7 @@ done
 # (SigCgt), before the trainer is set up.
 "$bin" train --algo homogeneous --steps 100000000 --out "$tmp/early" "${tiny[@]}" >/dev/null 2>&1 &
 pid=$!
-for i in $(seq 500); do
-  cgt=$(awk '/^SigCgt/ { print $2 }' /proc/$pid/status 2>/dev/null)
-  [ -n "$cgt" ] && [ $((0x$cgt & 2)) != 0 ] && break
-  sleep 0.01
-done
+wait_handler $pid
 kill -INT $pid
 wait_bounded $pid 60 >/dev/null
 [ $? = 130 ] && ok || bad "an early SIGINT was lost"
@@ -382,7 +378,7 @@ section "stops and exit codes"
 for what in env learner; do
   "$bin" bench $what --seconds 300 >/dev/null 2>"$tmp/err" &
   pid=$!
-  sleep 2
+  wait_handler $pid
   kill -INT $pid
   wait_bounded $pid 30 >/dev/null
   st=$?
@@ -390,13 +386,13 @@ for what in env learner; do
 done
 "$bin" eval --policy random --trials 10000000 >/dev/null 2>"$tmp/err" &
 pid=$!
-sleep 2
+wait_handler $pid
 kill -TERM $pid
 wait_bounded $pid 30 >/dev/null
 [ $? = 130 ] && ok || bad "eval ignored SIGTERM"
 "$bin" reproduce --trials 100000 --out "$tmp/repint" >/dev/null 2>"$tmp/err" &
 pid=$!
-sleep 3
+wait_handler $pid
 kill -INT $pid
 wait_bounded $pid 60 >/dev/null
 st=$?

@@ -33,3 +33,15 @@ expect_error() {
   if [ "$(wc -l <"$tmp/err")" != 1 ]; then bad "$cmd printed $(wc -l <"$tmp/err") stderr lines: $(head -c 400 "$tmp/err")"; return; fi
   grep -q -- "$pattern" "$tmp/err" && ok || bad "$cmd: '$(head -c 300 "$tmp/err")' lacks '$pattern'"
 }
+
+# wait_handler PID: waits (up to 60 s) until the process has installed its
+# SIGINT handler (SigCgt in /proc), so that a signal sent next is its own to take.
+wait_handler() {
+  local pid="$1" i cgt
+  for ((i = 0; i < 600; i++)); do
+    cgt=$(awk '/^SigCgt/ { print $2 }' /proc/"$pid"/status 2>/dev/null)
+    [ -n "$cgt" ] && [ $((0x$cgt & 2)) != 0 ] && return 0
+    sleep 0.1
+  done
+  return 1
+}
