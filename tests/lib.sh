@@ -38,10 +38,10 @@ expect_error() {
 # SIGINT handler (SigCgt in /proc), so that a signal sent next is its own to take.
 wait_handler() {
   local pid="$1" i cgt
-  for ((i = 0; i < 600; i++)); do
+  for ((i = 0; i < 6000; i++)); do
     cgt=$(awk '/^SigCgt/ { print $2 }' /proc/"$pid"/status 2>/dev/null)
     [ -n "$cgt" ] && [ $((0x$cgt & 2)) != 0 ] && return 0
-    sleep 0.1
+    sleep 0.01
   done
   return 1
 }
