@@ -37,6 +37,12 @@ if(RODCARRY_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 add_compile_options(-Wall -Wextra)
+# The program (app/) and the Python module are shared objects that link the
+# core and UI libraries: everything is compiled position-independent, and
+# without semantic interposition so that the compiler still inlines across a
+# library's own functions.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-fno-semantic-interposition)
 
 find_package(box2d REQUIRED)
 find_package(tomlplusplus REQUIRED)
@@ -47,8 +53,7 @@ if(RODCARRY_WITH_TORCH)
   find_package(Torch REQUIRED)
 endif()
 
-# The Python module (python/, docs/python.md) links the core and UI libraries
-# into a shared object, so they are compiled position-independent when it is built.
+# The Python module (python/, docs/python.md).
 set(RODCARRY_WITH_PYTHON OFF)
 if(RODCARRY_BUILD_PYTHON AND RODCARRY_BUILD_APP AND RODCARRY_WITH_TORCH AND NOT RODCARRY_SANITIZE)
   # Debian's interpreter, the one python3-numpy and python3-torch are
@@ -61,7 +66,6 @@ if(RODCARRY_BUILD_PYTHON AND RODCARRY_BUILD_APP AND RODCARRY_WITH_TORCH AND NOT 
     find_package(pybind11 CONFIG QUIET)
     if(pybind11_FOUND)
       set(RODCARRY_WITH_PYTHON ON)
-      set(CMAKE_POSITION_INDEPENDENT_CODE ON)
     endif()
   endif()
 endif()

@@ -108,24 +108,15 @@ std::string clearer_parse_error(const CLI::App& app, const std::vector<std::stri
 }
 }  // namespace
 
-// The handlers go in before any shared library's initializers run (LibTorch's
-// among them): a background job starts with SIGINT ignored, and a SIGINT
-// sent while it is still ignored is lost. (The dynamic loader's relocation of
-// LibTorch comes before even this; no code of ours runs then.) The executable's
-// .preinit_array runs before every library's constructors; main installs them
-// again (harmless) for a build where it does not run.
-namespace {
-void early_signal_handlers(int, char**, char**) { rodcarry::install_signal_handlers(); }
-__attribute__((section(".preinit_array"),
-               used)) void (*const preinit_signal_handlers)(int, char**,
-                                                            char**) = early_signal_handlers;
-}  // namespace
-
-int main(int argc, char** argv) {
+// Called by the `rodcarry` executable (app/launcher.cpp) once it has loaded
+// this library; `pending_signal` is a SIGINT, SIGTERM or SIGHUP that came
+// while it loaded (0: none), and stops the command as one coming later would.
+extern "C" __attribute__((visibility("default"))) int rodcarry_cli_main(int argc, char** argv,
+                                                                        int pending_signal) {
   using namespace rodcarry;
-  // First: a Ctrl-C or SIGTERM from here on stops cleanly, and a background
-  // job's inherited SIG_IGN for SIGINT is replaced.
+  // First: a Ctrl-C or SIGTERM from here on stops cleanly.
   install_signal_handlers();
+  if (pending_signal != 0) stop_requested() = true;
   keep_freed_memory();
   CLI::App app{
       "rodcarry: two robots carry a rod through a doorway, learned with decentralized DQN"};

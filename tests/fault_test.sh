@@ -129,6 +129,19 @@ wait_handler $pid
 kill -INT $pid
 wait_bounded $pid 60 >/dev/null
 [ $? = 130 ] && ok || bad "an early SIGINT was lost"
+# ... and one sent while LibTorch is still being loaded (its library mapped,
+# the dynamic loader relocating it: no code of the program runs then) is not
+# lost either: the launcher (app/launcher.cpp) has its handler in before the
+# load begins, and hands the signal on.
+"$bin" train --algo homogeneous --steps 100000000 --out "$tmp/loading" "${tiny[@]}" >/dev/null 2>&1 &
+pid=$!
+for ((i = 0; i < 6000; i++)); do
+  grep -q libtorch_cpu /proc/$pid/maps 2>/dev/null && break
+  sleep 0.005
+done
+kill -INT $pid
+wait_bounded $pid 60 >/dev/null
+[ $? = 130 ] && ok || bad "a SIGINT during LibTorch's load was lost"
 
 # --- 7. Killed before its first checkpoint ------------------------------------
 section "killed before the first checkpoint"
