@@ -338,6 +338,64 @@ TEST(ModelFile, ACutFileIsRefusedAsDamaged) {
   EXPECT_NE(m.find("weights.pt is"), std::string::npos) << m;
 }
 
+// Found by fuzzing (tests/fuzz/corpus/weights/end_record_too_far_back.pt):
+// LibTorch's zip reader searches for the end record backwards in 4 KB steps
+// and, when it lies further back than the step that starts in the file's
+// first 4093 bytes, reads before the file's buffer (ASan: heap over-read).
+TEST(ModelFile, AZipEndRecordFarFromTheFileEndIsRefusedBeforeLibTorchReadsIt) {
+  for (size_t tail : {4097u, 6000u, 9000u}) {
+    const std::string dir = saved_model("far_end_" + std::to_string(tail), 1);
+    std::string bytes = "0123456789";
+    bytes += std::string("PK\x05\x06", 4) + std::string(18, '\0');  // an empty directory
+    bytes += std::string(tail - 22, 'x');
+    spit(dir + "/weights.pt", bytes);
+    const std::string m = refusal(dir);
+    EXPECT_NE(m.find("weights.pt is truncated or damaged"), std::string::npos) << tail << ": " << m;
+  }
+}
+
+// Found by fuzzing: a data.pkl whose string declares a length past its end
+// (there, a tensor's record put in the pickle's place, its CRC-32 right) had
+// LibTorch's unpickler allocate 2.8 GB first. The loader walks the pickle
+// before LibTorch does; the records are written again by LibTorch's own
+// writer, so every CRC-32 is right.
+TEST(ModelFile, APickleWhoseStringRunsPastItsEndIsRefusedBeforeLibTorchReadsIt) {
+  for (int variant = 0; variant < 3; ++variant) {
+    const std::string dir = saved_model("pickle_" + std::to_string(variant), 1);
+    const std::string file = dir + "/weights.pt";
+    std::string out;
+    {
+      caffe2::serialize::PyTorchStreamReader reader(file);
+      caffe2::serialize::PyTorchStreamWriter writer([&out](const void* p, size_t n) {
+        out.append(static_cast<const char*>(p), n);
+        return n;
+      });
+      for (const std::string& name : reader.getAllRecords()) {
+        if (name == "version") continue;  // the writer writes its own
+        auto [data, size] = reader.getRecord(name);
+        std::string bytes(static_cast<const char*>(data.get()), size);
+        if (name == "data.pkl") {
+          if (variant == 0) {  // the first string's length: 2.8 GB
+            const size_t x = bytes.find('X');
+            ASSERT_NE(x, std::string::npos);
+            bytes.replace(x + 1, 4, std::string("\x4c\x5e\xbe\xa7", 4));
+          } else if (variant == 1) {  // an opcode a tensor dictionary does not use
+            bytes.insert(2, 1, char(0x92));
+          } else {  // no STOP
+            bytes.pop_back();
+          }
+        }
+        writer.writeRecord(name, bytes.data(), bytes.size());
+      }
+      writer.writeEndOfFile();
+    }
+    spit(file, out);
+    const std::string m = refusal(dir);
+    EXPECT_NE(m.find("data.pkl is not a tensor dictionary"), std::string::npos)
+        << variant << ": " << m;
+  }
+}
+
 TEST(ModelFile, NaNOrInfiniteWeightsAreRefusedByName) {
   for (double bad : {std::nan(""), HUGE_VAL}) {
     torch::manual_seed(3);

@@ -82,33 +82,144 @@ uint64_t le(const std::string& b, size_t at, int bytes) {
 // that every record lies inside the file, is stored uncompressed, and has
 // the CRC-32 the directory records, so a flipped or cut byte is refused
 // rather than loaded as a different weight.
+// The pickle of weights.pt (a data.pkl record), walked opcode by opcode
+// before LibTorch's unpickler sees it: only the opcodes a tensor dictionary
+// is written with (torch::pickle_save, protocol 2, and their near kin), each
+// argument inside the record, a STOP at its end. LibTorch's unpickler takes
+// a string's declared length on trust and allocates it first: a data.pkl
+// record swapped for a tensor's (its CRC-32 right) asked for 2.8 GB (found by
+// fuzzing).
+void check_pickle(const std::string& b, size_t at, size_t size, const std::string& record) {
+  const size_t end = at + size;
+  auto refuse = [&](const char* why) { throw InputError(record + why); };
+  auto need = [&](size_t n) {
+    if (end - at < n) refuse("is not a tensor dictionary (its pickle runs past its end)");
+  };
+  auto line = [&] {  // a newline-terminated argument
+    const size_t nl = b.find('\n', at);
+    if (nl == std::string::npos || nl >= end)
+      refuse("is not a tensor dictionary (its pickle runs past its end)");
+    at = nl + 1;
+  };
+  while (at < end) {
+    const unsigned char op = static_cast<unsigned char>(b[at++]);
+    switch (op) {
+      case '.':  // STOP
+        return;
+      case '(':
+      case '}':
+      case ')':
+      case ']':
+      case 't':
+      case 'N':
+      case 'R':
+      case 's':
+      case 'u':
+      case 'a':
+      case 'e':
+      case 'b':
+      case 'Q':
+      case 0x85:
+      case 0x86:
+      case 0x87:
+      case 0x88:
+      case 0x89:
+      case 0x94:
+        break;  // MARK, empty containers, tuples, NONE, REDUCE, SETITEM(S), APPEND(S), BUILD,
+                // BINPERSID, TUPLE1-3, NEWTRUE, NEWFALSE, MEMOIZE: no argument
+      case 0x80:
+      case 'q':
+      case 'h':
+      case 'K':  // PROTO, BINPUT, BINGET, BININT1
+        need(1), at += 1;
+        break;
+      case 'M':  // BININT2
+        need(2), at += 2;
+        break;
+      case 'r':
+      case 'j':
+      case 'J':  // LONG_BINPUT, LONG_BINGET, BININT
+        need(4), at += 4;
+        break;
+      case 'G':
+      case 0x95:  // BINFLOAT, FRAME
+        need(8), at += 8;
+        break;
+      case 'c':  // GLOBAL: module and name, a line each
+        line(), line();
+        break;
+      case 'X': {  // BINUNICODE: a 4-byte length, then the string
+        need(4);
+        const size_t n = size_t(le(b, at, 4));
+        at += 4;
+        need(n), at += n;
+        break;
+      }
+      case 0x8c:
+      case 0x8a: {  // SHORT_BINUNICODE, LONG1: a 1-byte length
+        need(1);
+        const size_t n = static_cast<unsigned char>(b[at++]);
+        need(n), at += n;
+        break;
+      }
+      default:
+        refuse(
+            "is not a tensor dictionary (its pickle holds an opcode a tensor dictionary does "
+            "not use)");
+    }
+  }
+  refuse("is not a tensor dictionary (its pickle has no end)");
+}
+
+// The end-of-central-directory record, found as LibTorch's zip reader
+// (miniz) finds it: its signature searched backwards in 4096-byte chunks that
+// overlap by 3 bytes, the last one with 22 bytes after it. When the record is
+// not in a chunk that begins past the file's first 4093 bytes, miniz steps
+// to a negative offset and reads before the file's buffer (a heap over-read
+// found by fuzzing): such a file is refused before LibTorch sees it.
+size_t find_end_record(const std::string& b, const std::string& damaged) {
+  const int64_t n = int64_t(b.size());
+  int64_t chunk = std::max<int64_t>(n - 4096, 0);
+  for (;;) {
+    const int64_t len = std::min<int64_t>(4096, n - chunk);
+    for (int64_t i = len - 4; i >= 0; --i)
+      if (le(b, size_t(chunk + i), 4) == 0x06054b50 && n - (chunk + i) >= 22)
+        return size_t(chunk + i);
+    if (chunk == 0 || n - chunk >= 65535 + 22)
+      throw InputError(damaged + "no zip central directory");
+    if (chunk < 4093)
+      throw InputError(damaged +
+                       "its zip central directory's end record is too far from the file's end");
+    chunk -= 4093;
+  }
+}
+
 std::vector<uint64_t> check_zip(const std::string& b, const std::string& where) {
   std::vector<uint64_t> storage_sizes;  // of the tensor records, ".../data/<key>"
   const std::string damaged = where + "weights.pt is truncated or damaged: ";
   const size_t n = b.size();
   if (n < 22) throw InputError(damaged + "too short to be a zip archive");
-  // The end-of-central-directory record: its signature, searched backwards
-  // (a comment of up to 65535 bytes may follow it).
-  size_t eocd = std::string::npos;
-  for (size_t i = n - 22 + 1; i-- > 0 && n - i <= 22 + 65535;)
-    if (le(b, i, 4) == 0x06054b50) {
-      eocd = i;
-      break;
-    }
-  if (eocd == std::string::npos) throw InputError(damaged + "no zip central directory");
+  const size_t eocd = find_end_record(b, damaged);
   uint64_t entries = le(b, eocd + 10, 2), cd_size = le(b, eocd + 12, 4),
            cd_offset = le(b, eocd + 16, 4);
-  if (entries == 0xFFFF || cd_size == 0xFFFFFFFF || cd_offset == 0xFFFFFFFF) {
-    // Zip64: its locator sits just before the record and points at the zip64 record.
-    if (eocd < 20 || le(b, eocd - 20, 4) != 0x07064b50)
-      throw InputError(damaged + "its zip64 directory locator is missing");
+  // Zip64, as miniz reads it: whenever a zip64 locator sits just before the
+  // record and points at a zip64 record, that record's counts are the ones
+  // used, whatever the plain record says (LibTorch's writer always writes
+  // both; a plain record that says "no entries" beside a zip64 one that
+  // lists them was found by fuzzing).
+  bool zip64 = false;
+  if (eocd >= 20 + 56 && le(b, eocd - 20, 4) == 0x07064b50) {
     const uint64_t z = le(b, eocd - 20 + 8, 8);
-    if (z > n || n - z < 56 || le(b, size_t(z), 4) != 0x06064b50)
-      throw InputError(damaged + "its zip64 directory record is missing");
-    entries = le(b, size_t(z) + 32, 8);
-    cd_size = le(b, size_t(z) + 40, 8);
-    cd_offset = le(b, size_t(z) + 48, 8);
+    if (z > n - 56) throw InputError(damaged + "its zip64 directory record is missing");
+    if (le(b, size_t(z), 4) == 0x06064b50) {
+      zip64 = true;
+      entries = le(b, size_t(z) + 32, 8);
+      cd_size = le(b, size_t(z) + 40, 8);
+      cd_offset = le(b, size_t(z) + 48, 8);
+    }
   }
+  if (!zip64 && (entries == 0xFFFF || cd_size == 0xFFFFFFFF || cd_offset == 0xFFFFFFFF))
+    throw InputError(damaged + "its zip64 directory record is missing");
   if (cd_offset > n || cd_size > n - cd_offset || entries > cd_size / 46)
     throw InputError(damaged + "its zip central directory lies outside the file");
   size_t at = size_t(cd_offset);
@@ -151,6 +262,10 @@ std::vector<uint64_t> check_zip(const std::string& b, const std::string& where) 
     const size_t slash = name.rfind('/');
     if (slash != std::string::npos && slash >= 5 && name.compare(slash - 5, 6, "/data/") == 0)
       storage_sizes.push_back(usize);
+    if (name == "data.pkl" ||
+        (slash != std::string::npos && name.compare(slash, 9, "/data.pkl") == 0 &&
+         name.size() == slash + 9))
+      check_pickle(b, size_t(data), size_t(usize), record);
     at += 46 + name_len + extra_len + comment_len;
   }
   return storage_sizes;
