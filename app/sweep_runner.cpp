@@ -312,6 +312,28 @@ int write_sweep_summary(const std::string& out, const SweepSpec& spec,
       << row.worst_seed << ") | " << fixed(row.success.max, 3) << " (" << row.best_seed << ") | "
       << (row.delta_q ? fixed(*row.delta_q, 2) : "—") << " | " << fixed(row.interactions / 1e6, 2)
       << " M | " << minutes(row.train_seconds) << " |\n";
+  const auto times = summarize_time_to_policy(spec, results);
+  if (!times.empty()) {
+    r << "\n## Time to policy\n\nWhen each run's validation (train.select_every, on "
+         "train.select_trials starts) first reached a success rate: interactions of all "
+         "members together, and minutes of training (validation included). Mean and 95 % "
+         "interval (t) over the seeds that reached it.\n\n"
+         "| config | learner | level | reached | mean interactions | 95 % interval | worst | "
+         "mean wall-clock | 95 % interval | worst |\n|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& s : times) {
+      r << "| " << s.config << " | " << name_of(s.learner) << " | " << fixed(s.level, 2) << " | "
+        << s.reached_by.size() << " / " << s.seeds << " | ";
+      if (s.reached_by.empty()) {
+        r << "— | — | — | — | — | — |\n";
+        continue;
+      }
+      r << fixed(s.interactions.mean / 1e6, 2) << " M | " << fixed(s.interactions.ci95.lo / 1e6, 2)
+        << " – " << fixed(s.interactions.ci95.hi / 1e6, 2) << " M | "
+        << fixed(s.interactions.max / 1e6, 2) << " M | " << minutes(s.seconds.mean) << " | "
+        << minutes(s.seconds.ci95.lo) << " – " << minutes(s.seconds.ci95.hi) << " | "
+        << minutes(s.seconds.max) << " |\n";
+    }
+  }
   r << "\n## Per seed\n\n";
   for (const auto& c : spec.configs)
     for (Algo a : spec.learners) {

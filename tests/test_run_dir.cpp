@@ -265,3 +265,91 @@ TEST(RunJson, ASeedThatIsNotAnUnsignedIntegerIsRefused) {
     EXPECT_NE(input_error_of([&] { read_run_record(run_json_dir("bad", text)); }), "no error")
         << text;
 }
+
+// Found by fuzzing (tests/fuzz/corpus/run_json/format_past_int.json): a
+// "format" (or "members") past an int was converted to one (UBSan); so were
+// member seeds written as floats.
+TEST(RunJson, FormatMembersAndMemberSeedsMustBeIntegersInRange) {
+  for (const char* field : {R"("format": 92233720368547758082)", R"("format": 1.5)",
+                            R"("format": -1)", R"("members": 3e9)", R"("members": "2")",
+                            R"("member_seeds": [1, 2.5])", R"("member_seeds": [1e30])",
+                            R"("member_seeds": [-4])"}) {
+    const std::string dir = run_json_dir(
+        "bad_int", std::string(R"({"algo": "homogeneous", "seed": 1, )") + field + "}");
+    const std::string e = input_error_of([&] { read_run_record(dir); });
+    EXPECT_NE(e.find("run.json"), std::string::npos) << field << ": " << e;
+  }
+  const std::string ok = run_json_dir(
+      "good_int", R"({"algo": "homogeneous", "seed": 1, "format": 1, "members": 2, "member_seeds": [1, 18446744073709551615]})");
+  const auto r = read_run_record(ok);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->members, 2);
+  EXPECT_EQ(r->member_seeds.back(), 18446744073709551615ull);
+}
+
+TEST(RunDir, RunJsonKeepsTheTimeToPolicyAndRefusesImpossibleValues) {
+  const std::string dir = dir_of("ttp_json");
+  fs::create_directories(dir);
+  RunRecord r;
+  r.seed = 3;
+  r.algo = "homogeneous";
+  r.time_to_policy = {{0.90, 1500000, 181.5, 0.915}, {0.95, 2500000, 300.25, 0.96}};
+  write_run_record(dir, r);
+  const auto back = read_run_record(dir);
+  ASSERT_TRUE(back.has_value());
+  ASSERT_EQ(back->time_to_policy.size(), 2u);
+  EXPECT_EQ(back->time_to_policy[1].level, 0.95);
+  EXPECT_EQ(back->time_to_policy[1].interactions, 2500000);
+  EXPECT_EQ(back->time_to_policy[1].seconds, 300.25);
+  EXPECT_EQ(back->time_to_policy[0].validation, 0.915);
+  for (const char* bad :
+       {R"([{"level": 0.9, "interactions": -5, "seconds": 1, "validation": 0.9}])",
+        R"([{"level": 0.9, "interactions": 1e30, "seconds": 1, "validation": 0.9}])",
+        R"([{"level": 1.5, "interactions": 5, "seconds": 1, "validation": 0.9}])",
+        R"([{"level": 0.9, "interactions": 5, "seconds": -1, "validation": 0.9}])",
+        R"([{"level": 0.9, "interactions": 5, "seconds": 1}])"}) {
+    write_text(run_json_path(dir),
+               std::string(R"({"seed": 3, "algo": "homogeneous", "format": 1,)") +
+                   R"( "time_to_policy": )" + bad + "}");
+    EXPECT_NE(input_error_of([&] { read_run_record(dir); }).find("run.json"), std::string::npos)
+        << bad;
+  }
+}
+
+TEST(RunDir, AResumeForgetsTheLevelsReachedAfterItsCheckpoint) {
+  const std::string dir = dir_of("ttp_resume");
+  train_to_end(dir);  // 2400 interactions, checkpoints at 1200 and 2400
+  fs::remove_all(run_final_dir(dir));
+  fs::remove_all(run_checkpoint_dir(dir, 2400));
+  RunRecord r = *read_run_record(dir);
+  r.time_to_policy = {{0.90, 1200, 10, 0.91}, {0.95, 2400, 20, 0.955}};
+  write_run_record(dir, r);
+  auto run = resume(dir);
+  ASSERT_EQ(run->trainer().interactions(), 1200);
+  ASSERT_EQ(run->time_to_policy().size(), 1u);  // the 0.95 at 2400 is past the checkpoint
+  EXPECT_EQ(run->time_to_policy()[0].interactions, 1200);
+  const auto on_disk = read_run_record(dir);
+  ASSERT_EQ(on_disk->time_to_policy.size(), 1u);
+  EXPECT_EQ(on_disk->time_to_policy[0].level, 0.90);
+}
+
+TEST(RunDir, EveryLevelRecordedWasReachedByAValidationAtAValidationPoint) {
+  const std::string dir = dir_of("ttp_run");
+  Config c = tiny();
+  c.train.select_every = 600;
+  c.train.select_trials = 4;
+  RunSetup s;
+  s.dir = dir;
+  auto run = Run::create(c, 11, s);
+  ASSERT_TRUE(run->train());
+  const auto record = read_run_record(dir);
+  ASSERT_EQ(record->time_to_policy.size(), run->time_to_policy().size());
+  ASSERT_GE(run->last_validated(), 0);
+  for (const PolicyTime& p : record->time_to_policy) {
+    EXPECT_GE(p.validation, p.level);
+    EXPECT_EQ(p.interactions % c.train.select_every, 0);
+    EXPECT_GT(p.seconds, 0);
+  }
+  // Not reached: no validation of this run came to the level.
+  if (record->time_to_policy.empty()) EXPECT_LT(run->best_rate(), kPolicyLevels[0]);
+}

@@ -7,6 +7,7 @@ add_library(rodcarry_ui STATIC
   offscreen.cpp
   plot.cpp
   plots_panel.cpp
+  readouts.cpp
   q_panel.cpp
   report_figures.cpp
   scene_panel.cpp

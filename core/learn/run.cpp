@@ -1,6 +1,7 @@
 #include "core/learn/run.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <optional>
@@ -171,6 +172,8 @@ std::unique_ptr<Run> Run::create(const Config& asked, uint64_t seed, RunSetup se
   for (int k = 0; k < config.train.members && config.train.members > 1; ++k)
     record.member_seeds.push_back(member_seed(seed, k));
   write_run_record(dir, record);
+  run->record_ = record;
+  run->has_record_ = true;
   write_file_atomically(run_config_path(dir), to_toml(config));
   run->selection_ = Selection(dir, config, run->setup_.stop);
   run->open_progress({});
@@ -279,6 +282,18 @@ std::unique_ptr<Run> Run::resume_locked(RunSetup setup, const std::function<void
   run->open_progress(keep);
   run->selection_ = Selection(dir, config, run->setup_.stop);
   run->selection_.load_recorded();
+  if (record) {
+    // The levels reached after the checkpoint resumed are reached again (or not).
+    run->record_ = *record;
+    run->has_record_ = true;
+    auto& reached = run->record_.time_to_policy;
+    const int64_t total = run->members_.total_interactions();
+    const size_t before = reached.size();
+    reached.erase(std::remove_if(reached.begin(), reached.end(),
+                                 [&](const PolicyTime& p) { return p.interactions > total; }),
+                  reached.end());
+    if (reached.size() != before) write_run_record(dir, run->record_);
+  }
   const TrainConfig& t = config.train;
   const int64_t n = run->trainer().interactions();
   run->next_checkpoint_ = (n / t.checkpoint_every + 1) * t.checkpoint_every;
@@ -476,6 +491,33 @@ void Run::validate_now() {
   selection_.validate(
       model_copy(), trainer().interactions(), [this](const std::string& d) { save_model_to(d); },
       setup_.say);
+  record_time_to_policy();
+}
+
+void Run::record_time_to_policy() {
+  if (!has_record_ || selection_.last_validated() != trainer().interactions()) return;
+  auto& reached = record_.time_to_policy;
+  bool added = false;
+  for (double level : kPolicyLevels) {
+    const bool known = std::any_of(reached.begin(), reached.end(),
+                                   [&](const PolicyTime& p) { return p.level == level; });
+    if (known || selection_.last_rate() < level) continue;
+    PolicyTime p;
+    p.level = level;
+    p.interactions = trainer().interactions() * int64_t(members_.size());  // they meet here
+    p.seconds = trainer().seconds();
+    p.validation = selection_.last_rate();
+    reached.push_back(p);
+    added = true;
+    char buf[160];
+    std::snprintf(
+        buf, sizeof buf,
+        "time to policy: validation reached %.2f after %.2f M interactions (all members), "
+        "%.0f s",
+        level, double(p.interactions) / 1e6, p.seconds);
+    say(buf);
+  }
+  if (added) write_run_record(setup_.dir, record_);
 }
 
 bool train_run(const Config& config, uint64_t seed, RunSetup setup,

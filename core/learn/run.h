@@ -21,6 +21,7 @@
 #include "core/learn/run_final.h"
 #include "core/learn/trainer.h"
 #include "core/sim/files.h"
+#include "core/sim/run_dir.h"
 
 namespace rodcarry {
 
@@ -131,6 +132,12 @@ class Run {
   // Validation so far: the best greedy success and where (-1 when none).
   double best_rate() const { return selection_.best_rate(); }
   int64_t best_at() const { return selection_.best_at(); }
+  // The last validation's verdict (-1: none yet in this process) and where.
+  double last_validation() const { return selection_.last_rate(); }
+  int64_t last_validated() const { return selection_.last_validated(); }
+  // Time to policy (core/sim/run_dir.h PolicyTime): the levels of
+  // kPolicyLevels validation has reached so far, as run.json records them.
+  const std::vector<PolicyTime>& time_to_policy() const { return record_.time_to_policy; }
 
  private:
   Run(RunSetup setup, Config config, uint64_t seed);
@@ -161,6 +168,8 @@ class Run {
   // Numbers and writes the rows every member has made so far.
   void emit_rows();
   void validate_now();
+  // After a validation: the levels it reached first go into run.json.
+  void record_time_to_policy();
   void say(const std::string& text) const;
 
   RunSetup setup_;
@@ -169,6 +178,8 @@ class Run {
   DirLock lock_;
   Members members_;
   Selection selection_;
+  RunRecord record_;  // run.json as written (none for a run older than run.json: has_record_)
+  bool has_record_ = false;
   std::vector<EpisodeRow> recent_;
   bool validate_first_ = false;  // resumed at a validation point
   bool interrupted_ = false;

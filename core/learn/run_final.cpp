@@ -39,6 +39,7 @@ void Selection::validate(LoadedModel model, int64_t interactions,
   const EvalResult r = evaluate(config_.task, policy, opt);
   if (r.stopped) return;  // a signal: no verdict from a partial validation
   last_validated_ = interactions;
+  last_rate_ = r.success_rate;
   const bool better = r.success_rate > best_rate_;
   if (better) {
     best_rate_ = r.success_rate;

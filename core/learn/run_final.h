@@ -31,6 +31,8 @@ class Selection {
   double best_rate() const { return best_rate_; }
   int64_t best_at() const { return best_at_; }
   int64_t last_validated() const { return last_validated_; }
+  // The success rate of the last validation that gave a verdict (-1: none).
+  double last_rate() const { return last_rate_; }
 
  private:
   std::string dir_;
@@ -38,6 +40,7 @@ class Selection {
   const std::atomic<bool>* stop_ = nullptr;
   double best_rate_ = -1;
   int64_t best_at_ = -1, last_validated_ = -1;
+  double last_rate_ = -1;
 };
 
 // train.ensemble_lag: member k's staged final model (`staged`, at

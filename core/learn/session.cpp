@@ -73,6 +73,7 @@ struct Session::Worker {
   void push_history(size_t last);
   // After run->finish(): the rows and counters of where the members met.
   void take_final_rows();
+  void publish_validation();  // the run's validation and time to policy into state
   void publish(bool force);
   void pace();
   // The policy the probes, value maps and version curves use: the loaded
@@ -400,6 +401,15 @@ void Session::Worker::take_final_rows() {
   push_history(size_t(std::max<int64_t>(0, run->total_episodes() - state.episodes)));
   state.interactions = run->trainer().interactions();
   state.episodes = run->total_episodes();
+  publish_validation();
+}
+
+void Session::Worker::publish_validation() {
+  state.select_every = run->config().train.select_every;
+  state.validation = run->last_validation();
+  state.validated_at = run->last_validated();
+  if (state.time_to_policy.size() != run->time_to_policy().size())
+    state.time_to_policy = run->time_to_policy();
 }
 
 void Session::Worker::stop_training(bool finished) {
@@ -480,6 +490,7 @@ void Session::Worker::train_step() {
   }
   state.interactions = t.interactions();
   state.episodes = run->total_episodes();
+  publish_validation();
   state.epsilon = t.epsilon();
   if (!rows.empty()) state.loss = rows.back().loss;
   const double now = now_s();

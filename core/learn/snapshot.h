@@ -13,6 +13,7 @@
 
 #include "core/sim/config.h"
 #include "core/sim/env.h"
+#include "core/sim/run_dir.h"
 #include "core/sim/wheel.h"
 
 namespace rodcarry {
@@ -155,6 +156,12 @@ struct Snapshot {
   int64_t interactions = 0, episodes = 0;
   int members = 1;
   std::optional<double> epsilon, loss, steps_per_s;
+  // Validation of the run (train.select_every; 0: off): the last verdict
+  // (-1 before the first) at `validated_at` interactions of each member, and
+  // the time to policy so far (run.json's).
+  int64_t select_every = 0, validated_at = -1;
+  double validation = -1;
+  std::vector<PolicyTime> time_to_policy;
   // The episode on screen, in progress.
   EpisodeRecord live;
   std::array<int, 2> last_actions{};  // per robot

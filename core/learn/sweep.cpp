@@ -477,6 +477,11 @@ std::optional<JobResult> finished_job(const std::string& out, const SweepSpec& s
     r.interactions = j.at("interactions").get<int64_t>();
     r.episodes = j.at("episodes").get<int64_t>();
     r.train_seconds = j.at("train_seconds").get<double>();
+    try {
+      if (auto rec = read_run_record(job_dir(out, job))) r.time_to_policy = rec->time_to_policy;
+    } catch (const InputError&) {
+      // a damaged run.json: the result stands, without its time to policy
+    }
     const auto want = spec_cells(spec.eval);
     const auto& cells = j.at("cells");
     if (cells.size() != want.size()) return std::nullopt;
@@ -525,6 +530,7 @@ std::optional<JobResult> run_job(const std::string& out, const SweepSpec& spec, 
   if (progress) progress->interactions = r.interactions;
   const auto rows = read_progress(run_progress_path(dir));
   r.train_seconds = rows.empty() ? 0 : rows.back().wall_time;
+  if (auto rec = read_run_record(dir)) r.time_to_policy = rec->time_to_policy;
   ModelPolicy policy(std::move(model), config.task);
   for (CellResult c : spec_cells(spec.eval)) {
     EvalOptions opt;
@@ -594,6 +600,40 @@ std::vector<SummaryRow> summarize_sweep(const SweepSpec& spec,
         rows.push_back(row);
       }
   return rows;
+}
+
+std::vector<PolicyTimeSummary> summarize_time_to_policy(const SweepSpec& spec,
+                                                        const std::vector<JobResult>& results) {
+  std::map<std::string, const JobResult*> by_id;
+  for (const auto& r : results) by_id[r.id] = &r;
+  std::vector<PolicyTimeSummary> out;
+  for (const auto& c : spec.configs)
+    for (Algo a : spec.learners)
+      for (double level : kPolicyLevels) {
+        PolicyTimeSummary s;
+        s.config = c.name;
+        s.learner = a;
+        s.level = level;
+        std::vector<double> inter, secs;
+        for (uint64_t seed : spec.seeds) {
+          auto it = by_id.find(c.name + "/" + name_of(a) + "__" + std::to_string(seed));
+          if (it == by_id.end()) continue;
+          ++s.seeds;
+          for (const PolicyTime& p : it->second->time_to_policy)
+            if (p.level == level) {
+              s.reached_by.push_back(seed);
+              inter.push_back(double(p.interactions));
+              secs.push_back(p.seconds);
+            }
+        }
+        if (s.seeds == 0) continue;
+        s.interactions =
+            summarize(Eigen::Map<const Eigen::VectorXd>(inter.data(), Eigen::Index(inter.size())));
+        s.seconds =
+            summarize(Eigen::Map<const Eigen::VectorXd>(secs.data(), Eigen::Index(secs.size())));
+        out.push_back(s);
+      }
+  return out;
 }
 
 std::vector<SweepCurve> sweep_curves(const std::string& out, const SweepSpec& spec, int points) {
@@ -698,6 +738,24 @@ std::string summary_json(const SweepSpec& spec, const std::vector<SummaryRow>& r
     out.push_back(x);
   }
   j["rows"] = out;
+  json ttp = json::array();
+  for (const auto& s : summarize_time_to_policy(spec, results)) {
+    json x = {{"config", s.config},
+              {"learner", name_of(s.learner)},
+              {"level", s.level},
+              {"seeds", s.seeds},
+              {"reached_by", s.reached_by}};
+    if (!s.reached_by.empty()) {
+      x["mean_interactions"] = s.interactions.mean;
+      x["ci95_interactions"] = {s.interactions.ci95.lo, s.interactions.ci95.hi};
+      x["worst_interactions"] = s.interactions.max;
+      x["mean_seconds"] = s.seconds.mean;
+      x["ci95_seconds"] = {s.seconds.ci95.lo, s.seconds.ci95.hi};
+      x["worst_seconds"] = s.seconds.max;
+    }
+    ttp.push_back(x);
+  }
+  j["time_to_policy"] = ttp;
   json jobs = json::array();
   for (const auto& r : results) jobs.push_back(result_to_json(r, spec.eval));
   j["jobs"] = jobs;

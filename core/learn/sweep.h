@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/sim/config.h"
+#include "core/sim/run_dir.h"
 #include "core/sim/stats.h"
 
 namespace rodcarry {
@@ -93,6 +94,7 @@ struct JobResult {
   double train_seconds = 0;  // the run's own wall-clock (progress.csv), not part of summary.csv
   std::string model;         // model_fingerprint of the final/ that was evaluated
   std::vector<CellResult> cells;
+  std::vector<PolicyTime> time_to_policy;  // run.json's (core/sim/run_dir.h)
 };
 
 // The directory of a job's run.
@@ -128,6 +130,20 @@ struct SummaryRow {
   double interactions = 0;        // mean over seeds
   double train_seconds = 0;       // mean over seeds (summary.json and report.md only)
 };
+
+// Time to policy of one config × learner across its finished seeds: for each
+// of kPolicyLevels, how many seeds' validation reached it, and the
+// interactions (all members) and seconds it took those that did.
+struct PolicyTimeSummary {
+  std::string config;
+  Algo learner = Algo::Homogeneous;
+  double level = 0;
+  int seeds = 0;                     // finished seeds
+  std::vector<uint64_t> reached_by;  // the seeds that reached it
+  Summary interactions, seconds;     // over reached_by
+};
+std::vector<PolicyTimeSummary> summarize_time_to_policy(const SweepSpec& spec,
+                                                        const std::vector<JobResult>& results);
 std::vector<SummaryRow> summarize_sweep(const SweepSpec& spec,
                                         const std::vector<JobResult>& results);
 

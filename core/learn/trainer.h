@@ -70,6 +70,9 @@ class Trainer {
   int64_t interactions() const { return interactions_; }
   uint64_t seed() const { return seed_; }
   int64_t episodes() const { return episodes_; }
+  // Seconds of training so far, as progress.csv's wall_time counts them
+  // (a resume goes on from the checkpoint's count).
+  double seconds() const;
   double epsilon() const { return linear_schedule(cfg_.train, episodes_); }
   bool done() const;
   // The episodes that ended in the last step().

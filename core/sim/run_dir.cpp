@@ -85,6 +85,15 @@ void write_run_record(const std::string& dir, const RunRecord& r) {
     j["members"] = r.members;
     j["member_seeds"] = r.member_seeds;
   }
+  if (!r.time_to_policy.empty()) {
+    nlohmann::ordered_json levels = nlohmann::ordered_json::array();
+    for (const PolicyTime& p : r.time_to_policy)
+      levels.push_back({{"level", p.level},
+                        {"interactions", p.interactions},
+                        {"seconds", p.seconds},
+                        {"validation", p.validation}});
+    j["time_to_policy"] = levels;
+  }
   write_file_atomically(run_json_path(dir), j.dump(2) + "\n");
 }
 
@@ -94,14 +103,43 @@ std::optional<RunRecord> read_run_record(const std::string& dir) {
   RunRecord r;
   try {
     const auto j = nlohmann::json::parse(read_file(path, kMaxSmallJson, "run record"));
-    r.format = j.value("format", kRunFormat);  // (absent in runs written before the marker)
+    // Integers in range only: a float (or an integer past int) converted to
+    // an int is undefined behaviour (found by fuzzing).
+    auto small_int = [&](const char* key, int fallback) {
+      if (!j.contains(key)) return fallback;
+      const auto& v = j.at(key);
+      if (!v.is_number_integer() || v.get<int64_t>() < 0 || v.get<int64_t>() > 1000000)
+        throw std::runtime_error(key);
+      return int(v.get<int64_t>());
+    };
+    r.format = small_int("format", kRunFormat);  // (absent in runs written before the marker)
     // A fraction, a negative or a number past 2^64 is no seed (and converting
     // such a float to an integer is undefined; found by fuzzing).
     if (!j.at("seed").is_number_unsigned()) throw std::runtime_error("seed");
     r.seed = j.at("seed").get<uint64_t>();
     r.algo = j.at("algo").get<std::string>();
-    r.members = j.value("members", 1);
-    if (j.contains("member_seeds")) r.member_seeds = j["member_seeds"].get<std::vector<uint64_t>>();
+    r.members = small_int("members", 1);
+    if (j.contains("member_seeds"))
+      for (const auto& v : j.at("member_seeds")) {
+        if (!v.is_number_unsigned()) throw std::runtime_error("member_seeds");
+        r.member_seeds.push_back(v.get<uint64_t>());
+      }
+    if (j.contains("time_to_policy"))
+      for (const auto& p : j.at("time_to_policy")) {
+        // Numbers in range only: a float past 2^63 converted to an integer is undefined.
+        const auto& n = p.at("interactions");
+        if (!n.is_number_unsigned() || n.get<uint64_t>() > (uint64_t(1) << 62))
+          throw std::runtime_error("interactions");
+        PolicyTime t;
+        t.level = p.at("level").get<double>();
+        t.interactions = int64_t(n.get<uint64_t>());
+        t.seconds = p.at("seconds").get<double>();
+        t.validation = p.at("validation").get<double>();
+        if (!(t.level >= 0 && t.level <= 1 && t.validation >= 0 && t.validation <= 1 &&
+              t.seconds >= 0 && t.seconds < 1e12))
+          throw std::runtime_error("time_to_policy");
+        r.time_to_policy.push_back(t);
+      }
   } catch (const InputError&) {
     throw;
   } catch (const std::exception&) {

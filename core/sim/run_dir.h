@@ -35,13 +35,25 @@ std::string run_selection_path(const std::string& dir);  // best/selection.json
 // members: at its top for one member, in member<k+1>/ for more.
 std::string member_dir(const std::string& cp, size_t k, size_t members);
 
+// Time to policy: when a run's validation (train.select_every) first reached
+// a success rate, in interactions of all members together and seconds of
+// training (progress.csv's wall_time). Recorded for each of kPolicyLevels.
+struct PolicyTime {
+  double level = 0;          // the success rate reached (one of kPolicyLevels)
+  int64_t interactions = 0;  // every member's, at that validation
+  double seconds = 0;        // of training, when the validation gave its verdict
+  double validation = 0;     // the validation's success rate (>= level)
+};
+inline constexpr double kPolicyLevels[] = {0.90, 0.95};
+
 // run.json.
 struct RunRecord {
   int format = kRunFormat;
   uint64_t seed = 0;
   std::string algo;
   int members = 1;
-  std::vector<uint64_t> member_seeds;  // written when members > 1
+  std::vector<uint64_t> member_seeds;      // written when members > 1
+  std::vector<PolicyTime> time_to_policy;  // the levels reached so far, in order
 };
 void write_run_record(const std::string& dir, const RunRecord& r);
 // std::nullopt when there is no run.json; InputError naming the file when it
