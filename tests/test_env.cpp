@@ -6,6 +6,7 @@
 
 #include "core/sim/env.h"
 #include "core/sim/error.h"
+#include "core/sim/mirror.h"
 #include "core/sim/starts.h"
 
 using namespace rodcarry;
@@ -261,4 +262,47 @@ TEST(Env, RestoringATapeGivesTheExactStateAndTheSameContinuation) {
   // The push moved robot 1 against the policy's random drive: towards (3, 3).
   EXPECT_GT(states[44].robots[0].pose.x + states[44].robots[0].pose.y,
             states[19].robots[0].pose.x + states[19].robots[0].pose.y + 0.5);
+}
+
+// train.mirror's premise (core/sim/mirror.h): the mirror image of an episode
+// about x = 0 is an episode. A start and its mirror, driven by mirrored
+// actions, give mirrored observations (to rounding) and the same rewards and
+// outcome, for both robots, to the episode's end.
+TEST(Env, TheMirrorImageOfAnEpisodeIsAnEpisode) {
+  TaskConfig t;
+  const InitialCondition a = perpendicular_start(1.7, -1.2, 0.6, 1);
+  InitialCondition b = a;
+  b.x = -a.x;
+  b.phi = M_PI - a.phi;
+  b.theta1 = M_PI - a.theta1;
+  b.theta2 = M_PI - a.theta2;
+  Env ea(t, false), eb(t, false);
+  auto oa = ea.reset(a), ob = eb.reset(b);
+  Rng rng(21);
+  int steps = 0;
+  double worst = 0;
+  for (; steps < 400; ++steps) {
+    for (int r = 0; r < 2; ++r) {
+      Obs m;
+      mirror_observation(oa[size_t(r)].data(), m.data());
+      for (int i = 0; i < kObsSize; ++i) {
+        double d = std::abs(double(m[size_t(i)]) - ob[size_t(r)][size_t(i)]);
+        if (i % 6 == 2) d = std::min(d, 2 * M_PI - d);  // angles: on the circle
+        worst = std::max(worst, d);
+      }
+    }
+    // Box2D's float arithmetic is not exactly mirror-symmetric: the two drift
+    // apart by rounding, slowly (the bound holds with margin on this seed).
+    ASSERT_LT(worst, steps < 50 ? 1e-4 : 2e-2) << "step " << steps;
+    const std::array<int, 2> act = {int(rng.below(4)), int(rng.below(4))};
+    const StepResult ra = ea.step(act);
+    const StepResult rb = eb.step({mirror_action(act[0]), mirror_action(act[1])});
+    EXPECT_NEAR(ra.rewards[0], rb.rewards[0], 1e-4) << "step " << steps;
+    ASSERT_EQ(ra.terminated, rb.terminated) << "step " << steps;
+    ASSERT_EQ(ra.info.outcome, rb.info.outcome) << "step " << steps;
+    oa = ra.obs;
+    ob = rb.obs;
+    if (ra.terminated || ra.truncated) break;
+  }
+  EXPECT_GT(steps, 20);
 }

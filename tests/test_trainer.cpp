@@ -7,6 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <utility>
+#include <vector>
 
 #include "core/learn/model_file.h"
 #include "core/learn/model_policy.h"
@@ -15,6 +18,7 @@
 #include "core/learn/trainer.h"
 #include "core/sim/error.h"
 #include "core/sim/files.h"
+#include "core/sim/mirror.h"
 #include "core/sim/shaping.h"
 #include "core/sim/starts.h"
 #include "tests/learn_test_util.h"
@@ -505,4 +509,41 @@ TEST(Trainer, DefaultTrainingStartsArePinned) {
   EXPECT_GT(starts, 150);
   EXPECT_EQ(h, 3538885904812309469ULL)
       << "training start hash is " << h << " over " << starts << " starts";
+}
+
+// train.mirror: every transition is stored with its mirror image, for the
+// robots' own actions and for the centralized joint action.
+TEST(Trainer, MirrorStoresEveryTransitionWithItsMirrorImage) {
+  for (Algo algo : {Algo::Homogeneous, Algo::Centralized}) {
+    Config c = small(algo);
+    c.train.mirror = true;
+    c.train.learning_starts = 1000000;  // no updates: the memory alone
+    Trainer t(c, 5);
+    for (int k = 0; k < 10; ++k) t.step();
+    const int per_step = algo == Algo::Homogeneous ? 2 * 4 : 4;
+    ASSERT_EQ(t.memories()[0]->pushed(), 2 * per_step * 10) << name_of(algo);
+    Rng rng(3);
+    TransitionBatch b;
+    t.memories()[0]->sample(4000, rng, b);  // every stored transition, almost surely
+    std::set<std::pair<std::vector<float>, int64_t>> seen;
+    for (size_t i = 0; i < b.action.size(); ++i)
+      seen.insert({std::vector<float>(b.obs.begin() + long(i) * kObsSize,
+                                      b.obs.begin() + long(i + 1) * kObsSize),
+                   b.action[i]});
+    EXPECT_EQ(seen.size(), size_t(2 * per_step * 10)) << name_of(algo);
+    for (const auto& [obs, action] : seen) {
+      std::vector<float> m(kObsSize);
+      mirror_observation(obs.data(), m.data());
+      const int64_t ma =
+          algo == Algo::Centralized ? mirror_joint_action(int(action)) : mirror_action(int(action));
+      // Stored too, to the rounding of π − θ.
+      const bool found = std::any_of(seen.begin(), seen.end(), [&](const auto& other) {
+        if (other.second != ma) return false;
+        for (int i = 0; i < kObsSize; ++i)
+          if (std::abs(other.first[size_t(i)] - m[size_t(i)]) > 1e-5f) return false;
+        return true;
+      });
+      EXPECT_TRUE(found) << name_of(algo) << " action " << action;
+    }
+  }
 }

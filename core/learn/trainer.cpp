@@ -13,6 +13,7 @@
 #include "core/learn/worker.h"
 #include "core/sim/error.h"
 #include "core/sim/files.h"
+#include "core/sim/mirror.h"
 #include "core/sim/shaping.h"
 #include "core/sim/starts.h"
 
@@ -23,6 +24,8 @@ double now_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 }  // namespace
+
+double Trainer::seconds() const { return now_seconds() - start_time_; }
 
 double linear_schedule(const TrainConfig& c, int64_t episode) {
   if (episode < c.warmup_episodes) return 1.0;
@@ -132,13 +135,23 @@ void Trainer::push(int memory, Pending& p, const float* next_obs, bool terminal,
       g += discount * it.reward;
       discount *= gamma;
     }
-    const int64_t seq =
-        memories_[size_t(memory)]->push(p.items.front().obs.data(), p.items.front().action,
-                                        float(g), next_obs, terminal ? 0.f : float(discount));
-    if (cfg_.train.stall_replay > 0) {
-      p.recent.push_back(seq);
-      if (int(p.recent.size()) > cfg_.train.stall_steps) p.recent.pop_front();
+    const float* obs = p.items.front().obs.data();
+    const int action = p.items.front().action;
+    const float cont = terminal ? 0.f : float(discount);
+    const int64_t seq = memories_[size_t(memory)]->push(obs, action, float(g), next_obs, cont);
+    const int copies = cfg_.train.mirror ? 2 : 1;
+    if (cfg_.train.stall_replay > 0) p.recent.push_back(seq);
+    if (cfg_.train.mirror) {  // its mirror image about x = 0 (core/sim/mirror.h)
+      Obs m, m_next;
+      mirror_observation(obs, m.data());
+      mirror_observation(next_obs, m_next.data());
+      const int m_action =
+          layout_.actions() == kJointActions ? mirror_joint_action(action) : mirror_action(action);
+      const int64_t mseq =
+          memories_[size_t(memory)]->push(m.data(), m_action, float(g), m_next.data(), cont);
+      if (cfg_.train.stall_replay > 0) p.recent.push_back(mseq);
     }
+    while (int(p.recent.size()) > copies * cfg_.train.stall_steps) p.recent.pop_front();
     p.items.erase(p.items.begin());
   } while (flush_all && !p.items.empty());
 }

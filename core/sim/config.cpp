@@ -165,6 +165,10 @@ std::vector<Field> schema(Config& c) {
           "batches)"),
       num("train.stall_steps", &r.stall_steps, 1, 100000,
           "how many of a timed-out episode's last transitions (per robot) are marked"),
+      flag("train.mirror", &r.mirror,
+           "every transition is stored again as its mirror image about x = 0 (the room, the door "
+           "and the rewards are symmetric): x → −x, each angle θ → π − θ, x-velocities and turn "
+           "rates negated, left and right turns swapped; twice the transitions per interaction"),
       num("train.priority", &r.priority, 0.0, 1.0,
           "prioritized replay: a transition is drawn with probability proportional to (its "
           "absolute TD error + 0.001)^this, "
@@ -424,6 +428,7 @@ constexpr Legacy kLegacy[] = {
     {"train.ensemble_lag", "0"},                // final/ was the final network alone
     {"train.stall_replay", "0"},                // uniform batches
     {"train.stall_steps", "50"},                // (unused without train.stall_replay)
+    {"train.mirror", "false"},                  // each transition stored once
     {"train.priority", "0"},                    // uniform batches
     {"train.priority_beta", "0.4"},             // (unused without train.priority)
     {"train.heterogeneous_update_every", "0"},  // train.update_every for every learner

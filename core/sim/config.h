@@ -168,6 +168,7 @@ struct TrainConfig {
   int greedy_envs = 0;        // the last this many envs act greedily (ε = 0) once ε has decayed
   double stall_replay = 0.0;  // share of each batch drawn from the last steps of timed-out episodes
   int stall_steps = 50;       // those steps: the last this many of such an episode (per robot)
+  bool mirror = false;        // every transition is stored again, mirrored about x = 0
   double priority = 0.0;      // prioritized replay exponent α (0: uniform batches)
   double priority_beta =
       0.4;                // importance-sampling exponent at the start, rising to 1 at train.steps
