@@ -30,32 +30,34 @@ App::App(Session& session, const Config& config, AppOptions options)
   } catch (const std::exception& e) {
     cases_error_ = e.what();
   }
-  algo_ = int(options_.default_algo);
+  controls_.algo = int(options_.default_algo);
   ui_scale_ = std::clamp(options_.ui_scale, 0, kUiScaleCount - 1);
-  overlay_ = options_.overlay;
-  std::snprintf(model_path_, sizeof model_path_, "%s", options_.model_dir.c_str());
-  std::snprintf(save_path_, sizeof save_path_, "%s", "my_model");
-  std::snprintf(presets_path_, sizeof presets_path_, "%s", options_.user_presets.c_str());
-  place_ = cases_.empty() ? perpendicular_start(0, 2, 0) : cases_.front().start;
+  view_.overlay = options_.overlay;
+  std::snprintf(controls_.model_path, sizeof controls_.model_path, "%s",
+                options_.model_dir.c_str());
+  std::snprintf(controls_.save_path, sizeof controls_.save_path, "%s", "my_model");
+  std::snprintf(controls_.presets_path, sizeof controls_.presets_path, "%s",
+                options_.user_presets.c_str());
+  placement_.pose = cases_.empty() ? perpendicular_start(0, 2, 0) : cases_.front().start;
   snap_ = session_.snapshot();
 }
 
 App::~App() = default;
 
 void App::enter_placement(const InitialCondition& ic) {
-  placing_ = true;
-  place_ = ic;
-  replay_.reset();
-  right_tab_ = 1;  // the Placement tab, with its sliders and the reason a start is refused
+  placement_.on = true;
+  placement_.pose = ic;
+  replay_.record.reset();
+  controls_.tab = 1;  // the Placement tab, with its sliders and the reason a start is refused
 }
 
 void App::select_replay(uint64_t id) {
   for (const auto& r : snap_->recorded)
     if (r->id == id) {
-      replay_ = r;
-      replay_step_ = 0;
-      replay_playing_ = false;
-      placing_ = false;
+      replay_.record = r;
+      replay_.step = 0;
+      replay_.playing = false;
+      placement_.on = false;
       return;
     }
 }
@@ -87,9 +89,9 @@ void App::remember(const std::string& name) {
 }
 
 const EpisodeRecord* App::shown(const Snapshot& s, int& step) const {
-  if (replay_) {
-    step = std::clamp(replay_step_, 0, int(replay_->frames.size()) - 1);
-    return replay_.get();
+  if (replay_.record) {
+    step = std::clamp(replay_.step, 0, int(replay_.record->frames.size()) - 1);
+    return replay_.record.get();
   }
   step = int(s.live.frames.size()) - 1;
   return &s.live;
@@ -103,7 +105,7 @@ void App::pause_or_resume(const Snapshot& s) {
 }
 
 void App::save_model() {
-  const std::string p = save_path_;
+  const std::string p = controls_.save_path;
   if (p.empty()) {
     say("give a directory to save the model in", true);
     return;
@@ -112,7 +114,7 @@ void App::save_model() {
 }
 
 void App::take_wheel(int robot) {
-  wheel_sent_ = {};
+  wheel_.sent = {};
   act([robot](PendingCommands& c) {
     c.wheel = robot;
     c.wheel_input = WheelInput{};
@@ -121,15 +123,15 @@ void App::take_wheel(int robot) {
 
 void App::wheel_input(const Snapshot& s, bool typing) {
   if (s.wheel < 0) {
-    wheel_sent_ = chord_ = {};
+    wheel_.sent = wheel_.chord = {};
     return;
   }
   const ImGuiIO& io = ImGui::GetIO();
   // The keys drive the live episode: not a replay or a placement on screen, nor Ctrl+S.
-  const bool driving = !replay_ && !placing_ && !typing;
+  const bool driving = !replay_.record && !placement_.on && !typing;
   WheelInput in;
   if (driving && !io.KeyCtrl) in = keyboard_wheel([](int k) { return ImGui::IsKeyDown(k); });
-  if (driving && gamepad_) in = either(in, gamepad_wheel(*gamepad_));
+  if (driving && wheel_.gamepad) in = either(in, gamepad_wheel(*wheel_.gamepad));
   const bool paused_live = s.activity == Activity::Paused && !s.live.frames.empty() &&
                            s.live.outcome == Outcome::Running;
   if (paused_live && driving) {
@@ -137,23 +139,23 @@ void App::wheel_input(const Snapshot& s, bool typing) {
     // direction held since it began (a chord whose keys went down one poll
     // apart is one step).
     if (in != WheelInput{}) {
-      chord_ = either(chord_, in);
+      wheel_.chord = either(wheel_.chord, in);
       return;
     }
-    if (chord_ != WheelInput{}) {
-      const WheelInput step = chord_;
+    if (wheel_.chord != WheelInput{}) {
+      const WheelInput step = wheel_.chord;
       act([step](PendingCommands& c) {
         c.wheel_step = step;
         c.single_step = true;
       });
-      chord_ = {};
+      wheel_.chord = {};
     }
   } else {
-    chord_ = {};
+    wheel_.chord = {};
   }
-  if (in != wheel_sent_) {
+  if (in != wheel_.sent) {
     session_.command([in](PendingCommands& c) { c.wheel_input = in; });
-    wheel_sent_ = in;
+    wheel_.sent = in;
   }
 }
 
@@ -167,57 +169,58 @@ void App::keyboard(const Snapshot& s) {
   for (int r = 0; r < 2; ++r)
     if (!io.KeyCtrl && ImGui::IsKeyPressed('1' + r, false)) take_wheel(s.wheel == r ? -1 : r);
   // While a robot is driven the arrow keys are its wheel, not Step.
-  const bool arrows_drive = s.wheel >= 0 && !replay_ && !placing_;
+  const bool arrows_drive = s.wheel >= 0 && !replay_.record && !placement_.on;
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false)) pause_or_resume(s);
   if (!arrows_drive && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow), true)) {
-    if (replay_)
-      replay_step_ = std::min(replay_step_ + 1, int(replay_->frames.size()) - 1),
-      replay_playing_ = false;
+    if (replay_.record)
+      replay_.step = std::min(replay_.step + 1, int(replay_.record->frames.size()) - 1),
+      replay_.playing = false;
     else
       act([](PendingCommands& c) { c.single_step = true; });
   }
-  if (replay_ && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow), true))
-    replay_step_ = std::max(0, replay_step_ - 1), replay_playing_ = false;
+  if (replay_.record && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow), true))
+    replay_.step = std::max(0, replay_.step - 1), replay_.playing = false;
   if (!io.KeyCtrl && (ImGui::IsKeyPressed('F', false) || ImGui::IsKeyPressed('f', false)))
-    zoom_ = 1.f, pan_ = ImVec2(0, 0);
+    view_.zoom = 1.f, view_.pan = ImVec2(0, 0);
 }
 
-void App::advance_replay(float seconds) {
-  if (!replay_) replay_playing_ = false;
-  if (!replay_playing_) {
-    replay_clock_ = 0;
+void ReplayState::advance(double seconds, double control_period, bool recording) {
+  if (!record) playing = false;
+  if (!playing) {
+    clock = 0;
     return;
   }
-  const int last = int(replay_->frames.size()) - 1;
-  if (video_) {
-    ++replay_step_;
+  const int last = int(record->frames.size()) - 1;
+  if (recording) {
+    ++step;
   } else {
-    replay_clock_ += double(seconds);
-    const double period = config_.task.control_period;
-    const int steps = int(std::floor(replay_clock_ / period));
-    replay_clock_ -= steps * period;
-    replay_step_ += steps;
+    clock += seconds;
+    const int steps = int(std::floor(clock / control_period));
+    clock -= steps * control_period;
+    step += steps;
   }
-  if (replay_step_ >= last) replay_step_ = last, replay_playing_ = false;
+  if (step >= last) step = last, playing = false;
 }
 
 void App::requests(const Snapshot& s) {
   // The placed start's Q-values, when it or the model changed.
-  if (placing_ && (s.has_policy || s.has_trainer)) {
-    const bool same = probed_ && *probed_ == place_ && probed_model_ == s.model_version;
+  if (placement_.on && (s.has_policy || s.has_trainer)) {
+    const bool same = placement_.probed && *placement_.probed == placement_.pose &&
+                      placement_.probed_model == s.model_version;
     if (!same) {
-      const InitialCondition ic = place_;
+      const InitialCondition ic = placement_.pose;
       session_.command([ic](PendingCommands& c) { c.probe = ic; });
-      probed_ = place_;
-      probed_model_ = s.model_version;
+      placement_.probed = placement_.pose;
+      placement_.probed_model = s.model_version;
     }
   }
   // The value map for the pose on screen.
   ValueMapRequest want;
-  want.kind = overlay_;
-  if (overlay_ != MapKind::None) {
-    if (placing_) {
-      want.phi = place_.phi, want.theta1 = place_.theta1, want.theta2 = place_.theta2;
+  want.kind = view_.overlay;
+  if (view_.overlay != MapKind::None) {
+    if (placement_.on) {
+      want.phi = placement_.pose.phi, want.theta1 = placement_.pose.theta1,
+      want.theta2 = placement_.pose.theta2;
     } else {
       int step = 0;
       const EpisodeRecord* ep = shown(s, step);
@@ -229,16 +232,17 @@ void App::requests(const Snapshot& s) {
   }
   const bool have =
       s.value_map && s.value_map->request == want && s.value_map->model == s.model_version;
-  if (!have && (overlay_ != MapKind::None || s.value_map))
+  if (!have && (view_.overlay != MapKind::None || s.value_map))
     session_.command([want](PendingCommands& c) { c.value_map = want; });
   // Version curves of the replayed episode.
-  if (replay_ && !chosen_versions_.empty() && !s.versions.empty()) {
-    const bool fresh = s.version_curves && s.version_curves->record == replay_->id &&
-                       s.version_curves->versions == chosen_versions_;
-    if (!fresh && versions_for_ != replay_->id * 1000003ULL + chosen_versions_.size()) {
-      VersionRequest r{replay_->id, chosen_versions_};
+  if (replay_.record && !plots_.chosen_versions.empty() && !s.versions.empty()) {
+    const bool fresh = s.version_curves && s.version_curves->record == replay_.record->id &&
+                       s.version_curves->versions == plots_.chosen_versions;
+    if (!fresh &&
+        plots_.versions_for != replay_.record->id * 1000003ULL + plots_.chosen_versions.size()) {
+      VersionRequest r{replay_.record->id, plots_.chosen_versions};
       session_.command([r](PendingCommands& c) { c.version_curves = r; });
-      versions_for_ = replay_->id * 1000003ULL + chosen_versions_.size();
+      plots_.versions_for = replay_.record->id * 1000003ULL + plots_.chosen_versions.size();
     }
   }
 }
@@ -250,7 +254,7 @@ void App::frame() {
   if (!message_.empty() && s.status != message_over_) message_.clear();
   ImGui::PushFont(font_for_scale(ui_scale_));
   keyboard(s);
-  advance_replay(ImGui::GetIO().DeltaTime);
+  replay_.advance(ImGui::GetIO().DeltaTime, config_.task.control_period, capture_.video != nullptr);
   requests(s);
   const ImGuiIO& io = ImGui::GetIO();
   const ImVec2 size = io.DisplaySize;
@@ -286,21 +290,23 @@ void App::frame() {
   ImGui::PopFont();
 
   // A recording takes a frame whenever what the scene shows moved on.
-  if (video_) {
+  if (capture_.video) {
     int step = 0;
     const EpisodeRecord* ep = shown(s, step);
     const uint64_t key =
         (ep ? ep->id * 4096 + uint64_t(ep->frames.size()) : 0) * 8192 + uint64_t(std::max(0, step));
-    frame_changed_ = key != recorded_key_;
-    recorded_key_ = key;
+    capture_.frame_changed = key != capture_.recorded_key;
+    capture_.recorded_key = key;
   }
 }
 
-bool App::wants_pixels() const { return screenshot_pending_ || (video_ && frame_changed_); }
+bool App::wants_pixels() const {
+  return capture_.screenshot_pending || (capture_.video && capture_.frame_changed);
+}
 
 void App::take_pixels(const std::vector<uint8_t>& rgba, int width, int height) {
-  if (screenshot_pending_) {
-    screenshot_pending_ = false;
+  if (capture_.screenshot_pending) {
+    capture_.screenshot_pending = false;
     char stamp[32];
     const std::time_t now = std::time(nullptr);
     std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
@@ -313,13 +319,13 @@ void App::take_pixels(const std::vector<uint8_t>& rgba, int width, int height) {
       say(std::string("screenshot not written: ") + e.what(), true);
     }
   }
-  if (video_ && frame_changed_) {
-    frame_changed_ = false;
+  if (capture_.video && capture_.frame_changed) {
+    capture_.frame_changed = false;
     try {
-      video_->add(rgba);
+      capture_.video->add(rgba);
     } catch (const std::exception& e) {
       say(std::string("recording stopped: ") + e.what(), true);
-      video_.reset();
+      capture_.video.reset();
     }
   }
 }
@@ -332,8 +338,8 @@ void App::start_recording() {
       (fs::path(options_.output_dir) / ("rodcarry-" + std::string(stamp) + ".mp4")).string();
   const ImVec2 size = ImGui::GetIO().DisplaySize;
   try {
-    video_ = std::make_unique<VideoWriter>(path, int(size.x), int(size.y), 20);
-    recorded_key_ = 0;
+    capture_.video = std::make_unique<VideoWriter>(path, int(size.x), int(size.y), 20);
+    capture_.recorded_key = 0;
     say("recording " + path + " (a frame whenever the scene moves on, 20 frames/s)");
   } catch (const std::exception& e) {
     say(std::string("cannot record: ") + e.what(), true);
@@ -341,15 +347,15 @@ void App::start_recording() {
 }
 
 void App::stop_recording() {
-  if (!video_) return;
+  if (!capture_.video) return;
   try {
-    const int n = video_->frames();
-    video_->finish();
-    say("wrote " + video_->path() + " (" + count_of(size_t(n), "frame") + ")");
+    const int n = capture_.video->frames();
+    capture_.video->finish();
+    say("wrote " + capture_.video->path() + " (" + count_of(size_t(n), "frame") + ")");
   } catch (const std::exception& e) {
     say(std::string("recording failed: ") + e.what(), true);
   }
-  video_.reset();
+  capture_.video.reset();
 }
 
 }  // namespace rodcarry::ui

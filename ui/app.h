@@ -62,6 +62,91 @@ struct LoadedRun {
   ImU32 color = 0;
 };
 
+// The state each panel keeps between frames, one struct per panel (the
+// panels' drawing is App's, in the files named above, since the scene, the
+// plots and the tabs show one another's state: the replayed step, the
+// placement). App holds one of each.
+
+// The Placement tab and the scene's drags of the placed start.
+struct PlacementState {
+  bool on = false;        // placing the robots by hand
+  InitialCondition pose;  // the placed start
+  Part dragging = Part::None;
+  Vec2 drag_from;
+  InitialCondition drag_start;
+  std::vector<Preset> user_presets;
+  std::string user_presets_file;           // the file they were loaded from
+  std::optional<InitialCondition> probed;  // the start whose Q-values were last asked for
+  uint64_t probed_model = 0;
+};
+
+// Pushing a body of the running episode with the mouse.
+struct PushState {
+  int part = -1;  // the body held, -1: none
+  Vec2 anchor;    // the grabbed point in the body's frame
+  Vec2 target;    // the mouse, world
+};
+
+// The scene's view: zoom, pan, the world ↔ screen mapping of the last frame, the overlay.
+struct SceneViewState {
+  float zoom = 1.f;
+  ImVec2 pan{0, 0};
+  SceneTransform transform;
+  MapKind overlay = MapKind::None;
+};
+
+// The Replay tab: the episode replayed and where.
+struct ReplayState {
+  std::shared_ptr<const EpisodeRecord> record;  // pinned: it stays while training adds newer ones
+  // The replay list's rows, held still while the mouse is over the list.
+  std::deque<std::shared_ptr<const EpisodeRecord>> rows;
+  bool list_hovered = false;
+  int step = 0;
+  // Play: the replayed episode runs on by itself, at real time (a step per
+  // control period), or a step per frame while recording, so that the video
+  // (20 frames/s) holds every step and plays at real time.
+  bool playing = false;
+  double clock = 0;
+  // Play: the step moves on by `seconds` of real time (a step per frame when
+  // `recording`), and stops at the episode's last.
+  void advance(double seconds, double control_period, bool recording);
+};
+
+// The plots under the scene: the tab, the curve and its axis and smoothing,
+// the runs overlaid, the model versions chosen, and the last frame's layouts.
+struct PlotsState {
+  int tab = 0, curve = 1;
+  bool x_interactions = true;
+  int smooth = 0;
+  std::vector<LoadedRun> loaded;
+  std::vector<int> chosen_versions;
+  uint64_t versions_for = 0;
+  PlotLayout episode, delta_q, curves;
+};
+
+// The tabs on the right: which is open, the choices and the text fields.
+struct ControlsState {
+  int tab = 0, algo = 0, speed = 1;
+  bool confirm_reset = false, edit_branch = false;
+  char model_path[512] = {}, save_path[512] = {}, presets_path[512] = {}, runs_path[512] = {},
+       versions_path[512] = {};
+};
+
+// The wheel: the gamepad found this frame and the directions sent.
+struct WheelState {
+  std::optional<GamepadState> gamepad;
+  WheelInput sent;
+  WheelInput chord;  // paused: the directions pressed since the last driven step
+};
+
+// Screenshots and recording.
+struct CaptureState {
+  bool screenshot_pending = false;
+  std::unique_ptr<VideoWriter> video;
+  uint64_t recorded_key = 0;
+  bool frame_changed = false;
+};
+
 class App {
  public:
   App(Session& session, const Config& config, AppOptions options);
@@ -72,10 +157,10 @@ class App {
 
   // Placement, for tests and the command line.
   void enter_placement(const InitialCondition& ic);
-  bool placing() const { return placing_; }
-  const InitialCondition& placement() const { return place_; }
+  bool placing() const { return placement_.on; }
+  const InitialCondition& placement() const { return placement_.pose; }
   // The scene's world ↔ screen mapping of the last frame.
-  const SceneTransform& scene_transform() const { return scene_tf_; }
+  const SceneTransform& scene_transform() const { return view_.transform; }
   // Set when the user asked to quit (Ctrl+Q).
   bool quit_requested() const { return quit_; }
   // The screenshot button and a recording ask for this frame's pixels; the
@@ -86,21 +171,21 @@ class App {
   // For tests: where each named widget was drawn last frame, the plots'
   // layouts, the replayed record.
   const std::map<std::string, WidgetRect>& widget_rects() const { return rects_; }
-  const PlotLayout& episode_plot() const { return episode_plot_; }
-  const PlotLayout& delta_q_plot() const { return dq_plot_; }
-  const PlotLayout& curves_plot() const { return curves_plot_; }  // the plot under the curve tabs
-  void choose_curve(int i) { curve_ = i; }  // the curve menu: reward, success, ΔQ, TD loss, ε
-  uint64_t replayed_record() const { return replay_ ? replay_->id : 0; }
-  const EpisodeRecord* replayed() const { return replay_.get(); }
-  int replay_step() const { return replay_step_; }
-  bool replay_playing() const { return replay_playing_; }
+  const PlotLayout& episode_plot() const { return plots_.episode; }
+  const PlotLayout& delta_q_plot() const { return plots_.delta_q; }
+  const PlotLayout& curves_plot() const { return plots_.curves; }  // the plot under the curve tabs
+  void choose_curve(int i) { plots_.curve = i; }  // the curve menu: reward, success, ΔQ, TD loss, ε
+  uint64_t replayed_record() const { return replay_.record ? replay_.record->id : 0; }
+  const EpisodeRecord* replayed() const { return replay_.record.get(); }
+  int replay_step() const { return replay_.step; }
+  bool replay_playing() const { return replay_.playing; }
   void select_replay(uint64_t id);
   void add_runs(
       const std::string& path);  // a run directory or a sweep directory (throws InputError)
-  const std::vector<LoadedRun>& loaded_runs() const { return loaded_; }
+  const std::vector<LoadedRun>& loaded_runs() const { return plots_.loaded; }
   const std::string& message() const { return message_; }
   // The gamepad the window found connected this frame (none: nullopt).
-  void set_gamepad(const std::optional<GamepadState>& g) { gamepad_ = g; }
+  void set_gamepad(const std::optional<GamepadState>& g) { wheel_.gamepad = g; }
 
  private:
   // Panels (their own files).
@@ -156,63 +241,17 @@ class App {
   std::string message_;  // the UI's own last message (screenshots, presets, runs)
   bool message_error_ = false;
   std::string message_over_;  // the session's status (snap_'s) when message_ was said
-
-  // Placement.
-  bool placing_ = false;
-  InitialCondition place_;
-  Part dragging_ = Part::None;
-  Vec2 drag_from_;
-  InitialCondition drag_start_;
-  std::vector<Preset> user_presets_;
-  std::string user_presets_file_;  // the file they were loaded from
-  std::optional<InitialCondition> probed_;
-  uint64_t probed_model_ = 0;
-
-  // Pushing a body of the running episode.
-  int pushing_ = -1;  // part, -1: none
-  Vec2 push_anchor_;  // the grabbed point in the body's frame
-  Vec2 push_target_;  // the mouse, world
-
-  // View.
-  float zoom_ = 1.f;
-  ImVec2 pan_{0, 0};
-  SceneTransform scene_tf_;
-  MapKind overlay_ = MapKind::None;
   int ui_scale_ = 0;
-  std::shared_ptr<const EpisodeRecord> replay_;  // pinned: it stays while training adds newer ones
-  // The replay list's rows, held still while the mouse is over the list.
-  std::deque<std::shared_ptr<const EpisodeRecord>> replay_rows_;
-  bool replay_list_hovered_ = false;
-  int replay_step_ = 0;
-  // Play: the replayed episode runs on by itself, at real time (a step per
-  // control period), or a step per frame while recording, so that the video
-  // (20 frames/s) holds every step and plays at real time.
-  bool replay_playing_ = false;
-  double replay_clock_ = 0;
-  void advance_replay(float seconds);
-  int right_tab_ = 0, plot_tab_ = 0, curve_ = 1;
-  bool x_interactions_ = true;
-  int smooth_ = 0;
-  std::vector<LoadedRun> loaded_;
-  std::vector<int> chosen_versions_;
-  uint64_t versions_for_ = 0;
-  PlotLayout episode_plot_, dq_plot_, curves_plot_;
-  int algo_ = 0, speed_ = 1;
-  bool confirm_reset_ = false, edit_branch_ = false;
-  char model_path_[512] = {}, save_path_[512] = {}, presets_path_[512] = {}, runs_path_[512] = {},
-       versions_path_[512] = {};
   bool quit_ = false;
-
-  // The wheel.
-  std::optional<GamepadState> gamepad_;
-  WheelInput wheel_sent_;
-  WheelInput chord_;  // paused: the directions pressed since the last driven step
-
-  // Screenshot and recording.
-  bool screenshot_pending_ = false;
-  std::unique_ptr<VideoWriter> video_;
-  uint64_t recorded_key_ = 0;
-  bool frame_changed_ = false;
+  // Each panel's own state (the structs above).
+  PlacementState placement_;
+  PushState push_;
+  SceneViewState view_;
+  ReplayState replay_;
+  PlotsState plots_;
+  ControlsState controls_;
+  WheelState wheel_;
+  CaptureState capture_;
 };
 
 // The speeds the app offers: × real time, 0 = as fast as possible.

@@ -14,6 +14,7 @@
 #include "ui/app.h"
 #include "ui/fonts.h"
 #include "ui/plot.h"
+#include "ui/readouts.h"
 
 namespace rodcarry::ui {
 
@@ -107,12 +108,12 @@ void App::draw_controls(const Snapshot& s) {
   const char* tabs[] = {"Training", "Placement", "Replay", "Model", "Runs"};
   for (int i = 0; i < 5; ++i) {
     if (i) ImGui::SameLine();
-    const bool on = right_tab_ == i;
+    const bool on = controls_.tab == i;
     if (on) ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyle().Colors[ImGuiCol_ButtonActive]);
     if (ImGui::Button(tabs[i])) {
-      right_tab_ = i;
-      if (i == 4) plot_tab_ = 1;
-      if (i == 3 && !s.versions.empty()) plot_tab_ = 2;
+      controls_.tab = i;
+      if (i == 4) plots_.tab = 1;
+      if (i == 3 && !s.versions.empty()) plots_.tab = 2;
     }
     if (on) ImGui::PopStyleColor();
     remember(std::string("tab ") + tabs[i]);
@@ -120,7 +121,7 @@ void App::draw_controls(const Snapshot& s) {
   const float q_height = 13 * lh;
   const float tab_h = std::max(6 * lh, ImGui::GetContentRegionAvail().y - q_height);
   ImGui::BeginChild("tab", ImVec2(0, tab_h), false);
-  switch (right_tab_) {
+  switch (controls_.tab) {
     case 0:
       draw_training_tab(s);
       break;
@@ -145,13 +146,13 @@ void App::draw_controls(const Snapshot& s) {
 void App::draw_training_tab(const Snapshot& s) {
   ImGui::BeginDisabled(s.has_trainer);
   ImGui::SetNextItemWidth(ImGui::GetFontSize() * 10);
-  ImGui::Combo("algorithm", &algo_, EnumNames<Algo>::names.data(),
+  ImGui::Combo("algorithm", &controls_.algo, EnumNames<Algo>::names.data(),
                int(EnumNames<Algo>::names.size()));
   ImGui::EndDisabled();
   const std::initializer_list<const char*> kStartStop = {"Start training", "Stop"};
   if (!s.has_trainer) {
     if (steady_button("Start training", kStartStop)) {
-      const Algo a = Algo(algo_);
+      const Algo a = Algo(controls_.algo);
       act([&](PendingCommands& c) { c.start_training = a; });
     }
     tooltip(
@@ -180,12 +181,12 @@ void App::draw_training_tab(const Snapshot& s) {
   ImGui::EndDisabled();
   tooltip("One step of the paused episode or training (→)");
   ImGui::SameLine();
-  if (ImGui::Button("Reset")) confirm_reset_ = true;
+  if (ImGui::Button("Reset")) controls_.confirm_reset = true;
   tooltip("Clears the plots and the replay list (asks first)");
   remember("reset");
-  if (confirm_reset_) {
+  if (controls_.confirm_reset) {
     ImGui::OpenPopup("Reset?");
-    confirm_reset_ = false;
+    controls_.confirm_reset = false;
   }
   if (ImGui::BeginPopupModal("Reset?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::TextUnformatted(s.has_trainer ? "Stop the training run (its checkpoint and final/ are "
@@ -193,7 +194,7 @@ void App::draw_training_tab(const Snapshot& s) {
                                          : "Clear the plots and the replay list?");
     if (ImGui::Button("Reset")) {
       act([](PendingCommands& c) { c.reset = true; });
-      replay_.reset();
+      replay_.record.reset();
       ImGui::CloseCurrentPopup();
     }
     ImGui::SameLine();
@@ -208,16 +209,16 @@ void App::draw_training_tab(const Snapshot& s) {
   // Speed.
   const auto& speeds = app_speeds();
   for (size_t i = 0; i < speeds.size(); ++i)
-    if (speeds[i] == s.speed) speed_ = int(i);
-  const std::string label = speeds[size_t(speed_)] == 0
+    if (speeds[i] == s.speed) controls_.speed = int(i);
+  const std::string label = speeds[size_t(controls_.speed)] == 0
                                 ? "as fast as possible"
-                                : fmt("×%.0f real time", speeds[size_t(speed_)]);
+                                : fmt("×%.0f real time", speeds[size_t(controls_.speed)]);
   ImGui::SetNextItemWidth(ImGui::GetFontSize() * 10);
   if (ImGui::BeginCombo("speed", label.c_str())) {
     for (size_t i = 0; i < speeds.size(); ++i) {
       const std::string l =
           speeds[i] == 0 ? "as fast as possible" : fmt("×%.0f real time", speeds[i]);
-      if (ImGui::Selectable(l.c_str(), int(i) == speed_)) {
+      if (ImGui::Selectable(l.c_str(), int(i) == controls_.speed)) {
         const double v = speeds[i];
         act([v](PendingCommands& c) { c.speed = v; });
       }
@@ -238,6 +239,10 @@ void App::draw_training_tab(const Snapshot& s) {
   }
   ImGui::Text("%s env steps/s%s", s.steps_per_s ? fmt("%.0f", *s.steps_per_s).c_str() : "—",
               s.members > 1 ? " per member" : "");
+  if (s.has_trainer || !s.run_dir.empty()) {
+    ImGui::TextUnformatted(validation_line(s).c_str());
+    for (const std::string& line : time_to_policy_lines(s)) ImGui::TextUnformatted(line.c_str());
+  }
   // After the run has ended the counts above are its last ones.
   if (!s.run_dir.empty())
     ImGui::TextWrapped("%s: %s", s.has_trainer ? "run" : "last run", s.run_dir.c_str());
@@ -245,30 +250,30 @@ void App::draw_training_tab(const Snapshot& s) {
 }
 
 void App::draw_placement_tab(const Snapshot& s) {
-  if (ImGui::Checkbox("place the robots by hand", &placing_)) {
+  if (ImGui::Checkbox("place the robots by hand", &placement_.on)) {
     // Placing starts from the pose on screen (the live or replayed step), at
     // rest; at the end of a finished episode, from the start it ran from (its
     // end, out of the room or at a wall, is no start to edit).
     int step = 0;
     const EpisodeRecord* ep = shown(s, step);
-    if (placing_ && ep && step >= 0 && step < int(ep->frames.size())) {
+    if (placement_.on && ep && step >= 0 && step < int(ep->frames.size())) {
       if (ep->outcome != Outcome::Running && step == int(ep->frames.size()) - 1) step = 0;
-      place_ = start_of(ep->frames[size_t(step)]);
+      placement_.pose = start_of(ep->frames[size_t(step)]);
     }
-    replay_.reset();
+    replay_.record.reset();
   }
   remember("place checkbox");
   // The fields are always there (greyed out and empty when not placing):
   // clicking a case below moves nothing. All four are drags: a click never
   // sets a value by where it lands; double-click (or Ctrl+click) types one.
-  ImGui::BeginDisabled(!placing_);
-  const char* metres = placing_ ? "%.2f" : "";
-  const char* degrees = placing_ ? "%.0f deg" : "";
-  float v[2] = {float(place_.x), float(place_.y)};
+  ImGui::BeginDisabled(!placement_.on);
+  const char* metres = placement_.on ? "%.2f" : "";
+  const char* degrees = placement_.on ? "%.0f deg" : "";
+  float v[2] = {float(placement_.pose.x), float(placement_.pose.y)};
   const float w = -ImGui::GetFontSize() * 8;
   ImGui::SetNextItemWidth(w);
   if (ImGui::DragFloat2("rod centre (m)", v, 0.02f, -6, 6, metres))
-    place_.x = v[0], place_.y = v[1];
+    placement_.pose.x = v[0], placement_.pose.y = v[1];
   tooltip(
       "x, y in metres from the room's centre, y towards the north wall (the door is south).\n"
       "Drag sideways, or double-click (Ctrl+click) to type a value");
@@ -284,16 +289,16 @@ void App::draw_placement_tab(const Snapshot& s) {
         "In degrees, 0 = east, counter-clockwise. Drag sideways, or double-click (Ctrl+click) to "
         "type a value");
   };
-  angle("rod angle φ", place_.phi);
-  angle("robot 1 heading", place_.theta1);
-  angle("robot 2 heading", place_.theta2);
+  angle("rod angle φ", placement_.pose.phi);
+  angle("robot 1 heading", placement_.pose.theta1);
+  angle("robot 2 heading", placement_.pose.theta2);
   remember("sliders");
   ImGui::EndDisabled();
   // One line for the verdict, whatever its length: a long one ends in "…", whole in its tooltip.
-  const auto problem = placement_problem(config_.task, place_);
-  const std::string verdict = !placing_ ? ""
-                              : problem ? "invalid: " + problem->message
-                                        : "valid start";
+  const auto problem = placement_problem(config_.task, placement_.pose);
+  const std::string verdict = !placement_.on ? ""
+                              : problem      ? "invalid: " + problem->message
+                                             : "valid start";
   ImGui::PushStyleColor(ImGuiCol_Text,
                         problem ? ImVec4(0.85f, 0.1f, 0.15f, 1) : ImVec4(0.15f, 0.6f, 0.25f, 1));
   const ImVec2 p = ImGui::GetCursorScreenPos();
@@ -305,9 +310,9 @@ void App::draw_placement_tab(const Snapshot& s) {
   ImGui::PopClipRect();
   ImGui::PopStyleColor();
   if (!verdict.empty()) tooltip(verdict.c_str());
-  ImGui::BeginDisabled(!placing_ || problem.has_value() || !(s.has_policy || s.has_trainer));
+  ImGui::BeginDisabled(!placement_.on || problem.has_value() || !(s.has_policy || s.has_trainer));
   if (ImGui::Button("Run the policy from here")) {
-    const InitialCondition ic = place_;
+    const InitialCondition ic = placement_.pose;
     // A case's start as placed by its button (not edited since) is named after it in the replay
     // list.
     std::string name;
@@ -317,7 +322,7 @@ void App::draw_placement_tab(const Snapshot& s) {
       c.run_from = ic;
       c.run_from_name = name;
     });
-    placing_ = false;
+    placement_.on = false;
   }
   ImGui::EndDisabled();
   tooltip("Runs the policy greedily from this start; the finished episode stays on screen");
@@ -335,7 +340,8 @@ void App::draw_placement_tab(const Snapshot& s) {
     tooltip(with_glyph_note(cases_[i].name).c_str());
   }
   ImGui::SetNextItemWidth(-ImGui::GetFontSize() * 6);
-  const bool enter = ImGui::InputText("presets file", presets_path_, sizeof presets_path_, kEnter);
+  const bool enter = ImGui::InputText("presets file", controls_.presets_path,
+                                      sizeof controls_.presets_path, kEnter);
   remember("presets file");
   const bool add = ImGui::Button("Add placement to file");
   tooltip("Appends this start to the presets file (Enter in the field: load it)");
@@ -343,15 +349,15 @@ void App::draw_placement_tab(const Snapshot& s) {
     try {
       std::vector<Preset> all;
       try {
-        all = load_presets(presets_path_, config_.task);
+        all = load_presets(controls_.presets_path, config_.task);
       } catch (const InputError&) {
         all.clear();  // a new file
       }
-      if (auto pr = placement_problem(config_.task, place_))
+      if (auto pr = placement_problem(config_.task, placement_.pose))
         throw InputError("not saved: " + pr->message);
-      all.push_back({"start " + std::to_string(all.size() + 1), place_});
-      save_presets(presets_path_, all);
-      say("saved " + count_of(all.size(), "preset") + " in " + std::string(presets_path_));
+      all.push_back({"start " + std::to_string(all.size() + 1), placement_.pose});
+      save_presets(controls_.presets_path, all);
+      say("saved " + count_of(all.size(), "preset") + " in " + std::string(controls_.presets_path));
     } catch (const std::exception& e) {
       say(e.what(), true);
     }
@@ -359,45 +365,47 @@ void App::draw_placement_tab(const Snapshot& s) {
   ImGui::SameLine();
   if (ImGui::Button("Load file") || enter) {
     try {
-      user_presets_ = load_presets(presets_path_, config_.task);
-      user_presets_file_ = presets_path_;
-      say("loaded " + count_of(user_presets_.size(), "preset") + " from " +
-          std::string(presets_path_));
+      placement_.user_presets = load_presets(controls_.presets_path, config_.task);
+      placement_.user_presets_file = controls_.presets_path;
+      say("loaded " + count_of(placement_.user_presets.size(), "preset") + " from " +
+          std::string(controls_.presets_path));
     } catch (const std::exception& e) {
       say(e.what(), true);
     }
   }
   remember("load presets");
-  for (size_t i = 0; i < user_presets_.size(); ++i) {
+  for (size_t i = 0; i < placement_.user_presets.size(); ++i) {
     if (i % 4) ImGui::SameLine();
-    if (ImGui::Button((user_presets_[i].name + "##u" + std::to_string(i)).c_str())) {
-      enter_placement(user_presets_[i].start);
-      say(with_glyph_note(user_presets_[i].name) + " of " + user_presets_file_ + " placed");
+    if (ImGui::Button((placement_.user_presets[i].name + "##u" + std::to_string(i)).c_str())) {
+      enter_placement(placement_.user_presets[i].start);
+      say(with_glyph_note(placement_.user_presets[i].name) + " of " + placement_.user_presets_file +
+          " placed");
     }
-    if (!font_has_glyphs(ImGui::GetFont(), user_presets_[i].name))
-      tooltip((user_presets_[i].name + ": the UI font has no glyph for some of its characters")
+    if (!font_has_glyphs(ImGui::GetFont(), placement_.user_presets[i].name))
+      tooltip((placement_.user_presets[i].name +
+               ": the UI font has no glyph for some of its characters")
                   .c_str());
   }
 }
 
 void App::draw_replay_tab(const Snapshot& s) {
-  if (s.recorded.empty() && !replay_) {
+  if (s.recorded.empty() && !replay_.record) {
     ImGui::TextDisabled("no finished episode yet");
     return;
   }
-  if (ImGui::Selectable("live", !replay_)) replay_.reset();
+  if (ImGui::Selectable("live", !replay_.record)) replay_.record.reset();
   // Newest first; each row is one record (by id), not a position: it shows
   // the same episode while training adds newer ones. While the mouse is over
   // the list the rows hold still (those of when it came in), so that a click
   // lands on the episode aimed at however fast new ones finish.
-  if (!replay_list_hovered_ || replay_rows_.empty()) replay_rows_ = s.recorded;
+  if (!replay_.list_hovered || replay_.rows.empty()) replay_.rows = s.recorded;
   ImGui::BeginChild("replay list", ImVec2(0, ImGui::GetTextLineHeightWithSpacing() * 9), true);
-  replay_list_hovered_ =
+  replay_.list_hovered =
       ImGui::IsWindowHovered(ImGuiHoveredFlags_AllowWhenBlockedByActiveItem);  // a pressed row too
   bool pinned_listed = false;
-  for (int i = int(replay_rows_.size()) - 1; i >= 0; --i) {
-    const auto r = replay_rows_[size_t(i)];
-    pinned_listed = pinned_listed || (replay_ && replay_->id == r->id);
+  for (int i = int(replay_.rows.size()) - 1; i >= 0; --i) {
+    const auto r = replay_.rows[size_t(i)];
+    pinned_listed = pinned_listed || (replay_.record && replay_.record->id == r->id);
     // The steps a person drove and pulled, before what the row may cut short.
     const auto driven =
         std::count_if(r->driven.begin(), r->driven.end(), [](uint8_t d) { return d; });
@@ -411,26 +419,26 @@ void App::draw_replay_tab(const Snapshot& s) {
     // A row longer than the list ends in "…"; the whole of it is in its tooltip.
     const std::string shown = elided(l, ImGui::GetContentRegionAvail().x);
     if (ImGui::Selectable((shown + "##" + std::to_string(r->id)).c_str(),
-                          replay_ && replay_->id == r->id)) {
-      replay_ = r;
-      replay_step_ = 0;
-      replay_playing_ = false;
-      placing_ = false;
+                          replay_.record && replay_.record->id == r->id)) {
+      replay_.record = r;
+      replay_.step = 0;
+      replay_.playing = false;
+      placement_.on = false;
     }
     if (shown != l && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", l.c_str());
-    if (i == int(replay_rows_.size()) - 1) remember("replay newest row");
+    if (i == int(replay_.rows.size()) - 1) remember("replay newest row");
   }
-  if (replay_ && !pinned_listed)
+  if (replay_.record && !pinned_listed)
     ImGui::TextDisabled("#%llu (no longer in the list, kept while shown)",
-                        (unsigned long long)replay_->id);
+                        (unsigned long long)replay_.record->id);
   ImGui::EndChild();
   remember("replay list");
-  if (replay_) {
-    const auto& r = *replay_;
+  if (replay_.record) {
+    const auto& r = *replay_.record;
     const int last = std::max(0, int(r.frames.size()) - 1);
-    if (steady_button(replay_playing_ ? "Pause##replay" : "Play##replay", {"Pause", "Play"})) {
-      replay_playing_ = !replay_playing_;
-      if (replay_playing_ && replay_step_ >= last) replay_step_ = 0;  // from the start again
+    if (steady_button(replay_.playing ? "Pause##replay" : "Play##replay", {"Pause", "Play"})) {
+      replay_.playing = !replay_.playing;
+      if (replay_.playing && replay_.step >= last) replay_.step = 0;  // from the start again
     }
     tooltip(
         "Plays the episode at real time (a step per frame while recording, so the video holds "
@@ -438,11 +446,11 @@ void App::draw_replay_tab(const Snapshot& s) {
     remember("replay play");
     ImGui::SameLine();
     ImGui::SetNextItemWidth(-ImGui::GetFontSize() * 3);
-    ImGui::SliderInt("step", &replay_step_, 0, last);
+    ImGui::SliderInt("step", &replay_.step, 0, last);
     tooltip("← and → step through it");
     ImGui::Text("%s in %d steps, %.1f m, ΔQ %.2f", outcome_name(r.outcome), r.steps, r.distance,
                 r.delta_q);
-    ImGui::Checkbox("edit the placement first", &edit_branch_);
+    ImGui::Checkbox("edit the placement first", &controls_.edit_branch);
     tooltip(
         "Off: the exact state at this step (poses and velocities). On: this pose as a new start at "
         "rest, to edit "
@@ -450,15 +458,15 @@ void App::draw_replay_tab(const Snapshot& s) {
     ImGui::SameLine();
     ImGui::BeginDisabled(r.tape.actions.empty() || !(s.has_policy || s.has_trainer));
     if (ImGui::Button("Branch here")) {
-      if (edit_branch_) {
+      if (controls_.edit_branch) {
         enter_placement(
-            start_of(r.frames[size_t(std::clamp(replay_step_, 0, int(r.frames.size()) - 1))]));
-        right_tab_ = 1;
+            start_of(r.frames[size_t(std::clamp(replay_.step, 0, int(r.frames.size()) - 1))]));
+        controls_.tab = 1;
         say("edit the placement, then Run the policy from here");
       } else {
-        BranchRequest b{r.id, replay_step_, std::nullopt};
+        BranchRequest b{r.id, replay_.step, std::nullopt};
         act([b](PendingCommands& c) { c.branch = b; });
-        replay_.reset();
+        replay_.record.reset();
       }
     }
     ImGui::EndDisabled();
@@ -474,16 +482,17 @@ void App::draw_model_tab(const Snapshot& s) {
                      s.model_is_run ? " (the model of the run just trained)" : "");
   const float w = -ImGui::GetFontSize() * 5;
   ImGui::SetNextItemWidth(w);
-  bool enter = ImGui::InputText("##model", model_path_, sizeof model_path_, kEnter);
+  bool enter =
+      ImGui::InputText("##model", controls_.model_path, sizeof controls_.model_path, kEnter);
   ImGui::SameLine();
   if (ImGui::Button("Load") || enter) {
-    const std::string p = model_path_;
+    const std::string p = controls_.model_path;
     act([p](PendingCommands& c) { c.load_model = p; });
   }
   tooltip("A model directory, or a run directory (its final/)");
   remember("load");
   ImGui::SetNextItemWidth(w);
-  enter = ImGui::InputText("##save", save_path_, sizeof save_path_, kEnter);
+  enter = ImGui::InputText("##save", controls_.save_path, sizeof controls_.save_path, kEnter);
   ImGui::SameLine();
   if (ImGui::Button("Save") || enter) save_model();
   tooltip("Saves the current model (Ctrl+S)");
@@ -491,36 +500,37 @@ void App::draw_model_tab(const Snapshot& s) {
   ImGui::Separator();
   ImGui::TextUnformatted("model versions of a run (its checkpoints):");
   ImGui::SetNextItemWidth(w);
-  enter = ImGui::InputText("##versions", versions_path_, sizeof versions_path_, kEnter);
+  enter = ImGui::InputText("##versions", controls_.versions_path, sizeof controls_.versions_path,
+                           kEnter);
   ImGui::SameLine();
   if (ImGui::Button("Open") || enter) {
-    const std::string p = versions_path_;
+    const std::string p = controls_.versions_path;
     act([p](PendingCommands& c) { c.open_versions = p; });
-    chosen_versions_.clear();
-    plot_tab_ = 2;
+    plots_.chosen_versions.clear();
+    plots_.tab = 2;
   }
   tooltip(
       "A run directory: its checkpoints/step_<N>/, best/ and final/ value the replayed episode");
   if (!s.versions.empty()) {
     ImGui::TextDisabled("%s", s.versions_run.c_str());
     for (size_t i = 0; i < s.versions.size(); ++i) {
-      bool on = std::find(chosen_versions_.begin(), chosen_versions_.end(), int(i)) !=
-                chosen_versions_.end();
+      bool on = std::find(plots_.chosen_versions.begin(), plots_.chosen_versions.end(), int(i)) !=
+                plots_.chosen_versions.end();
       const std::string l =
           s.versions[i].name + " (" + fmt("%.2f", double(s.versions[i].interactions) / 1e6) + " M)";
       if (ImGui::Checkbox(l.c_str(), &on)) {
         if (on)
-          chosen_versions_.push_back(int(i));
+          plots_.chosen_versions.push_back(int(i));
         else
-          chosen_versions_.erase(
-              std::remove(chosen_versions_.begin(), chosen_versions_.end(), int(i)),
-              chosen_versions_.end());
-        std::sort(chosen_versions_.begin(), chosen_versions_.end());
-        versions_for_ = 0;
-        plot_tab_ = 2;
+          plots_.chosen_versions.erase(
+              std::remove(plots_.chosen_versions.begin(), plots_.chosen_versions.end(), int(i)),
+              plots_.chosen_versions.end());
+        std::sort(plots_.chosen_versions.begin(), plots_.chosen_versions.end());
+        plots_.versions_for = 0;
+        plots_.tab = 2;
       }
     }
-    if (!replay_) ImGui::TextDisabled("replay an episode to see its Q-curves by version");
+    if (!replay_.record) ImGui::TextDisabled("replay an episode to see its Q-curves by version");
   }
 }
 
@@ -530,28 +540,29 @@ void App::draw_runs_tab() {
       "config, "
       "median and quartiles of its seeds).");
   ImGui::SetNextItemWidth(-ImGui::GetFontSize() * 4);
-  const bool enter = ImGui::InputText("##runs", runs_path_, sizeof runs_path_, kEnter);
+  const bool enter =
+      ImGui::InputText("##runs", controls_.runs_path, sizeof controls_.runs_path, kEnter);
   ImGui::SameLine();
   if (ImGui::Button("Add") || enter) {
     try {
-      add_runs(runs_path_);
-      plot_tab_ = 1;
+      add_runs(controls_.runs_path);
+      plots_.tab = 1;
     } catch (const std::exception& e) {
       say(e.what(), true);
     }
   }
   remember("add runs");
-  for (size_t i = 0; i < loaded_.size(); ++i) {
+  for (size_t i = 0; i < plots_.loaded.size(); ++i) {
     ImGui::PushID(int(i));
     if (ImGui::SmallButton("remove")) {
-      loaded_.erase(loaded_.begin() + long(i));
+      plots_.loaded.erase(plots_.loaded.begin() + long(i));
       ImGui::PopID();
       break;
     }
     ImGui::SameLine();
-    ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(loaded_[i].color), "%s (%zu run%s)",
-                       loaded_[i].name.c_str(), loaded_[i].runs.size(),
-                       loaded_[i].runs.size() == 1 ? "" : "s");
+    ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(plots_.loaded[i].color), "%s (%zu run%s)",
+                       plots_.loaded[i].name.c_str(), plots_.loaded[i].runs.size(),
+                       plots_.loaded[i].runs.size() == 1 ? "" : "s");
     ImGui::PopID();
   }
 }
@@ -562,11 +573,11 @@ void App::add_runs(const std::string& path) {
                                   IM_COL32(200, 40, 60, 255),  IM_COL32(20, 150, 160, 255)};
   std::error_code ec;
   if (!fs::is_directory(path, ec)) throw InputError("runs: " + path + " is not a directory");
-  auto colour = [&] { return palette[loaded_.size() % 6]; };
+  auto colour = [&] { return palette[plots_.loaded.size() % 6]; };
   // A run, or a folder with a progress.csv alone (the curves need no more).
   if (is_run_dir(path) || fs::is_regular_file(run_progress_path(path), ec)) {
     LoadedRun r{fs::path(path).filename().string(), path, {read_run_progress(path)}, colour()};
-    loaded_.push_back(std::move(r));
+    plots_.loaded.push_back(std::move(r));
     say("added the run " + path);
     return;
   }
@@ -586,7 +597,7 @@ void App::add_runs(const std::string& path) {
   for (auto& [name, dirs] : groups) {
     LoadedRun r{name, path, {}, colour()};
     for (const auto& d : dirs) r.runs.push_back(read_run_progress(d));
-    loaded_.push_back(std::move(r));
+    plots_.loaded.push_back(std::move(r));
   }
   say("added " + count_of(groups.size(), "group") + " of the sweep " + path);
 }

@@ -60,7 +60,7 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   ImDrawList* dl = ImGui::GetWindowDrawList();
   const ImVec2 mouse = ImGui::GetIO().MousePos;
   int step = 0;
-  const EpisodeRecord* ep = placing_ ? nullptr : shown(s, step);
+  const EpisodeRecord* ep = placement_.on ? nullptr : shown(s, step);
   // The branch's original, if any, pale beneath.
   const EpisodeRecord* original = nullptr;
   if (ep && ep->branch_of)
@@ -100,8 +100,8 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   const float gap = 4, h = max.y - min.y, qh = std::floor(0.58f * h);
   const ImVec2 a(min.x, min.y), b(max.x, min.y + qh), c(min.x, min.y + qh + gap);
   PlotOptions opt;
-  opt.title = replay_ ? "Q along the replayed episode (paper scale)"
-                      : "Q along the current episode (paper scale)";
+  opt.title = replay_.record ? "Q along the replayed episode (paper scale)"
+                             : "Q along the current episode (paper scale)";
   // The policy's Q throughout, also where a person drove: the legend names the shading.
   if (ep && std::any_of(ep->driven.begin(), ep->driven.end(), [](uint8_t d) { return d != 0; })) {
     Series band;
@@ -113,12 +113,12 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   opt.integer_x = true;
   const size_t n = q1.y.size();
   opt.hover = plot_hover_index(a, b, q, opt, n, mouse);
-  if (opt.hover < 0 && replay_) opt.hover = std::min(step, int(n) - 1);
-  episode_plot_ = draw_plot(dl, a, b, q, opt);
+  if (opt.hover < 0 && replay_.record) opt.hover = std::min(step, int(n) - 1);
+  plots_.episode = draw_plot(dl, a, b, q, opt);
   // Steps where a hand pulled a body (pink) or a person drove a robot (teal): shaded.
   auto bands = [&](const std::vector<uint8_t>& marked, ImU32 colour) {
     if (!ep || marked.empty() || n <= 1) return;
-    const ImVec2 pa = episode_plot_.area_min, pb = episode_plot_.area_max;
+    const ImVec2 pa = plots_.episode.area_min, pb = plots_.episode.area_max;
     // One band per run of marked steps, from half a step before its first to
     // half a step after its last, so that a long push is one even band.
     const float dx = (pb.x - pa.x) / float(n - 1);
@@ -147,7 +147,7 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   dopt.hover = opt.hover;
   std::vector<Series> dq;
   if (!(ep && ep->controllers == 1)) dq = {d, run};
-  dq_plot_ = draw_plot(dl, c, max, dq, dopt);
+  plots_.delta_q = draw_plot(dl, c, max, dq, dopt);
 }
 
 namespace {
@@ -181,13 +181,14 @@ std::vector<float> run_curve(const std::vector<EpisodeRow>& rows, HistoryField f
 
 void App::draw_training_curves(const Snapshot& s, ImVec2 min, ImVec2 max) {
   ImDrawList* dl = ImGui::GetWindowDrawList();
-  const Curve& cv = curve_of(curve_);
-  Series ser = history_series(s.history, cv.field, max.x - min.x, x_interactions_, smooth_);
+  const Curve& cv = curve_of(plots_.curve);
+  Series ser =
+      history_series(s.history, cv.field, max.x - min.x, plots_.x_interactions, plots_.smooth);
   ser.label = "";
   ser.color = cv.color;
   PlotOptions o;
-  o.title = std::string(cv.name) + (smooth_ > 1 ? " (smoothed)" : "");
-  o.x_label = x_interactions_ ? "interactions" : "episode";
+  o.title = std::string(cv.name) + (plots_.smooth > 1 ? " (smoothed)" : "");
+  o.x_label = plots_.x_interactions ? "interactions" : "episode";
   o.integer_x = true;
   o.fixed_y = cv.unit;
   o.legend = false;
@@ -195,14 +196,14 @@ void App::draw_training_curves(const Snapshot& s, ImVec2 min, ImVec2 max) {
     o.empty_note =
         "No run trained in this session yet: Start training (Training tab),\nor overlay saved runs "
         "and sweeps (Runs tab).";
-  curves_plot_ = draw_plot(dl, min, max, {ser}, o);
+  plots_.curves = draw_plot(dl, min, max, {ser}, o);
 }
 
 void App::draw_runs_plot(ImVec2 min, ImVec2 max) {
   ImDrawList* dl = ImGui::GetWindowDrawList();
-  const Curve& cv = curve_of(curve_);
+  const Curve& cv = curve_of(plots_.curve);
   std::vector<Series> series;
-  for (const auto& run : loaded_) {
+  for (const auto& run : plots_.loaded) {
     // One line per run; a group of runs (a sweep's config): median and the
     // interquartile band over a common grid.
     int64_t longest = 0;
@@ -223,7 +224,7 @@ void App::draw_runs_plot(ImVec2 min, ImVec2 max) {
         const auto& rows = run.runs[r];
         if (rows.empty()) continue;
         size_t i;
-        if (x_interactions_) {
+        if (plots_.x_interactions) {
           const int64_t at = int64_t(frac * double(longest));
           auto it = std::upper_bound(rows.begin(), rows.end(), at,
                                      [](int64_t x, const EpisodeRow& e) { return x < e.step; });
@@ -243,36 +244,37 @@ void App::draw_runs_plot(ImVec2 min, ImVec2 max) {
         const size_t i = size_t(pos);
         return float(i + 1 < v.size() ? v[i] + (pos - double(i)) * (v[i + 1] - v[i]) : v[i]);
       };
-      m.x.push_back(float(x_interactions_ ? frac * double(longest) : frac * double(most)));
+      m.x.push_back(float(plots_.x_interactions ? frac * double(longest) : frac * double(most)));
       m.y.push_back(q(0.5));
       if (run.runs.size() > 1) m.lo.push_back(q(0.25)), m.hi.push_back(q(0.75));
     }
-    if (smooth_ > 1) m.y = smoothed(m.y, std::max(2, smooth_ / 10));
+    if (plots_.smooth > 1) m.y = smoothed(m.y, std::max(2, plots_.smooth / 10));
     // Nothing to draw for this run: its legend entry says why.
     if (m.y.empty())
       m.label += cv.field == HistoryField::DeltaQ ? " (no ΔQ: one controller)" : " (no values)";
     series.push_back(m);
   }
-  const bool groups = std::any_of(loaded_.begin(), loaded_.end(),
+  const bool groups = std::any_of(plots_.loaded.begin(), plots_.loaded.end(),
                                   [](const LoadedRun& r) { return r.runs.size() > 1; });
   PlotOptions o;
   o.title = groups ? std::string(cv.name) + " (a sweep's seeds: median, band: quartiles)"
                    : std::string(cv.name);
-  if (loaded_.empty())
+  if (plots_.loaded.empty())
     o.empty_note =
         "Add a run or a sweep directory on the Runs tab\nto overlay its training curves here.";
-  o.x_label = x_interactions_ ? "interactions" : "episode";
+  o.x_label = plots_.x_interactions ? "interactions" : "episode";
   o.integer_x = true;
   o.fixed_y = cv.unit;
-  curves_plot_ = draw_plot(dl, min, max, series, o);
+  plots_.curves = draw_plot(dl, min, max, series, o);
 }
 
 void App::draw_versions_plot(const Snapshot& s, ImVec2 min, ImVec2 max) {
   ImDrawList* dl = ImGui::GetWindowDrawList();
   std::vector<Series> series;
-  const VersionCurves* vc = s.version_curves && replay_ && s.version_curves->record == replay_->id
-                                ? s.version_curves.get()
-                                : nullptr;
+  const VersionCurves* vc =
+      s.version_curves && replay_.record && s.version_curves->record == replay_.record->id
+          ? s.version_curves.get()
+          : nullptr;
   if (vc)
     for (size_t k = 0; k < vc->versions.size(); ++k) {
       const ModelVersion& v = s.versions[size_t(vc->versions[k])];
@@ -296,7 +298,7 @@ void App::draw_versions_plot(const Snapshot& s, ImVec2 min, ImVec2 max) {
                        : "Choose versions in the Model tab,\nthen replay an episode (Replay tab).";
   o.x_label = "step";
   o.integer_x = true;
-  curves_plot_ = draw_plot(dl, min, max, series, o);
+  plots_.curves = draw_plot(dl, min, max, series, o);
 }
 
 void App::draw_plots(const Snapshot& s) {
@@ -324,42 +326,42 @@ void App::draw_plots(const Snapshot& s) {
   const char* tabs[] = {"Training curves", "Runs", "Model versions"};
   for (int i = 0; i < 3; ++i) {
     place(ImGui::GetFrameHeight(), ImGui::CalcTextSize(tabs[i]).x);
-    if (ImGui::RadioButton(tabs[i], plot_tab_ == i)) plot_tab_ = i;
+    if (ImGui::RadioButton(tabs[i], plots_.tab == i)) plots_.tab = i;
     remember(std::string("plot tab ") + tabs[i]);
   }
   row_start = true;
   // The model versions' plot is of Q along one episode's steps: these three
   // do not apply to it (greyed, in place).
-  ImGui::BeginDisabled(plot_tab_ == 2);
+  ImGui::BeginDisabled(plots_.tab == 2);
   const char* names[] = {"curve: reward", "curve: success", "curve: ΔQ", "curve: TD loss",
                          "curve: ε"};
   place(fs * 8);
   ImGui::SetNextItemWidth(fs * 8);
-  ImGui::Combo("##curve", &curve_, names, 5);
+  ImGui::Combo("##curve", &plots_.curve, names, 5);
   remember("curve");
   place(fs * 8.5f);
   ImGui::SetNextItemWidth(fs * 8.5f);
-  int x_axis = x_interactions_ ? 0 : 1;
+  int x_axis = plots_.x_interactions ? 0 : 1;
   const char* axes[] = {"x: interactions", "x: episodes"};
-  if (ImGui::Combo("##xaxis", &x_axis, axes, 2)) x_interactions_ = x_axis == 0;
+  if (ImGui::Combo("##xaxis", &x_axis, axes, 2)) plots_.x_interactions = x_axis == 0;
   remember("x axis");
   const char* smoothing = "smoothing";
   place(fs * 7, ImGui::CalcTextSize(smoothing).x);
   ImGui::SetNextItemWidth(fs * 7);
-  ImGui::SliderInt(smoothing, &smooth_, 0, 200, smooth_ > 1 ? "%d episodes" : "off");
+  ImGui::SliderInt(smoothing, &plots_.smooth, 0, 200, plots_.smooth > 1 ? "%d episodes" : "off");
   remember("smoothing");
   if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
     ImGui::SetTooltip(
-        plot_tab_ == 2
+        plots_.tab == 2
             ? "Not used by the model versions' plot: it is along one episode's steps"
             : "A centred moving average over this many episodes (training curves and runs)");
   ImGui::EndDisabled();
   ImGui::EndGroup();
   const ImVec2 top(min.x + left_w + gap, ImGui::GetItemRectMax().y + 4);
   const ImVec2 end(min.x + avail.x, min.y + avail.y);
-  if (plot_tab_ == 0)
+  if (plots_.tab == 0)
     draw_training_curves(s, top, end);
-  else if (plot_tab_ == 1)
+  else if (plots_.tab == 1)
     draw_runs_plot(top, end);
   else
     draw_versions_plot(s, top, end);

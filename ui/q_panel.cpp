@@ -29,9 +29,9 @@ void App::draw_q_panel(const Snapshot& s, float height) {
   double dq = NAN;
   std::vector<float> probe_values;
   int driven = -1, driven_action = -1;  // the robot a person drove at the step shown, and how
-  if (placing_) {
+  if (placement_.on) {
     title = "Q-values at the placed start";
-    if (s.probe && probed_ && s.probe->start == place_) {
+    if (s.probe && placement_.probed && s.probe->start == placement_.pose) {
       probe_values = s.probe->action_q;
       C = s.probe->controllers, A = s.probe->actions;
       q = probe_values.data();
@@ -47,7 +47,7 @@ void App::draw_q_panel(const Snapshot& s, float height) {
       C = ep->controllers, A = ep->actions;
       const size_t per = size_t(C * A), n = ep->action_q.size() / per;
       size_t k = n - 1;
-      if (replay_) {
+      if (replay_.record) {
         k = std::min(k, size_t(std::max(0, step)));
         // The last frame is the state the episode ended in: no action was
         // taken there, so its Q-values are those of the step before.
@@ -57,9 +57,9 @@ void App::draw_q_panel(const Snapshot& s, float height) {
       q = ep->action_q.data() + k * per;
       if (k < ep->driven.size() && ep->driven[k]) {
         driven = ep->driven[k] - 1;
-        if (replay_ && k < ep->tape.actions.size())
+        if (replay_.record && k < ep->tape.actions.size())
           driven_action = ep->tape.actions[k][size_t(driven)];
-        else if (!replay_)
+        else if (!replay_.record)
           driven_action = s.last_actions[size_t(driven)];
       }
       // The running ΔQ up to the step shown (the replayed one, not the live one).
@@ -73,13 +73,13 @@ void App::draw_q_panel(const Snapshot& s, float height) {
   if (std::isfinite(dq)) {
     char buf[48];
     // At a placed start ΔQ is of that one state; along an episode its running mean.
-    std::snprintf(buf, sizeof buf, placing_ ? "ΔQ here %.2f" : "running ΔQ %.2f", dq);
+    std::snprintf(buf, sizeof buf, placement_.on ? "ΔQ here %.2f" : "running ΔQ %.2f", dq);
     dl->AddText(ImVec2(o.x + width - ImGui::CalcTextSize(buf).x, o.y), kGrey, buf);
   }
   float y = o.y + lh + 6;
   if (!q) {
-    const char* why = !placing_ ? "no Q-values yet"
-                      : placement_problem(config_.task, place_)
+    const char* why = !placement_.on ? "no Q-values yet"
+                      : placement_problem(config_.task, placement_.pose)
                           ? "(an invalid start has no Q-values)"
                       : !(s.has_policy || s.has_trainer) ? "(no model: load one or start training)"
                                                          : "(computing…)";

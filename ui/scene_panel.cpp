@@ -57,19 +57,19 @@ void App::draw_toolbar(const Snapshot& s) {
   const float w_combo = ImGui::GetFontSize() * 9;
   ImGui::SetNextItemWidth(w_combo);
   const char* kinds[] = {"no overlay", "max-Q robot 1", "max-Q robot 2", "ΔQ", "greedy actions"};
-  int kind = int(overlay_);
-  if (ImGui::Combo("##overlay", &kind, kinds, 5)) overlay_ = MapKind(kind);
+  int kind = int(view_.overlay);
+  if (ImGui::Combo("##overlay", &kind, kinds, 5)) view_.overlay = MapKind(kind);
   remember("overlay");
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip(
         "Value map under the scene: the policy's values for every rod-centre position, at the\n"
         "rod angle and headings on screen (or of the placement), with its colour scale.");
   ImGui::SameLine();
-  if (ImGui::Button("Fit view")) zoom_ = 1.f, pan_ = ImVec2(0, 0);
+  if (ImGui::Button("Fit view")) view_.zoom = 1.f, view_.pan = ImVec2(0, 0);
   remember("fit");
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("Back to the whole room (F)");
   ImGui::SameLine();
-  if (!video_) {
+  if (!capture_.video) {
     if (steady_button("Record", {"Record", "Stop rec."})) start_recording();
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip(
@@ -82,7 +82,7 @@ void App::draw_toolbar(const Snapshot& s) {
   }
   remember("record");
   ImGui::SameLine();
-  if (ImGui::Button("Screenshot")) screenshot_pending_ = true;
+  if (ImGui::Button("Screenshot")) capture_.screenshot_pending = true;
   remember("screenshot");
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip("Write this window as a PNG in the current directory");
@@ -138,33 +138,36 @@ void App::scene_input(const Snapshot& s, const ImVec2& min, const ImVec2& max) {
                          ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
                              ImGuiButtonFlags_MouseButtonMiddle);
   const bool hovered = ImGui::IsItemHovered();
-  const Vec2 mouse{scene_tf_.to_world_x(io.MousePos.x), scene_tf_.to_world_y(io.MousePos.y)};
-  const Part under = placing_ ? hit_test(config_.task, place_, mouse) : Part::None;
+  const Vec2 mouse{view_.transform.to_world_x(io.MousePos.x),
+                   view_.transform.to_world_y(io.MousePos.y)};
+  const Part under = placement_.on ? hit_test(config_.task, placement_.pose, mouse) : Part::None;
   bool on_body = false;
-  if (placing_) {
+  if (placement_.on) {
     if (hovered && ImGui::IsMouseClicked(ImGuiMouseButton_Left) && under != Part::None) {
-      dragging_ = under;
-      drag_from_ = mouse;
-      drag_start_ = place_;
+      placement_.dragging = under;
+      placement_.drag_from = mouse;
+      placement_.drag_start = placement_.pose;
     }
-    if (dragging_ != Part::None) {
+    if (placement_.dragging != Part::None) {
       if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
         // From the pose at the press, so the grabbed point follows the mouse exactly.
-        place_ = drag(config_.task, drag_start_, dragging_, drag_from_, mouse);
+        placement_.pose = drag(config_.task, placement_.drag_start, placement_.dragging,
+                               placement_.drag_from, mouse);
       } else {
-        dragging_ = Part::None;
+        placement_.dragging = Part::None;
       }
     }
-    on_body = dragging_ != Part::None;
+    on_body = placement_.dragging != Part::None;
     // The wheel over a part rotates it (5° a notch, 1° with Shift).
     if (hovered && io.MouseWheel != 0 && under != Part::None) {
-      place_ = rotate(place_, under, io.MouseWheel * (io.KeyShift ? 1.0 : 5.0) * kPi / 180);
+      placement_.pose =
+          rotate(placement_.pose, under, io.MouseWheel * (io.KeyShift ? 1.0 : 5.0) * kPi / 180);
       return;
     }
   }
   // A hand on the running episode: press on a body, drag, release. Paused,
   // the hand holds and each Step (→) steps with it.
-  const bool can_pull = !placing_ && !replay_ && !s.live.frames.empty() &&
+  const bool can_pull = !placement_.on && !replay_.record && !s.live.frames.empty() &&
                         (s.activity == Activity::Watching || s.activity == Activity::Training ||
                          (s.activity == Activity::Paused && s.live.outcome == Outcome::Running));
   if (can_pull) {
@@ -174,49 +177,49 @@ void App::scene_input(const Snapshot& s, const ImVec2& min, const ImVec2& max) {
       if (part >= 0) {
         const Pose2 p = pose_of(f, part);
         const double c = std::cos(p.theta), sn = std::sin(p.theta);
-        push_anchor_ = {(mouse.x - p.x) * c + (mouse.y - p.y) * sn,
+        push_.anchor = {(mouse.x - p.x) * c + (mouse.y - p.y) * sn,
                         -(mouse.x - p.x) * sn + (mouse.y - p.y) * c};
-        pushing_ = part;
+        push_.part = part;
       }
     }
-    if (pushing_ >= 0 && ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
-      push_target_ = mouse;
+    if (push_.part >= 0 && ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+      push_.target = mouse;
       Push p;
-      p.part = pushing_;
-      p.anchor = push_anchor_;
-      p.target = push_target_;
+      p.part = push_.part;
+      p.anchor = push_.anchor;
+      p.target = push_.target;
       session_.command([p](PendingCommands& c) { c.push = p; });
       on_body = true;
     }
   }
   // Released, or the episode under the hand ended or gave way (a placement,
   // a replay, a finished paused episode): the hand lets go.
-  if (pushing_ >= 0 && (!can_pull || !ImGui::IsMouseDown(ImGuiMouseButton_Left))) {
-    pushing_ = -1;
+  if (push_.part >= 0 && (!can_pull || !ImGui::IsMouseDown(ImGuiMouseButton_Left))) {
+    push_.part = -1;
     session_.command([](PendingCommands& c) { c.release = true; });
   }
   if (hovered && io.MouseWheel != 0) {
     // Zoom about the mouse.
     const float f = std::pow(1.15f, io.MouseWheel);
-    const float old = zoom_;
-    zoom_ = std::clamp(zoom_ * f, 0.3f, 8.f);
-    const ImVec2 c((min.x + max.x) * 0.5f + pan_.x, (min.y + max.y) * 0.5f + pan_.y);
-    const float k = zoom_ / old;
-    pan_.x += (io.MousePos.x - c.x) * (1 - k);
-    pan_.y += (io.MousePos.y - c.y) * (1 - k);
+    const float old = view_.zoom;
+    view_.zoom = std::clamp(view_.zoom * f, 0.3f, 8.f);
+    const ImVec2 c((min.x + max.x) * 0.5f + view_.pan.x, (min.y + max.y) * 0.5f + view_.pan.y);
+    const float k = view_.zoom / old;
+    view_.pan.x += (io.MousePos.x - c.x) * (1 - k);
+    view_.pan.y += (io.MousePos.y - c.y) * (1 - k);
   }
   if (ImGui::IsItemActive() && (ImGui::IsMouseDragging(ImGuiMouseButton_Right) ||
                                 ImGui::IsMouseDragging(ImGuiMouseButton_Middle) ||
                                 (!on_body && ImGui::IsMouseDragging(ImGuiMouseButton_Left)))) {
-    pan_.x += io.MouseDelta.x;
-    pan_.y += io.MouseDelta.y;
+    view_.pan.x += io.MouseDelta.x;
+    view_.pan.y += io.MouseDelta.y;
   }
 }
 
 void App::draw_value_map(ImDrawList* dl, const Snapshot& s, const ImVec2& min, const ImVec2& max) {
   (void)min;
-  if (overlay_ == MapKind::None || !s.value_map) return;
-  ui::draw_value_map(dl, scene_tf_, *s.value_map, ImVec2(max.x - 10, min.y + 8));
+  if (view_.overlay == MapKind::None || !s.value_map) return;
+  ui::draw_value_map(dl, view_.transform, *s.value_map, ImVec2(max.x - 10, min.y + 8));
 }
 
 void App::draw_scene(const Snapshot& s) {
@@ -230,12 +233,12 @@ void App::draw_scene(const Snapshot& s) {
       fit_scene(config_.task, min, ImVec2(max.x, std::max(min.y + 50, max.y - caption_band)));
   // Zoom and pan about the view's centre.
   const ImVec2 mid((min.x + max.x) * 0.5f, (min.y + max.y) * 0.5f);
-  tf.centre = ImVec2(mid.x + (tf.centre.x - mid.x) * zoom_ + pan_.x,
-                     mid.y + (tf.centre.y - mid.y) * zoom_ + pan_.y);
-  tf.scale *= zoom_;
-  scene_tf_ = tf;
+  tf.centre = ImVec2(mid.x + (tf.centre.x - mid.x) * view_.zoom + view_.pan.x,
+                     mid.y + (tf.centre.y - mid.y) * view_.zoom + view_.pan.y);
+  tf.scale *= view_.zoom;
+  view_.transform = tf;
   scene_input(s, min, max);
-  scene_tf_ = tf;
+  view_.transform = tf;
 
   ImDrawList* dl = ImGui::GetWindowDrawList();
   dl->PushClipRect(min, max, true);
@@ -252,15 +255,16 @@ void App::draw_scene(const Snapshot& s) {
   draw_value_map(dl, s, min, max);
   std::string caption;
   ImU32 caption_colour = colors::kText;
-  if (placing_) {
-    const auto problem = placement_problem(config_.task, place_);
-    const auto c = robot_centres(config_.task, place_.x, place_.y, place_.phi);
+  if (placement_.on) {
+    const auto problem = placement_problem(config_.task, placement_.pose);
+    const auto c =
+        robot_centres(config_.task, placement_.pose.x, placement_.pose.y, placement_.pose.phi);
     const Part bad = problem ? Part(problem->part) : Part::None;
-    draw_rod(dl, tf, config_.task, Pose2{place_.x, place_.y, place_.phi},
+    draw_rod(dl, tf, config_.task, Pose2{placement_.pose.x, placement_.pose.y, placement_.pose.phi},
              bad == Part::Rod ? colors::kInvalid : colors::kRod, 4.f);
-    draw_robot(dl, tf, config_.task, Pose2{c[0].x, c[0].y, place_.theta1},
+    draw_robot(dl, tf, config_.task, Pose2{c[0].x, c[0].y, placement_.pose.theta1},
                bad == Part::Robot1 ? colors::kInvalid : colors::kRobot1);
-    draw_robot(dl, tf, config_.task, Pose2{c[1].x, c[1].y, place_.theta2},
+    draw_robot(dl, tf, config_.task, Pose2{c[1].x, c[1].y, placement_.pose.theta2},
                bad == Part::Robot2 ? colors::kInvalid : colors::kRobot2);
     if (bad == Part::Robot1 || bad == Part::Robot2) {
       const Vec2 p = c[size_t(bad == Part::Robot1 ? 0 : 1)];
@@ -273,7 +277,7 @@ void App::draw_scene(const Snapshot& s) {
   } else {
     int step = 0;
     const EpisodeRecord* ep = shown(s, step);
-    if (replay_ && ep) {
+    if (replay_.record && ep) {
       // A branch is drawn beside the episode it was branched from.
       if (ep->branch_of)
         for (const auto& r : s.recorded)
@@ -307,14 +311,14 @@ void App::draw_scene(const Snapshot& s) {
         dl->AddCircle(tf.to_screen(p.x, p.y), float(config_.task.robot_radius) * tf.scale + 5,
                       colors::kDriven, 32, 3.f);
       }
-      if (pushing_ >= 0) {  // the hand: from the grabbed point to the mouse
-        const Pose2 p = pose_of(ep->frames.back(), pushing_);
+      if (push_.part >= 0) {  // the hand: from the grabbed point to the mouse
+        const Pose2 p = pose_of(ep->frames.back(), push_.part);
         const double c = std::cos(p.theta), sn = std::sin(p.theta);
-        const Vec2 g{p.x + c * push_anchor_.x - sn * push_anchor_.y,
-                     p.y + sn * push_anchor_.x + c * push_anchor_.y};
-        dl->AddLine(tf.to_screen(g.x, g.y), tf.to_screen(push_target_.x, push_target_.y), kHand,
+        const Vec2 g{p.x + c * push_.anchor.x - sn * push_.anchor.y,
+                     p.y + sn * push_.anchor.x + c * push_.anchor.y};
+        dl->AddLine(tf.to_screen(g.x, g.y), tf.to_screen(push_.target.x, push_.target.y), kHand,
                     2.5f);
-        dl->AddCircleFilled(tf.to_screen(push_target_.x, push_target_.y), 5.f, kHand);
+        dl->AddCircleFilled(tf.to_screen(push_.target.x, push_.target.y), 5.f, kHand);
       }
       std::string hint = s.activity != Activity::Paused ? "   (drag a robot or the rod to pull it)"
                          : ep->outcome == Outcome::Running
