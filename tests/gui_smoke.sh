@@ -24,15 +24,22 @@ xvfb-run -a -s "-screen 0 1400x900x24" bash -c '
   if [ -z "$win" ]; then echo "FAIL: no window appeared"; kill $pid; cat "$tmp/out.txt"; exit 1; fi
   # Training is under way (episodes logged) before the click, up to 60 s.
   for i in $(seq 600); do [ "$(wc -l 2>/dev/null < "$tmp/run/progress.csv" || echo 0)" -ge 2 ] && break; sleep 0.1; done
-  xdotool mousemove --window "$win" 1020 134 click 1  # the Pause button of the Training panel (after Stop, as wide as "Start training")
-  # The click has been taken once the learner stops logging episodes: two
-  # reads of progress.csv a second apart agree (up to 20 s).
-  rows=-1
-  for i in $(seq 20); do
-    now=$(wc -l < "$tmp/run/progress.csv")
-    [ "$now" = "$rows" ] && break
-    rows=$now
-    for j in $(seq 10); do sleep 0.1; done
+  # The click on Pause: the window may be mapped before its first frame is
+  # drawn (training can log its first episodes sooner), and a click before
+  # that frame is lost; so it is sent again, up to three times, while the
+  # learner goes on logging episodes. The click has been taken once two
+  # reads of progress.csv a second apart agree.
+  for try in 1 2 3; do
+    xdotool mousemove --window "$win" 1020 134 click 1  # the Pause button of the Training panel (after Stop, as wide as "Start training")
+    rows=-1 paused=0
+    for i in $(seq 6); do
+      now=$(wc -l < "$tmp/run/progress.csv")
+      [ "$now" = "$rows" ] && { paused=1; break; }
+      rows=$now
+      for j in $(seq 10); do sleep 0.1; done
+    done
+    [ $paused = 1 ] && break
+    echo "(click on Pause try $try: still training)" >&2
   done
   # Ctrl+Q, to the focused window; under a loaded machine a keystroke can be
   # lost between xdotool and the X server, so it is sent up to three times.

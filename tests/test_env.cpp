@@ -266,8 +266,8 @@ TEST(Env, RestoringATapeGivesTheExactStateAndTheSameContinuation) {
 
 // train.mirror's premise (core/sim/mirror.h): the mirror image of an episode
 // about x = 0 is an episode. A start and its mirror, driven by mirrored
-// actions, give mirrored observations (to rounding) and the same rewards and
-// outcome, for both robots, to the episode's end.
+// actions, give mirrored observations (to rounding) and the same rewards, for
+// both robots, over 120 steps (or to the episode's end, with the same outcome).
 TEST(Env, TheMirrorImageOfAnEpisodeIsAnEpisode) {
   TaskConfig t;
   const InitialCondition a = perpendicular_start(1.7, -1.2, 0.6, 1);
@@ -281,7 +281,7 @@ TEST(Env, TheMirrorImageOfAnEpisodeIsAnEpisode) {
   Rng rng(21);
   int steps = 0;
   double worst = 0;
-  for (; steps < 400; ++steps) {
+  for (; steps < 120; ++steps) {
     for (int r = 0; r < 2; ++r) {
       Obs m;
       mirror_observation(oa[size_t(r)].data(), m.data());
@@ -292,8 +292,11 @@ TEST(Env, TheMirrorImageOfAnEpisodeIsAnEpisode) {
       }
     }
     // Box2D's float arithmetic is not exactly mirror-symmetric: the two drift
-    // apart by rounding, slowly (the bound holds with margin on this seed).
-    ASSERT_LT(worst, steps < 50 ? 1e-4 : 2e-2) << "step " << steps;
+    // apart by rounding, and the drift grows as two nearby rollouts' does
+    // (1.7e-5 at step 50, 1.3e-4 at 120, 8e-4 at 140, 2e-2 at 245 on this
+    // seed); a transition's
+    // mirror image is one to rounding, which is what train.mirror stores.
+    ASSERT_LT(worst, steps < 50 ? 5e-5 : 5e-4) << "step " << steps;
     const std::array<int, 2> act = {int(rng.below(4)), int(rng.below(4))};
     const StepResult ra = ea.step(act);
     const StepResult rb = eb.step({mirror_action(act[0]), mirror_action(act[1])});
