@@ -175,7 +175,8 @@ bool run_sweep_locally(const std::string& out, const SweepSpec& spec,
         std::lock_guard<std::mutex> lock(mutex);
         for (int k = 0; k < n; ++k) {
           const auto& p = progress[size_t(k)];
-          const double f = p.total > 0 ? double(p.interactions) / double(p.total) : 0.0;
+          const double f =
+              p.total > 0 ? std::min(1.0, double(p.interactions) / double(p.total)) : 0.0;
           if (state[size_t(k)] == 1) running.push_back({todo[size_t(k)].id, f});
           if (state[size_t(k)] == 2)
             ++done;
@@ -302,7 +303,7 @@ int write_sweep_summary(const std::string& out, const SweepSpec& spec,
        "learner, not one run.\n\n";
   r << "## Summary\n\n| config | learner | evaluation | seeds | mean success | std | 95 % interval "
        "(t) | worst (seed) | "
-       "best (seed) | mean ΔQ | mean interactions | mean wall-clock "
+       "best (seed) | mean ΔQ | mean interactions (all members) | mean wall-clock "
        "|\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& row : rows)
     r << "| " << row.config << " | " << name_of(row.learner) << " | " << cell_name(row.cell)
@@ -345,7 +346,7 @@ int write_sweep_summary(const std::string& out, const SweepSpec& spec,
           break;
         }
       for (const auto& cell : cells) r << " " << cell_name(cell) << " |";
-      r << " interactions | episodes | wall-clock |\n|---|";
+      r << " interactions (all members) | episodes | wall-clock |\n|---|";
       for (size_t i = 0; i < cells.size(); ++i) r << "---|";
       r << "---|---|---|\n";
       for (uint64_t seed : spec.seeds) {

@@ -112,6 +112,7 @@ TEST(Session, TrainsPausesStepsAndSavesTheRunOnStop) {
   snap = wait_for(s, [&](const Snapshot& x) { return x.interactions != paused_at; });
   EXPECT_EQ(snap->interactions, paused_at + 4);  // one vector step of 4 envs
   EXPECT_EQ(snap->activity, Activity::Paused);
+  EXPECT_FALSE(snap->steps_per_s.has_value());  // a Step while paused is no rate
 
   // The learner never waits on the UI: it trains on while the UI holds the
   // command lock.

@@ -127,3 +127,38 @@ TEST(Sweep, DuplicateEvalCellsAreRefused) {
   EXPECT_NE(m2.find("eval.state_noise: 0.1 is listed twice"), std::string::npos) << m2;
   EXPECT_EQ(refusal(kHead + "[eval]\nstarts = [\"paper\", \"tight\"]\n"), "");
 }
+
+// A job's progress is each member's interactions against train.steps, so a
+// finished job of two members reads 100 % (it read 200 %: the count of all
+// members against one member's length).
+TEST(Sweep, AFinishedJobOfTwoMembersReportsAllOfItsLengthAndNoMore) {
+  const std::string text = R"(learners = ["homogeneous"]
+seeds = [1]
+[set]
+"train.members" = 2
+"train.steps" = 1200
+"train.num_envs" = 4
+"train.demo_envs" = 1
+"train.replay_size" = 20000
+"train.batch" = 32
+"train.learning_starts" = 300
+"train.checkpoint_every" = 1200
+"train.select_every" = 0
+"train.ensemble_lag" = 0
+[eval]
+trials = 4
+seed = 7
+starts = ["paper"]
+)";
+  const SweepSpec spec = parse_sweep(text, "test", ".");
+  const auto jobs = sweep_jobs(spec);
+  ASSERT_EQ(jobs.size(), 1u);
+  const std::string out = scratch::path("sweep_progress");
+  std::filesystem::remove_all(out);
+  JobProgress progress;
+  const auto r = run_job(out, spec, jobs[0], nullptr, 1, &progress, nullptr);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->interactions, 2 * 1200);  // result.json: every member's
+  EXPECT_EQ(progress.total.load(), 1200);
+  EXPECT_EQ(progress.interactions.load(), 1200);
+}

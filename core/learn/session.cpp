@@ -496,7 +496,9 @@ void Session::Worker::train_step() {
   const double now = now_s();
   if (now - training_copy_at > 1.0)
     bump_model();  // the networks moved on: maps and probes may be redone
-  if (now - rate_t0 > 0.5) {
+  // A rate only while training runs: a Step while paused is no rate (it
+  // read "22 env steps/s", one step over the seconds since the pause).
+  if (state.activity == Activity::Training && now - rate_t0 > 0.5) {
     state.steps_per_s = double(t.interactions() - rate_i0) / (now - rate_t0);
     rate_t0 = now;
     rate_i0 = t.interactions();

@@ -527,7 +527,8 @@ std::optional<JobResult> run_job(const std::string& out, const SweepSpec& spec, 
   r.id = job.id;
   r.interactions = model.meta.interactions * model.meta.trainings;  // every member's
   r.episodes = model.meta.episodes;
-  if (progress) progress->interactions = r.interactions;
+  // The progress is each member's count against train.steps (a member's length).
+  if (progress) progress->interactions = model.meta.interactions;
   const auto rows = read_progress(run_progress_path(dir));
   r.train_seconds = rows.empty() ? 0 : rows.back().wall_time;
   if (auto rec = read_run_record(dir)) r.time_to_policy = rec->time_to_policy;
