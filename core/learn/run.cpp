@@ -510,11 +510,10 @@ void Run::record_time_to_policy() {
     reached.push_back(p);
     added = true;
     char buf[160];
-    std::snprintf(
-        buf, sizeof buf,
-        "time to policy: validation reached %.2f after %.2f M interactions (all members), "
-        "%.0f s",
-        level, double(p.interactions) / 1e6, p.seconds);
+    std::snprintf(buf, sizeof buf,
+                  "time to policy: validation reached %.2f after %.2f M interactions%s, %.0f s",
+                  level, double(p.interactions) / 1e6, members_.size() > 1 ? " (all members)" : "",
+                  p.seconds);
     say(buf);
   }
   if (added) write_run_record(setup_.dir, record_);
