@@ -20,6 +20,7 @@
 #include "ui/fonts.h"
 #include "ui/key_taps.h"
 #include "ui/offscreen.h"
+#include "ui/window.h"
 
 using namespace rodcarry;
 
@@ -810,4 +811,16 @@ TEST(App, WithNoKeyHeldTheDrivenRobotHandsBackToThePolicyOrHoldsItsLastAction) {
   k.tap({'2'});
   ASSERT_TRUE(k.wait([](const Snapshot& x) { return x.wheel == -1; }, 30));
   ASSERT_TRUE(k.wait([&](const Snapshot& x) { return last_driven(x, 5, 0); }, 30));
+}
+
+// The window's frame pacing (ui/window.h): full rate when watched or when
+// its pixels are wanted, a quarter of it unfocused, 4 frames/s minimised.
+TEST(Window, TheFrameRateFallsWhenNobodyWatchesAndNotWhileRecording) {
+  EXPECT_DOUBLE_EQ(ui::frame_period(true, false, false), 1.0 / 60);
+  EXPECT_DOUBLE_EQ(ui::frame_period(false, false, false), 1.0 / 15);
+  EXPECT_DOUBLE_EQ(ui::frame_period(false, true, false), 1.0 / 4);
+  EXPECT_DOUBLE_EQ(ui::frame_period(true, true, false), 1.0 / 4);  // minimised: not on screen
+  for (bool focused : {false, true})
+    for (bool iconified : {false, true})
+      EXPECT_DOUBLE_EQ(ui::frame_period(focused, iconified, true), 1.0 / 60);
 }

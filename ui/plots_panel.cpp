@@ -192,10 +192,16 @@ void App::draw_training_curves(const Snapshot& s, ImVec2 min, ImVec2 max) {
   o.integer_x = true;
   o.fixed_y = cv.unit;
   o.legend = false;
+  // After Reset the run trained here is still on disk (and may be the policy
+  // watched): say where its curves are rather than that there was none.
+  const std::string reset_note = "Reset cleared the curves of the run trained here (" + s.run_dir +
+                                 ");\nadd that folder on the Runs tab to see them again.";
   if (s.history.empty())
     o.empty_note =
-        "No run trained in this session yet: Start training (Training tab),\nor overlay saved runs "
-        "and sweeps (Runs tab).";
+        !s.run_dir.empty() && !s.has_trainer
+            ? reset_note
+            : "No run trained in this session yet: Start training (Training tab),\nor overlay "
+              "saved runs and sweeps (Runs tab).";
   plots_.curves = draw_plot(dl, min, max, {ser}, o);
 }
 
@@ -292,10 +298,16 @@ void App::draw_versions_plot(const Snapshot& s, ImVec2 min, ImVec2 max) {
     }
   PlotOptions o;
   o.title = "max-Q along the replayed episode under each model version";
+  // What is missing, said as it is: the versions, the episode, or the curves
+  // (the worker computes them once both are chosen).
   if (!vc)
     o.empty_note = s.versions.empty()
                        ? "Open a run's checkpoints in the Model tab\n(its model versions)."
-                       : "Choose versions in the Model tab,\nthen replay an episode (Replay tab).";
+                   : plots_.chosen_versions.empty()
+                       ? "Choose versions in the Model tab,\nthen replay an episode (Replay tab)."
+                   : !replay_.record
+                       ? "Replay an episode (Replay tab) to compare\nthe chosen versions along it."
+                       : "Computing the chosen versions' Q-values\nalong the replayed episode…";
   o.x_label = "step";
   o.integer_x = true;
   plots_.curves = draw_plot(dl, min, max, series, o);

@@ -86,6 +86,12 @@ void on_glfw_error(int code, const char* text) {
 }
 }  // namespace
 
+double frame_period(bool focused, bool iconified, bool wants_pixels) {
+  if (wants_pixels) return 1.0 / 60;
+  if (iconified) return 1.0 / 4;
+  return focused ? 1.0 / 60 : 1.0 / 15;
+}
+
 WindowResult run_window(const std::string& title, int width, int height,
                         const std::function<bool(WindowFrame&)>& draw,
                         const std::atomic<bool>& stop) {
@@ -128,8 +134,9 @@ WindowResult run_window(const std::string& title, int width, int height,
   const auto t0 = std::chrono::steady_clock::now();
   // At most 60 frames a second: where the display does not hold the swap to
   // its refresh (Xvfb, some drivers), an uncapped loop would draw 100 or more
-  // and take CPU from the learner on a small machine.
-  const auto frame_time = std::chrono::microseconds(16667);
+  // and take CPU from the learner on a small machine. Fewer when nobody
+  // watches (frame_period).
+  const auto tick = std::chrono::microseconds(16667);
   auto next_frame = t0;
   bool go = true;
   while (go && !glfwWindowShouldClose(window) && !stop.load()) {
@@ -163,12 +170,26 @@ WindowResult run_window(const std::string& title, int width, int height,
     glfwSwapBuffers(window);
     keys.taps.after_frame();
     ++result.frames;
-    next_frame += frame_time;
-    const auto now = std::chrono::steady_clock::now();
-    if (next_frame > now)
-      std::this_thread::sleep_until(next_frame);
-    else
-      next_frame = now;  // behind: no burst to catch up
+    const bool focused = glfwGetWindowAttrib(window, GLFW_FOCUSED) != 0,
+               iconified = glfwGetWindowAttrib(window, GLFW_ICONIFIED) != 0;
+    const double period = frame_period(focused, iconified, bool(frame.on_pixels));
+    next_frame += std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(period));
+    auto now = std::chrono::steady_clock::now();
+    if (next_frame <= now) next_frame = now;  // behind: no burst to catch up
+    // A long wait is taken a tick at a time, events polled between: a window
+    // that regains the focus (or is shown again) draws at once.
+    while (now < next_frame) {
+      std::this_thread::sleep_until(std::min(next_frame, now + tick));
+      now = std::chrono::steady_clock::now();
+      if (period <= 1.0 / 60 || now >= next_frame) break;
+      glfwPollEvents();
+      if (glfwGetWindowAttrib(window, GLFW_FOCUSED) &&
+          !glfwGetWindowAttrib(window, GLFW_ICONIFIED)) {
+        next_frame = now;
+        break;
+      }
+    }
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   glfwSetKeyCallback(window, keys.imgui);  // the backend restores what it replaced

@@ -34,6 +34,13 @@ bool display_available();
 // 1280 × 800 shrunk to fit the monitor's work area (0 × 0: no monitor known).
 void fit_window(int& width, int& height, int work_w, int work_h);
 
+// Frame pacing: seconds between frames. 1/60 while the window has the
+// focus or a frame's pixels are wanted (a screenshot, a recording); 1/15 when
+// it is not focused (training runs unwatched); 1/4 when it is minimised. A
+// window nobody looks at takes little from the learner; one that regains the
+// focus draws at once.
+double frame_period(bool focused, bool iconified, bool wants_pixels);
+
 // Opens a window and calls `draw` every frame (between NewFrame and Render)
 // until it returns false, the window is closed or `stop` is set. Width and
 // height 0 fit the window to the primary monitor's work area. Throws
