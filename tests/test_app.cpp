@@ -824,3 +824,29 @@ TEST(Window, TheFrameRateFallsWhenNobodyWatchesAndNotWhileRecording) {
     for (bool iconified : {false, true})
       EXPECT_DOUBLE_EQ(ui::frame_period(focused, iconified, true), 1.0 / 60);
 }
+
+// The UI's own message is about what the user did last: it clears once they
+// move on to another tab or edit the placement it spoke of (it stayed through
+// tab switches, scrubbing and drags).
+TEST(App, TheStatusBoxClearsWhenTheContextChanges) {
+  Live h;
+  const ImVec2 away(-10, -10);
+  h.click("tab Placement");
+  h.click("case 3");
+  ASSERT_NE(h.app->message().find("case 3 placed"), std::string::npos) << h.app->message();
+  h.frame(away, false);
+  h.frame(away, false);
+  EXPECT_NE(h.app->message().find("case 3 placed"), std::string::npos)
+      << "kept while nothing changes";
+  h.click("tab Replay");
+  h.frame(away, false);
+  EXPECT_EQ(h.app->message(), "") << "a tab switch";
+  // Again, then the placement edited (as a drag or the command line does).
+  h.click("tab Placement");
+  h.click("case 3");
+  ASSERT_NE(h.app->message().find("case 3 placed"), std::string::npos);
+  h.frame(away, false);
+  h.app->enter_placement(perpendicular_start(0, 1, 0));
+  h.frame(away, false);
+  EXPECT_EQ(h.app->message(), "") << "the placement edited";
+}

@@ -82,6 +82,19 @@ void App::say(const std::string& text, bool error) {
   message_ = text;
   message_error_ = error;
   message_over_ = snap_ ? snap_->status : std::string();
+  message_context_.reset();  // taken at the next frame, with what the command changed
+}
+
+MessageContext App::context() const {
+  MessageContext c;
+  c.tab = controls_.tab;
+  c.replay = replay_.record ? replay_.record->id : 0;
+  // A step the user scrubbed to, not one Play or a recording moves on to.
+  c.replay_step = replay_.playing || capture_.video ? -1 : replay_.step;
+  c.placing = placement_.on;
+  c.pose = placement_.pose;
+  c.pushing = push_.part;
+  return c;
 }
 
 void App::remember(const std::string& name) {
@@ -250,8 +263,16 @@ void App::requests(const Snapshot& s) {
 void App::frame() {
   snap_ = session_.snapshot();
   const Snapshot& s = *snap_;
-  // The UI's message gives way once the session says something new.
+  // The UI's message gives way once the session says something new, or once
+  // the user has moved on from what it was about: another tab, another
+  // replayed episode or step, a placement edited or dragged, a push.
   if (!message_.empty() && s.status != message_over_) message_.clear();
+  if (!message_.empty()) {
+    if (!message_context_)
+      message_context_ = context();
+    else if (!(*message_context_ == context()))
+      message_.clear();
+  }
   ImGui::PushFont(font_for_scale(ui_scale_));
   keyboard(s);
   replay_.advance(ImGui::GetIO().DeltaTime, config_.task.control_period, capture_.video != nullptr);

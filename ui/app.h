@@ -147,6 +147,21 @@ struct CaptureState {
   bool frame_changed = false;
 };
 
+// What the UI's own message speaks of (App::say): the tab, the replayed
+// episode and step, the placement and a push as they were when it was said.
+struct MessageContext {
+  int tab = 0;
+  uint64_t replay = 0;
+  int replay_step = 0;
+  bool placing = false;
+  InitialCondition pose;
+  int pushing = -1;
+  bool operator==(const MessageContext& o) const {
+    return tab == o.tab && replay == o.replay && replay_step == o.replay_step &&
+           placing == o.placing && pose == o.pose && pushing == o.pushing;
+  }
+};
+
 class App {
  public:
   App(Session& session, const Config& config, AppOptions options);
@@ -241,6 +256,8 @@ class App {
   std::string message_;  // the UI's own last message (screenshots, presets, runs)
   bool message_error_ = false;
   std::string message_over_;  // the session's status (snap_'s) when message_ was said
+  std::optional<MessageContext> message_context_;  // what message_ is about (none: not yet taken)
+  MessageContext context() const;
   int ui_scale_ = 0;
   bool quit_ = false;
   // Each panel's own state (the structs above).
