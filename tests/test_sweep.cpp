@@ -36,16 +36,22 @@ TEST(Sweep, EveryShippedSweepFileLoadsIntoItsJobs) {
     const SweepSpec spec = load_sweep(entry.path().string());
     const auto jobs = sweep_jobs(spec);
     // smoke.toml: 2 learners x 2 seeds; door70.toml and heterogeneous5.toml:
-    // one learner x 5 seeds; the others: 3 learners x 5 seeds.
+    // one learner x 5 seeds; mirror5.toml: 2 settings x 3 learners x 5 seeds;
+    // the others: 3 learners x 5 seeds.
     const std::string stem = entry.path().stem().string();
     EXPECT_EQ(jobs.size(), stem == "smoke"                                  ? 4u
                            : (stem == "door70" || stem == "heterogeneous5") ? 5u
+                           : stem == "mirror5"                              ? 30u
                                                                             : 15u);
     for (const auto& job : jobs) {
       const Config c = job_config(spec, job);
       EXPECT_EQ(c.train.algo, job.learner);
       if (stem == "door70") {
         EXPECT_EQ(c.train.door_starts, 0.7);
+      }
+      if (stem == "mirror5") {
+        EXPECT_EQ(member_count(c.train), 1);
+        EXPECT_EQ(c.train.steps, 2000000);
       }
       if (stem == "heterogeneous5") {
         EXPECT_EQ(c.train.algo, Algo::Heterogeneous);
