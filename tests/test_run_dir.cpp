@@ -270,17 +270,18 @@ TEST(RunJson, ASeedThatIsNotAnUnsignedIntegerIsRefused) {
 // "format" (or "members") past an int was converted to one (UBSan); so were
 // member seeds written as floats.
 TEST(RunJson, FormatMembersAndMemberSeedsMustBeIntegersInRange) {
-  for (const char* field : {R"("format": 92233720368547758082)", R"("format": 1.5)",
-                            R"("format": -1)", R"("members": 3e9)", R"("members": "2")",
-                            R"("member_seeds": [1, 2.5])", R"("member_seeds": [1e30])",
-                            R"("member_seeds": [-4])"}) {
+  for (const char* field :
+       {R"("format": 92233720368547758082)", R"("format": 1.5)", R"("format": -1)",
+        R"("members": 3e9)", R"("members": "2")", R"("member_seeds": [1, 2.5])",
+        R"("member_seeds": [1e30])", R"("member_seeds": [-4])"}) {
     const std::string dir = run_json_dir(
         "bad_int", std::string(R"({"algo": "homogeneous", "seed": 1, )") + field + "}");
     const std::string e = input_error_of([&] { read_run_record(dir); });
     EXPECT_NE(e.find("run.json"), std::string::npos) << field << ": " << e;
   }
   const std::string ok = run_json_dir(
-      "good_int", R"({"algo": "homogeneous", "seed": 1, "format": 1, "members": 2, "member_seeds": [1, 18446744073709551615]})");
+      "good_int",
+      R"({"algo": "homogeneous", "seed": 1, "format": 1, "members": 2, "member_seeds": [1, 18446744073709551615]})");
   const auto r = read_run_record(ok);
   ASSERT_TRUE(r.has_value());
   EXPECT_EQ(r->members, 2);
