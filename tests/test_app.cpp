@@ -850,3 +850,42 @@ TEST(App, TheStatusBoxClearsWhenTheContextChanges) {
   h.frame(away, false);
   EXPECT_EQ(h.app->message(), "") << "the placement edited";
 }
+
+// The Runs overlay averages what it shows (it sampled ~120 single episodes,
+// then smoothed the samples: ΔQ of the homogeneous model read 16-18.5 where
+// the centred 145-episode mean is 8.7-10.7). Each point against the shipped
+// run's progress.csv, computed here directly.
+TEST(App, TheRunsOverlayIsTheCentredMeanOfProgressCsvAtEachPoint) {
+  ui::LoadedRun run;
+  run.runs.push_back(
+      read_progress(std::string(RODCARRY_SOURCE_DIR) + "/assets/models/homogeneous/progress.csv"));
+  const auto& rows = run.runs[0];
+  ASSERT_GT(rows.size(), 10000u);
+  const std::vector<float> dq = ui::run_curve(rows, HistoryField::DeltaQ);
+  auto mean = [&](size_t a, size_t b) {
+    double sum = 0;
+    int n = 0;
+    for (size_t i = a; i < b; ++i)
+      if (std::isfinite(dq[i])) sum += dq[i], ++n;
+    return sum / n;
+  };
+  auto row_at = [&](float x) {  // the last episode ended by interaction x
+    size_t i = 0;
+    while (i + 1 < rows.size() && double(rows[i + 1].step) <= double(x)) ++i;
+    return i;
+  };
+  const ui::Series smooth = ui::run_overlay_series(run, HistoryField::DeltaQ, true, 145, 120);
+  ASSERT_EQ(smooth.y.size(), 120u);
+  for (size_t k : {size_t(30), size_t(90), size_t(119)}) {
+    const size_t i = row_at(smooth.x[k]);
+    const double want = mean(i >= 72 ? i - 72 : 0, std::min(rows.size(), i + 73));
+    EXPECT_NEAR(smooth.y[k], want, 1e-4 * std::abs(want)) << "point " << k;
+  }
+  // Unsmoothed: each point the mean of the episodes since the one before.
+  const ui::Series bins = ui::run_overlay_series(run, HistoryField::DeltaQ, true, 0, 120);
+  ASSERT_EQ(bins.y.size(), 120u);
+  for (size_t k : {size_t(30), size_t(90)}) {
+    const size_t a = row_at(bins.x[k - 1]) + 1, b = row_at(bins.x[k]) + 1;
+    EXPECT_NEAR(bins.y[k], mean(a, b), 1e-4 * std::abs(mean(a, b))) << "point " << k;
+  }
+}

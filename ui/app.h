@@ -62,6 +62,16 @@ struct LoadedRun {
   ImU32 color = 0;
 };
 
+// A curve's value after each row of a run's progress.csv.
+std::vector<float> run_curve(const std::vector<EpisodeRow>& rows, HistoryField f);
+// A loaded run's curve on `points` points of a common grid (interactions or
+// episodes): each point the mean of the episodes since the one before, or,
+// with `smooth` > 1, the centred mean of `smooth` episodes about its
+// episode, exactly (not of samples); a group of runs gives their median
+// and quartiles (lo, hi).
+Series run_overlay_series(const LoadedRun& run, HistoryField field, bool by_interactions,
+                          int smooth, int points);
+
 // The state each panel keeps between frames, one struct per panel (the
 // panels' drawing is App's, in the files named above, since the scene, the
 // plots and the tabs show one another's state: the replayed step, the

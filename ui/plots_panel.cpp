@@ -165,7 +165,9 @@ const Curve kCurves[] = {
     {"TD loss", HistoryField::Loss, colors::kRobot2, false},
     {"exploration ε", HistoryField::Epsilon, kGrey, true}};
 const Curve& curve_of(int i) { return kCurves[std::clamp(i, 0, int(std::size(kCurves)) - 1)]; }
-// That curve's value after each row of a run's progress.csv.
+}  // namespace
+
+// A curve's value after each row of a run's progress.csv.
 std::vector<float> run_curve(const std::vector<EpisodeRow>& rows, HistoryField f) {
   if (f == HistoryField::Success100) return windowed_success(rows);
   std::vector<float> v;
@@ -177,7 +179,78 @@ std::vector<float> run_curve(const std::vector<EpisodeRow>& rows, HistoryField f
                                                    : r.epsilon));
   return v;
 }
-}  // namespace
+
+Series run_overlay_series(const LoadedRun& run, HistoryField field, bool by_interactions,
+                          int smooth, int points) {
+  Series m;
+  int64_t longest = 0;
+  size_t most = 0;
+  for (const auto& r : run.runs)
+    if (!r.empty()) longest = std::max(longest, r.back().step), most = std::max(most, r.size());
+  if (longest == 0) return m;
+  // Per run: its values and their prefix sums over the finite ones (NaN: no
+  // ΔQ, no loss yet), so that any span's mean costs O(1).
+  struct Prefix {
+    std::vector<double> sum;
+    std::vector<int> count;
+    double mean(size_t a, size_t b) const {  // rows [a, b)
+      const int n = count[b] - count[a];
+      return n > 0 ? (sum[b] - sum[a]) / n : NAN;
+    }
+  };
+  std::vector<Prefix> pre;
+  for (const auto& r : run.runs) {
+    const std::vector<float> v = run_curve(r, field);
+    Prefix p;
+    p.sum.assign(v.size() + 1, 0);
+    p.count.assign(v.size() + 1, 0);
+    for (size_t i = 0; i < v.size(); ++i) {
+      const bool ok = std::isfinite(v[i]);
+      p.sum[i + 1] = p.sum[i] + (ok ? v[i] : 0);
+      p.count[i + 1] = p.count[i] + (ok ? 1 : 0);
+    }
+    pre.push_back(std::move(p));
+  }
+  // The rows before a point of the common grid (interactions or episodes).
+  auto rows_before = [&](const std::vector<EpisodeRow>& rows, double at) -> size_t {
+    if (!by_interactions) return std::min(rows.size(), size_t(std::max(0.0, at)));
+    return size_t(std::upper_bound(rows.begin(), rows.end(), int64_t(at),
+                                   [](int64_t x, const EpisodeRow& e) { return x < e.step; }) -
+                  rows.begin());
+  };
+  const double span = by_interactions ? double(longest) : double(most);
+  for (int k = 1; k <= points; ++k) {
+    const double x = double(k) / points * span, x0 = double(k - 1) / points * span;
+    std::vector<float> v;
+    for (size_t r = 0; r < run.runs.size(); ++r) {
+      const auto& rows = run.runs[r];
+      const size_t end = rows_before(rows, x);  // the point is at the episode end-1
+      if (end == 0) continue;
+      double y;
+      if (smooth > 1) {
+        // The centred mean of `smooth` episodes about the point's episode.
+        const size_t i = end - 1, half = size_t(smooth / 2);
+        y = pre[r].mean(i >= half ? i - half : 0, std::min(rows.size(), i + half + 1));
+      } else {
+        // The mean of the episodes since the previous point (at least the last).
+        const size_t begin = std::min(rows_before(rows, x0), end - 1);
+        y = pre[r].mean(begin, end);
+      }
+      if (std::isfinite(y)) v.push_back(float(y));
+    }
+    if (v.empty()) continue;
+    std::sort(v.begin(), v.end());
+    auto q = [&](double p) {
+      const double pos = p * double(v.size() - 1);
+      const size_t i = size_t(pos);
+      return float(i + 1 < v.size() ? v[i] + (pos - double(i)) * (v[i + 1] - v[i]) : v[i]);
+    };
+    m.x.push_back(float(x));
+    m.y.push_back(q(0.5));
+    if (run.runs.size() > 1) m.lo.push_back(q(0.25)), m.hi.push_back(q(0.75));
+  }
+  return m;
+}
 
 void App::draw_training_curves(const Snapshot& s, ImVec2 min, ImVec2 max) {
   ImDrawList* dl = ImGui::GetWindowDrawList();
@@ -212,49 +285,14 @@ void App::draw_runs_plot(ImVec2 min, ImVec2 max) {
   for (const auto& run : plots_.loaded) {
     // One line per run; a group of runs (a sweep's config): median and the
     // interquartile band over a common grid.
-    int64_t longest = 0;
-    size_t most = 0;
-    for (const auto& r : run.runs)
-      if (!r.empty()) longest = std::max(longest, r.back().step), most = std::max(most, r.size());
-    if (longest == 0) continue;
-    const int points = 120;
-    Series m;
+    bool any_rows = false;
+    for (const auto& r : run.runs) any_rows = any_rows || (!r.empty() && r.back().step > 0);
+    if (!any_rows) continue;
+    // Each point the mean of the episodes it stands for (smoothing: the
+    // centred mean of that many episodes), then the median across runs.
+    Series m = run_overlay_series(run, cv.field, plots_.x_interactions, plots_.smooth, 120);
     m.label = run.name;
     m.color = run.color;
-    std::vector<std::vector<float>> values;
-    for (const auto& r : run.runs) values.push_back(run_curve(r, cv.field));
-    for (int k = 1; k <= points; ++k) {
-      const double frac = double(k) / points;
-      std::vector<float> v;
-      for (size_t r = 0; r < run.runs.size(); ++r) {
-        const auto& rows = run.runs[r];
-        if (rows.empty()) continue;
-        size_t i;
-        if (plots_.x_interactions) {
-          const int64_t at = int64_t(frac * double(longest));
-          auto it = std::upper_bound(rows.begin(), rows.end(), at,
-                                     [](int64_t x, const EpisodeRow& e) { return x < e.step; });
-          if (it == rows.begin()) continue;
-          i = size_t(it - rows.begin()) - 1;
-        } else {
-          i = size_t(frac * double(most)) - 1;
-          if (i >= rows.size()) continue;
-        }
-        if (std::isfinite(values[r][i]))
-          v.push_back(values[r][i]);  // NaN: no ΔQ (centralized), no loss yet
-      }
-      if (v.empty()) continue;
-      std::sort(v.begin(), v.end());
-      auto q = [&](double p) {
-        const double pos = p * double(v.size() - 1);
-        const size_t i = size_t(pos);
-        return float(i + 1 < v.size() ? v[i] + (pos - double(i)) * (v[i + 1] - v[i]) : v[i]);
-      };
-      m.x.push_back(float(plots_.x_interactions ? frac * double(longest) : frac * double(most)));
-      m.y.push_back(q(0.5));
-      if (run.runs.size() > 1) m.lo.push_back(q(0.25)), m.hi.push_back(q(0.75));
-    }
-    if (plots_.smooth > 1) m.y = smoothed(m.y, std::max(2, plots_.smooth / 10));
     // Nothing to draw for this run: its legend entry says why.
     if (m.y.empty())
       m.label += cv.field == HistoryField::DeltaQ ? " (no ΔQ: one controller)" : " (no values)";
