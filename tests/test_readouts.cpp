@@ -2,6 +2,7 @@
 // they claim to show.
 #include <gtest/gtest.h>
 
+#include "ui/app.h"
 #include "ui/readouts.h"
 
 using namespace rodcarry;
@@ -38,4 +39,16 @@ TEST(Readouts, TimeToPolicyLinesShowEachLevelReachedAndTheRestNotYet) {
   lines = ui::time_to_policy_lines(s);
   EXPECT_EQ(lines[0], "reached 0.90: 1.50 M interactions, 45 s");
   EXPECT_EQ(lines[1], "reached 0.95: not yet");
+}
+
+TEST(Readouts, TheSpeedMenuOffersSlowMotionAndNamesEachSpeed) {
+  const auto& speeds = ui::app_speeds();
+  ASSERT_GE(speeds.size(), 3u);
+  EXPECT_EQ(speeds[0], 0.25);
+  EXPECT_EQ(speeds[1], 0.5);
+  EXPECT_EQ(ui::speed_label(0.25), "×¼ (slow motion)");
+  EXPECT_EQ(ui::speed_label(0.5), "×½ (slow motion)");
+  EXPECT_EQ(ui::speed_label(1), "×1 real time");
+  EXPECT_EQ(ui::speed_label(20), "×20 real time");
+  EXPECT_EQ(ui::speed_label(0), "as fast as possible");
 }

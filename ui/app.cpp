@@ -17,8 +17,17 @@ namespace rodcarry::ui {
 namespace fs = std::filesystem;
 
 const std::vector<double>& app_speeds() {
-  static const std::vector<double> s = {1, 2, 5, 20, 0};
+  static const std::vector<double> s = {0.25, 0.5, 1, 2, 5, 20, 0};
   return s;
+}
+
+std::string speed_label(double speed) {
+  if (speed <= 0) return "as fast as possible";
+  if (speed == 0.25) return "×¼ (slow motion)";
+  if (speed == 0.5) return "×½ (slow motion)";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "×%g real time", speed);
+  return buf;
 }
 
 App::App(Session& session, const Config& config, AppOptions options)

@@ -281,7 +281,9 @@ class App {
   CaptureState capture_;
 };
 
-// The speeds the app offers: × real time, 0 = as fast as possible.
+// The speeds the app offers: × real time (¼ and ½: slow motion), 0 = as
+// fast as possible; and how the speed menu names one.
 const std::vector<double>& app_speeds();
+std::string speed_label(double speed);
 
 }  // namespace rodcarry::ui

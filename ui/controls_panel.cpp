@@ -210,14 +210,11 @@ void App::draw_training_tab(const Snapshot& s) {
   const auto& speeds = app_speeds();
   for (size_t i = 0; i < speeds.size(); ++i)
     if (speeds[i] == s.speed) controls_.speed = int(i);
-  const std::string label = speeds[size_t(controls_.speed)] == 0
-                                ? "as fast as possible"
-                                : fmt("×%.0f real time", speeds[size_t(controls_.speed)]);
+  const std::string label = speed_label(speeds[size_t(controls_.speed)]);
   ImGui::SetNextItemWidth(ImGui::GetFontSize() * 10);
   if (ImGui::BeginCombo("speed", label.c_str())) {
     for (size_t i = 0; i < speeds.size(); ++i) {
-      const std::string l =
-          speeds[i] == 0 ? "as fast as possible" : fmt("×%.0f real time", speeds[i]);
+      const std::string l = speed_label(speeds[i]);
       if (ImGui::Selectable(l.c_str(), int(i) == controls_.speed)) {
         const double v = speeds[i];
         act([v](PendingCommands& c) { c.speed = v; });
