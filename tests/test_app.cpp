@@ -889,3 +889,30 @@ TEST(App, TheRunsOverlayIsTheCentredMeanOfProgressCsvAtEachPoint) {
     EXPECT_NEAR(bins.y[k], mean(a, b), 1e-4 * std::abs(mean(a, b))) << "point " << k;
   }
 }
+
+// The live training curve past one point per pixel column: each column's
+// mean as the line and its min and max as the band. Two members' episodes
+// interleaved (R̄_m 0 and 10 in turn) read 5 with a 0-10 band; the line drew
+// each column's min then max, a zig-zag between the members.
+TEST(App, TheLiveCurveAveragesEachColumnAndBandsItsRange) {
+  History h;
+  for (int i = 0; i < 20000; ++i) {
+    HistoryPoint p;
+    p.step = 160 * (i / 2 + 1);
+    p.avg_return = i % 2 ? 10.f : 0.f;
+    h.push(p);
+  }
+  const ui::Series s = ui::history_series(h, HistoryField::AvgReturn, 400, true, 0);
+  ASSERT_GE(s.y.size(), 300u);
+  ASSERT_LE(s.y.size(), 400u);
+  ASSERT_EQ(s.lo.size(), s.y.size());
+  for (size_t k = 0; k < s.y.size(); ++k) {
+    EXPECT_NEAR(s.y[k], 5.f, 0.5f) << k;  // a column of an even count of episodes: 5 exactly
+    EXPECT_EQ(s.lo[k], 0.f);
+    EXPECT_EQ(s.hi[k], 10.f);
+    if (k) EXPECT_GT(s.x[k], s.x[k - 1]);  // one point per column, left to right
+  }
+  const ui::Series smooth = ui::history_series(h, HistoryField::AvgReturn, 400, true, 50);
+  EXPECT_TRUE(smooth.lo.empty());
+  for (float y : smooth.y) EXPECT_NEAR(y, 5.f, 0.5f);
+}

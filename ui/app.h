@@ -62,6 +62,15 @@ struct LoadedRun {
   ImU32 color = 0;
 };
 
+// A History field as a plot series of at most ~1 point per pixel column of
+// `width_px`: all points while they fit twice over, else each column's mean
+// as the line and its min and max as the band (lo, hi), so the cost is the
+// same at episode 10 and 500,000, and episodes of members interleaved in a
+// column average rather than zig-zag. With `smooth` > 1 the line is smoothed
+// over about that many episodes, and there is no band.
+Series history_series(const History& h, HistoryField f, float width_px, bool by_interactions,
+                      int smooth);
+
 // A curve's value after each row of a run's progress.csv.
 std::vector<float> run_curve(const std::vector<EpisodeRow>& rows, HistoryField f);
 // A loaded run's curve on `points` points of a common grid (interactions or

@@ -16,9 +16,8 @@ constexpr ImU32 kDq = IM_COL32(120, 60, 170, 255);
 constexpr ImU32 kGreen = IM_COL32(40, 150, 70, 255);
 constexpr ImU32 kGrey = IM_COL32(120, 120, 120, 255);
 
-// A History field as at most ~2 points per pixel column: each column's min
-// and max (or its mean when smoothing), so the cost is the same at episode
-// 10 and 500,000.
+}  // namespace
+
 Series history_series(const History& h, HistoryField f, float width_px, bool by_interactions,
                       int smooth) {
   Series s;
@@ -35,22 +34,22 @@ Series history_series(const History& h, HistoryField f, float width_px, bool by_
     for (size_t i0 = 0; i0 < n; i0 += per) {
       const size_t i1 = std::min(n, i0 + per);
       const History::Range r = h.range(f, i0, i1);
-      const float x = by_interactions ? float(h[(i0 + i1) / 2].step) : float((i0 + i1) / 2 + 1);
+      s.x.push_back(by_interactions ? float(h[(i0 + i1) / 2].step) : float((i0 + i1) / 2 + 1));
       if (r.count == 0) {
-        s.x.push_back(x), s.y.push_back(NAN);
-      } else if (smooth > 1) {
-        s.x.push_back(x), s.y.push_back(float(r.sum / double(r.count)));
+        s.y.push_back(NAN), s.lo.push_back(NAN), s.hi.push_back(NAN);
       } else {
-        s.x.push_back(x), s.y.push_back(r.min);
-        s.x.push_back(x), s.y.push_back(r.max);
+        s.y.push_back(float(r.sum / double(r.count)));
+        s.lo.push_back(r.min), s.hi.push_back(r.max);
       }
     }
+    if (smooth > 1) s.lo.clear(), s.hi.clear();  // the smoothed mean alone
   }
   if (smooth > 1)
     s.y = smoothed(s.y, n <= 2 * cols ? smooth : std::max(2, smooth * int(cols) / int(n) + 1));
   return s;
 }
 
+namespace {
 const ImU32 kRunColours[] = {IM_COL32(38, 110, 220, 255), IM_COL32(232, 118, 28, 255),
                              IM_COL32(40, 150, 70, 255),  IM_COL32(150, 60, 170, 255),
                              IM_COL32(200, 40, 60, 255),  IM_COL32(20, 150, 160, 255)};
