@@ -47,7 +47,8 @@ class RenderCommand : public Command {
                      "MP4 file to write instead: the episode at 20 frames/s (through ffmpeg)")
         ->check(non_empty());
     sub_->add_option("--value-map", map_,
-                     "a value map instead: robot1 | robot2 | dq | action, at the pose's rod angle "
+                     "a value map instead: robot1 | robot2 | dq | action1 | action2 (greedy "
+                     "actions), at the pose's rod angle "
                      "and headings")
         ->check(non_empty());
     sub_->add_option("--size", size_, "image size WxH")->check(non_empty());
@@ -186,10 +187,13 @@ class RenderCommand : public Command {
       kind = MapKind::Robot2;
     else if (map_ == "dq")
       kind = MapKind::DeltaQ;
-    else if (map_ == "action")
+    else if (map_ == "action" || map_ == "action1")
       kind = MapKind::Action;
+    else if (map_ == "action2")
+      kind = MapKind::Action2;
     else
-      throw InputError("--value-map " + map_ + ": expected robot1, robot2, dq or action");
+      throw InputError("--value-map " + map_ +
+                       ": expected robot1, robot2, dq, action1 (or action) or action2");
     if (!video_.empty())
       throw InputError("--value-map writes a PNG: give --out FILE.png, not --video");
     if (model_.empty())

@@ -262,7 +262,7 @@ if "$bin" render --model "$model" --pose 0,0,1.5707963 --value-map dq --out "$tm
 else
   bad "render --value-map"
 fi
-expect_error 2 "robot1, robot2, dq or action" render --model "$model" --case 1 --value-map speed --out "$tmp/vm2.png"
+expect_error 2 "robot1, robot2, dq, action1 (or action) or action2" render --model "$model" --case 1 --value-map speed --out "$tmp/vm2.png"
 expect_error 2 "paper, any or tight" eval --policy random --starts corners
 expect_error 2 "train.tight_starts = 0.8 and train.paper_starts = 0.3 add up to more than 1" train --algo homogeneous --out "$tmp/tight_share" --set train.tight_starts=0.8
 [ ! -e "$tmp/tight_share" ] && ok || bad "a refused train --out left a directory"

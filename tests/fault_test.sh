@@ -278,7 +278,7 @@ expect_error 2 "huge.toml" eval --policy random --config "$tmp/huge.toml"
 [ "$(wc -c <"$tmp/err")" -lt 1000 ] && ok || bad "a 5 MB config value was echoed whole"
 # Videos and value maps.
 expect_error 2 "not exist" render --model "$model" --case 3 --video "$tmp/no/such/dir/v.mp4"
-expect_error 2 "expected robot1, robot2, dq or action" render --model "$model" --case 3 --value-map robot3 --out "$tmp/v.png"
+expect_error 2 "expected robot1, robot2, dq, action1 (or action) or action2" render --model "$model" --case 3 --value-map robot3 --out "$tmp/v.png"
 env PATH=/nonexistent "$bin" render --model "$model" --case 3 --video "$tmp/v.mp4" >"$tmp/out" 2>"$tmp/err"
 [ $? = 2 ] && [ "$(wc -l <"$tmp/err")" = 1 ] && grep -q "ffmpeg" "$tmp/err" && ok || bad "no ffmpeg: $(cat "$tmp/err")"
 [ ! -e "$tmp/v.mp4" ] && [ ! -e "$tmp/v.png" ] && ! ls "$tmp"/v.mp4.tmp.* >/dev/null 2>&1 && ok || bad "a refused render left a file"

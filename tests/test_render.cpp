@@ -506,3 +506,47 @@ TEST(Render, AGridTitleKeepsItsCountAndAVideoItsStepCounter) {
   const auto& still = r.render([&] { ui::draw_grid_frame(TaskConfig{}, {}, 3, -1, "t"); });
   EXPECT_EQ(counter_pixels(still), 0);
 }
+
+// The greedy-action map of either robot: the map holds the joint greedy
+// action (4·a1 + a2) of each cell; robot 2's map is coloured by a2, robot
+// 1's by a1, and the two differ somewhere in the room for a trained model.
+TEST(Render, EachRobotHasAGreedyActionMap) {
+  TaskConfig t;
+  ModelPolicy policy(load_model(shipped("homogeneous")), t);
+  ValueMapRequest req;
+  req.phi = kPi / 2, req.theta1 = kPi, req.theta2 = kPi;
+  req.kind = MapKind::Action;
+  const ValueMap a1 = compute_value_map(policy, t, req);
+  req.kind = MapKind::Action2;
+  const ValueMap a2 = compute_value_map(policy, t, req);
+  ASSERT_EQ(a1.action, a2.action);  // the same joint actions
+  int differ = 0;
+  for (uint8_t j : a1.action) differ += j / kActions != j % kActions;
+  EXPECT_GT(differ, 0) << "the robots' greedy actions never differ";
+  EXPECT_STREQ(map_kind_name(MapKind::Action2), "greedy actions of robot 2");
+  // Drawn: a cell where the robots' actions differ has a different colour in the two maps.
+  const int w = 900, h = 800;
+  ui::OffscreenRenderer r(w, h);
+  ui::SceneTransform tf;
+  std::vector<uint8_t> img1, img2;
+  for (const ValueMap* m : {&a1, &a2}) {
+    const auto& img = r.render([&] {
+      tf = ui::fit_scene(t, ImVec2(0, 0), ImVec2(float(w), float(h)));
+      ui::draw_value_map(ImGui::GetBackgroundDrawList(), tf, *m, ImVec2(float(w) - 10, 8));
+    });
+    (m == &a1 ? img1 : img2) = img;
+  }
+  const int n = a1.request.n;
+  int checked = 0, coloured_apart = 0;
+  for (int iy = 0; iy < n && checked < 20; ++iy)
+    for (int ix = 0; ix < n && checked < 20; ++ix) {
+      const uint8_t j = a1.action[size_t(iy * n + ix)];
+      if (!std::isfinite(a1.value[size_t(iy * n + ix)]) || j / kActions == j % kActions) continue;
+      const ImVec2 p = tf.to_screen(a1.x0 + ix * a1.cell, a1.y0 + iy * a1.cell);
+      if (p.x > w - 200 && p.y < 200) continue;  // under the legend
+      ++checked;
+      coloured_apart += !close_to(pixel(img1, w, p), pixel(img2, w, p), 8);
+    }
+  EXPECT_GT(checked, 0);
+  EXPECT_EQ(coloured_apart, checked);
+}

@@ -56,9 +56,10 @@ Pose2 pose_of(const Frame& f, int part) { return part == 2 ? f.rod : f.robots[si
 void App::draw_toolbar(const Snapshot& s) {
   const float w_combo = ImGui::GetFontSize() * 9;
   ImGui::SetNextItemWidth(w_combo);
-  const char* kinds[] = {"no overlay", "max-Q robot 1", "max-Q robot 2", "ΔQ", "greedy actions"};
+  const char* kinds[] = {"no overlay", "max-Q robot 1",   "max-Q robot 2",
+                         "ΔQ",         "actions robot 1", "actions robot 2"};
   int kind = int(view_.overlay);
-  if (ImGui::Combo("##overlay", &kind, kinds, 5)) view_.overlay = MapKind(kind);
+  if (ImGui::Combo("##overlay", &kind, kinds, int(std::size(kinds)))) view_.overlay = MapKind(kind);
   remember("overlay");
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip(

@@ -8,13 +8,13 @@
 namespace rodcarry::ui {
 
 namespace {
-// The greedy actions: robot 1's action picks the colour (robot 2's is in the map's data).
-// Greens forward, purples backward: not the robots' blue and orange, which
-// would read as "robot 1" and "robot 2".
-ImU32 action_colour(int a) {
+// The greedy actions: one robot's action (of the joint action 4·a1 + a2 the
+// map holds) picks the colour. Greens forward, purples backward: not the
+// robots' blue and orange, which would read as "robot 1" and "robot 2".
+ImU32 action_colour(int joint, int robot) {
   static const ImU32 c[4] = {IM_COL32(30, 130, 60, 170), IM_COL32(150, 210, 120, 170),
                              IM_COL32(120, 60, 170, 170), IM_COL32(205, 165, 230, 170)};
-  return c[std::clamp(a / kActions, 0, 3)];
+  return c[std::clamp(robot == 0 ? joint / kActions : joint % kActions, 0, 3)];
 }
 const char* kActionShort[] = {"forward-left", "forward-right", "backward-left", "backward-right"};
 }  // namespace
@@ -32,14 +32,15 @@ ImU32 map_colour(float t, int alpha) {
 
 ImVec4 draw_value_map(ImDrawList* dl, const SceneTransform& tf, const ValueMap& m, ImVec2 legend) {
   const int n = m.request.n;
-  const bool actions = m.request.kind == MapKind::Action;
+  const bool actions = m.request.kind == MapKind::Action || m.request.kind == MapKind::Action2;
+  const int robot = m.request.kind == MapKind::Action2 ? 1 : 0;
   const float span = std::max(1e-6f, m.vmax - m.vmin);
   for (int iy = 0; iy < n; ++iy)
     for (int ix = 0; ix < n; ++ix) {
       const float v = m.value[size_t(iy * n + ix)];
       if (!std::isfinite(v)) continue;
       const double cx = m.x0 + ix * m.cell, cy = m.y0 + iy * m.cell;
-      const ImU32 col = actions ? action_colour(int(m.action[size_t(iy * n + ix)]))
+      const ImU32 col = actions ? action_colour(int(m.action[size_t(iy * n + ix)]), robot)
                                 : map_colour((v - m.vmin) / span);
       dl->AddRectFilled(tf.to_screen(cx - 0.5 * m.cell, cy + 0.5 * m.cell),
                         tf.to_screen(cx + 0.5 * m.cell, cy - 0.5 * m.cell), col);
@@ -47,7 +48,7 @@ ImVec4 draw_value_map(ImDrawList* dl, const SceneTransform& tf, const ValueMap& 
   // The legend: a title, then the colour bar with its two ends (or the four actions).
   const float lh = ImGui::GetTextLineHeight(), bar_w = 16;
   const std::string title =
-      std::string(map_kind_name(m.request.kind)) + (actions ? " of robot 1" : ", paper scale");
+      std::string(map_kind_name(m.request.kind)) + (actions ? "" : ", paper scale");
   float width = ImGui::CalcTextSize(title.c_str()).x;
   if (actions)
     for (const char* a : kActionShort)
@@ -63,7 +64,7 @@ ImVec4 draw_value_map(ImDrawList* dl, const SceneTransform& tf, const ValueMap& 
   if (actions) {
     for (int k = 0; k < 4; ++k) {
       dl->AddRectFilled(ImVec2(legend.x - bar_w, y), ImVec2(legend.x, y + lh - 2),
-                        action_colour(k * kActions) | 0xFF000000);
+                        action_colour(k * kActions, 0) | 0xFF000000);
       dl->AddText(ImVec2(legend.x - bar_w - 6 - ImGui::CalcTextSize(kActionShort[k]).x, y),
                   colors::kText, kActionShort[k]);
       y += lh + 2;

@@ -29,7 +29,9 @@ const char* map_kind_name(MapKind k) {
     case MapKind::DeltaQ:
       return "ΔQ";
     case MapKind::Action:
-      return "greedy actions";
+      return "greedy actions of robot 1";
+    case MapKind::Action2:
+      return "greedy actions of robot 2";
   }
   return "?";
 }

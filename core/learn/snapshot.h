@@ -50,7 +50,8 @@ struct Probe {
 
 // A value map over the room (docs/app.md): one cell per rod-centre position
 // of an n × n grid, for the rod angle and headings it was asked for.
-enum class MapKind { None, Robot1, Robot2, DeltaQ, Action };
+// Action: robot 1's greedy action; Action2: robot 2's.
+enum class MapKind { None, Robot1, Robot2, DeltaQ, Action, Action2 };
 const char* map_kind_name(MapKind k);
 struct ValueMapRequest {
   MapKind kind = MapKind::None;

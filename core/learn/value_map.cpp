@@ -61,6 +61,7 @@ ValueMap compute_value_map(ModelPolicy& policy, const TaskConfig& task,
           v = std::abs(best[0] - best[1]);
           break;
         case MapKind::Action:
+        case MapKind::Action2:
           v = float(joint_action(arg));
           break;
         case MapKind::None:
