@@ -34,7 +34,7 @@ stop() { kill $pid; wait $pid 2>/dev/null || true; }
 # 1. A hand pulls robot 1 away from the policy for about 2 s, at real time.
 start --pose 0.5,-1.5,0.3
 xdotool mousemove 918 84 click 1; sleep 0.4                                                   # the Training tab
-xdotool mousemove 959 159 click 1; sleep 0.4; xdotool mousemove 930 185 click 1; sleep 0.4   # speed: ×1 real time
+xdotool mousemove 959 159 click 1; sleep 0.4; xdotool mousemove 930 223 click 1; sleep 0.4   # speed: ×1 real time (the third item)
 xdotool mousemove 995 84 click 1; sleep 0.5                                                   # the Placement tab
 xdotool mousemove 970 253 click 1 sleep 0.03 mousemove 478 223 mousedown 1 sleep 0.2 \
   mousemove 473 213 sleep 0.3 mousemove 463 194 sleep 0.5 mousemove 454 180 sleep 1.0 mouseup 1

@@ -550,3 +550,39 @@ TEST(Render, EachRobotHasAGreedyActionMap) {
   EXPECT_GT(checked, 0);
   EXPECT_EQ(coloured_apart, checked);
 }
+
+// Steps a hand pulled are marked in the scene, in the colour the Q plot
+// shades them in: a band along both robots' paths over those steps alone.
+TEST(Render, PulledStepsAreMarkedAlongBothRobotsPaths) {
+  TaskConfig t;
+  std::vector<Frame> frames(61);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const double y = -3 + 0.1 * double(i);
+    frames[i].robots[0] = {1.0, y, kPi / 2};
+    frames[i].robots[1] = {-1.0, y, kPi / 2};
+    frames[i].rod = {0.0, y, 0.0};
+  }
+  std::vector<uint8_t> pulled(60, 0);
+  for (size_t k = 10; k < 20; ++k) pulled[k] = 1;
+  const int w = 800, h = 800;
+  ui::OffscreenRenderer r(w, h);
+  ui::SceneTransform tf;
+  const auto& img = r.render([&] {
+    ImDrawList* dl = ImGui::GetBackgroundDrawList();
+    tf = ui::fit_scene(t, ImVec2(0, 0), ImVec2(float(w), float(h)));
+    dl->AddRectFilled(ImVec2(0, 0), ImVec2(float(w), float(h)), IM_COL32(255, 255, 255, 255));
+    ui::draw_pulled_steps(dl, tf, frames, pulled);
+  });
+  auto magenta = [&](const Pose2& p) {
+    const ImU32 c = pixel(img, w, tf.to_screen(p.x, p.y));
+    const int red = int(c & 0xFF), green = int((c >> 8) & 0xFF), blue = int((c >> 16) & 0xFF);
+    return red > green + 60 && blue > green + 30;  // pink over white: red and blue over green
+  };
+  for (int robot = 0; robot < 2; ++robot) {
+    EXPECT_TRUE(magenta(frames[15].robots[size_t(robot)]))
+        << "robot " << robot + 1 << ", a pulled step";
+    EXPECT_FALSE(magenta(frames[40].robots[size_t(robot)]))
+        << "robot " << robot + 1 << ", a free one";
+    EXPECT_FALSE(magenta(frames[5].robots[size_t(robot)])) << "robot " << robot + 1 << ", before";
+  }
+}

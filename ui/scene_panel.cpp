@@ -16,7 +16,7 @@ namespace rodcarry::ui {
 namespace {
 constexpr ImU32 kGreen = IM_COL32(40, 150, 70, 255);
 constexpr ImU32 kGrey = IM_COL32(120, 120, 120, 255);
-constexpr ImU32 kHand = IM_COL32(200, 30, 120, 255);
+using colors::kHand;
 
 // The steps a person drove (the wheel): a pale teal band under the driven
 // robot's path, along each run of driven steps (drawn before the paths, so
@@ -284,13 +284,8 @@ void App::draw_scene(const Snapshot& s) {
         for (const auto& r : s.recorded)
           if (r->id == ep->branch_of) draw_episode_ghost(dl, tf, config_.task, r->frames);
       draw_driven_steps(dl, tf, *ep);
+      draw_pulled_steps(dl, tf, ep->frames, ep->perturbed);
       draw_episode(dl, tf, config_.task, ep->frames, 10);
-      for (size_t k = 0; k < ep->perturbed.size() && k + 1 < ep->frames.size(); ++k)
-        if (ep->perturbed[k])
-          for (int r = 0; r < 2; ++r) {
-            const Pose2& p = ep->frames[k + 1].robots[size_t(r)];
-            dl->AddCircleFilled(tf.to_screen(p.x, p.y), 2.5f, kHand);
-          }
       if (step >= 0 && step < int(ep->frames.size())) {
         const Frame& f = ep->frames[size_t(step)];
         draw_rod(dl, tf, config_.task, f.rod, colors::kRod, 4.f);
@@ -302,6 +297,7 @@ void App::draw_scene(const Snapshot& s) {
                 std::to_string(step);
     } else if (ep && !ep->frames.empty()) {
       draw_driven_steps(dl, tf, *ep);
+      draw_pulled_steps(dl, tf, ep->frames, ep->perturbed);
       if (s.activity == Activity::Paused && ep->outcome != Outcome::Running)
         draw_episode(dl, tf, config_.task, ep->frames, 10);
       else

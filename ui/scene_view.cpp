@@ -101,6 +101,27 @@ void draw_episode_ghost(ImDrawList* dl, const SceneTransform& tf, const TaskConf
   }
 }
 
+void draw_pulled_steps(ImDrawList* dl, const SceneTransform& tf, const std::vector<Frame>& frames,
+                       const std::vector<uint8_t>& perturbed) {
+  const size_t n = std::min(perturbed.size(), frames.empty() ? 0 : frames.size() - 1);
+  size_t k = 0;
+  while (k < n) {
+    if (!perturbed[k]) {
+      ++k;
+      continue;
+    }
+    const size_t from = k;
+    while (k < n && perturbed[k]) ++k;
+    for (size_t r = 0; r < 2; ++r) {
+      std::vector<ImVec2> run;
+      for (size_t i = from; i <= k; ++i)
+        run.push_back(tf.to_screen(frames[i].robots[r].x, frames[i].robots[r].y));
+      if (run.size() == 1) run.push_back(ImVec2(run[0].x + 1, run[0].y));
+      dl->AddPolyline(run.data(), int(run.size()), colors::with_alpha(colors::kHand, 110), 0, 9.f);
+    }
+  }
+}
+
 void draw_live(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t,
                const std::vector<Frame>& frames, size_t fade_frames) {
   if (frames.empty()) return;

@@ -22,6 +22,7 @@ constexpr ImU32 kRod = IM_COL32(60, 60, 60, 255);
 constexpr ImU32 kInvalid = IM_COL32(220, 30, 40, 255);
 constexpr ImU32 kText = IM_COL32(30, 30, 34, 255);
 constexpr ImU32 kDriven = IM_COL32(20, 150, 160, 255);  // steps a person drove (the wheel)
+constexpr ImU32 kHand = IM_COL32(200, 30, 120, 255);    // a hand's pull, and the steps it pulled
 // A colour with another alpha.
 inline ImU32 with_alpha(ImU32 c, int a) { return (c & 0x00FFFFFF) | (ImU32(a) << 24); }
 }  // namespace colors
@@ -56,6 +57,12 @@ void draw_episode(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& ta
 // Another episode's paths, pale and without robots (the original of a branch).
 void draw_episode_ghost(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task,
                         const std::vector<Frame>& frames);
+// The steps a hand pulled (`perturbed`, one flag per step): a magenta band
+// along both robots' paths over each run of them, the colour the Q plot
+// shades them in. Drawn before the paths, so the robots' own colours stay on
+// top.
+void draw_pulled_steps(ImDrawList* dl, const SceneTransform& tf, const std::vector<Frame>& frames,
+                       const std::vector<uint8_t>& perturbed);
 // The episode in progress: paths fading towards the past, robots at the last frame.
 void draw_live(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task,
                const std::vector<Frame>& frames, size_t fade_frames = 200);
