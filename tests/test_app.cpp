@@ -916,3 +916,41 @@ TEST(App, TheLiveCurveAveragesEachColumnAndBandsItsRange) {
   EXPECT_TRUE(smooth.lo.empty());
   for (float y : smooth.y) EXPECT_NEAR(y, 5.f, 0.5f);
 }
+
+// The episode plots under the mouse: the step's values as text, and in a
+// replay a click seeks to that step.
+TEST(App, HoveringTheQPlotShowsTheValuesAndAClickSeeksTheReplay) {
+  ui::Series a, b, band;
+  a.label = "robot 1 max Q", a.y = {1.f, 2.5f, 3.f};
+  b.label = "robot 2 max Q", b.y = {4.f, 5.f, 6.f};
+  band.label = "driven by hand";
+  ui::Series dq;
+  dq.label = "running ΔQ", dq.y = {0.5f, 0.25f, NAN};
+  EXPECT_EQ(ui::episode_values_text({a, b, band}, {dq}, 1),
+            "step 1\nrobot 1 max Q: 2.5\nrobot 2 max Q: 5\nrunning ΔQ: 0.25");
+  EXPECT_EQ(ui::episode_values_text({a, b}, {dq}, 2), "step 2\nrobot 1 max Q: 3\nrobot 2 max Q: 6");
+
+  Live h;
+  h.session.command([](PendingCommands& p) { p.speed = 0; });
+  ASSERT_TRUE(h.wait(
+      [](const Snapshot& s) {
+        return !s.recorded.empty() && s.recorded.front()->frames.size() > 60;
+      },
+      60));
+  h.session.command([](PendingCommands& p) { p.pause = true; });
+  const auto ep = h.session.snapshot()->recorded.front();
+  h.app->select_replay(ep->id);
+  h.click("tab Replay");
+  h.frame(ImVec2(-10, -10), false);
+  const ui::PlotLayout& l = h.app->episode_plot();
+  const int n = int(ep->max_q.size());
+  ASSERT_GT(n, 40);
+  const int want = n / 2;
+  const float x = l.area_min.x + (l.area_max.x - l.area_min.x) * float(want) / float(n - 1);
+  const ImVec2 at(x, 0.5f * (l.area_min.y + l.area_max.y));
+  h.frame(at, false);
+  h.frame(at, true);
+  h.frame(at, false);
+  EXPECT_NEAR(h.app->replay_step(), want, 1);
+  EXPECT_FALSE(h.app->replay_playing());
+}

@@ -71,6 +71,11 @@ struct LoadedRun {
 Series history_series(const History& h, HistoryField f, float width_px, bool by_interactions,
                       int smooth);
 
+// The hover text of the episode plots at `step`: the step, then each named
+// series' value there ("robot 1 max Q: 401.3").
+std::string episode_values_text(const std::vector<Series>& q, const std::vector<Series>& dq,
+                                int step);
+
 // A curve's value after each row of a run's progress.csv.
 std::vector<float> run_curve(const std::vector<EpisodeRow>& rows, HistoryField f);
 // A loaded run's curve on `points` points of a common grid (interactions or

@@ -18,6 +18,20 @@ constexpr ImU32 kGrey = IM_COL32(120, 120, 120, 255);
 
 }  // namespace
 
+std::string episode_values_text(const std::vector<Series>& q, const std::vector<Series>& dq,
+                                int step) {
+  std::string out = "step " + std::to_string(step);
+  char buf[96];
+  for (const auto* group : {&q, &dq})
+    for (const Series& s : *group) {
+      if (s.label.empty() || size_t(step) >= s.y.size() || !std::isfinite(s.y[size_t(step)]))
+        continue;
+      std::snprintf(buf, sizeof buf, "\n%s: %.4g", s.label.c_str(), double(s.y[size_t(step)]));
+      out += buf;
+    }
+  return out;
+}
+
 Series history_series(const History& h, HistoryField f, float width_px, bool by_interactions,
                       int smooth) {
   Series s;
@@ -112,6 +126,7 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   opt.integer_x = true;
   const size_t n = q1.y.size();
   opt.hover = plot_hover_index(a, b, q, opt, n, mouse);
+  const int under_mouse = opt.hover;
   if (opt.hover < 0 && replay_.record) opt.hover = std::min(step, int(n) - 1);
   plots_.episode = draw_plot(dl, a, b, q, opt);
   // Steps where a hand pulled a body (pink) or a person drove a robot (teal): shaded.
@@ -147,6 +162,18 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   std::vector<Series> dq;
   if (!(ep && ep->controllers == 1)) dq = {d, run};
   plots_.delta_q = draw_plot(dl, c, max, dq, dopt);
+  // The mouse over either plot: the step's values in a tooltip (the title row
+  // has room for few of them), and in a replay a click seeks to that step.
+  int hovered = under_mouse;
+  if (hovered < 0 && !dq.empty())
+    hovered = plot_hover_index(c, max, dq, dopt, dq.front().y.size(), mouse);
+  if (hovered >= 0 && ImGui::IsWindowHovered()) {
+    ImGui::SetTooltip("%s", episode_values_text(q, dq, hovered).c_str());
+    if (replay_.record && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
+      replay_.step = std::min(hovered, int(replay_.record->frames.size()) - 1);
+      replay_.playing = false;
+    }
+  }
 }
 
 namespace {
