@@ -954,3 +954,31 @@ TEST(App, HoveringTheQPlotShowsTheValuesAndAClickSeeksTheReplay) {
   EXPECT_NEAR(h.app->replay_step(), want, 1);
   EXPECT_FALSE(h.app->replay_playing());
 }
+
+// Ctrl + and Ctrl − step the UI scale (and Ctrl 0 goes back to 100 %), so a
+// scale whose toolbar is off screen can be undone from the keyboard.
+TEST(App, CtrlPlusAndMinusStepTheUiScale) {
+  Live h;
+  auto press = [&](int key) {
+    ImGuiIO& io = h.renderer.io();
+    io.KeyCtrl = true;
+    io.KeysDown[key] = true;
+    h.frame(ImVec2(-10, -10), false);
+    io.KeysDown[key] = false;
+    h.frame(ImVec2(-10, -10), false);
+    io.KeyCtrl = false;
+  };
+  ASSERT_EQ(h.app->ui_scale(), 0);
+  press('=');
+  EXPECT_EQ(h.app->ui_scale(), 1);
+  press(334);  // the keypad's +
+  EXPECT_EQ(h.app->ui_scale(), 2);
+  for (int i = 0; i < 3; ++i) press('=');
+  EXPECT_EQ(h.app->ui_scale(), ui::kUiScaleCount - 1);  // no further
+  press('-');
+  EXPECT_EQ(h.app->ui_scale(), ui::kUiScaleCount - 2);
+  press('0');
+  EXPECT_EQ(h.app->ui_scale(), 0);
+  press(333);  // the keypad's −: not below 100 %
+  EXPECT_EQ(h.app->ui_scale(), 0);
+}

@@ -185,6 +185,16 @@ void App::keyboard(const Snapshot& s) {
   const ImGuiIO& io = ImGui::GetIO();
   if (io.KeyCtrl && ImGui::IsKeyPressed('Q', false)) quit_ = true;
   if (io.KeyCtrl && ImGui::IsKeyPressed('S', false)) save_model();
+  // Ctrl + and Ctrl − step the UI scale (Ctrl 0: 100 %), also where the
+  // toolbar's menu is off screen. GLFW's key codes: '=' (and Shift '=', '+'),
+  // '-', the keypad's + and −.
+  if (io.KeyCtrl) {
+    const bool up = ImGui::IsKeyPressed('=', false) || ImGui::IsKeyPressed(334, false);
+    const bool down = ImGui::IsKeyPressed('-', false) || ImGui::IsKeyPressed(333, false);
+    if (up) ui_scale_ = std::min(ui_scale_ + 1, kUiScaleCount - 1);
+    if (down) ui_scale_ = std::max(ui_scale_ - 1, 0);
+    if (ImGui::IsKeyPressed('0', false)) ui_scale_ = 0;
+  }
   wheel_input(s, io.WantTextInput);
   if (io.WantTextInput) return;  // typing in a field: the keys are the field's
   // 1 / 2: take the wheel of that robot; the same key again gives it back.

@@ -200,6 +200,8 @@ class App {
   const InitialCondition& placement() const { return placement_.pose; }
   // The scene's world ↔ screen mapping of the last frame.
   const SceneTransform& scene_transform() const { return view_.transform; }
+  // The UI scale now (an index into kUiScales; Ctrl + / Ctrl − step it).
+  int ui_scale() const { return ui_scale_; }
   // Set when the user asked to quit (Ctrl+Q).
   bool quit_requested() const { return quit_; }
   // The screenshot button and a recording ask for this frame's pixels; the
