@@ -21,6 +21,7 @@
 #include "core/sim/parse.h"
 #include "core/sim/presets.h"
 #include "ui/app.h"
+#include "ui/fonts.h"
 #include "ui/offscreen.h"
 #include "ui/window.h"
 
@@ -237,7 +238,7 @@ class GuiCommand : public Command {
                 };
               return !app->quit_requested();
             },
-            stop);
+            stop, ui::kUiScales[ao.ui_scale]);
       } catch (const std::runtime_error& e) {
         session.stop();
         std::fprintf(stderr, "rodcarry: %s\n", e.what());

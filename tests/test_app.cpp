@@ -982,3 +982,24 @@ TEST(App, CtrlPlusAndMinusStepTheUiScale) {
   press(333);  // the keypad's −: not below 100 %
   EXPECT_EQ(h.app->ui_scale(), 0);
 }
+
+// The first window follows the UI scale (1280 × 800 at 100 %), within the
+// screen's work area; a size given is kept.
+TEST(Window, TheFirstWindowGrowsWithTheUiScaleWithinTheWorkArea) {
+  int w = 0, h = 0;
+  ui::fit_window(w, h, 1920, 1080, 1.f);
+  EXPECT_EQ(w, 1280);
+  EXPECT_EQ(h, 800);
+  w = h = 0;
+  ui::fit_window(w, h, 1920, 1080, 1.5f);  // 1920 × 1200 wanted: the work area's limits
+  EXPECT_EQ(w, 1920 - 16);
+  EXPECT_EQ(h, 1080 - 48);
+  w = h = 0;
+  ui::fit_window(w, h, 3840, 2160, 2.f);
+  EXPECT_EQ(w, 2560);
+  EXPECT_EQ(h, 1600);
+  w = 1300, h = 760;
+  ui::fit_window(w, h, 1920, 1080, 2.f);
+  EXPECT_EQ(w, 1300);
+  EXPECT_EQ(h, 760);
+}

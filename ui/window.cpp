@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iterator>
@@ -70,9 +71,10 @@ bool display_available() {
   return (d && *d) || (w && *w);
 }
 
-void fit_window(int& width, int& height, int work_w, int work_h) {
+void fit_window(int& width, int& height, int work_w, int work_h, float ui_scale) {
   if (width > 0 && height > 0) return;
-  width = 1280, height = 800;
+  const float s = std::max(1.f, ui_scale);
+  width = int(std::lround(1280 * s)), height = int(std::lround(800 * s));
   if (work_w <= 0 || work_h <= 0) return;
   // Leave room for the window's own title bar and frame.
   const int max_w = work_w - 16, max_h = work_h - 48;
@@ -94,13 +96,13 @@ double frame_period(bool focused, bool iconified, bool wants_pixels) {
 
 WindowResult run_window(const std::string& title, int width, int height,
                         const std::function<bool(WindowFrame&)>& draw,
-                        const std::atomic<bool>& stop) {
+                        const std::atomic<bool>& stop, float ui_scale) {
   glfwSetErrorCallback(on_glfw_error);
   if (!glfwInit()) throw std::runtime_error("GLFW could not start (no usable display?)");
   {
     int wx = 0, wy = 0, ww = 0, wh = 0;
     if (GLFWmonitor* m = glfwGetPrimaryMonitor()) glfwGetMonitorWorkarea(m, &wx, &wy, &ww, &wh);
-    fit_window(width, height, ww, wh);
+    fit_window(width, height, ww, wh, ui_scale);
   }
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 2);

@@ -32,7 +32,9 @@ bool display_available();
 
 // The first window size: `width` × `height` when both are set, else
 // 1280 × 800 shrunk to fit the monitor's work area (0 × 0: no monitor known).
-void fit_window(int& width, int& height, int work_w, int work_h);
+// At a UI scale above 1 the default size grows with it (1280 × 800 × scale),
+// within the work area, so that the panels keep their room.
+void fit_window(int& width, int& height, int work_w, int work_h, float ui_scale = 1.f);
 
 // Frame pacing: seconds between frames. 1/60 while the window has the
 // focus or a frame's pixels are wanted (a screenshot, a recording); 1/15 when
@@ -47,6 +49,6 @@ double frame_period(bool focused, bool iconified, bool wants_pixels);
 // std::runtime_error when GLFW or OpenGL cannot start.
 WindowResult run_window(const std::string& title, int width, int height,
                         const std::function<bool(WindowFrame&)>& draw,
-                        const std::atomic<bool>& stop);
+                        const std::atomic<bool>& stop, float ui_scale = 1.f);
 
 }  // namespace rodcarry::ui
