@@ -1,4 +1,4 @@
-// The `rodcarry` executable: a few lines that need nothing but the C library,
+// The `rodcarry` executable: a few lines that need nothing but the C and C++ runtime,
 // so that they run before LibTorch is loaded. A background job starts with
 // SIGINT ignored, and the dynamic loader's relocation of LibTorch takes a
 // few tenths of a second in which no code of the program can run: a SIGINT
