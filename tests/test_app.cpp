@@ -127,6 +127,19 @@ struct Live {
       app->take_pixels(image, 1280, 800);  // as the window does (a recording)
     return image;
   }
+  // Watches episodes as fast as possible until one of more than 60 steps is
+  // recorded (within 60 s), then pauses: that episode (null: none in time).
+  std::shared_ptr<const EpisodeRecord> finished_episode() {
+    session.command([](PendingCommands& p) { p.speed = 0; });
+    if (!wait(
+            [](const Snapshot& s) {
+              return !s.recorded.empty() && s.recorded.front()->frames.size() > 60;
+            },
+            60))
+      return nullptr;
+    session.command([](PendingCommands& p) { p.pause = true; });
+    return session.snapshot()->recorded.front();
+  }
   void click(const std::string& widget) {
     const auto& r = app->widget_rects().at(widget);
     const ImVec2 c(0.5f * (r.min.x + r.max.x), 0.5f * (r.min.y + r.max.y));
@@ -415,14 +428,8 @@ TEST(App, AReplayPlaysAtRealTimeAndItsRecordingHoldsEveryStep) {
   ui::AppOptions a;
   a.output_dir = out;
   Live h(Config{}, SessionOptions{}, a);
-  h.session.command([](PendingCommands& p) { p.speed = 0; });  // watch episodes as fast as possible
-  ASSERT_TRUE(h.wait(
-      [](const Snapshot& s) {
-        return !s.recorded.empty() && s.recorded.front()->frames.size() > 60;
-      },
-      60));
-  h.session.command([](PendingCommands& p) { p.pause = true; });
-  const auto ep = h.session.snapshot()->recorded.front();
+  const auto ep = h.finished_episode();
+  ASSERT_TRUE(ep);
   const int last = int(ep->frames.size()) - 1;
   h.app->select_replay(ep->id);
   h.click("tab Replay");
@@ -931,14 +938,8 @@ TEST(App, HoveringTheQPlotShowsTheValuesAndAClickSeeksTheReplay) {
   EXPECT_EQ(ui::episode_values_text({a, b}, {dq}, 2), "step 2\nrobot 1 max Q: 3\nrobot 2 max Q: 6");
 
   Live h;
-  h.session.command([](PendingCommands& p) { p.speed = 0; });
-  ASSERT_TRUE(h.wait(
-      [](const Snapshot& s) {
-        return !s.recorded.empty() && s.recorded.front()->frames.size() > 60;
-      },
-      60));
-  h.session.command([](PendingCommands& p) { p.pause = true; });
-  const auto ep = h.session.snapshot()->recorded.front();
+  const auto ep = h.finished_episode();
+  ASSERT_TRUE(ep);
   h.app->select_replay(ep->id);
   h.click("tab Replay");
   h.frame(ImVec2(-10, -10), false);

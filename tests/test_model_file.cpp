@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -275,10 +276,10 @@ std::string refusal(const std::string& dir) {
   return "";
 }
 
-// Rewrites weights.pt with every record as it was except `cut`, of which only
-// the first half is kept: a valid zip (its CRCs right) whose tensor record is
-// shorter than the tensor's shape.
-void cut_record(const std::string& dir, const std::string& cut) {
+// Rewrites weights.pt record by record with LibTorch's own writer (so every
+// CRC-32 is right), each record's bytes passed through `edit` first.
+void rewrite_records(const std::string& dir,
+                     const std::function<void(const std::string&, std::string&)>& edit) {
   const std::string file = dir + "/weights.pt";
   std::string out;
   {
@@ -290,11 +291,22 @@ void cut_record(const std::string& dir, const std::string& cut) {
     for (const std::string& name : reader.getAllRecords()) {
       if (name == "version") continue;  // the writer writes its own
       auto [data, size] = reader.getRecord(name);
-      writer.writeRecord(name, data.get(), name == cut ? size / 2 : size);
+      std::string bytes(static_cast<const char*>(data.get()), size);
+      edit(name, bytes);
+      writer.writeRecord(name, bytes.data(), bytes.size());
     }
     writer.writeEndOfFile();
   }
   spit(file, out);
+}
+
+// Every record as it was except `cut`, of which only the first half is kept:
+// a valid zip (its CRCs right) whose tensor record is shorter than the
+// tensor's shape.
+void cut_record(const std::string& dir, const std::string& cut) {
+  rewrite_records(dir, [&](const std::string& name, std::string& bytes) {
+    if (name == cut) bytes.resize(bytes.size() / 2);
+  });
 }
 }  // namespace
 
@@ -362,34 +374,18 @@ TEST(ModelFile, AZipEndRecordFarFromTheFileEndIsRefusedBeforeLibTorchReadsIt) {
 TEST(ModelFile, APickleWhoseStringRunsPastItsEndIsRefusedBeforeLibTorchReadsIt) {
   for (int variant = 0; variant < 3; ++variant) {
     const std::string dir = saved_model("pickle_" + std::to_string(variant), 1);
-    const std::string file = dir + "/weights.pt";
-    std::string out;
-    {
-      caffe2::serialize::PyTorchStreamReader reader(file);
-      caffe2::serialize::PyTorchStreamWriter writer([&out](const void* p, size_t n) {
-        out.append(static_cast<const char*>(p), n);
-        return n;
-      });
-      for (const std::string& name : reader.getAllRecords()) {
-        if (name == "version") continue;  // the writer writes its own
-        auto [data, size] = reader.getRecord(name);
-        std::string bytes(static_cast<const char*>(data.get()), size);
-        if (name == "data.pkl") {
-          if (variant == 0) {  // the first string's length: 2.8 GB
-            const size_t x = bytes.find('X');
-            ASSERT_NE(x, std::string::npos);
-            bytes.replace(x + 1, 4, std::string("\x4c\x5e\xbe\xa7", 4));
-          } else if (variant == 1) {  // an opcode a tensor dictionary does not use
-            bytes.insert(2, 1, char(0x92));
-          } else {  // no STOP
-            bytes.pop_back();
-          }
-        }
-        writer.writeRecord(name, bytes.data(), bytes.size());
+    rewrite_records(dir, [&](const std::string& name, std::string& bytes) {
+      if (name != "data.pkl") return;
+      if (variant == 0) {  // the first string's length: 2.8 GB
+        const size_t x = bytes.find('X');
+        ASSERT_NE(x, std::string::npos);
+        bytes.replace(x + 1, 4, std::string("\x4c\x5e\xbe\xa7", 4));
+      } else if (variant == 1) {  // an opcode a tensor dictionary does not use
+        bytes.insert(2, 1, char(0x92));
+      } else {  // no STOP
+        bytes.pop_back();
       }
-      writer.writeEndOfFile();
-    }
-    spit(file, out);
+    });
     const std::string m = refusal(dir);
     EXPECT_NE(m.find("data.pkl is not a tensor dictionary"), std::string::npos)
         << variant << ": " << m;

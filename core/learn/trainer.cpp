@@ -151,7 +151,8 @@ void Trainer::push(int memory, Pending& p, const float* next_obs, bool terminal,
           memories_[size_t(memory)]->push(m.data(), m_action, float(g), m_next.data(), cont);
       if (cfg_.train.stall_replay > 0) p.recent.push_back(mseq);
     }
-    while (int(p.recent.size()) > copies * cfg_.train.stall_steps) p.recent.pop_front();
+    if (cfg_.train.stall_replay > 0)
+      while (int(p.recent.size()) > copies * cfg_.train.stall_steps) p.recent.pop_front();
     p.items.erase(p.items.begin());
   } while (flush_all && !p.items.empty());
 }
