@@ -556,6 +556,7 @@ TEST(App, TheSceneFitsAboveItsCaption) {
   // Fitted, the floor beyond the doorway (where a finished episode's robots
   // are) ends above the caption's band: nothing of the scene is under it.
   Live h;
+  h.click("fit");
   h.frame(ImVec2(-10, -10), false);
   const TaskConfig& t = h.config.task;
   const double o = t.room_half_size + t.wall_thickness;
@@ -563,6 +564,58 @@ TEST(App, TheSceneFitsAboveItsCaption) {
   const auto& caption = h.app->widget_rects().at("caption");
   EXPECT_LE(floor_end, caption.min.y + 0.5f);
   EXPECT_GT(floor_end, caption.min.y - 30) << "and it uses the height above it";
+}
+
+TEST(App, TheFollowViewShowsRobotsLargeEnoughToGrabAndKeepsThemOnScreen) {
+  // By default, at 100 % in a 1280×800 window: a robot disc at least 24 px
+  // across, measured in the pixels; the assembly inside the view wherever it
+  // is placed, and the view never past the room's walls and floor.
+  Harness h;
+  const TaskConfig& t = h.config.task;
+  const double o = t.room_half_size + t.wall_thickness;
+  for (const InitialCondition& ic :
+       {perpendicular_start(0, 3.5, 0.3), perpendicular_start(-3, -4, 0.2),
+        perpendicular_start(3.2, 0.5, 1.2)}) {
+    h.app->enter_placement(ic);
+    h.frame_at({20, 20}, false);
+    const auto& img = h.frame_at({20, 20}, false);
+    const ui::SceneTransform tf = h.app->scene_transform();
+    EXPECT_GE(2 * t.robot_radius * tf.scale, 24.f);
+    const auto& caption = h.app->widget_rects().at("caption");
+    const auto c = robot_centres(t, ic.x, ic.y, ic.phi);
+    for (int r = 0; r < 2; ++r) {
+      const double th = r == 0 ? ic.theta1 : ic.theta2;
+      const ImVec2 centre = h.screen(c[size_t(r)]);
+      EXPECT_GT(centre.y, tf.to_screen(0, o).y - 1);  // the north wall's outer face shows
+      EXPECT_LT(centre.y + 12, caption.min.y) << "robot " << r + 1 << " above the caption";
+      // Behind the centre (away from the heading tick, between the wheels):
+      // the disc's fill 10.5 px out, and 12.5 px out still the disc (its
+      // outline), not the floor: it is at least 24 px across.
+      auto behind = [&](float px) {
+        return pixel(
+            img, ImVec2(centre.x - px * float(std::cos(th)), centre.y + px * float(std::sin(th))));
+      };
+      const ImU32 want = r == 0 ? ui::colors::kRobot1 : ui::colors::kRobot2;
+      EXPECT_TRUE(near_colour(behind(10.5f), want, 40))
+          << "robot " << r + 1 << std::hex << " " << behind(10.5f);
+      EXPECT_FALSE(near_colour(behind(12.5f), ui::colors::kFloor, 30))
+          << "robot " << r + 1 << std::hex << " " << behind(12.5f);
+      EXPECT_TRUE(near_colour(behind(16.f), ui::colors::kFloor, 10)) << "and no larger";
+    }
+    EXPECT_GE(tf.to_screen(0, -o - ui::floor_below(t)).y, caption.min.y - 0.5f)
+        << "the view ends at the floor's end at the lowest";
+  }
+  // Fit view shows the whole room again.
+  const auto& r = h.app->widget_rects().at("fit");
+  const Vec2 fit_at{h.app->scene_transform().to_world_x(0.5f * (r.min.x + r.max.x)),
+                    h.app->scene_transform().to_world_y(0.5f * (r.min.y + r.max.y))};
+  h.frame_at(fit_at, false);
+  h.frame_at(fit_at, true);
+  h.frame_at(fit_at, false);
+  h.frame_at({20, 20}, false);
+  EXPECT_LT(2 * t.robot_radius * h.app->scene_transform().scale, 20.f);
+  EXPECT_NEAR(h.app->scene_transform().to_screen(0, -o - ui::floor_below(t)).y,
+              h.app->widget_rects().at("caption").min.y, 30);
 }
 
 TEST(App, ARunFromACaseIsNamedAfterTheCaseAndAnEditedOneIsNot) {
@@ -733,6 +786,7 @@ TEST(App, APersonDrivesRobotOneOutOfTheRoomFromCaseThreeWithThePolicyDrivingRobo
   // A replay like any other: the scene marks the driven steps with a teal
   // band under robot 1's path (the floor seen through it), and none under robot 2's.
   h.click("tab Replay");
+  h.click("fit");
   h.app->select_replay(rec.id);
   h.frame(ImVec2(-10, -10), false);
   const auto& img = h.frame(ImVec2(-10, -10), false);
@@ -1003,4 +1057,40 @@ TEST(Window, TheFirstWindowGrowsWithTheUiScaleWithinTheWorkArea) {
   ui::fit_window(w, h, 1920, 1080, 2.f);
   EXPECT_EQ(w, 1300);
   EXPECT_EQ(h, 760);
+}
+
+// At 100, 150 and 200 % in a 1280×720 and a 1280×800 window every toolbar
+// item is on screen, inside the scene's panel, and none covers another.
+TEST(App, TheToolbarStaysOnScreenAtEveryScale) {
+  const char* items[] = {"overlay",    "follow", "fit",   "record",
+                         "screenshot", "scale",  "wheel", "wheel hold"};
+  for (const ImVec2 size : {ImVec2(1280, 720), ImVec2(1280, 800)}) {
+    for (const int scale : {0, 2, 3}) {
+      Config config;
+      Session session(config, SessionOptions{});
+      ui::OffscreenRenderer renderer(int(size.x), int(size.y));
+      ui::AppOptions options;
+      options.ui_scale = scale;
+      ui::App app(session, config, options);
+      for (int i = 0; i < 3; ++i) renderer.render([&] { app.frame(); });
+      const float panel_right =
+          size.x - std::floor(std::max(400.f * ui::kUiScales[scale], 0.31f * size.x));
+      std::vector<ui::WidgetRect> seen;
+      for (const char* name : items) {
+        SCOPED_TRACE(std::string(name) + " at " + std::to_string(ui::kUiScales[scale]) + " in " +
+                     std::to_string(int(size.x)) + "x" + std::to_string(int(size.y)));
+        const auto& rects = app.widget_rects();
+        ASSERT_TRUE(rects.count(name));
+        const auto& r = rects.at(name);
+        EXPECT_GE(r.min.x, 0);
+        EXPECT_GE(r.min.y, 0);
+        EXPECT_LE(r.max.x, panel_right);
+        EXPECT_LE(r.max.y, size.y * 0.56f);
+        for (const auto& o : seen)
+          EXPECT_FALSE(r.min.x < o.max.x && o.min.x < r.max.x && r.min.y < o.max.y &&
+                       o.min.y < r.max.y);
+        seen.push_back(r);
+      }
+    }
+  }
 }

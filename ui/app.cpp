@@ -213,7 +213,7 @@ void App::keyboard(const Snapshot& s) {
   if (replay_.record && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow), true))
     replay_.step = std::max(0, replay_.step - 1), replay_.playing = false;
   if (!io.KeyCtrl && (ImGui::IsKeyPressed('F', false) || ImGui::IsKeyPressed('f', false)))
-    view_.zoom = 1.f, view_.pan = ImVec2(0, 0);
+    view_.fit_room();
 }
 
 void ReplayState::advance(double seconds, double control_period, bool recording) {

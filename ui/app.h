@@ -112,11 +112,27 @@ struct PushState {
 };
 
 // The scene's view: zoom, pan, the world ↔ screen mapping of the last frame, the overlay.
+// The scene's camera. Following (the default), the scale shows a robot disc
+// kFollowRobotPx across (or the whole room where that is larger) and the view
+// moves as little as keeps the assembly on screen, never past the room and its
+// floor; it holds still while a body is dragged. A wheel zoom or a drag of the
+// view hands the camera to the user (zoom and pan about the whole-room fit);
+// Fit view (F) shows the whole room.
+constexpr float kFollowRobotPx = 26.f;
 struct SceneViewState {
+  bool follow = true;
+  Vec2 centre{0, 0};     // following: the world point at the view's centre
+  bool centred = false;  // following: `centre` has been set from an assembly
   float zoom = 1.f;
   ImVec2 pan{0, 0};
+  SceneTransform fit;  // this frame's whole-room fit, and the middle of its area
+  ImVec2 mid{0, 0};
   SceneTransform transform;
   MapKind overlay = MapKind::None;
+  // The user takes the camera: zoom and pan that keep the view on screen now.
+  void take_camera();
+  // The whole room.
+  void fit_room() { follow = false, zoom = 1.f, pan = ImVec2(0, 0); }
 };
 
 // The Replay tab: the episode replayed and where.
@@ -256,6 +272,9 @@ class App {
 
   // The episode the scene and plots show, and its step.
   const EpisodeRecord* shown(const Snapshot& s, int& step) const;
+  // The robots' discs of what the scene shows (the placement, the replayed
+  // step or the live episode's last frame), if it shows an assembly.
+  std::optional<WorldBox> shown_box(const Snapshot& s) const;
   void pause_or_resume(const Snapshot& s);
   void save_model();
   // A command the user gave (a click, a key): the UI's own message gives way

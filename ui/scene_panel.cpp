@@ -2,6 +2,7 @@
 // the room with the episode on screen, placement by mouse, pushing a body of
 // the running episode, zoom and pan, the value map and its colour scale.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -54,6 +55,16 @@ Pose2 pose_of(const Frame& f, int part) { return part == 2 ? f.rod : f.robots[si
 }  // namespace
 
 void App::draw_toolbar(const Snapshot& s) {
+  // Each item on the row while it fits, else on the next: at every UI scale
+  // the toolbar stays inside the panel.
+  const float right = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x;
+  const ImGuiStyle& style = ImGui::GetStyle();
+  auto beside = [&](float w) {
+    if (ImGui::GetItemRectMax().x + style.ItemSpacing.x + w <= right) ImGui::SameLine();
+  };
+  auto button_w = [&](const char* label) {
+    return ImGui::CalcTextSize(label).x + 2 * style.FramePadding.x;
+  };
   const float w_combo = ImGui::GetFontSize() * 9;
   ImGui::SetNextItemWidth(w_combo);
   const char* kinds[] = {"no overlay", "max-Q robot 1",   "max-Q robot 2",
@@ -65,11 +76,18 @@ void App::draw_toolbar(const Snapshot& s) {
     ImGui::SetTooltip(
         "Value map under the scene: the policy's values for every rod-centre position, at the\n"
         "rod angle and headings on screen (or of the placement), with its colour scale.");
-  ImGui::SameLine();
-  if (ImGui::Button("Fit view")) view_.zoom = 1.f, view_.pan = ImVec2(0, 0);
+  beside(ImGui::GetFrameHeight() + style.ItemInnerSpacing.x + ImGui::CalcTextSize("follow").x);
+  ImGui::Checkbox("follow", &view_.follow);
+  remember("follow");
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip(
+        "Follow the assembly, robots large enough to grab; a wheel zoom or a drag of the view\n"
+        "takes the camera (F: the whole room)");
+  beside(button_w("Fit view"));
+  if (ImGui::Button("Fit view")) view_.fit_room();
   remember("fit");
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("Back to the whole room (F)");
-  ImGui::SameLine();
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("The whole room (F)");
+  beside(std::max(button_w("Record"), button_w("Stop rec.")));
   if (!capture_.video) {
     if (steady_button("Record", {"Record", "Stop rec."})) start_recording();
     if (ImGui::IsItemHovered())
@@ -82,12 +100,12 @@ void App::draw_toolbar(const Snapshot& s) {
     ImGui::PopStyleColor();
   }
   remember("record");
-  ImGui::SameLine();
+  beside(button_w("Screenshot"));
   if (ImGui::Button("Screenshot")) capture_.screenshot_pending = true;
   remember("screenshot");
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip("Write this window as a PNG in the current directory");
-  ImGui::SameLine();
+  beside(ImGui::GetFontSize() * 5);
   ImGui::SetNextItemWidth(ImGui::GetFontSize() * 5);
   char label[16];
   std::snprintf(label, sizeof label, "%.0f %%", 100 * kUiScales[ui_scale_]);
@@ -98,13 +116,8 @@ void App::draw_toolbar(const Snapshot& s) {
     }
     ImGui::EndCombo();
   }
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("UI scale");
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("UI scale (Ctrl + and Ctrl -, Ctrl 0: 100 %)");
   remember("scale");
-  // The wheel: on this row while it fits, else on the next.
-  const float right = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x;
-  auto beside = [&](float w) {
-    if (ImGui::GetItemRectMax().x + ImGui::GetStyle().ItemSpacing.x + w <= right) ImGui::SameLine();
-  };
   const float w_wheel = ImGui::GetFontSize() * 8;
   beside(w_wheel);
   ImGui::SetNextItemWidth(w_wheel);
@@ -200,6 +213,7 @@ void App::scene_input(const Snapshot& s, const ImVec2& min, const ImVec2& max) {
     session_.command([](PendingCommands& c) { c.release = true; });
   }
   if (hovered && io.MouseWheel != 0) {
+    view_.take_camera();
     // Zoom about the mouse.
     const float f = std::pow(1.15f, io.MouseWheel);
     const float old = view_.zoom;
@@ -212,9 +226,36 @@ void App::scene_input(const Snapshot& s, const ImVec2& min, const ImVec2& max) {
   if (ImGui::IsItemActive() && (ImGui::IsMouseDragging(ImGuiMouseButton_Right) ||
                                 ImGui::IsMouseDragging(ImGuiMouseButton_Middle) ||
                                 (!on_body && ImGui::IsMouseDragging(ImGuiMouseButton_Left)))) {
+    view_.take_camera();
     view_.pan.x += io.MouseDelta.x;
     view_.pan.y += io.MouseDelta.y;
   }
+}
+
+void SceneViewState::take_camera() {
+  if (!follow) return;
+  follow = false;
+  zoom = transform.scale / fit.scale;
+  pan = ImVec2(transform.centre.x - (mid.x + (fit.centre.x - mid.x) * zoom),
+               transform.centre.y - (mid.y + (fit.centre.y - mid.y) * zoom));
+}
+
+std::optional<WorldBox> App::shown_box(const Snapshot& s) const {
+  std::array<Vec2, 2> c;
+  if (placement_.on) {
+    c = robot_centres(config_.task, placement_.pose.x, placement_.pose.y, placement_.pose.phi);
+  } else {
+    int step = 0;
+    const EpisodeRecord* ep = shown(s, step);
+    if (!ep || ep->frames.empty()) return std::nullopt;
+    const Frame& f = replay_.record && step >= 0 && step < int(ep->frames.size())
+                         ? ep->frames[size_t(step)]
+                         : ep->frames.back();
+    for (int i = 0; i < 2; ++i) c[size_t(i)] = {f.robots[size_t(i)].x, f.robots[size_t(i)].y};
+  }
+  const double r = config_.task.robot_radius;
+  return WorldBox{std::min(c[0].x, c[1].x) - r, std::min(c[0].y, c[1].y) - r,
+                  std::max(c[0].x, c[1].x) + r, std::max(c[0].y, c[1].y) + r};
 }
 
 void App::draw_value_map(ImDrawList* dl, const Snapshot& s, const ImVec2& min, const ImVec2& max) {
@@ -230,13 +271,34 @@ void App::draw_scene(const Snapshot& s) {
   // The room and its floor fit above the caption's band (one line), so that a
   // finished episode's robots, past the doorway, are never under it.
   const float caption_band = ImGui::GetTextLineHeight() + 10;
-  SceneTransform tf =
-      fit_scene(config_.task, min, ImVec2(max.x, std::max(min.y + 50, max.y - caption_band)));
-  // Zoom and pan about the view's centre.
-  const ImVec2 mid((min.x + max.x) * 0.5f, (min.y + max.y) * 0.5f);
-  tf.centre = ImVec2(mid.x + (tf.centre.x - mid.x) * view_.zoom + view_.pan.x,
-                     mid.y + (tf.centre.y - mid.y) * view_.zoom + view_.pan.y);
-  tf.scale *= view_.zoom;
+  const ImVec2 area_max(max.x, std::max(min.y + 50, max.y - caption_band));
+  SceneTransform tf = fit_scene(config_.task, min, area_max);
+  const ImVec2 mid((min.x + area_max.x) * 0.5f, (min.y + area_max.y) * 0.5f);
+  view_.fit = tf;
+  view_.mid = mid;
+  if (view_.follow) {
+    tf.scale = follow_scale(config_.task, tf.scale, kFollowRobotPx);
+    const double half_w = 0.5 * (area_max.x - min.x) / tf.scale,
+                 half_h = 0.5 * (area_max.y - min.y) / tf.scale;
+    const WorldBox world = scene_extent(config_.task);
+    const auto box = shown_box(s);
+    const bool holding = placement_.dragging != Part::None || push_.part >= 0;
+    if (box && !holding) {
+      if (!view_.centred)  // the first assembly seen: centred on it
+        view_.centre = {0.5 * (box->x0 + box->x1), 0.5 * (box->y0 + box->y1)};
+      view_.centre = follow_centre(view_.centre, *box, half_w, half_h, world, 1.0);
+      view_.centred = true;
+    } else if (!box) {
+      view_.centre = follow_centre(view_.centre, world, half_w, half_h, world, 0.0);
+    }
+    tf.centre =
+        ImVec2(mid.x - float(view_.centre.x) * tf.scale, mid.y + float(view_.centre.y) * tf.scale);
+  } else {
+    // Zoom and pan about the view's centre.
+    tf.centre = ImVec2(mid.x + (tf.centre.x - mid.x) * view_.zoom + view_.pan.x,
+                       mid.y + (tf.centre.y - mid.y) * view_.zoom + view_.pan.y);
+    tf.scale *= view_.zoom;
+  }
   view_.transform = tf;
   scene_input(s, min, max);
   view_.transform = tf;
@@ -285,13 +347,7 @@ void App::draw_scene(const Snapshot& s) {
           if (r->id == ep->branch_of) draw_episode_ghost(dl, tf, config_.task, r->frames);
       draw_driven_steps(dl, tf, *ep);
       draw_pulled_steps(dl, tf, ep->frames, ep->perturbed);
-      draw_episode(dl, tf, config_.task, ep->frames, 10);
-      if (step >= 0 && step < int(ep->frames.size())) {
-        const Frame& f = ep->frames[size_t(step)];
-        draw_rod(dl, tf, config_.task, f.rod, colors::kRod, 4.f);
-        draw_robot(dl, tf, config_.task, f.robots[0], colors::kRobot1);
-        draw_robot(dl, tf, config_.task, f.robots[1], colors::kRobot2);
-      }
+      draw_replay(dl, tf, config_.task, ep->frames, step, 10);
       caption = "replay #" + std::to_string(ep->id) + ": " + ep->source + ", " +
                 outcome_name(ep->outcome) + " in " + std::to_string(ep->steps) + " steps · step " +
                 std::to_string(step);

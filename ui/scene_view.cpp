@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace rodcarry::ui {
 
@@ -17,6 +18,33 @@ SceneTransform fit_scene(const TaskConfig& t, ImVec2 min, ImVec2 max) {
   const float top = 0.5f * (min.y + max.y) - 0.5f * float(h) * tf.scale;
   tf.centre = ImVec2(cx, top + float(outer) * tf.scale);
   return tf;
+}
+
+WorldBox scene_extent(const TaskConfig& t) {
+  const double o = t.room_half_size + t.wall_thickness;
+  return {-o, -o - floor_below(t), o, o};
+}
+
+float follow_scale(const TaskConfig& t, float fit_scale, float robot_px) {
+  return std::max(fit_scale, robot_px / float(2 * t.robot_radius));
+}
+
+namespace {
+// One axis of follow_centre.
+double follow_axis(double c, double lo, double hi, double half, double w0, double w1,
+                   double margin) {
+  if (2 * half >= w1 - w0) return 0.5 * (w0 + w1);
+  const double m = std::clamp(half - 0.5 * (hi - lo), 0.0, margin);
+  if (hi + m > c + half) c = hi + m - half;
+  if (lo - m < c - half) c = lo - m + half;
+  return std::clamp(c, w0 + half, w1 - half);
+}
+}  // namespace
+
+Vec2 follow_centre(Vec2 centre, const WorldBox& box, double half_w, double half_h,
+                   const WorldBox& world, double margin) {
+  return {follow_axis(centre.x, box.x0, box.x1, half_w, world.x0, world.x1, margin),
+          follow_axis(centre.y, box.y0, box.y1, half_h, world.y0, world.y1, margin)};
 }
 
 void draw_room(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t) {
@@ -58,8 +86,8 @@ void draw_rod(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t, con
 
 namespace {
 void draw_path(ImDrawList* dl, const SceneTransform& tf, const std::vector<Frame>& frames,
-               int robot, ImU32 color, size_t from) {
-  for (size_t k = std::max<size_t>(from, 1); k < frames.size(); ++k) {
+               int robot, ImU32 color, size_t from, size_t to = SIZE_MAX) {
+  for (size_t k = std::max<size_t>(from, 1); k < std::min(to, frames.size()); ++k) {
     const Pose2& a = frames[k - 1].robots[size_t(robot)];
     const Pose2& b = frames[k].robots[size_t(robot)];
     dl->AddLine(tf.to_screen(a.x, a.y), tf.to_screen(b.x, b.y), color, 2.f);
@@ -82,6 +110,33 @@ void draw_episode(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t,
   draw_rod(dl, tf, t, e.rod, colors::kRod);
   draw_robot(dl, tf, t, e.robots[0], colors::kRobot1);
   draw_robot(dl, tf, t, e.robots[1], colors::kRobot2);
+}
+
+void draw_replay(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t,
+                 const std::vector<Frame>& frames, int step, int rod_every) {
+  if (frames.empty()) return;
+  const size_t at = size_t(std::clamp(step, 0, int(frames.size()) - 1));
+  for (size_t k = 0; k < frames.size(); k += size_t(std::max(1, rod_every)))
+    draw_rod(dl, tf, t, frames[k].rod, colors::with_alpha(colors::kRod, k <= at ? 70 : 30), 1.5f);
+  for (int r = 0; r < 2; ++r) {
+    const ImU32 c = r == 0 ? colors::kRobot1 : colors::kRobot2;
+    draw_path(dl, tf, frames, r, colors::with_alpha(c, 200), 0, at + 1);
+    draw_path(dl, tf, frames, r, colors::with_alpha(c, 60), at + 1);
+  }
+  const Frame& s = frames.front();
+  draw_rod(dl, tf, t, s.rod, colors::with_alpha(colors::kRod, 110));
+  draw_robot(dl, tf, t, s.robots[0], colors::with_alpha(colors::kRobot1, 90));
+  draw_robot(dl, tf, t, s.robots[1], colors::with_alpha(colors::kRobot2, 90));
+  if (at + 1 < frames.size()) {  // the end, pale: the step on screen is the one in colour
+    const Frame& e = frames.back();
+    draw_rod(dl, tf, t, e.rod, colors::with_alpha(colors::kRod, 90));
+    draw_robot(dl, tf, t, e.robots[0], colors::with_alpha(colors::kRobot1, 70), false);
+    draw_robot(dl, tf, t, e.robots[1], colors::with_alpha(colors::kRobot2, 70), false);
+  }
+  const Frame& f = frames[at];
+  draw_rod(dl, tf, t, f.rod, colors::kRod, 4.f);
+  draw_robot(dl, tf, t, f.robots[0], colors::kRobot1);
+  draw_robot(dl, tf, t, f.robots[1], colors::kRobot2);
 }
 
 void draw_episode_ghost(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t,

@@ -44,6 +44,23 @@ double floor_below(const TaskConfig& task);
 // Fits the room, its walls and floor_below() of floor beyond the doorway into a rectangle.
 SceneTransform fit_scene(const TaskConfig& task, ImVec2 min, ImVec2 max);
 
+// The world the scene can show: the room, its walls and floor_below() of
+// floor beyond the doorway (metres).
+struct WorldBox {
+  double x0, y0, x1, y1;
+};
+WorldBox scene_extent(const TaskConfig& task);
+// The follow view's scale: a robot disc `robot_px` pixels across, or the
+// fit's scale where that is larger (the whole room then shows).
+float follow_scale(const TaskConfig& task, float fit_scale, float robot_px);
+// The follow view's centre (world): `centre` moved as little as keeps `box`
+// inside a view of half sizes `half_w` × `half_h` metres with `margin` metres
+// to spare (less where the view is too small for that), and never past
+// `world`; along an axis where the view holds the whole world, the world's
+// middle.
+Vec2 follow_centre(Vec2 centre, const WorldBox& box, double half_w, double half_h,
+                   const WorldBox& world, double margin);
+
 void draw_room(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task);
 // A robot: disc, two wheels, a heading tick. `fill` false draws an outline only.
 void draw_robot(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task, const Pose2& p,
@@ -54,6 +71,10 @@ void draw_rod(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task, 
 // every `rod_every` steps, the start (pale robots) and the end (solid robots).
 void draw_episode(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task,
                   const std::vector<Frame>& frames, int rod_every = 10);
+// A replayed episode at `step`: the path travelled so far in full colour,
+// the rest of it and the end pale (an outline), the robots at `step` solid.
+void draw_replay(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task,
+                 const std::vector<Frame>& frames, int step, int rod_every = 10);
 // Another episode's paths, pale and without robots (the original of a branch).
 void draw_episode_ghost(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task,
                         const std::vector<Frame>& frames);

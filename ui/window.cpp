@@ -11,11 +11,13 @@
 #include <imgui.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iterator>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -51,16 +53,35 @@ std::optional<GamepadState> first_gamepad() {
   }
   return std::nullopt;
 }
-// The filter of each window (GLFW's user pointer) and what it passes to.
-struct WindowKeys {
+// The input filters of each window (GLFW's user pointer) and what they pass to.
+struct WindowInput {
   GLFWwindow* window = nullptr;
   GLFWkeyfun imgui = nullptr;  // the backend's callback
   KeyTaps taps{[this](const KeyTaps::Event& e) {
     if (imgui) imgui(window, e.key, e.scancode, e.action, e.mods);
   }};
   static void on_key(GLFWwindow* window, int key, int scancode, int action, int mods) {
-    static_cast<WindowKeys*>(glfwGetWindowUserPointer(window))
+    static_cast<WindowInput*>(glfwGetWindowUserPointer(window))
         ->taps.feed({key, scancode, action, mods});
+  }
+  // Where the mouse was when a button went down. The backend reads the
+  // cursor once a frame, so a press and a move seen in one poll would land
+  // where the move ended (a quick drag then misses the robot it began on):
+  // the frame of the press sees the mouse where the press was.
+  GLFWcursorposfun imgui_cursor = nullptr;
+  GLFWmousebuttonfun imgui_button = nullptr;
+  ImVec2 cursor{-FLT_MAX, -FLT_MAX};  // the last motion event's position
+  std::optional<ImVec2> pressed_at;
+  static void on_cursor(GLFWwindow* window, double x, double y) {
+    auto* self = static_cast<WindowInput*>(glfwGetWindowUserPointer(window));
+    self->cursor = ImVec2(float(x), float(y));
+    if (self->imgui_cursor) self->imgui_cursor(window, x, y);
+  }
+  static void on_button(GLFWwindow* window, int button, int action, int mods) {
+    auto* self = static_cast<WindowInput*>(glfwGetWindowUserPointer(window));
+    if (action == GLFW_PRESS && !self->pressed_at && self->cursor.x > -FLT_MAX)
+      self->pressed_at = self->cursor;
+    if (self->imgui_button) self->imgui_button(window, button, action, mods);
   }
 };
 }  // namespace
@@ -121,10 +142,12 @@ WindowResult run_window(const std::string& title, int width, int height,
   ImGui::StyleColorsLight();
   add_fonts(ImGui::GetIO());
   ImGui_ImplGlfw_InitForOpenGL(window, true);
-  WindowKeys keys;
+  WindowInput keys;
   keys.window = window;
   glfwSetWindowUserPointer(window, &keys);
-  keys.imgui = glfwSetKeyCallback(window, &WindowKeys::on_key);
+  keys.imgui = glfwSetKeyCallback(window, &WindowInput::on_key);
+  keys.imgui_cursor = glfwSetCursorPosCallback(window, &WindowInput::on_cursor);
+  keys.imgui_button = glfwSetMouseButtonCallback(window, &WindowInput::on_button);
   if (!ImGui_ImplOpenGL3_Init("#version 150")) {
     ImGui_ImplGlfw_Shutdown();
     ImGui::DestroyContext(ctx);
@@ -145,6 +168,9 @@ WindowResult run_window(const std::string& title, int width, int height,
     glfwPollEvents();
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
+    if (keys.pressed_at && ImGui::GetIO().MousePos.x > -FLT_MAX)
+      ImGui::GetIO().MousePos = *keys.pressed_at;
+    keys.pressed_at.reset();
     ImGui::NewFrame();
     int w = 0, h = 0;
     glfwGetFramebufferSize(window, &w, &h);
@@ -194,7 +220,10 @@ WindowResult run_window(const std::string& title, int width, int height,
     }
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  glfwSetKeyCallback(window, keys.imgui);  // the backend restores what it replaced
+  // The backend restores what it replaced.
+  glfwSetKeyCallback(window, keys.imgui);
+  glfwSetCursorPosCallback(window, keys.imgui_cursor);
+  glfwSetMouseButtonCallback(window, keys.imgui_button);
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();
   ImGui::DestroyContext(ctx);
