@@ -141,7 +141,12 @@ struct Live {
     return session.snapshot()->recorded.front();
   }
   void click(const std::string& widget) {
-    const auto& r = app->widget_rects().at(widget);
+    const auto it = app->widget_rects().find(widget);
+    if (it == app->widget_rects().end()) {
+      ADD_FAILURE() << "no widget \"" << widget << "\" drawn last frame";
+      return;
+    }
+    const auto r = it->second;
     const ImVec2 c(0.5f * (r.min.x + r.max.x), 0.5f * (r.min.y + r.max.y));
     frame(c, false);
     frame(c, true);
@@ -1093,4 +1098,93 @@ TEST(App, TheToolbarStaysOnScreenAtEveryScale) {
       }
     }
   }
+}
+
+// Every watched episode that fails stays in the failures list after the
+// recent list has moved on; a pinned one stays when the session has let it go,
+// and a branch runs from it, beside it.
+TEST(App, FailuresAreKeptAPinnedOneOutlivesThemAndBranchesBesideIt) {
+  Config c;
+  c.task.horizon = 30;  // every watched episode runs out of time: a failure
+  SessionOptions o;
+  o.keep_failures = 12;
+  Live h(c, o);
+  h.session.command([](PendingCommands& p) { p.speed = 0; });
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.failures.size() >= 12; }, 60));
+  h.session.command([](PendingCommands& p) { p.pause = true; });
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.activity == Activity::Paused; }, 10));
+  const auto snap = h.session.snapshot();
+  EXPECT_EQ(snap->recorded.size(), 8u);
+  ASSERT_EQ(snap->failures.size(), 12u);
+  for (const auto& f : snap->failures) EXPECT_EQ(f->outcome, Outcome::Timeout);
+  const auto oldest = snap->failures.front();
+  EXPECT_LT(oldest->id, snap->recorded.front()->id) << "older than the whole recent list";
+  // The failures list shows it; a click on its row replays it.
+  h.click("tab Replay");
+  h.click("replay failures");
+  h.frame(ImVec2(-10, -10), false);
+  h.app->select_replay(oldest->id);
+  h.frame(ImVec2(-10, -10), false);
+  ASSERT_EQ(h.app->replayed_record(), oldest->id);
+  h.click("replay pin");
+  h.click("replay pinned");
+  h.click("replay newest row");
+  EXPECT_EQ(h.app->replayed_record(), oldest->id) << "the pinned list's one row";
+  // More failures push it out of the session's lists; pinned, it stays.
+  h.session.command([](PendingCommands& p) { p.resume = true; });
+  ASSERT_TRUE(h.wait(
+      [&](const Snapshot& s) { return !s.failures.empty() && s.failures.front()->id > oldest->id; },
+      60));
+  h.session.command([](PendingCommands& p) { p.pause = true; });
+  h.click("replay live");
+  h.click("replay newest row");
+  ASSERT_EQ(h.app->replayed_record(), oldest->id);
+  // Branch at step 10: the branch runs from the pinned record, drawn beside it.
+  for (int i = 0; i < 10; ++i) {
+    h.renderer.io().KeysDown[ImGui::GetKeyIndex(ImGuiKey_RightArrow)] = true;
+    h.frame(ImVec2(-10, -10), false);
+    h.renderer.io().KeysDown[ImGui::GetKeyIndex(ImGuiKey_RightArrow)] = false;
+    h.frame(ImVec2(-10, -10), false);
+  }
+  ASSERT_EQ(h.app->replay_step(), 10);
+  h.click("branch");
+  ASSERT_TRUE(h.wait(
+      [&](const Snapshot& s) {
+        return std::any_of(s.recorded.begin(), s.recorded.end(),
+                           [&](const auto& r) { return r->branch_of == oldest->id; });
+      },
+      30))
+      << h.session.snapshot()->status;
+}
+
+// "Edit the placement first", then Branch here and Run: a branch from the
+// edited pose at rest, named so, beside its original.
+TEST(App, ABranchFromAnEditedPlacementIsABranchAtRestBesideItsOriginal) {
+  Live h;
+  const auto ep = h.finished_episode();
+  ASSERT_NE(ep, nullptr);
+  h.click("tab Replay");
+  h.app->select_replay(ep->id);
+  h.frame(ImVec2(-10, -10), false);
+  h.click("edit branch");
+  h.click("branch");
+  h.frame(ImVec2(-10, -10), false);  // the Placement tab, drawn
+  ASSERT_TRUE(h.app->placing());
+  EXPECT_NE(h.app->message().find("at rest (velocities zero)"), std::string::npos)
+      << h.app->message();
+  h.click("run from here");
+  ASSERT_TRUE(h.wait(
+      [&](const Snapshot& s) {
+        return std::any_of(s.recorded.begin(), s.recorded.end(),
+                           [&](const auto& r) { return r->branch_of == ep->id; });
+      },
+      30))
+      << h.session.snapshot()->status;
+  const auto s = h.session.snapshot();
+  const auto& b = *std::find_if(s->recorded.begin(), s->recorded.end(),
+                                [&](const auto& r) { return r->branch_of == ep->id; });
+  EXPECT_EQ(b->start, "branch of #" + std::to_string(ep->id) + " at step 0 (edited start)");
+  EXPECT_EQ(b->branch_step, 0);
+  // Its first frame is the replayed step's pose, and the scene draws the original beside it.
+  EXPECT_NEAR(b->frames.front().rod.x, ep->frames.front().rod.x, 1e-6);
 }

@@ -1,7 +1,12 @@
-// The Training tab's validation lines (ui/readouts.h) against the values
-// they claim to show.
+// The Training tab's validation lines and the Observe tab's cells
+// (ui/readouts.h) against the values they claim to show.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
+#include "core/learn/session.h"
+#include "core/sim/env.h"
 #include "ui/app.h"
 #include "ui/readouts.h"
 
@@ -51,4 +56,45 @@ TEST(Readouts, TheSpeedMenuOffersSlowMotionAndNamesEachSpeed) {
   EXPECT_EQ(ui::speed_label(1), "×1 real time");
   EXPECT_EQ(ui::speed_label(20), "×20 real time");
   EXPECT_EQ(ui::speed_label(0), "as fast as possible");
+}
+
+// The Observe tab reads what the policy read: at a step of a watched
+// episode, each robot's 18 inputs are the simulation's observation of the
+// state at that step (the episode's tape replayed to it), and the cells show
+// them in metres and degrees.
+TEST(Readouts, TheObserveTabShowsEachRobotsObservationOfTheStepOnScreen) {
+  Config config;
+  Session session(config, SessionOptions{});
+  session.load_model(std::string(RODCARRY_SOURCE_DIR) + "/assets/models/homogeneous");
+  session.start();
+  session.command([](PendingCommands& p) { p.speed = 0; });
+  std::shared_ptr<const EpisodeRecord> ep;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!ep && std::chrono::steady_clock::now() < end) {
+    const auto s = session.snapshot();
+    for (const auto& r : s->recorded)
+      if (r->frames.size() > 40) ep = r;
+    if (!ep) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  session.stop();
+  ASSERT_NE(ep, nullptr);
+  for (const int k : {0, 17, 40}) {
+    EnvTape head = ep->tape;
+    head.actions.resize(size_t(k));
+    Env env(config.task);
+    env.restore(head);
+    for (int r = 0; r < 2; ++r) {
+      const auto seen = ui::seen_at(*ep, k, r);
+      ASSERT_TRUE(seen.has_value());
+      const Obs truth = observation(env.state(), r);
+      for (int i = 0; i < kObsSize; ++i)
+        EXPECT_NEAR((*seen)[size_t(i)], truth[size_t(i)], 1e-5) << "step " << k << " input " << i;
+    }
+  }
+  // The final frame, which no action follows, shows the last observation.
+  const int last = int(ep->frames.size()) - 1;
+  EXPECT_EQ(*ui::seen_at(*ep, last, 0), *ui::seen_at(*ep, last - 1, 0));
+  const float six[6] = {1.234f, -0.004f, float(kPi / 4), 0.5f, -1.5f, float(-kPi / 3)};
+  const std::array<std::string, 6> want = {"1.23", "0.00", "45", "0.50", "-1.50", "-60"};
+  EXPECT_EQ(ui::observation_cells(six), want);
 }

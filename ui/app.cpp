@@ -55,20 +55,32 @@ App::~App() = default;
 
 void App::enter_placement(const InitialCondition& ic) {
   placement_.on = true;
+  placement_.branch.reset();
   placement_.pose = ic;
   replay_.record.reset();
   controls_.tab = 1;  // the Placement tab, with its sliders and the reason a start is refused
 }
 
+bool ReplayState::is_pinned(uint64_t id) const {
+  return std::any_of(pinned.begin(), pinned.end(), [id](const auto& r) { return r->id == id; });
+}
+
+std::shared_ptr<const EpisodeRecord> App::find_record(const Snapshot& s, uint64_t id) const {
+  for (const auto* list : {&s.recorded, &s.failures})
+    for (const auto& r : *list)
+      if (r->id == id) return r;
+  for (const auto& r : replay_.pinned)
+    if (r->id == id) return r;
+  return nullptr;
+}
+
 void App::select_replay(uint64_t id) {
-  for (const auto& r : snap_->recorded)
-    if (r->id == id) {
-      replay_.record = r;
-      replay_.step = 0;
-      replay_.playing = false;
-      placement_.on = false;
-      return;
-    }
+  if (const auto r = find_record(*snap_, id)) {
+    replay_.record = r;
+    replay_.step = 0;
+    replay_.playing = false;
+    placement_.on = false;
+  }
 }
 
 bool steady_button(const char* label, std::initializer_list<const char*> labels) {

@@ -102,6 +102,9 @@ struct PlacementState {
   std::string user_presets_file;           // the file they were loaded from
   std::optional<InitialCondition> probed;  // the start whose Q-values were last asked for
   uint64_t probed_model = 0;
+  // The placement edits a replayed step's pose (Branch here, "edit the
+  // placement first"): Run sends it as that branch, drawn beside its original.
+  std::optional<BranchRequest> branch;
 };
 
 // Pushing a body of the running episode with the mouse.
@@ -111,7 +114,6 @@ struct PushState {
   Vec2 target;    // the mouse, world
 };
 
-// The scene's view: zoom, pan, the world ↔ screen mapping of the last frame, the overlay.
 // The scene's camera. Following (the default), the scale shows a robot disc
 // kFollowRobotPx across (or the whole room where that is larger) and the view
 // moves as little as keeps the assembly on screen, never past the room and its
@@ -137,7 +139,13 @@ struct SceneViewState {
 
 // The Replay tab: the episode replayed and where.
 struct ReplayState {
-  std::shared_ptr<const EpisodeRecord> record;  // pinned: it stays while training adds newer ones
+  std::shared_ptr<const EpisodeRecord> record;  // held: it stays while training adds newer ones
+  // Which episodes the list shows: the last finished, every watched one that
+  // failed (the session keeps them), or those the user pinned (kept here for
+  // the session's life).
+  enum class List { Recent, Failures, Pinned } list = List::Recent;
+  std::vector<std::shared_ptr<const EpisodeRecord>> pinned;
+  bool is_pinned(uint64_t id) const;
   // The replay list's rows, held still while the mouse is over the list.
   std::deque<std::shared_ptr<const EpisodeRecord>> rows;
   bool list_hovered = false;
@@ -259,6 +267,8 @@ class App {
   void draw_training_tab(const Snapshot& s);
   void draw_placement_tab(const Snapshot& s);
   void draw_replay_tab(const Snapshot& s);
+  void draw_observe_tab(const Snapshot& s);
+  void draw_seen(ImDrawList* dl, const Snapshot& s) const;
   void draw_model_tab(const Snapshot& s);
   void draw_runs_tab();
   void draw_q_panel(const Snapshot& s, float height);
@@ -275,6 +285,8 @@ class App {
   // The robots' discs of what the scene shows (the placement, the replayed
   // step or the live episode's last frame), if it shows an assembly.
   std::optional<WorldBox> shown_box(const Snapshot& s) const;
+  // A record by id among the recent, the failures and the pinned.
+  std::shared_ptr<const EpisodeRecord> find_record(const Snapshot& s, uint64_t id) const;
   void pause_or_resume(const Snapshot& s);
   void save_model();
   // A command the user gave (a click, a key): the UI's own message gives way

@@ -105,9 +105,14 @@ void App::draw_controls(const Snapshot& s) {
   }
   ImGui::Separator();
   // Tabs.
-  const char* tabs[] = {"Training", "Placement", "Replay", "Model", "Runs"};
-  for (int i = 0; i < 5; ++i) {
-    if (i) ImGui::SameLine();
+  const char* tabs[] = {"Training", "Placement", "Replay", "Model", "Runs", "Observe"};
+  const float tabs_right = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x;
+  for (int i = 0; i < int(std::size(tabs)); ++i) {
+    // On the row while it fits, else on the next (a large UI scale).
+    if (i && ImGui::GetItemRectMax().x + ImGui::GetStyle().ItemSpacing.x +
+                     ImGui::CalcTextSize(tabs[i]).x + 2 * ImGui::GetStyle().FramePadding.x <=
+                 tabs_right)
+      ImGui::SameLine();
     const bool on = controls_.tab == i;
     if (on) ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyle().Colors[ImGuiCol_ButtonActive]);
     if (ImGui::Button(tabs[i])) {
@@ -130,6 +135,9 @@ void App::draw_controls(const Snapshot& s) {
       break;
     case 2:
       draw_replay_tab(s);
+      break;
+    case 5:
+      draw_observe_tab(s);
       break;
     case 3:
       draw_model_tab(s);
@@ -258,8 +266,17 @@ void App::draw_placement_tab(const Snapshot& s) {
       placement_.pose = start_of(ep->frames[size_t(step)]);
     }
     replay_.record.reset();
+    placement_.branch.reset();
   }
   remember("place checkbox");
+  if (placement_.on && placement_.branch) {
+    ImGui::SameLine();
+    ImGui::TextDisabled("a branch of #%llu at step %d",
+                        (unsigned long long)placement_.branch->record, placement_.branch->step);
+    tooltip(
+        "Run the policy from here runs it as a branch of that episode, from this pose at rest\n"
+        "(velocities zero), drawn beside the original with both Q-curves");
+  }
   // The fields are always there (greyed out and empty when not placing):
   // clicking a case below moves nothing. All four are drags: a click never
   // sets a value by where it lands; double-click (or Ctrl+click) types one.
@@ -315,11 +332,18 @@ void App::draw_placement_tab(const Snapshot& s) {
     std::string name;
     for (size_t i = 0; i < cases_.size() && name.empty(); ++i)
       if (cases_[i].start == ic) name = "case " + std::to_string(i + 1);
-    act([ic, name](PendingCommands& c) {
-      c.run_from = ic;
-      c.run_from_name = name;
-    });
+    if (placement_.branch) {  // the edited start of a branch: run as that branch
+      BranchRequest b = *placement_.branch;
+      b.edited = ic;
+      act([b](PendingCommands& c) { c.branch = b; });
+    } else {
+      act([ic, name](PendingCommands& c) {
+        c.run_from = ic;
+        c.run_from_name = name;
+      });
+    }
     placement_.on = false;
+    placement_.branch.reset();
   }
   ImGui::EndDisabled();
   tooltip("Runs the policy greedily from this start; the finished episode stays on screen");
@@ -386,32 +410,65 @@ void App::draw_placement_tab(const Snapshot& s) {
 }
 
 void App::draw_replay_tab(const Snapshot& s) {
-  if (s.recorded.empty() && !replay_.record) {
+  if (s.recorded.empty() && s.failures.empty() && replay_.pinned.empty() && !replay_.record) {
     ImGui::TextDisabled("no finished episode yet");
     return;
   }
   if (ImGui::Selectable("live", !replay_.record)) replay_.record.reset();
+  remember("replay live");
+  // Which list: the last finished, the watched failures, the pinned.
+  using List = ReplayState::List;
+  const std::pair<List, std::string> lists[] = {
+      {List::Recent, "recent"},
+      {List::Failures, "failures (" + std::to_string(s.failures.size()) + ")"},
+      {List::Pinned, "pinned (" + std::to_string(replay_.pinned.size()) + ")"}};
+  for (const auto& [list, name] : lists) {
+    if (list != List::Recent) ImGui::SameLine();
+    if (ImGui::RadioButton(name.c_str(), replay_.list == list)) {
+      replay_.list = list;
+      replay_.rows.clear();
+    }
+    remember(list == List::Recent     ? "replay recent"
+             : list == List::Failures ? "replay failures"
+                                      : "replay pinned");
+  }
+  tooltip(
+      "recent: the last episodes finished; failures: every watched episode that hit a wall or\n"
+      "ran out of time (the last 200); pinned: those you pinned (Pin, beside Play)");
   // Newest first; each row is one record (by id), not a position: it shows
   // the same episode while training adds newer ones. While the mouse is over
   // the list the rows hold still (those of when it came in), so that a click
   // lands on the episode aimed at however fast new ones finish.
-  if (!replay_.list_hovered || replay_.rows.empty()) replay_.rows = s.recorded;
+  if (!replay_.list_hovered || replay_.rows.empty()) {
+    replay_.rows.clear();
+    if (replay_.list == List::Recent) replay_.rows.assign(s.recorded.begin(), s.recorded.end());
+    if (replay_.list == List::Failures) replay_.rows.assign(s.failures.begin(), s.failures.end());
+    if (replay_.list == List::Pinned)
+      replay_.rows.assign(replay_.pinned.begin(), replay_.pinned.end());
+  }
   ImGui::BeginChild("replay list", ImVec2(0, ImGui::GetTextLineHeightWithSpacing() * 9), true);
   replay_.list_hovered =
       ImGui::IsWindowHovered(ImGuiHoveredFlags_AllowWhenBlockedByActiveItem);  // a pressed row too
-  bool pinned_listed = false;
+  if (replay_.rows.empty())
+    ImGui::TextDisabled(replay_.list == List::Failures ? "no watched episode has failed yet"
+                        : replay_.list == List::Pinned ? "none pinned yet"
+                                                       : "none finished yet");
+  bool held_listed = false;
   for (int i = int(replay_.rows.size()) - 1; i >= 0; --i) {
     const auto r = replay_.rows[size_t(i)];
-    pinned_listed = pinned_listed || (replay_.record && replay_.record->id == r->id);
-    // The steps a person drove and pulled, before what the row may cut short.
+    held_listed = held_listed || (replay_.record && replay_.record->id == r->id);
+    // What tells rows apart first (where it began, the outcome, the steps
+    // driven and pulled), the policy last: a row cut short keeps the rest.
     const auto driven =
         std::count_if(r->driven.begin(), r->driven.end(), [](uint8_t d) { return d; });
     const auto pulled =
         std::count_if(r->perturbed.begin(), r->perturbed.end(), [](uint8_t d) { return d; });
-    std::string l = "#" + std::to_string(r->id) + "  " + outcome_name(r->outcome) + ", " +
-                    std::to_string(r->steps) + " steps";
+    std::string l = "#" + std::to_string(r->id) + "  ";
+    if (!r->start.empty()) l += r->start + ": ";
+    l += std::string(outcome_name(r->outcome)) + ", " + std::to_string(r->steps) + " steps";
     if (driven) l += ", " + std::to_string(driven) + " driven";
     if (pulled) l += ", " + std::to_string(pulled) + " pulled";
+    if (replay_.is_pinned(r->id) && replay_.list != List::Pinned) l += ", pinned";
     l += " · " + r->source;
     // A row longer than the list ends in "…"; the whole of it is in its tooltip.
     const std::string shown = elided(l, ImGui::GetContentRegionAvail().x);
@@ -425,8 +482,8 @@ void App::draw_replay_tab(const Snapshot& s) {
     if (shown != l && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", l.c_str());
     if (i == int(replay_.rows.size()) - 1) remember("replay newest row");
   }
-  if (replay_.record && !pinned_listed)
-    ImGui::TextDisabled("#%llu (no longer in the list, kept while shown)",
+  if (replay_.record && !held_listed)
+    ImGui::TextDisabled("#%llu (not in this list, kept while shown)",
                         (unsigned long long)replay_.record->id);
   ImGui::EndChild();
   remember("replay list");
@@ -442,12 +499,26 @@ void App::draw_replay_tab(const Snapshot& s) {
         "every step)");
     remember("replay play");
     ImGui::SameLine();
+    const bool pinned = replay_.is_pinned(r.id);
+    if (steady_button(pinned ? "Unpin" : "Pin", {"Pin", "Unpin"})) {
+      if (pinned)
+        replay_.pinned.erase(std::remove_if(replay_.pinned.begin(), replay_.pinned.end(),
+                                            [&](const auto& p) { return p->id == r.id; }),
+                             replay_.pinned.end());
+      else
+        replay_.pinned.push_back(replay_.record);
+      replay_.rows.clear();
+    }
+    tooltip("Keeps this episode in the pinned list for as long as the app runs");
+    remember("replay pin");
+    ImGui::SameLine();
     ImGui::SetNextItemWidth(-ImGui::GetFontSize() * 3);
     ImGui::SliderInt("step", &replay_.step, 0, last);
     tooltip("← and → step through it");
     ImGui::Text("%s in %d steps, %.1f m, ΔQ %.2f", outcome_name(r.outcome), r.steps, r.distance,
                 r.delta_q);
     ImGui::Checkbox("edit the placement first", &controls_.edit_branch);
+    remember("edit branch");
     tooltip(
         "Off: the exact state at this step (poses and velocities). On: this pose as a new start at "
         "rest, to edit "
@@ -456,12 +527,15 @@ void App::draw_replay_tab(const Snapshot& s) {
     ImGui::BeginDisabled(r.tape.actions.empty() || !(s.has_policy || s.has_trainer));
     if (ImGui::Button("Branch here")) {
       if (controls_.edit_branch) {
+        const auto held = replay_.record;
         enter_placement(
             start_of(r.frames[size_t(std::clamp(replay_.step, 0, int(r.frames.size()) - 1))]));
+        placement_.branch = BranchRequest{r.id, replay_.step, std::nullopt, held};
         controls_.tab = 1;
-        say("edit the placement, then Run the policy from here");
+        say("edit the placement, then Run the policy from here: the branch of #" +
+            std::to_string(r.id) + " starts at rest (velocities zero), beside its original");
       } else {
-        BranchRequest b{r.id, replay_.step, std::nullopt};
+        BranchRequest b{r.id, replay_.step, std::nullopt, replay_.record};
         act([b](PendingCommands& c) { c.branch = b; });
         replay_.record.reset();
       }
@@ -471,6 +545,47 @@ void App::draw_replay_tab(const Snapshot& s) {
         "Runs the policy on from this step; the branch is drawn beside the original, with both "
         "Q-curves");
     remember("branch");
+  }
+}
+
+void App::draw_observe_tab(const Snapshot& s) {
+  int step = 0;
+  const EpisodeRecord* ep = placement_.on ? nullptr : shown(s, step);
+  const auto seen1 = ep ? seen_at(*ep, step, 0) : std::nullopt;
+  if (!seen1) {
+    ImGui::TextWrapped(placement_.on ? "A placed start has not been seen yet: run the policy from "
+                                       "it, then replay it here."
+                                     : "No episode on screen yet.");
+    return;
+  }
+  ImGui::TextWrapped(
+      "What each robot's network read at step %d (its 18 inputs); on the scene, each robot's "
+      "view of the bodies: a cross where it sees each, an arrow for its velocity over 0.5 s.",
+      step);
+  const char* heads[] = {"", "x m", "y m", "θ °", "vx m/s", "vy m/s", "ω °/s"};
+  for (int r = 0; r < 2; ++r) {
+    const auto seen = r == 0 ? seen1 : seen_at(*ep, step, 1);
+    ImGui::PushStyleColor(
+        ImGuiCol_Text, ImGui::ColorConvertU32ToFloat4(r == 0 ? colors::kRobot1 : colors::kRobot2));
+    ImGui::Text("robot %d sees", r + 1);
+    ImGui::PopStyleColor();
+    if (!ImGui::BeginTable(r == 0 ? "seen1" : "seen2", 7,
+                           ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_RowBg))
+      continue;
+    for (const char* h : heads) ImGui::TableSetupColumn(h);
+    ImGui::TableHeadersRow();
+    const std::string bodies[] = {"itself", "the rod", "robot " + std::to_string(2 - r)};
+    for (int b = 0; b < 3; ++b) {
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      ImGui::TextUnformatted(bodies[b].c_str());
+      for (const std::string& c : observation_cells(seen->data() + 6 * b)) {
+        ImGui::TableNextColumn();
+        ImGui::TextUnformatted(c.c_str());
+      }
+    }
+    ImGui::EndTable();
+    remember(r == 0 ? "observe robot 1" : "observe robot 2");
   }
 }
 

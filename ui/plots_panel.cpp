@@ -75,10 +75,8 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   int step = 0;
   const EpisodeRecord* ep = placement_.on ? nullptr : shown(s, step);
   // The branch's original, if any, pale beneath.
-  const EpisodeRecord* original = nullptr;
-  if (ep && ep->branch_of)
-    for (const auto& r : s.recorded)
-      if (r->id == ep->branch_of) original = r.get();
+  const auto original_record = ep && ep->branch_of ? find_record(s, ep->branch_of) : nullptr;
+  const EpisodeRecord* original = original_record.get();
   std::vector<Series> q;
   Series q1, q2;
   q1.label = "robot 1 max Q", q1.color = colors::kRobot1;

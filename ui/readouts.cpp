@@ -1,5 +1,6 @@
 #include "ui/readouts.h"
 
+#include <algorithm>
 #include <cstdio>
 
 namespace rodcarry::ui {
@@ -45,6 +46,29 @@ std::vector<std::string> time_to_policy_lines(const Snapshot& s) {
       out.push_back(head + millions(hit->interactions) +
                     (s.members > 1 ? " interactions in all, " : " interactions, ") +
                     duration(hit->seconds));
+  }
+  return out;
+}
+
+std::optional<std::array<float, kObsSize>> seen_at(const EpisodeRecord& ep, int step, int robot) {
+  const int per = 2 * kObsSize;
+  const int n = int(ep.observations.size()) / per;
+  if (n == 0 || robot < 0 || robot > 1) return std::nullopt;
+  const int k = std::clamp(step, 0, n - 1);
+  std::array<float, kObsSize> o;
+  std::copy_n(ep.observations.begin() + size_t(k) * per + size_t(robot) * kObsSize, kObsSize,
+              o.begin());
+  return o;
+}
+
+std::array<std::string, 6> observation_cells(const float* six) {
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  std::array<std::string, 6> out;
+  char b[32];
+  for (int i = 0; i < 6; ++i) {
+    const bool angle = i == 2 || i == 5;
+    std::snprintf(b, sizeof b, angle ? "%.0f" : "%.2f", angle ? six[i] * kDeg : double(six[i]));
+    out[size_t(i)] = std::string(b) == "-0" || std::string(b) == "-0.00" ? std::string(b + 1) : b;
   }
   return out;
 }

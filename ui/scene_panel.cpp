@@ -9,6 +9,7 @@
 
 #include "ui/app.h"
 #include "ui/fonts.h"
+#include "ui/readouts.h"
 #include "ui/value_map_view.h"
 #include "ui/video.h"
 
@@ -258,6 +259,36 @@ std::optional<WorldBox> App::shown_box(const Snapshot& s) const {
                   std::max(c[0].x, c[1].x) + r, std::max(c[0].y, c[1].y) + r};
 }
 
+void App::draw_seen(ImDrawList* dl, const Snapshot& s) const {
+  // The Observe tab: each robot's view of the three bodies at the step on
+  // screen, a cross where it sees each and an arrow for 0.5 s of its velocity.
+  int step = 0;
+  const EpisodeRecord* ep = shown(s, step);
+  if (!ep) return;
+  const SceneTransform& tf = view_.transform;
+  for (int r = 0; r < 2; ++r) {
+    const auto seen = seen_at(*ep, step, r);
+    if (!seen) return;
+    const ImU32 c = r == 0 ? colors::kRobot1 : colors::kRobot2;
+    const float k = 4.f + 2.f * float(r);  // robot 2's crosses larger: both show where they agree
+    for (int b = 0; b < 3; ++b) {
+      const float* o = seen->data() + 6 * b;
+      const ImVec2 p = tf.to_screen(o[0], o[1]);
+      for (const auto& [col, w] : {std::pair{IM_COL32(255, 255, 255, 230), 4.5f}, {c, 2.f}}) {
+        dl->AddLine(ImVec2(p.x - k, p.y - k), ImVec2(p.x + k, p.y + k), col, w);
+        dl->AddLine(ImVec2(p.x - k, p.y + k), ImVec2(p.x + k, p.y - k), col, w);
+      }
+      const ImVec2 q = tf.to_screen(o[0] + 0.5 * o[3], o[1] + 0.5 * o[4]);
+      const float dx = q.x - p.x, dy = q.y - p.y, len = std::hypot(dx, dy);
+      if (len < 3) continue;
+      dl->AddLine(p, q, c, 2.f);
+      const float ux = dx / len, uy = dy / len, h = 6.f;
+      dl->AddTriangleFilled(q, ImVec2(q.x - h * ux - 0.5f * h * uy, q.y - h * uy + 0.5f * h * ux),
+                            ImVec2(q.x - h * ux + 0.5f * h * uy, q.y - h * uy - 0.5f * h * ux), c);
+    }
+  }
+}
+
 void App::draw_value_map(ImDrawList* dl, const Snapshot& s, const ImVec2& min, const ImVec2& max) {
   (void)min;
   if (view_.overlay == MapKind::None || !s.value_map) return;
@@ -343,8 +374,8 @@ void App::draw_scene(const Snapshot& s) {
     if (replay_.record && ep) {
       // A branch is drawn beside the episode it was branched from.
       if (ep->branch_of)
-        for (const auto& r : s.recorded)
-          if (r->id == ep->branch_of) draw_episode_ghost(dl, tf, config_.task, r->frames);
+        if (const auto original = find_record(s, ep->branch_of))
+          draw_episode_ghost(dl, tf, config_.task, original->frames);
       draw_driven_steps(dl, tf, *ep);
       draw_pulled_steps(dl, tf, ep->frames, ep->perturbed);
       draw_replay(dl, tf, config_.task, ep->frames, step, 10);
@@ -387,6 +418,7 @@ void App::draw_scene(const Snapshot& s) {
       caption = "no policy: load a model or start training";
     }
   }
+  if (controls_.tab == 5 && !placement_.on) draw_seen(dl, s);
   // On a pale band, so that a robot driven under it leaves it legible; a
   // caption wider than the scene (a large UI scale) wraps upwards, whole.
   const float wrap = std::max(50.f, max.x - min.x - 24);

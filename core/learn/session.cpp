@@ -68,7 +68,10 @@ struct Session::Worker {
   void watch_step();
   void begin_watch(const InitialCondition& start, bool single);
   void watch_new_episode();
-  void finish_live(Outcome outcome, const std::string& source, int64_t training_episode);
+  // `watched`: an episode of the policy watched (not of training): a failed
+  // one is kept among the failures.
+  void finish_live(Outcome outcome, const std::string& source, int64_t training_episode,
+                   bool watched = false);
   // The last `last` rows the run wrote, onto the training plots.
   void push_history(size_t last);
   // After run->finish(): the rows and counters of where the members met.
@@ -258,6 +261,7 @@ void Session::Worker::apply(const PendingCommands& c) {
       if (run) stop_training(false);
       state.history.clear();
       state.recorded.clear();
+      state.failures.clear();
       state.interactions = state.episodes = 0;
       if (policy)
         watch_new_episode();
@@ -576,8 +580,9 @@ void Session::Worker::do_value_map(const ValueMapRequest& r) {
 }
 
 const EpisodeRecord* Session::Worker::find_record(uint64_t id) const {
-  for (const auto& r : state.recorded)
-    if (r->id == id) return r.get();
+  for (const auto* list : {&state.recorded, &state.failures})
+    for (const auto& r : *list)
+      if (r->id == id) return r.get();
   return nullptr;
 }
 
@@ -591,7 +596,7 @@ void Session::Worker::use_run_policy() {
 }
 
 void Session::Worker::do_branch(const BranchRequest& b) {
-  const EpisodeRecord* rec = find_record(b.record);
+  const EpisodeRecord* rec = b.source ? b.source.get() : find_record(b.record);
   if (!rec) throw InputError("that episode is no longer in the replay list");
   if (!policy && !run) throw InputError("load a model or start training first: no policy to run");
   if (run) use_run_policy();
@@ -638,7 +643,8 @@ void Session::Worker::do_branch(const BranchRequest& b) {
   branch_of = rec->id;
   branch_step = k;
   state.status = "branch of episode #" + std::to_string(rec->id) + " at step " + std::to_string(k) +
-                 (b.edited ? " from the edited placement" : ", from its exact state");
+                 (b.edited ? " from the edited placement, at rest (velocities zero)"
+                           : ", from its exact state");
 }
 
 void Session::Worker::do_open_versions(const std::string& path) {
@@ -746,11 +752,13 @@ void Session::Worker::watch_step() {
                          (state.model_is_run ? ", trained here" : "");
     if (single_episode && !branch_of) source += ", from " + start_name;
     std::string what = start_name;  // what the status says ended
+    state.live.start = single_episode ? start_name : "";
     if (branch_of) {
       what =
           "the branch of #" + std::to_string(branch_of) + " at step " + std::to_string(branch_step);
       source = "branch of #" + std::to_string(branch_of) + " at step " +
                std::to_string(branch_step) + (branch_edited ? " (edited start)" : "");
+      state.live.start = source;
       live.branch_of = branch_of;
       live.branch_step = branch_step;
       branch_of = 0;
@@ -758,7 +766,8 @@ void Session::Worker::watch_step() {
     for (int robot = 1; robot <= 2; ++robot)
       if (std::count(live.driven.begin(), live.driven.end(), uint8_t(robot)))
         source += ", robot " + std::to_string(robot) + " driven by hand";
-    finish_live(r.info.outcome == Outcome::Running ? Outcome::Timeout : r.info.outcome, source, 0);
+    finish_live(r.info.outcome == Outcome::Running ? Outcome::Timeout : r.info.outcome, source, 0,
+                true);
     if (single_episode) {
       state.activity = Activity::Paused;  // keep the finished run on screen
       state.live = *state.recorded.back();
@@ -772,7 +781,7 @@ void Session::Worker::watch_step() {
 }
 
 void Session::Worker::finish_live(Outcome outcome, const std::string& source,
-                                  int64_t training_episode) {
+                                  int64_t training_episode, bool watched) {
   auto rec = std::make_shared<EpisodeRecord>(std::move(state.live));
   rec->outcome = outcome;
   rec->steps = int(rec->max_q.size());
@@ -788,6 +797,10 @@ void Session::Worker::finish_live(Outcome outcome, const std::string& source,
   rec->delta_q = delta_q(rec->max_q);
   state.recorded.push_back(rec);
   while (int(state.recorded.size()) > options.keep_recorded) state.recorded.pop_front();
+  if (watched && outcome != Outcome::Success) {
+    state.failures.push_back(rec);
+    while (int(state.failures.size()) > options.keep_failures) state.failures.pop_front();
+  }
   state.live = EpisodeRecord{};
   state.live.controllers = rec->controllers;
   state.live.actions = rec->actions;

@@ -20,6 +20,7 @@ struct SessionOptions {
   std::string run_dir;             // when set: the (new) directory of the next run
   uint64_t seed = 1;
   int keep_recorded = 8;
+  int keep_failures = 200;           // failed watched episodes kept (Snapshot::failures)
   double publish_period = 1.0 / 60;  // seconds between snapshots
 };
 

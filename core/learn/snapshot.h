@@ -29,6 +29,9 @@ struct EpisodeRecord {
   double distance = 0, delta_q = 0;
   bool has_q = false;
   std::string source;  // "greedy homogeneous", "training episode 123, ε = 0.05", ...
+  // Where a watched episode began, for the replay list: "case 3", "the placed
+  // start", "branch of #8 at step 40" (empty: a random start, or training).
+  std::string start;
   int64_t training_episode =
       0;  // its number among the run's (member 1's) learner episodes (0: not a training episode)
   uint64_t id = 0;  // unique within a session: a replay slot shows the same record while it lives
@@ -177,6 +180,9 @@ struct Snapshot {
   History history;
   // The last finished episodes on screen, oldest first.
   std::deque<std::shared_ptr<const EpisodeRecord>> recorded;
+  // Every watched episode that failed (a wall or the time limit), oldest
+  // first, the last SessionOptions::keep_failures of them.
+  std::deque<std::shared_ptr<const EpisodeRecord>> failures;
   uint64_t model_version = 0;  // changes whenever the policy the maps and probes use changes
   std::shared_ptr<const Probe> probe;
   std::shared_ptr<const ValueMap> value_map;
@@ -190,6 +196,9 @@ struct BranchRequest {
   int step = 0;         // from which of its steps
   std::optional<InitialCondition>
       edited;  // a placement edited there: a new start at rest instead of the exact state
+  // The record itself, where the app holds it (one it keeps pinned may have
+  // left the session's lists); else the session looks `record` up.
+  std::shared_ptr<const EpisodeRecord> source;
 };
 struct VersionRequest {
   uint64_t record = 0;
