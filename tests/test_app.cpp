@@ -1108,7 +1108,10 @@ TEST(App, FailuresAreKeptAPinnedOneOutlivesThemAndBranchesBesideIt) {
   c.task.horizon = 30;  // every watched episode runs out of time: a failure
   SessionOptions o;
   o.keep_failures = 12;
-  Live h(c, o);
+  ui::AppOptions a;
+  const std::string presets = scratch::path("app_failures.toml");
+  a.user_presets = presets;
+  Live h(c, o, a);
   h.session.command([](PendingCommands& p) { p.speed = 0; });
   ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.failures.size() >= 12; }, 60));
   h.session.command([](PendingCommands& p) { p.pause = true; });
@@ -1123,6 +1126,14 @@ TEST(App, FailuresAreKeptAPinnedOneOutlivesThemAndBranchesBesideIt) {
   h.click("tab Replay");
   h.click("replay failures");
   h.frame(ImVec2(-10, -10), false);
+  // Their starts, saved as presets, load again: one per failure, in order.
+  h.click("replay save starts");
+  const auto saved = load_presets(presets, h.config.task);
+  ASSERT_EQ(saved.size(), 12u) << h.app->message();
+  for (size_t i = 0; i < saved.size(); ++i) {
+    EXPECT_EQ(saved[i].start, snap->failures[i]->tape.start);
+    EXPECT_EQ(saved[i].name, "#" + std::to_string(snap->failures[i]->id) + " timeout");
+  }
   h.app->select_replay(oldest->id);
   h.frame(ImVec2(-10, -10), false);
   ASSERT_EQ(h.app->replayed_record(), oldest->id);
@@ -1187,4 +1198,23 @@ TEST(App, ABranchFromAnEditedPlacementIsABranchAtRestBesideItsOriginal) {
   EXPECT_EQ(b->branch_step, 0);
   // Its first frame is the replayed step's pose, and the scene draws the original beside it.
   EXPECT_NEAR(b->frames.front().rod.x, ep->frames.front().rod.x, 1e-6);
+}
+
+// Adding a placement to a presets file that is there but does not load
+// leaves the file as it was and says why.
+TEST(App, AddingToAPresetsFileThatDoesNotLoadLosesNothing) {
+  ui::AppOptions a;
+  const std::string path = scratch::path("app_presets_bad.toml");
+  a.user_presets = path;
+  const std::string text = "[[case]]\nname = \"mine\"\nx = 0.0\ny = oops\n";
+  std::ofstream(path) << text;
+  Live h(Config{}, SessionOptions{}, a);
+  h.app->enter_placement(perpendicular_start(0, 1, 0));
+  h.frame(ImVec2(-10, -10), false);
+  h.frame(ImVec2(-10, -10), false);
+  h.click("add preset");
+  std::ifstream in(path);
+  const std::string after((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(after, text);
+  EXPECT_EQ(h.app->message().rfind("not saved: ", 0), 0u) << h.app->message();
 }

@@ -268,6 +268,9 @@ class App {
   void draw_placement_tab(const Snapshot& s);
   void draw_replay_tab(const Snapshot& s);
   void draw_observe_tab(const Snapshot& s);
+  // Appends presets to the presets file (a name left empty: "start N"); a
+  // file that does not load is refused, not replaced.
+  void append_presets(std::vector<Preset> added);
   void draw_seen(ImDrawList* dl, const Snapshot& s) const;
   void draw_model_tab(const Snapshot& s);
   void draw_runs_tab();

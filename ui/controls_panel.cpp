@@ -366,22 +366,12 @@ void App::draw_placement_tab(const Snapshot& s) {
   remember("presets file");
   const bool add = ImGui::Button("Add placement to file");
   tooltip("Appends this start to the presets file (Enter in the field: load it)");
+  remember("add preset");
   if (add) {
-    try {
-      std::vector<Preset> all;
-      try {
-        all = load_presets(controls_.presets_path, config_.task);
-      } catch (const InputError&) {
-        all.clear();  // a new file
-      }
-      if (auto pr = placement_problem(config_.task, placement_.pose))
-        throw InputError("not saved: " + pr->message);
-      all.push_back({"start " + std::to_string(all.size() + 1), placement_.pose});
-      save_presets(controls_.presets_path, all);
-      say("saved " + count_of(all.size(), "preset") + " in " + std::string(controls_.presets_path));
-    } catch (const std::exception& e) {
-      say(e.what(), true);
-    }
+    if (auto pr = placement_problem(config_.task, placement_.pose))
+      say("not saved: " + pr->message, true);
+    else
+      append_presets({{"", placement_.pose}});
   }
   ImGui::SameLine();
   if (ImGui::Button("Load file") || enter) {
@@ -406,6 +396,28 @@ void App::draw_placement_tab(const Snapshot& s) {
       tooltip((placement_.user_presets[i].name +
                ": the UI font has no glyph for some of its characters")
                   .c_str());
+  }
+}
+
+void App::append_presets(std::vector<Preset> added) {
+  const std::string path = controls_.presets_path;
+  try {
+    // A file that is there but does not load is left as it is: nothing of
+    // it is lost to an append.
+    std::error_code ec;
+    std::vector<Preset> all;
+    if (std::filesystem::exists(path, ec)) all = load_presets(path, config_.task);
+    for (Preset& p : added) {
+      if (p.name.empty()) p.name = "start " + std::to_string(all.size() + 1);
+      all.push_back(std::move(p));
+    }
+    const size_t wrote = save_presets(path, all);
+    say("saved " + count_of(wrote, "preset") + " in " + path +
+        (wrote < all.size() ? " (the file's size limit: " + std::to_string(all.size() - wrote) +
+                                  " left out)"
+                            : ""));
+  } catch (const std::exception& e) {
+    say(std::string("not saved: ") + e.what(), true);
   }
 }
 
@@ -487,6 +499,26 @@ void App::draw_replay_tab(const Snapshot& s) {
                         (unsigned long long)replay_.record->id);
   ImGui::EndChild();
   remember("replay list");
+  {
+    // Where these episodes began, as presets: `gui --presets FILE` (or Load
+    // file in the Placement tab) brings them back as case buttons. Always
+    // there (greyed out for the recent list), so nothing below it moves.
+    ImGui::BeginDisabled(replay_.list == List::Recent || replay_.rows.empty());
+    const bool save = ImGui::SmallButton("Save their starts to the presets file");
+    ImGui::EndDisabled();
+    if (save) {
+      std::vector<Preset> starts;
+      for (const auto& r : replay_.rows)
+        starts.push_back({"#" + std::to_string(r->id) + " " + outcome_name(r->outcome),
+                          r->tape.start});
+      append_presets(std::move(starts));
+    }
+    if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
+      ImGui::SetTooltip(
+          "Appends the start of every episode in the failures or pinned list to the presets\n"
+          "file named in the Placement tab; gui --presets FILE shows them as case buttons");
+    remember("replay save starts");
+  }
   if (replay_.record) {
     const auto& r = *replay_.record;
     const int last = std::max(0, int(r.frames.size()) - 1);
