@@ -1218,3 +1218,42 @@ TEST(App, AddingToAPresetsFileThatDoesNotLoadLosesNothing) {
   EXPECT_EQ(after, text);
   EXPECT_EQ(h.app->message().rfind("not saved: ", 0), 0u) << h.app->message();
 }
+
+// Recording what is watched as fast as the machine goes (the episode far
+// faster than the frames, as under load): the episode waits for the video,
+// and the video holds a frame for every step taken while it recorded.
+TEST(App, ARecordingWhileWatchingHoldsEveryStepUnderLoad) {
+  const std::string out = scratch::path("app_record_live");
+  std::filesystem::create_directories(out);
+  ui::AppOptions a;
+  a.output_dir = out;
+  Live h(Config{}, SessionOptions{}, a);
+  h.session.command([](PendingCommands& p) { p.speed = 0; });
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.watch_steps > 50; }, 30));
+  h.click("record");
+  // The first frame is taken once the gate holds, at the step it holds.
+  uint64_t from = 0;
+  for (int i = 0; i < 500 && !from; ++i) {
+    const auto s = h.session.snapshot();
+    h.frame(ImVec2(-10, -10), false);
+    if (s->watch_gate && s->watch_steps <= s->watch_gate) from = s->watch_steps;
+  }
+  ASSERT_GT(from, 0u);
+  for (int i = 0; i < 150; ++i) h.frame(ImVec2(-10, -10), false);
+  const uint64_t to = h.session.snapshot()->watch_steps;
+  h.click("record");  // Stop rec.: two more frames recorded, the third stops it
+  h.frame(ImVec2(-10, -10), false);
+  const auto s = h.session.snapshot();
+  EXPECT_EQ(s->watch_gate, 0u) << "the gate lifts with the recording";
+  const std::string& m = h.app->message();
+  const size_t open = m.rfind('('), space = m.find(" frames)", open);
+  ASSERT_TRUE(open != std::string::npos && space != std::string::npos) << m;
+  const long frames = std::stol(m.substr(open + 1, space - open - 1));
+  // A frame of each step from `from` to `to`, and of the (at most two)
+  // steps of the stop click's frames: no step the video missed.
+  EXPECT_GT(frames, 20) << m;
+  EXPECT_GE(uint64_t(frames), to - from + 1) << "no step taken that the video missed: " << m;
+  EXPECT_LE(uint64_t(frames), to - from + 3) << m;
+  // Free again, it races on.
+  ASSERT_TRUE(h.wait([&](const Snapshot& n) { return n.watch_steps > to + 2000; }, 30));
+}

@@ -342,7 +342,19 @@ void App::frame() {
   ImGui::PopFont();
 
   // A recording takes a frame whenever what the scene shows moved on.
-  if (capture_.video) {
+  // Recording what is watched, the episode waits for the video: one step
+  // past the one on screen, so that a slow frame (a loaded machine) skips no
+  // step; frames are taken once the gate holds (the steps before it are
+  // those taken before the recording began). The gate lifts when the
+  // recording stops or a replay is shown.
+  const bool gate = capture_.video && !replay_.record && s.activity == Activity::Watching;
+  if (gate && s.watch_gate != s.watch_steps + 1) {
+    const uint64_t g = s.watch_steps + 1;
+    session_.command([g](PendingCommands& c) { c.watch_gate = g; });
+  } else if (!gate && s.watch_gate) {
+    session_.command([](PendingCommands& c) { c.watch_gate = uint64_t(0); });
+  }
+  if (capture_.video && (!gate || (s.watch_gate && s.watch_steps <= s.watch_gate))) {
     int step = 0;
     const EpisodeRecord* ep = shown(s, step);
     const uint64_t key =

@@ -413,9 +413,9 @@ void App::append_presets(std::vector<Preset> added) {
     }
     const size_t wrote = save_presets(path, all);
     say("saved " + count_of(wrote, "preset") + " in " + path +
-        (wrote < all.size() ? " (the file's size limit: " + std::to_string(all.size() - wrote) +
-                                  " left out)"
-                            : ""));
+        (wrote < all.size()
+             ? " (the file's size limit: " + std::to_string(all.size() - wrote) + " left out)"
+             : ""));
   } catch (const std::exception& e) {
     say(std::string("not saved: ") + e.what(), true);
   }
@@ -509,8 +509,8 @@ void App::draw_replay_tab(const Snapshot& s) {
     if (save) {
       std::vector<Preset> starts;
       for (const auto& r : replay_.rows)
-        starts.push_back({"#" + std::to_string(r->id) + " " + outcome_name(r->outcome),
-                          r->tape.start});
+        starts.push_back(
+            {"#" + std::to_string(r->id) + " " + outcome_name(r->outcome), r->tape.start});
       append_presets(std::move(starts));
     }
     if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))

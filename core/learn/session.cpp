@@ -168,6 +168,13 @@ void Session::Worker::loop() {
         }
         break;
       case Activity::Watching:
+        if (state.watch_gate && state.watch_steps >= state.watch_gate) {
+          // A recording has not taken the last step yet: wait for it.
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
+          next_tick = now_s();
+          publish(false);
+          continue;
+        }
         watch_step();
         break;
       case Activity::Idle:
@@ -251,6 +258,7 @@ void Session::Worker::apply(const PendingCommands& c) {
                                            " is yours: the arrow keys or W/A/S/D drive it, the "
                                            "policy drives the other";
     }
+    if (c.watch_gate) state.watch_gate = *c.watch_gate;
     if (c.speed) {
       state.speed = std::max(0.0, *c.speed);
       next_tick = now_s();
@@ -713,6 +721,7 @@ void Session::Worker::watch_step() {
     state.activity = Activity::Idle;
     return;
   }
+  ++state.watch_steps;
   const auto o = watch->observe();
   float obs[2 * kObsSize];
   std::copy(o[0].begin(), o[0].end(), obs);

@@ -153,6 +153,10 @@ struct Snapshot {
   std::string status;         // the last message (a command's result)
   SessionError error;         // the last command's error, if it failed
   double speed = 2;           // × real time; 0 = as fast as possible
+  // Steps of watching taken in this session (a count that only grows), and
+  // the gate a recording sets: watching takes no step past it (0: no gate).
+  uint64_t watch_steps = 0;
+  uint64_t watch_gate = 0;
   // Training counters; epsilon, loss and steps_per_s describe a running
   // learner and are empty otherwise. With several members (train.members),
   // interactions and steps_per_s are each member's (the scene shows member
@@ -210,6 +214,10 @@ struct PendingCommands {
   bool pause = false, resume = false, stop = false, single_step = false, reset = false,
        new_episode = false;
   std::optional<double> speed;
+  // While recording what is watched: the step count the worker may reach
+  // (one past the step just recorded), so that under load every step is in
+  // the video and the episode slows to the frames; 0 lifts the gate.
+  std::optional<uint64_t> watch_gate;
   std::optional<std::string> load_model, save_model;
   std::optional<InitialCondition> run_from;
   std::string run_from_name;  // what that start is ("case 3"); empty: "the placed start"
@@ -226,9 +234,9 @@ struct PendingCommands {
   std::optional<bool> wheel_hold;         // nothing held: hold the last action, or the policy's
   bool any() const {
     return start_training || pause || resume || stop || single_step || reset || new_episode ||
-           speed || load_model || save_model || run_from || probe || push || release || value_map ||
-           branch || open_versions || version_curves || wheel || wheel_input || wheel_step ||
-           wheel_hold;
+           speed || watch_gate || load_model || save_model || run_from || probe || push ||
+           release || value_map || branch || open_versions || version_curves || wheel ||
+           wheel_input || wheel_step || wheel_hold;
   }
 };
 
