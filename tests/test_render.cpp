@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "core/sim/env.h"
@@ -585,4 +586,48 @@ TEST(Render, PulledStepsAreMarkedAlongBothRobotsPaths) {
         << "robot " << robot + 1 << ", a free one";
     EXPECT_FALSE(magenta(frames[5].robots[size_t(robot)])) << "robot " << robot + 1 << ", before";
   }
+}
+
+// A real wall contact (both robots driven into the east wall) drawn at its
+// step: red at the contact point and along the push, into the room; at
+// another step, nothing.
+TEST(Render, ContactMarkersShowWhereAndHowHardAWallPushes) {
+  TaskConfig t;
+  Env env(t);
+  env.reset({3.9, 0, kPi / 2, 0, 0});
+  for (int k = 0; k < 100 && !env.done(); ++k)
+    env.step({k % 2 ? kForwardLeft : kForwardRight, k % 2 ? kForwardLeft : kForwardRight});
+  const auto points = env.world().contact_points();
+  ASSERT_FALSE(points.empty());
+  std::vector<EpisodeRecord::Touch> touches;
+  for (const auto& c : points) touches.push_back({7, c});
+  // Pushes of a few newtons or more (a robot driven at a wall).
+  const auto hardest = *std::max_element(
+      points.begin(), points.end(), [](const auto& a, const auto& b) { return a.force < b.force; });
+  ASSERT_GE(hardest.force, 1.0);
+  const int w = 800, h = 800;
+  ui::OffscreenRenderer r(w, h);
+  ui::SceneTransform tf;
+  auto draw_at = [&](int step) {
+    return r.render([&] {
+      ImDrawList* dl = ImGui::GetBackgroundDrawList();
+      tf = ui::fit_scene(t, ImVec2(0, 0), ImVec2(float(w), float(h)));
+      dl->AddRectFilled(ImVec2(0, 0), ImVec2(float(w), float(h)), IM_COL32(255, 255, 255, 255));
+      ui::draw_contacts(dl, tf, touches, step);
+    });
+  };
+  auto red = [&](const std::vector<uint8_t>& img, double x, double y) {
+    const ImU32 c = pixel(img, w, tf.to_screen(x, y));
+    const int rd = int(c & 0xFF), gr = int((c >> 8) & 0xFF), bl = int((c >> 16) & 0xFF);
+    return rd > 150 && gr < 120 && bl < 120;
+  };
+  const auto img = draw_at(7);
+  const double len = std::min(1.5, 0.01 * hardest.force);
+  EXPECT_TRUE(red(img, hardest.point.x, hardest.point.y));
+  EXPECT_TRUE(red(img, hardest.point.x + 0.6 * len * hardest.normal.x,
+                  hardest.point.y + 0.6 * len * hardest.normal.y))
+      << "along the push, " << hardest.force << " N";
+  EXPECT_FALSE(red(img, hardest.point.x + 0.3, hardest.point.y)) << "not into the wall";
+  const auto other = draw_at(8);
+  EXPECT_FALSE(red(other, hardest.point.x, hardest.point.y));
 }

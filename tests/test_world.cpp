@@ -109,6 +109,34 @@ TEST(World, ContactSaysWhichRobotTouchedWhichWall) {
   EXPECT_EQ(r.info.wall, Wall::West);
 }
 
+TEST(World, ContactPointsLieOnTheWallAndPushTheBodyOffIt) {
+  // Both robots driven into the east wall (inner face x = 5): where it ends,
+  // the contact points of the robot that touched lie on that face, within its
+  // disc, the wall's push points west (into the robot), and it is a force.
+  TaskConfig t;
+  Env env(t);
+  env.reset({3.9, 0, kPi / 2, 0, 0});
+  StepResult r;
+  for (int k = 0; k < 100 && !env.done(); ++k)
+    r = env.step({k % 2 ? kForwardLeft : kForwardRight, k % 2 ? kForwardLeft : kForwardRight});
+  ASSERT_EQ(r.info.outcome, Outcome::Wall);
+  const auto points = env.world().contact_points();
+  ASSERT_FALSE(points.empty());
+  const WorldState s = env.state();
+  for (const ContactPoint& c : points) {
+    ASSERT_TRUE(c.part == 0 || c.part == 1) << c.part;
+    const BodyState& body = s.robots[size_t(c.part)];
+    EXPECT_NEAR(c.point.x, t.room_half_size, 0.02);
+    EXPECT_LE(std::hypot(c.point.x - body.pose.x, c.point.y - body.pose.y), t.robot_radius + 0.02);
+    EXPECT_NEAR(c.normal.x, -1, 1e-3);
+    EXPECT_NEAR(c.normal.y, 0, 1e-3);
+    EXPECT_GE(c.force, 0);
+  }
+  // Nothing touches at a start in the open.
+  env.reset({0, 0, 0, kPi / 2, kPi / 2});
+  EXPECT_TRUE(env.world().contact_points().empty());
+}
+
 TEST(World, RodContactIsTrackedButIsNotARobotContact) {
   // The rod crosses the corner of the south wall west of the door; both robots
   // are clear of every wall (a pose only World accepts: robot 1 is outside).
@@ -120,6 +148,13 @@ TEST(World, RodContactIsTrackedButIsNotARobotContact) {
   EXPECT_TRUE(w.contacts().rod_wall);
   EXPECT_FALSE(w.contacts().robot_wall[0]);
   EXPECT_FALSE(w.contacts().robot_wall[1]);
+  // Its contact points are the rod's, on the wall's corner region.
+  const auto points = w.contact_points();
+  ASSERT_FALSE(points.empty());
+  for (const ContactPoint& c : points) {
+    EXPECT_EQ(c.part, 2);
+    EXPECT_LT(c.point.y, -t.room_half_size + 0.05);
+  }
 }
 
 TEST(World, AssemblyCannotPassTheDoorwayBroadside) {

@@ -117,7 +117,7 @@ void App::draw_toolbar(const Snapshot& s) {
     }
     ImGui::EndCombo();
   }
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("UI scale (Ctrl + and Ctrl -, Ctrl 0: 100 %)");
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", "UI scale (Ctrl + and Ctrl -, Ctrl 0: 100 %)");
   remember("scale");
   const float w_wheel = ImGui::GetFontSize() * 8;
   beside(w_wheel);
@@ -379,6 +379,7 @@ void App::draw_scene(const Snapshot& s) {
       draw_driven_steps(dl, tf, *ep);
       draw_pulled_steps(dl, tf, ep->frames, ep->perturbed);
       draw_replay(dl, tf, config_.task, ep->frames, step, 10);
+      draw_contacts(dl, tf, ep->contacts, step);
       caption = "replay #" + std::to_string(ep->id) + ": " + ep->source + ", " +
                 outcome_name(ep->outcome) + " in " + std::to_string(ep->steps) + " steps · step " +
                 std::to_string(step);
@@ -389,6 +390,7 @@ void App::draw_scene(const Snapshot& s) {
         draw_episode(dl, tf, config_.task, ep->frames, 10);
       else
         draw_live(dl, tf, config_.task, ep->frames, 200);
+      draw_contacts(dl, tf, ep->contacts, int(ep->frames.size()) - 1);
       if (s.wheel >= 0 && ep->outcome == Outcome::Running) {
         // The robot the person drives: ringed.
         const Pose2& p = ep->frames.back().robots[size_t(s.wheel)];

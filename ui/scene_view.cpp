@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 
 namespace rodcarry::ui {
 
@@ -137,6 +138,32 @@ void draw_replay(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t,
   draw_rod(dl, tf, t, f.rod, colors::kRod, 4.f);
   draw_robot(dl, tf, t, f.robots[0], colors::kRobot1);
   draw_robot(dl, tf, t, f.robots[1], colors::kRobot2);
+}
+
+void draw_contacts(ImDrawList* dl, const SceneTransform& tf,
+                   const std::vector<EpisodeRecord::Touch>& contacts, int step) {
+  constexpr ImU32 kContact = IM_COL32(215, 25, 35, 255);
+  // In step order: the step's run of them.
+  auto it = std::lower_bound(contacts.begin(), contacts.end(), step,
+                             [](const EpisodeRecord::Touch& t, int k) { return t.step < k; });
+  for (; it != contacts.end() && it->step == step; ++it) {
+    const ContactPoint& c = it->contact;
+    const ImVec2 p = tf.to_screen(c.point.x, c.point.y);
+    const double len = std::min(1.5, 0.01 * c.force);
+    if (c.force >= 1) {
+      const ImVec2 q = tf.to_screen(c.point.x + c.normal.x * len, c.point.y + c.normal.y * len);
+      dl->AddLine(p, q, kContact, 2.f);
+      const float dx = q.x - p.x, dy = q.y - p.y, l = std::max(1.f, std::hypot(dx, dy));
+      const float ux = dx / l, uy = dy / l, h = 6.f;
+      dl->AddTriangleFilled(q, ImVec2(q.x - h * ux - 0.5f * h * uy, q.y - h * uy + 0.5f * h * ux),
+                            ImVec2(q.x - h * ux + 0.5f * h * uy, q.y - h * uy - 0.5f * h * ux),
+                            kContact);
+      char label[24];
+      std::snprintf(label, sizeof label, "%.0f N", c.force);
+      dl->AddText(ImVec2(q.x + 4, q.y - 7), kContact, label);
+    }
+    dl->AddCircleFilled(p, 4.f, kContact);
+  }
 }
 
 void draw_episode_ghost(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& t,

@@ -7,6 +7,7 @@
 
 #include <vector>
 
+#include "core/learn/snapshot.h"
 #include "core/sim/config.h"
 #include "core/sim/env.h"
 
@@ -84,6 +85,11 @@ void draw_episode_ghost(ImDrawList* dl, const SceneTransform& tf, const TaskConf
 // top.
 void draw_pulled_steps(ImDrawList* dl, const SceneTransform& tf, const std::vector<Frame>& frames,
                        const std::vector<uint8_t>& perturbed);
+// Where bodies touch a wall at one step: a red dot at each contact point and
+// an arrow of the wall's push on the body (0.01 m a newton, at most 1.5 m),
+// labelled in newtons from 1 N.
+void draw_contacts(ImDrawList* dl, const SceneTransform& tf,
+                   const std::vector<EpisodeRecord::Touch>& contacts, int step);
 // The episode in progress: paths fading towards the past, robots at the last frame.
 void draw_live(ImDrawList* dl, const SceneTransform& tf, const TaskConfig& task,
                const std::vector<Frame>& frames, size_t fade_frames = 200);

@@ -641,6 +641,8 @@ void Session::Worker::do_branch(const BranchRequest& b) {
         rec->perturbed.begin() + std::min<size_t>(size_t(k), rec->perturbed.size()));
     live.driven.assign(rec->driven.begin(),
                        rec->driven.begin() + std::min<size_t>(size_t(k), rec->driven.size()));
+    for (const auto& t : rec->contacts)
+      if (t.step <= k) live.contacts.push_back(t);
     wheel_last = -1;
     state.live = std::move(live);
     state.running_dq = delta_q(state.live.max_q);
@@ -753,6 +755,8 @@ void Session::Worker::watch_step() {
   const StepResult r = watch->step(actions);
   live.max_q.push_back(d.max_q);
   live.frames = watch->trajectory();
+  for (const ContactPoint& c : watch->world().contact_points())
+    live.contacts.push_back({int(live.frames.size()) - 1, c});
   state.running_dq = delta_q(live.max_q);
   if (r.terminated || r.truncated) {
     live.tape = watch->tape();

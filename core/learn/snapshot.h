@@ -39,6 +39,13 @@ struct EpisodeRecord {
   std::vector<uint8_t> perturbed;   // per step: 1 where a hand pulled a body
   // Per step: 1 or 2 where a person drove that robot (the wheel), 0 where the policy drove both.
   std::vector<uint8_t> driven;
+  // Watched episodes: where a body touched a wall after each step (`step`:
+  // the frame it shows in), and how hard; in step order.
+  struct Touch {
+    int step = 0;
+    ContactPoint contact;
+  };
+  std::vector<Touch> contacts;
   EnvTape tape;            // start, actions and pushes: branching restores any step exactly
   uint64_t branch_of = 0;  // a branch: the record it was branched from, and at which step
   int branch_step = 0;

@@ -160,6 +160,31 @@ void World::scan_contacts() {
   }
 }
 
+std::vector<ContactPoint> World::contact_points() const {
+  std::vector<ContactPoint> out;
+  for (b2Contact* c = world_->GetContactList(); c; c = c->GetNext()) {
+    if (!c->IsTouching()) continue;
+    uintptr_t a = c->GetFixtureA()->GetUserData().pointer;
+    uintptr_t b = c->GetFixtureB()->GetUserData().pointer;
+    // Box2D's normal points from fixture A to fixture B; ours from the wall into the body.
+    float sign = -1.f;
+    if (a >= kTagWallBase) std::swap(a, b), sign = 1.f;
+    if (b < kTagWallBase || a < kTagRobot1 || a > kTagRod) continue;
+    b2WorldManifold m;
+    c->GetWorldManifold(&m);
+    const b2Manifold* local = c->GetManifold();
+    for (int i = 0; i < local->pointCount; ++i) {
+      ContactPoint p;
+      p.part = a == kTagRod ? 2 : int(a - kTagRobot1);
+      p.point = {m.points[i].x, m.points[i].y};
+      p.normal = {sign * m.normal.x, sign * m.normal.y};
+      p.force = local->points[i].normalImpulse / dt_;
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
 WorldState World::state() const {
   WorldState s;
   for (int i = 0; i < 2; ++i) s.robots[i] = body_state(robots_[i]);

@@ -4,6 +4,7 @@
 // world.cpp; callers see plain structs.
 #include <array>
 #include <memory>
+#include <vector>
 
 #include "core/sim/config.h"
 #include "core/sim/drive.h"
@@ -42,6 +43,14 @@ struct Contacts {
   bool rod_wall = false;
 };
 
+// A point where a body touches a wall now, and the wall's push on it.
+struct ContactPoint {
+  int part = -1;     // 0 robot 1, 1 robot 2, 2 the rod
+  Vec2 point;        // world frame (m)
+  Vec2 normal;       // unit, from the wall into the body
+  double force = 0;  // N: the normal impulse of the last sub-step over its length
+};
+
 class World {
  public:
   // Builds the world for a start. The start is not validated here (Env does it).
@@ -60,6 +69,8 @@ class World {
 
   WorldState state() const;
   const Contacts& contacts() const { return contacts_; }
+  // Every point where a robot or the rod touches a wall after the last sub-step.
+  std::vector<ContactPoint> contact_points() const;
   void clear_contacts() { contacts_ = Contacts{}; }
 
   // Sideways velocity of a robot at its wheel axle (m/s), for tests.
