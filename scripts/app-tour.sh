@@ -36,17 +36,21 @@ start --pose 0.5,-1.5,0.3
 xdotool mousemove 918 84 click 1; sleep 0.4                                                   # the Training tab
 xdotool mousemove 959 159 click 1; sleep 0.4; xdotool mousemove 930 223 click 1; sleep 0.4   # speed: ×1 real time (the third item)
 xdotool mousemove 995 84 click 1; sleep 0.5                                                   # the Placement tab
-xdotool mousemove 970 253 click 1 sleep 0.03 mousemove 478 223 mousedown 1 sleep 0.2 \
-  mousemove 473 213 sleep 0.3 mousemove 463 194 sleep 0.5 mousemove 454 180 sleep 1.0 mouseup 1
+# Robot 1 is at (515, 209) in the follow view of that start (26 px discs):
+# run the policy from the placement, then pull it up and to the left.
+xdotool mousemove 970 253 click 1 sleep 0.03 mousemove 515 209 mousedown 1 sleep 0.2 \
+  mousemove 505 189 sleep 0.3 mousemove 484 150 sleep 0.5 mousemove 466 121 sleep 1.0 mouseup 1
 sleep 9
+xdotool key f; sleep 0.3                           # the whole room: the pull and the way out
 shot app_perturbation.png
 # 2. Replay that episode and branch from step 3: the policy alone from there.
 xdotool mousemove 1066 84 click 1; sleep 0.5       # the Replay tab
-xdotool mousemove 960 133 click 1; sleep 0.5       # the newest episode
-xdotool mousemove 957 303 click 1; sleep 0.4       # step ≈ 3 (the slider, right of Play)
-xdotool mousemove 1116 347 click 1; sleep 9        # Branch here
-xdotool mousemove 960 133 click 1; sleep 0.5       # replay the branch
-xdotool mousemove 1180 303 click 1; sleep 0.5      # near its end
+xdotool mousemove 960 158 click 1; sleep 0.5       # the newest episode
+xdotool mousemove 1006 347 click 1; sleep 0.4      # step ≈ 3 (the slider, right of Play and Pin)
+xdotool mousemove 1116 391 click 1; sleep 9        # Branch here
+xdotool mousemove 960 158 click 1; sleep 0.5       # replay the branch
+xdotool mousemove 1180 347 click 1; sleep 0.5      # near its end
+xdotool key f; sleep 0.3                           # the whole room: the branch beside its original
 shot app_branch.png
 stop
 # 3. The ΔQ value map under a placed start.
@@ -62,7 +66,7 @@ xdotool type --delay 5 "$run"; xdotool key Return; sleep 1.5
 for y in 245 270 295 320 345; do xdotool mousemove 898 $y click 1; sleep 0.2; done   # every version
 xdotool mousemove 603 466 click 1; sleep 0.5       # the Model versions plot
 xdotool mousemove 1066 84 click 1; sleep 0.5       # the Replay tab
-xdotool mousemove 960 133 click 1; sleep 2         # the newest episode, under each version
+xdotool mousemove 960 158 click 1; sleep 2         # the newest episode, under each version
 shot app_model_versions.png
 stop
 EOF

@@ -344,7 +344,10 @@ void App::draw_scene(const Snapshot& s) {
     const ImVec2 end = tf.to_screen(o, -o - config_.task.robot_radius);
     const char* label = "exit line";
     const ImVec2 sz = ImGui::CalcTextSize(label);
-    dl->AddText(ImVec2(end.x - sz.x - 4, end.y + 3), colors::with_alpha(colors::kWall, 150), label);
+    // Only whole, above the caption's band (the follow view can cut it).
+    if (end.y + 3 + sz.y <= area_max.y && end.y + 3 >= min.y)
+      dl->AddText(ImVec2(end.x - sz.x - 4, end.y + 3), colors::with_alpha(colors::kWall, 150),
+                  label);
   }
   draw_value_map(dl, s, min, max);
   std::string caption;
