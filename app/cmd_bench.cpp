@@ -211,7 +211,7 @@ class BenchCommand : public Command {
   static double publish_us(size_t episodes) {
     Snapshot s;
     for (size_t i = 0; i < episodes; ++i)
-      s.history.push({int64_t(i) * 160, float(i % 97), 0.5f, 0.01f, 0.05f, 3.0f});
+      s.history.push({int64_t(i) * 160, float(i % 97), 0.5f, 0.01f, 0.05f, 3.0f, 0.02f * float(i)});
     EpisodeRecord live;
     live.frames.assign(501, Frame{});
     live.max_q.assign(500, {1.f, 2.f});

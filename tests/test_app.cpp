@@ -940,7 +940,8 @@ TEST(App, TheRunsOverlayIsTheCentredMeanOfProgressCsvAtEachPoint) {
     while (i + 1 < rows.size() && double(rows[i + 1].step) <= double(x)) ++i;
     return i;
   };
-  const ui::Series smooth = ui::run_overlay_series(run, HistoryField::DeltaQ, true, 145, 120);
+  const ui::Series smooth =
+      ui::run_overlay_series(run, HistoryField::DeltaQ, ui::XAxis::Interactions, 145, 120);
   ASSERT_EQ(smooth.y.size(), 120u);
   for (size_t k : {size_t(30), size_t(90), size_t(119)}) {
     const size_t i = row_at(smooth.x[k]);
@@ -948,12 +949,38 @@ TEST(App, TheRunsOverlayIsTheCentredMeanOfProgressCsvAtEachPoint) {
     EXPECT_NEAR(smooth.y[k], want, 1e-4 * std::abs(want)) << "point " << k;
   }
   // Unsmoothed: each point the mean of the episodes since the one before.
-  const ui::Series bins = ui::run_overlay_series(run, HistoryField::DeltaQ, true, 0, 120);
+  const ui::Series bins =
+      ui::run_overlay_series(run, HistoryField::DeltaQ, ui::XAxis::Interactions, 0, 120);
   ASSERT_EQ(bins.y.size(), 120u);
   for (size_t k : {size_t(30), size_t(90)}) {
     const size_t a = row_at(bins.x[k - 1]) + 1, b = row_at(bins.x[k]) + 1;
     EXPECT_NEAR(bins.y[k], mean(a, b), 1e-4 * std::abs(mean(a, b))) << "point " << k;
   }
+  // Against minutes of training: x is progress.csv's wall_time in minutes,
+  // each point the mean of the episodes that ended since the one before.
+  const ui::Series minutes =
+      ui::run_overlay_series(run, HistoryField::DeltaQ, ui::XAxis::Minutes, 0, 120);
+  ASSERT_EQ(minutes.y.size(), 120u);
+  EXPECT_NEAR(minutes.x.back(), rows.back().wall_time / 60, 1e-3);
+  auto row_by = [&](float minute) {  // the rows ended by then
+    size_t n = 0;
+    while (n < rows.size() && rows[n].wall_time / 60 <= double(minute)) ++n;
+    return n;
+  };
+  for (size_t k : {size_t(30), size_t(90)}) {
+    const size_t a = row_by(minutes.x[k - 1]), b = row_by(minutes.x[k]);
+    ASSERT_GT(b, a);
+    EXPECT_NEAR(minutes.y[k], mean(a, b), 1e-4 * std::abs(mean(a, b))) << "point " << k;
+  }
+  // The hover text reads each curve's value at its point nearest the mouse.
+  ui::Series named = minutes;
+  named.label = "homogeneous";
+  char want[96];
+  std::snprintf(want, sizeof want, "%.1f min\nhomogeneous: %.4g", double(minutes.x[30]),
+                double(minutes.y[30]));
+  EXPECT_EQ(ui::curve_values_text({named}, minutes.x[30] + 0.1f * (minutes.x[31] - minutes.x[30]),
+                                  ui::XAxis::Minutes),
+            want);
 }
 
 // The live training curve past one point per pixel column: each column's
@@ -968,7 +995,8 @@ TEST(App, TheLiveCurveAveragesEachColumnAndBandsItsRange) {
     p.avg_return = i % 2 ? 10.f : 0.f;
     h.push(p);
   }
-  const ui::Series s = ui::history_series(h, HistoryField::AvgReturn, 400, true, 0);
+  const ui::Series s =
+      ui::history_series(h, HistoryField::AvgReturn, 400, ui::XAxis::Interactions, 0);
   ASSERT_GE(s.y.size(), 300u);
   ASSERT_LE(s.y.size(), 400u);
   ASSERT_EQ(s.lo.size(), s.y.size());
@@ -978,7 +1006,8 @@ TEST(App, TheLiveCurveAveragesEachColumnAndBandsItsRange) {
     EXPECT_EQ(s.hi[k], 10.f);
     if (k) EXPECT_GT(s.x[k], s.x[k - 1]);  // one point per column, left to right
   }
-  const ui::Series smooth = ui::history_series(h, HistoryField::AvgReturn, 400, true, 50);
+  const ui::Series smooth =
+      ui::history_series(h, HistoryField::AvgReturn, 400, ui::XAxis::Interactions, 50);
   EXPECT_TRUE(smooth.lo.empty());
   for (float y : smooth.y) EXPECT_NEAR(y, 5.f, 0.5f);
 }

@@ -62,14 +62,18 @@ struct LoadedRun {
   ImU32 color = 0;
 };
 
+// What the training curves are plotted against: interactions (at each
+// episode's end), the episode's number, or minutes of training (the run's
+// clock, progress.csv's wall_time).
+enum class XAxis { Interactions, Episodes, Minutes };
+
 // A History field as a plot series of at most ~1 point per pixel column of
 // `width_px`: all points while they fit twice over, else each column's mean
 // as the line and its min and max as the band (lo, hi), so the cost is the
 // same at episode 10 and 500,000, and episodes of members interleaved in a
 // column average rather than zig-zag. With `smooth` > 1 the line is smoothed
 // over about that many episodes, and there is no band.
-Series history_series(const History& h, HistoryField f, float width_px, bool by_interactions,
-                      int smooth);
+Series history_series(const History& h, HistoryField f, float width_px, XAxis x, int smooth);
 
 // The hover text of the episode plots at `step`: the step, then each named
 // series' value there ("robot 1 max Q: 401.3").
@@ -78,13 +82,16 @@ std::string episode_values_text(const std::vector<Series>& q, const std::vector<
 
 // A curve's value after each row of a run's progress.csv.
 std::vector<float> run_curve(const std::vector<EpisodeRow>& rows, HistoryField f);
-// A loaded run's curve on `points` points of a common grid (interactions or
-// episodes): each point the mean of the episodes since the one before, or,
+// A loaded run's curve on `points` points of a common grid (interactions,
+// episodes or minutes): each point the mean of the episodes since the one before, or,
 // with `smooth` > 1, the centred mean of `smooth` episodes about its
 // episode, exactly (not of samples); a group of runs gives their median
 // and quartiles (lo, hi).
-Series run_overlay_series(const LoadedRun& run, HistoryField field, bool by_interactions,
-                          int smooth, int points);
+Series run_overlay_series(const LoadedRun& run, HistoryField field, XAxis x, int smooth,
+                          int points);
+// The hover text of the curves plot at x (in the plot's x units): the x,
+// then each series' value at its point nearest x ("run A: 0.912").
+std::string curve_values_text(const std::vector<Series>& series, float x, XAxis axis);
 
 // The state each panel keeps between frames, one struct per panel (the
 // panels' drawing is App's, in the files named above, since the scene, the
@@ -164,7 +171,7 @@ struct ReplayState {
 // the runs overlaid, the model versions chosen, and the last frame's layouts.
 struct PlotsState {
   int tab = 0, curve = 1;
-  bool x_interactions = true;
+  XAxis x_axis = XAxis::Interactions;
   int smooth = 0;
   std::vector<LoadedRun> loaded;
   std::vector<int> chosen_versions;
@@ -268,6 +275,8 @@ class App {
   void draw_placement_tab(const Snapshot& s);
   void draw_replay_tab(const Snapshot& s);
   void draw_observe_tab(const Snapshot& s);
+  // The curves plot's tooltip of each curve's value under the mouse.
+  void curve_hover(const std::vector<Series>& series);
   // Appends presets to the presets file (a name left empty: "start N"); a
   // file that does not load is refused, not replaced.
   void append_presets(std::vector<Preset> added);

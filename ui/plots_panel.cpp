@@ -32,15 +32,34 @@ std::string episode_values_text(const std::vector<Series>& q, const std::vector<
   return out;
 }
 
-Series history_series(const History& h, HistoryField f, float width_px, bool by_interactions,
-                      int smooth) {
+namespace {
+// A history point's x on an axis; i its index.
+float x_of(const HistoryPoint& p, size_t i, XAxis x) {
+  switch (x) {
+    case XAxis::Interactions:
+      return float(p.step);
+    case XAxis::Episodes:
+      return float(i + 1);
+    case XAxis::Minutes:
+      return p.seconds / 60.f;
+  }
+  return 0;
+}
+const char* x_label_of(XAxis x) {
+  return x == XAxis::Interactions ? "interactions"
+         : x == XAxis::Episodes   ? "episode"
+                                  : "minutes of training";
+}
+}  // namespace
+
+Series history_series(const History& h, HistoryField f, float width_px, XAxis x, int smooth) {
   Series s;
   const size_t n = h.size();
   if (n == 0) return s;
   const size_t cols = size_t(std::max(16.f, width_px));
   if (n <= 2 * cols) {
     for (size_t i = 0; i < n; ++i) {
-      s.x.push_back(by_interactions ? float(h[i].step) : float(i + 1));
+      s.x.push_back(x_of(h[i], i, x));
       s.y.push_back(history_value(h[i], f));
     }
   } else {
@@ -48,7 +67,7 @@ Series history_series(const History& h, HistoryField f, float width_px, bool by_
     for (size_t i0 = 0; i0 < n; i0 += per) {
       const size_t i1 = std::min(n, i0 + per);
       const History::Range r = h.range(f, i0, i1);
-      s.x.push_back(by_interactions ? float(h[(i0 + i1) / 2].step) : float((i0 + i1) / 2 + 1));
+      s.x.push_back(x_of(h[(i0 + i1) / 2], (i0 + i1) / 2, x));
       if (r.count == 0) {
         s.y.push_back(NAN), s.lo.push_back(NAN), s.hi.push_back(NAN);
       } else {
@@ -60,6 +79,10 @@ Series history_series(const History& h, HistoryField f, float width_px, bool by_
   }
   if (smooth > 1)
     s.y = smoothed(s.y, n <= 2 * cols ? smooth : std::max(2, smooth * int(cols) / int(n) + 1));
+  // The members' clocks interleave: minutes as a running maximum, so the
+  // line never runs back.
+  if (x == XAxis::Minutes)
+    for (size_t i = 1; i < s.x.size(); ++i) s.x[i] = std::max(s.x[i], s.x[i - 1]);
   return s;
 }
 
@@ -204,13 +227,16 @@ std::vector<float> run_curve(const std::vector<EpisodeRow>& rows, HistoryField f
   return v;
 }
 
-Series run_overlay_series(const LoadedRun& run, HistoryField field, bool by_interactions,
-                          int smooth, int points) {
+Series run_overlay_series(const LoadedRun& run, HistoryField field, XAxis axis, int smooth,
+                          int points) {
   Series m;
   int64_t longest = 0;
   size_t most = 0;
+  double slowest = 0;  // minutes
   for (const auto& r : run.runs)
-    if (!r.empty()) longest = std::max(longest, r.back().step), most = std::max(most, r.size());
+    if (!r.empty())
+      longest = std::max(longest, r.back().step), most = std::max(most, r.size()),
+      slowest = std::max(slowest, r.back().wall_time / 60);
   if (longest == 0) return m;
   // Per run: its values and their prefix sums over the finite ones (NaN: no
   // ΔQ, no loss yet), so that any span's mean costs O(1).
@@ -235,14 +261,31 @@ Series run_overlay_series(const LoadedRun& run, HistoryField field, bool by_inte
     }
     pre.push_back(std::move(p));
   }
-  // The rows before a point of the common grid (interactions or episodes).
+  // Each run's clock in minutes, as a running maximum.
+  std::vector<std::vector<double>> clocks;
+  for (const auto& r : run.runs) {
+    std::vector<double> t(r.size());
+    double most_t = 0;
+    for (size_t i = 0; i < r.size(); ++i) t[i] = most_t = std::max(most_t, r[i].wall_time / 60);
+    clocks.push_back(std::move(t));
+  }
+  // The rows before a point of the common grid (interactions, episodes or minutes).
   auto rows_before = [&](const std::vector<EpisodeRow>& rows, double at) -> size_t {
-    if (!by_interactions) return std::min(rows.size(), size_t(std::max(0.0, at)));
+    if (axis == XAxis::Episodes) return std::min(rows.size(), size_t(std::max(0.0, at)));
+    if (axis == XAxis::Minutes) {
+      // The members' clocks interleave: the rows before the first that ended
+      // later than `at` (a running maximum, so the search is well defined).
+      const std::vector<double>& t = clocks[size_t(&rows - run.runs.data())];
+      return size_t(std::upper_bound(t.begin(), t.end(), at) - t.begin());
+    }
     return size_t(std::upper_bound(rows.begin(), rows.end(), int64_t(at),
                                    [](int64_t x, const EpisodeRow& e) { return x < e.step; }) -
                   rows.begin());
   };
-  const double span = by_interactions ? double(longest) : double(most);
+  const double span = axis == XAxis::Interactions ? double(longest)
+                      : axis == XAxis::Episodes   ? double(most)
+                                                  : slowest;
+  if (!(span > 0)) return m;
   for (int k = 1; k <= points; ++k) {
     const double x = double(k) / points * span, x0 = double(k - 1) / points * span;
     std::vector<float> v;
@@ -279,14 +322,13 @@ Series run_overlay_series(const LoadedRun& run, HistoryField field, bool by_inte
 void App::draw_training_curves(const Snapshot& s, ImVec2 min, ImVec2 max) {
   ImDrawList* dl = ImGui::GetWindowDrawList();
   const Curve& cv = curve_of(plots_.curve);
-  Series ser =
-      history_series(s.history, cv.field, max.x - min.x, plots_.x_interactions, plots_.smooth);
+  Series ser = history_series(s.history, cv.field, max.x - min.x, plots_.x_axis, plots_.smooth);
   ser.label = "";
   ser.color = cv.color;
   PlotOptions o;
   o.title = std::string(cv.name) + (plots_.smooth > 1 ? " (smoothed)" : "");
-  o.x_label = plots_.x_interactions ? "interactions" : "episode";
-  o.integer_x = true;
+  o.x_label = x_label_of(plots_.x_axis);
+  o.integer_x = plots_.x_axis != XAxis::Minutes;
   o.fixed_y = cv.unit;
   o.legend = false;
   // After Reset the run trained here is still on disk (and may be the policy
@@ -300,6 +342,44 @@ void App::draw_training_curves(const Snapshot& s, ImVec2 min, ImVec2 max) {
             : "No run trained in this session yet: Start training (Training tab),\nor overlay "
               "saved runs and sweeps (Runs tab).";
   plots_.curves = draw_plot(dl, min, max, {ser}, o);
+  curve_hover({ser});
+}
+
+void App::curve_hover(const std::vector<Series>& series) {
+  // Over the curves: each curve's value at the point nearest the mouse.
+  const PlotLayout& l = plots_.curves;
+  const ImVec2 m = ImGui::GetIO().MousePos;
+  if (!ImGui::IsWindowHovered() || m.x < l.area_min.x || m.x > l.area_max.x || m.y < l.area_min.y ||
+      m.y > l.area_max.y || l.area_max.x <= l.area_min.x)
+    return;
+  const double x =
+      l.x_min + (l.x_max - l.x_min) * (m.x - l.area_min.x) / (l.area_max.x - l.area_min.x);
+  const std::string text = curve_values_text(series, float(x), plots_.x_axis);
+  if (!text.empty()) ImGui::SetTooltip("%s", text.c_str());
+}
+
+std::string curve_values_text(const std::vector<Series>& series, float x, XAxis axis) {
+  std::string out;
+  char buf[160];
+  for (const Series& s : series) {
+    if (s.x.empty()) continue;
+    const size_t i = size_t(std::lower_bound(s.x.begin(), s.x.end(), x) - s.x.begin());
+    size_t k = std::min(i, s.x.size() - 1);
+    if (i > 0 && (i == s.x.size() || std::abs(s.x[i - 1] - x) <= std::abs(s.x[i] - x))) k = i - 1;
+    if (!std::isfinite(s.y[k])) continue;
+    if (out.empty()) {
+      if (axis == XAxis::Minutes)
+        std::snprintf(buf, sizeof buf, "%.1f min", double(s.x[k]));
+      else
+        std::snprintf(buf, sizeof buf, "%s %.0f",
+                      axis == XAxis::Interactions ? "interactions" : "episode", double(s.x[k]));
+      out = buf;
+    }
+    std::snprintf(buf, sizeof buf, "\n%s%s%.4g", s.label.c_str(), s.label.empty() ? "" : ": ",
+                  double(s.y[k]));
+    out += buf;
+  }
+  return out;
 }
 
 void App::draw_runs_plot(ImVec2 min, ImVec2 max) {
@@ -314,7 +394,7 @@ void App::draw_runs_plot(ImVec2 min, ImVec2 max) {
     if (!any_rows) continue;
     // Each point the mean of the episodes it stands for (smoothing: the
     // centred mean of that many episodes), then the median across runs.
-    Series m = run_overlay_series(run, cv.field, plots_.x_interactions, plots_.smooth, 120);
+    Series m = run_overlay_series(run, cv.field, plots_.x_axis, plots_.smooth, 120);
     m.label = run.name;
     m.color = run.color;
     // Nothing to draw for this run: its legend entry says why.
@@ -330,10 +410,11 @@ void App::draw_runs_plot(ImVec2 min, ImVec2 max) {
   if (plots_.loaded.empty())
     o.empty_note =
         "Add a run or a sweep directory on the Runs tab\nto overlay its training curves here.";
-  o.x_label = plots_.x_interactions ? "interactions" : "episode";
-  o.integer_x = true;
+  o.x_label = x_label_of(plots_.x_axis);
+  o.integer_x = plots_.x_axis != XAxis::Minutes;
   o.fixed_y = cv.unit;
   plots_.curves = draw_plot(dl, min, max, series, o);
+  curve_hover(series);
 }
 
 void App::draw_versions_plot(const Snapshot& s, ImVec2 min, ImVec2 max) {
@@ -415,9 +496,9 @@ void App::draw_plots(const Snapshot& s) {
   remember("curve");
   place(fs * 8.5f);
   ImGui::SetNextItemWidth(fs * 8.5f);
-  int x_axis = plots_.x_interactions ? 0 : 1;
-  const char* axes[] = {"x: interactions", "x: episodes"};
-  if (ImGui::Combo("##xaxis", &x_axis, axes, 2)) plots_.x_interactions = x_axis == 0;
+  int x_axis = int(plots_.x_axis);
+  const char* axes[] = {"x: interactions", "x: episodes", "x: minutes"};
+  if (ImGui::Combo("##xaxis", &x_axis, axes, 3)) plots_.x_axis = XAxis(x_axis);
   remember("x axis");
   const char* smoothing = "smoothing";
   place(fs * 7, ImGui::CalcTextSize(smoothing).x);

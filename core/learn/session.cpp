@@ -404,7 +404,7 @@ void Session::Worker::push_history(size_t last) {
   for (size_t i = rows.size() - std::min(last, rows.size()); i < rows.size(); ++i) {
     const EpisodeRow& r = rows[i];
     state.history.push({r.step, float(r.avg_return), run->recent_success100()[i], float(r.loss),
-                        float(r.epsilon), float(r.delta_q)});
+                        float(r.epsilon), float(r.delta_q), float(r.wall_time)});
   }
 }
 

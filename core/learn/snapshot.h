@@ -98,6 +98,7 @@ struct VersionCurves {
 struct HistoryPoint {
   int64_t step = 0;  // interactions at the episode's end
   float avg_return = 0, success100 = 0, loss = 0, epsilon = 0, delta_q = 0;
+  float seconds = 0;  // of training at the episode's end (progress.csv's wall_time)
 };
 enum class HistoryField { AvgReturn, Success100, Loss, Epsilon, DeltaQ };
 float history_value(const HistoryPoint& p, HistoryField f);
