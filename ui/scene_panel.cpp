@@ -117,7 +117,8 @@ void App::draw_toolbar(const Snapshot& s) {
     }
     ImGui::EndCombo();
   }
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", "UI scale (Ctrl + and Ctrl -, Ctrl 0: 100 %)");
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("%s", "UI scale (Ctrl + and Ctrl -, Ctrl 0: 100 %)");
   remember("scale");
   const float w_wheel = ImGui::GetFontSize() * 8;
   beside(w_wheel);
