@@ -407,15 +407,19 @@ void App::append_presets(std::vector<Preset> added) {
     std::error_code ec;
     std::vector<Preset> all;
     if (std::filesystem::exists(path, ec)) all = load_presets(path, config_.task);
+    const size_t before = all.size(), n = added.size();
     for (Preset& p : added) {
       if (p.name.empty()) p.name = "start " + std::to_string(all.size() + 1);
       all.push_back(std::move(p));
     }
+    // What this append added, and what the file holds now.
     const size_t wrote = save_presets(path, all);
-    say("saved " + count_of(wrote, "preset") + " in " + path +
-        (wrote < all.size()
-             ? " (the file's size limit: " + std::to_string(all.size() - wrote) + " left out)"
-             : ""));
+    const size_t kept = std::min(n, wrote > before ? wrote - before : size_t(0));
+    say("added " + count_of(kept, "preset") + " to " + path + " (" + std::to_string(wrote) +
+        " in the file" +
+        (wrote < all.size() ? "; its size limit left " + std::to_string(all.size() - wrote) + " out"
+                            : "") +
+        ")");
   } catch (const std::exception& e) {
     say(std::string("not saved: ") + e.what(), true);
   }

@@ -267,11 +267,13 @@ void App::draw_seen(ImDrawList* dl, const Snapshot& s) const {
   const EpisodeRecord* ep = shown(s, step);
   if (!ep) return;
   const SceneTransform& tf = view_.transform;
-  for (int r = 0; r < 2; ++r) {
+  // Robot 2's view first, its crosses larger, then robot 1's on top: where
+  // they agree both show, a small blue cross inside an orange one.
+  for (int r = 1; r >= 0; --r) {
     const auto seen = seen_at(*ep, step, r);
     if (!seen) return;
     const ImU32 c = r == 0 ? colors::kRobot1 : colors::kRobot2;
-    const float k = 4.f + 2.f * float(r);  // robot 2's crosses larger: both show where they agree
+    const float k = 4.f + 3.f * float(r);
     for (int b = 0; b < 3; ++b) {
       const float* o = seen->data() + 6 * b;
       const ImVec2 p = tf.to_screen(o[0], o[1]);
