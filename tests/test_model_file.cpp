@@ -104,6 +104,31 @@ TEST(Model, PythonTorchLoadsTheSavedStateDict) {
   }
 }
 
+TEST(Model, ANarrowerNetworkSavesItsWidthAndLoadsWithTheSameQValues) {
+  Config c = small(Algo::Homogeneous);
+  c.train.hidden = 96;
+  Trainer t(c, 8);
+  for (int k = 0; k < 100; ++k) t.step();
+  EXPECT_EQ(t.learners()[0]->online()->fc2->weight.size(0), 96);
+  const std::string dir = tmpdir("narrow");
+  t.save(dir);
+  const std::string meta = read_text(dir + "/model.json");
+  EXPECT_NE(meta.find("\"hidden\": 96"), std::string::npos) << meta;
+  LoadedModel m = load_model(dir);
+  EXPECT_EQ(m.meta.hidden, 96);
+  ASSERT_EQ(m.nets.size(), 1u);
+  std::vector<float> x(kObsSize);
+  for (int k = 0; k < kObsSize; ++k) x[size_t(k)] = 0.05f * float(k) - 0.4f;
+  torch::NoGradGuard g;
+  auto want = t.learners()[0]->model()->forward(torch::from_blob(x.data(), {1, kObsSize}));
+  auto got = m.nets[0]->forward(torch::from_blob(x.data(), {1, kObsSize}));
+  EXPECT_TRUE(torch::equal(want, got));
+  // The key is checked like every other: a width outside 8..4096 is refused by name.
+  Config refused;
+  const std::string bad = input_error_of([&] { apply_override(refused, "train.hidden=4"); });
+  EXPECT_NE(bad.find("train.hidden"), std::string::npos) << bad;
+}
+
 TEST(Model, ADuelingModelSavesItsHeadAndLoadsWithTheSameQValues) {
   Config c = small(Algo::Centralized);
   c.train.head = QHead::Dueling;

@@ -62,6 +62,7 @@ Trainer::Trainer(const Config& config, uint64_t seed)
   d.actions = layout_.actions();
   d.input = t.input;
   d.head = t.head;
+  d.hidden = t.hidden;
   d.lr = t.lr;
   d.loss = t.loss;
   d.target = t.target;
@@ -401,6 +402,7 @@ ModelMeta Trainer::meta() const {
   m.actions = actions();
   m.input = cfg_.train.input;
   m.head = cfg_.train.head;
+  m.hidden = cfg_.train.hidden;
   m.interactions = interactions_;
   m.episodes = episodes_;
   m.shaping = cfg_.train.shaping;

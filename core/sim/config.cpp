@@ -142,6 +142,9 @@ std::vector<Field> schema(Config& c) {
              "the Q-network's output: one linear layer giving each action's value, or the dueling "
              "form, a state value V "
              "and an advantage A per action from the same hidden layers, Q = V + A - mean A"),
+      num("train.hidden", &r.hidden, 8, 4096,
+          "width of both of the Q-network's hidden layers (the 256 x 256 layer is most of an "
+          "update's cost)"),
       choice("train.loss", &r.loss, "TD loss"),
       choice("train.target", &r.target,
              "target network: soft update every step, or a hard copy every train.target_period "
@@ -421,6 +424,7 @@ constexpr Legacy kLegacy[] = {
     {"train.paper_starts", "0"},
     {"train.input", "\"raw\""},
     {"train.head", "\"plain\""},
+    {"train.hidden", "256"},
     {"train.greedy_envs", "0"},
     {"train.save_memory", "false"},  // checkpoints held no replay memory
     {"train.learner_threads", "1"},  // (the numbers do not depend on it)

@@ -157,6 +157,7 @@ struct TrainConfig {
   int n_step = 5;                   // n-step returns (1 = the paper's one-step target)
   InputEncoding input = InputEncoding::Raw;  // raw 18 floats | sincos: each angle as (cos, sin)
   QHead head = QHead::Plain;  // plain: one linear layer | dueling: Q = V + A − mean A
+  int hidden = 256;           // width of both hidden layers (the paper's 256)
   Loss loss = Loss::Huber;    // huber | mse
   TargetUpdate target = TargetUpdate::Polyak;  // polyak | hard
   double tau = 0.005;                          // Polyak factor per update
