@@ -1205,6 +1205,7 @@ TEST(App, ABranchFromAnEditedPlacementIsABranchAtRestBesideItsOriginal) {
   ASSERT_NE(ep, nullptr);
   h.click("tab Replay");
   h.app->select_replay(ep->id);
+  h.app->seek_replay(40);
   h.frame(ImVec2(-10, -10), false);
   h.click("edit branch");
   h.click("branch");
@@ -1212,7 +1213,52 @@ TEST(App, ABranchFromAnEditedPlacementIsABranchAtRestBesideItsOriginal) {
   ASSERT_TRUE(h.app->placing());
   EXPECT_NE(h.app->message().find("at rest (velocities zero)"), std::string::npos)
       << h.app->message();
+  h.click("fit");  // the whole room, where the original began
+  h.session.command([](PendingCommands& p) { p.speed = 0.25; });
   h.click("run from here");
+  // While it runs: a branch from its first step, drawn beside its original,
+  // and the caption says so.
+  ASSERT_TRUE(h.wait(
+      [&](const Snapshot& s) {
+        return s.live.branch_of == ep->id && s.live.frames.size() >= 2 &&
+               s.live.outcome == Outcome::Running;
+      },
+      30))
+      << h.session.snapshot()->status;
+  h.session.command([](PendingCommands& p) { p.pause = true; });
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.activity == Activity::Paused; }, 10));
+  const auto running = h.session.snapshot();
+  EXPECT_TRUE(running->live.branch_edited);
+  EXPECT_EQ(running->live.branch_step, 40);
+  const auto& img = h.frame(ImVec2(-10, -10), false);
+  EXPECT_EQ(h.app->scene_caption().rfind("branch of #" + std::to_string(ep->id) +
+                                             " at step 40, from the edited placement · paused",
+                                         0),
+            0u)
+      << h.app->scene_caption();
+  // The original's first steps, dashed (steps 1 and 2 of every 6 drawn), far
+  // from where the branch's robots are now: drawn in robot 1's colour.
+  const ui::SceneTransform tf = h.app->scene_transform();
+  const float radius = float(h.config.task.robot_radius) * tf.scale;
+  int sampled = 0, drawn = 0;
+  for (size_t k = 1; k < 30; ++k) {
+    if ((k / 3) % 2) continue;
+    const Pose2& p = ep->frames[k].robots[0];
+    const ImVec2 at = tf.to_screen(p.x, p.y);
+    bool clear = true;
+    for (const Pose2& r : running->live.frames.back().robots)
+      clear = clear && std::hypot(at.x - tf.to_screen(r.x, r.y).x,
+                                  at.y - tf.to_screen(r.x, r.y).y) > radius + 6;
+    if (!clear) continue;
+    ++sampled;
+    drawn += !near_colour(pixel(img, at), ui::colors::kFloor, 12);
+  }
+  ASSERT_GE(sampled, 4);
+  EXPECT_GE(4 * drawn, 3 * sampled) << drawn << " of " << sampled;  // (line ends anti-aliased)
+  h.session.command([](PendingCommands& p) {
+    p.resume = true;
+    p.speed = 0;
+  });
   ASSERT_TRUE(h.wait(
       [&](const Snapshot& s) {
         return std::any_of(s.recorded.begin(), s.recorded.end(),
@@ -1223,10 +1269,33 @@ TEST(App, ABranchFromAnEditedPlacementIsABranchAtRestBesideItsOriginal) {
   const auto s = h.session.snapshot();
   const auto& b = *std::find_if(s->recorded.begin(), s->recorded.end(),
                                 [&](const auto& r) { return r->branch_of == ep->id; });
-  EXPECT_EQ(b->start, "branch of #" + std::to_string(ep->id) + " at step 0 (edited start)");
-  EXPECT_EQ(b->branch_step, 0);
-  // Its first frame is the replayed step's pose, and the scene draws the original beside it.
-  EXPECT_NEAR(b->frames.front().rod.x, ep->frames.front().rod.x, 1e-6);
+  EXPECT_EQ(b->start, "branch of #" + std::to_string(ep->id) + " at step 40 (edited start)");
+  EXPECT_EQ(b->branch_step, 40);
+  EXPECT_TRUE(b->branch_edited);
+  // Its first frame is the replayed step's pose.
+  EXPECT_NEAR(b->frames.front().rod.x, ep->frames[40].rod.x, 1e-6);
+  EXPECT_NEAR(b->frames.front().rod.y, ep->frames[40].rod.y, 1e-6);
+  // Its Q curves begin at the original's step 40: gaps before, its own values
+  // after; both plots span the longer of the two.
+  const ui::EpisodeCurves c = ui::episode_curves(b.get(), ep.get());
+  ASSERT_EQ(c.offset, 40);
+  ASSERT_EQ(c.q.size(), 4u);  // the original's two dashed lines, then the branch's two
+  EXPECT_EQ(c.q[0].label, "original, robot 1");
+  EXPECT_EQ(c.q[2].label, "robot 1 max Q");
+  ASSERT_EQ(c.q[2].y.size(), 40 + b->max_q.size());
+  for (size_t k = 0; k < 40; ++k) EXPECT_TRUE(std::isnan(c.q[2].y[k])) << k;
+  for (size_t j = 0; j < b->max_q.size(); ++j) {
+    EXPECT_EQ(c.q[2].y[40 + j], b->max_q[j][0]);
+    EXPECT_EQ(c.q[3].y[40 + j], b->max_q[j][1]);
+  }
+  EXPECT_EQ(c.steps, std::max(ep->max_q.size(), 40 + b->max_q.size()));
+  ASSERT_EQ(c.dq.size(), 2u);
+  for (const auto& line : c.dq) EXPECT_EQ(line.y.size(), c.steps);
+  EXPECT_FLOAT_EQ(c.dq[0].y[40], std::abs(b->max_q[0][0] - b->max_q[0][1]));
+  // A plain branch lines up as it is.
+  EpisodeRecord plain = *b;
+  plain.branch_edited = false;
+  EXPECT_EQ(ui::episode_curves(&plain, ep.get()).offset, 0);
 }
 
 // Adding a placement to a presets file that is there but does not load

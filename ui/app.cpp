@@ -83,6 +83,12 @@ void App::select_replay(uint64_t id) {
   }
 }
 
+void App::seek_replay(int step) {
+  if (!replay_.record) return;
+  replay_.step = std::clamp(step, 0, std::max(0, int(replay_.record->frames.size()) - 1));
+  replay_.playing = false;
+}
+
 bool steady_button(const char* label, std::initializer_list<const char*> labels) {
   float w = 0;
   for (const char* l : labels) w = std::max(w, ImGui::CalcTextSize(l, nullptr, true).x);
@@ -97,6 +103,13 @@ std::string activity_line(const Snapshot& s) {
   return std::string(activity_name(s.activity)) +
          (s.algo ? std::string(" · ") + name_of(*s.algo) : "") +
          (s.model_is_run && !s.has_trainer ? ", trained here" : "");
+}
+
+std::string branch_caption(const EpisodeRecord& ep) {
+  if (!ep.branch_of) return "";
+  return "branch of #" + std::to_string(ep.branch_of) + " at step " +
+         std::to_string(ep.branch_step) + (ep.branch_edited ? ", from the edited placement" : "") +
+         " · ";
 }
 
 void App::say(const std::string& text, bool error) {

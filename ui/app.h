@@ -43,6 +43,9 @@ bool steady_button(const char* label, std::initializer_list<const char*> labels)
 std::string count_of(size_t n, const std::string& noun);
 // "watching · homogeneous", and ", trained here" for the model of a run trained in the app.
 std::string activity_line(const Snapshot& s);
+// "branch of #12 at step 40 · " (", from the edited placement" for one begun at
+// rest) for a branch, else empty: what the scene's caption leads with.
+std::string branch_caption(const EpisodeRecord& ep);
 
 struct AppOptions {
   std::string presets_file;  // the 9 shipped cases (empty: assets/presets/cases.toml)
@@ -74,6 +77,18 @@ enum class XAxis { Interactions, Episodes, Minutes };
 // column average rather than zig-zag. With `smooth` > 1 the line is smoothed
 // over about that many episodes, and there is no band.
 Series history_series(const History& h, HistoryField f, float width_px, XAxis x, int smooth);
+
+// The episode plots' lines: Q (an original's dashed first, then robot 1, robot
+// 2, and the driven band's legend entry) and ΔQ (|Q1 − Q2| and its running
+// mean; none for one controller). An edited branch's lines begin with
+// `offset` = its branch step of gaps, so that they lie on the original's
+// steps; `steps` is the length of its lines.
+struct EpisodeCurves {
+  std::vector<Series> q, dq;
+  int offset = 0;
+  size_t steps = 0;
+};
+EpisodeCurves episode_curves(const EpisodeRecord* ep, const EpisodeRecord* original);
 
 // The hover text of the episode plots at `step`: the step, then each named
 // series' value there ("robot 1 max Q: 401.3").
@@ -252,6 +267,10 @@ class App {
   int replay_step() const { return replay_.step; }
   bool replay_playing() const { return replay_.playing; }
   void select_replay(uint64_t id);
+  // Moves the replay to a step (clamped to the record's), as the slider does.
+  void seek_replay(int step);
+  // What the scene's caption said last frame.
+  const std::string& scene_caption() const { return caption_; }
   void add_runs(
       const std::string& path);  // a run directory or a sweep directory (throws InputError)
   const std::vector<LoadedRun>& loaded_runs() const { return plots_.loaded; }
@@ -323,6 +342,7 @@ class App {
   std::shared_ptr<const Snapshot> snap_;
   std::map<std::string, WidgetRect> rects_;
   std::string message_;  // the UI's own last message (screenshots, presets, runs)
+  std::string caption_;  // the scene's caption, last frame
   bool message_error_ = false;
   std::string message_over_;  // the session's status (snap_'s) when message_ was said
   std::optional<MessageContext> message_context_;  // what message_ is about (none: not yet taken)

@@ -92,15 +92,9 @@ const ImU32 kRunColours[] = {IM_COL32(38, 110, 220, 255), IM_COL32(232, 118, 28,
                              IM_COL32(200, 40, 60, 255),  IM_COL32(20, 150, 160, 255)};
 }  // namespace
 
-void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
-  ImDrawList* dl = ImGui::GetWindowDrawList();
-  const ImVec2 mouse = ImGui::GetIO().MousePos;
-  int step = 0;
-  const EpisodeRecord* ep = placement_.on ? nullptr : shown(s, step);
-  // The branch's original, if any, pale beneath.
-  const auto original_record = ep && ep->branch_of ? find_record(s, ep->branch_of) : nullptr;
-  const EpisodeRecord* original = original_record.get();
-  std::vector<Series> q;
+EpisodeCurves episode_curves(const EpisodeRecord* ep, const EpisodeRecord* original) {
+  EpisodeCurves out;
+  std::vector<Series>& q = out.q;
   Series q1, q2;
   q1.label = "robot 1 max Q", q1.color = colors::kRobot1;
   q2.label = "robot 2 max Q", q2.color = colors::kRobot2;
@@ -117,6 +111,11 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
     for (const auto& m : original->max_q) o1.y.push_back(m[0]), o2.y.push_back(m[1]);
     q.push_back(o1), q.push_back(o2);
   }
+  // A branch begun at rest from an edited placement starts at its original's
+  // step branch_step: its curves are drawn from there, on the original's steps
+  // (a plain branch carries the original's first steps and lines up as it is).
+  out.offset = ep && ep->branch_edited ? ep->branch_step : 0;
+  for (Series* line : {&q1, &q2, &d, &run}) line->y.assign(size_t(out.offset), NAN);
   if (ep) {
     DeltaQ acc;
     for (const auto& m : ep->max_q) {
@@ -127,28 +126,50 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
       run.y.push_back(float(acc.mean()));
     }
   }
-  if (ep && ep->controllers == 1)
-    q1.label = "max Q of the joint action";  // one network drives both robots
+  const bool joint = ep && ep->controllers == 1;
+  if (joint) q1.label = "max Q of the joint action";  // one network drives both robots
   q.push_back(q1);
-  if (!(ep && ep->controllers == 1)) q.push_back(q2);
-  const float gap = 4, h = max.y - min.y, qh = std::floor(0.58f * h);
-  const ImVec2 a(min.x, min.y), b(max.x, min.y + qh), c(min.x, min.y + qh + gap);
-  PlotOptions opt;
-  opt.title = replay_.record ? "Q along the replayed episode (paper scale)"
-                             : "Q along the current episode (paper scale)";
+  if (!joint) q.push_back(q2);
   // The policy's Q throughout, also where a person drove: the legend names the shading.
-  if (ep && std::any_of(ep->driven.begin(), ep->driven.end(), [](uint8_t d) { return d != 0; })) {
+  if (ep && std::any_of(ep->driven.begin(), ep->driven.end(), [](uint8_t k) { return k != 0; })) {
     Series band;
     band.label = "driven by hand";
     band.color = colors::with_alpha(colors::kDriven, 110);
     q.push_back(band);
   }
+  // Both plots span the longer of the episode and its original, so that a
+  // step is at one x in both.
+  for (const Series& line : q) out.steps = std::max(out.steps, line.y.size());
+  if (!joint) {
+    out.dq = {d, run};
+    for (Series& line : out.dq) line.y.resize(out.steps, NAN);
+  }
+  return out;
+}
+
+void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  const ImVec2 mouse = ImGui::GetIO().MousePos;
+  int step = 0;
+  const EpisodeRecord* ep = placement_.on ? nullptr : shown(s, step);
+  // The branch's original, if any, pale beneath.
+  const auto original_record = ep && ep->branch_of ? find_record(s, ep->branch_of) : nullptr;
+  const EpisodeRecord* original = original_record.get();
+  EpisodeCurves curves = episode_curves(ep, original);
+  std::vector<Series>& q = curves.q;
+  std::vector<Series>& dq = curves.dq;
+  const int offset = curves.offset;
+  const float gap = 4, h = max.y - min.y, qh = std::floor(0.58f * h);
+  const ImVec2 a(min.x, min.y), b(max.x, min.y + qh), c(min.x, min.y + qh + gap);
+  PlotOptions opt;
+  opt.title = replay_.record ? "Q along the replayed episode (paper scale)"
+                             : "Q along the current episode (paper scale)";
   opt.x_name = "step";
   opt.integer_x = true;
-  const size_t n = q1.y.size();
+  const size_t n = curves.steps;
   opt.hover = plot_hover_index(a, b, q, opt, n, mouse);
   const int under_mouse = opt.hover;
-  if (opt.hover < 0 && replay_.record) opt.hover = std::min(step, int(n) - 1);
+  if (opt.hover < 0 && replay_.record) opt.hover = std::min(step + offset, int(n) - 1);
   plots_.episode = draw_plot(dl, a, b, q, opt);
   // Steps where a hand pulled a body (pink) or a person drove a robot (teal): shaded.
   auto bands = [&](const std::vector<uint8_t>& marked, ImU32 colour) {
@@ -157,13 +178,13 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
     // One band per run of marked steps, from half a step before its first to
     // half a step after its last, so that a long push is one even band.
     const float dx = (pb.x - pa.x) / float(n - 1);
-    const size_t m = std::min(marked.size(), n);
+    const size_t m = std::min(marked.size(), n - size_t(offset));
     for (size_t k = 0; k < m; ++k) {
       if (!marked[k]) continue;
       size_t e = k;
       while (e + 1 < m && marked[e + 1]) ++e;
-      const float x0 = std::max(pa.x, pa.x + (float(k) - 0.5f) * dx),
-                  x1 = std::min(pb.x, pa.x + (float(e) + 0.5f) * dx);
+      const float x0 = std::max(pa.x, pa.x + (float(k + size_t(offset)) - 0.5f) * dx),
+                  x1 = std::min(pb.x, pa.x + (float(e + size_t(offset)) + 0.5f) * dx);
       dl->AddRectFilled(ImVec2(x0, pa.y + 1), ImVec2(std::max(x1, x0 + 2), pb.y - 1), colour);
       k = e;
     }
@@ -180,8 +201,6 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   dopt.integer_x = true;
   dopt.legend = false;
   dopt.hover = opt.hover;
-  std::vector<Series> dq;
-  if (!(ep && ep->controllers == 1)) dq = {d, run};
   plots_.delta_q = draw_plot(dl, c, max, dq, dopt);
   // The mouse over either plot: the step's values in a tooltip (the title row
   // has room for few of them), and in a replay a click seeks to that step.
@@ -189,9 +208,14 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   if (hovered < 0 && !dq.empty())
     hovered = plot_hover_index(c, max, dq, dopt, dq.front().y.size(), mouse);
   if (hovered >= 0 && ImGui::IsWindowHovered()) {
-    ImGui::SetTooltip("%s", episode_values_text(q, dq, hovered).c_str());
+    std::string text = episode_values_text(q, dq, hovered);
+    if (offset > 0 && hovered >= offset)
+      text.insert(text.find('\n') == std::string::npos ? text.size() : text.find('\n'),
+                  " (the branch's step " + std::to_string(hovered - offset) + ")");
+    ImGui::SetTooltip("%s", text.c_str());
     if (replay_.record && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
-      replay_.step = std::min(hovered, int(replay_.record->frames.size()) - 1);
+      replay_.step =
+          std::clamp(hovered - offset, 0, std::max(0, int(replay_.record->frames.size()) - 1));
       replay_.playing = false;
     }
   }

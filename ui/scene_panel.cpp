@@ -390,6 +390,9 @@ void App::draw_scene(const Snapshot& s) {
                 outcome_name(ep->outcome) + " in " + std::to_string(ep->steps) + " steps · step " +
                 std::to_string(step);
     } else if (ep && !ep->frames.empty()) {
+      if (ep->branch_of)  // a running branch too, beside its original
+        if (const auto original = find_record(s, ep->branch_of))
+          draw_episode_ghost(dl, tf, config_.task, original->frames);
       draw_driven_steps(dl, tf, *ep);
       draw_pulled_steps(dl, tf, ep->frames, ep->perturbed);
       if (s.activity == Activity::Paused && ep->outcome != Outcome::Running)
@@ -421,7 +424,8 @@ void App::draw_scene(const Snapshot& s) {
                (s.activity == Activity::Paused ? ", a press drives a step, Space runs"
                 : s.wheel_hold                 ? "; no key: it holds the last action"
                                                : "; no key: the policy drives it");
-      caption = activity_line(s) + " · step " + std::to_string(ep->frames.size() - 1) + hint;
+      caption = branch_caption(*ep) + activity_line(s) + " · step " +
+                std::to_string(ep->frames.size() - 1) + hint;
     } else {
       caption = "no policy: load a model or start training";
     }
@@ -434,6 +438,7 @@ void App::draw_scene(const Snapshot& s) {
   const ImVec2 at(min.x + 8, max.y - size.y - 6);
   dl->AddRectFilled(ImVec2(at.x - 4, at.y - 2), ImVec2(at.x + size.x + 4, at.y + size.y + 2),
                     IM_COL32(250, 250, 245, 210), 3.f);
+  caption_ = caption;
   rects_["caption"] = {ImVec2(at.x - 4, at.y - 2), ImVec2(at.x + size.x + 4, at.y + size.y + 2)};
   dl->AddText(ImGui::GetFont(), ImGui::GetFontSize(), at, caption_colour, caption.c_str(), nullptr,
               wrap);

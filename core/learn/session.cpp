@@ -652,6 +652,9 @@ void Session::Worker::do_branch(const BranchRequest& b) {
   }
   branch_of = rec->id;
   branch_step = k;
+  state.live.branch_of = branch_of;
+  state.live.branch_step = branch_step;
+  state.live.branch_edited = branch_edited;
   state.status = "branch of episode #" + std::to_string(rec->id) + " at step " + std::to_string(k) +
                  (b.edited ? " from the edited placement, at rest (velocities zero)"
                            : ", from its exact state");
@@ -774,6 +777,7 @@ void Session::Worker::watch_step() {
       state.live.start = source;
       live.branch_of = branch_of;
       live.branch_step = branch_step;
+      live.branch_edited = branch_edited;
       branch_of = 0;
     }
     for (int robot = 1; robot <= 2; ++robot)

@@ -46,9 +46,15 @@ struct EpisodeRecord {
     ContactPoint contact;
   };
   std::vector<Touch> contacts;
-  EnvTape tape;            // start, actions and pushes: branching restores any step exactly
-  uint64_t branch_of = 0;  // a branch: the record it was branched from, and at which step
+  EnvTape tape;  // start, actions and pushes: branching restores any step exactly
+  // A branch (set from its first step, so the running branch is drawn beside
+  // its original too): the record it was branched from, and at which step.
+  uint64_t branch_of = 0;
   int branch_step = 0;
+  // It began at rest from a placement edited at that step, so its frame 0 is
+  // the original's step branch_step; a plain branch carries the original's
+  // first branch_step steps and lines up by itself.
+  bool branch_edited = false;
 };
 
 // The Q-values at a start placed by hand, for the placement's Q panel.
