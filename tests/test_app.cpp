@@ -193,17 +193,18 @@ TEST(App, ClickingACaseButtonMovesNoWidgetBelowIt) {
 }
 
 TEST(App, ThePlotTabsAndOptionsStayInsideThePanel) {
-  // At 150 % in a 1280 × 800 window the tabs and the row of options are wider
-  // than the panel: what does not fit goes to the next row, never past the
-  // edge. 200 % is for large screens: there in 1920 × 1200.
+  // At 150 % in a 1280 × 800 window the panel is too narrow for the
+  // plots side by side: one at a time, the curves' options on rows of their
+  // own, never past the edge. 200 % is for large screens: there in 1920 × 1200.
   Config config;
   Session session(config, SessionOptions{});
-  const char* items[] = {"plot tab Training curves",
-                         "plot tab Runs",
-                         "plot tab Model versions",
-                         "curve",
-                         "x axis",
-                         "smoothing"};
+  const std::vector<std::string> wide = {"plot tab Training curves",
+                                         "plot tab Runs",
+                                         "plot tab Model versions",
+                                         "curve",
+                                         "x axis",
+                                         "smoothing"},
+                                 compact = {"plot tab", "curve", "x axis", "smoothing"};
   int rows_at_150 = 0;
   for (int scale = 0; scale < int(std::size(ui::kUiScales)); ++scale) {
     const bool large = ui::kUiScales[scale] > 1.5f;
@@ -211,19 +212,33 @@ TEST(App, ThePlotTabsAndOptionsStayInsideThePanel) {
     ui::AppOptions o;
     o.ui_scale = scale;
     ui::App app(session, config, o);
-    renderer.io().MousePos = ImVec2(-10, -10);
-    renderer.render([&] { app.frame(); });
+    auto frame = [&](ImVec2 mouse, bool down) {
+      renderer.io().MousePos = mouse;
+      renderer.io().MouseDown[0] = down;
+      renderer.render([&] { app.frame(); });
+    };
+    frame(ImVec2(-10, -10), false);
+    const bool one_at_a_time = app.widget_rects().count("plots curves") > 0;
+    EXPECT_EQ(one_at_a_time, ui::kUiScales[scale] == 1.5f)
+        << "at UI scale " << ui::kUiScales[scale];
+    if (one_at_a_time) {
+      const auto b = app.widget_rects().at("plots curves");
+      const ImVec2 c(0.5f * (b.min.x + b.max.x), 0.5f * (b.min.y + b.max.y));
+      frame(c, false), frame(c, true), frame(c, false), frame(ImVec2(-10, -10), false);
+    }
+    const auto& items = one_at_a_time ? compact : wide;
     const auto& r = app.widget_rects();
-    const float edge = r.at("plots").max.x, start = r.at("plot tab Training curves").min.x;
+    const float edge = r.at("plots").max.x, start = r.at(items.front()).min.x;
+    EXPECT_GE(start, r.at("plots").min.x - 0.5f);
     std::vector<float> rows;
-    for (const char* name : items) {
+    for (const auto& name : items) {
       EXPECT_LE(r.at(name).max.x, edge + 0.5f) << name << " at UI scale " << ui::kUiScales[scale];
       EXPECT_GE(r.at(name).min.x, start - 0.5f) << name << " at UI scale " << ui::kUiScales[scale];
       if (std::find(rows.begin(), rows.end(), r.at(name).min.y) == rows.end())
         rows.push_back(r.at(name).min.y);
     }
-    for (size_t i = 0; i < std::size(items); ++i)
-      for (size_t j = i + 1; j < std::size(items); ++j) {
+    for (size_t i = 0; i < items.size(); ++i)
+      for (size_t j = i + 1; j < items.size(); ++j) {
         const auto &a = r.at(items[i]), &b = r.at(items[j]);
         const bool apart =
             a.max.x <= b.min.x || b.max.x <= a.min.x || a.max.y <= b.min.y || b.max.y <= a.min.y;
@@ -233,7 +248,7 @@ TEST(App, ThePlotTabsAndOptionsStayInsideThePanel) {
     if (scale == 0) EXPECT_EQ(rows.size(), 2u) << "at 100 %: the tabs, then the options in one row";
     if (ui::kUiScales[scale] == 1.5f) rows_at_150 = int(rows.size());
   }
-  EXPECT_GT(rows_at_150, 2) << "at 150 % in 1280 px the options need more than one row";
+  EXPECT_LE(rows_at_150, 2) << "at 150 % in 1280 px: the curves' options in a row or two";
 }
 
 namespace {
@@ -1125,6 +1140,76 @@ TEST(App, TheToolbarStaysOnScreenAtEveryScale) {
                        o.min.y < r.max.y);
         seen.push_back(r);
       }
+    }
+  }
+}
+
+// At a scale too large for the window, the plots show one at a time, each
+// with room for its data; side by side at 100 %.
+TEST(App, EveryPlotKeepsRoomForItsDataAtEveryScale) {
+  for (const ImVec2 size : {ImVec2(1280, 720), ImVec2(1280, 800)}) {
+    for (const int scale : {0, 2, 3}) {
+      SCOPED_TRACE(std::to_string(ui::kUiScales[scale]) + " in " + std::to_string(int(size.x)) +
+                   "x" + std::to_string(int(size.y)));
+      Config config;
+      Session session(config, SessionOptions{});
+      session.load_model(std::string(RODCARRY_SOURCE_DIR) + "/assets/models/homogeneous");
+      session.start();
+      ui::OffscreenRenderer renderer(int(size.x), int(size.y));
+      ui::AppOptions options;
+      options.ui_scale = scale;
+      ui::App app(session, config, options);
+      auto frame = [&](ImVec2 mouse, bool down) {
+        renderer.io().MousePos = mouse;
+        renderer.io().MouseDown[0] = down;
+        renderer.render([&] { app.frame(); });
+      };
+      auto click = [&](const std::string& name) {
+        ASSERT_TRUE(app.widget_rects().count(name)) << name;
+        const auto r = app.widget_rects().at(name);
+        const ImVec2 c(0.5f * (r.min.x + r.max.x), 0.5f * (r.min.y + r.max.y));
+        frame(c, false), frame(c, true), frame(c, false);
+      };
+      for (int i = 0; i < 3; ++i) frame(ImVec2(-10, -10), false);
+      const auto& plots = app.widget_rects().at("plots");
+      auto tall = [](const ui::PlotLayout& l) { return l.area_max.y - l.area_min.y; };
+      auto inside = [&](const ui::PlotLayout& l) {
+        for (const auto& t : l.texts)
+          EXPECT_LE(t.max.x, plots.max.x + 0.5f) << t.text << " past the panel";
+      };
+      const bool compact = app.widget_rects().count("plots Q") > 0;
+      EXPECT_EQ(compact, scale != 0) << "one at a time only where two do not fit";
+      if (!compact) {
+        EXPECT_GE(tall(app.episode_plot()), 100.f);
+        EXPECT_GE(tall(app.delta_q_plot()), 50.f);
+        EXPECT_GE(tall(app.curves_plot()), 100.f);
+        continue;
+      }
+      const float want = 0.3f * (plots.max.y - plots.min.y);
+      EXPECT_GE(tall(app.episode_plot()), want);
+      inside(app.episode_plot());
+      click("plots ΔQ");
+      EXPECT_GE(tall(app.delta_q_plot()), want);
+      inside(app.delta_q_plot());
+      click("plots curves");
+      EXPECT_GE(tall(app.curves_plot()), 50.f);  // under its options' rows
+      inside(app.curves_plot());
+      // Every option on screen, in the panel, and none over another.
+      std::vector<ui::WidgetRect> seen;
+      for (const char* name :
+           {"plots Q", "plots ΔQ", "plots curves", "plot tab", "curve", "x axis", "smoothing"}) {
+        ASSERT_TRUE(app.widget_rects().count(name)) << name;
+        const auto& r = app.widget_rects().at(name);
+        EXPECT_GE(r.min.x, plots.min.x - 0.5f) << name;
+        EXPECT_LE(r.max.x, plots.max.x + 0.5f) << name;
+        EXPECT_LE(r.max.y, app.curves_plot().area_min.y) << name;
+        for (const auto& o : seen)
+          EXPECT_FALSE(r.min.x < o.max.x && o.min.x < r.max.x && r.min.y < o.max.y &&
+                       o.min.y < r.max.y)
+              << name;
+        seen.push_back(r);
+      }
+      session.stop();
     }
   }
 }

@@ -188,6 +188,10 @@ struct PlotsState {
   int tab = 0, curve = 1;
   XAxis x_axis = XAxis::Interactions;
   int smooth = 0;
+  // A panel too narrow for the two side by side (a large UI scale in a small
+  // window) shows one at a time: 0 the episode's Q, 1 its ΔQ, 2 the curves.
+  bool compact = false;
+  int compact_view = 0;
   std::vector<LoadedRun> loaded;
   std::vector<int> chosen_versions;
   uint64_t versions_for = 0;
@@ -285,7 +289,7 @@ class App {
   void scene_input(const Snapshot& s, const ImVec2& min, const ImVec2& max);
   void draw_value_map(ImDrawList* dl, const Snapshot& s, const ImVec2& min, const ImVec2& max);
   void draw_plots(const Snapshot& s);
-  void draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max);
+  void draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max, int only = 0);
   void draw_training_curves(const Snapshot& s, ImVec2 min, ImVec2 max);
   void draw_runs_plot(ImVec2 min, ImVec2 max);
   void draw_versions_plot(const Snapshot& s, ImVec2 min, ImVec2 max);

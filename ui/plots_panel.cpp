@@ -147,7 +147,7 @@ EpisodeCurves episode_curves(const EpisodeRecord* ep, const EpisodeRecord* origi
   return out;
 }
 
-void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
+void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max, int only) {
   ImDrawList* dl = ImGui::GetWindowDrawList();
   const ImVec2 mouse = ImGui::GetIO().MousePos;
   int step = 0;
@@ -159,18 +159,23 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   std::vector<Series>& q = curves.q;
   std::vector<Series>& dq = curves.dq;
   const int offset = curves.offset;
-  const float gap = 4, h = max.y - min.y, qh = std::floor(0.58f * h);
+  // Q above ΔQ, or one of them over the whole area (`only` 1: Q, 2: ΔQ).
+  const float gap = 4, h = max.y - min.y,
+              qh = only == 1   ? h
+                   : only == 2 ? -gap
+                               : std::floor(0.58f * h);
   const ImVec2 a(min.x, min.y), b(max.x, min.y + qh), c(min.x, min.y + qh + gap);
+  const bool show_q = only != 2, show_dq = only != 1;
   PlotOptions opt;
   opt.title = replay_.record ? "Q along the replayed episode (paper scale)"
                              : "Q along the current episode (paper scale)";
   opt.x_name = "step";
   opt.integer_x = true;
   const size_t n = curves.steps;
-  opt.hover = plot_hover_index(a, b, q, opt, n, mouse);
+  opt.hover = show_q ? plot_hover_index(a, b, q, opt, n, mouse) : -1;
   const int under_mouse = opt.hover;
   if (opt.hover < 0 && replay_.record) opt.hover = std::min(step + offset, int(n) - 1);
-  plots_.episode = draw_plot(dl, a, b, q, opt);
+  plots_.episode = show_q ? draw_plot(dl, a, b, q, opt) : PlotLayout{};
   // Steps where a hand pulled a body (pink) or a person drove a robot (teal): shaded.
   auto bands = [&](const std::vector<uint8_t>& marked, ImU32 colour) {
     if (!ep || marked.empty() || n <= 1) return;
@@ -189,7 +194,7 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
       k = e;
     }
   };
-  if (ep) {
+  if (ep && show_q) {
     bands(ep->perturbed, IM_COL32(200, 30, 120, 60));
     bands(ep->driven, colors::with_alpha(colors::kDriven, 55));
   }
@@ -201,11 +206,11 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max) {
   dopt.integer_x = true;
   dopt.legend = false;
   dopt.hover = opt.hover;
-  plots_.delta_q = draw_plot(dl, c, max, dq, dopt);
+  plots_.delta_q = show_dq ? draw_plot(dl, c, max, dq, dopt) : PlotLayout{};
   // The mouse over either plot: the step's values in a tooltip (the title row
   // has room for few of them), and in a replay a click seeks to that step.
   int hovered = under_mouse;
-  if (hovered < 0 && !dq.empty())
+  if (hovered < 0 && !dq.empty() && show_dq)
     hovered = plot_hover_index(c, max, dq, dopt, dq.front().y.size(), mouse);
   if (hovered >= 0 && ImGui::IsWindowHovered()) {
     std::string text = episode_values_text(q, dq, hovered);
@@ -481,10 +486,35 @@ void App::draw_versions_plot(const Snapshot& s, ImVec2 min, ImVec2 max) {
 }
 
 void App::draw_plots(const Snapshot& s) {
-  const ImVec2 min = ImGui::GetCursorScreenPos();
-  const ImVec2 avail = ImGui::GetContentRegionAvail();
-  const float left_w = std::floor(0.44f * avail.x), gap = 6;
-  draw_episode_plots(s, min, ImVec2(min.x + left_w, min.y + avail.y));
+  const ImVec2 whole = ImGui::GetCursorScreenPos();
+  const ImVec2 whole_avail = ImGui::GetContentRegionAvail();
+  // Side by side, each part needs about 13 characters' width for its titles
+  // and options; narrower, one part at a time, chosen on a row above.
+  plots_.compact = whole_avail.x < 30 * ImGui::GetFontSize();
+  ImVec2 min = whole, avail = whole_avail;
+  float left_w = std::floor(0.44f * avail.x), gap = 6;
+  if (plots_.compact) {
+    ImGui::RadioButton("Q", &plots_.compact_view, 0);
+    remember("plots Q");
+    ImGui::SameLine();
+    ImGui::RadioButton("ΔQ", &plots_.compact_view, 1);
+    remember("plots ΔQ");
+    ImGui::SameLine();
+    ImGui::RadioButton("curves", &plots_.compact_view, 2);
+    remember("plots curves");
+    min = ImVec2(whole.x, ImGui::GetItemRectMax().y + 4);
+    avail = ImVec2(whole_avail.x, whole.y + whole_avail.y - min.y);
+    if (plots_.compact_view < 2) {
+      draw_episode_plots(s, min, ImVec2(min.x + avail.x, min.y + avail.y), plots_.compact_view + 1);
+      ImGui::SetCursorScreenPos(whole);
+      ImGui::Dummy(whole_avail);
+      remember("plots");
+      return;
+    }
+    left_w = 0, gap = 0;
+  } else {
+    draw_episode_plots(s, min, ImVec2(min.x + left_w, min.y + avail.y));
+  }
   // The right part: tabs, the options, then the plot.
   ImGui::SetCursorScreenPos(ImVec2(min.x + left_w + gap, min.y));
   ImGui::BeginGroup();
@@ -503,31 +533,47 @@ void App::draw_plots(const Snapshot& s) {
     row_start = false;
   };
   const char* tabs[] = {"Training curves", "Runs", "Model versions"};
-  for (int i = 0; i < 3; ++i) {
-    place(ImGui::GetFrameHeight(), ImGui::CalcTextSize(tabs[i]).x);
-    if (ImGui::RadioButton(tabs[i], plots_.tab == i)) plots_.tab = i;
-    remember(std::string("plot tab ") + tabs[i]);
+  if (plots_.compact) {  // one menu, so that the plot keeps the rows
+    place(fs * 8.5f);
+    ImGui::SetNextItemWidth(fs * 8.5f);
+    ImGui::Combo("##plot tab", &plots_.tab, tabs, 3);
+    remember("plot tab");
+  } else {
+    for (int i = 0; i < 3; ++i) {
+      place(ImGui::GetFrameHeight(), ImGui::CalcTextSize(tabs[i]).x);
+      if (ImGui::RadioButton(tabs[i], plots_.tab == i)) plots_.tab = i;
+      remember(std::string("plot tab ") + tabs[i]);
+    }
+    row_start = true;
   }
-  row_start = true;
   // The model versions' plot is of Q along one episode's steps: these three
   // do not apply to it (greyed, in place).
   ImGui::BeginDisabled(plots_.tab == 2);
   const char* names[] = {"curve: reward", "curve: success", "curve: ΔQ", "curve: TD loss",
                          "curve: ε"};
-  place(fs * 8);
-  ImGui::SetNextItemWidth(fs * 8);
-  ImGui::Combo("##curve", &plots_.curve, names, 5);
+  // Compact: the curve's bare name, beside the tab's menu.
+  const char* short_names[] = {"reward", "success", "ΔQ", "TD loss", "ε"};
+  const float curve_w = plots_.compact ? fs * 5.5f : fs * 8;
+  place(curve_w);
+  ImGui::SetNextItemWidth(curve_w);
+  ImGui::Combo("##curve", &plots_.curve, plots_.compact ? short_names : names, 5);
   remember("curve");
-  place(fs * 8.5f);
-  ImGui::SetNextItemWidth(fs * 8.5f);
+  const float x_w = plots_.compact ? fs * 8 : fs * 8.5f;
+  place(x_w);
+  ImGui::SetNextItemWidth(x_w);
   int x_axis = int(plots_.x_axis);
   const char* axes[] = {"x: interactions", "x: episodes", "x: minutes"};
   if (ImGui::Combo("##xaxis", &x_axis, axes, 3)) plots_.x_axis = XAxis(x_axis);
   remember("x axis");
-  const char* smoothing = "smoothing";
-  place(fs * 7, ImGui::CalcTextSize(smoothing).x);
-  ImGui::SetNextItemWidth(fs * 7);
-  ImGui::SliderInt(smoothing, &plots_.smooth, 0, 200, plots_.smooth > 1 ? "%d episodes" : "off");
+  // Compact: the slider says what it is, with no label beside it.
+  const char* smoothing = plots_.compact ? "##smoothing" : "smoothing";
+  const float smooth_w = plots_.compact ? fs * 6 : fs * 7;
+  place(smooth_w, plots_.compact ? 0.f : ImGui::CalcTextSize(smoothing).x);
+  ImGui::SetNextItemWidth(smooth_w);
+  ImGui::SliderInt(smoothing, &plots_.smooth, 0, 200,
+                   plots_.compact      ? (plots_.smooth > 1 ? "smooth %d" : "smooth off")
+                   : plots_.smooth > 1 ? "%d episodes"
+                                       : "off");
   remember("smoothing");
   if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
     ImGui::SetTooltip(
@@ -544,8 +590,8 @@ void App::draw_plots(const Snapshot& s) {
     draw_runs_plot(top, end);
   else
     draw_versions_plot(s, top, end);
-  ImGui::SetCursorScreenPos(min);
-  ImGui::Dummy(avail);
+  ImGui::SetCursorScreenPos(whole);
+  ImGui::Dummy(whole_avail);
   remember("plots");
 }
 

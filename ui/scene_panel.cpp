@@ -341,17 +341,6 @@ void App::draw_scene(const Snapshot& s) {
   dl->PushClipRect(min, max, true);
   dl->AddRectFilled(min, max, colors::kBackground);
   draw_room(dl, tf, config_.task);
-  {
-    // Name the faint line south of the doorway: a robot past it is out.
-    const double o = config_.task.room_half_size + config_.task.wall_thickness;
-    const ImVec2 end = tf.to_screen(o, -o - config_.task.robot_radius);
-    const char* label = "exit line";
-    const ImVec2 sz = ImGui::CalcTextSize(label);
-    // Only whole, above the caption's band (the follow view can cut it).
-    if (end.y + 3 + sz.y <= area_max.y && end.y + 3 >= min.y)
-      dl->AddText(ImVec2(end.x - sz.x - 4, end.y + 3), colors::with_alpha(colors::kWall, 150),
-                  label);
-  }
   draw_value_map(dl, s, min, max);
   std::string caption;
   ImU32 caption_colour = colors::kText;
@@ -436,6 +425,19 @@ void App::draw_scene(const Snapshot& s) {
   const float wrap = std::max(50.f, max.x - min.x - 24);
   const ImVec2 size = ImGui::CalcTextSize(caption.c_str(), nullptr, false, wrap);
   const ImVec2 at(min.x + 8, max.y - size.y - 6);
+  {
+    // Name the faint line south of the doorway: a robot past it is out.
+    // Only whole and clear of the caption's band (the follow view can cut it,
+    // a caption of two lines can reach it).
+    const double o = config_.task.room_half_size + config_.task.wall_thickness;
+    const ImVec2 end = tf.to_screen(o, -o - config_.task.robot_radius);
+    const char* label = "exit line";
+    const ImVec2 sz = ImGui::CalcTextSize(label);
+    const ImVec2 p(end.x - sz.x - 4, end.y + 3);
+    const bool clear_of_caption = p.y + sz.y <= at.y - 2 || p.x >= at.x + size.x + 4;
+    if (p.y + sz.y <= max.y && p.y >= min.y && clear_of_caption)
+      dl->AddText(p, colors::with_alpha(colors::kWall, 150), label);
+  }
   dl->AddRectFilled(ImVec2(at.x - 4, at.y - 2), ImVec2(at.x + size.x + 4, at.y + size.y + 2),
                     IM_COL32(250, 250, 245, 210), 3.f);
   caption_ = caption;
