@@ -1248,6 +1248,13 @@ TEST(App, FailuresAreKeptAPinnedOneOutlivesThemAndBranchesBesideIt) {
     EXPECT_EQ(saved[i].start, snap->failures[i]->tape.start);
     EXPECT_EQ(saved[i].name, "#" + std::to_string(snap->failures[i]->id) + " timeout");
   }
+  // Saved again: nothing added, and the status says why.
+  h.click("replay save starts");
+  EXPECT_EQ(load_presets(presets, h.config.task).size(), 12u);
+  EXPECT_NE(h.app->message().find("added 0 presets to " + presets +
+                                  " (12 in the file; 12 already there)"),
+            std::string::npos)
+      << h.app->message();
   h.app->select_replay(oldest->id);
   h.frame(ImVec2(-10, -10), false);
   ASSERT_EQ(h.app->replayed_record(), oldest->id);

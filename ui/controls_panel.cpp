@@ -407,16 +407,25 @@ void App::append_presets(std::vector<Preset> added) {
     std::error_code ec;
     std::vector<Preset> all;
     if (std::filesystem::exists(path, ec)) all = load_presets(path, config_.task);
-    const size_t before = all.size(), n = added.size();
+    const size_t before = all.size();
+    // A start the file already holds (written at full precision, so it reads
+    // back equal) is not written again: saving a list twice adds nothing.
+    size_t there = 0, n = 0;
     for (Preset& p : added) {
+      if (std::any_of(all.begin(), all.end(),
+                      [&](const Preset& q) { return q.start == p.start; })) {
+        ++there;
+        continue;
+      }
       if (p.name.empty()) p.name = "start " + std::to_string(all.size() + 1);
       all.push_back(std::move(p));
+      ++n;
     }
     // What this append added, and what the file holds now.
-    const size_t wrote = save_presets(path, all);
+    const size_t wrote = n ? save_presets(path, all) : before;
     const size_t kept = std::min(n, wrote > before ? wrote - before : size_t(0));
     say("added " + count_of(kept, "preset") + " to " + path + " (" + std::to_string(wrote) +
-        " in the file" +
+        " in the file" + (there ? "; " + std::to_string(there) + " already there" : "") +
         (wrote < all.size() ? "; its size limit left " + std::to_string(all.size() - wrote) + " out"
                             : "") +
         ")");
