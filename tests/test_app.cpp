@@ -535,6 +535,35 @@ TEST(App, TheRunsTabPlotsTheCurveChosenInTheMenu) {
   EXPECT_GE(h.app->curves_plot().y_max, 295);
   EXPECT_EQ(h.app->curves_plot().texts.front().text, "averaged total reward R_m")
       << "one run: no word of seeds or bands";
+  // Hovered: a cursor line at the point the tooltip reads (the reward after
+  // episode k is -100 + 2k at 100 k interactions), a dot on the curve there.
+  {
+    const ui::PlotLayout l = h.app->curves_plot();
+    const ImVec2 mouse(l.area_min.x + 0.4f * (l.area_max.x - l.area_min.x),
+                       0.5f * (l.area_min.y + l.area_max.y));
+    h.frame(mouse, false);
+    const auto& img = h.frame(mouse, false);
+    const float at = h.app->curve_cursor();
+    ASSERT_TRUE(std::isfinite(at));
+    EXPECT_NEAR(at, mouse.x, 0.02f * (l.area_max.x - l.area_min.x)) << "the nearest point";
+    const double step =
+        l.x_min + (l.x_max - l.x_min) * (at - l.area_min.x) / (l.area_max.x - l.area_min.x);
+    const double reward = -100 + 2.0 * (step / 100);
+    const float dot_y = l.area_max.y - float((reward - l.y_min) / (l.y_max - l.y_min)) *
+                                           (l.area_max.y - l.area_min.y);
+    EXPECT_TRUE(
+        near_colour(pixel(img, ImVec2(at, l.area_min.y + 4)), IM_COL32(90, 90, 90, 255), 60))
+        << std::hex << pixel(img, ImVec2(at, l.area_min.y + 4));
+    EXPECT_FALSE(
+        near_colour(pixel(img, ImVec2(at + 6, l.area_min.y + 4)), IM_COL32(90, 90, 90, 255), 60))
+        << "one line, not a band";
+    EXPECT_LT(std::abs(dot_y - mouse.y), 0.6f * (l.area_max.y - l.area_min.y));
+    EXPECT_FALSE(
+        near_colour(pixel(img, ImVec2(at + 2.5f, dot_y)), IM_COL32(255, 255, 255, 255), 30))
+        << "the dot on the curve";
+    h.frame(ImVec2(-10, -10), false);
+    EXPECT_TRUE(std::isnan(h.app->curve_cursor())) << "gone with the mouse";
+  }
   // A curve the run has no values of: its legend entry says why.
   h.app->choose_curve(2);  // ΔQ
   h.frame(ImVec2(-10, -10), false);

@@ -9,6 +9,7 @@
 #include <imgui.h>
 
 #include <array>
+#include <cmath>
 #include <deque>
 #include <initializer_list>
 #include <map>
@@ -196,6 +197,7 @@ struct PlotsState {
   std::vector<int> chosen_versions;
   uint64_t versions_for = 0;
   PlotLayout episode, delta_q, curves;
+  float curve_cursor = NAN;  // the screen x of the curves' hover line last frame (NaN: none)
 };
 
 // The tabs on the right: which is open, the choices and the text fields.
@@ -265,6 +267,7 @@ class App {
   const PlotLayout& episode_plot() const { return plots_.episode; }
   const PlotLayout& delta_q_plot() const { return plots_.delta_q; }
   const PlotLayout& curves_plot() const { return plots_.curves; }  // the plot under the curve tabs
+  float curve_cursor() const { return plots_.curve_cursor; }
   void choose_curve(int i) { plots_.curve = i; }  // the curve menu: reward, success, ΔQ, TD loss, ε
   uint64_t replayed_record() const { return replay_.record ? replay_.record->id : 0; }
   const EpisodeRecord* replayed() const { return replay_.record.get(); }

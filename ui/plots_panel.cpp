@@ -13,6 +13,7 @@ namespace rodcarry::ui {
 
 namespace {
 constexpr ImU32 kDq = IM_COL32(120, 60, 170, 255);
+constexpr ImU32 kCursor = IM_COL32(90, 90, 90, 200);  // the curves' hover line
 constexpr ImU32 kGreen = IM_COL32(40, 150, 70, 255);
 constexpr ImU32 kGrey = IM_COL32(120, 120, 120, 255);
 
@@ -374,8 +375,21 @@ void App::draw_training_curves(const Snapshot& s, ImVec2 min, ImVec2 max) {
   curve_hover({ser});
 }
 
+namespace {
+// The index of a curve's point nearest x (its x sorted; -1: no point).
+int nearest_point(const Series& s, float x) {
+  if (s.x.empty()) return -1;
+  const size_t i = size_t(std::lower_bound(s.x.begin(), s.x.end(), x) - s.x.begin());
+  size_t k = std::min(i, s.x.size() - 1);
+  if (i > 0 && (i == s.x.size() || std::abs(s.x[i - 1] - x) <= std::abs(s.x[i] - x))) k = i - 1;
+  return int(k);
+}
+}  // namespace
+
 void App::curve_hover(const std::vector<Series>& series) {
-  // Over the curves: each curve's value at the point nearest the mouse.
+  // Over the curves: each curve's value at the point nearest the mouse, in a
+  // tooltip, and on the plot a cursor line at that x with a dot on each curve.
+  plots_.curve_cursor = NAN;
   const PlotLayout& l = plots_.curves;
   const ImVec2 m = ImGui::GetIO().MousePos;
   if (!ImGui::IsWindowHovered() || m.x < l.area_min.x || m.x > l.area_max.x || m.y < l.area_min.y ||
@@ -384,17 +398,39 @@ void App::curve_hover(const std::vector<Series>& series) {
   const double x =
       l.x_min + (l.x_max - l.x_min) * (m.x - l.area_min.x) / (l.area_max.x - l.area_min.x);
   const std::string text = curve_values_text(series, float(x), plots_.x_axis);
-  if (!text.empty()) ImGui::SetTooltip("%s", text.c_str());
+  if (text.empty()) return;
+  ImGui::SetTooltip("%s", text.c_str());
+  auto sx = [&](double v) {
+    return l.area_min.x +
+           float((v - l.x_min) / (l.x_max - l.x_min)) * (l.area_max.x - l.area_min.x);
+  };
+  auto sy = [&](double v) {
+    return l.area_max.y -
+           float((v - l.y_min) / (l.y_max - l.y_min)) * (l.area_max.y - l.area_min.y);
+  };
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  bool line = false;
+  for (const Series& s : series) {
+    const int k = nearest_point(s, float(x));
+    if (k < 0 || !std::isfinite(s.y[size_t(k)])) continue;
+    const float at = std::floor(sx(s.x[size_t(k)]));  // (AddLine centres it on the column)
+    if (!line) {  // at the x the tooltip reads (the first curve's point)
+      dl->AddLine(ImVec2(at, l.area_min.y + 1), ImVec2(at, l.area_max.y - 1), kCursor, 1.f);
+      plots_.curve_cursor = at;
+      line = true;
+    }
+    if (s.axis == 0 && l.y_max > l.y_min)
+      dl->AddCircleFilled(ImVec2(at, sy(s.y[size_t(k)])), 3.5f, colors::with_alpha(s.color, 255));
+  }
 }
 
 std::string curve_values_text(const std::vector<Series>& series, float x, XAxis axis) {
   std::string out;
   char buf[160];
   for (const Series& s : series) {
-    if (s.x.empty()) continue;
-    const size_t i = size_t(std::lower_bound(s.x.begin(), s.x.end(), x) - s.x.begin());
-    size_t k = std::min(i, s.x.size() - 1);
-    if (i > 0 && (i == s.x.size() || std::abs(s.x[i - 1] - x) <= std::abs(s.x[i] - x))) k = i - 1;
+    const int found = nearest_point(s, x);
+    if (found < 0) continue;
+    const size_t k = size_t(found);
     if (!std::isfinite(s.y[k])) continue;
     if (out.empty()) {
       if (axis == XAxis::Minutes)
