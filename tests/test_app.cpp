@@ -412,14 +412,33 @@ TEST(App, TheReplayListHoldsStillUnderTheMouse) {
   ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.recorded.size() >= 3; }, 30));
   const auto& r = h.app->widget_rects().at("replay newest row");
   const ImVec2 at(0.5f * (r.min.x + r.max.x), 0.5f * (r.min.y + r.max.y));
-  const uint64_t newest0 = h.session.snapshot()->recorded.back()->id;
-  h.frame(at, false);  // the mouse comes in: the rows are those of now
-  // Many episodes finish while the mouse rests on the list.
+  // The mouse comes onto the tab above the list, on its way to a row: the
+  // rows are those of now.
+  const auto& above = h.app->widget_rects().at("replay recent");
+  const ImVec2 on_the_way(above.max.x + 4, 0.5f * (above.min.y + above.max.y));
+  h.frame(on_the_way, false);
+  const uint64_t newest0 = h.app->replay_rows().back()->id;
+  // Many episodes finish while it is there, then on the list.
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (h.session.snapshot()->recorded.back()->id < newest0 + 5 &&
+         std::chrono::steady_clock::now() < end)
+    h.frame(on_the_way, false);
+  ASSERT_GE(h.session.snapshot()->recorded.back()->id, newest0 + 5);
+  EXPECT_EQ(h.app->replay_rows().back()->id, newest0);
   while (h.session.snapshot()->recorded.back()->id < newest0 + 10 &&
          std::chrono::steady_clock::now() < end)
     h.frame(at, false);
   ASSERT_GE(h.session.snapshot()->recorded.back()->id, newest0 + 10);
+  // The line under the list says how many wait (what the session lists now
+  // that is newer than the rows shown).
+  h.frame(at, false);
+  {
+    const auto seen = h.app->snapshot();
+    const auto newer = std::count_if(seen->recorded.begin(), seen->recorded.end(),
+                                     [&](const auto& e) { return e->id > newest0; });
+    EXPECT_EQ(h.app->replay_waiting(), size_t(newer));
+    EXPECT_GE(newer, 8);
+  }
   // A press of several frames while more episodes finish (the pressed row is the active item).
   const uint64_t pressed_at = h.session.snapshot()->recorded.back()->id;
   const auto press_end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
@@ -428,13 +447,12 @@ TEST(App, TheReplayListHoldsStillUnderTheMouse) {
     h.frame(at, true);
   ASSERT_GE(h.session.snapshot()->recorded.back()->id, pressed_at + 3);
   h.frame(at, false);
-  // The click took the row that was under the mouse when it came in, not a newer one.
-  EXPECT_GE(h.app->replayed_record(), newest0);
-  EXPECT_LE(h.app->replayed_record(), newest0 + 3);
+  // The click took the row that was newest when the mouse came onto the tab.
+  EXPECT_EQ(h.app->replayed_record(), newest0);
   // Away from the list, it shows the newest episodes again.
   h.frame(ImVec2(-10, -10), false);
   h.frame(ImVec2(-10, -10), false);
-  const uint64_t now_newest = h.session.snapshot()->recorded.back()->id;
+  const uint64_t now_newest = h.app->snapshot()->recorded.back()->id;  // as last drawn
   const auto& r2 = h.app->widget_rects().at("replay newest row");
   h.frame(ImVec2(0.5f * (r2.min.x + r2.max.x), 0.5f * (r2.min.y + r2.max.y)), true);
   h.frame(ImVec2(0.5f * (r2.min.x + r2.max.x), 0.5f * (r2.min.y + r2.max.y)), false);
@@ -1086,6 +1104,35 @@ TEST(App, HoveringTheQPlotShowsTheValuesAndAClickSeeksTheReplay) {
   h.frame(at, false);
   EXPECT_NEAR(h.app->replay_step(), want, 1);
   EXPECT_FALSE(h.app->replay_playing());
+}
+
+// F shows the whole room; F again follows the robots, large enough to grab.
+TEST(App, FShowsTheWholeRoomAndFAgainFollows) {
+  Live h;
+  auto press = [&] {
+    h.renderer.io().KeysDown[int('F')] = true;
+    h.frame(ImVec2(-10, -10), false);
+    h.renderer.io().KeysDown[int('F')] = false;
+    h.frame(ImVec2(-10, -10), false);
+  };
+  const float radius = float(h.config.task.robot_radius);
+  ASSERT_TRUE(h.app->following());
+  EXPECT_GE(2 * radius * h.app->scene_transform().scale, 24.f);
+  press();
+  EXPECT_FALSE(h.app->following());
+  EXPECT_LT(2 * radius * h.app->scene_transform().scale, 20.f) << "the whole room";
+  press();
+  EXPECT_TRUE(h.app->following());
+  EXPECT_GE(2 * radius * h.app->scene_transform().scale, 24.f);
+  // Once the camera is the user's (a wheel zoom), F gives the whole room first.
+  h.renderer.io().MouseWheel = 1;
+  const auto& scene = h.app->widget_rects().at("caption");
+  h.renderer.io().MousePos = ImVec2(scene.min.x + 200, scene.min.y - 100);
+  h.renderer.render([&] { h.app->frame(); });
+  EXPECT_FALSE(h.app->following());
+  press();
+  EXPECT_FALSE(h.app->following());
+  EXPECT_LT(2 * radius * h.app->scene_transform().scale, 20.f);
 }
 
 // Ctrl + and Ctrl − step the UI scale (and Ctrl 0 goes back to 100 %), so a

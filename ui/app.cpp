@@ -238,7 +238,7 @@ void App::keyboard(const Snapshot& s) {
   if (replay_.record && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow), true))
     replay_.step = std::max(0, replay_.step - 1), replay_.playing = false;
   if (!io.KeyCtrl && (ImGui::IsKeyPressed('F', false) || ImGui::IsKeyPressed('f', false)))
-    view_.fit_room();
+    view_.toggle_fit();
 }
 
 void ReplayState::advance(double seconds, double control_period, bool recording) {

@@ -158,6 +158,14 @@ struct SceneViewState {
   void take_camera();
   // The whole room.
   void fit_room() { follow = false, zoom = 1.f, pan = ImVec2(0, 0); }
+  bool whole_room() const { return !follow && zoom == 1.f && pan.x == 0 && pan.y == 0; }
+  // F: the whole room, and from the whole room back to following.
+  void toggle_fit() {
+    if (whole_room())
+      follow = true, centred = false;
+    else
+      fit_room();
+  }
 };
 
 // The Replay tab: the episode replayed and where.
@@ -169,9 +177,10 @@ struct ReplayState {
   enum class List { Recent, Failures, Pinned } list = List::Recent;
   std::vector<std::shared_ptr<const EpisodeRecord>> pinned;
   bool is_pinned(uint64_t id) const;
-  // The replay list's rows, held still while the mouse is over the list.
+  // The replay list's rows, held still while the mouse is on the Replay tab.
   std::deque<std::shared_ptr<const EpisodeRecord>> rows;
-  bool list_hovered = false;
+  List rows_of = List::Recent;  // the list `rows` were taken from
+  size_t waiting = 0;           // newer episodes the held rows leave out (said under the list)
   int step = 0;
   // Play: the replayed episode runs on by itself, at real time (a step per
   // control period), or a step per frame while recording, so that the video
@@ -252,6 +261,7 @@ class App {
   const InitialCondition& placement() const { return placement_.pose; }
   // The scene's world ↔ screen mapping of the last frame.
   const SceneTransform& scene_transform() const { return view_.transform; }
+  bool following() const { return view_.follow; }
   // The UI scale now (an index into kUiScales; Ctrl + / Ctrl − step it).
   int ui_scale() const { return ui_scale_; }
   // Set when the user asked to quit (Ctrl+Q).
@@ -272,6 +282,12 @@ class App {
   uint64_t replayed_record() const { return replay_.record ? replay_.record->id : 0; }
   const EpisodeRecord* replayed() const { return replay_.record.get(); }
   int replay_step() const { return replay_.step; }
+  const std::deque<std::shared_ptr<const EpisodeRecord>>& replay_rows() const {
+    return replay_.rows;
+  }
+  size_t replay_waiting() const { return replay_.waiting; }
+  // The snapshot the last frame drew.
+  const std::shared_ptr<const Snapshot>& snapshot() const { return snap_; }
   bool replay_playing() const { return replay_.playing; }
   void select_replay(uint64_t id);
   // Moves the replay to a step (clamped to the record's), as the slider does.

@@ -461,19 +461,31 @@ void App::draw_replay_tab(const Snapshot& s) {
       "recent: the last episodes finished; failures: every watched episode that hit a wall or\n"
       "ran out of time (the last 200); pinned: those you pinned (Pin, beside Play)");
   // Newest first; each row is one record (by id), not a position: it shows
-  // the same episode while training adds newer ones. While the mouse is over
-  // the list the rows hold still (those of when it came in), so that a click
-  // lands on the episode aimed at however fast new ones finish.
-  if (!replay_.list_hovered || replay_.rows.empty()) {
-    replay_.rows.clear();
-    if (replay_.list == List::Recent) replay_.rows.assign(s.recorded.begin(), s.recorded.end());
-    if (replay_.list == List::Failures) replay_.rows.assign(s.failures.begin(), s.failures.end());
-    if (replay_.list == List::Pinned)
-      replay_.rows.assign(replay_.pinned.begin(), replay_.pinned.end());
+  // the same episode while training adds newer ones. While the mouse is on
+  // the tab (or within a couple of characters of it, on its way in) the rows
+  // hold still, those of when it came, so that a click lands on the episode
+  // aimed at however fast new ones finish; a line under the list says how
+  // many newer ones wait.
+  const ImVec2 mouse = ImGui::GetIO().MousePos, wp = ImGui::GetWindowPos(),
+               ws = ImGui::GetWindowSize();
+  const float near = 2 * ImGui::GetFontSize();
+  const bool hold = mouse.x >= wp.x - near && mouse.x <= wp.x + ws.x + near &&
+                    mouse.y >= wp.y - near && mouse.y <= wp.y + ws.y + near;
+  std::deque<std::shared_ptr<const EpisodeRecord>> now;
+  if (replay_.list == List::Recent) now.assign(s.recorded.begin(), s.recorded.end());
+  if (replay_.list == List::Failures) now.assign(s.failures.begin(), s.failures.end());
+  if (replay_.list == List::Pinned) now.assign(replay_.pinned.begin(), replay_.pinned.end());
+  // (The pinned list changes only by the user's hand: shown as it is.)
+  if (!hold || replay_.rows.empty() || replay_.rows_of != replay_.list ||
+      replay_.list == List::Pinned) {
+    replay_.rows = now;
+    replay_.rows_of = replay_.list;
   }
+  const uint64_t newest_held = replay_.rows.empty() ? 0 : replay_.rows.back()->id;
+  const size_t waiting = size_t(
+      std::count_if(now.begin(), now.end(), [&](const auto& r) { return r->id > newest_held; }));
+  replay_.waiting = waiting;
   ImGui::BeginChild("replay list", ImVec2(0, ImGui::GetTextLineHeightWithSpacing() * 9), true);
-  replay_.list_hovered =
-      ImGui::IsWindowHovered(ImGuiHoveredFlags_AllowWhenBlockedByActiveItem);  // a pressed row too
   if (replay_.rows.empty())
     ImGui::TextDisabled(replay_.list == List::Failures ? "no watched episode has failed yet"
                         : replay_.list == List::Pinned ? "none pinned yet"
@@ -512,6 +524,15 @@ void App::draw_replay_tab(const Snapshot& s) {
                         (unsigned long long)replay_.record->id);
   ImGui::EndChild();
   remember("replay list");
+  // Always a line (empty when nothing waits), so that nothing below moves.
+  if (waiting > 0)
+    ImGui::TextDisabled("%s", elided(count_of(size_t(waiting), "newer episode") +
+                                         ", listed when the mouse leaves this tab",
+                                     ImGui::GetContentRegionAvail().x)
+                                  .c_str());
+  else
+    ImGui::TextUnformatted(" ");
+  remember("replay waiting");
   {
     // Where these episodes began, as presets: `gui --presets FILE` (or Load
     // file in the Placement tab) brings them back as case buttons. Always

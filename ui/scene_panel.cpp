@@ -83,11 +83,11 @@ void App::draw_toolbar(const Snapshot& s) {
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip(
         "Follow the assembly, robots large enough to grab; a wheel zoom or a drag of the view\n"
-        "takes the camera (F: the whole room)");
+        "takes the camera (F: the whole room, F again: follow)");
   beside(button_w("Fit view"));
   if (ImGui::Button("Fit view")) view_.fit_room();
   remember("fit");
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("The whole room (F)");
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("The whole room (F; F again: follow)");
   beside(std::max(button_w("Record"), button_w("Stop rec.")));
   if (!capture_.video) {
     if (steady_button("Record", {"Record", "Stop rec."})) start_recording();
