@@ -7,6 +7,7 @@
 #include "core/sim/error.h"
 #include "core/sim/scripted.h"
 #include "tests/scratch.h"
+#include "tests/wall_drive.h"
 #include "ui/offscreen.h"
 #include "ui/plot.h"
 #include "ui/scene_view.h"
@@ -594,9 +595,7 @@ TEST(Render, PulledStepsAreMarkedAlongBothRobotsPaths) {
 TEST(Render, ContactMarkersShowWhereAndHowHardAWallPushes) {
   TaskConfig t;
   Env env(t);
-  env.reset({3.9, 0, kPi / 2, 0, 0});
-  for (int k = 0; k < 100 && !env.done(); ++k)
-    env.step({k % 2 ? kForwardLeft : kForwardRight, k % 2 ? kForwardLeft : kForwardRight});
+  test_util::drive_forward_until_done(env, test_util::kFacingTheEastWall);
   const auto points = env.world().contact_points();
   ASSERT_FALSE(points.empty());
   std::vector<EpisodeRecord::Touch> touches;

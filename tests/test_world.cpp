@@ -5,6 +5,7 @@
 #include "core/sim/env.h"
 #include "core/sim/rng.h"
 #include "core/sim/world.h"
+#include "tests/wall_drive.h"
 
 using namespace rodcarry;
 
@@ -90,20 +91,14 @@ TEST(World, ContactSaysWhichRobotTouchedWhichWall) {
   TaskConfig t;
   Env env(t);
   // Rod north-south near the east wall, both robots facing east.
-  env.reset({3.9, 0, kPi / 2, 0, 0});
-  StepResult r;
-  // Alternate left and right so both head east and hit the east wall.
-  for (int k = 0; k < 100 && !env.done(); ++k)
-    r = env.step({k % 2 ? kForwardLeft : kForwardRight, k % 2 ? kForwardLeft : kForwardRight});
+  StepResult r = test_util::drive_forward_until_done(env, test_util::kFacingTheEastWall);
   ASSERT_EQ(r.info.outcome, Outcome::Wall);
   EXPECT_EQ(r.info.wall, Wall::East);
   EXPECT_TRUE(r.terminated);
   EXPECT_FLOAT_EQ(r.rewards[0], -100.0f);
 
   // Robot 2 into the west wall: rod east-west, robot 2 on the west end, both facing west.
-  env.reset({-3.3, 2.0, 0.0, kPi, kPi});
-  for (int k = 0; k < 100 && !env.done(); ++k)
-    r = env.step({k % 2 ? kForwardLeft : kForwardRight, k % 2 ? kForwardLeft : kForwardRight});
+  r = test_util::drive_forward_until_done(env, {-3.3, 2.0, 0.0, kPi, kPi});
   ASSERT_EQ(r.info.outcome, Outcome::Wall);
   EXPECT_EQ(r.info.wall_robot, 1);
   EXPECT_EQ(r.info.wall, Wall::West);
@@ -115,10 +110,7 @@ TEST(World, ContactPointsLieOnTheWallAndPushTheBodyOffIt) {
   // disc, the wall's push points west (into the robot), and it is a force.
   TaskConfig t;
   Env env(t);
-  env.reset({3.9, 0, kPi / 2, 0, 0});
-  StepResult r;
-  for (int k = 0; k < 100 && !env.done(); ++k)
-    r = env.step({k % 2 ? kForwardLeft : kForwardRight, k % 2 ? kForwardLeft : kForwardRight});
+  const StepResult r = test_util::drive_forward_until_done(env, test_util::kFacingTheEastWall);
   ASSERT_EQ(r.info.outcome, Outcome::Wall);
   const auto points = env.world().contact_points();
   ASSERT_FALSE(points.empty());
