@@ -38,6 +38,9 @@ class BenchCommand : public Command {
     sub_->add_option("--fps", fps_,
                      "bench gui: frames per second the UI draws (the window's cap is 60)")
         ->check(number_in(1, 240));
+    sub_->add_flag("--acting", acting_,
+                   "bench gui: every frame at --fps, as while a person acts (default: the "
+                   "window's pacing, 20 frames/s once nobody has touched mouse or keys for 1 s)");
     flags_.add_to(sub_);
   }
 
@@ -112,7 +115,7 @@ class BenchCommand : public Command {
     const fs::path tmp =
         fs::temp_directory_path() / ("rodcarry-bench-gui-" + std::to_string(getpid()));
     fs::remove_all(tmp);
-    int run_no = 0;
+    int run_no = 0, calm_frames = 0;
     auto measure = [&](bool with_ui, FrameStats* stats) {
       SessionOptions so;
       so.run_dir = (tmp / ("run" + std::to_string(++run_no))).string();
@@ -136,7 +139,10 @@ class BenchCommand : public Command {
         options.overlay =
             MapKind::DeltaQ;  // the value map shown, following the live episode's pose
         ui::App app(session, config, options);
-        *stats = run_headless(app, renderer, int(seconds_ * fps_), fps_, &stop_requested()).stats;
+        const HeadlessResult r = run_headless(app, renderer, int(seconds_ * fps_) + 1, fps_,
+                                              &stop_requested(), !acting_, seconds_);
+        *stats = r.stats;
+        calm_frames = r.calm_frames;
       } else {
         // In slices, so a Ctrl-C ends the measurement within a few milliseconds.
         const auto until = t0 + std::chrono::duration<double>(seconds_);
@@ -171,7 +177,10 @@ class BenchCommand : public Command {
     j["train_steps_per_s_with_ui"] = with_ui;
     j["ratio"] = with_ui / plain;
     j["fps"] = fps_;
+    j["acting"] = acting_;
     j["frames"] = stats.frames;
+    j["calm_frames"] = calm_frames;
+    j["frames_per_s"] = stats.frames / seconds_;
     j["frame_ms_mean"] = stats.mean;
     j["frame_ms_p50"] = stats.p50;
     j["frame_ms_p95"] = stats.p95;
@@ -188,8 +197,11 @@ class BenchCommand : public Command {
       std::printf("%s training in the app's learner thread:\n", algo_.c_str());
       std::printf("  env steps/s, no UI:              %.0f (runs before and after: %.0f, %.0f)\n",
                   plain, plain1, plain2);
-      std::printf("  env steps/s, UI drawing at %.0f/s: %.0f (ratio %.2f, target >= 0.80)\n", fps_,
+      std::printf("  env steps/s, UI drawing:          %.0f (ratio %.2f, target >= 0.85)\n",
                   with_ui, with_ui / plain);
+      std::printf("  UI frames/s: %.1f (cap %.0f; %d of %d frames calm, at most 20/s%s)\n",
+                  stats.frames / seconds_, fps_, calm_frames, stats.frames,
+                  acting_ ? "; --acting: none" : "");
       std::printf(
           "  UI frame time ms: mean %.2f  p50 %.2f  p95 %.2f  max %.2f over %d frames (target p95 "
           "<= 33)\n",
@@ -263,7 +275,7 @@ class BenchCommand : public Command {
   std::string what_;
   double seconds_ = 3.0;
   double fps_ = 60;
-  bool json_ = false;
+  bool json_ = false, acting_ = false;
   ConfigFlags flags_;
 };
 

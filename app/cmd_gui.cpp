@@ -56,18 +56,25 @@ FrameStats frame_stats(std::vector<double> ms) {
 }
 
 HeadlessResult run_headless(ui::App& app, ui::OffscreenRenderer& renderer, int frames, double fps,
-                            const std::atomic<bool>* stop) {
+                            const std::atomic<bool>* stop, bool calm, double seconds) {
   HeadlessResult r;
   std::vector<double> ms;
-  const double period = fps > 0 ? 1.0 / fps : 0;
   auto next = std::chrono::steady_clock::now();
+  const auto until = next + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                std::chrono::duration<double>(seconds));
   for (int i = 0; i < frames && !(stop && stop->load()) && !app.quit_requested(); ++i) {
+    if (seconds > 0 && std::chrono::steady_clock::now() >= until) break;
     const auto t0 = std::chrono::steady_clock::now();
     renderer.render([&] { app.frame(); }, /*read_back=*/i == frames - 1);
     if (app.wants_pixels())
       app.take_pixels(renderer.read_back(), renderer.width(), renderer.height());
     ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    double period = fps > 0 ? 1.0 / fps : 0;
+    if (calm && app.calm()) {
+      period = std::max(period, ui::frame_period(true, false, false, true));
+      ++r.calm_frames;
+    }
     if (period > 0) {
       next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(
           std::chrono::duration<double>(period));
@@ -232,6 +239,7 @@ class GuiCommand : public Command {
               }
               app->set_gamepad(f.gamepad);
               app->frame();
+              f.calm = app->calm();
               if (app->wants_pixels())
                 f.on_pixels = [&](const std::vector<uint8_t>& rgba, int pw, int ph) {
                   app->take_pixels(rgba, pw, ph);

@@ -951,6 +951,31 @@ TEST(Window, TheFrameRateFallsWhenNobodyWatchesAndNotWhileRecording) {
   for (bool focused : {false, true})
     for (bool iconified : {false, true})
       EXPECT_DOUBLE_EQ(ui::frame_period(focused, iconified, true), 1.0 / 60);
+  // Calm (training, nobody acting): 20 a second focused; a recording still full rate.
+  EXPECT_DOUBLE_EQ(ui::frame_period(true, false, false, true), 1.0 / 20);
+  EXPECT_DOUBLE_EQ(ui::frame_period(true, false, true, true), 1.0 / 60);
+  EXPECT_DOUBLE_EQ(ui::frame_period(false, false, false, true), 1.0 / 15);
+}
+
+// Calm is training with nobody acting for a second: watching alone is never
+// calm, and any mouse motion ends it at once.
+TEST(App, TheAppIsCalmOnlyWhileTrainingRunsAndNobodyActs) {
+  Live h(small_training(), fresh_run_dir("app_calm"));
+  const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(1500);
+  while (std::chrono::steady_clock::now() < end) h.frame(ImVec2(-10, -10), false);
+  EXPECT_FALSE(h.app->calm()) << "watching, not training";
+  h.session.command([](PendingCommands& p) { p.start_training = Algo::Homogeneous; });
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.activity == Activity::Training; }, 30));
+  // The mouse still: calm within a second and a half (a deadline, not a sleep).
+  const auto calm_by = std::chrono::steady_clock::now() + std::chrono::milliseconds(1500);
+  while (!h.app->calm() && std::chrono::steady_clock::now() < calm_by)
+    h.frame(ImVec2(-10, -10), false);
+  EXPECT_TRUE(h.app->calm());
+  h.frame(ImVec2(300, 300), false);  // a motion
+  EXPECT_FALSE(h.app->calm());
+  h.frame(ImVec2(300, 300), false);
+  EXPECT_FALSE(h.app->calm()) << "not for a second after it";
+  h.session.command([](PendingCommands& p) { p.stop = true; });
 }
 
 // The UI's own message is about what the user did last: it clears once they
@@ -1464,6 +1489,54 @@ TEST(App, ABranchFromAnEditedPlacementIsABranchAtRestBesideItsOriginal) {
   EpisodeRecord plain = *b;
   plain.branch_edited = false;
   EXPECT_EQ(ui::episode_curves(&plain, ep.get()).offset, 0);
+}
+
+// A branch's original is kept by the app: after the session has let it go
+// (newer episodes pushed it out of every list), the replayed branch is still
+// drawn beside it.
+TEST(App, ABranchKeepsItsOriginalAfterTheSessionLetsItGo) {
+  Live h;
+  const auto ep = h.finished_episode();
+  ASSERT_NE(ep, nullptr);
+  h.click("tab Replay");
+  h.app->select_replay(ep->id);
+  h.app->seek_replay(20);
+  h.frame(ImVec2(-10, -10), false);
+  h.click("branch");
+  auto branch_of_ep = [&](const Snapshot& s) -> std::shared_ptr<const EpisodeRecord> {
+    for (const auto& r : s.recorded)
+      if (r->branch_of == ep->id) return r;
+    return nullptr;
+  };
+  ASSERT_TRUE(h.wait([&](const Snapshot& s) { return branch_of_ep(s) != nullptr; }, 30));
+  const auto b = branch_of_ep(*h.session.snapshot());
+  h.app->select_replay(b->id);
+  h.frame(ImVec2(-10, -10), false);
+  ASSERT_EQ(h.app->replayed_record(), b->id);
+  h.session.command([](PendingCommands& p) {
+    p.new_episode = true;
+    p.resume = true;
+    p.speed = 0;
+  });
+  auto listed = [&](const Snapshot& s) {
+    for (const auto* list : {&s.recorded, &s.failures})
+      for (const auto& r : *list)
+        if (r->id == ep->id) return true;
+    return false;
+  };
+  ASSERT_TRUE(h.wait([&](const Snapshot& s) { return !listed(s) && s.recorded.size() >= 8; }, 60));
+  h.frame(ImVec2(-10, -10), false);
+  ASSERT_EQ(h.app->replayed_record(), b->id);
+  bool original = false;
+  for (const auto& t : h.app->episode_plot().texts)
+    original = original || t.text == "original, robot 1";
+  EXPECT_TRUE(original) << "the original's curve in the legend";
+  // An edited branch's steps read against its original's too.
+  EpisodeRecord edited = *b;
+  edited.branch_edited = true;
+  edited.branch_step = 49;
+  EXPECT_EQ(ui::step_text(edited, 39), "step 39 (88 of #" + std::to_string(ep->id) + ")");
+  EXPECT_EQ(ui::step_text(*b, 39), "step 39");
 }
 
 // Adding a placement to a presets file that is there but does not load

@@ -1,6 +1,7 @@
 #include "ui/app.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -69,9 +70,18 @@ std::shared_ptr<const EpisodeRecord> App::find_record(const Snapshot& s, uint64_
   for (const auto* list : {&s.recorded, &s.failures})
     for (const auto& r : *list)
       if (r->id == id) return r;
-  for (const auto& r : replay_.pinned)
-    if (r->id == id) return r;
+  for (const auto* list : {&replay_.pinned, &branched_from_})
+    for (const auto& r : *list)
+      if (r->id == id) return r;
   return nullptr;
+}
+
+void App::keep_original(const std::shared_ptr<const EpisodeRecord>& r) {
+  if (!r || std::any_of(branched_from_.begin(), branched_from_.end(),
+                        [&](const auto& k) { return k->id == r->id; }))
+    return;
+  branched_from_.push_back(r);
+  if (branched_from_.size() > kBranchOriginals) branched_from_.erase(branched_from_.begin());
 }
 
 void App::select_replay(uint64_t id) {
@@ -81,6 +91,20 @@ void App::select_replay(uint64_t id) {
     replay_.playing = false;
     placement_.on = false;
   }
+}
+
+namespace {
+double steady_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+bool App::calm() const {
+  if (!snap_ || snap_->activity != Activity::Training) return false;
+  if (replay_.playing || capture_.video || push_.part >= 0 || snap_->wheel >= 0 ||
+      placement_.dragging != Part::None)
+    return false;
+  return steady_seconds() - last_input_ >= kCalmAfter;
 }
 
 void App::seek_replay(int step) {
@@ -110,6 +134,14 @@ std::string branch_caption(const EpisodeRecord& ep) {
   return "branch of #" + std::to_string(ep.branch_of) + " at step " +
          std::to_string(ep.branch_step) + (ep.branch_edited ? ", from the edited placement" : "") +
          " · ";
+}
+
+std::string step_text(const EpisodeRecord& ep, int step) {
+  std::string t = "step " + std::to_string(step);
+  if (ep.branch_of && ep.branch_edited)
+    t +=
+        " (" + std::to_string(ep.branch_step + step) + " of #" + std::to_string(ep.branch_of) + ")";
+  return t;
 }
 
 void App::say(const std::string& text, bool error) {
@@ -316,6 +348,14 @@ void App::frame() {
       message_context_ = context();
     else if (!(*message_context_ == context()))
       message_.clear();
+  }
+  {
+    const ImGuiIO& io = ImGui::GetIO();
+    bool input = io.MouseDelta.x != 0 || io.MouseDelta.y != 0 || io.MouseWheel != 0 ||
+                 io.MouseWheelH != 0 || io.InputQueueCharacters.Size > 0;
+    for (bool d : io.MouseDown) input = input || d;
+    for (bool d : io.KeysDown) input = input || d;
+    if (input) last_input_ = steady_seconds();
   }
   ImGui::PushFont(font_for_scale(ui_scale_));
   keyboard(s);

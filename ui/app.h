@@ -47,6 +47,9 @@ std::string activity_line(const Snapshot& s);
 // "branch of #12 at step 40 · " (", from the edited placement" for one begun at
 // rest) for a branch, else empty: what the scene's caption leads with.
 std::string branch_caption(const EpisodeRecord& ep);
+// "step 39", and for a branch begun at rest from an edited placement the
+// original's step it stands beside: "step 39 (88 of #3)".
+std::string step_text(const EpisodeRecord& ep, int step);
 
 struct AppOptions {
   std::string presets_file;  // the 9 shipped cases (empty: assets/presets/cases.toml)
@@ -264,6 +267,12 @@ class App {
   bool following() const { return view_.follow; }
   // The UI scale now (an index into kUiScales; Ctrl + / Ctrl − step it).
   int ui_scale() const { return ui_scale_; }
+  // Training runs and nobody acts: no mouse, key or wheel input for
+  // kCalmAfter seconds, no drag, pull, wheel driving, replay playing or
+  // recording. The window then draws fewer frames (frame_period), leaving the
+  // cores to the learner; the next input draws at full rate again.
+  static constexpr double kCalmAfter = 1.0;
+  bool calm() const;
   // Set when the user asked to quit (Ctrl+Q).
   bool quit_requested() const { return quit_; }
   // The screenshot button and a recording ask for this frame's pixels; the
@@ -341,6 +350,11 @@ class App {
   std::optional<WorldBox> shown_box(const Snapshot& s) const;
   // A record by id among the recent, the failures and the pinned.
   std::shared_ptr<const EpisodeRecord> find_record(const Snapshot& s, uint64_t id) const;
+  // A branch's original, kept by the app (the last kBranchOriginals), so that
+  // the branch is drawn beside it after the session has let it go.
+  void keep_original(const std::shared_ptr<const EpisodeRecord>& r);
+  static constexpr size_t kBranchOriginals = 16;
+  std::vector<std::shared_ptr<const EpisodeRecord>> branched_from_;
   void pause_or_resume(const Snapshot& s);
   void save_model();
   // A command the user gave (a click, a key): the UI's own message gives way
@@ -364,8 +378,9 @@ class App {
   std::string cases_error_;
   std::shared_ptr<const Snapshot> snap_;
   std::map<std::string, WidgetRect> rects_;
-  std::string message_;  // the UI's own last message (screenshots, presets, runs)
-  std::string caption_;  // the scene's caption, last frame
+  std::string message_;       // the UI's own last message (screenshots, presets, runs)
+  std::string caption_;       // the scene's caption, last frame
+  double last_input_ = -1e9;  // steady-clock seconds of the last mouse, key or wheel input
   bool message_error_ = false;
   std::string message_over_;  // the session's status (snap_'s) when message_ was said
   std::optional<MessageContext> message_context_;  // what message_ is about (none: not yet taken)

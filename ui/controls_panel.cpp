@@ -335,6 +335,7 @@ void App::draw_placement_tab(const Snapshot& s) {
     if (placement_.branch) {  // the edited start of a branch: run as that branch
       BranchRequest b = *placement_.branch;
       b.edited = ic;
+      keep_original(b.source);
       act([b](PendingCommands& c) { c.branch = b; });
     } else {
       act([ic, name](PendingCommands& c) {
@@ -602,6 +603,7 @@ void App::draw_replay_tab(const Snapshot& s) {
             std::to_string(r.id) + " starts at rest (velocities zero), beside its original");
       } else {
         BranchRequest b{r.id, replay_.step, std::nullopt, replay_.record};
+        keep_original(b.source);
         act([b](PendingCommands& c) { c.branch = b; });
         replay_.record.reset();
       }

@@ -372,6 +372,7 @@ void App::draw_training_curves(const Snapshot& s, ImVec2 min, ImVec2 max) {
             : "No run trained in this session yet: Start training (Training tab),\nor overlay "
               "saved runs and sweeps (Runs tab).";
   plots_.curves = draw_plot(dl, min, max, {ser}, o);
+  ser.label = cv.name;  // (no legend: the title names it) the tooltip says what the value is
   curve_hover({ser});
 }
 

@@ -376,8 +376,8 @@ void App::draw_scene(const Snapshot& s) {
       draw_replay(dl, tf, config_.task, ep->frames, step, 10);
       draw_contacts(dl, tf, ep->contacts, step);
       caption = "replay #" + std::to_string(ep->id) + ": " + ep->source + ", " +
-                outcome_name(ep->outcome) + " in " + std::to_string(ep->steps) + " steps · step " +
-                std::to_string(step);
+                outcome_name(ep->outcome) + " in " + std::to_string(ep->steps) + " steps · " +
+                step_text(*ep, step);
     } else if (ep && !ep->frames.empty()) {
       if (ep->branch_of)  // a running branch too, beside its original
         if (const auto original = find_record(s, ep->branch_of))
@@ -413,8 +413,8 @@ void App::draw_scene(const Snapshot& s) {
                (s.activity == Activity::Paused ? ", a press drives a step, Space runs"
                 : s.wheel_hold                 ? "; no key: it holds the last action"
                                                : "; no key: the policy drives it");
-      caption = branch_caption(*ep) + activity_line(s) + " · step " +
-                std::to_string(ep->frames.size() - 1) + hint;
+      caption = branch_caption(*ep) + activity_line(s) + " · " +
+                step_text(*ep, int(ep->frames.size()) - 1) + hint;
     } else {
       caption = "no policy: load a model or start training";
     }

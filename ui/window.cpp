@@ -60,9 +60,19 @@ struct WindowInput {
   KeyTaps taps{[this](const KeyTaps::Event& e) {
     if (imgui) imgui(window, e.key, e.scancode, e.action, e.mods);
   }};
+  // Any key, motion, button or scroll since the last frame (a calm window's
+  // wait ends on it).
+  bool input = false;
   static void on_key(GLFWwindow* window, int key, int scancode, int action, int mods) {
-    static_cast<WindowInput*>(glfwGetWindowUserPointer(window))
-        ->taps.feed({key, scancode, action, mods});
+    auto* self = static_cast<WindowInput*>(glfwGetWindowUserPointer(window));
+    self->input = true;
+    self->taps.feed({key, scancode, action, mods});
+  }
+  GLFWscrollfun imgui_scroll = nullptr;
+  static void on_scroll(GLFWwindow* window, double dx, double dy) {
+    auto* self = static_cast<WindowInput*>(glfwGetWindowUserPointer(window));
+    self->input = true;
+    if (self->imgui_scroll) self->imgui_scroll(window, dx, dy);
   }
   // Where the mouse was when a button went down. The backend reads the
   // cursor once a frame, so a press and a move seen in one poll would land
@@ -75,10 +85,12 @@ struct WindowInput {
   static void on_cursor(GLFWwindow* window, double x, double y) {
     auto* self = static_cast<WindowInput*>(glfwGetWindowUserPointer(window));
     self->cursor = ImVec2(float(x), float(y));
+    self->input = true;
     if (self->imgui_cursor) self->imgui_cursor(window, x, y);
   }
   static void on_button(GLFWwindow* window, int button, int action, int mods) {
     auto* self = static_cast<WindowInput*>(glfwGetWindowUserPointer(window));
+    self->input = true;
     if (action == GLFW_PRESS && !self->pressed_at && self->cursor.x > -FLT_MAX)
       self->pressed_at = self->cursor;
     if (self->imgui_button) self->imgui_button(window, button, action, mods);
@@ -109,10 +121,11 @@ void on_glfw_error(int code, const char* text) {
 }
 }  // namespace
 
-double frame_period(bool focused, bool iconified, bool wants_pixels) {
+double frame_period(bool focused, bool iconified, bool wants_pixels, bool calm) {
   if (wants_pixels) return 1.0 / 60;
   if (iconified) return 1.0 / 4;
-  return focused ? 1.0 / 60 : 1.0 / 15;
+  if (!focused) return 1.0 / 15;
+  return calm ? 1.0 / 20 : 1.0 / 60;
 }
 
 WindowResult run_window(const std::string& title, int width, int height,
@@ -148,6 +161,7 @@ WindowResult run_window(const std::string& title, int width, int height,
   keys.imgui = glfwSetKeyCallback(window, &WindowInput::on_key);
   keys.imgui_cursor = glfwSetCursorPosCallback(window, &WindowInput::on_cursor);
   keys.imgui_button = glfwSetMouseButtonCallback(window, &WindowInput::on_button);
+  keys.imgui_scroll = glfwSetScrollCallback(window, &WindowInput::on_scroll);
   if (!ImGui_ImplOpenGL3_Init("#version 150")) {
     ImGui_ImplGlfw_Shutdown();
     ImGui::DestroyContext(ctx);
@@ -200,7 +214,8 @@ WindowResult run_window(const std::string& title, int width, int height,
     ++result.frames;
     const bool focused = glfwGetWindowAttrib(window, GLFW_FOCUSED) != 0,
                iconified = glfwGetWindowAttrib(window, GLFW_ICONIFIED) != 0;
-    const double period = frame_period(focused, iconified, bool(frame.on_pixels));
+    const double period = frame_period(focused, iconified, bool(frame.on_pixels), frame.calm);
+    keys.input = false;
     next_frame += std::chrono::duration_cast<std::chrono::steady_clock::duration>(
         std::chrono::duration<double>(period));
     auto now = std::chrono::steady_clock::now();
@@ -212,8 +227,11 @@ WindowResult run_window(const std::string& title, int width, int height,
       now = std::chrono::steady_clock::now();
       if (period <= 1.0 / 60 || now >= next_frame) break;
       glfwPollEvents();
-      if (glfwGetWindowAttrib(window, GLFW_FOCUSED) &&
-          !glfwGetWindowAttrib(window, GLFW_ICONIFIED)) {
+      // Calm: the next input draws at once; unfocused or minimised: the focus back.
+      const bool back = frame.calm ? keys.input
+                                   : glfwGetWindowAttrib(window, GLFW_FOCUSED) &&
+                                         !glfwGetWindowAttrib(window, GLFW_ICONIFIED);
+      if (back) {
         next_frame = now;
         break;
       }
@@ -224,6 +242,7 @@ WindowResult run_window(const std::string& title, int width, int height,
   glfwSetKeyCallback(window, keys.imgui);
   glfwSetCursorPosCallback(window, keys.imgui_cursor);
   glfwSetMouseButtonCallback(window, keys.imgui_button);
+  glfwSetScrollCallback(window, keys.imgui_scroll);
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();
   ImGui::DestroyContext(ctx);

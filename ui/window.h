@@ -25,6 +25,7 @@ struct WindowFrame {
   // Set by the callback to receive this frame's pixels once it is rendered
   // (RGBA, top row first), e.g. for a screenshot or a recording.
   std::function<void(const std::vector<uint8_t>& rgba, int width, int height)> on_pixels;
+  bool calm = false;  // set by the callback: nobody acts, fewer frames will do (frame_period)
 };
 
 // True when a display is available to open a window on.
@@ -37,11 +38,13 @@ bool display_available();
 void fit_window(int& width, int& height, int work_w, int work_h, float ui_scale = 1.f);
 
 // Frame pacing: seconds between frames. 1/60 while the window has the
-// focus or a frame's pixels are wanted (a screenshot, a recording); 1/15 when
-// it is not focused (training runs unwatched); 1/4 when it is minimised. A
-// window nobody looks at takes little from the learner; one that regains the
-// focus draws at once.
-double frame_period(bool focused, bool iconified, bool wants_pixels);
+// focus or a frame's pixels are wanted (a screenshot, a recording); 1/20
+// while it has the focus but is calm (App::calm: training runs and nobody
+// has touched mouse or keys for a second); 1/15 when it is not focused
+// (training runs unwatched); 1/4 when it is minimised. A window nobody acts
+// in takes little from the learner; an input or a regained focus draws at
+// once.
+double frame_period(bool focused, bool iconified, bool wants_pixels, bool calm = false);
 
 // Opens a window and calls `draw` every frame (between NewFrame and Render)
 // until it returns false, the window is closed or `stop` is set. Width and
