@@ -46,11 +46,10 @@ shot app_perturbation.png
 # 2. Replay that episode and branch from step 3: the policy alone from there.
 xdotool mousemove 1066 84 click 1; sleep 0.5       # the Replay tab
 xdotool mousemove 960 158 click 1; sleep 0.5       # the newest episode
-xdotool mousemove 1006 347 click 1; sleep 0.4      # step ≈ 3 (the slider, right of Play and Pin)
-xdotool mousemove 1116 391 click 1; sleep 9        # Branch here
+xdotool mousemove 1006 366 click 1; sleep 0.4      # step ≈ 3 (the slider, right of Play and Pin)
+xdotool mousemove 1116 410 click 1; sleep 9        # Branch here
 xdotool mousemove 960 158 click 1; sleep 0.5       # replay the branch
-xdotool mousemove 1180 347 click 1; sleep 0.5      # near its end
-xdotool key f; sleep 0.3                           # the whole room: the branch beside its original
+xdotool mousemove 1180 366 click 1; sleep 0.5      # near its end (the view still the whole room: F toggles, so not again)
 shot app_branch.png
 stop
 # 3. The ΔQ value map under a placed start.

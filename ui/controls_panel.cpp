@@ -470,7 +470,10 @@ void App::draw_replay_tab(const Snapshot& s) {
   const ImVec2 mouse = ImGui::GetIO().MousePos, wp = ImGui::GetWindowPos(),
                ws = ImGui::GetWindowSize();
   const float near = 2 * ImGui::GetFontSize();
-  const bool hold = mouse.x >= wp.x - near && mouse.x <= wp.x + ws.x + near &&
+  // Only while episodes stream in (watching or training): paused, the one
+  // episode that ends (a branch, a placed run) is listed at once.
+  const bool streaming = s.activity == Activity::Watching || s.activity == Activity::Training;
+  const bool hold = streaming && mouse.x >= wp.x - near && mouse.x <= wp.x + ws.x + near &&
                     mouse.y >= wp.y - near && mouse.y <= wp.y + ws.y + near;
   std::deque<std::shared_ptr<const EpisodeRecord>> now;
   if (replay_.list == List::Recent) now.assign(s.recorded.begin(), s.recorded.end());
