@@ -1245,6 +1245,63 @@ TEST(App, TheToolbarStaysOnScreenAtEveryScale) {
   }
 }
 
+// The exit line's label, where drawn, is whole inside the scene and clear of
+// the caption, also where the follow view cuts the line or a two-line
+// caption reaches down to it.
+TEST(App, TheExitLineLabelIsWholeAndClearOfTheCaption) {
+  int drawn = 0;
+  for (const int scale : {0, 2, 3}) {
+    Config config;
+    Session session(config, SessionOptions{});
+    ui::OffscreenRenderer renderer(1280, 800);
+    ui::AppOptions options;
+    options.ui_scale = scale;
+    ui::App app(session, config, options);
+    for (const InitialCondition& ic :
+         {perpendicular_start(0, -3.5, 0.0), perpendicular_start(3.5, -3.8, 1.5),
+          perpendicular_start(-3.5, -3.8, 1.5)}) {
+      app.enter_placement(ic);
+      for (int i = 0; i < 3; ++i) renderer.render([&] { app.frame(); });
+      const auto& r = app.widget_rects();
+      if (!r.count("exit line")) continue;
+      ++drawn;
+      const auto& label = r.at("exit line");
+      const auto& cap = r.at("caption");
+      const auto& scene = r.at("overlay");  // the toolbar's first item: the scene's left edge
+      SCOPED_TRACE("scale " + std::to_string(ui::kUiScales[scale]));
+      EXPECT_GE(label.min.x, scene.min.x - 10);
+      EXPECT_LE(label.max.x, r.at("plots").max.x) << "inside the window's left panels";
+      const bool apart = label.max.x <= cap.min.x || cap.max.x <= label.min.x ||
+                         label.max.y <= cap.min.y || cap.max.y <= label.min.y;
+      EXPECT_TRUE(apart) << "over the caption";
+    }
+  }
+  EXPECT_GE(drawn, 3) << "drawn at all";
+  // At 200 %, a replay near the end of a successful episode: the robots in
+  // the doorway, the line's east end out of the follow view.
+  ui::AppOptions big;
+  big.ui_scale = 3;
+  Live h(Config{}, SessionOptions{}, big);
+  const auto ep = h.finished_episode();
+  ASSERT_NE(ep, nullptr);
+  ASSERT_EQ(ep->outcome, Outcome::Success);
+  h.app->select_replay(ep->id);
+  int seen = 0;
+  for (int back : {4, 8, 12, 16}) {
+    h.app->seek_replay(int(ep->frames.size()) - back);
+    h.frame(ImVec2(-10, -10), false);
+    h.frame(ImVec2(-10, -10), false);
+    const auto& r = h.app->widget_rects();
+    if (!r.count("exit line")) continue;
+    ++seen;
+    const auto& label = r.at("exit line");
+    const auto& cap = r.at("caption");
+    EXPECT_LE(label.max.x, r.at("plots").max.x) << back << " steps before the end";
+    EXPECT_TRUE(label.max.y <= cap.min.y || label.max.x <= cap.min.x || cap.max.x <= label.min.x);
+  }
+  EXPECT_GE(seen, 1);
+}
+
 // At a scale too large for the window, the plots show one at a time, each
 // with room for its data; side by side at 100 %.
 TEST(App, EveryPlotKeepsRoomForItsDataAtEveryScale) {

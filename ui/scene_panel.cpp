@@ -433,10 +433,14 @@ void App::draw_scene(const Snapshot& s) {
     const ImVec2 end = tf.to_screen(o, -o - config_.task.robot_radius);
     const char* label = "exit line";
     const ImVec2 sz = ImGui::CalcTextSize(label);
-    const ImVec2 p(end.x - sz.x - 4, end.y + 3);
+    // At the line's right end, or the view's where the follow view cuts it.
+    const ImVec2 p(std::min(end.x, max.x) - sz.x - 4, end.y + 3);
     const bool clear_of_caption = p.y + sz.y <= at.y - 2 || p.x >= at.x + size.x + 4;
-    if (p.y + sz.y <= max.y && p.y >= min.y && clear_of_caption)
+    rects_.erase("exit line");
+    if (p.y + sz.y <= max.y && p.y >= min.y && p.x >= min.x && clear_of_caption) {
       dl->AddText(p, colors::with_alpha(colors::kWall, 150), label);
+      rects_["exit line"] = {p, ImVec2(p.x + sz.x, p.y + sz.y)};
+    }
   }
   dl->AddRectFilled(ImVec2(at.x - 4, at.y - 2), ImVec2(at.x + size.x + 4, at.y + size.y + 2),
                     IM_COL32(250, 250, 245, 210), 3.f);
