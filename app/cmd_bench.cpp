@@ -40,7 +40,8 @@ class BenchCommand : public Command {
         ->check(number_in(1, 240));
     sub_->add_flag("--acting", acting_,
                    "bench gui: every frame at --fps, as while a person acts (default: the "
-                   "window's pacing, 20 frames/s once nobody has touched mouse or keys for 1 s)");
+                   "window's pacing, 20 frames/s once nobody has touched mouse or keys for 1 s; "
+                   "off-screen nobody does, so calm from the first frame)");
     flags_.add_to(sub_);
   }
 

@@ -575,10 +575,14 @@ TEST(App, TheRunsTabPlotsTheCurveChosenInTheMenu) {
     EXPECT_FALSE(
         near_colour(pixel(img, ImVec2(at + 6, l.area_min.y + 4)), IM_COL32(90, 90, 90, 255), 60))
         << "one line, not a band";
-    EXPECT_LT(std::abs(dot_y - mouse.y), 0.6f * (l.area_max.y - l.area_min.y));
-    EXPECT_FALSE(
-        near_colour(pixel(img, ImVec2(at + 2.5f, dot_y)), IM_COL32(255, 255, 255, 255), 30))
-        << "the dot on the curve";
+    // The dot: a disc of the curve's colour about the point, where neither the
+    // thin curve (it rises to the right) nor the cursor line passes.
+    const ImU32 in_dot = pixel(img, ImVec2(at - 2, dot_y - 2));
+    EXPECT_FALSE(near_colour(in_dot, IM_COL32(255, 255, 255, 255), 40))
+        << "the dot on the curve " << std::hex << in_dot;
+    EXPECT_TRUE(
+        near_colour(pixel(img, ImVec2(at - 2, dot_y - 12)), IM_COL32(255, 255, 255, 255), 40))
+        << "and nothing above it";
     h.frame(ImVec2(-10, -10), false);
     EXPECT_TRUE(std::isnan(h.app->curve_cursor())) << "gone with the mouse";
   }
@@ -971,10 +975,16 @@ TEST(App, TheAppIsCalmOnlyWhileTrainingRunsAndNobodyActs) {
   while (!h.app->calm() && std::chrono::steady_clock::now() < calm_by)
     h.frame(ImVec2(-10, -10), false);
   EXPECT_TRUE(h.app->calm());
-  h.frame(ImVec2(300, 300), false);  // a motion
+  const auto moved = std::chrono::steady_clock::now();  // (before the frame that sees it)
+  h.frame(ImVec2(300, 300), false);                     // a motion
   EXPECT_FALSE(h.app->calm());
-  h.frame(ImVec2(300, 300), false);
-  EXPECT_FALSE(h.app->calm()) << "not for a second after it";
+  // Calm again once a second has passed with the mouse still, not before.
+  const auto again_by = moved + std::chrono::seconds(3);
+  while (!h.app->calm() && std::chrono::steady_clock::now() < again_by)
+    h.frame(ImVec2(300, 300), false);
+  ASSERT_TRUE(h.app->calm());
+  EXPECT_GE(std::chrono::duration<double>(std::chrono::steady_clock::now() - moved).count(),
+            ui::App::kCalmAfter);
   h.session.command([](PendingCommands& p) { p.stop = true; });
 }
 
@@ -1286,7 +1296,7 @@ TEST(App, TheExitLineLabelIsWholeAndClearOfTheCaption) {
   ASSERT_NE(ep, nullptr);
   ASSERT_EQ(ep->outcome, Outcome::Success);
   h.app->select_replay(ep->id);
-  int seen = 0;
+  int seen = 0, cut = 0;
   for (int back : {4, 8, 12, 16}) {
     h.app->seek_replay(int(ep->frames.size()) - back);
     h.frame(ImVec2(-10, -10), false);
@@ -1294,12 +1304,15 @@ TEST(App, TheExitLineLabelIsWholeAndClearOfTheCaption) {
     const auto& r = h.app->widget_rects();
     if (!r.count("exit line")) continue;
     ++seen;
+    const double o = h.config.task.room_half_size + h.config.task.wall_thickness;
+    cut += h.app->scene_transform().to_screen(o, 0).x > r.at("plots").max.x;
     const auto& label = r.at("exit line");
     const auto& cap = r.at("caption");
     EXPECT_LE(label.max.x, r.at("plots").max.x) << back << " steps before the end";
     EXPECT_TRUE(label.max.y <= cap.min.y || label.max.x <= cap.min.x || cap.max.x <= label.min.x);
   }
   EXPECT_GE(seen, 1);
+  EXPECT_GE(cut, 1) << "the line's east end out of view at least once";
 }
 
 // At a scale too large for the window, the plots show one at a time, each

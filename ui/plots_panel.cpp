@@ -217,7 +217,8 @@ void App::draw_episode_plots(const Snapshot& s, ImVec2 min, ImVec2 max, int only
     std::string text = episode_values_text(q, dq, hovered);
     if (offset > 0 && hovered >= offset)
       text.insert(text.find('\n') == std::string::npos ? text.size() : text.find('\n'),
-                  " (the branch's step " + std::to_string(hovered - offset) + ")");
+                  " of #" + std::to_string(ep->branch_of) + " (" +
+                      std::to_string(hovered - offset) + " of the branch)");
     ImGui::SetTooltip("%s", text.c_str());
     if (replay_.record && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
       replay_.step =
@@ -380,6 +381,11 @@ namespace {
 // The index of a curve's point nearest x (its x sorted; -1: no point).
 int nearest_point(const Series& s, float x) {
   if (s.x.empty()) return -1;
+  // Past either end by more than half a spacing: the curve has no point there
+  // (a run that ended earlier than the x hovered).
+  if (s.x.size() == 1) return 0;
+  const float half = 0.5f * (s.x.back() - s.x.front()) / float(s.x.size() - 1);
+  if (x > s.x.back() + half || x < s.x.front() - half) return -1;
   const size_t i = size_t(std::lower_bound(s.x.begin(), s.x.end(), x) - s.x.begin());
   size_t k = std::min(i, s.x.size() - 1);
   if (i > 0 && (i == s.x.size() || std::abs(s.x[i - 1] - x) <= std::abs(s.x[i] - x))) k = i - 1;
@@ -528,6 +534,7 @@ void App::draw_plots(const Snapshot& s) {
   // Side by side, each part needs about 13 characters' width for its titles
   // and options; narrower, one part at a time, chosen on a row above.
   plots_.compact = whole_avail.x < 30 * ImGui::GetFontSize();
+  plots_.curve_cursor = NAN;  // set again by the curves' hover, where they are drawn
   ImVec2 min = whole, avail = whole_avail;
   float left_w = std::floor(0.44f * avail.x), gap = 6;
   if (plots_.compact) {

@@ -339,8 +339,13 @@ void App::draw_scene(const Snapshot& s) {
 
   ImDrawList* dl = ImGui::GetWindowDrawList();
   dl->PushClipRect(min, max, true);
+  // Two layers: the room (and the exit line's label, placed once the
+  // caption is known) under everything else.
+  dl->ChannelsSplit(2);
+  dl->ChannelsSetCurrent(0);
   dl->AddRectFilled(min, max, colors::kBackground);
   draw_room(dl, tf, config_.task);
+  dl->ChannelsSetCurrent(1);
   draw_value_map(dl, s, min, max);
   std::string caption;
   ImU32 caption_colour = colors::kText;
@@ -366,11 +371,11 @@ void App::draw_scene(const Snapshot& s) {
   } else {
     int step = 0;
     const EpisodeRecord* ep = shown(s, step);
+    // A branch (replayed or running) is drawn beside the episode it was branched from.
+    if (ep && ep->branch_of && (replay_.record || !ep->frames.empty()))
+      if (const auto original = find_record(s, ep->branch_of))
+        draw_episode_ghost(dl, tf, config_.task, original->frames);
     if (replay_.record && ep) {
-      // A branch is drawn beside the episode it was branched from.
-      if (ep->branch_of)
-        if (const auto original = find_record(s, ep->branch_of))
-          draw_episode_ghost(dl, tf, config_.task, original->frames);
       draw_driven_steps(dl, tf, *ep);
       draw_pulled_steps(dl, tf, ep->frames, ep->perturbed);
       draw_replay(dl, tf, config_.task, ep->frames, step, 10);
@@ -379,9 +384,6 @@ void App::draw_scene(const Snapshot& s) {
                 outcome_name(ep->outcome) + " in " + std::to_string(ep->steps) + " steps · " +
                 step_text(*ep, step);
     } else if (ep && !ep->frames.empty()) {
-      if (ep->branch_of)  // a running branch too, beside its original
-        if (const auto original = find_record(s, ep->branch_of))
-          draw_episode_ghost(dl, tf, config_.task, original->frames);
       draw_driven_steps(dl, tf, *ep);
       draw_pulled_steps(dl, tf, ep->frames, ep->perturbed);
       if (s.activity == Activity::Paused && ep->outcome != Outcome::Running)
@@ -430,15 +432,20 @@ void App::draw_scene(const Snapshot& s) {
     // Only whole and clear of the caption's band (the follow view can cut it,
     // a caption of two lines can reach it).
     const double o = config_.task.room_half_size + config_.task.wall_thickness;
-    const ImVec2 end = tf.to_screen(o, -o - config_.task.robot_radius);
+    const ImVec2 start = tf.to_screen(-o, -o - config_.task.robot_radius),
+                 end = tf.to_screen(o, -o - config_.task.robot_radius);
     const char* label = "exit line";
     const ImVec2 sz = ImGui::CalcTextSize(label);
-    // At the line's right end, or the view's where the follow view cuts it.
-    const ImVec2 p(std::min(end.x, max.x) - sz.x - 4, end.y + 3);
+    // At the right end of the part of the line in view, if that part is
+    // long enough to be seen as the line the label names.
+    const float from = std::max(start.x, min.x), to = std::min(end.x, max.x);
+    const ImVec2 p(to - sz.x - 4, end.y + 3);
     const bool clear_of_caption = p.y + sz.y <= at.y - 2 || p.x >= at.x + size.x + 4;
     rects_.erase("exit line");
-    if (p.y + sz.y <= max.y && p.y >= min.y && p.x >= min.x && clear_of_caption) {
+    if (p.y + sz.y <= max.y && p.y >= min.y && to - from >= 2 * sz.x && clear_of_caption) {
+      dl->ChannelsSetCurrent(0);  // under the robots and paths
       dl->AddText(p, colors::with_alpha(colors::kWall, 150), label);
+      dl->ChannelsSetCurrent(1);
       rects_["exit line"] = {p, ImVec2(p.x + sz.x, p.y + sz.y)};
     }
   }
@@ -448,6 +455,7 @@ void App::draw_scene(const Snapshot& s) {
   rects_["caption"] = {ImVec2(at.x - 4, at.y - 2), ImVec2(at.x + size.x + 4, at.y + size.y + 2)};
   dl->AddText(ImGui::GetFont(), ImGui::GetFontSize(), at, caption_colour, caption.c_str(), nullptr,
               wrap);
+  dl->ChannelsMerge();
   dl->PopClipRect();
 }
 

@@ -215,6 +215,7 @@ WindowResult run_window(const std::string& title, int width, int height,
     const bool focused = glfwGetWindowAttrib(window, GLFW_FOCUSED) != 0,
                iconified = glfwGetWindowAttrib(window, GLFW_ICONIFIED) != 0;
     const double period = frame_period(focused, iconified, bool(frame.on_pixels), frame.calm);
+    const bool watched = focused && !iconified;
     keys.input = false;
     next_frame += std::chrono::duration_cast<std::chrono::steady_clock::duration>(
         std::chrono::duration<double>(period));
@@ -227,10 +228,10 @@ WindowResult run_window(const std::string& title, int width, int height,
       now = std::chrono::steady_clock::now();
       if (period <= 1.0 / 60 || now >= next_frame) break;
       glfwPollEvents();
-      // Calm: the next input draws at once; unfocused or minimised: the focus back.
-      const bool back = frame.calm ? keys.input
-                                   : glfwGetWindowAttrib(window, GLFW_FOCUSED) &&
-                                         !glfwGetWindowAttrib(window, GLFW_ICONIFIED);
+      // An input draws at once, and so does the focus back (or the window
+      // shown again) after it was away.
+      const bool back = keys.input || (!watched && glfwGetWindowAttrib(window, GLFW_FOCUSED) &&
+                                       !glfwGetWindowAttrib(window, GLFW_ICONIFIED));
       if (back) {
         next_frame = now;
         break;

@@ -343,9 +343,15 @@ void Session::Worker::apply(const PendingCommands& c) {
       next_tick = now_s();
     }
     if (c.single_step && state.activity == Activity::Paused) {
-      if (run && (!watch || watch->done() || !single_episode))
+      if (run && (!watch || watch->done() || !single_episode)) {
+        // A finished watched episode (a branch, a placed run) still on
+        // screen: training's step starts its own record, as Resume does.
+        if (state.live.outcome != Outcome::Running) {
+          state.live = EpisodeRecord{};
+          display_env = run->trainer().env().size() - 1;
+        }
         train_step();
-      else if (watch && !watch->done()) {
+      } else if (watch && !watch->done()) {
         // A Step a person drove (a press of a direction while paused): those directions for
         // this one step, whatever is held by the time it is taken.
         const WheelInput held = state.wheel_input;
