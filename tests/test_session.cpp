@@ -164,6 +164,46 @@ TEST(Session, TrainsPausesStepsAndSavesTheRunOnStop) {
   EXPECT_EQ(lines, snap->episodes + 1);
 }
 
+// A placed run finished while training is paused stays on screen; a Step
+// then trains, into a record of its own (it had appended training's frames
+// to the finished run's, with its name and marks).
+TEST(Session, AStepAfterAPlacedRunTrainsIntoARecordOfItsOwn) {
+  SessionOptions o;
+  o.run_dir = tmpdir("step_after_run");
+  Session s(small(), o);
+  s.load_model(model_dir());
+  s.start();
+  s.command([](PendingCommands& c) {
+    c.start_training = Algo::Homogeneous;
+    c.speed = 0;
+  });
+  auto snap = wait_for(s, [](const Snapshot& x) { return x.interactions > 400; });
+  ASSERT_GT(snap->interactions, 400);
+  s.command([](PendingCommands& c) { c.pause = true; });
+  ASSERT_EQ(wait_for(s, [](const Snapshot& x) { return x.activity == Activity::Paused; })->activity,
+            Activity::Paused);
+  s.command([](PendingCommands& c) {
+    c.run_from = perpendicular_start(0, -2, 0.2);
+    c.run_from_name = "case x";
+  });
+  snap = wait_for(s, [](const Snapshot& x) {
+    return x.activity == Activity::Paused && x.live.outcome != Outcome::Running &&
+           x.live.start == "case x";
+  });
+  ASSERT_EQ(snap->live.start, "case x") << snap->status;
+  const size_t run_frames = snap->live.frames.size();
+  const int64_t at = snap->interactions;
+  s.command([](PendingCommands& c) { c.single_step = true; });
+  snap = wait_for(s, [&](const Snapshot& x) { return x.interactions != at; });
+  ASSERT_GT(snap->interactions, at);
+  EXPECT_EQ(snap->live.outcome, Outcome::Running);
+  EXPECT_TRUE(snap->live.start.empty()) << snap->live.start;
+  EXPECT_LT(snap->live.frames.size(), run_frames);
+  EXPECT_LE(snap->live.frames.size(), 2u) << "training's first step: its start and one frame";
+  s.stop();
+  fs::remove_all(o.run_dir);
+}
+
 TEST(Session, BadCommandsLeaveItRunning) {
   Session s(small(), SessionOptions{});
   s.start();  // no model
