@@ -106,11 +106,12 @@ namespace {
 struct Live {
   Config config;
   Session session;
-  ui::OffscreenRenderer renderer{1280, 800};
+  ui::OffscreenRenderer renderer;
   std::unique_ptr<ui::App> app;
+  // (Pixels of a size other than 1280 × 800 are not read by pixel().)
   explicit Live(Config c = Config{}, SessionOptions o = SessionOptions{},
-                ui::AppOptions a = ui::AppOptions{})
-      : config(c), session(c, o) {
+                ui::AppOptions a = ui::AppOptions{}, ImVec2 size = ImVec2(1280, 800))
+      : config(c), session(c, o), renderer(int(size.x), int(size.y)) {
     session.load_model(std::string(RODCARRY_SOURCE_DIR) + "/assets/models/homogeneous");
     session.start();
     app = std::make_unique<ui::App>(session, config, a);
@@ -196,8 +197,6 @@ TEST(App, ThePlotTabsAndOptionsStayInsideThePanel) {
   // At 150 % in a 1280 × 800 window the panel is too narrow for the
   // plots side by side: one at a time, the curves' options on rows of their
   // own, never past the edge. 200 % is for large screens: there in 1920 × 1200.
-  Config config;
-  Session session(config, SessionOptions{});
   const std::vector<std::string> wide = {"plot tab Training curves",
                                          "plot tab Runs",
                                          "plot tab Model versions",
@@ -208,23 +207,16 @@ TEST(App, ThePlotTabsAndOptionsStayInsideThePanel) {
   int rows_at_150 = 0;
   for (int scale = 0; scale < int(std::size(ui::kUiScales)); ++scale) {
     const bool large = ui::kUiScales[scale] > 1.5f;
-    ui::OffscreenRenderer renderer(large ? 1920 : 1280, large ? 1200 : 800);
     ui::AppOptions o;
     o.ui_scale = scale;
-    ui::App app(session, config, o);
-    auto frame = [&](ImVec2 mouse, bool down) {
-      renderer.io().MousePos = mouse;
-      renderer.io().MouseDown[0] = down;
-      renderer.render([&] { app.frame(); });
-    };
-    frame(ImVec2(-10, -10), false);
+    Live h(Config{}, SessionOptions{}, o, large ? ImVec2(1920, 1200) : ImVec2(1280, 800));
+    const ui::App& app = *h.app;
     const bool one_at_a_time = app.widget_rects().count("plots curves") > 0;
     EXPECT_EQ(one_at_a_time, ui::kUiScales[scale] == 1.5f)
         << "at UI scale " << ui::kUiScales[scale];
     if (one_at_a_time) {
-      const auto b = app.widget_rects().at("plots curves");
-      const ImVec2 c(0.5f * (b.min.x + b.max.x), 0.5f * (b.min.y + b.max.y));
-      frame(c, false), frame(c, true), frame(c, false), frame(ImVec2(-10, -10), false);
+      h.click("plots curves");
+      h.frame(ImVec2(-10, -10), false);
     }
     const auto& items = one_at_a_time ? compact : wide;
     const auto& r = app.widget_rects();
@@ -1322,26 +1314,11 @@ TEST(App, EveryPlotKeepsRoomForItsDataAtEveryScale) {
     for (const int scale : {0, 2, 3}) {
       SCOPED_TRACE(std::to_string(ui::kUiScales[scale]) + " in " + std::to_string(int(size.x)) +
                    "x" + std::to_string(int(size.y)));
-      Config config;
-      Session session(config, SessionOptions{});
-      session.load_model(std::string(RODCARRY_SOURCE_DIR) + "/assets/models/homogeneous");
-      session.start();
-      ui::OffscreenRenderer renderer(int(size.x), int(size.y));
       ui::AppOptions options;
       options.ui_scale = scale;
-      ui::App app(session, config, options);
-      auto frame = [&](ImVec2 mouse, bool down) {
-        renderer.io().MousePos = mouse;
-        renderer.io().MouseDown[0] = down;
-        renderer.render([&] { app.frame(); });
-      };
-      auto click = [&](const std::string& name) {
-        ASSERT_TRUE(app.widget_rects().count(name)) << name;
-        const auto r = app.widget_rects().at(name);
-        const ImVec2 c(0.5f * (r.min.x + r.max.x), 0.5f * (r.min.y + r.max.y));
-        frame(c, false), frame(c, true), frame(c, false);
-      };
-      for (int i = 0; i < 3; ++i) frame(ImVec2(-10, -10), false);
+      Live h(Config{}, SessionOptions{}, options, size);
+      const ui::App& app = *h.app;
+      for (int i = 0; i < 3; ++i) h.frame(ImVec2(-10, -10), false);
       const auto& plots = app.widget_rects().at("plots");
       auto tall = [](const ui::PlotLayout& l) { return l.area_max.y - l.area_min.y; };
       auto inside = [&](const ui::PlotLayout& l) {
@@ -1359,10 +1336,10 @@ TEST(App, EveryPlotKeepsRoomForItsDataAtEveryScale) {
       const float want = 0.3f * (plots.max.y - plots.min.y);
       EXPECT_GE(tall(app.episode_plot()), want);
       inside(app.episode_plot());
-      click("plots ΔQ");
+      h.click("plots ΔQ");
       EXPECT_GE(tall(app.delta_q_plot()), want);
       inside(app.delta_q_plot());
-      click("plots curves");
+      h.click("plots curves");
       EXPECT_GE(tall(app.curves_plot()), 50.f);  // under its options' rows
       inside(app.curves_plot());
       // Every option on screen, in the panel, and none over another.
@@ -1380,7 +1357,6 @@ TEST(App, EveryPlotKeepsRoomForItsDataAtEveryScale) {
               << name;
         seen.push_back(r);
       }
-      session.stop();
     }
   }
 }
