@@ -40,7 +40,7 @@ class BenchCommand : public Command {
         ->check(number_in(1, 240));
     sub_->add_flag("--acting", acting_,
                    "bench gui: every frame at --fps, as while a person acts (default: the "
-                   "window's pacing, 20 frames/s once nobody has touched mouse or keys for 1 s; "
+                   "window's pacing, 10 frames/s once nobody has touched mouse or keys for 1 s; "
                    "off-screen nobody does, so calm from the first frame)");
     flags_.add_to(sub_);
   }
@@ -200,7 +200,7 @@ class BenchCommand : public Command {
                   plain, plain1, plain2);
       std::printf("  env steps/s, UI drawing:          %.0f (ratio %.2f, target >= 0.85)\n",
                   with_ui, with_ui / plain);
-      std::printf("  UI frames/s: %.1f (cap %.0f; %d of %d frames calm, at most 20/s%s)\n",
+      std::printf("  UI frames/s: %.1f (cap %.0f; %d of %d frames calm, at most 10/s%s)\n",
                   stats.frames / seconds_, fps_, calm_frames, stats.frames,
                   acting_ ? "; --acting: none" : "");
       std::printf(

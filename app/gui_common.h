@@ -22,7 +22,7 @@ struct HeadlessResult {
 // Draws `frames` frames of the app off-screen, at most `fps` a second (0: no
 // cap); each frame's time is the UI thread's work: building the UI, drawing
 // it and waiting for the GL to finish. With `calm` the pacing is the
-// window's: a calm app (App::calm) at most 20 frames a second; `seconds` > 0
+// window's: a calm app (App::calm) at most 10 frames a second; `seconds` > 0
 // ends the loop after that long, however many frames that was.
 HeadlessResult run_headless(ui::App& app, ui::OffscreenRenderer& renderer, int frames, double fps,
                             const std::atomic<bool>* stop, bool calm = false, double seconds = 0);

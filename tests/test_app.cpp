@@ -947,10 +947,11 @@ TEST(Window, TheFrameRateFallsWhenNobodyWatchesAndNotWhileRecording) {
   for (bool focused : {false, true})
     for (bool iconified : {false, true})
       EXPECT_DOUBLE_EQ(ui::frame_period(focused, iconified, true), 1.0 / 60);
-  // Calm (training, nobody acting): 20 a second focused; a recording still full rate.
-  EXPECT_DOUBLE_EQ(ui::frame_period(true, false, false, true), 1.0 / 20);
+  // Calm (training, nobody acting): 10 a second focused; a recording still full rate.
+  EXPECT_DOUBLE_EQ(ui::frame_period(true, false, false, true), 1.0 / 10);
   EXPECT_DOUBLE_EQ(ui::frame_period(true, false, true, true), 1.0 / 60);
-  EXPECT_DOUBLE_EQ(ui::frame_period(false, false, false, true), 1.0 / 15);
+  EXPECT_DOUBLE_EQ(ui::frame_period(false, false, false, true), 1.0 / 10);
+  EXPECT_DOUBLE_EQ(ui::frame_period(true, true, false, true), 1.0 / 4);
 }
 
 // Calm is training with nobody acting for a second: watching alone is never

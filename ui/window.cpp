@@ -124,8 +124,8 @@ void on_glfw_error(int code, const char* text) {
 double frame_period(bool focused, bool iconified, bool wants_pixels, bool calm) {
   if (wants_pixels) return 1.0 / 60;
   if (iconified) return 1.0 / 4;
-  if (!focused) return 1.0 / 15;
-  return calm ? 1.0 / 20 : 1.0 / 60;
+  if (calm) return 1.0 / 10;
+  return focused ? 1.0 / 60 : 1.0 / 15;
 }
 
 WindowResult run_window(const std::string& title, int width, int height,
