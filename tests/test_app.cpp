@@ -45,6 +45,12 @@ struct Harness {
   }
   ImVec2 screen(Vec2 p) const { return app->scene_transform().to_screen(p.x, p.y); }
 };
+// The first recorded branch of episode `id` (null: none yet).
+std::shared_ptr<const EpisodeRecord> recorded_branch_of(const Snapshot& s, uint64_t id) {
+  for (const auto& r : s.recorded)
+    if (r->branch_of == id) return r;
+  return nullptr;
+}
 ImU32 pixel(const std::vector<uint8_t>& img, ImVec2 p) {
   const size_t i = (size_t(int(p.y)) * 1280 + size_t(int(p.x))) * 4;
   return IM_COL32(img[i], img[i + 1], img[i + 2], 255);
@@ -1499,16 +1505,10 @@ TEST(App, ABranchFromAnEditedPlacementIsABranchAtRestBesideItsOriginal) {
     p.resume = true;
     p.speed = 0;
   });
-  ASSERT_TRUE(h.wait(
-      [&](const Snapshot& s) {
-        return std::any_of(s.recorded.begin(), s.recorded.end(),
-                           [&](const auto& r) { return r->branch_of == ep->id; });
-      },
-      30))
+  ASSERT_TRUE(
+      h.wait([&](const Snapshot& s) { return recorded_branch_of(s, ep->id) != nullptr; }, 30))
       << h.session.snapshot()->status;
-  const auto s = h.session.snapshot();
-  const auto& b = *std::find_if(s->recorded.begin(), s->recorded.end(),
-                                [&](const auto& r) { return r->branch_of == ep->id; });
+  const auto b = recorded_branch_of(*h.session.snapshot(), ep->id);
   EXPECT_EQ(b->start, "branch of #" + std::to_string(ep->id) + " at step 40 (edited start)");
   EXPECT_EQ(b->branch_step, 40);
   EXPECT_TRUE(b->branch_edited);
@@ -1550,13 +1550,9 @@ TEST(App, ABranchKeepsItsOriginalAfterTheSessionLetsItGo) {
   h.app->seek_replay(20);
   h.frame(ImVec2(-10, -10), false);
   h.click("branch");
-  auto branch_of_ep = [&](const Snapshot& s) -> std::shared_ptr<const EpisodeRecord> {
-    for (const auto& r : s.recorded)
-      if (r->branch_of == ep->id) return r;
-    return nullptr;
-  };
-  ASSERT_TRUE(h.wait([&](const Snapshot& s) { return branch_of_ep(s) != nullptr; }, 30));
-  const auto b = branch_of_ep(*h.session.snapshot());
+  ASSERT_TRUE(
+      h.wait([&](const Snapshot& s) { return recorded_branch_of(s, ep->id) != nullptr; }, 30));
+  const auto b = recorded_branch_of(*h.session.snapshot(), ep->id);
   h.app->select_replay(b->id);
   h.frame(ImVec2(-10, -10), false);
   ASSERT_EQ(h.app->replayed_record(), b->id);

@@ -203,7 +203,6 @@ struct PlotsState {
   int smooth = 0;
   // A panel too narrow for the two side by side (a large UI scale in a small
   // window) shows one at a time: 0 the episode's Q, 1 its ΔQ, 2 the curves.
-  bool compact = false;
   int compact_view = 0;
   std::vector<LoadedRun> loaded;
   std::vector<int> chosen_versions;

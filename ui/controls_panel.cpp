@@ -530,10 +530,10 @@ void App::draw_replay_tab(const Snapshot& s) {
   remember("replay list");
   // Always a line (empty when nothing waits), so that nothing below moves.
   if (waiting > 0)
-    ImGui::TextDisabled("%s", elided(count_of(size_t(waiting), "newer episode") +
-                                         ", listed when the mouse leaves this tab",
-                                     ImGui::GetContentRegionAvail().x)
-                                  .c_str());
+    ImGui::TextDisabled(
+        "%s", elided(count_of(waiting, "newer episode") + ", listed when the mouse leaves this tab",
+                     ImGui::GetContentRegionAvail().x)
+                  .c_str());
   else
     ImGui::TextUnformatted(" ");
   remember("replay waiting");

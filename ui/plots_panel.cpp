@@ -395,8 +395,8 @@ int nearest_point(const Series& s, float x) {
 
 void App::curve_hover(const std::vector<Series>& series) {
   // Over the curves: each curve's value at the point nearest the mouse, in a
-  // tooltip, and on the plot a cursor line at that x with a dot on each curve.
-  plots_.curve_cursor = NAN;
+  // tooltip, and on the plot a cursor line at that x with a dot on each curve
+  // (draw_plots clears the line's x each frame).
   const PlotLayout& l = plots_.curves;
   const ImVec2 m = ImGui::GetIO().MousePos;
   if (!ImGui::IsWindowHovered() || m.x < l.area_min.x || m.x > l.area_max.x || m.y < l.area_min.y ||
@@ -533,11 +533,11 @@ void App::draw_plots(const Snapshot& s) {
   const ImVec2 whole_avail = ImGui::GetContentRegionAvail();
   // Side by side, each part needs about 13 characters' width for its titles
   // and options; narrower, one part at a time, chosen on a row above.
-  plots_.compact = whole_avail.x < 30 * ImGui::GetFontSize();
+  const bool compact = whole_avail.x < 30 * ImGui::GetFontSize();
   plots_.curve_cursor = NAN;  // set again by the curves' hover, where they are drawn
   ImVec2 min = whole, avail = whole_avail;
   float left_w = std::floor(0.44f * avail.x), gap = 6;
-  if (plots_.compact) {
+  if (compact) {
     ImGui::RadioButton("Q", &plots_.compact_view, 0);
     remember("plots Q");
     ImGui::SameLine();
@@ -577,7 +577,7 @@ void App::draw_plots(const Snapshot& s) {
     row_start = false;
   };
   const char* tabs[] = {"Training curves", "Runs", "Model versions"};
-  if (plots_.compact) {  // one menu, so that the plot keeps the rows
+  if (compact) {  // one menu, so that the plot keeps the rows
     place(fs * 8.5f);
     ImGui::SetNextItemWidth(fs * 8.5f);
     ImGui::Combo("##plot tab", &plots_.tab, tabs, 3);
@@ -597,12 +597,12 @@ void App::draw_plots(const Snapshot& s) {
                          "curve: ε"};
   // Compact: the curve's bare name, beside the tab's menu.
   const char* short_names[] = {"reward", "success", "ΔQ", "TD loss", "ε"};
-  const float curve_w = plots_.compact ? fs * 5.5f : fs * 8;
+  const float curve_w = compact ? fs * 5.5f : fs * 8;
   place(curve_w);
   ImGui::SetNextItemWidth(curve_w);
-  ImGui::Combo("##curve", &plots_.curve, plots_.compact ? short_names : names, 5);
+  ImGui::Combo("##curve", &plots_.curve, compact ? short_names : names, 5);
   remember("curve");
-  const float x_w = plots_.compact ? fs * 8 : fs * 8.5f;
+  const float x_w = compact ? fs * 8 : fs * 8.5f;
   place(x_w);
   ImGui::SetNextItemWidth(x_w);
   int x_axis = int(plots_.x_axis);
@@ -610,12 +610,12 @@ void App::draw_plots(const Snapshot& s) {
   if (ImGui::Combo("##xaxis", &x_axis, axes, 3)) plots_.x_axis = XAxis(x_axis);
   remember("x axis");
   // Compact: the slider says what it is, with no label beside it.
-  const char* smoothing = plots_.compact ? "##smoothing" : "smoothing";
-  const float smooth_w = plots_.compact ? fs * 6 : fs * 7;
-  place(smooth_w, plots_.compact ? 0.f : ImGui::CalcTextSize(smoothing).x);
+  const char* smoothing = compact ? "##smoothing" : "smoothing";
+  const float smooth_w = compact ? fs * 6 : fs * 7;
+  place(smooth_w, compact ? 0.f : ImGui::CalcTextSize(smoothing).x);
   ImGui::SetNextItemWidth(smooth_w);
   ImGui::SliderInt(smoothing, &plots_.smooth, 0, 200,
-                   plots_.compact      ? (plots_.smooth > 1 ? "smooth %d" : "smooth off")
+                   compact             ? (plots_.smooth > 1 ? "smooth %d" : "smooth off")
                    : plots_.smooth > 1 ? "%d episodes"
                                        : "off");
   remember("smoothing");

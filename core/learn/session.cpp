@@ -99,10 +99,7 @@ struct Session::Worker {
   std::optional<ValueMapRequest> last_map;
   uint64_t last_map_model = 0;
   double last_map_at = -1;
-  bool branch_edited = false;
-  uint64_t branch_of = 0;
   std::string start_name = "the placed start";  // what a single episode's start is called
-  int branch_step = 0;
   int wheel_last = -1;  // the action last driven by hand in this episode (-1: none yet)
 };
 
@@ -617,7 +614,6 @@ void Session::Worker::do_branch(const BranchRequest& b) {
   const int k = std::clamp(b.step, 0, int(rec->tape.actions.size()));
   if (b.edited) {
     begin_watch(*b.edited, true);  // a new start at rest (InputError if invalid)
-    branch_edited = true;
   } else {
     EnvTape head = rec->tape;
     head.actions.resize(size_t(k));
@@ -653,14 +649,12 @@ void Session::Worker::do_branch(const BranchRequest& b) {
     state.live = std::move(live);
     state.running_dq = delta_q(state.live.max_q);
     state.activity = Activity::Watching;
-    branch_edited = false;
     next_tick = now_s();
   }
-  branch_of = rec->id;
-  branch_step = k;
-  state.live.branch_of = branch_of;
-  state.live.branch_step = branch_step;
-  state.live.branch_edited = branch_edited;
+  // The live record is the branch from its first step (what it is called when it ends, too).
+  state.live.branch_of = rec->id;
+  state.live.branch_step = k;
+  state.live.branch_edited = b.edited.has_value();
   state.status = "branch of episode #" + std::to_string(rec->id) + " at step " + std::to_string(k) +
                  (b.edited ? " from the edited placement, at rest (velocities zero)"
                            : ", from its exact state");
@@ -716,7 +710,6 @@ void Session::Worker::begin_watch(const InitialCondition& start, bool single) {
   env->reset(start);  // throws InputError for an invalid start, nothing changed
   watch = std::move(env);
   single_episode = single;
-  branch_of = 0;
   wheel_last = -1;
   start_name = "the placed start";
   state.live = EpisodeRecord{};
@@ -772,19 +765,15 @@ void Session::Worker::watch_step() {
     // What the replay list calls it: the policy, whose model, and from where.
     std::string source = std::string("greedy ") + name_of(*state.algo) +
                          (state.model_is_run ? ", trained here" : "");
-    if (single_episode && !branch_of) source += ", from " + start_name;
+    if (single_episode && !live.branch_of) source += ", from " + start_name;
     std::string what = start_name;  // what the status says ended
     state.live.start = single_episode ? start_name : "";
-    if (branch_of) {
-      what =
-          "the branch of #" + std::to_string(branch_of) + " at step " + std::to_string(branch_step);
-      source = "branch of #" + std::to_string(branch_of) + " at step " +
-               std::to_string(branch_step) + (branch_edited ? " (edited start)" : "");
+    if (live.branch_of) {
+      const std::string at =
+          "#" + std::to_string(live.branch_of) + " at step " + std::to_string(live.branch_step);
+      what = "the branch of " + at;
+      source = "branch of " + at + (live.branch_edited ? " (edited start)" : "");
       state.live.start = source;
-      live.branch_of = branch_of;
-      live.branch_step = branch_step;
-      live.branch_edited = branch_edited;
-      branch_of = 0;
     }
     for (int robot = 1; robot <= 2; ++robot)
       if (std::count(live.driven.begin(), live.driven.end(), uint8_t(robot)))
