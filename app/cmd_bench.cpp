@@ -42,6 +42,13 @@ class BenchCommand : public Command {
                    "bench gui: every frame at --fps, as while a person acts (default: the "
                    "window's pacing, 10 frames/s once nobody has touched mouse or keys for 1 s; "
                    "off-screen nobody does, so calm from the first frame)");
+    sub_->add_option("--learner-nice", learner_nice_,
+                     "bench gui: the learner threads' nice value above the UI's (the app's: 5)")
+        ->check(integer_in(0, 19));
+    sub_->add_option("--map", map_,
+                     "bench gui: the value map the scene shows while training (dq: the ΔQ map; "
+                     "none)")
+        ->check(CLI::IsMember({"dq", "none"}));
     flags_.add_to(sub_);
   }
 
@@ -117,8 +124,10 @@ class BenchCommand : public Command {
         fs::temp_directory_path() / ("rodcarry-bench-gui-" + std::to_string(getpid()));
     fs::remove_all(tmp);
     int run_no = 0, calm_frames = 0;
+    double frame_cpu_ms = 0;
     auto measure = [&](bool with_ui, FrameStats* stats) {
       SessionOptions so;
+      so.learner_nice = learner_nice_;
       so.run_dir = (tmp / ("run" + std::to_string(++run_no))).string();
       Session session(config, so);
       session.load_model(shipped_model(Algo::Homogeneous));
@@ -137,13 +146,14 @@ class BenchCommand : public Command {
       if (with_ui) {
         ui::OffscreenRenderer renderer(1280, 800);
         ui::AppOptions options;
-        options.overlay =
-            MapKind::DeltaQ;  // the value map shown, following the live episode's pose
+        // The value map shown (it follows the live episode's pose).
+        options.overlay = map_ == "none" ? MapKind::None : MapKind::DeltaQ;
         ui::App app(session, config, options);
         const HeadlessResult r = run_headless(app, renderer, int(seconds_ * fps_) + 1, fps_,
                                               &stop_requested(), !acting_, seconds_);
         *stats = r.stats;
         calm_frames = r.calm_frames;
+        frame_cpu_ms = r.cpu_ms_mean;
       } else {
         // In slices, so a Ctrl-C ends the measurement within a few milliseconds.
         const auto until = t0 + std::chrono::duration<double>(seconds_);
@@ -186,11 +196,13 @@ class BenchCommand : public Command {
     j["frame_ms_p50"] = stats.p50;
     j["frame_ms_p95"] = stats.p95;
     j["frame_ms_max"] = stats.max;
+    j["frame_cpu_ms_mean"] = frame_cpu_ms;
     j["size"] = "1280x800";
     j["publish_us_10k_episodes"] = publish_10k;
     j["publish_us_500k_episodes"] = publish_500k;
     j["publish_ratio"] = publish_500k / publish_10k;
-    j["value_map_shown"] = "dq";
+    j["value_map_shown"] = map_;
+    j["learner_nice"] = learner_nice_;
     j["value_map_64_ms"] = map_ms;
     if (json_) {
       std::cout << j.dump() << "\n";
@@ -208,12 +220,14 @@ class BenchCommand : public Command {
           "<= 33)\n",
           stats.mean, stats.p50, stats.p95, stats.max, stats.frames);
       std::printf(
+          "  UI thread CPU per frame ms: mean %.2f (the rest of a frame it waited for a core)\n",
+          frame_cpu_ms);
+      std::printf(
           "  one snapshot publish: %.1f us with 10 k episodes of history, %.1f us with 500 k "
           "(ratio %.2f, target <= 2)\n",
           publish_10k, publish_500k, publish_500k / publish_10k);
-      std::printf(
-          "  one 64 x 64 value map: %.1f ms (target <= 100); the UI above showed the ΔQ map\n",
-          map_ms);
+      std::printf("  one 64 x 64 value map: %.1f ms (target <= 100); the UI above showed %s\n",
+                  map_ms, map_ == "none" ? "no value map" : "the ΔQ map");
     }
     return 0;
   }
@@ -273,6 +287,8 @@ class BenchCommand : public Command {
   }
 
   std::string algo_ = "homogeneous";
+  std::string map_ = "dq";
+  int learner_nice_ = kAppLearnerNice;
   std::string what_;
   double seconds_ = 3.0;
   double fps_ = 60;

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <thread>
 
@@ -59,15 +60,23 @@ HeadlessResult run_headless(ui::App& app, ui::OffscreenRenderer& renderer, int f
                             const std::atomic<bool>* stop, bool calm, double seconds) {
   HeadlessResult r;
   std::vector<double> ms;
+  double cpu_ms = 0;
+  auto thread_cpu_ms = [] {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return 1e3 * double(t.tv_sec) + 1e-6 * double(t.tv_nsec);
+  };
   auto next = std::chrono::steady_clock::now();
   const auto until = next + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                 std::chrono::duration<double>(seconds));
   for (int i = 0; i < frames && !(stop && stop->load()) && !app.quit_requested(); ++i) {
     if (seconds > 0 && std::chrono::steady_clock::now() >= until) break;
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = thread_cpu_ms();
     renderer.render([&] { app.frame(); }, /*read_back=*/i == frames - 1);
     if (app.wants_pixels())
       app.take_pixels(renderer.read_back(), renderer.width(), renderer.height());
+    cpu_ms += thread_cpu_ms() - c0;
     ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     double period = fps > 0 ? 1.0 / fps : 0;
@@ -84,6 +93,7 @@ HeadlessResult run_headless(ui::App& app, ui::OffscreenRenderer& renderer, int f
   // The last frame's pixels (read back even when the loop ended early).
   if (int(ms.size()) < frames) renderer.render([&] { app.frame(); }, true);
   r.stats = frame_stats(ms);
+  if (!ms.empty()) r.cpu_ms_mean = cpu_ms / double(ms.size());
   return r;
 }
 
@@ -175,6 +185,7 @@ class GuiCommand : public Command {
     SessionOptions so;
     so.seed = seed_;
     so.run_dir = out_;
+    so.learner_nice = kAppLearnerNice;
     Session session(config, so);
     const std::string model =
         model_.empty() ? shown_path(shipped_model(Algo::Homogeneous)) : model_;

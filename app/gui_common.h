@@ -8,6 +8,10 @@
 
 namespace rodcarry {
 
+// The learner threads' nice value above the UI's, in the app and in bench
+// gui (SessionOptions::learner_nice; docs/app.md, "Frame rate").
+constexpr int kAppLearnerNice = 5;
+
 struct FrameStats {
   int frames = 0;
   double mean = 0, p50 = 0, p95 = 0, max = 0;  // milliseconds of UI-thread work per frame
@@ -16,7 +20,9 @@ FrameStats frame_stats(std::vector<double> ms);
 
 struct HeadlessResult {
   FrameStats stats;
-  int calm_frames = 0;  // frames drawn at the calm rate
+  double cpu_ms_mean = 0;  // the UI thread's CPU time per frame (the rest of a frame's time it
+                           // waited for a core)
+  int calm_frames = 0;     // frames drawn at the calm rate
 };
 
 // Draws `frames` frames of the app off-screen, at most `fps` a second (0: no

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <thread>
 
 #include "core/learn/session.h"
@@ -243,7 +244,9 @@ TEST(App, ThePlotTabsAndOptionsStayInsideThePanel) {
         EXPECT_TRUE(apart) << items[i] << " overlaps " << items[j] << " at UI scale "
                            << ui::kUiScales[scale];
       }
-    if (scale == 0) EXPECT_EQ(rows.size(), 2u) << "at 100 %: the tabs, then the options in one row";
+    if (scale == 0) {
+      EXPECT_EQ(rows.size(), 2u) << "at 100 %: the tabs, then the options in one row";
+    }
     if (ui::kUiScales[scale] == 1.5f) rows_at_150 = int(rows.size());
   }
   EXPECT_LE(rows_at_150, 2) << "at 150 % in 1280 px: the curves' options in a row or two";
@@ -987,6 +990,48 @@ TEST(App, TheAppIsCalmOnlyWhileTrainingRunsAndNobodyActs) {
   h.session.command([](PendingCommands& p) { p.stop = true; });
 }
 
+// While calm, the value map shown follows the live episode once a second,
+// not four times: each 64 × 64 map costs the learner thread tens of
+// milliseconds. A person moving the mouse gets the full rate back.
+TEST(App, WhileCalmTheValueMapFollowsTheEpisodeOnceASecond) {
+  ui::AppOptions a;
+  a.overlay = MapKind::DeltaQ;
+  Live h(small_training(), fresh_run_dir("app_calm_map"), a);
+  h.session.command([](PendingCommands& p) { p.start_training = Algo::Homogeneous; });
+  ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.activity == Activity::Training; }, 30));
+  // The maps the session computes over `seconds` of frames (a new map: a new
+  // model or pose in the snapshot's).
+  auto maps_over = [&](double seconds, bool moving) {
+    int maps = 0, frame = 0;
+    std::optional<std::pair<uint64_t, ValueMapRequest>> last;
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < end) {
+      const float x = moving ? float(300 + 20 * (++frame % 2)) : -10.f;
+      h.frame(ImVec2(x, moving ? 300.f : -10.f), false);
+      const auto s = h.session.snapshot();
+      if (!s->value_map) continue;
+      const auto now = std::make_pair(s->value_map->model, s->value_map->request);
+      if (!last || last->first != now.first || !(last->second == now.second)) ++maps;
+      last = now;
+    }
+    return maps;
+  };
+  const auto calm_by = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  while (!h.app->calm() && std::chrono::steady_clock::now() < calm_by)
+    h.frame(ImVec2(-10, -10), false);
+  ASSERT_TRUE(h.app->calm());
+  const int calm_maps = maps_over(3.2, false);
+  EXPECT_TRUE(h.app->calm());
+  const int acting_maps = maps_over(3.2, true);
+  EXPECT_FALSE(h.app->calm());
+  // Calm: one at the start of the window and one a second after (3 s: at
+  // most 4 changes seen, the first included); acting: up to 4 a second.
+  EXPECT_GE(calm_maps, 2);
+  EXPECT_LE(calm_maps, 5);
+  EXPECT_GE(acting_maps, 8) << "calm: " << calm_maps;
+  h.session.command([](PendingCommands& p) { p.stop = true; });
+}
+
 // The UI's own message is about what the user did last: it clears once they
 // move on to another tab or edit the placement it spoke of (it stayed through
 // tab switches, scrubbing and drags).
@@ -1100,7 +1145,9 @@ TEST(App, TheLiveCurveAveragesEachColumnAndBandsItsRange) {
     EXPECT_NEAR(s.y[k], 5.f, 0.5f) << k;  // a column of an even count of episodes: 5 exactly
     EXPECT_EQ(s.lo[k], 0.f);
     EXPECT_EQ(s.hi[k], 10.f);
-    if (k) EXPECT_GT(s.x[k], s.x[k - 1]);  // one point per column, left to right
+    if (k) {
+      EXPECT_GT(s.x[k], s.x[k - 1]);  // one point per column, left to right
+    }
   }
   const ui::Series smooth =
       ui::history_series(h, HistoryField::AvgReturn, 400, ui::XAxis::Interactions, 50);

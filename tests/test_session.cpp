@@ -2,11 +2,13 @@
 // trainer and a real model, and a clean stop that saves the run. These tests
 // also run under ThreadSanitizer (test.sh).
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "core/learn/model_file.h"
@@ -167,6 +169,48 @@ TEST(Session, TrainsPausesStepsAndSavesTheRunOnStop) {
 // A placed run finished while training is paused stays on screen; a Step
 // then trains, into a record of its own (it had appended training's frames
 // to the finished run's, with its name and marks).
+namespace {
+// The nice value of each of this process's threads (/proc/self/task/*/stat,
+// field 19).
+std::vector<int> thread_nice_values() {
+  std::vector<int> out;
+  for (const auto& e : fs::directory_iterator("/proc/self/task")) {
+    std::ifstream f(e.path() / "stat");
+    std::string line;
+    if (!std::getline(f, line)) continue;  // a thread that has ended
+    std::istringstream rest(line.substr(line.rfind(')') + 2));
+    std::string field;
+    for (int k = 3; k < 19 && rest >> field; ++k) {
+    }
+    int nice = 0;
+    if (rest >> nice) out.push_back(nice);
+  }
+  return out;
+}
+}  // namespace
+
+// The app's learner threads run at a higher nice value than its UI thread,
+// so a frame gets a core when it asks for one: the session's thread and the
+// second member's, which it starts, both have it; the calling thread keeps
+// its own.
+TEST(Session, ItsLearnerThreadsRunAtTheNiceValueAsked) {
+  const int base = getpriority(PRIO_PROCESS, 0);
+  ASSERT_LE(base, 14);
+  SessionOptions o;
+  o.run_dir = tmpdir("nice");
+  o.learner_nice = 5;
+  Session s(small(), o);  // two homogeneous members: two learner threads
+  s.load_model(model_dir());
+  s.start();
+  s.command([](PendingCommands& c) { c.start_training = Algo::Homogeneous; });
+  auto snap = wait_for(s, [](const Snapshot& x) { return x.interactions > 400; });
+  ASSERT_TRUE(snap->has_trainer);
+  const auto nice = thread_nice_values();
+  EXPECT_GE(std::count(nice.begin(), nice.end(), base + 5), 2);
+  EXPECT_EQ(getpriority(PRIO_PROCESS, 0), base) << "the caller's own";
+  s.stop();
+}
+
 TEST(Session, AStepAfterAPlacedRunTrainsIntoARecordOfItsOwn) {
   SessionOptions o;
   o.run_dir = tmpdir("step_after_run");

@@ -321,8 +321,14 @@ void App::requests(const Snapshot& s) {
   }
   const bool have =
       s.value_map && s.value_map->request == want && s.value_map->model == s.model_version;
-  if (!have && (view_.overlay != MapKind::None || s.value_map))
+  // While calm a map of the kind shown waits out kCalmMapPeriod before the
+  // next one is asked for (a new kind, or none shown yet, is asked at once).
+  const bool shown_kind = s.value_map && s.value_map->request.kind == want.kind;
+  const bool wait_calm = shown_kind && calm() && steady_seconds() - map_asked_at_ < kCalmMapPeriod;
+  if (!have && !wait_calm && (view_.overlay != MapKind::None || s.value_map)) {
     session_.command([want](PendingCommands& c) { c.value_map = want; });
+    map_asked_at_ = steady_seconds();
+  }
   // Version curves of the replayed episode.
   if (replay_.record && !plots_.chosen_versions.empty() && !s.versions.empty()) {
     const bool fresh = s.version_curves && s.version_curves->record == replay_.record->id &&

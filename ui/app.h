@@ -272,6 +272,10 @@ class App {
   // cores to the learner; the next input draws at full rate again.
   static constexpr double kCalmAfter = 1.0;
   bool calm() const;
+  // While calm, the value map shown follows the live episode at most once
+  // this many seconds (otherwise up to four times a second): a 64 × 64 map
+  // costs the learner thread about 34 ms of its core.
+  static constexpr double kCalmMapPeriod = 1.0;
   // Set when the user asked to quit (Ctrl+Q).
   bool quit_requested() const { return quit_; }
   // The screenshot button and a recording ask for this frame's pixels; the
@@ -377,9 +381,10 @@ class App {
   std::string cases_error_;
   std::shared_ptr<const Snapshot> snap_;
   std::map<std::string, WidgetRect> rects_;
-  std::string message_;       // the UI's own last message (screenshots, presets, runs)
-  std::string caption_;       // the scene's caption, last frame
-  double last_input_ = -1e9;  // steady-clock seconds of the last mouse, key or wheel input
+  std::string message_;         // the UI's own last message (screenshots, presets, runs)
+  std::string caption_;         // the scene's caption, last frame
+  double last_input_ = -1e9;    // steady-clock seconds of the last mouse, key or wheel input
+  double map_asked_at_ = -1e9;  // steady-clock seconds of the last value map asked for
   bool message_error_ = false;
   std::string message_over_;  // the session's status (snap_'s) when message_ was said
   std::optional<MessageContext> message_context_;  // what message_ is about (none: not yet taken)

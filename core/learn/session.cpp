@@ -1,7 +1,12 @@
 #include "core/learn/session.h"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -148,6 +153,15 @@ void Session::Worker::load_model(const std::string& path) {
 }
 
 void Session::Worker::loop() {
+  if (options.learner_nice > 0) {
+    // This thread only (Linux's nice is per thread); the members' threads,
+    // started from here, inherit it. Raising it cannot fail for lack of
+    // rights; if it fails anyway the session runs at the process's.
+    const auto tid = id_t(syscall(SYS_gettid));
+    errno = 0;
+    const int now = getpriority(PRIO_PROCESS, tid);
+    if (errno == 0) (void)setpriority(PRIO_PROCESS, tid, std::min(19, now + options.learner_nice));
+  }
   rate_t0 = now_s();
   next_tick = now_s();
   while (!quit) {

@@ -22,6 +22,11 @@ struct SessionOptions {
   int keep_recorded = 8;
   int keep_failures = 200;           // failed watched episodes kept (Snapshot::failures)
   double publish_period = 1.0 / 60;  // seconds between snapshots
+  // Added to the nice value of the session's thread and so of every learner
+  // thread it starts (they inherit it): the app's 5 lets a UI frame take a
+  // core when it wants one instead of queueing behind the members (0: as
+  // the process).
+  int learner_nice = 0;
 };
 
 class Session {
