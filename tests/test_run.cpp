@@ -249,6 +249,33 @@ TEST(Run, AStoppedTwoMemberRunResumesAsIfNeverStopped) {
   EXPECT_NE(said[0].find("member2"), std::string::npos) << said[0];
 }
 
+// The app copies a training run's networks once a second (its value map,
+// its probes): the copy stops the other members at their next vector step
+// (Members::pause), and a run copied after every step trains the same rows
+// and networks as one never copied.
+TEST(Run, CopiesOfTheNetworksWhileTwoMembersTrainChangeNothingTheyTrain) {
+  Config c = two_members();
+  RunSetup straight;
+  straight.dir = tmpdir("members_uncopied");
+  ASSERT_TRUE(train_run(c, 6, straight));
+  RunSetup copied;
+  copied.dir = tmpdir("members_copied");
+  {
+    auto run = Run::create(c, 6, copied);
+    int copies = 0;
+    while (run->advance()) {
+      const LoadedModel m = run->model_copy();
+      ASSERT_EQ(m.meta.trainings, 2);
+      ++copies;
+    }
+    EXPECT_GE(copies, 400);
+  }
+  EXPECT_EQ(progress_rows(copied.dir), progress_rows(straight.dir));
+  LoadedModel a = load_model(straight.dir), b = load_model(copied.dir);
+  ASSERT_EQ(a.nets.size(), b.nets.size());
+  for (size_t i = 0; i < a.nets.size(); ++i) EXPECT_TRUE(same_weights(a.nets[i], b.nets[i])) << i;
+}
+
 TEST(Run, ADivergedMemberStopsTheRunAndTheRunEndsCleanly) {
   // Member 2's loss turns NaN on its own thread: the run's next step throws,
   // and the run, destroyed with a chunk perhaps still running, waits for it.

@@ -74,8 +74,8 @@ void Members::start_chunk(size_t k, int64_t target) {
     workers_.push_back(std::make_unique<Worker>(torch_threads_));
   busy_[k] = 1;
   std::vector<EpisodeRow>& out = chunk_rows_[k];
-  workers_[k - 1]->run([&m, &out, target] {
-    while (!m.done() && m.interactions() < target) {
+  workers_[k - 1]->run([&m, &out, target, pausing = pausing_] {
+    while (!m.done() && m.interactions() < target && !pausing->load()) {
       m.step();
       out.insert(out.end(), m.recent().begin(), m.recent().end());
     }
@@ -104,6 +104,12 @@ void Members::rethrow_chunk_error() {
 
 void Members::quiesce() {
   for (size_t k = 1; k < busy_.size(); ++k) collect(k, true);
+}
+
+void Members::pause() {
+  pausing_->store(true);
+  quiesce();
+  pausing_->store(false);
 }
 
 void Members::bring_to(int64_t n) {

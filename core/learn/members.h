@@ -6,6 +6,7 @@
 // (a checkpoint, a validation, the end), where all of them meet at the same
 // count. The episodes they finish come out in the order lockstep would give:
 // by step, then member. One member is stepped on the caller's thread alone.
+#include <atomic>
 #include <exception>
 #include <memory>
 #include <vector>
@@ -41,6 +42,11 @@ class Members {
   void sync();
   // Waits for every running chunk (their errors wait for the next step()).
   void quiesce();
+  // Ends every running chunk at its member's next vector step and waits for
+  // it: for a copy of the networks, which then waits for one vector step
+  // instead of up to a whole lead. The members go on at the next step();
+  // what they train is the same (a chunk's end is not in any member's data).
+  void pause();
   // The rows of the vector steps every member has made, in lockstep order
   // (by step, then member), unnumbered; they are then no longer held.
   std::vector<EpisodeRow> take_rows();
@@ -55,7 +61,10 @@ class Members {
 
   std::vector<std::unique_ptr<Trainer>> trainers_;
   int torch_threads_ = 1;
-  std::vector<std::unique_ptr<Worker>> workers_;     // members 1.. step on these
+  std::vector<std::unique_ptr<Worker>> workers_;  // members 1.. step on these
+  // Set by pause(): every chunk ends at its next vector step (shared with
+  // the chunks, so that a move of the Members does not leave them a dangling one).
+  std::shared_ptr<std::atomic<bool>> pausing_ = std::make_shared<std::atomic<bool>>(false);
   std::vector<char> busy_;                           // member k's chunk is running
   std::vector<int64_t> reached_;                     // member k's interactions when last seen
   std::vector<std::vector<EpisodeRow>> chunk_rows_;  // a running chunk's (its thread's)

@@ -77,7 +77,8 @@ class Run {
   // The episodes written to progress.csv so far (every member's).
   int64_t total_episodes() const { return episodes_; }
   // The run's model now: the members' ensemble (member 0's alone for one),
-  // after the chunks running meanwhile end (members a few steps ahead of member 0).
+  // the other members stopped at their next vector step while it is copied
+  // (Members::pause; they go on at the next step()).
   LoadedModel model_copy();
   void save_model_to(const std::string& dir);
   const Config& config() const { return config_; }
