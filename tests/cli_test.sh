@@ -31,6 +31,8 @@ printf '[task]\nhorizon = "long"\n' >"$tmp/cfg.toml"
 expect_error 2 "task.horizon" eval --policy random --config "$tmp/cfg.toml"
 expect_error 2 "env" bench physics
 expect_error 2 "--fps" bench gui --fps 0
+expect_error 2 "--map: foo not in {dq,none}" bench gui --map foo
+expect_error 2 "--learner-nice: '30' is not an integer in" bench gui --learner-nice 30
 
 # A good run: JSON whose outcomes add up to the trials.
 if out=$("$bin" eval --policy random --trials 50 --seed 1 --json) &&
@@ -95,7 +97,7 @@ fast=(--set train.members=1 --set train.learning_starts=300 --set train.batch=32
       --set train.checkpoint_every=2000 --set task.horizon=100 --set train.select_every=1000 --set train.select_trials=8)
 # bench gui: the UI draws --fps frames a second for --seconds, beside a real training.
 if out=$(env -u DISPLAY "$bin" bench gui --fps 10 --seconds 0.5 --json "${fast[@]}") &&
-   python3 -c 'import json,sys; j=json.loads(sys.argv[1]); assert j["fps"]==10 and j["frames"]==5 and j["train_steps_per_s_with_ui"]>0, j' "$out"; then
+   python3 -c 'import json,sys; j=json.loads(sys.argv[1]); assert j["fps"]==10 and j["frames"]==5 and j["train_steps_per_s_with_ui"]>0 and 0<j["frame_cpu_ms_mean"]<=j["frame_ms_mean"]+1e-6 and j["learner_nice"]==5 and j["value_map_shown"]=="dq", j' "$out"; then
   ok
 else
   bad "bench gui --fps 10: $out"
