@@ -220,7 +220,8 @@ class BenchCommand : public Command {
           "<= 33)\n",
           stats.mean, stats.p50, stats.p95, stats.max, stats.frames);
       std::printf(
-          "  UI thread CPU per frame ms: mean %.2f (the rest of a frame it waited for a core)\n",
+          "  UI thread CPU per frame ms: mean %.2f (the rest of a frame it waited, mostly for a "
+          "core)\n",
           frame_cpu_ms);
       std::printf(
           "  one snapshot publish: %.1f us with 10 k episodes of history, %.1f us with 500 k "

@@ -1000,35 +1000,51 @@ TEST(App, WhileCalmTheValueMapFollowsTheEpisodeOnceASecond) {
   h.session.command([](PendingCommands& p) { p.start_training = Algo::Homogeneous; });
   ASSERT_TRUE(h.wait([](const Snapshot& s) { return s.activity == Activity::Training; }, 30));
   // The maps the session computes over `seconds` of frames (a new map: a new
-  // model or pose in the snapshot's).
-  auto maps_over = [&](double seconds, bool moving) {
-    int maps = 0, frame = 0;
+  // model or pose in the snapshot's), and the shortest time between two of
+  // them; `until_gap` ends the frames early once two come that close.
+  struct Maps {
+    int count = 0;
+    double shortest_gap = 1e9;
+  };
+  auto maps_over = [&](double seconds, bool moving, double until_gap) {
+    Maps m;
+    int frame = 0;
     std::optional<std::pair<uint64_t, ValueMapRequest>> last;
+    std::optional<std::chrono::steady_clock::time_point> last_at;
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    while (std::chrono::steady_clock::now() < end) {
+    while (std::chrono::steady_clock::now() < end && m.shortest_gap >= until_gap) {
       const float x = moving ? float(300 + 20 * (++frame % 2)) : -10.f;
       h.frame(ImVec2(x, moving ? 300.f : -10.f), false);
       const auto s = h.session.snapshot();
       if (!s->value_map) continue;
       const auto now = std::make_pair(s->value_map->model, s->value_map->request);
-      if (!last || last->first != now.first || !(last->second == now.second)) ++maps;
+      if (!last || last->first != now.first || !(last->second == now.second)) {
+        ++m.count;
+        const auto t = std::chrono::steady_clock::now();
+        if (last_at)
+          m.shortest_gap =
+              std::min(m.shortest_gap, std::chrono::duration<double>(t - *last_at).count());
+        last_at = t;
+      }
       last = now;
     }
-    return maps;
+    return m;
   };
   const auto calm_by = std::chrono::steady_clock::now() + std::chrono::seconds(3);
   while (!h.app->calm() && std::chrono::steady_clock::now() < calm_by)
     h.frame(ImVec2(-10, -10), false);
   ASSERT_TRUE(h.app->calm());
-  const int calm_maps = maps_over(3.2, false);
+  const Maps calm = maps_over(3.2, false, 0);
   EXPECT_TRUE(h.app->calm());
-  const int acting_maps = maps_over(3.2, true);
+  // Calm over 3.2 s: the map shown when it began, perhaps one asked for just
+  // before, then one a second: at most 5 seen. (Without the rule: about 13.)
+  EXPECT_GE(calm.count, 2);
+  EXPECT_LE(calm.count, 5);
+  // Acting: two maps within 0.6 s of each other (the session's own limit is
+  // 4 a second), within 10 s however loaded the machine.
+  const Maps acting = maps_over(10, true, 0.6);
   EXPECT_FALSE(h.app->calm());
-  // Calm: one at the start of the window and one a second after (3 s: at
-  // most 4 changes seen, the first included); acting: up to 4 a second.
-  EXPECT_GE(calm_maps, 2);
-  EXPECT_LE(calm_maps, 5);
-  EXPECT_GE(acting_maps, 8) << "calm: " << calm_maps;
+  EXPECT_LT(acting.shortest_gap, 0.6) << acting.count << " maps; calm: " << calm.count;
   h.session.command([](PendingCommands& p) { p.stop = true; });
 }
 

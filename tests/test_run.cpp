@@ -8,6 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/learn/members.h"
 #include "core/learn/model_file.h"
 #include "core/learn/model_policy.h"
 #include "core/learn/run.h"
@@ -274,6 +275,26 @@ TEST(Run, CopiesOfTheNetworksWhileTwoMembersTrainChangeNothingTheyTrain) {
   LoadedModel a = load_model(straight.dir), b = load_model(copied.dir);
   ASSERT_EQ(a.nets.size(), b.nets.size());
   for (size_t i = 0; i < a.nets.size(); ++i) EXPECT_TRUE(same_weights(a.nets[i], b.nets[i])) << i;
+}
+
+// interrupt_chunks() ends a member's chunk at its next vector step, where
+// quiesce() waits for the chunk's end: a chunk given 1000 interactions
+// beyond member 0 stops far short of them (the run is 2000 long), and the
+// next step() goes on.
+TEST(Run, InterruptedChunksStopAtTheirNextVectorStep) {
+  Config c = two_members();
+  std::vector<std::unique_ptr<Trainer>> trainers;
+  trainers.push_back(std::make_unique<Trainer>(c, 8));
+  trainers.push_back(std::make_unique<Trainer>(c, 9));
+  Members members(std::move(trainers), 1);
+  members.step(1000000, 1000);  // member 1's chunk: to 1000 beyond member 0's 0
+  members.interrupt_chunks();
+  const int64_t stopped = members[1].interactions();
+  EXPECT_LT(stopped, 1000 / 4) << "it ran (nearly) to its target";
+  members.step(1000000, 1000);
+  members.quiesce();
+  // (Its target: member 0's count when it began, one vector step, + 1000.)
+  EXPECT_EQ(members[1].interactions(), c.train.num_envs + 1000) << "the next chunk ran out";
 }
 
 TEST(Run, ADivergedMemberStopsTheRunAndTheRunEndsCleanly) {

@@ -352,5 +352,7 @@ TEST(RunDir, EveryLevelRecordedWasReachedByAValidationAtAValidationPoint) {
     EXPECT_GT(p.seconds, 0);
   }
   // Not reached: no validation of this run came to the level.
-  if (record->time_to_policy.empty()) EXPECT_LT(run->best_rate(), kPolicyLevels[0]);
+  if (record->time_to_policy.empty()) {
+    EXPECT_LT(run->best_rate(), kPolicyLevels[0]);
+  }
 }

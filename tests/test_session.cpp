@@ -166,9 +166,6 @@ TEST(Session, TrainsPausesStepsAndSavesTheRunOnStop) {
   EXPECT_EQ(lines, snap->episodes + 1);
 }
 
-// A placed run finished while training is paused stays on screen; a Step
-// then trains, into a record of its own (it had appended training's frames
-// to the finished run's, with its name and marks).
 namespace {
 // The nice value of each of this process's threads (/proc/self/task/*/stat,
 // field 19).
@@ -211,6 +208,9 @@ TEST(Session, ItsLearnerThreadsRunAtTheNiceValueAsked) {
   s.stop();
 }
 
+// A placed run finished while training is paused stays on screen; a Step
+// then trains, into a record of its own (it had appended training's frames
+// to the finished run's, with its name and marks).
 TEST(Session, AStepAfterAPlacedRunTrainsIntoARecordOfItsOwn) {
   SessionOptions o;
   o.run_dir = tmpdir("step_after_run");
@@ -327,7 +327,9 @@ TEST(Session, BranchingAReplayedStepRestoresItsExactState) {
       s, [](const Snapshot& x) { return x.activity == Activity::Paused && !x.recorded.empty(); });
   const auto original = snap->recorded.back();
   ASSERT_GT(original->steps, 60);
-  s.command([&](PendingCommands& c) { c.branch = BranchRequest{original->id, 50, std::nullopt}; });
+  s.command([&](PendingCommands& c) {
+    c.branch = BranchRequest{original->id, 50, std::nullopt, nullptr};
+  });
   snap =
       wait_for(s, [&](const Snapshot& x) { return x.recorded.back()->branch_of == original->id; });
   const auto branch = snap->recorded.back();
@@ -393,7 +395,9 @@ TEST(Session, ACentralizedModelDrivenByHandTakesThePersonsHalfAndABranchKeepsThe
   const auto rec = snap->recorded.back();
   EXPECT_NE(rec->source.find("robot 2 driven by hand"), std::string::npos) << rec->source;
   EXPECT_EQ(std::count(rec->driven.begin(), rec->driven.end(), uint8_t(2)), 6);
-  s.command([&](PendingCommands& c) { c.branch = BranchRequest{rec->id, 4, std::nullopt}; });
+  s.command([&](PendingCommands& c) {
+    c.branch = BranchRequest{rec->id, 4, std::nullopt, nullptr};
+  });
   snap = wait_for(
       s,
       [&](const Snapshot& x) {

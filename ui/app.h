@@ -274,7 +274,8 @@ class App {
   bool calm() const;
   // While calm, the value map shown follows the live episode at most once
   // this many seconds (otherwise up to four times a second): a 64 × 64 map
-  // costs the learner thread about 34 ms of its core.
+  // costs the learner thread tens of milliseconds (34 ms for the shipped
+  // homogeneous model's four networks).
   static constexpr double kCalmMapPeriod = 1.0;
   // Set when the user asked to quit (Ctrl+Q).
   bool quit_requested() const { return quit_; }

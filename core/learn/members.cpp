@@ -15,6 +15,19 @@ Members::~Members() {
   }
 }
 
+Members::Members(Members&& o)
+    : trainers_(std::move(o.trainers_)),
+      torch_threads_(o.torch_threads_),
+      workers_(std::move(o.workers_)),
+      pausing_(std::move(o.pausing_)),
+      busy_(std::move(o.busy_)),
+      reached_(std::move(o.reached_)),
+      chunk_rows_(std::move(o.chunk_rows_)),
+      queued_(std::move(o.queued_)),
+      chunk_error_(o.chunk_error_) {
+  o.pausing_ = std::make_shared<std::atomic<bool>>(false);
+}
+
 Members& Members::operator=(Members&& o) {
   if (this != &o) {
     try {
@@ -25,6 +38,8 @@ Members& Members::operator=(Members&& o) {
     trainers_ = std::move(o.trainers_);
     torch_threads_ = o.torch_threads_;
     workers_ = std::move(o.workers_);
+    pausing_ = std::move(o.pausing_);  // the running chunks' flag
+    o.pausing_ = std::make_shared<std::atomic<bool>>(false);
     busy_ = std::move(o.busy_);
     reached_ = std::move(o.reached_);
     chunk_rows_ = std::move(o.chunk_rows_);
@@ -106,7 +121,7 @@ void Members::quiesce() {
   for (size_t k = 1; k < busy_.size(); ++k) collect(k, true);
 }
 
-void Members::pause() {
+void Members::interrupt_chunks() {
   pausing_->store(true);
   quiesce();
   pausing_->store(false);

@@ -22,7 +22,7 @@ class Members {
   Members() = default;
   Members(std::vector<std::unique_ptr<Trainer>> trainers, int torch_threads);
   ~Members();  // a chunk still running finishes first; what it threw is dropped
-  Members(Members&&) = default;
+  Members(Members&&);
   Members& operator=(Members&&);
 
   size_t size() const { return trainers_.size(); }
@@ -46,7 +46,7 @@ class Members {
   // it: for a copy of the networks, which then waits for one vector step
   // instead of up to a whole lead. The members go on at the next step();
   // what they train is the same (a chunk's end is not in any member's data).
-  void pause();
+  void interrupt_chunks();
   // The rows of the vector steps every member has made, in lockstep order
   // (by step, then member), unnumbered; they are then no longer held.
   std::vector<EpisodeRow> take_rows();
@@ -62,8 +62,8 @@ class Members {
   std::vector<std::unique_ptr<Trainer>> trainers_;
   int torch_threads_ = 1;
   std::vector<std::unique_ptr<Worker>> workers_;  // members 1.. step on these
-  // Set by pause(): every chunk ends at its next vector step (shared with
-  // the chunks, so that a move of the Members does not leave them a dangling one).
+  // Set by interrupt_chunks(): every chunk ends at its next vector step
+  // (shared with the running chunks; a move hands it on with them).
   std::shared_ptr<std::atomic<bool>> pausing_ = std::make_shared<std::atomic<bool>>(false);
   std::vector<char> busy_;                           // member k's chunk is running
   std::vector<int64_t> reached_;                     // member k's interactions when last seen

@@ -94,7 +94,7 @@ std::vector<std::unique_ptr<Trainer>> Run::new_members() const {
 
 LoadedModel Run::model_copy() {
   if (members_.size() == 1) return members_[0].model_copy();
-  members_.pause();  // no member's networks change while they are copied
+  members_.interrupt_chunks();  // no member's networks change while they are copied
   std::vector<LoadedModel> parts;
   for (size_t k = 0; k < members_.size(); ++k) parts.push_back(members_[k].model_copy());
   return members_ensemble(std::move(parts));

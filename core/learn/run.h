@@ -78,7 +78,7 @@ class Run {
   int64_t total_episodes() const { return episodes_; }
   // The run's model now: the members' ensemble (member 0's alone for one),
   // the other members stopped at their next vector step while it is copied
-  // (Members::pause; they go on at the next step()).
+  // (Members::interrupt_chunks; they go on at the next step()).
   LoadedModel model_copy();
   void save_model_to(const std::string& dir);
   const Config& config() const { return config_; }
