@@ -98,6 +98,15 @@ Config two_members() {
   return c;
 }
 
+// Two runs that trained the same: progress.csv's rows (but their wall
+// times) and every network of their models equal.
+void expect_same_training(const std::string& dir, const std::string& reference) {
+  EXPECT_EQ(progress_rows(dir), progress_rows(reference));
+  LoadedModel a = load_model(reference), b = load_model(dir);
+  ASSERT_EQ(a.nets.size(), b.nets.size());
+  for (size_t i = 0; i < a.nets.size(); ++i) EXPECT_TRUE(same_weights(a.nets[i], b.nets[i])) << i;
+}
+
 TEST(Run, TwoMembersTrainSideBySideAndFinalIsTheirEnsemble) {
   // Member 1 of a two-member run is the one-member run of the same seed, bit
   // for bit; member 2 has a seed of its own; final/ holds both members' lag
@@ -232,10 +241,7 @@ TEST(Run, AStoppedTwoMemberRunResumesAsIfNeverStopped) {
   EXPECT_TRUE(std::filesystem::exists(split.dir + "/final/member2/memory0.bin"));
   EXPECT_FALSE(std::filesystem::exists(stopped + "/member2/memory0.bin"));
   ASSERT_TRUE(train_run(c, 4, split));
-  EXPECT_EQ(progress_rows(split.dir), progress_rows(straight.dir));
-  LoadedModel a = load_model(straight.dir), b = load_model(split.dir);
-  ASSERT_EQ(a.nets.size(), b.nets.size());
-  for (size_t i = 0; i < a.nets.size(); ++i) EXPECT_TRUE(same_weights(a.nets[i], b.nets[i])) << i;
+  expect_same_training(split.dir, straight.dir);
   // A member that does not load sends the resume to the next older checkpoint.
   std::filesystem::remove(split.dir + "/final/member2/trainer.pt");
   std::filesystem::remove_all(split.dir + "/checkpoints/step_2000/member2");
@@ -252,7 +258,7 @@ TEST(Run, AStoppedTwoMemberRunResumesAsIfNeverStopped) {
 
 // The app copies a training run's networks once a second (its value map,
 // its probes): the copy stops the other members at their next vector step
-// (Members::pause), and a run copied after every step trains the same rows
+// (Members::interrupt_chunks), and a run copied after every step trains the same rows
 // and networks as one never copied.
 TEST(Run, CopiesOfTheNetworksWhileTwoMembersTrainChangeNothingTheyTrain) {
   Config c = two_members();
@@ -271,10 +277,7 @@ TEST(Run, CopiesOfTheNetworksWhileTwoMembersTrainChangeNothingTheyTrain) {
     }
     EXPECT_GE(copies, 400);
   }
-  EXPECT_EQ(progress_rows(copied.dir), progress_rows(straight.dir));
-  LoadedModel a = load_model(straight.dir), b = load_model(copied.dir);
-  ASSERT_EQ(a.nets.size(), b.nets.size());
-  for (size_t i = 0; i < a.nets.size(); ++i) EXPECT_TRUE(same_weights(a.nets[i], b.nets[i])) << i;
+  expect_same_training(copied.dir, straight.dir);
 }
 
 // interrupt_chunks() ends a member's chunk at its next vector step, where
