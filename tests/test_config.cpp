@@ -215,6 +215,28 @@ TEST(Config, PrioritizedReplayCountsItsSumTreeAndExcludesStallReplay) {
   EXPECT_EQ(message([&] { validate(c); }), "");
 }
 
+TEST(Config, AnEnsembleIsRefusedWithPrioritiesOrTooManyNetworks) {
+  Config c;
+  c.train.ensemble = 2;
+  EXPECT_EQ(message([&] { validate(c); }), "");
+  EXPECT_EQ(replay_memory_bytes(c.train), replay_memory_bytes(Config{}.train));  // one memory
+  c.train.priority = 0.6;
+  std::string m = message([&] { validate(c); });
+  EXPECT_NE(m.find("train.priority = 0.6 with train.ensemble = 2"), std::string::npos) << m;
+  c.train.priority = 0;
+  c.train.members = 4;
+  c.train.ensemble = 3;
+  m = message([&] { validate(c); });
+  EXPECT_NE(m.find("train.ensemble = 3 with train.members = 4 is 12 networks per robot"),
+            std::string::npos)
+      << m;
+  EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  c.train.ensemble = 2;
+  EXPECT_EQ(message([&] { validate(c); }), "");
+  EXPECT_NE(message([&] { apply_override(c, "train.ensemble=5"); }).find("train.ensemble"),
+            std::string::npos);
+}
+
 TEST(Config, AnEnsembleLagLongerThanTheRunIsAccepted) {
   Config c;  // the default: a 1 M lag, so a short run has no checkpoint that old
   EXPECT_EQ(c.train.ensemble_lag, 1000000);

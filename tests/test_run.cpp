@@ -77,6 +77,36 @@ TEST(Run, EnsembleLagMakesFinalTheFinalNetworkAndAnOlderCheckpoints) {
   EXPECT_NE(said.back().find("no checkpoint is that much older"), std::string::npos) << said.back();
 }
 
+TEST(Run, AnEnsembleRunsFinalHoldsBothNetworksOfEachSnapshotAndResumesFromThem) {
+  Config c = small(Algo::Homogeneous);
+  c.train.ensemble = 2;
+  c.train.steps = 2000;
+  c.train.checkpoint_every = 1000;
+  c.train.select_every = 0;
+  c.train.save_memory = false;
+  c.train.ensemble_lag = 1000;
+  const std::string dir = tmpdir("ensemble_lag");
+  RunSetup setup;
+  setup.dir = dir;
+  ASSERT_TRUE(train_run(c, 3, setup));
+  LoadedModel fin = load_model(dir), at1 = load_model(dir + "/checkpoints/step_1000"),
+              at2 = load_model(dir + "/checkpoints/step_2000");
+  EXPECT_EQ(at2.meta.members, 2);  // a checkpoint: the two networks
+  ASSERT_EQ(fin.meta.members, 4);  // final/: them and the two of 1000 interactions before
+  ASSERT_EQ(fin.nets.size(), 4u);
+  for (size_t k = 0; k < 2; ++k) {
+    EXPECT_TRUE(same_weights(fin.nets[k], at2.nets[k])) << k;
+    EXPECT_TRUE(same_weights(fin.nets[2 + k], at1.nets[k])) << k;
+  }
+  // Training on from that final/ takes up its first two networks.
+  c.train.steps = 3000;
+  ASSERT_TRUE(train_run(c, 3, setup));
+  LoadedModel fin2 = load_model(dir);
+  ASSERT_EQ(fin2.meta.members, 4);
+  EXPECT_EQ(fin2.meta.interactions, 3000);
+  for (size_t k = 0; k < 2; ++k) EXPECT_TRUE(same_weights(fin2.nets[2 + k], at2.nets[k])) << k;
+}
+
 // progress.csv's rows without their wall-clock times.
 std::vector<std::string> progress_rows(const std::string& dir) {
   std::vector<std::string> out;

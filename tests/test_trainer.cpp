@@ -336,8 +336,9 @@ TEST(Trainer, LearningRateFallsLinearlyToLrEnd) {
 // same rows and the same weights as the run that went straight through: the
 // envs' episodes in flight, the n-step accumulators and the replay memory
 // (with its marks or its priorities) are in the checkpoint.
-static void expect_exact_resume(bool prioritized) {
+static void expect_exact_resume(bool prioritized, int ensemble = 1) {
   Config c = small(Algo::Heterogeneous);
+  c.train.ensemble = ensemble;
   c.task.horizon = 60;
   c.train.n_step = 3;
   c.train.demo_envs = 1;
@@ -364,17 +365,19 @@ static void expect_exact_resume(bool prioritized) {
   rows_of(a, 300, straight);
   Trainer b(c, 21);
   rows_of(b, 137, split);  // mid-episode in every env, mid n-step window
-  const std::string dir =
-      tmpdir(prioritized ? "exact_prioritized" : "exact");  // the two tests may run at once
+  const std::string dir = tmpdir(prioritized    ? "exact_prioritized"
+                                 : ensemble > 1 ? "exact_ensemble"
+                                                : "exact");  // the tests may run at once
   b.save_checkpoint(dir);
   Trainer resumed(c, 5);
   EXPECT_TRUE(resumed.load_checkpoint(dir));
   rows_of(resumed, 300 - 137, split);
   EXPECT_EQ(straight, split);
   ASSERT_GT(straight.size(), 10u);
-  for (int l = 0; l < 2; ++l) {
-    auto pa = a.learners()[size_t(l)]->online()->parameters(),
-         pb = resumed.learners()[size_t(l)]->online()->parameters();
+  ASSERT_EQ(a.learners().size(), size_t(2 * ensemble));
+  for (size_t l = 0; l < a.learners().size(); ++l) {
+    auto pa = a.learners()[l]->online()->parameters(),
+         pb = resumed.learners()[l]->online()->parameters();
     for (size_t i = 0; i < pa.size(); ++i)
       EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "learner " << l << " tensor " << i;
   }
@@ -398,6 +401,10 @@ static void expect_exact_resume(bool prioritized) {
 
 TEST(Trainer, ResumeFromACheckpointContinuesExactlyAsWithoutTheInterruption) {
   expect_exact_resume(false);
+}
+
+TEST(Trainer, ResumeOfAnEnsembleContinuesExactly) {
+  expect_exact_resume(false, 2);  // four networks learning from two memories
 }
 
 TEST(Trainer, ResumeOfPrioritizedReplayContinuesExactly) {
@@ -450,31 +457,84 @@ TEST(Trainer, StallReplayMarksTheLastStepsOfEpisodesThatTimeOut) {
 }
 
 TEST(Trainer, TwoLearnerThreadsGiveTheSameNumbersAsOne) {
-  // Heterogeneous: the second robot's network runs on a helper thread; the
-  // batches are drawn in the same order, so the run is the same bit for bit.
-  auto run = [](int threads) {
-    Config c = small(Algo::Heterogeneous);
-    c.task.horizon = 80;
-    c.train.learner_threads = threads;
-    Trainer t(c, 13);
-    std::vector<std::string> rows;
-    for (int k = 0; k < 250; ++k) {
-      t.step();
-      for (EpisodeRow r : t.recent()) {
-        r.wall_time = 0;
-        rows.push_back(progress_line(r));
+  // Heterogeneous, or an ensemble: every second network runs on a helper
+  // thread; the batches are drawn in the same order, so the run is the same
+  // bit for bit.
+  for (auto [algo, ensemble] :
+       {std::pair{Algo::Heterogeneous, 1}, {Algo::Homogeneous, 2}, {Algo::Heterogeneous, 2}}) {
+    auto run = [algo = algo, ensemble = ensemble](int threads) {
+      Config c = small(algo);
+      c.task.horizon = 80;
+      c.train.ensemble = ensemble;
+      c.train.learner_threads = threads;
+      Trainer t(c, 13);
+      std::vector<std::string> rows;
+      for (int k = 0; k < 250; ++k) {
+        t.step();
+        for (EpisodeRow r : t.recent()) {
+          r.wall_time = 0;
+          rows.push_back(progress_line(r));
+        }
+      }
+      std::vector<torch::Tensor> w;
+      for (auto& l : t.learners())
+        for (auto& p : l->online()->parameters()) w.push_back(p.clone());
+      return std::make_pair(rows, w);
+    };
+    const auto a = run(1), b = run(2);
+    EXPECT_EQ(a.first, b.first) << name_of(algo) << " ensemble " << ensemble;
+    ASSERT_EQ(a.second.size(), b.second.size());
+    for (size_t i = 0; i < a.second.size(); ++i)
+      EXPECT_TRUE(torch::equal(a.second[i], b.second[i]))
+          << name_of(algo) << " " << ensemble << " " << i;
+  }
+}
+
+TEST(Trainer, AnEnsembleLearnsItsNetworksFromOneMemoryAndActsOnTheirMeanQ) {
+  for (Algo algo : {Algo::Homogeneous, Algo::Heterogeneous}) {
+    const size_t N = size_t(network_count(algo));
+    Config c = small(algo);
+    c.train.ensemble = 2;
+    c.train.learning_starts = 1000000;  // no updates yet: the acting alone
+    Trainer t(c, 7);
+    ASSERT_EQ(t.memories().size(), N) << name_of(algo);
+    ASSERT_EQ(t.learners().size(), 2 * N) << name_of(algo);
+    for (size_t n = 0; n < N; ++n)  // each starts from weights of its own
+      EXPECT_FALSE(same_weights(t.learners()[n]->online(), t.learners()[N + n]->online()));
+    t.step();
+    // Each controller's Q-values are the mean of its network's two learners'
+    // (reward scale 1 and no shaping: paper_q is the raw Q).
+    for (int e = 0; e < t.env().size(); ++e) {
+      const std::vector<float> q = t.paper_q(e);
+      for (int ctl = 0; ctl < 2; ++ctl) {
+        const size_t n = size_t(t.layout().network_of(ctl));
+        const float* o = t.acted_obs(e) + ctl * kObsSize;
+        const std::vector<float> obs(o, o + kObsSize);
+        const auto q0 = q_of(t.learners()[n]->online(), obs),
+                   q1 = q_of(t.learners()[N + n]->online(), obs);
+        for (int a = 0; a < kActions; ++a)
+          EXPECT_NEAR(q[size_t(ctl * kActions + a)], 0.5f * (q0[size_t(a)] + q1[size_t(a)]), 1e-5f)
+              << name_of(algo) << " env " << e << " controller " << ctl;
+        EXPECT_GT(std::abs(q0[0] - q1[0]), 1e-4f);  // two different networks' mean, not one's
       }
     }
-    std::vector<torch::Tensor> w;
-    for (auto& l : t.learners())
-      for (auto& p : l->online()->parameters()) w.push_back(p.clone());
-    return std::make_pair(rows, w);
-  };
-  const auto a = run(1), b = run(2);
-  EXPECT_EQ(a.first, b.first);
-  ASSERT_EQ(a.second.size(), b.second.size());
-  for (size_t i = 0; i < a.second.size(); ++i)
-    EXPECT_TRUE(torch::equal(a.second[i], b.second[i])) << i;
+    // Trained: every learner takes its updates, and the memory holds each
+    // transition once, as with one network.
+    c.train.learning_starts = 200;
+    Trainer u(c, 7);
+    for (int k = 0; k < 150; ++k) u.step();
+    EXPECT_GT(u.learners()[0]->updates(), 0) << name_of(algo);
+    for (auto& l : u.learners()) EXPECT_EQ(l->updates(), u.learners()[0]->updates());
+    EXPECT_EQ(u.memories()[0]->pushed(), (algo == Algo::Homogeneous ? 2 : 1) * 4 * 150);
+    // The model is their ensemble: model.json's networks, weights member by member.
+    const std::string dir = tmpdir(std::string("ensemble_") + name_of(algo));
+    u.save(dir);
+    LoadedModel m = load_model(dir);
+    EXPECT_EQ(m.meta.members, 2);
+    ASSERT_EQ(m.nets.size(), 2 * N);
+    for (size_t l = 0; l < 2 * N; ++l)
+      EXPECT_TRUE(same_weights(m.nets[l], u.learners()[l]->model()));
+  }
 }
 
 TEST(Trainer, DefaultTrainingStartsArePinned) {

@@ -245,8 +245,10 @@ bool Trainer::load_checkpoint(const std::string& dir) {
     }
   }
   LoadedModel m = load_model(dir);
-  // An ensemble final/ (train.ensemble_lag) resumes from its member 0, the network trained last.
-  if (m.nets.size() != learners_.size() * size_t(m.meta.members))
+  // An ensemble final/ (train.ensemble_lag) resumes from its first train.ensemble members,
+  // the networks trained last.
+  const int K = cfg_.train.ensemble;
+  if (m.meta.members % K != 0 || m.nets.size() != learners_.size() * size_t(m.meta.members / K))
     throw InputError(where + "it has the wrong number of networks");
   load_learners(learners_, m, (p / "trainer.pt").string(), c.updates, where);
   interactions_ = c.interactions;

@@ -71,11 +71,16 @@ Trainer::Trainer(const Config& config, uint64_t seed)
   // One update per learner every update_every interactions.
   d.average_tau =
       t.average_over > 0 ? std::min(1.0, double(update_period(t)) / double(t.average_over)) : 0.0;
-  for (int i = 0; i < layout_.networks(); ++i) {
-    learners_.push_back(std::make_unique<DoubleDqn>(d, seed * 7919 + uint64_t(i)));
+  // train.ensemble networks per memory, ensemble member by member (the
+  // order of a model file's networks): learner l learns from memory
+  // l % networks() and acts for that network's controllers.
+  const int N = layout_.networks();
+  for (int i = 0; i < N; ++i) {
     memories_.push_back(std::make_unique<ReplayBuffer>(t.replay_size, kObsSize));
     if (t.priority > 0) memories_.back()->enable_priorities(t.priority);
   }
+  for (int l = 0; l < N * t.ensemble; ++l)
+    learners_.push_back(std::make_unique<DoubleDqn>(d, seed * 7919 + uint64_t(l)));
   batches_.resize(learners_.size());
   if (learners_.size() > 1 && t.learner_threads > 1) helper_ = std::make_unique<Worker>();
   pending_.resize(size_t(t.num_envs) * layout_.controllers());
@@ -187,9 +192,11 @@ void Trainer::act(double eps) {
   const int first_greedy = decayed ? E - t.greedy_envs : E;
 
   // One forward pass per network for every env (and both robots); with a
-  // helper thread the second network's runs beside the first.
+  // helper thread the odd-numbered networks' run beside the even ones'. The
+  // controllers act on the mean Q of their network's train.ensemble learners.
   q_.assign(size_t(E) * C * A, 0.f);
   const double t_act = now_seconds();
+  const size_t N = memories_.size();
   forward_inputs_.resize(learners_.size());
   for (size_t l = 0; l < learners_.size(); ++l) {
     auto& in = forward_inputs_[l];
@@ -197,7 +204,7 @@ void Trainer::act(double eps) {
     in.rows.clear();  // index into q_ rows (e * controllers + c)
     for (int e = 0; e < E; ++e)
       for (int c = 0; c < C; ++c) {
-        if (layout_.network_of(c) != int(l)) continue;
+        if (layout_.network_of(c) != int(l % N)) continue;
         const float* o = obs.data() + (size_t(e) * 2 + layout_.observed_robot(c)) * kObsSize;
         in.obs.insert(in.obs.end(), o, o + kObsSize);
         in.rows.push_back(e * C + c);
@@ -208,14 +215,23 @@ void Trainer::act(double eps) {
     auto& in = forward_inputs_[l];
     learners_[l]->q_values(in.obs.data(), int(in.rows.size()), in.out.data());
   };
-  if (helper_) helper_->run([&] { forward(1); });
-  forward(0);
-  for (size_t l = helper_ ? 2 : 1; l < learners_.size(); ++l) forward(l);
+  if (helper_)
+    helper_->run([&] {
+      for (size_t l = 1; l < learners_.size(); l += 2) forward(l);
+    });
+  for (size_t l = 0; l < learners_.size(); l += helper_ ? 2 : 1) forward(l);
   if (helper_) helper_->wait();
+  const size_t K = learners_.size() / N;
   for (size_t l = 0; l < learners_.size(); ++l) {
     const auto& in = forward_inputs_[l];
-    for (size_t k = 0; k < in.rows.size(); ++k)
-      std::copy_n(in.out.begin() + k * A, A, q_.begin() + size_t(in.rows[k]) * A);
+    for (size_t k = 0; k < in.rows.size(); ++k) {
+      float* row = q_.data() + size_t(in.rows[k]) * A;
+      const float* out = in.out.data() + k * A;
+      if (K == 1)
+        std::copy_n(out, A, row);
+      else
+        for (int a = 0; a < A; ++a) row[a] += out[a] / float(K);
+    }
   }
   times_.act_forward += now_seconds() - t_act;
 
@@ -330,28 +346,34 @@ void Trainer::update() {
     // Sample every learner's batch first (the random stream's order is the
     // same with or without a helper thread), then update; the learners are
     // independent, so the helper may run the second beside the first.
+    // Each learner draws its own batch from its memory (train.ensemble
+    // learners of one memory see different batches).
+    const size_t N = memories_.size();
     std::vector<size_t> ready;
     for (size_t l = 0; l < learners_.size(); ++l) {
-      if (memories_[l]->size() < std::max<int64_t>(t.learning_starts, t.batch)) continue;
-      if (memories_[l]->prioritized())
-        memories_[l]->sample_prioritized(t.batch, priority_beta(), rng_, batches_[l]);
+      ReplayBuffer& memory = *memories_[l % N];
+      if (memory.size() < std::max<int64_t>(t.learning_starts, t.batch)) continue;
+      if (memory.prioritized())
+        memory.sample_prioritized(t.batch, priority_beta(), rng_, batches_[l]);
       else
-        memories_[l]->sample(t.batch, rng_, batches_[l],
-                             int(std::lround(t.stall_replay * t.batch)));
+        memory.sample(t.batch, rng_, batches_[l], int(std::lround(t.stall_replay * t.batch)));
       ready.push_back(l);
     }
     const double t0 = now_seconds();
     std::vector<float> losses(learners_.size(), 0.f);
-    const bool parallel = helper_ && ready.size() == 2;
-    if (parallel)
-      helper_->run([&] { losses[ready[1]] = learners_[ready[1]]->update(batches_[ready[1]]); });
-    for (size_t k = 0; k < ready.size(); ++k)
-      if (!(parallel && k == 1)) losses[ready[k]] = learners_[ready[k]]->update(batches_[ready[k]]);
+    // With a helper thread it updates the odd positions of `ready`, the caller the even ones.
+    const bool parallel = helper_ && ready.size() >= 2;
+    auto run = [&](size_t first, size_t stride) {
+      for (size_t k = first; k < ready.size(); k += stride)
+        losses[ready[k]] = learners_[ready[k]]->update(batches_[ready[k]]);
+    };
+    if (parallel) helper_->run([&] { run(1, 2); });
+    run(0, parallel ? 2 : 1);
     if (parallel) helper_->wait();
     times_.update += now_seconds() - t0;
     for (size_t l : ready)
-      if (memories_[l]->prioritized())
-        memories_[l]->set_priorities(batches_[l].slot, learners_[l]->td_errors());
+      if (memories_[l % N]->prioritized())
+        memories_[l % N]->set_priorities(batches_[l].slot, learners_[l]->td_errors());
     for (size_t l : ready) {
       ++times_.updates;
       if (!std::isfinite(losses[l]))
@@ -407,6 +429,7 @@ ModelMeta Trainer::meta() const {
   m.episodes = episodes_;
   m.shaping = cfg_.train.shaping;
   m.reward_scale = cfg_.train.reward_scale;
+  m.members = cfg_.train.ensemble;
   return m;
 }
 

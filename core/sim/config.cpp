@@ -145,6 +145,11 @@ std::vector<Field> schema(Config& c) {
       num("train.hidden", &r.hidden, 8, 4096,
           "width of both of the Q-network's hidden layers (the 256 x 256 layer is most of an "
           "update's cost)"),
+      num("train.ensemble", &r.ensemble, 1, 4,
+          "networks learning side by side from each replay memory, each with its own initial "
+          "weights, batches, target and optimizer; the robots act, and the model decides, on "
+          "their mean Q (train.ensemble times the updates; train.learner_threads = 2 runs them "
+          "on two threads)"),
       choice("train.loss", &r.loss, "TD loss"),
       choice("train.target", &r.target,
              "target network: soft update every step, or a hard copy every train.target_period "
@@ -224,9 +229,9 @@ std::vector<Field> schema(Config& c) {
            "continues exactly as if never interrupted; false: a resume refills the memory"),
       num("train.torch_threads", &r.torch_threads, 1, 64, "LibTorch intra-op threads"),
       num("train.learner_threads", &r.learner_threads, 1, 2,
-          "heterogeneous: 2 runs the two robots' networks (forward passes and updates) on two "
-          "threads; the numbers "
-          "are the same as with 1"),
+          "2 runs a training's networks (a heterogeneous learner's two robots', or "
+          "train.ensemble's; forward passes and updates) on two threads; the numbers are the same "
+          "as with 1"),
       own(num("train.members", &r.members, 1, 4,
               "independent trainings in the run, "
               "seeded from its seed (the first with the seed itself), stepped side by "
@@ -437,6 +442,7 @@ constexpr Legacy kLegacy[] = {
     {"train.priority_beta", "0.4"},             // (unused without train.priority)
     {"train.heterogeneous_update_every", "0"},  // train.update_every for every learner
     {"train.members", "1"},                     // one training
+    {"train.ensemble", "1"},                    // one network per memory
 };
 
 toml::table parse_table(const std::string& text, const std::string& source) {
@@ -558,6 +564,17 @@ void validate(const Config& config) {
                      " and train.paper_starts = " + format_double(config.train.paper_starts) +
                      " add up to more than 1: they are shares of the training episodes, and their "
                      "sum must be at most 1");
+  if (config.train.priority > 0 && config.train.ensemble > 1)
+    throw InputError("config: train.priority = " + format_double(config.train.priority) +
+                     " with train.ensemble = " + std::to_string(config.train.ensemble) +
+                     ": a memory's priorities are one network's TD errors; set train.priority "
+                     "to 0 or train.ensemble to 1");
+  if (member_count(config.train) * config.train.ensemble > 8)
+    throw InputError("config: train.ensemble = " + std::to_string(config.train.ensemble) +
+                     " with train.members = " + std::to_string(member_count(config.train)) +
+                     " is " + std::to_string(member_count(config.train) * config.train.ensemble) +
+                     " networks per robot, more than 8 (final/ doubles them, and a model holds "
+                     "at most 16)");
   if (config.train.priority > 0 && config.train.stall_replay > 0)
     throw InputError("config: train.priority = " + format_double(config.train.priority) +
                      " and train.stall_replay = " + format_double(config.train.stall_replay) +
@@ -650,7 +667,8 @@ Config resolved(Config config) {
 }
 
 int training_threads(const TrainConfig& train) {
-  const int learners = train.algo == Algo::Heterogeneous ? std::max(1, train.learner_threads) : 1;
+  const bool several = train.algo == Algo::Heterogeneous || train.ensemble > 1;
+  const int learners = several ? std::max(1, train.learner_threads) : 1;
   return member_count(train) * train.torch_threads * learners;
 }
 

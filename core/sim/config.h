@@ -158,6 +158,7 @@ struct TrainConfig {
   InputEncoding input = InputEncoding::Raw;  // raw 18 floats | sincos: each angle as (cos, sin)
   QHead head = QHead::Plain;  // plain: one linear layer | dueling: Q = V + A − mean A
   int hidden = 256;           // width of both hidden layers (the paper's 256)
+  int ensemble = 1;           // networks per memory learning side by side; they act on their mean Q
   Loss loss = Loss::Huber;    // huber | mse
   TargetUpdate target = TargetUpdate::Polyak;  // polyak | hard
   double tau = 0.005;                          // Polyak factor per update
@@ -193,8 +194,7 @@ struct TrainConfig {
   int64_t checkpoint_every = 1000000;  // interactions between checkpoints
   bool save_memory = true;             // checkpoints hold the replay memory: a resume is exact
   int torch_threads = 1;               // LibTorch intra-op threads
-  int learner_threads =
-      1;  // heterogeneous: 2 updates the two learners on two threads (same results)
+  int learner_threads = 1;     // 2 runs a training's several networks on two threads (same results)
   int members = kLearnersOwn;  // independent trainings, one thread each; final/ is their ensemble
   int64_t select_every = 250000;  // interactions between validation evaluations (0: off)
   int select_trials = 200;        // greedy trials per validation evaluation
@@ -248,7 +248,8 @@ Config resolved(Config config);
 // for heterogeneous train.heterogeneous_update_every when that is set.
 int update_period(const TrainConfig& train);
 // The threads one training keeps busy: per member, train.torch_threads, times
-// two for a heterogeneous one with train.learner_threads = 2.
+// two for one of several networks (heterogeneous, or train.ensemble > 1) with
+// train.learner_threads = 2.
 int training_threads(const TrainConfig& train);
 double physical_memory_bytes();
 
