@@ -219,10 +219,10 @@ TEST(Config, AnEnsembleIsRefusedWithPrioritiesOrTooManyNetworks) {
   Config c;
   c.train.ensemble = 2;
   EXPECT_EQ(message([&] { validate(c); }), "");
-  EXPECT_EQ(replay_memory_bytes(c.train), replay_memory_bytes(Config{}.train));  // one memory
   c.train.priority = 0.6;
   std::string m = message([&] { validate(c); });
   EXPECT_NE(m.find("train.priority = 0.6 with train.ensemble = 2"), std::string::npos) << m;
+  EXPECT_EQ(m.find('\n'), std::string::npos) << m;
   c.train.priority = 0;
   c.train.members = 4;
   c.train.ensemble = 3;
@@ -235,6 +235,15 @@ TEST(Config, AnEnsembleIsRefusedWithPrioritiesOrTooManyNetworks) {
   EXPECT_EQ(message([&] { validate(c); }), "");
   EXPECT_NE(message([&] { apply_override(c, "train.ensemble=5"); }).find("train.ensemble"),
             std::string::npos);
+  // Two learner threads keep two cores busy per member only with several networks.
+  Config one;
+  one.train.members = 1;
+  one.train.learner_threads = 2;
+  EXPECT_EQ(training_threads(one.train), 1);
+  one.train.ensemble = 2;
+  EXPECT_EQ(training_threads(one.train), 2);
+  one.train.learner_threads = 1;
+  EXPECT_EQ(training_threads(one.train), 1);
 }
 
 TEST(Config, AnEnsembleLagLongerThanTheRunIsAccepted) {

@@ -98,7 +98,13 @@ TEST(Run, AnEnsembleRunsFinalHoldsBothNetworksOfEachSnapshotAndResumesFromThem) 
     EXPECT_TRUE(same_weights(fin.nets[k], at2.nets[k])) << k;
     EXPECT_TRUE(same_weights(fin.nets[2 + k], at1.nets[k])) << k;
   }
-  // Training on from that final/ takes up its first two networks.
+  // A resume from that final/ takes up its first two networks, the final ones.
+  Trainer t(c, 3);
+  t.load_checkpoint(dir + "/final");
+  for (size_t k = 0; k < 2; ++k) {
+    EXPECT_TRUE(same_weights(t.learners()[k]->model(), fin.nets[k])) << k;
+    EXPECT_FALSE(same_weights(t.learners()[k]->model(), fin.nets[2 + k])) << k;
+  }
   c.train.steps = 3000;
   ASSERT_TRUE(train_run(c, 3, setup));
   LoadedModel fin2 = load_model(dir);

@@ -534,6 +534,20 @@ TEST(Trainer, AnEnsembleLearnsItsNetworksFromOneMemoryAndActsOnTheirMeanQ) {
     ASSERT_EQ(m.nets.size(), 2 * N);
     for (size_t l = 0; l < 2 * N; ++l)
       EXPECT_TRUE(same_weights(m.nets[l], u.learners()[l]->model()));
+    // Two networks of one memory made the same at the start still part: each
+    // draws batches of its own.
+    Trainer same(c, 7);
+    for (size_t n = 0; n < N; ++n) {
+      DoubleDqn &a = *same.learners()[n], &b = *same.learners()[N + n];
+      copy_parameters(a.online(), b.online());
+      copy_parameters(a.target(), b.target());
+      copy_parameters(a.model(), b.model());
+      ASSERT_TRUE(same_weights(a.online(), b.online()));
+    }
+    for (int k = 0; k < 150; ++k) same.step();
+    for (size_t n = 0; n < N; ++n)
+      EXPECT_FALSE(same_weights(same.learners()[n]->online(), same.learners()[N + n]->online()))
+          << name_of(algo) << " network " << n;
   }
 }
 

@@ -94,9 +94,10 @@ void add_lagged_snapshot(const std::string& run_dir, const std::string& staged, 
       LoadedModel e = ensemble_of(std::move(parts), {"final/", older});
       e.meta.trainings = 1;  // two snapshots of one training
       save_model(staged, e.meta, e.nets);
-      tell((who.empty() ? "final/ is" : who + "its part of final/ is") +
-           " the ensemble of the final network and the one of " + older + " (" + std::to_string(n) +
-           " interactions)");
+      const bool several = e.meta.members > 2;  // train.ensemble networks on each side
+      tell((who.empty() ? "final/ is" : who + "its part of final/ is") + " the ensemble of the " +
+           (several ? "final networks and those of " : "final network and the one of ") + older +
+           " (" + std::to_string(n) + " interactions)");
       return;
     } catch (const InputError& err) {
       tell(why + std::string(err.what()) + "; trying the next older checkpoint");

@@ -27,6 +27,32 @@ double now_seconds() {
 
 double Trainer::seconds() const { return now_seconds() - start_time_; }
 
+namespace {
+// Waits for the helper thread's job when the scope is left early (the
+// caller's share threw), so that the job never outlives what it uses.
+class HelperJob {
+ public:
+  explicit HelperJob(Worker* helper) : helper_(helper) {}
+  HelperJob(const HelperJob&) = delete;
+  HelperJob& operator=(const HelperJob&) = delete;
+  ~HelperJob() {
+    if (helper_) try {
+        helper_->wait();
+      } catch (...) {  // the caller's own error is the one that travels
+      }
+  }
+  // Waits for the job; rethrows what it threw.
+  void wait() {
+    Worker* h = helper_;
+    helper_ = nullptr;
+    if (h) h->wait();
+  }
+
+ private:
+  Worker* helper_;
+};
+}  // namespace
+
 double linear_schedule(const TrainConfig& c, int64_t episode) {
   if (episode < c.warmup_episodes) return 1.0;
   const double t = std::min(1.0, double(episode - c.warmup_episodes) / c.eps_decay_episodes);
@@ -82,7 +108,8 @@ Trainer::Trainer(const Config& config, uint64_t seed)
   for (int l = 0; l < N * t.ensemble; ++l)
     learners_.push_back(std::make_unique<DoubleDqn>(d, seed * 7919 + uint64_t(l)));
   batches_.resize(learners_.size());
-  if (learners_.size() > 1 && t.learner_threads > 1) helper_ = std::make_unique<Worker>();
+  if (learners_.size() > 1 && t.learner_threads > 1)
+    helper_ = std::make_unique<Worker>(t.torch_threads);
   pending_.resize(size_t(t.num_envs) * layout_.controllers());
   ep_return_.assign(t.num_envs, 0);
   ep_dq_.assign(t.num_envs, DeltaQ{});
@@ -219,20 +246,21 @@ void Trainer::act(double eps) {
     helper_->run([&] {
       for (size_t l = 1; l < learners_.size(); l += 2) forward(l);
     });
+  HelperJob job(helper_.get());
   for (size_t l = 0; l < learners_.size(); l += helper_ ? 2 : 1) forward(l);
-  if (helper_) helper_->wait();
+  job.wait();
+  // The sum of the K learners' Q, then divided once, as a model's ensemble does (model_policy.cpp).
   const size_t K = learners_.size() / N;
   for (size_t l = 0; l < learners_.size(); ++l) {
     const auto& in = forward_inputs_[l];
     for (size_t k = 0; k < in.rows.size(); ++k) {
       float* row = q_.data() + size_t(in.rows[k]) * A;
       const float* out = in.out.data() + k * A;
-      if (K == 1)
-        std::copy_n(out, A, row);
-      else
-        for (int a = 0; a < A; ++a) row[a] += out[a] / float(K);
+      for (int a = 0; a < A; ++a) row[a] += out[a];
     }
   }
+  if (K > 1)
+    for (float& q : q_) q /= float(K);
   times_.act_forward += now_seconds() - t_act;
 
   // ε-greedy per controller; a demonstrating env takes the scripted
@@ -345,7 +373,7 @@ void Trainer::update() {
     if (episodes_ < t.warmup_episodes) continue;
     // Sample every learner's batch first (the random stream's order is the
     // same with or without a helper thread), then update; the learners are
-    // independent, so the helper may run the second beside the first.
+    // independent, so the helper may run some beside the others.
     // Each learner draws its own batch from its memory (train.ensemble
     // learners of one memory see different batches).
     const size_t N = memories_.size();
@@ -368,8 +396,9 @@ void Trainer::update() {
         losses[ready[k]] = learners_[ready[k]]->update(batches_[ready[k]]);
     };
     if (parallel) helper_->run([&] { run(1, 2); });
+    HelperJob job(parallel ? helper_.get() : nullptr);
     run(0, parallel ? 2 : 1);
-    if (parallel) helper_->wait();
+    job.wait();
     times_.update += now_seconds() - t0;
     for (size_t l : ready)
       if (memories_[l % N]->prioritized())
@@ -380,7 +409,18 @@ void Trainer::update() {
         throw TrainingDiverged("the TD loss became " + std::to_string(losses[l]) +
                                " at interaction " + std::to_string(interactions_) +
                                "; the last checkpoint is kept");
-      last_loss_ = losses[l];
+    }
+    // The loss shown (progress.csv, the status line): the last memory's, the
+    // mean of its networks' with train.ensemble > 1.
+    if (!ready.empty()) {
+      double sum = 0;
+      int count = 0;
+      for (size_t l : ready)
+        if (l % N == ready.back() % N) {
+          sum += losses[l];
+          ++count;
+        }
+      last_loss_ = sum / count;
     }
   }
 }

@@ -5,7 +5,8 @@
 // per-episode progress rows. homogeneous: one network and memory, both
 // robots' transitions stored every step; heterogeneous: a network and memory
 // per robot, each trained on its own; centralized: one network over the 16
-// joint actions, one transition per step. The run around it is
+// joint actions, one transition per step. With train.ensemble = K each
+// memory trains K networks, which act on their mean Q. The run around it is
 // core/learn/run.h; its checkpoints are read and written in
 // core/learn/checkpoint.cpp.
 #include <deque>
@@ -178,8 +179,8 @@ class Trainer {
   std::vector<EpisodeRow> rows_;
   double start_time_ = 0;
   LoopTimes times_;
-  // train.learner_threads: a second thread runs the second learner's
-  // forward passes and updates beside the first (heterogeneous).
+  // train.learner_threads: a second thread runs every second learner's
+  // forward passes and updates beside the others' (heterogeneous, or train.ensemble > 1).
   std::unique_ptr<Worker> helper_;
 };
 

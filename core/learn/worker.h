@@ -1,6 +1,6 @@
 #pragma once
-// A thread that runs one job at a time and waits for the next: the second
-// learner of a heterogeneous step (train.learner_threads) and the further
+// A thread that runs one job at a time and waits for the next: every second
+// network of a training's step (train.learner_threads) and the further
 // members of a run that trains several (train.members). Exceptions travel
 // back to the caller of wait().
 #include <condition_variable>

@@ -201,8 +201,8 @@ std::vector<Field> schema(Config& c) {
           "about this many "
           "interactions (0: the online network itself)"),
       num("train.ensemble_lag", &r.ensemble_lag, 0, double(kMaxInteractions),
-          "final/ is the ensemble of the final network and the newest checkpoint's network at "
-          "least this many "
+          "final/ is the ensemble of the final network (train.ensemble's networks) and the "
+          "newest checkpoint's at least this many "
           "interactions older (their mean Q decides; docs/learning.md); 0, or a run too short to "
           "have a checkpoint that "
           "old: the final network alone"),
@@ -573,8 +573,8 @@ void validate(const Config& config) {
     throw InputError("config: train.ensemble = " + std::to_string(config.train.ensemble) +
                      " with train.members = " + std::to_string(member_count(config.train)) +
                      " is " + std::to_string(member_count(config.train) * config.train.ensemble) +
-                     " networks per robot, more than 8 (final/ doubles them, and a model holds "
-                     "at most 16)");
+                     " networks per robot, more than 8 (train.ensemble_lag may double them in "
+                     "final/, and a model holds at most 16)");
   if (config.train.priority > 0 && config.train.stall_replay > 0)
     throw InputError("config: train.priority = " + format_double(config.train.priority) +
                      " and train.stall_replay = " + format_double(config.train.stall_replay) +
