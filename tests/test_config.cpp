@@ -246,6 +246,20 @@ TEST(Config, AnEnsembleIsRefusedWithPrioritiesOrTooManyNetworks) {
   EXPECT_EQ(training_threads(one.train), 1);
 }
 
+TEST(Config, TheTwoMillionProfileIsOneTrainingOfTwoNetworksOnBothCores) {
+  for (Algo algo : {Algo::Homogeneous, Algo::Heterogeneous, Algo::Centralized}) {
+    Config c = load_config(std::string(RODCARRY_SOURCE_DIR) + "/assets/config/two-million.toml");
+    c.train.algo = algo;
+    EXPECT_NO_THROW(validate(c)) << name_of(algo);
+    EXPECT_EQ(member_count(c.train) * c.train.steps, 2000000) << name_of(algo);
+    EXPECT_EQ(c.train.ensemble, 2);
+    EXPECT_EQ(training_threads(c.train), 2) << name_of(algo);  // both cores, no more
+    // final/'s older networks are a checkpoint's: the lag falls on one.
+    EXPECT_EQ((c.train.steps - c.train.ensemble_lag) % c.train.checkpoint_every, 0);
+    EXPECT_TRUE(c.train.mirror);
+  }
+}
+
 TEST(Config, AnEnsembleLagLongerThanTheRunIsAccepted) {
   Config c;  // the default: a 1 M lag, so a short run has no checkpoint that old
   EXPECT_EQ(c.train.ensemble_lag, 1000000);
