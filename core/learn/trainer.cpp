@@ -371,11 +371,11 @@ void Trainer::update() {
   while (since_update_ >= update_period(t)) {
     since_update_ -= update_period(t);
     if (episodes_ < t.warmup_episodes) continue;
-    // Sample every learner's batch first (the random stream's order is the
-    // same with or without a helper thread), then update; the learners are
-    // independent, so the helper may run some beside the others.
-    // Each learner draws its own batch from its memory (train.ensemble
-    // learners of one memory see different batches).
+    // Sample every learner's batch from its memory first (its own: the
+    // train.ensemble learners of one memory see different batches; the random
+    // stream's order is the same with or without a helper thread), then
+    // update; the learners are independent, so the helper may run some
+    // beside the others.
     const size_t N = memories_.size();
     std::vector<size_t> ready;
     for (size_t l = 0; l < learners_.size(); ++l) {
