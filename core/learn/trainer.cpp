@@ -51,6 +51,20 @@ class HelperJob {
  private:
   Worker* helper_;
 };
+
+// Calls f(k) for k = 0 … n − 1. With a helper thread (and n ≥ 2) the odd k
+// run on it beside the even ones on the caller; f's calls must be independent.
+template <class F>
+void split_over_threads(Worker* helper, size_t n, const F& f) {
+  const bool parallel = helper && n >= 2;
+  if (parallel)
+    helper->run([&] {
+      for (size_t k = 1; k < n; k += 2) f(k);
+    });
+  HelperJob job(parallel ? helper : nullptr);
+  for (size_t k = 0; k < n; k += parallel ? 2 : 1) f(k);
+  job.wait();
+}
 }  // namespace
 
 double linear_schedule(const TrainConfig& c, int64_t episode) {
@@ -242,13 +256,7 @@ void Trainer::act(double eps) {
     auto& in = forward_inputs_[l];
     learners_[l]->q_values(in.obs.data(), int(in.rows.size()), in.out.data());
   };
-  if (helper_)
-    helper_->run([&] {
-      for (size_t l = 1; l < learners_.size(); l += 2) forward(l);
-    });
-  HelperJob job(helper_.get());
-  for (size_t l = 0; l < learners_.size(); l += helper_ ? 2 : 1) forward(l);
-  job.wait();
+  split_over_threads(helper_.get(), learners_.size(), forward);
   // The sum of the K learners' Q, then divided once, as a model's ensemble does (model_policy.cpp).
   const size_t K = learners_.size() / N;
   for (size_t l = 0; l < learners_.size(); ++l) {
@@ -389,16 +397,9 @@ void Trainer::update() {
     }
     const double t0 = now_seconds();
     std::vector<float> losses(learners_.size(), 0.f);
-    // With a helper thread it updates the odd positions of `ready`, the caller the even ones.
-    const bool parallel = helper_ && ready.size() >= 2;
-    auto run = [&](size_t first, size_t stride) {
-      for (size_t k = first; k < ready.size(); k += stride)
-        losses[ready[k]] = learners_[ready[k]]->update(batches_[ready[k]]);
-    };
-    if (parallel) helper_->run([&] { run(1, 2); });
-    HelperJob job(parallel ? helper_.get() : nullptr);
-    run(0, parallel ? 2 : 1);
-    job.wait();
+    split_over_threads(helper_.get(), ready.size(), [&](size_t k) {
+      losses[ready[k]] = learners_[ready[k]]->update(batches_[ready[k]]);
+    });
     times_.update += now_seconds() - t0;
     for (size_t l : ready)
       if (memories_[l % N]->prioritized())
