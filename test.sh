@@ -16,11 +16,12 @@ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRODCARRY_SANITIZE="
   -DRODCARRY_BUILD_APP=OFF -DRODCARRY_WITH_TORCH=OFF >/dev/null
 cmake --build build-asan -j"$jobs"
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j"$jobs")
-# ThreadSanitizer: the learner thread, its snapshots and commands. LibTorch is
-# not instrumented; it only ever runs on the worker thread here.
+# ThreadSanitizer: the learner thread, its snapshots and commands, and the
+# worker thread (tests/CMakeLists.txt, rodcarry_thread_tests). LibTorch is not
+# instrumented; it only ever runs on the worker thread here.
 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRODCARRY_SANITIZE=thread -DRODCARRY_BUILD_APP=OFF >/dev/null
-cmake --build build-tsan -j"$jobs" --target rodcarry_learn_tests
-TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ./build-tsan/tests/rodcarry_learn_tests --gtest_filter='Session.*'
+cmake --build build-tsan -j"$jobs" --target rodcarry_thread_tests
+TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ./build-tsan/tests/rodcarry_thread_tests
 # Fuzz smoke (docs/fuzzing.md): each parser's libFuzzer target (clang, ASan +
 # UBSan, build-fuzz) for 20 s from its corpus, two at a time; a finding fails
 # the run and prints the input.

@@ -35,6 +35,13 @@ if(RODCARRY_WITH_TORCH)
   target_link_libraries(rodcarry_learn_tests PRIVATE rodcarry_learn ${TORCH_LIBRARIES} GTest::gtest_main)
   target_compile_definitions(rodcarry_learn_tests PRIVATE RODCARRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(rodcarry_learn_tests DISCOVERY_TIMEOUT 120)
+  # The threading tests alone (the app's learner thread, its snapshots and
+  # commands; the worker thread), for the ThreadSanitizer build of ./test.sh,
+  # which then compiles two test files instead of all of them. Not in `all`:
+  # rodcarry_learn_tests holds the same tests.
+  add_executable(rodcarry_thread_tests EXCLUDE_FROM_ALL test_session.cpp test_worker.cpp)
+  target_link_libraries(rodcarry_thread_tests PRIVATE rodcarry_learn ${TORCH_LIBRARIES} GTest::gtest_main)
+  target_compile_definitions(rodcarry_thread_tests PRIVATE RODCARRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
   # Google Benchmark of the hot paths (run by hand: build/tests/rodcarry_benchmarks).
   find_package(benchmark REQUIRED)
