@@ -70,7 +70,4 @@ if(RODCARRY_BUILD_APP)
   # Faults and bad input: full disks, races on one run directory, signals, damaged checkpoints.
   add_test(NAME fault COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault_test.sh $<TARGET_FILE:rodcarry>)
   set_tests_properties(fault PROPERTIES TIMEOUT 900)
-  # The three long scripts (2-3 min each) first, so that ctest -j fills the
-  # other core with the short tests around them rather than after them.
-  set_tests_properties(cli fault sweep PROPERTIES COST 1000)
 endif()
