@@ -91,9 +91,10 @@ fi
 "$bin" config --reference | cmp -s - <(sed -n '/^| key/,/^$/p' "$root/docs/config.md" | sed '/^$/d') && ok || bad "docs/config.md is out of date: regenerate with rodcarry config --reference"
 
 # Training: a short run, resumed, interrupted; bad learner input. One member
-# (train.members = 1) unless a check says otherwise: the multi-member
-# defaults (two or three members) have their own checks below.
-fast=(--set train.members=1 --set train.learning_starts=300 --set train.batch=32 --set train.replay_size=20000 --set train.num_envs=4 --set train.demo_envs=1
+# (train.members = 1) of one network per memory (train.ensemble = 1) unless a
+# check says otherwise: the learners' own profiles (two networks
+# homogeneous, three members the others) have their own checks below.
+fast=(--set train.members=1 --set train.ensemble=1 --set train.mirror=false --set train.learning_starts=300 --set train.batch=32 --set train.replay_size=20000 --set train.num_envs=4 --set train.demo_envs=1
       --set train.checkpoint_every=2000 --set task.horizon=100 --set train.select_every=1000 --set train.select_trials=8)
 # bench gui: the UI draws --fps frames a second for --seconds, beside a real training.
 if out=$(env -u DISPLAY "$bin" bench gui --fps 10 --seconds 0.5 --json "${fast[@]}") &&
@@ -202,8 +203,8 @@ then ok; else bad "train with two members: $(cat "$tmp/two.out")"; fi
   grep -q "^resuming $tmp/two from $tmp/two/final (1200 interactions per member, 2 members, [0-9]* episodes)" "$tmp/two2.out" &&
   grep -q "2 members of 2400 interactions each (4800 in all)" "$tmp/two2.out" && ok || bad "resume of two members: $(cat "$tmp/two2.out")"
 expect_error 2 "cannot change train.members = 1 (was 2)" train --resume "$tmp/two" --set train.members=1
-expect_error 2 "train.episodes = 100 with train.members = 2: members end at different interaction counts" \
-  train --algo homogeneous --episodes 100 --out "$tmp/episodes2"
+expect_error 2 "train.episodes = 100 with train.members = 3: members end at different interaction counts" \
+  train --algo heterogeneous --episodes 100 --out "$tmp/episodes2"
 [ ! -e "$tmp/episodes2" ] && ok || bad "a refused --episodes left $tmp/episodes2"
 # Bad models: missing, truncated, of the wrong size.
 expect_error 2 "no such file" eval --model "$tmp/nothing"
@@ -341,14 +342,15 @@ expect_error 2 "18 networks is too large: at most 16" ensemble "${nine[@]}" --ou
   bad "a refused ensemble left a directory"
 # Each learner's default model (assets/models/index.toml): one training
 # command of the default profile, its final/ the ensemble of its members'
-# networks (2 trainings, 4 networks homogeneous; 3 trainings, 6 networks
-# the others), solving the 9 cases, as assets/models/README.md says.
-for spec in homogeneous:4:2 heterogeneous:6:3 centralized:6:3; do
+# networks and their older snapshots (1 training of 2 networks, 4 networks
+# homogeneous; 3 trainings, 6 networks the others), solving the 9 cases, as
+# assets/models/README.md says.
+for spec in homogeneous:4:1 heterogeneous:6:3 centralized:6:3; do
   IFS=: read -r a nets trainings <<<"$spec"
   m="$root/assets/models/$a"
   grep -q "^$a = \"$a\"$" "$root/assets/models/index.toml" || bad "index.toml does not name $a as its default"
   if out=$("$bin" eval --model "$m" --presets "$root/assets/presets/cases.toml" --json) &&
-     python3 -c 'import json,sys; j=json.load(open(sys.argv[1]+"/final/model.json")); assert j.get("networks", j.get("members"))==int(sys.argv[4]) and j["trainings"]==int(sys.argv[5]) and j["algorithm"]==sys.argv[3], j; e=json.loads(sys.argv[2]); assert e["outcomes"]["success"]==9, e["outcomes"]' "$m" "$out" "$a" "$nets" "$trainings"; then
+     python3 -c 'import json,sys; j=json.load(open(sys.argv[1]+"/final/model.json")); assert j.get("networks", j.get("members"))==int(sys.argv[4]) and j.get("trainings", 1)==int(sys.argv[5]) and j["algorithm"]==sys.argv[3], j; e=json.loads(sys.argv[2]); assert e["outcomes"]["success"]==9, e["outcomes"]' "$m" "$out" "$a" "$nets" "$trainings"; then
     ok
   else
     bad "$m: not $nets $a networks of $trainings trainings solving the 9 cases: $out"
@@ -376,7 +378,7 @@ for i in $(seq 600); do [ "$(wc -l 2>/dev/null <"$tmp/guiint/progress.csv" || ec
 kill -INT $pid
 wait_bounded $pid 60
 st=$?
-if [ "$st" = 130 ] && [ -f "$tmp/guiint/final/member1/trainer.json" ] && [ -f "$tmp/guiint/final/member2/trainer.json" ] &&
+if [ "$st" = 130 ] && [ -f "$tmp/guiint/final/trainer.json" ] &&
    awk '/learner stopped in/ { s = $4 } END { exit !(s != "" && s < 1.0) }' "$tmp/guiint.out"; then
   ok
 else

@@ -27,7 +27,10 @@ inline Config small(Algo algo) {
   c.train.torch_threads = 1;
   c.train.demo_envs = 0;
   c.train.reward_scale = 1;
-  c.train.members = 1;  // one training; the Run tests of train.members set it
+  c.train.members = 1;   // one training; the Run tests of train.members set it
+  c.train.ensemble = 1;  // one network per memory, on one thread; the ensemble tests set it
+  c.train.learner_threads = 1;
+  c.train.mirror = false;  // each transition once; the mirror tests set it
   return c;
 }
 inline std::string tmpdir(const std::string& name) { return scratch::path("trainer_" + name); }

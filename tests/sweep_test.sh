@@ -128,18 +128,18 @@ expect_error 2 "run train.n_step=1/homogeneous__1 was trained with another confi
   sweep "$tmp/sweep.toml" --out "$tmp/k"
 [ "$(cksum "$tmp/k/sweep.json" "$tmp/k/summary.csv")" = "$sum_before" ] && ok || bad "a refused sweep rewrote sweep.json or summary.csv"
 # A run whose config.toml predates a key (here train.ensemble_lag, whose
-# default is not what runs did before it) reads as that key's old behaviour,
+# default (the homogeneous learner's 750 k) is not what runs did before it) reads as that key's old behaviour,
 # so it is not taken for a run of the default.
 sed -i 's/^gamma = 0.9 /gamma = 0.995 /; /^ensemble_lag = /d' "$run/config.toml"
-expect_error 2 "homogeneous__1 was trained with another config (train.ensemble_lag = 1000000 (was 0))" \
+expect_error 2 "homogeneous__1 was trained with another config (train.ensemble_lag = 750000 (was 0))" \
   sweep "$tmp/sweep.toml" --out "$tmp/k"
 [ "$(cksum "$tmp/k/sweep.json" "$tmp/k/summary.csv")" = "$sum_before" ] && ok || bad "a refused sweep (old run) rewrote sweep.json or summary.csv"
 # The refusal names the resume that upgrades such a run (the key shapes only
 # final/); after it the sweep takes the run, with the same numbers.
-expect_error 2 "only its final/ depends on that key: rodcarry train --resume $run --set train.ensemble_lag=1000000 brings the run to it (a complete run's final/ is rebuilt without training)" \
+expect_error 2 "only its final/ depends on that key: rodcarry train --resume $run --set train.ensemble_lag=750000 brings the run to it (a complete run's final/ is rebuilt without training)" \
   sweep "$tmp/sweep.toml" --out "$tmp/k"
-if timeout 120 "$bin" train --resume "$run" --set train.ensemble_lag=1000000 >"$tmp/up.out" 2>&1 &&
-   grep -q "final/ rebuilt for train.ensemble_lag = 1000000, nothing trained" "$tmp/up.out" &&
+if timeout 120 "$bin" train --resume "$run" --set train.ensemble_lag=750000 >"$tmp/up.out" 2>&1 &&
+   grep -q "final/ rebuilt for train.ensemble_lag = 750000, nothing trained" "$tmp/up.out" &&
    timeout 300 "$bin" sweep "$tmp/sweep.toml" --out "$tmp/k" >"$tmp/k3.out" 2>&1 && cmp -s "$tmp/k/summary.csv" "$tmp/k.summary"; then
   ok
 else

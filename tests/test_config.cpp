@@ -125,21 +125,21 @@ TEST(Config, AReplayMemoryOverHalfThePhysicalMemoryIsRefusedCountingItsMarkFlags
 
 TEST(Config, MembersAndUpdateRateDefaultToTheLearnersOwn) {
   // train.members and train.update_every left unset take the learner's own:
-  // 3 members updating every 24 interactions for centralized, 2 members
-  // updating every 16 for homogeneous, 3 members for heterogeneous, each of
-  // its networks every 32.
+  // 3 members updating every 24 interactions for centralized, 1 member (of
+  // two networks on two threads) updating every 16 for homogeneous, 3
+  // members for heterogeneous, each of its networks every 32.
   const struct {
     Algo algo;
-    int members, update_every, period;
-  } own[] = {{Algo::Homogeneous, 2, 16, 16},
-             {Algo::Heterogeneous, 3, 16, 32},
-             {Algo::Centralized, 3, 24, 24}};
+    int members, update_every, period, threads;
+  } own[] = {{Algo::Homogeneous, 1, 16, 16, 2},
+             {Algo::Heterogeneous, 3, 16, 32, 3},
+             {Algo::Centralized, 3, 24, 24, 3}};
   for (const auto& o : own) {
     Config c;
     c.train.algo = o.algo;
     EXPECT_EQ(member_count(c.train), o.members) << name_of(o.algo);
     EXPECT_EQ(update_period(c.train), o.period) << name_of(o.algo);
-    EXPECT_EQ(training_threads(c.train), o.members) << name_of(o.algo);
+    EXPECT_EQ(training_threads(c.train), o.threads) << name_of(o.algo);
     // resolved() writes them out, as a run's config.toml records them.
     const Config r = resolved(c);
     EXPECT_EQ(r.train.members, o.members) << name_of(o.algo);
@@ -152,10 +152,10 @@ TEST(Config, MembersAndUpdateRateDefaultToTheLearnersOwn) {
     // A learner's own value is no difference; another value is one.
     EXPECT_TRUE(config_differences(r, c).empty()) << config_differences(r, c).front();
     Config one = c;
-    one.train.members = 1;
+    one.train.members = 4;
     ASSERT_EQ(config_differences(one, c).size(), 1u);
     EXPECT_EQ(config_differences(one, c)[0],
-              "train.members = 1 (was " + std::to_string(o.members) + ")");
+              "train.members = 4 (was " + std::to_string(o.members) + ")");
   }
   // A value given wins for every learner; the heterogeneous learner's own
   // key wins over train.update_every until it is 0.
@@ -201,6 +201,7 @@ TEST(Config, MembersAndUpdateRateDefaultToTheLearnersOwn) {
 
 TEST(Config, PrioritizedReplayCountsItsSumTreeAndExcludesStallReplay) {
   Config c;
+  c.train.ensemble = 1;  // priorities are one network's (the homogeneous learner's own is 2)
   const int64_t plain = replay_memory_bytes(c.train);
   c.train.priority = 0.6;
   EXPECT_EQ(replay_memory_bytes(c.train), plain + c.train.replay_size * 32 * member_count(c.train));
@@ -238,6 +239,7 @@ TEST(Config, AnEnsembleIsRefusedWithPrioritiesOrTooManyNetworks) {
   // Two learner threads keep two cores busy per member only with several networks.
   Config one;
   one.train.members = 1;
+  one.train.ensemble = 1;
   one.train.learner_threads = 2;
   EXPECT_EQ(training_threads(one.train), 1);
   one.train.ensemble = 2;
@@ -256,13 +258,19 @@ TEST(Config, TheTwoMillionProfileIsOneTrainingOfTwoNetworksOnBothCores) {
     EXPECT_EQ(training_threads(c.train), 2) << name_of(algo);  // both cores, no more
     // final/'s older networks are a checkpoint's: the lag falls on one.
     EXPECT_EQ((c.train.steps - c.train.ensemble_lag) % c.train.checkpoint_every, 0);
-    EXPECT_TRUE(c.train.mirror);
+    EXPECT_EQ(c.train.mirror, std::optional<bool>(true));
+    // For the homogeneous learner it is its own profile cut to 2 M interactions.
+    if (algo == Algo::Homogeneous) {
+      Config own;
+      own.train.steps = 2000000;
+      EXPECT_TRUE(config_differences(c, own).empty());
+    }
   }
 }
 
 TEST(Config, AnEnsembleLagLongerThanTheRunIsAccepted) {
-  Config c;  // the default: a 1 M lag, so a short run has no checkpoint that old
-  EXPECT_EQ(c.train.ensemble_lag, 1000000);
+  Config c;  // the default: a 750 k lag, so a short run has no checkpoint that old
+  EXPECT_EQ(resolved(c).train.ensemble_lag, 750000);
   c.train.steps = 100000;
   EXPECT_NO_THROW(
       validate(c));  // the run ends with the final network alone, and says so (test_trainer)
@@ -287,7 +295,8 @@ TEST(Config, ARunFileWithoutAKeyGetsItsLegacyValueAUserFileItsDefault) {
   ASSERT_NE(old, full);
   EXPECT_EQ(parse_run_config(old, "old run").train.ensemble_lag, 0);
   EXPECT_EQ(parse_run_config(old, "old run").train.steps, 2000000);
-  EXPECT_EQ(parse_config(old, "user").train.ensemble_lag, 1000000);
+  EXPECT_EQ(resolved(parse_config(old, "user")).train.ensemble_lag,
+            learner_defaults(Algo::Homogeneous).ensemble_lag);
   // Older still: before start distributions and the averaged model.
   const std::string older = without(without(full, "starts"), "average_over");
   const Config o2 = parse_run_config(older, "older run");
@@ -336,9 +345,15 @@ TEST(Config, ATableWhereAValueBelongsOrUnderNoKeyIsRefused) {
 // depend on the learner, never the unset sentinel.
 TEST(Config, ReferenceShowsEachLearnersOwnValues) {
   const std::string ref = config_reference();
-  EXPECT_NE(ref.find("| `train.members` | `2` homogeneous, `3` heterogeneous, `3` centralized |"),
+  EXPECT_NE(ref.find("| `train.members` | `1` homogeneous, `3` heterogeneous, `3` centralized |"),
             std::string::npos)
       << ref;
+  EXPECT_NE(ref.find("| `train.mirror` | `true` homogeneous, `false` heterogeneous, `false` "
+                     "centralized |"),
+            std::string::npos);
+  EXPECT_NE(ref.find("| `train.ensemble_lag` | `750000` homogeneous, `1000000` heterogeneous, "
+                     "`1000000` centralized |"),
+            std::string::npos);
   EXPECT_NE(
       ref.find("| `train.update_every` | `16` homogeneous, `16` heterogeneous, `24` centralized |"),
       std::string::npos);
@@ -353,6 +368,55 @@ TEST(Config, ReferenceShowsEachLearnersOwnValues) {
     // What `rodcarry config` prints parses back to the same run.
     EXPECT_TRUE(config_differences(parse_config(to_toml(r), "printed"), c).empty());
   }
+}
+
+// Each learner's profile (LearnerDefaults): a key left out takes the
+// learner's own value, whichever way the learner is named; a key given keeps
+// its value, also one that equals another learner's or means "off".
+TEST(Config, EachLearnersProfileFillsTheKeysLeftOut) {
+  const TrainConfig hom = resolved(Config{}).train;
+  EXPECT_EQ(hom.members, 1);
+  EXPECT_EQ(hom.ensemble, 2);
+  EXPECT_EQ(hom.learner_threads, 2);
+  EXPECT_EQ(hom.mirror, std::optional<bool>(true));
+  EXPECT_EQ(hom.checkpoint_every, 250000);
+  EXPECT_EQ(hom.ensemble_lag, 750000);
+  EXPECT_EQ(training_threads(Config{}.train), 2);  // both cores
+  for (const char* algo : {"heterogeneous", "centralized"}) {
+    const TrainConfig t =
+        resolved(parse_config("[train]\nalgo = \"" + std::string(algo) + "\"\n", "t")).train;
+    EXPECT_EQ(t.members, 3) << algo;
+    EXPECT_EQ(t.ensemble, 1) << algo;
+    EXPECT_EQ(t.learner_threads, 1) << algo;
+    EXPECT_EQ(t.mirror, std::optional<bool>(false)) << algo;
+    EXPECT_EQ(t.checkpoint_every, 1000000) << algo;
+    EXPECT_EQ(t.ensemble_lag, 1000000) << algo;
+  }
+  const TrainConfig given =
+      resolved(parse_config("[train]\nmirror = false\nensemble = 1\nensemble_lag = 0\n"
+                            "checkpoint_every = 1000000\nlearner_threads = 1\n",
+                            "t"))
+          .train;
+  EXPECT_EQ(given.mirror, std::optional<bool>(false));
+  EXPECT_EQ(given.ensemble, 1);
+  EXPECT_EQ(given.ensemble_lag, 0);  // 0 is a value (off), not "the learner's own"
+  EXPECT_EQ(given.checkpoint_every, 1000000);
+  EXPECT_EQ(given.learner_threads, 1);
+  // The unset marker cannot be written.
+  Config c;
+  for (const char* set : {"train.ensemble=0", "train.learner_threads=0", "train.checkpoint_every=0",
+                          "train.ensemble_lag=-1"}) {
+    const std::string m = message([&] { apply_override(c, set); });
+    EXPECT_NE(m.find("is out of range"), std::string::npos) << set << ": " << m;
+    EXPECT_NE(m.find("leave the key out for the learner's own value"), std::string::npos) << m;
+  }
+  // Cross-key checks see the learner's values: the homogeneous learner's two
+  // networks share a memory, so prioritized replay is refused for it.
+  c.train.priority = 0.6;
+  EXPECT_NE(message([&] { validate(c); }).find("train.priority = 0.6 with train.ensemble = 2"),
+            std::string::npos);
+  c.train.algo = Algo::Centralized;
+  EXPECT_EQ(message([&] { validate(c); }), "");
 }
 
 namespace {

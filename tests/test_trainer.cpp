@@ -559,6 +559,8 @@ TEST(Trainer, DefaultTrainingStartsArePinned) {
   c.train.replay_size = 20000;
   c.train.learning_starts = 1000000;  // no updates: only the starts matter
   c.task.horizon = 20;
+  c.train.ensemble = 1;  // one network acting (the hash was taken so; the starts' draw is the same)
+  c.train.learner_threads = 1;
   Trainer t(c, 3);
   uint64_t h = 1469598103934665603ULL;  // FNV-1a over the starts' bytes
   auto mix = [&](double v) {
@@ -619,5 +621,26 @@ TEST(Trainer, MirrorStoresEveryTransitionWithItsMirrorImage) {
       });
       EXPECT_TRUE(found) << name_of(algo) << " action " << action;
     }
+  }
+}
+
+// A config that leaves the learner-dependent keys out trains with the
+// learner's own profile: the homogeneous learner's two networks on two
+// threads share one memory that holds every transition and its mirror image;
+// the centralized learner's one network stores each once.
+TEST(Trainer, KeysLeftOutTrainWithTheLearnersOwnProfile) {
+  for (Algo algo : {Algo::Homogeneous, Algo::Centralized}) {
+    Config c = small(algo);
+    c.train.ensemble = kLearnersOwn;
+    c.train.learner_threads = kLearnersOwn;
+    c.train.mirror.reset();
+    c.train.learning_starts = 1000000;  // no updates: the memory alone
+    Trainer t(c, 5);
+    for (int k = 0; k < 10; ++k) t.step();
+    const bool hom = algo == Algo::Homogeneous;
+    EXPECT_EQ(t.learners().size(), hom ? 2u : 1u) << name_of(algo);
+    EXPECT_EQ(t.config().train.learner_threads, hom ? 2 : 1) << name_of(algo);
+    const int per_step = hom ? 2 * 4 : 4;
+    EXPECT_EQ(t.memories()[0]->pushed(), (hom ? 2 : 1) * per_step * 10) << name_of(algo);
   }
 }

@@ -386,7 +386,7 @@ Config job_config(const SweepSpec& spec, const SweepJob& job) {
   for (const auto& s : job.config->sets) apply_override(c, s);
   c.train.algo = job.learner;
   validate(c);
-  return c;
+  return resolved(c);  // the learner's own values written out, as the run records them
 }
 
 std::optional<std::string> sweep_mismatch(const SweepSpec& now, const SweepSpec& old) {

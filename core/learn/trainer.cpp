@@ -93,7 +93,7 @@ std::string resumable_keys() {
 }
 
 Trainer::Trainer(const Config& config, uint64_t seed)
-    : cfg_(config), seed_(seed), layout_(config.train.algo), rng_(seed, 0x7a11) {
+    : cfg_(resolved(config)), seed_(seed), layout_(config.train.algo), rng_(seed, 0x7a11) {
   const TrainConfig& t = cfg_.train;
   pin_blas_threads();
   torch::set_num_threads(t.torch_threads);
@@ -186,9 +186,9 @@ void Trainer::push(int memory, Pending& p, const float* next_obs, bool terminal,
     const int action = p.items.front().action;
     const float cont = terminal ? 0.f : float(discount);
     const int64_t seq = memories_[size_t(memory)]->push(obs, action, float(g), next_obs, cont);
-    const int copies = cfg_.train.mirror ? 2 : 1;
+    const int copies = *cfg_.train.mirror ? 2 : 1;
     if (cfg_.train.stall_replay > 0) p.recent.push_back(seq);
-    if (cfg_.train.mirror) {  // its mirror image about x = 0 (core/sim/mirror.h)
+    if (*cfg_.train.mirror) {  // its mirror image about x = 0 (core/sim/mirror.h)
       Obs m, m_next;
       mirror_observation(obs, m.data());
       mirror_observation(next_obs, m_next.data());

@@ -34,11 +34,21 @@ struct EnumRef {
 // Config the schema was built for.
 struct Field {
   std::string key;
-  std::variant<double*, int*, int64_t*, bool*, EnumRef> value;
+  std::variant<double*, int*, int64_t*, bool*, std::optional<bool>*, EnumRef> value;
   double min = 0, max = 0;
   std::string doc;
-  bool learners_own = false;  // unset (kLearnersOwn) by default: the learner's own value
+  bool learners_own = false;  // unset by default (LearnerDefaults): the learner's own value
+  int64_t unset_value = kLearnersOwn;  // what a learners_own number holds while unset
 };
+
+// A learner-dependent key left unset (its value is the learner's own).
+bool unset(const Field& f) {
+  if (!f.learners_own) return false;
+  if (auto i = std::get_if<int*>(&f.value)) return **i == f.unset_value;
+  if (auto l = std::get_if<int64_t*>(&f.value)) return **l == f.unset_value;
+  if (auto b = std::get_if<std::optional<bool>*>(&f.value)) return !**b;
+  return false;
+}
 
 template <class E>
 EnumRef enum_ref(E* e) {
@@ -57,11 +67,12 @@ std::vector<Field> schema(Config& c) {
     f.doc = std::move(doc);
     return f;
   };
-  auto own = [](Field f) {
+  auto own = [](Field f, int64_t unset_value = kLearnersOwn) {
     f.learners_own = true;
+    f.unset_value = unset_value;
     return f;
   };
-  auto flag = [](std::string key, bool* v, std::string doc) {
+  auto flag = [](std::string key, auto* v, std::string doc) {
     Field f;
     f.key = std::move(key);
     f.value = v;
@@ -145,11 +156,11 @@ std::vector<Field> schema(Config& c) {
       num("train.hidden", &r.hidden, 8, 4096,
           "width of both of the Q-network's hidden layers (the 256 x 256 layer is most of an "
           "update's cost)"),
-      num("train.ensemble", &r.ensemble, 1, 4,
-          "networks learning side by side from each replay memory, each with its own initial "
-          "weights, batches, target and optimizer; the robots act, and the model decides, on "
-          "their mean Q (train.ensemble times the updates; train.learner_threads = 2 runs them "
-          "on two threads)"),
+      own(num("train.ensemble", &r.ensemble, 1, 4,
+              "networks learning side by side from each replay memory, each with its own initial "
+              "weights, batches, target and optimizer; the robots act, and the model decides, on "
+              "their mean Q (train.ensemble times the updates; train.learner_threads = 2 runs them "
+              "on two threads)")),
       choice("train.loss", &r.loss, "TD loss"),
       choice("train.target", &r.target,
              "target network: soft update every step, or a hard copy every train.target_period "
@@ -173,10 +184,11 @@ std::vector<Field> schema(Config& c) {
           "batches)"),
       num("train.stall_steps", &r.stall_steps, 1, 100000,
           "how many of a timed-out episode's last transitions (per robot) are marked"),
-      flag("train.mirror", &r.mirror,
-           "every transition is stored again as its mirror image about x = 0 (the room, the door "
-           "and the rewards are symmetric): x → −x, each angle θ → π − θ, x-velocities and turn "
-           "rates negated, left and right turns swapped; twice the transitions per interaction"),
+      own(flag(
+          "train.mirror", &r.mirror,
+          "every transition is stored again as its mirror image about x = 0 (the room, the door "
+          "and the rewards are symmetric): x → −x, each angle θ → π − θ, x-velocities and turn "
+          "rates negated, left and right turns swapped; twice the transitions per interaction")),
       num("train.priority", &r.priority, 0.0, 1.0,
           "prioritized replay: a transition is drawn with probability proportional to (its "
           "absolute TD error + 0.001)^this, "
@@ -200,12 +212,14 @@ std::vector<Field> schema(Config& c) {
           "the saved model is an exponential moving average of the online network's weights over "
           "about this many "
           "interactions (0: the online network itself)"),
-      num("train.ensemble_lag", &r.ensemble_lag, 0, double(kMaxInteractions),
-          "final/ is the ensemble of the final network (train.ensemble's networks) and the "
-          "newest checkpoint's at least this many "
-          "interactions older (their mean Q decides; docs/learning.md); 0, or a run too short to "
-          "have a checkpoint that "
-          "old: the final network alone"),
+      own(num("train.ensemble_lag", &r.ensemble_lag, 0, double(kMaxInteractions),
+              "final/ is the ensemble of the final network (train.ensemble's networks) and the "
+              "newest checkpoint's at least this many "
+              "interactions older (their mean Q decides; docs/learning.md); 0, or a run too short "
+              "to "
+              "have a checkpoint that "
+              "old: the final network alone"),
+          kLagOwn),
       choice("train.starts", &r.starts,
              "start distribution of training episodes and validation runs (docs/design.md §3)"),
       num("train.paper_starts", &r.paper_starts, 0.0, 1.0,
@@ -221,17 +235,18 @@ std::vector<Field> schema(Config& c) {
       num("train.door_start_depth", &r.door_start_depth, 0.5, 40.0,
           "those starts have the rod centre within this distance of the south wall's inner face "
           "(m)"),
-      num("train.checkpoint_every", &r.checkpoint_every, 1000, double(kMaxInteractions),
-          "interactions between checkpoints"),
+      own(num("train.checkpoint_every", &r.checkpoint_every, 1000, double(kMaxInteractions),
+              "interactions between checkpoints")),
       flag("train.save_memory", &r.save_memory,
            "the newest checkpoint holds the replay memory (train.replay_size × 160 bytes per "
            "memory), so a resume "
            "continues exactly as if never interrupted; false: a resume refills the memory"),
       num("train.torch_threads", &r.torch_threads, 1, 64, "LibTorch intra-op threads"),
-      num("train.learner_threads", &r.learner_threads, 1, 2,
+      own(num(
+          "train.learner_threads", &r.learner_threads, 1, 2,
           "2 runs a training's networks (a heterogeneous learner's two robots', or "
           "train.ensemble's; forward passes and updates) on two threads; the numbers are the same "
-          "as with 1"),
+          "as with 1")),
       own(num("train.members", &r.members, 1, 4,
               "independent trainings in the run, "
               "seeded from its seed (the first with the seed itself), stepped side by "
@@ -260,7 +275,9 @@ std::string accepted(const Field& f) {
     for (size_t i = 0; i < e->names.size(); ++i) out += (i ? ", " : " ") + e->names[i];
     return out;
   }
-  if (std::holds_alternative<bool*>(f.value)) return "true or false";
+  if (std::holds_alternative<bool*>(f.value) ||
+      std::holds_alternative<std::optional<bool>*>(f.value))
+    return "true or false";
   const char* kind = std::holds_alternative<double*>(f.value) ? "a number" : "an integer";
   auto bound = [](double v) {
     if (v == std::floor(v) && std::abs(v) < 1e15) return std::to_string(static_cast<long long>(v));
@@ -275,6 +292,9 @@ std::string current(const Field& f) {
     std::string operator()(int* i) const { return std::to_string(*i); }
     std::string operator()(const EnumRef& e) const { return "\"" + e.names[e.get()] + "\""; }
     std::string operator()(bool* b) const { return *b ? "true" : "false"; }
+    std::string operator()(std::optional<bool>* b) const {
+      return !*b ? "(the learner's own)" : **b ? "true" : "false";
+    }
     std::string operator()(int64_t* i) const { return std::to_string(*i); }
   };
   return std::visit(V{}, f.value);
@@ -287,8 +307,7 @@ void check_range(const Field& f, const std::string& where, bool given) {
     throw InputError(where + f.key + " = " + got + " is out of range: expected " + accepted(f) +
                      (f.learners_own ? " (leave the key out for the learner's own value)" : ""));
   };
-  if (auto i = std::get_if<int*>(&f.value); i && f.learners_own && !given && **i == kLearnersOwn)
-    return;
+  if (!given && unset(f)) return;
   if (auto d = std::get_if<double*>(&f.value)) {
     if (!std::isfinite(**d) || **d < f.min || **d > f.max) bad(format_double(**d));
   } else if (auto i = std::get_if<int*>(&f.value)) {
@@ -330,6 +349,13 @@ bool parse_into(Field& f, const std::string& text) {
       **b = true;
     else if (text == "false")
       **b = false;
+    else
+      return false;
+  } else if (auto o = std::get_if<std::optional<bool>*>(&f.value)) {
+    if (text == "true")
+      **o = true;
+    else if (text == "false")
+      **o = false;
     else
       return false;
   }
@@ -399,6 +425,11 @@ void load_node(std::vector<Field>& fields, const toml::node& node, const std::st
   } else if (auto b = std::get_if<bool*>(&f->value)) {
     if (node.is_boolean())
       **b = *node.value<bool>();
+    else
+      ok = false;
+  } else if (auto o = std::get_if<std::optional<bool>*>(&f->value)) {
+    if (node.is_boolean())
+      **o = *node.value<bool>();
     else
       ok = false;
   }
@@ -537,9 +568,10 @@ void apply_override(Config& config, const std::string& assignment) {
   config = trial;
 }
 
-void validate(const Config& config) {
-  Config copy = config;
+void validate(const Config& given) {
+  Config copy = given;
   for (const auto& f : schema(copy)) check_range(f, "config: ", false);
+  const Config config = resolved(given);  // the checks below see the learner's own values
   const TaskConfig& t = config.task;
   if (t.door_width >= 2 * t.room_half_size)
     throw InputError("config: task.door_width = " + format_double(t.door_width) +
@@ -634,15 +666,16 @@ int64_t replay_memory_bytes(const TrainConfig& train) {
 }
 
 LearnerDefaults learner_defaults(Algo algo) {
+  // members, update_every, ensemble, learner_threads, mirror, checkpoint_every, ensemble_lag
   switch (algo) {
-    case Algo::Homogeneous:
-      return {2, 16};
-    case Algo::Heterogeneous:
-      return {3, 16};  // each robot's network every train.heterogeneous_update_every = 32
+    case Algo::Homogeneous:  // one training of two networks on both cores
+      return {1, 16, 2, 2, true, 250000, 750000};
+    case Algo::Heterogeneous:  // each robot's network every train.heterogeneous_update_every = 32
+      return {3, 16, 1, 1, false, 1000000, 1000000};
     case Algo::Centralized:
-      return {3, 24};
+      return {3, 24, 1, 1, false, 1000000, 1000000};
   }
-  return {1, 16};
+  return {1, 16, 1, 1, false, 1000000, 1000000};
 }
 
 int member_count(const TrainConfig& train) {
@@ -660,13 +693,25 @@ int update_period(const TrainConfig& train) {
              : update_every_of(train);
 }
 
+TrainConfig resolved(TrainConfig train) {
+  const LearnerDefaults own = learner_defaults(train.algo);
+  train.members = member_count(train);
+  train.update_every = update_every_of(train);
+  if (train.ensemble == kLearnersOwn) train.ensemble = own.ensemble;
+  if (train.learner_threads == kLearnersOwn) train.learner_threads = own.learner_threads;
+  if (!train.mirror) train.mirror = own.mirror;
+  if (train.checkpoint_every == kLearnersOwn) train.checkpoint_every = own.checkpoint_every;
+  if (train.ensemble_lag == kLagOwn) train.ensemble_lag = own.ensemble_lag;
+  return train;
+}
+
 Config resolved(Config config) {
-  config.train.members = member_count(config.train);
-  config.train.update_every = update_every_of(config.train);
+  config.train = resolved(std::move(config.train));
   return config;
 }
 
-int training_threads(const TrainConfig& train) {
+int training_threads(const TrainConfig& given) {
+  const TrainConfig train = resolved(given);
   const bool several = train.algo == Algo::Heterogeneous || train.ensemble > 1;
   const int learners = several ? std::max(1, train.learner_threads) : 1;
   return member_count(train) * train.torch_threads * learners;

@@ -101,14 +101,20 @@ constexpr int kObsSize = 18;
 constexpr int64_t kMaxInteractions = 100000000000LL;
 
 // The keys whose default depends on the learner: a config that leaves one
-// unset (kLearnersOwn) takes the learner's own value (docs/learning.md,
-// "Members and update rates").
+// unset (kLearnersOwn, kLagOwn, an empty train.mirror) takes the learner's
+// own value (docs/learning.md, "Each learner's profile").
 struct LearnerDefaults {
-  int members;       // independent trainings in a run
-  int update_every;  // interactions per gradient update
+  int members;               // independent trainings in a run
+  int update_every;          // interactions per gradient update
+  int ensemble;              // networks per replay memory
+  int learner_threads;       // threads a training's networks run on
+  bool mirror;               // every transition also stored as its mirror image
+  int64_t checkpoint_every;  // interactions between checkpoints
+  int64_t ensemble_lag;      // final/ adds the checkpoint this much older
 };
 LearnerDefaults learner_defaults(Algo algo);
-constexpr int kLearnersOwn = 0;  // train.members / train.update_every not given
+constexpr int kLearnersOwn = 0;  // a learner-dependent count not given
+constexpr int64_t kLagOwn = -1;  // train.ensemble_lag not given (0 is a value: off)
 
 // The task (docs/design.md §1–2). Geometry is in metres, the room interior is [-5, 5]².
 struct TaskConfig {
@@ -158,8 +164,9 @@ struct TrainConfig {
   InputEncoding input = InputEncoding::Raw;  // raw 18 floats | sincos: each angle as (cos, sin)
   QHead head = QHead::Plain;  // plain: one linear layer | dueling: Q = V + A − mean A
   int hidden = 256;           // width of both hidden layers (the paper's 256)
-  int ensemble = 1;           // networks per memory learning side by side; they act on their mean Q
-  Loss loss = Loss::Huber;    // huber | mse
+  int ensemble =
+      kLearnersOwn;         // networks per memory learning side by side; they act on their mean Q
+  Loss loss = Loss::Huber;  // huber | mse
   TargetUpdate target = TargetUpdate::Polyak;  // polyak | hard
   double tau = 0.005;                          // Polyak factor per update
   int target_period = 8000;                    // updates between hard target copies
@@ -170,8 +177,8 @@ struct TrainConfig {
   int greedy_envs = 0;        // the last this many envs act greedily (ε = 0) once ε has decayed
   double stall_replay = 0.0;  // share of each batch drawn from the last steps of timed-out episodes
   int stall_steps = 50;       // those steps: the last this many of such an episode (per robot)
-  bool mirror = false;        // every transition is stored again, mirrored about x = 0
-  double priority = 0.0;      // prioritized replay exponent α (0: uniform batches)
+  std::optional<bool> mirror;  // every transition is stored again, mirrored about x = 0
+  double priority = 0.0;       // prioritized replay exponent α (0: uniform batches)
   double priority_beta =
       0.4;                // importance-sampling exponent at the start, rising to 1 at train.steps
   double shaping = 10.0;  // scale of the team potential Φ = -scale·(d1 + d2); 0 = off
@@ -181,7 +188,7 @@ struct TrainConfig {
   int64_t demo_steps = 500000;    // interactions during which those envs demonstrate
   int64_t average_over = 250000;  // interactions the saved model's weight average spans (0: off)
   int64_t ensemble_lag =
-      1000000;  // final/ also holds the newest checkpoint at least this much older (0: off)
+      kLagOwn;  // final/ also holds the newest checkpoint at least this much older (0: off)
   StartDistribution starts =
       StartDistribution::Any;  // of training and validation: paper | any | tight
   double paper_starts =
@@ -191,10 +198,10 @@ struct TrainConfig {
   double door_starts = 0.5;  // share of training episodes started near the south wall
   double door_start_depth =
       3.0;  // those starts: rod centre within this distance of the south wall (m)
-  int64_t checkpoint_every = 1000000;  // interactions between checkpoints
-  bool save_memory = true;             // checkpoints hold the replay memory: a resume is exact
-  int torch_threads = 1;               // LibTorch intra-op threads
-  int learner_threads = 1;     // 2 runs a training's several networks on two threads (same results)
+  int64_t checkpoint_every = kLearnersOwn;  // interactions between checkpoints
+  bool save_memory = true;                  // checkpoints hold the replay memory: a resume is exact
+  int torch_threads = 1;                    // LibTorch intra-op threads
+  int learner_threads = kLearnersOwn;       // 2: a training's several networks on two threads
   int members = kLearnersOwn;  // independent trainings, one thread each; final/ is their ensemble
   int64_t select_every = 250000;  // interactions between validation evaluations (0: off)
   int select_trials = 200;        // greedy trials per validation evaluation
@@ -242,8 +249,10 @@ int64_t replay_memory_bytes(const TrainConfig& train);
 // train.members and train.update_every as given, else the learner's own.
 int member_count(const TrainConfig& train);
 int update_every_of(const TrainConfig& train);
-// The config with those two written out, as a run records it (its config.toml).
+// The config with every learner-dependent key written out (LearnerDefaults),
+// as a run records it (its config.toml) and a Trainer learns with it.
 Config resolved(Config config);
+TrainConfig resolved(TrainConfig train);
 // Interactions per gradient update of each network: update_every_of, or
 // for heterogeneous train.heterogeneous_update_every when that is set.
 int update_period(const TrainConfig& train);

@@ -148,7 +148,10 @@ def test_read_run():
     assert p["episode"].dtype == np.int64 and p["return"].dtype == np.float64
     assert np.all(np.diff(p["episode"]) == 1)
     assert set(np.unique(p["success"])) <= {0, 1}
-    assert run["run"] is None  # this run directory has no run.json
+    # its run.json: one training (no members' seeds), and when its validation read 0.90 and 0.95
+    assert run["run"]["algo"] == "homogeneous" and run["run"]["seed"] == 1
+    assert "member_seeds" not in run["run"]
+    assert [t["level"] for t in run["run"]["time_to_policy"]] == [0.9, 0.95]
     assert run["config"]["train"]["algo"] == "homogeneous"
     assert run["models"]["final"].endswith("final")
     assert len(run["models"]["checkpoints"]) >= 1
