@@ -20,6 +20,7 @@
 #include "core/sim/assets.h"
 #include "core/sim/bench.h"
 #include "core/sim/presets.h"
+#include "ui/window.h"
 
 namespace rodcarry {
 namespace {
@@ -212,8 +213,8 @@ class BenchCommand : public Command {
                   plain, plain1, plain2);
       std::printf("  env steps/s, UI drawing:          %.0f (ratio %.2f, target >= 0.85)\n",
                   with_ui, with_ui / plain);
-      std::printf("  UI frames/s: %.1f (cap %.0f; %d of %d frames calm, at most 10/s%s)\n",
-                  stats.frames / seconds_, fps_, calm_frames, stats.frames,
+      std::printf("  UI frames/s: %.1f (cap %.0f; %d of %d frames calm, at most %.0f/s%s)\n",
+                  stats.frames / seconds_, fps_, calm_frames, stats.frames, ui::kCalmFps,
                   acting_ ? "; --acting: none" : "");
       std::printf(
           "  UI frame time ms: mean %.2f  p50 %.2f  p95 %.2f  max %.2f over %d frames (target p95 "

@@ -957,9 +957,9 @@ TEST(Window, TheFrameRateFallsWhenNobodyWatchesAndNotWhileRecording) {
     for (bool iconified : {false, true})
       EXPECT_DOUBLE_EQ(ui::frame_period(focused, iconified, true), 1.0 / 60);
   // Calm (training, nobody acting): 10 a second focused; a recording still full rate.
-  EXPECT_DOUBLE_EQ(ui::frame_period(true, false, false, true), 1.0 / 10);
+  EXPECT_DOUBLE_EQ(ui::frame_period(true, false, false, true), 1.0 / 8);
   EXPECT_DOUBLE_EQ(ui::frame_period(true, false, true, true), 1.0 / 60);
-  EXPECT_DOUBLE_EQ(ui::frame_period(false, false, false, true), 1.0 / 10);
+  EXPECT_DOUBLE_EQ(ui::frame_period(false, false, false, true), 1.0 / 8);
   EXPECT_DOUBLE_EQ(ui::frame_period(true, true, false, true), 1.0 / 4);
 }
 

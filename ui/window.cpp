@@ -124,7 +124,7 @@ void on_glfw_error(int code, const char* text) {
 double frame_period(bool focused, bool iconified, bool wants_pixels, bool calm) {
   if (wants_pixels) return 1.0 / 60;
   if (iconified) return 1.0 / 4;
-  if (calm) return 1.0 / 10;
+  if (calm) return 1.0 / kCalmFps;
   return focused ? 1.0 / 60 : 1.0 / 15;
 }
 

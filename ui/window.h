@@ -44,6 +44,10 @@ void fit_window(int& width, int& height, int work_w, int work_h, float ui_scale 
 // calm; 1/4 when it is minimised. A window nobody acts
 // in takes little from the learner; an input or a regained focus draws at
 // once.
+// Frames a second while calm (nobody acts while training runs): few enough
+// that the learner's two threads, which meet at every update, rarely wait
+// on a frame; enough for the curves and the scene to move on.
+constexpr double kCalmFps = 8;
 double frame_period(bool focused, bool iconified, bool wants_pixels, bool calm = false);
 
 // Opens a window and calls `draw` every frame (between NewFrame and Render)
