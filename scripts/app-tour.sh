@@ -6,7 +6,7 @@
 #   a branch from that episode beside its original,
 #   the ΔQ value map under a placed start,
 #   the model versions of a run (its checkpoints' curves and replays).
-# Usage: scripts/app-tour.sh BIN OUTDIR RUN_DIR   (a run with checkpoints, e.g. assets/models/homogeneous)
+# Usage: scripts/app-tour.sh BIN OUTDIR RUN_DIR   (a run with checkpoints every 250 k over 3 M: assets/models/homogeneous)
 set -euo pipefail
 bin="$(readlink -f "$1")"
 out="$(readlink -f "$2")"
@@ -62,7 +62,11 @@ start --model "$run"
 xdotool mousemove 1125 84 click 1; sleep 0.5       # the Model tab
 xdotool mousemove 1040 201 click 1; sleep 0.2      # the versions field: the run, Enter
 xdotool type --delay 5 "$run"; xdotool key Return; sleep 1.5
-for y in 245 270 295 320 345; do xdotool mousemove 898 $y click 1; sleep 0.2; done   # every version
+# The list has 14 versions (checkpoints every 250 k over 3 M, best, final):
+# 1 M, 2 M and 3 M, then scrolled to its end, best and final.
+for y in 320 420 520; do xdotool mousemove 898 $y click 1; sleep 0.2; done
+xdotool mousemove 1000 400; for k in 1 2 3 4 5; do xdotool click 5; sleep 0.1; done; sleep 0.5
+for y in 490 515; do xdotool mousemove 898 $y click 1; sleep 0.2; done
 xdotool mousemove 603 466 click 1; sleep 0.5       # the Model versions plot
 xdotool mousemove 1066 84 click 1; sleep 0.5       # the Replay tab
 xdotool mousemove 960 158 click 1; sleep 2         # the newest episode, under each version
