@@ -96,9 +96,10 @@ fi
 # homogeneous, three members the others) have their own checks below.
 fast=(--set train.members=1 --set train.ensemble=1 --set train.mirror=false --set train.learning_starts=300 --set train.batch=32 --set train.replay_size=20000 --set train.num_envs=4 --set train.demo_envs=1
       --set train.checkpoint_every=2000 --set task.horizon=100 --set train.select_every=1000 --set train.select_trials=8)
-# bench gui: the UI draws --fps frames a second for --seconds, beside a real training.
+# bench gui: the UI draws --fps frames a second for --seconds, beside a real training;
+# off-screen nobody acts, so it is calm throughout: at most 8 a second (ui::kCalmFps).
 if out=$(env -u DISPLAY "$bin" bench gui --fps 10 --seconds 0.5 --json "${fast[@]}") &&
-   python3 -c 'import json,sys; j=json.loads(sys.argv[1]); assert j["fps"]==10 and j["frames"]==5 and j["train_steps_per_s_with_ui"]>0 and 0<j["frame_cpu_ms_mean"]<=j["frame_ms_mean"]+1e-6 and j["learner_nice"]==5 and j["value_map_shown"]=="dq", j' "$out"; then
+   python3 -c 'import json,sys; j=json.loads(sys.argv[1]); assert j["fps"]==10 and j["frames"]==4 and j["calm_frames"]==4 and j["train_steps_per_s_with_ui"]>0 and 0<j["frame_cpu_ms_mean"]<=j["frame_ms_mean"]+1e-6 and j["learner_nice"]==5 and j["value_map_shown"]=="dq", j' "$out"; then
   ok
 else
   bad "bench gui --fps 10: $out"
