@@ -90,7 +90,9 @@ if timeout 600 "$bin" sweep "$tmp/sweep.toml" --out "$tmp/k" --jobs 2 >"$tmp/k2.
    cmp -s "$tmp/k/summary.csv" "$tmp/s/summary.csv"; then
   ok
 else
-  bad "kill and rerun: $(tail -3 "$tmp/k2.out"); $(diff "$tmp/k/summary.csv" "$tmp/s/summary.csv" | head -5)"
+  bad "kill and rerun: $(tail -3 "$tmp/k2.out"); $(diff "$tmp/k/summary.csv" "$tmp/s/summary.csv" | head -5); each run's final/ (the same weights?) and result: $(for r in "$tmp"/k/runs/*/*/; do
+    id="${r#"$tmp"/k/runs/}"; cmp -s "$r/final/weights.pt" "$tmp/s/runs/$id/final/weights.pt" && w=same || w=differ
+    echo "$id weights $w, trained $(grep -c . "$r/progress.csv") rows against $(grep -c . "$tmp/s/runs/$id/progress.csv");"; done)"
 fi
 # 5. Under MPI (3 ranks: one hands out, two train): byte-identical summary.csv.
 if command -v mpirun >/dev/null; then
