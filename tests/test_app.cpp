@@ -956,7 +956,7 @@ TEST(Window, TheFrameRateFallsWhenNobodyWatchesAndNotWhileRecording) {
   for (bool focused : {false, true})
     for (bool iconified : {false, true})
       EXPECT_DOUBLE_EQ(ui::frame_period(focused, iconified, true), 1.0 / 60);
-  // Calm (training, nobody acting): 10 a second focused; a recording still full rate.
+  // Calm (training, nobody acting): 8 a second (ui::kCalmFps); a recording still full rate.
   EXPECT_DOUBLE_EQ(ui::frame_period(true, false, false, true), 1.0 / 8);
   EXPECT_DOUBLE_EQ(ui::frame_period(true, false, true, true), 1.0 / 60);
   EXPECT_DOUBLE_EQ(ui::frame_period(false, false, false, true), 1.0 / 8);

@@ -50,6 +50,18 @@ bool unset(const Field& f) {
   return false;
 }
 
+// A yes/no key: a bool, or a learner-dependent one that may be unset.
+bool is_flag(const Field& f) {
+  return std::holds_alternative<bool*>(f.value) ||
+         std::holds_alternative<std::optional<bool>*>(f.value);
+}
+void set_flag(Field& f, bool v) {
+  if (auto b = std::get_if<bool*>(&f.value))
+    **b = v;
+  else
+    *std::get<std::optional<bool>*>(f.value) = v;
+}
+
 template <class E>
 EnumRef enum_ref(E* e) {
   return {[e] { return size_t(*e); }, [e](size_t i) { *e = E(i); }, names_vector<E>()};
@@ -216,9 +228,7 @@ std::vector<Field> schema(Config& c) {
               "final/ is the ensemble of the final network (train.ensemble's networks) and the "
               "newest checkpoint's at least this many "
               "interactions older (their mean Q decides; docs/learning.md); 0, or a run too short "
-              "to "
-              "have a checkpoint that "
-              "old: the final network alone"),
+              "to have a checkpoint that old: the final network alone"),
           kLagOwn),
       choice("train.starts", &r.starts,
              "start distribution of training episodes and validation runs (docs/design.md §3)"),
@@ -275,9 +285,7 @@ std::string accepted(const Field& f) {
     for (size_t i = 0; i < e->names.size(); ++i) out += (i ? ", " : " ") + e->names[i];
     return out;
   }
-  if (std::holds_alternative<bool*>(f.value) ||
-      std::holds_alternative<std::optional<bool>*>(f.value))
-    return "true or false";
+  if (is_flag(f)) return "true or false";
   const char* kind = std::holds_alternative<double*>(f.value) ? "a number" : "an integer";
   auto bound = [](double v) {
     if (v == std::floor(v) && std::abs(v) < 1e15) return std::to_string(static_cast<long long>(v));
@@ -344,20 +352,9 @@ bool parse_into(Field& f, const std::string& text) {
     for (size_t k = 0; k < e->names.size() && !found; ++k)
       if (e->names[k] == v) e->set(k), found = true;
     return found;
-  } else if (auto b = std::get_if<bool*>(&f.value)) {
-    if (text == "true")
-      **b = true;
-    else if (text == "false")
-      **b = false;
-    else
-      return false;
-  } else if (auto o = std::get_if<std::optional<bool>*>(&f.value)) {
-    if (text == "true")
-      **o = true;
-    else if (text == "false")
-      **o = false;
-    else
-      return false;
+  } else if (is_flag(f)) {
+    if (text != "true" && text != "false") return false;
+    set_flag(f, text == "true");
   }
   return true;
 }
@@ -422,14 +419,9 @@ void load_node(std::vector<Field>& fields, const toml::node& node, const std::st
     if (auto v = node.value<std::string>())
       for (size_t i = 0; i < e->names.size() && !ok; ++i)
         if (e->names[i] == *v) e->set(i), ok = true;
-  } else if (auto b = std::get_if<bool*>(&f->value)) {
+  } else if (is_flag(*f)) {
     if (node.is_boolean())
-      **b = *node.value<bool>();
-    else
-      ok = false;
-  } else if (auto o = std::get_if<std::optional<bool>*>(&f->value)) {
-    if (node.is_boolean())
-      **o = *node.value<bool>();
+      set_flag(*f, *node.value<bool>());
     else
       ok = false;
   }
