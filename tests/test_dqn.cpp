@@ -1,8 +1,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <set>
+#include <thread>
 
 #include "core/learn/dqn.h"
 #include "core/sim/error.h"
@@ -157,4 +160,45 @@ TEST(Dqn, AveragedNetworkIsTheMeanThenTheMovingAverageOfTheOnlineWeights) {
   DoubleDqn plain(DqnConfig{}, 5);
   EXPECT_FALSE(plain.averaging());
   EXPECT_EQ(plain.model().get(), plain.online().get());
+}
+
+// Loading a model makes networks (and draws their initial weights) while a
+// sweep's other job may be building its learners: a seed still gives the
+// same first weights as when built alone.
+TEST(Dqn, ASeedGivesTheSameFirstWeightsWhileAnotherThreadMakesNetworks) {
+  DqnConfig cfg;
+  cfg.hidden = 64;
+  auto weights = [](DoubleDqn& d) {
+    std::vector<torch::Tensor> w;
+    for (const auto& p : d.model()->parameters()) w.push_back(p.detach().clone());
+    return w;
+  };
+  DoubleDqn alone(cfg, 11);
+  const auto want = weights(alone);
+  std::atomic<bool> stop{false};
+  std::atomic<int> made{0};
+  std::thread loader([&] {
+    while (!stop.load()) {
+      make_network(kObs, 4, 64, InputEncoding::Raw, QHead::Plain);
+      ++made;
+    }
+  });
+  // The loader is making networks before the first build (one 30 s deadline for the whole test).
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (made.load() == 0 && std::chrono::steady_clock::now() < deadline) std::this_thread::yield();
+  // Builds until the loader has made 2000 more networks beside them (at least 20 builds).
+  const int before = made.load();
+  int same = 0, builds = 0;
+  while ((builds < 20 || made.load() - before < 2000) && std::chrono::steady_clock::now() < deadline) {
+    DoubleDqn beside(cfg, 11);
+    const auto got = weights(beside);
+    bool equal = got.size() == want.size();
+    for (size_t k = 0; equal && k < got.size(); ++k) equal = torch::equal(got[k], want[k]);
+    same += equal;
+    ++builds;
+  }
+  stop = true;
+  loader.join();
+  EXPECT_GE(made.load() - before, 2000) << "in " << builds << " builds";
+  EXPECT_EQ(same, builds) << made.load() - before << " networks made beside " << builds << " builds";
 }

@@ -3,7 +3,7 @@
 #include <dlfcn.h>
 
 #include <algorithm>
-#include <mutex>
+#include <optional>
 
 namespace rodcarry {
 
@@ -27,19 +27,17 @@ void copy_parameters(QNetwork& from, QNetwork& to) {
 }
 
 DoubleDqn::DoubleDqn(const DqnConfig& config, uint64_t seed) : cfg_(config) {
-  static std::mutex
-      init_mutex;  // torch::manual_seed and the initializers share one global generator
-  std::lock_guard<std::mutex> lock(init_mutex);
-  torch::manual_seed(seed);
-  auto network = [&] {
-    return QNetwork(cfg_.obs_size, cfg_.actions, cfg_.hidden, cfg_.input, cfg_.head);
+  // The seed fixes the online network's first weights; the target and the
+  // average start as copies of it.
+  auto network = [&](std::optional<uint64_t> s) {
+    return make_network(cfg_.obs_size, cfg_.actions, cfg_.hidden, cfg_.input, cfg_.head, s);
   };
-  online_ = network();
-  target_ = network();
+  online_ = network(seed);
+  target_ = network(std::nullopt);
   copy_parameters(online_, target_);
   for (auto& p : target_->parameters()) p.set_requires_grad(false);
   if (cfg_.average_tau > 0) {
-    average_ = network();
+    average_ = network(std::nullopt);
     copy_parameters(online_, average_);
     for (auto& p : average_->parameters()) p.set_requires_grad(false);
   }

@@ -29,9 +29,10 @@ struct DqnConfig {
 
 class DoubleDqn {
  public:
-  // The networks' initial weights come from torch's global generator seeded
-  // with `seed`, under a process-wide lock, so learners built in parallel
-  // threads (a sweep) get the same weights as one built alone.
+  // The online network's initial weights come from torch's global generator
+  // seeded with `seed` (make_network), so a learner built beside other
+  // threads that make networks (a sweep's jobs, a model loaded in the app)
+  // gets the same weights as one built alone.
   DoubleDqn(const DqnConfig& config, uint64_t seed);
 
   // One gradient step on a batch; returns the TD loss. A batch with weights

@@ -331,7 +331,7 @@ std::string model_fingerprint(const std::string& path) {
 }
 
 QNetwork network_for(const ModelMeta& meta) {
-  return QNetwork(meta.obs_size, meta.actions, meta.hidden, meta.input, meta.head);
+  return make_network(meta.obs_size, meta.actions, meta.hidden, meta.input, meta.head);
 }
 
 LoadedModel load_model(const std::string& path) {

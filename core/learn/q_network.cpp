@@ -1,5 +1,7 @@
 #include "core/learn/q_network.h"
 
+#include <mutex>
+
 namespace rodcarry {
 
 int network_inputs(int obs_size, InputEncoding input) {
@@ -40,6 +42,14 @@ torch::Tensor QNetworkImpl::forward(torch::Tensor x) {
   // argmax is A's, and V carries what the state is worth whatever is done.
   const torch::Tensor a = advantage->forward(x);
   return value->forward(x) + a - a.mean(1, /*keepdim=*/true);
+}
+
+QNetwork make_network(int obs_size, int actions, int hidden, InputEncoding input, QHead head,
+                      std::optional<uint64_t> seed) {
+  static std::mutex mutex;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (seed) torch::manual_seed(*seed);
+  return QNetwork(obs_size, actions, hidden, input, head);
 }
 
 }  // namespace rodcarry

@@ -3,6 +3,9 @@
 // with the dueling head 256 → (V, A₁…A_|A|), Q = V + A − mean A.
 #include <torch/torch.h>
 
+#include <cstdint>
+#include <optional>
+
 #include "core/sim/config.h"
 
 namespace rodcarry {
@@ -28,5 +31,15 @@ struct QNetworkImpl : torch::nn::Module {
   torch::nn::Linear value{nullptr}, advantage{nullptr};  // dueling: hidden → 1 and hidden → |A|
 };
 TORCH_MODULE(QNetwork);
+
+// Makes a QNetwork: every network in rodcarry is made here, not by QNetwork's
+// constructor. Its initializers draw from LibTorch's one process-wide
+// generator, so two threads making networks at once (a sweep's jobs, the
+// app's training beside a model it loads) would take each other's draws and a
+// seed would no longer fix a training's first weights. This holds one lock
+// while it seeds that generator with `seed` (when given) and draws the
+// weights: the same seed gives the same network in any company.
+QNetwork make_network(int obs_size, int actions, int hidden, InputEncoding input, QHead head,
+                      std::optional<uint64_t> seed = std::nullopt);
 
 }  // namespace rodcarry
