@@ -189,7 +189,8 @@ TEST(Dqn, ASeedGivesTheSameFirstWeightsWhileAnotherThreadMakesNetworks) {
   // Builds until the loader has made 2000 more networks beside them (at least 20 builds).
   const int before = made.load();
   int same = 0, builds = 0;
-  while ((builds < 20 || made.load() - before < 2000) && std::chrono::steady_clock::now() < deadline) {
+  while ((builds < 20 || made.load() - before < 2000) &&
+         std::chrono::steady_clock::now() < deadline) {
     DoubleDqn beside(cfg, 11);
     const auto got = weights(beside);
     bool equal = got.size() == want.size();
@@ -200,5 +201,6 @@ TEST(Dqn, ASeedGivesTheSameFirstWeightsWhileAnotherThreadMakesNetworks) {
   stop = true;
   loader.join();
   EXPECT_GE(made.load() - before, 2000) << "in " << builds << " builds";
-  EXPECT_EQ(same, builds) << made.load() - before << " networks made beside " << builds << " builds";
+  EXPECT_EQ(same, builds) << made.load() - before << " networks made beside " << builds
+                          << " builds";
 }
