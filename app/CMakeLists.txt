@@ -20,6 +20,7 @@ add_library(rodcarry_cli SHARED
   sweep_runner.cpp
 )
 target_include_directories(rodcarry_cli PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(rodcarry_cli PRIVATE RODCARRY_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rodcarry_cli PRIVATE rodcarry_learn rodcarry_ui ${TORCH_LIBRARIES} CLI11::CLI11 nlohmann_json::nlohmann_json
   ${CMAKE_DL_LIBS})
 # MPI (Open MPI from Debian) is optional: with it `mpirun -np K rodcarry sweep`

@@ -120,6 +120,8 @@ extern "C" __attribute__((visibility("default"))) int rodcarry_cli_main(int argc
   keep_freed_memory();
   CLI::App app{
       "rodcarry: two robots carry a rod through a doorway, learned with decentralized DQN"};
+  app.set_version_flag("--version", std::string("rodcarry ") + RODCARRY_VERSION,
+                       "print rodcarry's version and exit");
   app.require_subcommand(1);
   app.fallthrough(false);
   std::vector<std::unique_ptr<Command>> commands = make_commands(app);
@@ -127,7 +129,8 @@ extern "C" __attribute__((visibility("default"))) int rodcarry_cli_main(int argc
   // `rodcarry` alone, or with gui flags only, is `rodcarry gui`.
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() ||
-      (args[0].size() > 1 && args[0][0] == '-' && args[0] != "-h" && args[0] != "--help"))
+      (args[0].size() > 1 && args[0][0] == '-' && args[0] != "-h" && args[0] != "--help" &&
+       args[0] != "--version"))
     args.insert(args.begin(), "gui");
   const std::vector<std::string> in_order = args;
   std::reverse(args.begin(), args.end());  // CLI11 takes the arguments reversed
@@ -136,6 +139,8 @@ extern "C" __attribute__((visibility("default"))) int rodcarry_cli_main(int argc
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     const std::string clearer = clearer_parse_error(app, in_order);

@@ -34,6 +34,10 @@ expect_error 2 "--fps" bench gui --fps 0
 expect_error 2 "--map: foo not in {dq,none}" bench gui --map foo
 expect_error 2 "--learner-nice: '30' is not an integer in" bench gui --learner-nice 30
 
+# --version prints the project's version (CMakeLists.txt's) and exits 0, without starting the app.
+want_version="rodcarry $(sed -n 's/^project(rodcarry VERSION \([0-9.]*\).*/\1/p' "$root/CMakeLists.txt")"
+[ "$(timeout 30 "$bin" --version)" = "$want_version" ] && ok || bad "--version: $(timeout 30 "$bin" --version 2>&1), want $want_version"
+
 # A good run: JSON whose outcomes add up to the trials.
 if out=$("$bin" eval --policy random --trials 50 --seed 1 --json) &&
    python3 -c 'import json,sys; j=json.loads(sys.argv[1]); o=j["outcomes"]; assert j["trials"]==50 and o["success"]+o["wall"]+o["timeout"]==50 and j["seed"]==1' "$out"; then
