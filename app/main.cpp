@@ -118,8 +118,8 @@ extern "C" __attribute__((visibility("default"))) int rodcarry_cli_main(int argc
   install_signal_handlers();
   if (pending_signal != 0) stop_requested() = true;
   keep_freed_memory();
-  CLI::App app{
-      "rodcarry: two robots carry a rod through a doorway, learned with decentralized DQN"};
+  CLI::App app{"rodcarry: two robots carry a rod through a doorway, learned with decentralized DQN",
+               "rodcarry"};
   app.set_version_flag("--version", std::string("rodcarry ") + RODCARRY_VERSION,
                        "print rodcarry's version and exit");
   app.require_subcommand(1);
@@ -150,7 +150,12 @@ extern "C" __attribute__((visibility("default"))) int rodcarry_cli_main(int argc
     }
     std::string msg = e.what();
     if (msg.empty()) msg = e.get_name();
-    std::fprintf(stderr, "rodcarry: %s (see rodcarry --help)\n", one_line(msg, false).c_str());
+    // The help to see is the command's: `rodcarry eval --trials abc` points to `rodcarry eval --help`.
+    std::string help = "rodcarry";
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+      if (!in_order.empty() && sub->get_name() == in_order[0]) help += " " + in_order[0];
+    std::fprintf(stderr, "rodcarry: %s (see %s --help)\n", one_line(msg, false).c_str(),
+                 help.c_str());
     return 2;
   }
 

@@ -10,6 +10,7 @@ trap 'rm -rf "$tmp"' EXIT
 
 expect_error 2 "trials" eval --policy random --trials -5
 expect_error 2 "abc" eval --policy random --trials abc
+expect_error 2 "'abc' is not an integer .*(see rodcarry eval --help)" eval --policy random --trials abc
 expect_error 2 "--frobnicate" eval --policy random --frobnicate
 # An unknown option is named with its command, even when a required argument is missing too.
 for sub in sweep bench reproduce ensemble; do
