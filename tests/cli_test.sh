@@ -349,9 +349,9 @@ expect_error 2 "18 networks is too large: at most 16" ensemble "${nine[@]}" --ou
 # Each learner's default model (assets/models/index.toml): one training
 # command of the default profile, its final/ the ensemble of its members'
 # networks and their older snapshots (1 training of 2 networks, 4 networks
-# homogeneous; 3 trainings, 6 networks the others), solving the 9 cases, as
-# assets/models/README.md says.
-for spec in homogeneous:4:1 heterogeneous:6:3 centralized:6:3; do
+# homogeneous and centralized; 3 trainings, 6 networks heterogeneous), solving
+# the 9 cases, as assets/models/README.md says.
+for spec in homogeneous:4:1 heterogeneous:6:3 centralized:4:1; do
   IFS=: read -r a nets trainings <<<"$spec"
   m="$root/assets/models/$a"
   grep -q "^$a = \"$a\"$" "$root/assets/models/index.toml" || bad "index.toml does not name $a as its default"

@@ -125,15 +125,15 @@ TEST(Config, AReplayMemoryOverHalfThePhysicalMemoryIsRefusedCountingItsMarkFlags
 
 TEST(Config, MembersAndUpdateRateDefaultToTheLearnersOwn) {
   // train.members and train.update_every left unset take the learner's own:
-  // 3 members updating every 24 interactions for centralized, 1 member (of
-  // two networks on two threads) updating every 16 for homogeneous, 3
-  // members for heterogeneous, each of its networks every 32.
+  // 1 member (of two networks on two threads) updating every 24
+  // interactions for centralized and every 16 for homogeneous, 3 members for
+  // heterogeneous, each of its networks every 32.
   const struct {
     Algo algo;
     int members, update_every, period, threads;
   } own[] = {{Algo::Homogeneous, 1, 16, 16, 2},
              {Algo::Heterogeneous, 3, 16, 32, 3},
-             {Algo::Centralized, 3, 24, 24, 3}};
+             {Algo::Centralized, 1, 24, 24, 2}};
   for (const auto& o : own) {
     Config c;
     c.train.algo = o.algo;
@@ -185,7 +185,7 @@ TEST(Config, MembersAndUpdateRateDefaultToTheLearnersOwn) {
   // longer a value a user writes (it was the old "learner's own" sentinel),
   // and the refusal says how to get the learner's own.
   Config d = parse_config("[train]\nalgo = \"centralized\"\n", "own.toml");
-  EXPECT_EQ(member_count(d.train), 3);
+  EXPECT_EQ(member_count(d.train), 1);
   EXPECT_EQ(update_period(d.train), 24);
   const std::string zero =
       message([&] { parse_config("[train]\nalgo = \"centralized\"\nmembers = 0\n", "zero.toml"); });
@@ -259,11 +259,13 @@ TEST(Config, TheTwoMillionProfileIsOneTrainingOfTwoNetworksOnBothCores) {
     // final/'s older networks are a checkpoint's: the lag falls on one.
     EXPECT_EQ((c.train.steps - c.train.ensemble_lag) % c.train.checkpoint_every, 0);
     EXPECT_EQ(c.train.mirror, std::optional<bool>(true));
-    // For the homogeneous learner it is its own profile cut to 2 M interactions.
-    if (algo == Algo::Homogeneous) {
+    // For the homogeneous and centralized learners it is their own profile
+    // cut to 2 M interactions.
+    if (algo != Algo::Heterogeneous) {
       Config own;
+      own.train.algo = algo;
       own.train.steps = 2000000;
-      EXPECT_TRUE(config_differences(c, own).empty());
+      EXPECT_TRUE(config_differences(c, own).empty()) << name_of(algo);
     }
   }
 }
@@ -345,14 +347,14 @@ TEST(Config, ATableWhereAValueBelongsOrUnderNoKeyIsRefused) {
 // depend on the learner, never the unset sentinel.
 TEST(Config, ReferenceShowsEachLearnersOwnValues) {
   const std::string ref = config_reference();
-  EXPECT_NE(ref.find("| `train.members` | `1` homogeneous, `3` heterogeneous, `3` centralized |"),
+  EXPECT_NE(ref.find("| `train.members` | `1` homogeneous, `3` heterogeneous, `1` centralized |"),
             std::string::npos)
       << ref;
-  EXPECT_NE(ref.find("| `train.mirror` | `true` homogeneous, `false` heterogeneous, `false` "
+  EXPECT_NE(ref.find("| `train.mirror` | `true` homogeneous, `false` heterogeneous, `true` "
                      "centralized |"),
             std::string::npos);
   EXPECT_NE(ref.find("| `train.ensemble_lag` | `750000` homogeneous, `1000000` heterogeneous, "
-                     "`1000000` centralized |"),
+                     "`750000` centralized |"),
             std::string::npos);
   EXPECT_NE(
       ref.find("| `train.update_every` | `16` homogeneous, `16` heterogeneous, `24` centralized |"),
@@ -374,24 +376,26 @@ TEST(Config, ReferenceShowsEachLearnersOwnValues) {
 // learner's own value, whichever way the learner is named; a key given keeps
 // its value, also one that equals another learner's or means "off".
 TEST(Config, EachLearnersProfileFillsTheKeysLeftOut) {
-  const TrainConfig hom = resolved(Config{}).train;
-  EXPECT_EQ(hom.members, 1);
-  EXPECT_EQ(hom.ensemble, 2);
-  EXPECT_EQ(hom.learner_threads, 2);
-  EXPECT_EQ(hom.mirror, std::optional<bool>(true));
-  EXPECT_EQ(hom.checkpoint_every, 250000);
-  EXPECT_EQ(hom.ensemble_lag, 750000);
-  EXPECT_EQ(training_threads(Config{}.train), 2);  // both cores
-  for (const char* algo : {"heterogeneous", "centralized"}) {
-    const TrainConfig t =
-        resolved(parse_config("[train]\nalgo = \"" + std::string(algo) + "\"\n", "t")).train;
-    EXPECT_EQ(t.members, 3) << algo;
-    EXPECT_EQ(t.ensemble, 1) << algo;
-    EXPECT_EQ(t.learner_threads, 1) << algo;
-    EXPECT_EQ(t.mirror, std::optional<bool>(false)) << algo;
-    EXPECT_EQ(t.checkpoint_every, 1000000) << algo;
-    EXPECT_EQ(t.ensemble_lag, 1000000) << algo;
+  for (const char* algo : {"homogeneous", "centralized"}) {
+    const Config c = parse_config("[train]\nalgo = \"" + std::string(algo) + "\"\n", "t");
+    const TrainConfig t = resolved(c).train;
+    EXPECT_EQ(t.members, 1) << algo;
+    EXPECT_EQ(t.ensemble, 2) << algo;
+    EXPECT_EQ(t.learner_threads, 2) << algo;
+    EXPECT_EQ(t.mirror, std::optional<bool>(true)) << algo;
+    EXPECT_EQ(t.checkpoint_every, 250000) << algo;
+    EXPECT_EQ(t.ensemble_lag, 750000) << algo;
+    EXPECT_EQ(training_threads(c.train), 2) << algo;  // both cores
   }
+  EXPECT_EQ(resolved(Config{}).train.ensemble, 2);  // Config{} is homogeneous
+  const TrainConfig het =
+      resolved(parse_config("[train]\nalgo = \"heterogeneous\"\n", "t")).train;
+  EXPECT_EQ(het.members, 3);
+  EXPECT_EQ(het.ensemble, 1);
+  EXPECT_EQ(het.learner_threads, 1);
+  EXPECT_EQ(het.mirror, std::optional<bool>(false));
+  EXPECT_EQ(het.checkpoint_every, 1000000);
+  EXPECT_EQ(het.ensemble_lag, 1000000);
   const TrainConfig given =
       resolved(parse_config("[train]\nmirror = false\nensemble = 1\nensemble_lag = 0\n"
                             "checkpoint_every = 1000000\nlearner_threads = 1\n",
@@ -410,12 +414,16 @@ TEST(Config, EachLearnersProfileFillsTheKeysLeftOut) {
     EXPECT_NE(m.find("is out of range"), std::string::npos) << set << ": " << m;
     EXPECT_NE(m.find("leave the key out for the learner's own value"), std::string::npos) << m;
   }
-  // Cross-key checks see the learner's values: the homogeneous learner's two
-  // networks share a memory, so prioritized replay is refused for it.
+  // Cross-key checks see the learner's values: the homogeneous and
+  // centralized learners' two networks share a memory, so prioritized replay
+  // is refused for them, and accepted for the heterogeneous one's.
   c.train.priority = 0.6;
   EXPECT_NE(message([&] { validate(c); }).find("train.priority = 0.6 with train.ensemble = 2"),
             std::string::npos);
   c.train.algo = Algo::Centralized;
+  EXPECT_NE(message([&] { validate(c); }).find("train.priority = 0.6 with train.ensemble = 2"),
+            std::string::npos);
+  c.train.algo = Algo::Heterogeneous;
   EXPECT_EQ(message([&] { validate(c); }), "");
 }
 

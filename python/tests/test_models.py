@@ -156,8 +156,8 @@ def test_read_run():
     assert run["models"]["final"].endswith("final")
     assert len(run["models"]["checkpoints"]) >= 1
     central = rodcarry.read_run(os.path.join(ROOT, "assets", "models", "centralized"))
-    assert central["run"]["algo"] == "centralized" and central["run"]["members"] == 3
-    assert central["run"]["member_seeds"][1] == 11028175970804478180
+    assert central["run"]["algo"] == "centralized" and central["run"]["seed"] == 1
+    assert central["config"]["train"]["members"] == 1 and central["config"]["train"]["ensemble"] == 2
     assert np.all(np.isnan(central["progress"]["delta_q"]))  # no ΔQ without two robots
     with pytest.raises(ValueError, match="not a run directory"):
         rodcarry.read_run(os.path.join(ROOT, "assets", "presets"))
