@@ -128,9 +128,8 @@ extern "C" __attribute__((visibility("default"))) int rodcarry_cli_main(int argc
 
   // `rodcarry` alone, or with gui flags only, is `rodcarry gui`.
   std::vector<std::string> args(argv + 1, argv + argc);
-  if (args.empty() ||
-      (args[0].size() > 1 && args[0][0] == '-' && args[0] != "-h" && args[0] != "--help" &&
-       args[0] != "--version"))
+  if (args.empty() || (args[0].size() > 1 && args[0][0] == '-' && args[0] != "-h" &&
+                       args[0] != "--help" && args[0] != "--version"))
     args.insert(args.begin(), "gui");
   const std::vector<std::string> in_order = args;
   std::reverse(args.begin(), args.end());  // CLI11 takes the arguments reversed
@@ -150,7 +149,8 @@ extern "C" __attribute__((visibility("default"))) int rodcarry_cli_main(int argc
     }
     std::string msg = e.what();
     if (msg.empty()) msg = e.get_name();
-    // The help to see is the command's: `rodcarry eval --trials abc` points to `rodcarry eval --help`.
+    // The help to see is the command's: `rodcarry eval --trials abc` points to `rodcarry eval
+    // --help`.
     std::string help = "rodcarry";
     for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
       if (!in_order.empty() && sub->get_name() == in_order[0]) help += " " + in_order[0];
