@@ -388,8 +388,7 @@ TEST(Config, EachLearnersProfileFillsTheKeysLeftOut) {
     EXPECT_EQ(training_threads(c.train), 2) << algo;  // both cores
   }
   EXPECT_EQ(resolved(Config{}).train.ensemble, 2);  // Config{} is homogeneous
-  const TrainConfig het =
-      resolved(parse_config("[train]\nalgo = \"heterogeneous\"\n", "t")).train;
+  const TrainConfig het = resolved(parse_config("[train]\nalgo = \"heterogeneous\"\n", "t")).train;
   EXPECT_EQ(het.members, 3);
   EXPECT_EQ(het.ensemble, 1);
   EXPECT_EQ(het.learner_threads, 1);
