@@ -664,7 +664,7 @@ LearnerDefaults learner_defaults(Algo algo) {
       return {1, 16, 2, 2, true, 250000, 750000};
     case Algo::Heterogeneous:  // each robot's network every train.heterogeneous_update_every = 32
       return {3, 16, 1, 1, false, 1000000, 1000000};
-    case Algo::Centralized:  // the same, its one network choosing both robots' actions
+    case Algo::Centralized:  // as homogeneous: one training of two networks, each every 24
       return {1, 24, 2, 2, true, 250000, 750000};
   }
   return {1, 16, 1, 1, false, 1000000, 1000000};
