@@ -192,11 +192,13 @@ TEST(Run, TwoMembersTrainSideBySideAndFinalIsTheirEnsemble) {
 }
 
 TEST(Run, ARunOfTheDefaultTrainsTheLearnersOwnMembersAndRecordsThem) {
-  // train.members and train.update_every left at 0: a centralized run trains
-  // 3 members updating every 24 interactions, and its config.toml says so,
-  // so that it reads the same under a later default.
-  Config c = small(Algo::Centralized);
-  c.train.members = 0;
+  // train.members and train.update_every left unset: a heterogeneous run
+  // trains 3 members, each network updating every 32 interactions
+  // (train.heterogeneous_update_every; train.update_every resolves to 16),
+  // and its config.toml says so, so that it reads the same under a later
+  // default.
+  Config c = small(Algo::Heterogeneous);
+  c.train.members = kLearnersOwn;
   c.train.steps = 2000;
   c.train.select_every = 0;
   RunSetup setup;
@@ -205,42 +207,44 @@ TEST(Run, ARunOfTheDefaultTrainsTheLearnersOwnMembersAndRecordsThem) {
   EXPECT_EQ(run->members(), 3);
   const Config recorded = load_run_config(setup.dir + "/config.toml");
   EXPECT_EQ(recorded.train.members, 3);
-  EXPECT_EQ(recorded.train.update_every, 24);
+  EXPECT_EQ(recorded.train.update_every, 16);
+  EXPECT_EQ(update_period(recorded.train), 32);
   EXPECT_EQ(nlohmann::json::parse(read_text(setup.dir + "/run.json")).at("members").get<int>(), 3);
   // Member 1 updates as a one-member trainer of the same seed updating every
-  // 24 interactions does, and less often than one updating every 16.
+  // 32 interactions does, and less often than one updating every 16.
   while (run->trainer().interactions() < 1200) run->step();
   const int64_t n = run->trainer().interactions(), updates = run->trainer().times().updates;
   const auto updates_every = [&](int u) {
     Config one = c;
     one.train.members = 1;
-    one.train.update_every = u;
+    one.train.heterogeneous_update_every = u;
     Trainer t(one, 5);
     while (t.interactions() < n) t.step();
     return t.times().updates;
   };
   EXPECT_GT(updates, 0);
-  EXPECT_EQ(updates, updates_every(24));
+  EXPECT_EQ(updates, updates_every(32));
   EXPECT_LT(updates, updates_every(16));
   run->finish(true);
   run.reset();
-  // A resume with the default's 0 changes nothing, and leaves config.toml as it was.
+  // A resume with the keys unset changes nothing, and leaves config.toml as it was.
   const std::string file = read_text(setup.dir + "/config.toml");
   auto again = Run::resume(setup, [](Config& k) {
-    k.train.members = 0;
-    k.train.update_every = 0;
+    k.train.members = kLearnersOwn;
+    k.train.update_every = kLearnersOwn;
   });
   EXPECT_EQ(again->members(), 3);
   EXPECT_GE(again->trainer().interactions(), n);  // where the members met at the stop
   EXPECT_EQ(again->trainer().interactions(), load_model(setup.dir).meta.interactions);
-  EXPECT_EQ(again->member(0).config().train.update_every, 24);
+  EXPECT_EQ(again->member(0).config().train.update_every, 16);
+  EXPECT_EQ(update_period(again->member(0).config().train), 32);
   EXPECT_EQ(read_text(setup.dir + "/config.toml"), file);
   again.reset();
-  // A centralized run recorded before the default changed (2 members, every
-  // 16) resumes with its own values.
+  // A heterogeneous run recorded under another profile (2 members, each
+  // network every 48) resumes with its own values.
   Config before = c;
   before.train.members = 2;
-  before.train.update_every = 16;
+  before.train.heterogeneous_update_every = 48;
   RunSetup old;
   old.dir = tmpdir("own_members_before");
   auto first = Run::create(before, 5, old);
@@ -249,7 +253,7 @@ TEST(Run, ARunOfTheDefaultTrainsTheLearnersOwnMembersAndRecordsThem) {
   first.reset();
   auto resumed = Run::resume(old, nullptr);
   EXPECT_EQ(resumed->members(), 2);
-  EXPECT_EQ(resumed->member(0).config().train.update_every, 16);
+  EXPECT_EQ(update_period(resumed->member(0).config().train), 48);
   EXPECT_EQ(load_run_config(old.dir + "/config.toml").train.members, 2);
 }
 

@@ -625,11 +625,12 @@ TEST(Trainer, MirrorStoresEveryTransitionWithItsMirrorImage) {
 }
 
 // A config that leaves the learner-dependent keys out trains with the
-// learner's own profile: the homogeneous learner's two networks on two
-// threads share one memory that holds every transition and its mirror image;
-// the centralized learner's one network stores each once.
+// learner's own profile: the homogeneous and centralized learners' two
+// networks on two threads share one memory that holds every transition and
+// its mirror image; the heterogeneous learner's robots' networks, one per
+// memory on one thread, store each once.
 TEST(Trainer, KeysLeftOutTrainWithTheLearnersOwnProfile) {
-  for (Algo algo : {Algo::Homogeneous, Algo::Centralized}) {
+  for (Algo algo : {Algo::Homogeneous, Algo::Heterogeneous, Algo::Centralized}) {
     Config c = small(algo);
     c.train.ensemble = kLearnersOwn;
     c.train.learner_threads = kLearnersOwn;
@@ -637,10 +638,15 @@ TEST(Trainer, KeysLeftOutTrainWithTheLearnersOwnProfile) {
     c.train.learning_starts = 1000000;  // no updates: the memory alone
     Trainer t(c, 5);
     for (int k = 0; k < 10; ++k) t.step();
-    const bool hom = algo == Algo::Homogeneous;
-    EXPECT_EQ(t.learners().size(), hom ? 2u : 1u) << name_of(algo);
-    EXPECT_EQ(t.config().train.learner_threads, hom ? 2 : 1) << name_of(algo);
-    const int per_step = hom ? 2 * 4 : 4;
-    EXPECT_EQ(t.memories()[0]->pushed(), (hom ? 2 : 1) * per_step * 10) << name_of(algo);
+    const bool het = algo == Algo::Heterogeneous;
+    // Two learners each: two networks of one memory, or one per robot.
+    EXPECT_EQ(t.learners().size(), 2u) << name_of(algo);
+    EXPECT_EQ(t.memories().size(), het ? 2u : 1u) << name_of(algo);
+    EXPECT_EQ(t.config().train.learner_threads, het ? 1 : 2) << name_of(algo);
+    // Transitions a step into the first memory (4 envs): both robots'
+    // (homogeneous), the joint one (centralized), robot 1's (heterogeneous);
+    // twice that mirrored.
+    const int per_step = algo == Algo::Homogeneous ? 2 * 4 : 4;
+    EXPECT_EQ(t.memories()[0]->pushed(), (het ? 1 : 2) * per_step * 10) << name_of(algo);
   }
 }
