@@ -4,6 +4,7 @@
 # core/sim: the task, its starts, evaluation and file formats. Box2D, Eigen and
 # the standard library only: no LibTorch.
 add_library(rodcarry_sim STATIC
+  sim/active_clock.cpp
   sim/assets.cpp
   sim/bench.cpp
   sim/config.cpp

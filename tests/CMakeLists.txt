@@ -1,4 +1,5 @@
 add_executable(rodcarry_tests
+  test_active_clock.cpp
   test_config.cpp
   test_drive.cpp
   test_env.cpp

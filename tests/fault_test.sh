@@ -94,6 +94,33 @@ expect_error 2 "in use by process $pid" train --resume "$tmp/busy"
 kill -INT $pid
 wait_bounded $pid 60 >/dev/null
 
+# --- 4b. A stopped training counts no time while it is stopped --------------
+# kill -STOP (or Ctrl-Z) for 5 s: progress.csv's wall_time, and so the run's
+# recorded time and time to policy, leave those seconds out.
+section "a stopped training's clock"
+rm -rf "$tmp/stopped"
+t0=$(date +%s.%N)
+"$bin" train --algo homogeneous --steps 100000000 --out "$tmp/stopped" "${tiny[@]}" >/dev/null 2>&1 &
+pid=$!
+# Until its SIGCONT handler is in (SigCgt, signal 18) and an episode is written.
+for i in $(seq 600); do
+  cgt=$(awk '/^SigCgt/ { print $2 }' /proc/"$pid"/status 2>/dev/null)
+  [ -n "$cgt" ] && [ $((0x$cgt & 0x20000)) != 0 ] &&
+    [ "$(cat "$tmp/stopped/progress.csv" 2>/dev/null | wc -l)" -ge 2 ] && break
+  sleep 0.1
+done
+kill -STOP $pid
+sleep 5  # the stop's length is the input here, not a wait for the process
+kill -CONT $pid
+rows=$(wc -l <"$tmp/stopped/progress.csv")
+for i in $(seq 600); do [ "$(wc -l <"$tmp/stopped/progress.csv")" -gt "$rows" ] && break; sleep 0.1; done
+kill -INT $pid
+wait_bounded $pid 60 >/dev/null
+t1=$(date +%s.%N)
+wall=$(tail -1 "$tmp/stopped/progress.csv" | awk -F, '{ print $NF }')
+if awk -v w="$wall" -v a="$t0" -v b="$t1" 'BEGIN { exit !(w > 0 && w < (b - a) - 4) }'; then ok
+else bad "stopped for 5 s: last wall_time $wall s of $(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }') s in all"; fi
+
 # --- 5. Nothing a user types reaches a shell -------------------------------
 section "shell-looking paths"
 cd "$tmp" || exit 1

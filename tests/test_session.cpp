@@ -166,6 +166,49 @@ TEST(Session, TrainsPausesStepsAndSavesTheRunOnStop) {
   EXPECT_EQ(lines, snap->episodes + 1);
 }
 
+// The run's clock counts training only: the seconds progress.csv and the
+// episode history record do not count a pause (nor the time to policy).
+TEST(Session, APauseIsNotCountedInTheRunsSeconds) {
+  const std::string dir = tmpdir("paused_clock");
+  SessionOptions o;
+  o.run_dir = dir;
+  Session s(small(), o);
+  s.start();
+  s.command([](PendingCommands& c) { c.start_training = Algo::Homogeneous; });
+  auto snap = wait_for(
+      s, [](const Snapshot& x) { return x.episodes > 0; }, 60);
+  ASSERT_GT(snap->episodes, 0);
+  // Paused right after an episode ends, so little is counted before the pause.
+  const size_t n0 = snap->history.size();
+  snap = wait_for(
+      s, [&](const Snapshot& x) { return x.history.size() > n0; }, 60);
+  s.command([](PendingCommands& c) { c.pause = true; });
+  const auto seen0 = std::chrono::steady_clock::now();
+  const size_t n1 = snap->history.size();
+  const double e0 = snap->history.back().seconds;
+  snap = wait_for(s, [](const Snapshot& x) { return x.activity == Activity::Paused; });
+  ASSERT_EQ(snap->activity, Activity::Paused);
+  // The pause's length is the input here, not a wait for the worker.
+  std::this_thread::sleep_until(seen0 + std::chrono::milliseconds(1500));
+  s.command([](PendingCommands& c) { c.resume = true; });
+  snap = wait_for(
+      s, [&](const Snapshot& x) { return x.history.size() > n1; }, 60);
+  const double real =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - seen0).count();
+  ASSERT_GT(snap->history.size(), n1);
+  const double counted = snap->history[n1].seconds - e0;
+  EXPECT_GE(counted, 0);
+  // At least 1.5 s of the real time between the two episodes was the pause.
+  EXPECT_LT(counted, real - 1.0) << "counted " << counted << " s of " << real << " s";
+  s.stop();
+  // progress.csv's last wall_time is the history's.
+  std::ifstream csv(fs::path(dir) / "progress.csv");
+  std::string line, last;
+  while (std::getline(csv, line)) last = line;
+  const double wall = std::stod(last.substr(last.rfind(',') + 1));
+  EXPECT_NEAR(wall, s.snapshot()->history.back().seconds, 2e-3);
+}
+
 namespace {
 // The nice value of each of this process's threads (/proc/self/task/*/stat,
 // field 19).

@@ -52,9 +52,6 @@ std::array<Int, N> integer_array(const nlohmann::json& v) {
   std::copy(xs.begin(), xs.end(), out.begin());
   return out;
 }
-double now_seconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 constexpr int64_t kMaxTrainerJsonBytes = 1 << 20;
 constexpr int64_t kMaxTrainerPtBytes = int64_t(1) << 30;
 constexpr int64_t kMaxInteractions = int64_t(100000000000);  // train.steps' upper bound
@@ -91,8 +88,7 @@ void Trainer::save_checkpoint(const std::string& dir) {
   j["rng"] = rng_.state();
   j["seed"] = seed_;
   j["algo"] = name_of(cfg_.train.algo);
-  j["wall_time"] =
-      now_seconds() - start_time_;  // progress.csv's wall_time goes on from here after a resume
+  j["wall_time"] = clock_.seconds();  // progress.csv's wall_time goes on from here after a resume
   j["config"] = to_toml(cfg_);
   // Everything in flight, so that a resume is exact.
   nlohmann::ordered_json st;
@@ -258,7 +254,7 @@ bool Trainer::load_checkpoint(const std::string& dir) {
   last_loss_ = c.last_loss;
   rng_.set_state(c.rng);
   seed_ = c.seed;
-  start_time_ = now_seconds() - std::max(0.0, j.value("wall_time", 0.0));
+  clock_.set(std::max(0.0, j.value("wall_time", 0.0)));
   if (restore_in_flight(p, j)) return true;
   // Fresh episodes from streams that depend on where the run resumes.
   vec_ = std::make_unique<VecEnv>(cfg_.task, cfg_.train.num_envs,

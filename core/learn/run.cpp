@@ -494,6 +494,10 @@ void Run::validate_now() {
   record_time_to_policy();
 }
 
+void Run::hold_clock(bool held) {
+  for (size_t k = 0; k < members_.size(); ++k) members_[k].hold_clock(held);
+}
+
 void Run::record_time_to_policy() {
   if (!has_record_ || selection_.last_validated() != trainer().interactions()) return;
   auto& reached = record_.time_to_policy;

@@ -114,6 +114,10 @@ class Run {
   // every step with finished episodes. Returns false when setup.stop ended it
   // (the run is then checkpointed, resumable).
   bool train(const std::function<void(const Run&)>& after_step = nullptr);
+  // Holds (or releases) every member's clock: the app holds it while its
+  // training is paused or its policy runs from a placed start, so that
+  // wall_time and the time to policy count training only.
+  void hold_clock(bool held);
   // The run was ended by setup.stop (an interrupted finish()).
   bool interrupted() const { return interrupted_; }
   // The episodes written to progress.csv in the last step, every member's,

@@ -166,6 +166,9 @@ void Session::Worker::loop() {
   next_tick = now_s();
   while (!quit) {
     take_commands();
+    // The run's clock counts training only: not a pause, nor an episode of
+    // its policy from a placed start (wall_time, the time to policy).
+    if (run) run->hold_clock(state.activity != Activity::Training);
     switch (state.activity) {
       case Activity::Training:
         try {

@@ -25,7 +25,7 @@ double now_seconds() {
 }
 }  // namespace
 
-double Trainer::seconds() const { return now_seconds() - start_time_; }
+double Trainer::seconds() const { return clock_.seconds(); }
 
 namespace {
 // Waits for the helper thread's job when the scope is left early (the
@@ -134,7 +134,7 @@ Trainer::Trainer(const Config& config, uint64_t seed)
   for (int e = 0; e < t.demo_envs; ++e) demo_.emplace_back(cfg_.task);
   demo_flag_.assign(t.num_envs, 0);
   for (int e = 0; e < t.num_envs; ++e) demo_flag_[e] = demonstrating(e);
-  start_time_ = now_seconds();
+  clock_.set(0);
 }
 
 VecEnv::StartSampler Trainer::start_sampler() const {
@@ -360,7 +360,7 @@ void Trainer::record(double eps) {
       row.loss = last_loss_;
       row.mean_max_q = ep_q_[e] / ep_len_[e];
       row.delta_q = layout_.has_delta_q() ? ep_dq_[e].mean() : NAN;
-      row.wall_time = now_seconds() - start_time_;
+      row.wall_time = clock_.seconds();
       rows_.push_back(row);
     }
     ep_return_[e] = ep_q_[e] = 0;

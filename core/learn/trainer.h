@@ -21,6 +21,7 @@
 #include "core/learn/dqn.h"
 #include "core/learn/model_file.h"
 #include "core/learn/worker.h"
+#include "core/sim/active_clock.h"
 #include "core/sim/config.h"
 #include "core/sim/error.h"
 #include "core/sim/progress.h"
@@ -73,7 +74,10 @@ class Trainer {
   int64_t episodes() const { return episodes_; }
   // Seconds of training so far, as progress.csv's wall_time counts them
   // (a resume goes on from the checkpoint's count).
+  // They do not count while the clock is held (hold_clock) or the process is
+  // stopped (core/sim/active_clock.h).
   double seconds() const;
+  void hold_clock(bool held) { clock_.hold(held); }
   double epsilon() const { return linear_schedule(cfg_.train, episodes_); }
   bool done() const;
   // The episodes that ended in the last step().
@@ -177,7 +181,7 @@ class Trainer {
   int64_t interactions_ = 0, episodes_ = 0, demo_episodes_ = 0, since_update_ = 0;
   double return_sum_ = 0, last_loss_ = 0;
   std::vector<EpisodeRow> rows_;
-  double start_time_ = 0;
+  ActiveClock clock_;  // seconds() and wall_time: held while the app pauses, still while stopped
   LoopTimes times_;
   // train.learner_threads: a second thread runs every second learner's
   // forward passes and updates beside the others' (heterogeneous, or train.ensemble > 1).

@@ -1,0 +1,115 @@
+#include "core/sim/active_clock.h"
+
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+namespace rodcarry {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+
+double steady_seconds() {
+  return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+}
+
+// Set by the SIGCONT handler (a lock-free store is async-signal-safe).
+std::atomic<bool> g_continued{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+// The stopped nanoseconds counted so far (written by the watch thread only).
+std::atomic<int64_t> g_stopped_ns{0};
+
+void on_continue(int) { g_continued.store(true); }
+
+// The watch: beats every kBeat. When the process was stopped, the beat after
+// the continue comes late by the stop's length; the handler's mark may come
+// just before or just after that beat, so a late beat is held as a candidate
+// for up to a second and counted when the mark is seen.
+void watch() {
+  constexpr auto kBeat = std::chrono::milliseconds(10);
+  constexpr auto kLate = std::chrono::milliseconds(30);  // later than this: a candidate
+  constexpr auto kPairing = std::chrono::seconds(1);
+  auto prev = Clock::now();
+  Clock::duration candidate{0};
+  Clock::time_point candidate_at{};
+  for (;;) {
+    std::this_thread::sleep_for(kBeat);
+    const auto t = Clock::now();
+    const auto late = t - prev - kBeat;
+    prev = t;
+    if (late > kLate) candidate = late, candidate_at = t;
+    if (g_continued.exchange(false) && candidate.count() > 0 && t - candidate_at < kPairing) {
+      g_stopped_ns.fetch_add(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(candidate).count());
+      candidate = Clock::duration{0};
+    }
+  }
+}
+
+void start_watch() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    struct sigaction old {};
+    if (sigaction(SIGCONT, nullptr, &old) == 0 && old.sa_handler == SIG_DFL &&
+        !(old.sa_flags & SA_SIGINFO)) {
+      struct sigaction sa {};
+      sa.sa_handler = on_continue;
+      sigemptyset(&sa.sa_mask);
+      sa.sa_flags = SA_RESTART;
+      sigaction(SIGCONT, &sa, nullptr);
+    }
+    std::thread(watch).detach();  // lives as long as the process
+  });
+}
+}  // namespace
+
+double process_stopped_seconds() { return double(g_stopped_ns.load()) * 1e-9; }
+
+ActiveClock::ActiveClock() : ActiveClock(steady_seconds, process_stopped_seconds) { start_watch(); }
+
+ActiveClock::ActiveClock(Source now, Source stopped)
+    : now_(std::move(now)), stopped_(std::move(stopped)) {
+  started_ = now_();
+  stopped0_ = stopped_();
+}
+
+double ActiveClock::running_count() const {
+  const double s = base_ + (now_() - started_) - (stopped_() - stopped0_);
+  // A stop measured a little long (the watch woke late) never runs the count back.
+  if (s > read_) read_ = s;
+  return read_;
+}
+
+double ActiveClock::seconds() const {
+  std::lock_guard<std::mutex> lock(m_);
+  return held_ ? base_ : running_count();
+}
+
+void ActiveClock::set(double seconds) {
+  std::lock_guard<std::mutex> lock(m_);
+  base_ = read_ = seconds;
+  started_ = now_();
+  stopped0_ = stopped_();
+}
+
+void ActiveClock::hold(bool held) {
+  std::lock_guard<std::mutex> lock(m_);
+  if (held == held_) return;
+  if (held) {
+    base_ = running_count();
+  } else {
+    read_ = base_;
+    started_ = now_();
+    stopped0_ = stopped_();
+  }
+  held_ = held;
+}
+
+bool ActiveClock::held() const {
+  std::lock_guard<std::mutex> lock(m_);
+  return held_;
+}
+
+}  // namespace rodcarry

@@ -1,0 +1,46 @@
+#pragma once
+// The seconds a training is counted as having taken (progress.csv's
+// wall_time, run.json's time to policy): a steady clock that does not run
+// while the training is held (the app's pause, or while its policy runs from a
+// placed start) nor while the process is stopped (SIGSTOP, Ctrl-Z), so that
+// a run's recorded time is the learner's, however it was interrupted.
+#include <functional>
+#include <mutex>
+
+namespace rodcarry {
+
+// Seconds this process has spent stopped (SIGSTOP, SIGTSTP) since the first
+// ActiveClock was made, to within about 20 ms a stop. A watch thread beats
+// every 10 ms; a SIGCONT handler (installed then, unless the process has
+// its own) marks a continue, and the gap in the beats that goes with it is
+// the stop. A gap without a continue (the machine too busy to run the watch)
+// is not a stop and is not counted.
+double process_stopped_seconds();
+
+class ActiveClock {
+ public:
+  using Source = std::function<double()>;
+  // Counting from 0. The sources are for tests: seconds on a steady clock,
+  // and the process's stopped seconds so far.
+  ActiveClock();
+  ActiveClock(Source now, Source stopped);
+
+  double seconds() const;
+  // Goes on from `seconds` (a resume: the checkpoint's count).
+  void set(double seconds);
+  // Held: the count stands still until released. Idempotent.
+  void hold(bool held);
+  bool held() const;
+
+ private:
+  double running_count() const;  // with m_ held
+  Source now_, stopped_;
+  mutable std::mutex m_;
+  double base_ = 0;          // the count when the clock last started running
+  double started_ = 0;       // now_() then
+  double stopped0_ = 0;      // stopped_() then
+  mutable double read_ = 0;  // the count last read: it never goes back
+  bool held_ = false;
+};
+
+}  // namespace rodcarry
