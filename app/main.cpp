@@ -79,14 +79,20 @@ void keep_freed_memory() {
 // unknown subcommand (CLI11: "A subcommand is required"), or an unknown
 // option of a subcommand whose required arguments are missing too (CLI11
 // reports only those). `args` are in order.
+// The subcommand the arguments (in order) name first, or nullptr.
+const CLI::App* named_command(const CLI::App& app, const std::vector<std::string>& args) {
+  if (args.empty()) return nullptr;
+  for (const CLI::App* s : app.get_subcommands([](const CLI::App*) { return true; }))
+    if (s->get_name() == args[0]) return s;
+  return nullptr;
+}
+
 std::string clearer_parse_error(const CLI::App& app, const std::vector<std::string>& args) {
   if (args.empty()) return "";
   std::string accepted;
   for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
     accepted += (accepted.empty() ? "" : ", ") + sub->get_name();
-  const CLI::App* sub = nullptr;
-  for (const CLI::App* s : app.get_subcommands([](const CLI::App*) { return true; }))
-    if (s->get_name() == args[0]) sub = s;
+  const CLI::App* sub = named_command(app, args);
   if (!sub) {
     if (args[0] == "-h" || args[0] == "--help") return "";
     return "unknown command '" + args[0] + "' (accepted: " + accepted + "; see rodcarry --help)";
@@ -151,9 +157,8 @@ extern "C" __attribute__((visibility("default"))) int rodcarry_cli_main(int argc
     if (msg.empty()) msg = e.get_name();
     // The help to see is the command's: `rodcarry eval --trials abc` points to `rodcarry eval
     // --help`.
-    std::string help = "rodcarry";
-    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
-      if (!in_order.empty() && sub->get_name() == in_order[0]) help += " " + in_order[0];
+    const CLI::App* sub = named_command(app, in_order);
+    const std::string help = sub ? "rodcarry " + sub->get_name() : std::string("rodcarry");
     std::fprintf(stderr, "rodcarry: %s (see %s --help)\n", one_line(msg, false).c_str(),
                  help.c_str());
     return 2;
