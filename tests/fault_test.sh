@@ -96,30 +96,34 @@ wait_bounded $pid 60 >/dev/null
 
 # --- 4b. A stopped training counts no time while it is stopped --------------
 # kill -STOP (or Ctrl-Z) for 5 s: progress.csv's wall_time, and so the run's
-# recorded time and time to policy, leave those seconds out.
+# recorded time and time to policy, leave those seconds out. Compared from
+# the last row before the stop to the first after it (start-up and exit are
+# not in either).
 section "a stopped training's clock"
 rm -rf "$tmp/stopped"
-t0=$(date +%s.%N)
 "$bin" train --algo homogeneous --steps 100000000 --out "$tmp/stopped" "${tiny[@]}" >/dev/null 2>&1 &
 pid=$!
+rows() { cat "$tmp/stopped/progress.csv" 2>/dev/null | wc -l; }
+last_wall() { tail -1 "$tmp/stopped/progress.csv" | awk -F, '{ print $NF }'; }
 # Until its SIGCONT handler is in (SigCgt, signal 18) and an episode is written.
 for i in $(seq 600); do
   cgt=$(awk '/^SigCgt/ { print $2 }' /proc/"$pid"/status 2>/dev/null)
-  [ -n "$cgt" ] && [ $((0x$cgt & 0x20000)) != 0 ] &&
-    [ "$(cat "$tmp/stopped/progress.csv" 2>/dev/null | wc -l)" -ge 2 ] && break
+  [ -n "$cgt" ] && [ $((0x$cgt & 0x20000)) != 0 ] && [ "$(rows)" -ge 2 ] && break
   sleep 0.1
 done
 kill -STOP $pid
+r0=$(date +%s.%N)
+n0=$(rows)
+w0=$(last_wall)
 sleep 5  # the stop's length is the input here, not a wait for the process
 kill -CONT $pid
-rows=$(wc -l <"$tmp/stopped/progress.csv")
-for i in $(seq 600); do [ "$(wc -l <"$tmp/stopped/progress.csv")" -gt "$rows" ] && break; sleep 0.1; done
+for i in $(seq 600); do [ "$(rows)" -gt "$n0" ] && break; sleep 0.1; done
+r1=$(date +%s.%N)
+w1=$(last_wall)
 kill -INT $pid
 wait_bounded $pid 60 >/dev/null
-t1=$(date +%s.%N)
-wall=$(tail -1 "$tmp/stopped/progress.csv" | awk -F, '{ print $NF }')
-if awk -v w="$wall" -v a="$t0" -v b="$t1" 'BEGIN { exit !(w > 0 && w < (b - a) - 4) }'; then ok
-else bad "stopped for 5 s: last wall_time $wall s of $(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }') s in all"; fi
+if awk -v w0="$w0" -v w1="$w1" -v a="$r0" -v b="$r1" 'BEGIN { exit !(w1 >= w0 && w1 - w0 < (b - a) - 4) }'; then ok
+else bad "stopped for 5 s: wall_time went $w0 -> $w1 s over $(awk -v a="$r0" -v b="$r1" 'BEGIN { print b - a }') s"; fi
 
 # --- 5. Nothing a user types reaches a shell -------------------------------
 section "shell-looking paths"

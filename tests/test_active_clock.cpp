@@ -73,3 +73,48 @@ TEST(ActiveClock, SetGoesOnFromAResumedCountHeldOrNot) {
   t.now += 1;
   EXPECT_DOUBLE_EQ(c.seconds(), 51);
 }
+
+// The stop watch's beats (every 10 ms; `late`: seconds later than planned).
+TEST(StopBeats, ALateBeatAndAContinueMakeOneStopWhicheverComesFirst) {
+  {  // the late beat first, the continue's mark at the next beat
+    StopBeats b;
+    EXPECT_EQ(b.beat(0.001, 10.00, false), 0);
+    EXPECT_EQ(b.beat(5.0, 15.01, false), 0);
+    EXPECT_DOUBLE_EQ(b.beat(0.002, 15.02, true), 5.0);
+    EXPECT_EQ(b.beat(0.001, 15.03, false), 0);  // counted once
+    EXPECT_EQ(b.beat(0.001, 15.04, true), 0);   // a second continue adds nothing
+  }
+  {  // the mark seen at the late beat itself
+    StopBeats b;
+    EXPECT_DOUBLE_EQ(b.beat(2.5, 12.5, true), 2.5);
+  }
+  {  // the mark seen a beat before the late one (the stop came between a beat's clock read and
+     // its look at the mark)
+    StopBeats b;
+    EXPECT_EQ(b.beat(0.001, 10.00, true), 0);
+    EXPECT_DOUBLE_EQ(b.beat(3.0, 13.01, false), 3.0);
+  }
+}
+
+TEST(StopBeats, ABusyMachineOrAContinueAloneIsNoStop) {
+  StopBeats b;
+  // Beats late because the machine was busy, with no continue: nothing.
+  EXPECT_EQ(b.beat(0.2, 10.0, false), 0);
+  EXPECT_EQ(b.beat(0.1, 10.2, false), 0);
+  // A continue more than a second later does not take them for a stop.
+  EXPECT_EQ(b.beat(0.001, 11.5, true), 0);
+  // Nor is a beat late after that continue's next beat.
+  EXPECT_EQ(b.beat(0.001, 11.51, false), 0);
+  EXPECT_EQ(b.beat(0.5, 12.02, false), 0);
+  EXPECT_EQ(b.beat(0.001, 12.03, false), 0);
+  // Beats a little late (under 30 ms) are never a stop.
+  EXPECT_EQ(b.beat(0.02, 20.0, true), 0);
+  EXPECT_EQ(b.beat(0.02, 20.03, false), 0);
+}
+
+TEST(StopBeats, ALaterSmallerLateBeatDoesNotReplaceTheStopBeforeItsMark) {
+  StopBeats b;
+  EXPECT_EQ(b.beat(5.0, 15.0, false), 0);
+  EXPECT_EQ(b.beat(0.04, 15.05, false), 0);  // the machine busy just after the continue
+  EXPECT_DOUBLE_EQ(b.beat(0.001, 15.06, true), 5.0);
+}

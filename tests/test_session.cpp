@@ -184,10 +184,11 @@ TEST(Session, APauseIsNotCountedInTheRunsSeconds) {
       s, [&](const Snapshot& x) { return x.history.size() > n0; }, 60);
   s.command([](PendingCommands& c) { c.pause = true; });
   const auto seen0 = std::chrono::steady_clock::now();
-  const size_t n1 = snap->history.size();
-  const double e0 = snap->history.back().seconds;
   snap = wait_for(s, [](const Snapshot& x) { return x.activity == Activity::Paused; });
   ASSERT_EQ(snap->activity, Activity::Paused);
+  // Every episode ended before the pause is in this snapshot.
+  const size_t n1 = snap->history.size();
+  const double e0 = snap->history.back().seconds;
   // The pause's length is the input here, not a wait for the worker.
   std::this_thread::sleep_until(seen0 + std::chrono::milliseconds(1500));
   s.command([](PendingCommands& c) { c.resume = true; });

@@ -495,6 +495,11 @@ void Run::validate_now() {
 }
 
 void Run::hold_clock(bool held) {
+  if (held == clock_held_) return;
+  clock_held_ = held;
+  // The members running ahead on their threads stop at their next vector
+  // step first, so that none trains on a held clock (their clocks stay member 1's).
+  if (held) members_.interrupt_chunks();
   for (size_t k = 0; k < members_.size(); ++k) members_[k].hold_clock(held);
 }
 

@@ -116,7 +116,8 @@ class Run {
   bool train(const std::function<void(const Run&)>& after_step = nullptr);
   // Holds (or releases) every member's clock: the app holds it while its
   // training is paused or its policy runs from a placed start, so that
-  // wall_time and the time to policy count training only.
+  // wall_time and the time to policy count training only. Holding first
+  // ends the chunks of the members running ahead (they go on at the next step()).
   void hold_clock(bool held);
   // The run was ended by setup.stop (an interrupted finish()).
   bool interrupted() const { return interrupted_; }
@@ -188,7 +189,8 @@ class Run {
   std::vector<EpisodeRow> recent_;
   bool validate_first_ = false;  // resumed at a validation point
   bool interrupted_ = false;
-  int64_t episodes_ = 0;  // rows numbered so far
+  bool clock_held_ = false;  // hold_clock()
+  int64_t episodes_ = 0;     // rows numbered so far
   AppendFile progress_;
   std::string resumed_from_;
   bool lag_changed_ = false;  // a resume changed train.ensemble_lag

@@ -364,7 +364,10 @@ void Session::Worker::apply(const PendingCommands& c) {
           state.live = EpisodeRecord{};
           display_env = run->trainer().env().size() - 1;
         }
+        // The Step is training: its seconds (and a validation it brings) count.
+        run->hold_clock(false);
         train_step();
+        if (run) run->hold_clock(true);
       } else if (watch && !watch->done()) {
         // A Step a person drove (a press of a direction while paused): those directions for
         // this one step, whatever is held by the time it is taken.

@@ -23,28 +23,20 @@ std::atomic<int64_t> g_stopped_ns{0};
 
 void on_continue(int) { g_continued.store(true); }
 
-// The watch: beats every kBeat. When the process was stopped, the beat after
-// the continue comes late by the stop's length; the handler's mark may come
-// just before or just after that beat, so a late beat is held as a candidate
-// for up to a second and counted when the mark is seen.
+// The watch: beats every kBeat (StopBeats decides what a late one was).
 void watch() {
   constexpr auto kBeat = std::chrono::milliseconds(10);
-  constexpr auto kLate = std::chrono::milliseconds(30);  // later than this: a candidate
-  constexpr auto kPairing = std::chrono::seconds(1);
+  StopBeats beats;
   auto prev = Clock::now();
-  Clock::duration candidate{0};
-  Clock::time_point candidate_at{};
   for (;;) {
     std::this_thread::sleep_for(kBeat);
     const auto t = Clock::now();
-    const auto late = t - prev - kBeat;
+    const double late = std::chrono::duration<double>(t - prev - kBeat).count();
     prev = t;
-    if (late > kLate) candidate = late, candidate_at = t;
-    if (g_continued.exchange(false) && candidate.count() > 0 && t - candidate_at < kPairing) {
-      g_stopped_ns.fetch_add(
-          std::chrono::duration_cast<std::chrono::nanoseconds>(candidate).count());
-      candidate = Clock::duration{0};
-    }
+    const double stop =
+        beats.beat(late, std::chrono::duration<double>(t.time_since_epoch()).count(),
+                   g_continued.exchange(false));
+    if (stop > 0) g_stopped_ns.fetch_add(int64_t(stop * 1e9));
   }
 }
 
@@ -64,6 +56,20 @@ void start_watch() {
   });
 }
 }  // namespace
+
+double StopBeats::beat(double late, double t, bool continued) {
+  constexpr double kLate = 0.03, kPairing = 1.0;
+  const bool have_candidate = candidate > 0 && t - candidate_at < kPairing;
+  if (late > kLate && (!have_candidate || late > candidate)) candidate = late, candidate_at = t;
+  if (continued) mark_beats = 2;  // this beat and the next
+  if (mark_beats == 0) return 0;
+  --mark_beats;
+  if (candidate <= 0 || t - candidate_at >= kPairing) return 0;
+  const double stop = candidate;
+  candidate = 0;
+  mark_beats = 0;
+  return stop;
+}
 
 double process_stopped_seconds() { return double(g_stopped_ns.load()) * 1e-9; }
 

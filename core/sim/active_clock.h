@@ -17,6 +17,19 @@ namespace rodcarry {
 // is not a stop and is not counted.
 double process_stopped_seconds();
 
+// The watch's decision at each beat (apart for tests): `late` is how many
+// seconds later than planned the beat came, at time `t`, and `continued`
+// whether a continue was marked since the last beat. Returns the seconds of
+// a stop to count now. The mark may come just after the late beat, or (a
+// stop between a beat's clock read and its look at the mark) one beat before
+// it: a beat more than 30 ms late is held as the candidate (the larger one,
+// while unpaired) for up to a second, and a mark waits one beat.
+struct StopBeats {
+  double candidate = 0, candidate_at = 0;
+  int mark_beats = 0;  // beats a mark still waits for its late beat
+  double beat(double late, double t, bool continued);
+};
+
 class ActiveClock {
  public:
   using Source = std::function<double()>;
