@@ -105,12 +105,9 @@ rm -rf "$tmp/stopped"
 pid=$!
 rows() { cat "$tmp/stopped/progress.csv" 2>/dev/null | wc -l; }
 last_wall() { tail -1 "$tmp/stopped/progress.csv" | awk -F, '{ print $NF }'; }
-# Until its SIGCONT handler is in (SigCgt, signal 18) and an episode is written.
-for i in $(seq 600); do
-  cgt=$(awk '/^SigCgt/ { print $2 }' /proc/"$pid"/status 2>/dev/null)
-  [ -n "$cgt" ] && [ $((0x$cgt & 0x20000)) != 0 ] && [ "$(rows)" -ge 2 ] && break
-  sleep 0.1
-done
+# Until its SIGCONT handler (signal 18) is in and an episode is written.
+wait_handler $pid 18
+for i in $(seq 600); do [ "$(rows)" -ge 2 ] && break; sleep 0.1; done
 kill -STOP $pid
 r0=$(date +%s.%N)
 n0=$(rows)

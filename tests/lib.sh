@@ -34,13 +34,14 @@ expect_error() {
   grep -q -- "$pattern" "$tmp/err" && ok || bad "$cmd: '$(head -c 300 "$tmp/err")' lacks '$pattern'"
 }
 
-# wait_handler PID: waits (up to 60 s) until the process has installed its
-# SIGINT handler (SigCgt in /proc), so that a signal sent next is its own to take.
+# wait_handler PID [SIGNAL]: waits (up to 60 s) until the process has installed
+# its handler of SIGNAL (a number; 2, SIGINT, when left out: SigCgt in /proc),
+# so that a signal sent next is its own to take.
 wait_handler() {
-  local pid="$1" i cgt
+  local pid="$1" bit=$((1 << (${2:-2} - 1))) i cgt
   for ((i = 0; i < 6000; i++)); do
     cgt=$(awk '/^SigCgt/ { print $2 }' /proc/"$pid"/status 2>/dev/null)
-    [ -n "$cgt" ] && [ $((0x$cgt & 2)) != 0 ] && return 0
+    [ -n "$cgt" ] && [ $((0x$cgt & bit)) != 0 ] && return 0
     sleep 0.01
   done
   return 1
