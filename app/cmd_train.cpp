@@ -8,6 +8,7 @@
 
 #include "app/commands.h"
 #include "core/learn/run.h"
+#include "core/sim/active_clock.h"
 #include "core/sim/error.h"
 
 namespace rodcarry {
@@ -120,12 +121,16 @@ class TrainCommand : public Command {
     auto seconds = [&] {
       return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     };
+    // The rate and the ETA leave out the seconds the process spent stopped
+    // (Ctrl-Z, SIGSTOP): they are what the training does while it runs.
+    const ActiveClock running;
     double last_print = -1;
     const int64_t start_steps = run->trainer().interactions();
     const auto report = [&](const Run& at) {
-      const double s = seconds();
-      if (s - last_print < (tty ? 0.5 : 10.0)) return;
-      last_print = s;
+      const double real = seconds();
+      if (real - last_print < (tty ? 0.5 : 10.0)) return;
+      last_print = real;
+      const double s = running.seconds();
       const EpisodeRow& r = at.recent().back();
       const double total =
           config.train.episodes > 0 ? double(config.train.episodes) : double(config.train.steps);

@@ -17,6 +17,7 @@
 
 #include "app/commands.h"
 #include "app/report_util.h"
+#include "core/sim/active_clock.h"
 #include "core/sim/error.h"
 #include "core/sim/files.h"
 #include "core/sim/progress.h"
@@ -152,7 +153,9 @@ bool run_sweep_locally(const std::string& out, const SweepSpec& spec,
       }
     }
   };
-  const double t_start = now_s();
+  // The ETA's rate leaves out the seconds the process spent stopped (Ctrl-Z,
+  // SIGSTOP): what the sweep does while it runs.
+  const ActiveClock running_clock;
   const int done_before = int(jobs.size()) - n;
   std::vector<std::thread> pool;
   for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
@@ -189,7 +192,8 @@ bool run_sweep_locally(const std::string& out, const SweepSpec& spec,
       double work_done = finished;
       for (const auto& r : running) work_done += r.fraction;
       // Throughput so far (jobs per second, all threads together) over what is left.
-      const double eta = work_done > 0.02 ? remaining_work * (now - t_start) / work_done : NAN;
+      const double eta =
+          work_done > 0.02 ? remaining_work * running_clock.seconds() / work_done : NAN;
       const std::string line =
           sweep_progress_line(done, int(jobs.size()), running, running.empty() ? NAN : eta);
       std::lock_guard<std::mutex> lock(mutex);

@@ -101,8 +101,9 @@ wait_bounded $pid 60 >/dev/null
 # not in either).
 section "a stopped training's clock"
 rm -rf "$tmp/stopped"
-"$bin" train --algo homogeneous --steps 100000000 --out "$tmp/stopped" "${tiny[@]}" >/dev/null 2>&1 &
+"$bin" train --algo homogeneous --steps 100000000 --out "$tmp/stopped" "${tiny[@]}" >"$tmp/stopped.out" 2>&1 &
 pid=$!
+lines() { grep -c "steps/s" "$tmp/stopped.out"; }
 rows() { cat "$tmp/stopped/progress.csv" 2>/dev/null | wc -l; }
 last_wall() { tail -1 "$tmp/stopped/progress.csv" | awk -F, '{ print $NF }'; }
 # Until its SIGCONT handler (signal 18) is in and an episode is written.
@@ -111,16 +112,29 @@ for i in $(seq 600); do [ "$(rows)" -ge 2 ] && break; sleep 0.1; done
 kill -STOP $pid
 r0=$(date +%s.%N)
 n0=$(rows)
+l0=$(lines)
 w0=$(last_wall)
 sleep 5  # the stop's length is the input here, not a wait for the process
 kill -CONT $pid
 for i in $(seq 600); do [ "$(rows)" -gt "$n0" ] && break; sleep 0.1; done
 r1=$(date +%s.%N)
 w1=$(last_wall)
+# The console's first line after the stop (one every 10 s of real time).
+for i in $(seq 300); do [ "$(lines)" -gt "$l0" ] && break; sleep 0.1; done
 kill -INT $pid
 wait_bounded $pid 60 >/dev/null
 if awk -v w0="$w0" -v w1="$w1" -v a="$r0" -v b="$r1" 'BEGIN { exit !(w1 >= w0 && w1 - w0 < (b - a) - 4) }'; then ok
 else bad "stopped for 5 s: wall_time went $w0 -> $w1 s over $(awk -v a="$r0" -v b="$r1" 'BEGIN { print b - a }') s"; fi
+# Its steps/s is the rate while running: times the training's own seconds at
+# that step (progress.csv) it gives the step. Counting the stop, about 4 s of
+# running in 9 s, it would give under half of it.
+line=$(grep "steps/s" "$tmp/stopped.out" | sed -n "$((l0 + 1))p")
+step=$(echo "$line" | awk '{ print $2 }')
+sps=$(echo "$line" | awk '{ for (i = 1; i < NF; ++i) if ($(i + 1) == "steps/s") print $i }')
+wall=$(awk -F, -v s="$step" '$2 == s { print $NF; exit }' "$tmp/stopped/progress.csv")
+if [ -n "$step" ] && [ -n "$sps" ] && [ -n "$wall" ] &&
+   awk -v n="$step" -v r="$sps" -v w="$wall" 'BEGIN { q = r * w / n; exit !(q > 0.8 && q < 1.25) }'; then ok
+else bad "the console's rate after a stop: '$line', the run's seconds at that step '$wall'"; fi
 
 # --- 5. Nothing a user types reaches a shell -------------------------------
 section "shell-looking paths"
