@@ -471,6 +471,16 @@ if "$bin" reproduce --budget quick --trials 20 --out "$tmp/rep" >"$tmp/rep.out" 
 else
   bad "reproduce quick: $(tail -3 "$tmp/rep.out")"
 fi
+# Its machine line names the matrix kernel the trainings ran on, as bench learner does.
+kernel=$(timeout 120 "$bin" bench learner --seconds 1 --json |
+         python3 -c 'import json,sys; print(json.load(sys.stdin)["blas_kernel"])')
+if [ -n "$kernel" ] && [ "$kernel" != "not OpenBLAS" ] &&
+   grep -qF -- "- Machine: " "$tmp/rep/report.md" &&
+   grep -F -- "- Machine: " "$tmp/rep/report.md" | grep -qF ", OpenBLAS kernel $kernel, host "; then
+  ok
+else
+  bad "reproduce machine line: '$(grep -F -- "- Machine: " "$tmp/rep/report.md")' against bench learner's '$kernel'"
+fi
 want=$("$bin" eval --model "$root/assets/models/one-training/heterogeneous" --trials 20 --seed 7 --json |
        python3 -c 'import json,sys; j=json.load(sys.stdin); print("%.3f" % j["success_rate"])')
 got=$(awk '/^## Success rate/ { on = 1 } on && /^\| heterogeneous \|/ { print $4; exit }' "$tmp/rep/report.md")

@@ -4,7 +4,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <set>
+#include <string>
 #include <thread>
 
 #include "core/learn/dqn.h"
@@ -203,4 +205,37 @@ TEST(Dqn, ASeedGivesTheSameFirstWeightsWhileAnotherThreadMakesNetworks) {
   EXPECT_GE(made.load() - before, 2000) << "in " << builds << " builds";
   EXPECT_EQ(same, builds) << made.load() - before << " networks made beside " << builds
                           << " builds";
+}
+
+TEST(Dqn, BlasKernelNamesOpenBlasChoiceAndTheVariableThatForcedIt) {
+  const char* at_start = std::getenv("OPENBLAS_CORETYPE");
+  const std::string saved = at_start ? at_start : "";
+  ASSERT_EQ(unsetenv("OPENBLAS_CORETYPE"), 0);
+  const std::string kernel = blas_kernel();
+  // LibTorch here runs on Debian's OpenBLAS (scripts/packages.txt).
+  EXPECT_NE(kernel, "not OpenBLAS");
+  EXPECT_FALSE(kernel.empty());
+  EXPECT_EQ(kernel.find('('), std::string::npos) << kernel;
+  // OpenBLAS read the variable when it loaded: a kernel it names is the one it runs.
+  if (saved == "Haswell" || saved == "SkylakeX" || saved == "Cooperlake") {
+    EXPECT_EQ(kernel, saved);
+  }
+
+  ASSERT_EQ(setenv("OPENBLAS_CORETYPE", "Haswell", 1), 0);
+  EXPECT_EQ(blas_kernel(), kernel + " (OPENBLAS_CORETYPE=Haswell)");
+  ASSERT_EQ(setenv("OPENBLAS_CORETYPE",
+                   "a\x01"
+                   "b",
+                   1),
+            0);
+  EXPECT_EQ(blas_kernel(), kernel + " (OPENBLAS_CORETYPE=a?b)");
+  ASSERT_EQ(setenv("OPENBLAS_CORETYPE", std::string(100, 'x').c_str(), 1), 0);
+  EXPECT_EQ(blas_kernel(), kernel + " (OPENBLAS_CORETYPE=" + std::string(32, 'x') + ")");
+  ASSERT_EQ(setenv("OPENBLAS_CORETYPE", "", 1), 0);
+  EXPECT_EQ(blas_kernel(), kernel);
+
+  if (at_start)
+    setenv("OPENBLAS_CORETYPE", saved.c_str(), 1);
+  else
+    unsetenv("OPENBLAS_CORETYPE");
 }

@@ -3,6 +3,8 @@
 #include <dlfcn.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cstdlib>
 #include <optional>
 
 namespace rodcarry {
@@ -18,6 +20,22 @@ void pin_blas_threads() {
   static const auto set =
       reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
   if (set) set(1);
+}
+
+std::string blas_kernel() {
+  using CoreName = char* (*)();
+  static const auto name = reinterpret_cast<CoreName>(dlsym(RTLD_DEFAULT, "openblas_get_corename"));
+  if (!name) return "not OpenBLAS";
+  std::string kernel = name();
+  // The variable as set, so a name OpenBLAS did not take (it then looks at the
+  // CPU itself) reads beside the kernel it chose.
+  if (const char* forced = std::getenv("OPENBLAS_CORETYPE"); forced && *forced) {
+    std::string value;
+    for (const char* c = forced; *c && value.size() < 32; ++c)
+      value += std::isprint(static_cast<unsigned char>(*c)) ? *c : '?';
+    kernel += " (OPENBLAS_CORETYPE=" + value + ")";
+  }
+  return kernel;
 }
 
 void copy_parameters(QNetwork& from, QNetwork& to) {

@@ -77,6 +77,13 @@ class DoubleDqn {
 // beside others in a sweep or in the app. No-op without OpenBLAS.
 void pin_blas_threads();
 
+// The matrix kernel OpenBLAS runs ("Cooperlake", "Haswell", ...), followed by
+// " (OPENBLAS_CORETYPE=value)" when that variable is set (it overrides
+// OpenBLAS's own look at the CPU); "not OpenBLAS" without OpenBLAS. The kernel sets how fast a
+// gradient update is (docs/learning.md, "Time"), so benchmarks and reports
+// name it beside the machine.
+std::string blas_kernel();
+
 // Copies parameters of one network into another of the same shape.
 void copy_parameters(QNetwork& from, QNetwork& to);
 
