@@ -105,9 +105,8 @@ class BenchCommand : public Command {
     if (json_) {
       std::cout << j.dump() << "\n";
     } else {
-      std::printf("%s training loop, batch %d, %d torch thread(s), OpenBLAS kernel %s:\n",
-                  algo_.c_str(), config.train.batch, config.train.torch_threads,
-                  blas_kernel().c_str());
+      std::printf("%s training loop, batch %d, %d torch thread(s), %s:\n", algo_.c_str(),
+                  config.train.batch, config.train.torch_threads, blas_kernel().c_str());
       std::printf("  env steps/s with learning:  %.0f (the original: about 12)\n",
                   j["env_steps_per_s_training"].get<double>());
       std::printf("  gradient updates/s:         %.1f\n", j["updates_per_s"].get<double>());

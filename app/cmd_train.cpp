@@ -3,10 +3,12 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
 #include "app/commands.h"
+#include "app/report_util.h"
 #include "core/learn/run.h"
 #include "core/sim/active_clock.h"
 #include "core/sim/error.h"
@@ -123,25 +125,26 @@ class TrainCommand : public Command {
     };
     // The rate and the ETA leave out the seconds the process spent stopped
     // (Ctrl-Z, SIGSTOP): they are what the training does while it runs.
-    const ActiveClock running;
+    const RunRate rate;
     double last_print = -1;
     const int64_t start_steps = run->trainer().interactions();
     const auto report = [&](const Run& at) {
       const double real = seconds();
       if (real - last_print < (tty ? 0.5 : 10.0)) return;
       last_print = real;
-      const double s = running.seconds();
       const EpisodeRow& r = at.recent().back();
       const double total =
           config.train.episodes > 0 ? double(config.train.episodes) : double(config.train.steps);
       const double done = config.train.episodes > 0 ? double(r.episode) : double(r.step);
-      const double sps = double(r.step - start_steps) / std::max(1e-9, s);
       const double start = config.train.episodes > 0 ? 0.0 : double(start_steps);
+      const double eta = rate.eta(done - start, total - done);
+      const std::string eta_text = std::isfinite(eta) ? fixed(eta, 0) + " s" : "?";
       std::printf(
           "%sstep %lld  episode %lld  success(100) %.2f  eps %.3f  loss %.4g  %.0f steps/s  ETA "
-          "%.0f s%s",
+          "%s%s",
           tty ? "\r" : "", (long long)r.step, (long long)r.episode, at.success100(), r.epsilon,
-          r.loss, sps, (total - done) / std::max(1e-9, done - start) * s, tty ? "   " : "\n");
+          r.loss, rate.per_second(double(r.step - start_steps)), eta_text.c_str(),
+          tty ? "   " : "\n");
       std::fflush(stdout);
     };
     try {

@@ -34,8 +34,8 @@ std::string machine_description() {
   char host[256] = {};
   gethostname(host, sizeof host - 1);
   return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " cores, " +
-         std::to_string(int(std::lround(mem_kb / 1048576.0))) +
-         " GiB RAM, no GPU used, OpenBLAS kernel " + blas_kernel() + ", host " + host;
+         std::to_string(int(std::lround(mem_kb / 1048576.0))) + " GiB RAM, no GPU used, " +
+         blas_kernel() + ", host " + host;
 }
 
 void write_figure(const std::string& path, int width, int height,

@@ -7,7 +7,8 @@
 namespace rodcarry {
 
 std::string fixed(double v, int decimals);
-// "AMD EPYC ..., 2 cores, 24 GiB RAM, no GPU used (host x)".
+// "AMD EPYC, 2 cores, 24 GiB RAM, no GPU used, OpenBLAS Haswell
+// (OPENBLAS_CORETYPE=Haswell), host x": the BLAS as this process runs it.
 std::string machine_description();
 // Draws one ImGui frame of `width` × `height` off-screen with `draw` and
 // writes it to `path` (atomically).

@@ -16,6 +16,7 @@
 
 #include "app/commands.h"
 #include "app/sweep_runner.h"
+#include "core/sim/active_clock.h"
 #include "core/sim/error.h"
 #include "core/sim/files.h"
 
@@ -96,7 +97,7 @@ int run_sweep_mpi(const std::string& out, const std::string& file, int threads_p
       size_t next = 0;
       int active = 0, finished = 0;
       std::string error;
-      const double t0 = now_s();
+      const RunRate rate;  // the ETA's pace, without the seconds this process was stopped
       double last = -1e9;
       for (;;) {
         for (int r = 1; r < size && next < todo.size() && !stop && error.empty(); ++r)
@@ -132,7 +133,7 @@ int run_sweep_mpi(const std::string& out, const std::string& file, int threads_p
               work += rj.back().fraction;
             }
           const double left = double(todo.size()) - work;
-          const double eta = work > 0.02 ? left * (now - t0) / work : NAN;
+          const double eta = rate.eta(work, left, 0.02);
           std::printf("%s\n", sweep_progress_line(int(jobs.size() - todo.size()) + finished,
                                                   int(jobs.size()), rj, eta)
                                   .c_str());

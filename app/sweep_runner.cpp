@@ -155,7 +155,7 @@ bool run_sweep_locally(const std::string& out, const SweepSpec& spec,
   };
   // The ETA's rate leaves out the seconds the process spent stopped (Ctrl-Z,
   // SIGSTOP): what the sweep does while it runs.
-  const ActiveClock running_clock;
+  const RunRate rate;
   const int done_before = int(jobs.size()) - n;
   std::vector<std::thread> pool;
   for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
@@ -192,8 +192,7 @@ bool run_sweep_locally(const std::string& out, const SweepSpec& spec,
       double work_done = finished;
       for (const auto& r : running) work_done += r.fraction;
       // Throughput so far (jobs per second, all threads together) over what is left.
-      const double eta =
-          work_done > 0.02 ? remaining_work * running_clock.seconds() / work_done : NAN;
+      const double eta = rate.eta(work_done, remaining_work, 0.02);
       const std::string line =
           sweep_progress_line(done, int(jobs.size()), running, running.empty() ? NAN : eta);
       std::lock_guard<std::mutex> lock(mutex);

@@ -471,12 +471,12 @@ if "$bin" reproduce --budget quick --trials 20 --out "$tmp/rep" >"$tmp/rep.out" 
 else
   bad "reproduce quick: $(tail -3 "$tmp/rep.out")"
 fi
-# Its machine line names the matrix kernel the trainings ran on, as bench learner does.
+# Its machine line names the BLAS and its kernels (of the process that wrote it), as bench learner does.
 kernel=$(timeout 120 "$bin" bench learner --seconds 1 --json |
          python3 -c 'import json,sys; print(json.load(sys.stdin)["blas_kernel"])')
-if [ -n "$kernel" ] && [ "$kernel" != "not OpenBLAS" ] &&
+if [ "${kernel#OpenBLAS }" != "$kernel" ] &&
    grep -qF -- "- Machine: " "$tmp/rep/report.md" &&
-   grep -F -- "- Machine: " "$tmp/rep/report.md" | grep -qF ", OpenBLAS kernel $kernel, host "; then
+   grep -F -- "- Machine: " "$tmp/rep/report.md" | grep -qF ", no GPU used, $kernel, host "; then
   ok
 else
   bad "reproduce machine line: '$(grep -F -- "- Machine: " "$tmp/rep/report.md")' against bench learner's '$kernel'"

@@ -125,15 +125,20 @@ kill -INT $pid
 wait_bounded $pid 60 >/dev/null
 if awk -v w0="$w0" -v w1="$w1" -v a="$r0" -v b="$r1" 'BEGIN { exit !(w1 >= w0 && w1 - w0 < (b - a) - 4) }'; then ok
 else bad "stopped for 5 s: wall_time went $w0 -> $w1 s over $(awk -v a="$r0" -v b="$r1" 'BEGIN { print b - a }') s"; fi
-# Its steps/s is the rate while running: times the training's own seconds at
-# that step (progress.csv) it gives the step. Counting the stop, about 4 s of
-# running in 9 s, it would give under half of it.
+# Its steps/s and ETA are the pace while running: at that step, by the
+# training's own seconds (progress.csv), they give the step and the steps
+# left. The stop lies inside the line's count (from the start), so counting
+# it, about 4 s of running in 9, would read under half; the check tells the
+# two apart while the stop is at least a tenth of the count (wall < 45 s).
 line=$(grep "steps/s" "$tmp/stopped.out" | sed -n "$((l0 + 1))p")
 step=$(echo "$line" | awk '{ print $2 }')
 sps=$(echo "$line" | awk '{ for (i = 1; i < NF; ++i) if ($(i + 1) == "steps/s") print $i }')
+eta=$(echo "$line" | awk '{ for (i = 1; i < NF; ++i) if ($i == "ETA") print $(i + 1) }')
 wall=$(awk -F, -v s="$step" '$2 == s { print $NF; exit }' "$tmp/stopped/progress.csv")
-if [ -n "$step" ] && [ -n "$sps" ] && [ -n "$wall" ] &&
-   awk -v n="$step" -v r="$sps" -v w="$wall" 'BEGIN { q = r * w / n; exit !(q > 0.8 && q < 1.25) }'; then ok
+if [ -n "$step" ] && [ -n "$sps" ] && [ -n "$eta" ] && [ -n "$wall" ] &&
+   awk -v n="$step" -v r="$sps" -v e="$eta" -v w="$wall" 'BEGIN {
+     q = r * w / n; p = e * n / ((100000000 - n) * w)
+     exit !(w < 45 && q > 0.9 && q < 1.12 && p > 0.9 && p < 1.12) }'; then ok
 else bad "the console's rate after a stop: '$line', the run's seconds at that step '$wall'"; fi
 
 # --- 5. Nothing a user types reaches a shell -------------------------------

@@ -4,6 +4,8 @@
 // (SIGSTOP / SIGCONT of a `rodcarry train`) is in tests/fault_test.sh.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "core/sim/active_clock.h"
 
 using namespace rodcarry;
@@ -117,4 +119,24 @@ TEST(StopBeats, ALaterSmallerLateBeatDoesNotReplaceTheStopBeforeItsMark) {
   EXPECT_EQ(b.beat(5.0, 15.0, false), 0);
   EXPECT_EQ(b.beat(0.04, 15.05, false), 0);  // the machine busy just after the continue
   EXPECT_DOUBLE_EQ(b.beat(0.001, 15.06, true), 5.0);
+}
+
+TEST(RunRate, ItsRateAndEtaCountOnlyTheSecondsTheProcessRan) {
+  Sources t;
+  const RunRate rate([&] { return t.now; }, [&] { return t.stopped; });
+  EXPECT_DOUBLE_EQ(rate.per_second(100), 0);  // no second has run yet
+  EXPECT_TRUE(std::isnan(rate.eta(0, 1)));
+  t.now += 10;
+  EXPECT_DOUBLE_EQ(rate.per_second(100), 10);
+  EXPECT_DOUBLE_EQ(rate.eta(0.25, 0.75), 30);  // a quarter in 10 s: 30 s for the rest
+  // Stopped for 30 s, then 10 s more running at the same pace.
+  t.now += 30;
+  t.stopped += 30;
+  t.now += 10;
+  EXPECT_DOUBLE_EQ(rate.seconds(), 20);
+  EXPECT_DOUBLE_EQ(rate.per_second(200), 10);
+  EXPECT_DOUBLE_EQ(rate.eta(0.5, 0.5), 20);
+  // Too little done to judge by.
+  EXPECT_TRUE(std::isnan(rate.eta(0.01, 0.99, 0.02)));
+  EXPECT_DOUBLE_EQ(rate.eta(0.04, 0.96, 0.02), 480);
 }

@@ -207,35 +207,41 @@ TEST(Dqn, ASeedGivesTheSameFirstWeightsWhileAnotherThreadMakesNetworks) {
                           << " builds";
 }
 
-TEST(Dqn, BlasKernelNamesOpenBlasChoiceAndTheVariableThatForcedIt) {
+namespace {
+// Puts OPENBLAS_CORETYPE back as it was when the test began, however it ends.
+struct CoreTypeRestore {
   const char* at_start = std::getenv("OPENBLAS_CORETYPE");
-  const std::string saved = at_start ? at_start : "";
+  std::string saved = at_start ? at_start : "";
+  bool was_set = at_start != nullptr;
+  ~CoreTypeRestore() {
+    if (was_set)
+      setenv("OPENBLAS_CORETYPE", saved.c_str(), 1);
+    else
+      unsetenv("OPENBLAS_CORETYPE");
+  }
+};
+}  // namespace
+
+TEST(Dqn, BlasKernelNamesOpenBlasChoiceAndTheVariableThatForcedIt) {
+  const CoreTypeRestore restore;
   ASSERT_EQ(unsetenv("OPENBLAS_CORETYPE"), 0);
   const std::string kernel = blas_kernel();
   // LibTorch here runs on Debian's OpenBLAS (scripts/packages.txt).
-  EXPECT_NE(kernel, "not OpenBLAS");
-  EXPECT_FALSE(kernel.empty());
+  ASSERT_EQ(kernel.rfind("OpenBLAS ", 0), 0u) << kernel;
+  EXPECT_GT(kernel.size(), std::string("OpenBLAS ").size());
   EXPECT_EQ(kernel.find('('), std::string::npos) << kernel;
-  // OpenBLAS read the variable when it loaded: a kernel it names is the one it runs.
-  if (saved == "Haswell" || saved == "SkylakeX" || saved == "Cooperlake") {
-    EXPECT_EQ(kernel, saved);
+  // OpenBLAS read the variable when it loaded: a core it names is the one it runs.
+  if (restore.saved == "Haswell" || restore.saved == "SkylakeX" || restore.saved == "Cooperlake") {
+    EXPECT_EQ(kernel, "OpenBLAS " + restore.saved);
   }
 
   ASSERT_EQ(setenv("OPENBLAS_CORETYPE", "Haswell", 1), 0);
   EXPECT_EQ(blas_kernel(), kernel + " (OPENBLAS_CORETYPE=Haswell)");
-  ASSERT_EQ(setenv("OPENBLAS_CORETYPE",
-                   "a\x01"
-                   "b",
-                   1),
-            0);
+  const std::string odd = std::string("a") + char(1) + "b";  // not printable in the middle
+  ASSERT_EQ(setenv("OPENBLAS_CORETYPE", odd.c_str(), 1), 0);
   EXPECT_EQ(blas_kernel(), kernel + " (OPENBLAS_CORETYPE=a?b)");
   ASSERT_EQ(setenv("OPENBLAS_CORETYPE", std::string(100, 'x').c_str(), 1), 0);
   EXPECT_EQ(blas_kernel(), kernel + " (OPENBLAS_CORETYPE=" + std::string(32, 'x') + ")");
   ASSERT_EQ(setenv("OPENBLAS_CORETYPE", "", 1), 0);
   EXPECT_EQ(blas_kernel(), kernel);
-
-  if (at_start)
-    setenv("OPENBLAS_CORETYPE", saved.c_str(), 1);
-  else
-    unsetenv("OPENBLAS_CORETYPE");
 }

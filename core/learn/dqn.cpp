@@ -25,10 +25,12 @@ void pin_blas_threads() {
 std::string blas_kernel() {
   using CoreName = char* (*)();
   static const auto name = reinterpret_cast<CoreName>(dlsym(RTLD_DEFAULT, "openblas_get_corename"));
-  if (!name) return "not OpenBLAS";
-  std::string kernel = name();
-  // The variable as set, so a name OpenBLAS did not take (it then looks at the
-  // CPU itself) reads beside the kernel it chose.
+  const char* core = name ? name() : nullptr;
+  if (!core) return "a BLAS other than OpenBLAS";
+  std::string kernel = std::string("OpenBLAS ") + core;
+  // The variable as it is now (OpenBLAS read it when it loaded), so a name
+  // OpenBLAS did not take (it then looks at the CPU itself) reads beside the
+  // core it chose.
   if (const char* forced = std::getenv("OPENBLAS_CORETYPE"); forced && *forced) {
     std::string value;
     for (const char* c = forced; *c && value.size() < 32; ++c)

@@ -77,11 +77,12 @@ class DoubleDqn {
 // beside others in a sweep or in the app. No-op without OpenBLAS.
 void pin_blas_threads();
 
-// The matrix kernel OpenBLAS runs ("Cooperlake", "Haswell", ...), followed by
-// " (OPENBLAS_CORETYPE=value)" when that variable is set (it overrides
-// OpenBLAS's own look at the CPU); "not OpenBLAS" without OpenBLAS. The kernel sets how fast a
-// gradient update is (docs/learning.md, "Time"), so benchmarks and reports
-// name it beside the machine.
+// The BLAS behind LibTorch: "OpenBLAS " and the core type whose kernels it
+// runs ("Cooperlake", "Haswell", ...), followed by " (OPENBLAS_CORETYPE=value)"
+// while that variable is set (OpenBLAS reads it when it loads, in place of its
+// own look at the CPU); "a BLAS other than OpenBLAS" without OpenBLAS. The
+// kernels set how fast a gradient update is (docs/learning.md, "Time"), so
+// `bench learner` and the machine line of reports name them.
 std::string blas_kernel();
 
 // Copies parameters of one network into another of the same shape.

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <thread>
 
 namespace rodcarry {
@@ -116,6 +117,19 @@ void ActiveClock::hold(bool held) {
 bool ActiveClock::held() const {
   std::lock_guard<std::mutex> lock(m_);
   return held_;
+}
+
+RunRate::RunRate(ActiveClock::Source now, ActiveClock::Source stopped)
+    : clock_(std::move(now), std::move(stopped)) {}
+
+double RunRate::per_second(double done) const {
+  const double s = clock_.seconds();
+  return s > 0 ? done / s : 0.0;
+}
+
+double RunRate::eta(double done, double left, double min_done) const {
+  if (!(done > min_done)) return std::nan("");
+  return left * clock_.seconds() / done;
 }
 
 }  // namespace rodcarry

@@ -56,4 +56,24 @@ class ActiveClock {
   bool held_ = false;
 };
 
+// A rate and an ETA over the seconds a command has been running: an
+// ActiveClock from the RunRate's making, so a stop of the process is left
+// out (a rate over a stop would read low, and its ETA long by the stop). The
+// console lines of `train` and `sweep` use it.
+class RunRate {
+ public:
+  RunRate() = default;
+  RunRate(ActiveClock::Source now, ActiveClock::Source stopped);  // for tests
+
+  double seconds() const { return clock_.seconds(); }
+  // `done` units over the seconds so far; 0 before a second has run.
+  double per_second(double done) const;
+  // The seconds still to go for `left` more units at the pace `done` took so
+  // far; NaN while `done` is not above `min_done` (too little to judge by).
+  double eta(double done, double left, double min_done = 0) const;
+
+ private:
+  ActiveClock clock_;
+};
+
 }  // namespace rodcarry
