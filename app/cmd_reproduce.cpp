@@ -139,6 +139,7 @@ class Reproduce {
       to_train += trained ? 0 : 1;
     }
     results_.trained_here = to_train, results_.runs_total = jobs.size();
+    results_.trained_at_once = at_once, results_.threads_per_training = per_training;
     std::printf(
         "[train] %zu trainings of %lld interactions each (%zu to train, %zu more to evaluate), %d "
         "at once; the sweep is in %s\n",

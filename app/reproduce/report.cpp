@@ -3,6 +3,7 @@
 #include <ctime>
 #include <filesystem>
 #include <sstream>
+#include <thread>
 
 #include "app/report_util.h"
 #include "app/reproduce/paper.h"
@@ -191,10 +192,14 @@ void write_report(const std::string& out_, const Results& res) {
   }
   r << "\n"
     << (multi ? "Means over the seeds. " : "") << "Wall-clock is each run's own `progress.csv` time"
-    << (res.full ? " (the trainings this command starts run one per core at a time; a run that was "
-                   "already complete "
-                   "keeps the time it recorded, however it was run)"
-                 : "")
+    << (res.full
+            ? " (the trainings this command starts run " + std::to_string(res.trained_at_once) +
+                  " at a time, each keeping up to " + std::to_string(res.threads_per_training) +
+                  (res.threads_per_training == 1 ? " thread" : " threads") + " busy, on " +
+                  std::to_string(std::thread::hardware_concurrency()) +
+                  " cores; a run that was already complete keeps the time it recorded, "
+                  "however it was run)"
+            : std::string())
     << "; the figure shows seed 1.\n\n";
 
   r << "## Success rate\n\n| learner | ours | 95 % interval | "

@@ -57,6 +57,8 @@ struct Results {
   int seeds = 1, trials = 200;
   size_t trained_here = 0,
          runs_total = 0;  // full: how many of the sweep's runs this command trained, of how many
+  int trained_at_once = 1,
+      threads_per_training = 1;  // full: trainings at once; the most threads one keeps busy
   std::vector<SeedRun> runs[3];
   CaseStudy case_study[2];
   CrossPlay cross_play;
