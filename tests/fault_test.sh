@@ -106,9 +106,11 @@ pid=$!
 lines() { grep -c "steps/s" "$tmp/stopped.out"; }
 rows() { cat "$tmp/stopped/progress.csv" 2>/dev/null | wc -l; }
 last_wall() { tail -1 "$tmp/stopped/progress.csv" | awk -F, '{ print $NF }'; }
+rows_over() { [ "$(rows)" -gt "$1" ]; }
+lines_over() { [ "$(lines)" -gt "$1" ]; }
 # Until its SIGCONT handler (signal 18) is in and an episode is written.
 wait_handler $pid 18
-for i in $(seq 600); do [ "$(rows)" -ge 2 ] && break; sleep 0.1; done
+wait_until 60 rows_over 1
 kill -STOP $pid
 r0=$(date +%s.%N)
 n0=$(rows)
@@ -116,11 +118,11 @@ l0=$(lines)
 w0=$(last_wall)
 sleep 5  # the stop's length is the input here, not a wait for the process
 kill -CONT $pid
-for i in $(seq 600); do [ "$(rows)" -gt "$n0" ] && break; sleep 0.1; done
+wait_until 60 rows_over "$n0"
 r1=$(date +%s.%N)
 w1=$(last_wall)
 # The console's first line after the stop (one every 10 s of real time).
-for i in $(seq 300); do [ "$(lines)" -gt "$l0" ] && break; sleep 0.1; done
+wait_until 30 lines_over "$l0"
 kill -INT $pid
 wait_bounded $pid 60 >/dev/null
 if awk -v w0="$w0" -v w1="$w1" -v a="$r0" -v b="$r1" 'BEGIN { exit !(w1 >= w0 && w1 - w0 < (b - a) - 4) }'; then ok

@@ -20,6 +20,18 @@ wait_bounded() {
   return 124
 }
 
+# wait_until SECONDS COMMAND...: runs COMMAND every 0.1 s until it succeeds
+# (returns 0) or SECONDS of real time have passed (returns 1, saying so).
+wait_until() {
+  local limit="$1"
+  shift
+  local end=$((SECONDS + limit))
+  until "$@"; do
+    if [ "$SECONDS" -ge "$end" ]; then echo "waited ${limit} s for: $*"; return 1; fi
+    sleep 0.1
+  done
+}
+
 # expect_error STATUS PATTERN ARGS...: rodcarry ARGS exits STATUS within two
 # minutes with exactly one stderr line matching PATTERN.
 expect_error() {
