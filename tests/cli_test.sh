@@ -180,7 +180,7 @@ pid=$!
 # Signalled once it trains (an episode in progress.csv): a signal sent while
 # the program is still being loaded finds SIGINT ignored, as a background job
 # of a non-interactive shell starts, before main installs its handler.
-for i in $(seq 600); do [ "$(wc -l 2>/dev/null <"$tmp/intr/progress.csv" || echo 0)" -ge 2 ] && break; sleep 0.1; done
+wait_until 60 lines_at_least "$tmp/intr/progress.csv" 2
 kill -INT $pid
 wait_bounded $pid 60
 st=$?
@@ -380,7 +380,7 @@ if env -u DISPLAY "$bin" gui --headless --frames 5 --screenshot "$tmp/app2.png" 
 env -u DISPLAY "$bin" gui --headless --frames 100000 --train homogeneous --out "$tmp/guiint" >"$tmp/guiint.out" 2>&1 &
 pid=$!
 # Training is under way once a few episodes are logged (a condition, up to 60 s).
-for i in $(seq 600); do [ "$(wc -l 2>/dev/null <"$tmp/guiint/progress.csv" || echo 0)" -ge 4 ] && break; sleep 0.1; done
+wait_until 60 lines_at_least "$tmp/guiint/progress.csv" 4
 kill -INT $pid
 wait_bounded $pid 60
 st=$?

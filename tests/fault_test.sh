@@ -67,7 +67,7 @@ if [ "$(id -u)" = 0 ] && mkdir -p "$tmp/full" && mount -t tmpfs -o size=12m tmpf
   # its last good checkpoint intact; with room again it resumes.
   "$bin" train --algo homogeneous --steps 400000 --out "$mnt/run2" "${tiny[@]}" --set train.save_memory=false >"$tmp/t.out" 2>"$tmp/t.err" &
   pid=$!
-  for i in $(seq 200); do [ -f "$mnt/run2/checkpoints/step_2000/trainer.json" ] && break; sleep 0.1; done
+  wait_until 20 test -f "$mnt/run2/checkpoints/step_2000/trainer.json"
   fill
   wait_bounded $pid 120
   st=$?
@@ -88,7 +88,7 @@ fi
 section "two trainings, one directory"
 "$bin" train --algo homogeneous --steps 100000000 --out "$tmp/busy" "${tiny[@]}" >/dev/null 2>&1 &
 pid=$!
-for i in $(seq 100); do [ -s "$tmp/busy/lock" ] && break; sleep 0.1; done
+wait_until 10 test -s "$tmp/busy/lock"
 expect_error 2 "in use by process $pid" train --algo homogeneous --steps 100 --out "$tmp/busy"
 expect_error 2 "in use by process $pid" train --resume "$tmp/busy"
 kill -INT $pid
@@ -159,7 +159,7 @@ for sig in INT TERM; do
   "$bin" train --algo homogeneous --steps 100000000 --out "$tmp/val$sig" "${tiny[@]}" --set train.select_every=1000 \
     --set train.select_trials=100000 >"$tmp/val.out" 2>&1 &
   pid=$!
-  for i in $(seq 200); do grep -q . "$tmp/val$sig/progress.csv" 2>/dev/null && [ "$(wc -l <"$tmp/val$sig/progress.csv")" -gt 8 ] && break; sleep 0.1; done
+  wait_until 20 lines_at_least "$tmp/val$sig/progress.csv" 9
   sleep 1  # inside the 100,000-trial validation now
   t0=$(date +%s.%N)
   kill -$sig $pid
@@ -184,10 +184,7 @@ wait_bounded $pid 60 >/dev/null
 # load begins, and hands the signal on.
 "$bin" train --algo homogeneous --steps 100000000 --out "$tmp/loading" "${tiny[@]}" >/dev/null 2>&1 &
 pid=$!
-for ((i = 0; i < 6000; i++)); do
-  grep -q libtorch_cpu /proc/$pid/maps 2>/dev/null && break
-  sleep 0.005
-done
+wait_until --every 0.005 30 grep -q libtorch_cpu /proc/$pid/maps
 kill -INT $pid
 wait_bounded $pid 60 >/dev/null
 [ $? = 130 ] && ok || bad "a SIGINT during LibTorch's load was lost"
@@ -196,14 +193,14 @@ wait_bounded $pid 60 >/dev/null
 section "killed before the first checkpoint"
 "$bin" train --algo homogeneous --steps 100000000 --out "$tmp/young" "${tiny[@]}" --set train.checkpoint_every=100000000 >/dev/null 2>&1 &
 pid=$!
-for i in $(seq 100); do [ "$(cat "$tmp/young/progress.csv" 2>/dev/null | wc -l)" -gt 3 ] && break; sleep 0.1; done
+wait_until 10 lines_at_least "$tmp/young/progress.csv" 4
 kill -9 $pid
 wait $pid 2>/dev/null
 if timeout 120 "$bin" train --resume "$tmp/young" --steps 1200 >"$tmp/y.out" 2>&1 && grep -q "starting it over\|starting the run over\|starting .* over" "$tmp/y.out" &&
    [ -f "$tmp/young/final/weights.pt" ]; then ok; else bad "resume without a checkpoint: $(tail -2 "$tmp/y.out")"; fi
 "$bin" train --algo homogeneous --steps 100000000 --out "$tmp/young2" "${tiny[@]}" --set train.checkpoint_every=100000000 >/dev/null 2>&1 &
 pid=$!
-for i in $(seq 100); do [ "$(cat "$tmp/young2/progress.csv" 2>/dev/null | wc -l)" -gt 3 ] && break; sleep 0.1; done
+wait_until 10 lines_at_least "$tmp/young2/progress.csv" 4
 kill -9 $pid
 wait $pid 2>/dev/null
 expect_error 2 "force" train --algo homogeneous --steps 1200 --out "$tmp/young2" "${tiny[@]}"
@@ -473,15 +470,15 @@ timeout 120 "$bin" config --reference 2>"$tmp/err" | head -1 >/dev/null
 # A closed terminal (SIGHUP) stops cleanly; under nohup it does not.
 "$bin" eval --policy random --trials 10000000 >/dev/null 2>&1 &
 pid=$!
-for i in $(seq 500); do cgt=$(awk '/^SigCgt/ { print $2 }' /proc/$pid/status 2>/dev/null); [ -n "$cgt" ] && [ $((0x$cgt & 2)) != 0 ] && break; sleep 0.01; done
+wait_handler $pid
 kill -HUP $pid
 wait_bounded $pid 30 >/dev/null
 [ $? = 130 ] && ok || bad "SIGHUP did not stop eval cleanly"
 nohup "$bin" eval --policy random --trials 10000000 >/dev/null 2>&1 &
 pid=$!
-for i in $(seq 500); do cgt=$(awk '/^SigCgt/ { print $2 }' /proc/$pid/status 2>/dev/null); [ -n "$cgt" ] && [ $((0x$cgt & 2)) != 0 ] && break; sleep 0.01; done
+wait_handler $pid
 kill -HUP $pid
-sleep 1
+sleep 1  # the second it is given to act on the signal is the input here, not a wait
 kill -0 $pid 2>/dev/null && ok || bad "nohup's SIGHUP was not left ignored"
 kill -INT $pid
 wait_bounded $pid 30 >/dev/null

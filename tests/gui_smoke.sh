@@ -5,6 +5,7 @@
 set -u
 bin=$(readlink -f "$1")
 for t in xvfb-run xdotool; do command -v $t > /dev/null || { echo "FAIL: $t is not installed"; exit 1; }; done
+lib="$(readlink -f "$(dirname "$0")")/lib.sh"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 # Up to twice: now and then the X server xvfb-run starts does not take the
@@ -12,18 +13,15 @@ trap 'rm -rf "$tmp"' EXIT
 # own display, not of the app; then the test is run again on a new one.
 for attempt in 1 2; do
 xvfb-run -a -s "-screen 0 1400x900x24" bash -c '
-  bin=$1; tmp=$2
+  bin=$1; tmp=$2; . "$3"
   "$bin" gui --train homogeneous --out "$tmp/run" --size 1280x800 > "$tmp/out.txt" 2>&1 &
   pid=$!
+  window() { win=$(xdotool search --name "^rodcarry$" 2>/dev/null | head -1); [ -n "$win" ]; }
   win=""
-  for i in $(seq 300); do  # up to 30 s: a cold start under load (libtorch from disk) is slow
-    win=$(xdotool search --name "^rodcarry$" 2>/dev/null | head -1)
-    [ -n "$win" ] && break
-    sleep 0.1
-  done
+  wait_until 30 window  # a cold start under load (libtorch from disk) is slow
   if [ -z "$win" ]; then echo "FAIL: no window appeared"; kill $pid; cat "$tmp/out.txt"; exit 1; fi
   # Training is under way (episodes logged) before the click, up to 60 s.
-  for i in $(seq 600); do [ "$(wc -l 2>/dev/null < "$tmp/run/progress.csv" || echo 0)" -ge 2 ] && break; sleep 0.1; done
+  wait_until 60 lines_at_least "$tmp/run/progress.csv" 2
   # The click on Pause: the window may be mapped before its first frame is
   # drawn (training can log its first episodes sooner), and a click before
   # that frame is lost; so it is sent again, up to three times, while the
@@ -36,29 +34,30 @@ xvfb-run -a -s "-screen 0 1400x900x24" bash -c '
       now=$(wc -l < "$tmp/run/progress.csv")
       [ "$now" = "$rows" ] && { paused=1; break; }
       rows=$now
-      for j in $(seq 10); do sleep 0.1; done
+      sleep 1  # reads a second apart: the interval is the measure, not a wait
     done
     [ $paused = 1 ] && break
     echo "(click on Pause try $try: still training)" >&2
   done
   # Ctrl+Q, to the focused window; under a loaded machine a keystroke can be
   # lost between xdotool and the X server, so it is sent up to three times.
+  gone() { ! kill -0 "$1" 2> /dev/null; }
   for try in 1 2 3; do
     xdotool windowfocus "$win" mousemove --window "$win" 400 300 key ctrl+q 2> /dev/null
-    for i in $(seq 50); do kill -0 $pid 2> /dev/null || break; sleep 0.1; done
+    wait_until 5 gone $pid > /dev/null
     kill -0 $pid 2> /dev/null || break
     echo "(Ctrl+Q try $try: still open)" >&2
   done
   if kill -0 $pid 2> /dev/null; then
     echo "FAIL: the app did not close on Ctrl+Q"
     kill -TERM $pid
-    for i in $(seq 100); do kill -0 $pid 2> /dev/null || break; sleep 0.1; done
+    wait_until 10 gone $pid > /dev/null
     kill -9 $pid 2> /dev/null; cat "$tmp/out.txt"  # what it says when stopped by SIGTERM
     exit 1
   fi
   wait $pid
   echo "exit $?" >> "$tmp/out.txt"
-' _ "$bin" "$tmp"
+' _ "$bin" "$tmp" "$lib"
 grep -q "Failed to open display" "$tmp/out.txt" 2> /dev/null || break
 echo "(attempt $attempt: the test display did not take the connection; again)" >&2
 rm -rf "$tmp/run" "$tmp/out.txt"
@@ -73,25 +72,20 @@ s=$(sed -n 's/.*learner stopped in \([0-9.]*\) s.*/\1/p' "$tmp/out.txt")
 awk -v s="${s:-9}" 'BEGIN { exit !(s < 1.0) }' || { echo "FAIL: the learner took ${s:-?} s to stop"; fail=1; }
 # On a 1280×720 screen the first window fits the screen's work area.
 xvfb-run -a -s "-screen 0 1280x720x24" bash -c '
-  bin=$1; tmp=$2
+  bin=$1; tmp=$2; . "$3"
   "$bin" gui > "$tmp/fit.txt" 2>&1 &
   pid=$!
-  win=""
-  for i in $(seq 300); do
-    win=$(xdotool search --name "^rodcarry$" 2>/dev/null | head -1)
-    [ -n "$win" ] && break
-    sleep 0.1
-  done
+  window() { win=$(xdotool search --name "^rodcarry$" 2>/dev/null | head -1); [ -n "$win" ]; }
   # The first window is sized to the work area once it is mapped: read its
   # geometry until it fits (up to 10 s); the check below says what it was.
-  for i in $(seq 100); do
-    [ -n "$win" ] || break
+  fits() {
     xdotool getwindowgeometry --shell "$win" > "$tmp/geom.txt" 2> /dev/null
-    ( . "$tmp/geom.txt" && [ $((X + WIDTH)) -le 1280 ] && [ $((Y + HEIGHT)) -le 720 ] && [ "$WIDTH" -ge 1000 ] ) && break
-    sleep 0.1
-  done
+    ( . "$tmp/geom.txt" && [ $((X + WIDTH)) -le 1280 ] && [ $((Y + HEIGHT)) -le 720 ] && [ "$WIDTH" -ge 1000 ] )
+  }
+  win=""
+  wait_until 30 window && wait_until 10 fits > /dev/null
   kill $pid; wait $pid
-' _ "$bin" "$tmp"
+' _ "$bin" "$tmp" "$lib"
 if [ -s "$tmp/geom.txt" ]; then
   . "$tmp/geom.txt"
   [ $((X + WIDTH)) -le 1280 ] && [ $((Y + HEIGHT)) -le 720 ] && [ "$WIDTH" -ge 1000 ] ||

@@ -83,7 +83,7 @@ fi
 # 4. Killed midway (SIGKILL: no clean stop) and run again: the same summary.
 "$bin" sweep "$tmp/sweep.toml" --out "$tmp/k" --jobs 1 >"$tmp/k1.out" 2>&1 &
 pid=$!
-for i in $(seq 300); do [ -f "$tmp/k/runs/train.n_step=1/homogeneous__2/checkpoints/step_2000/trainer.json" ] && break; sleep 0.1; done
+wait_until 30 test -f "$tmp/k/runs/train.n_step=1/homogeneous__2/checkpoints/step_2000/trainer.json"
 kill -9 $pid 2>/dev/null
 wait $pid 2>/dev/null
 if timeout 600 "$bin" sweep "$tmp/sweep.toml" --out "$tmp/k" --jobs 2 >"$tmp/k2.out" 2>&1 &&
