@@ -41,8 +41,10 @@ class BenchCommand : public Command {
         ->check(number_in(1, 240));
     sub_->add_flag("--acting", acting_,
                    "bench gui: every frame at --fps, as while a person acts (default: the "
-                   "window's pacing, 10 frames/s once nobody has touched mouse or keys for 1 s; "
-                   "off-screen nobody does, so calm from the first frame)");
+                   "window's pacing, " +
+                       std::to_string(int(ui::kCalmFps)) +
+                       " frames/s once nobody has touched mouse or keys for 1 s; off-screen "
+                       "nobody does, so calm from the first frame)");
     sub_->add_option("--learner-nice", learner_nice_,
                      "bench gui: the learner threads' nice value above the UI's (the app's: 5)")
         ->check(integer_in(0, 19));

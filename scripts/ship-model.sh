@@ -1,13 +1,27 @@
 #!/usr/bin/env bash
 # Copies a finished run into assets/models/NAME as a small run directory:
-# config.toml, progress.csv, run.json, final/, best/ and checkpoints/step_<N>/ with weights.pt +
-# model.json only (the resumable trainer state is left out to keep it small).
+# config.toml, progress.csv, run.json, final/, best/ (with its selection.json) and
+# checkpoints/step_<N>/ with weights.pt + model.json only (the resumable trainer state is
+# left out to keep it small). It does not edit assets/models/index.toml.
 # Usage: scripts/ship-model.sh RUN_DIR NAME
 set -euo pipefail
+usage() { echo "ship-model.sh: $1" >&2; exit 2; }
+[ $# = 2 ] || usage "takes RUN_DIR NAME (got $# arguments)"
 run="$1"
 name="$2"
+[ -f "$run/final/model.json" ] && [ -f "$run/final/weights.pt" ] && [ -f "$run/config.toml" ] &&
+  [ -f "$run/progress.csv" ] ||
+  usage "'$run' is not a finished run directory (accepted: one with config.toml, progress.csv and final/)"
+# NAME is a folder under assets/models (replaced whole): segments of letters, digits, '_', '-'
+# and '.', not starting with '.', joined by '/'.
+[[ "$name" =~ ^[A-Za-z0-9_-][A-Za-z0-9._-]*(/[A-Za-z0-9_-][A-Za-z0-9._-]*)*$ ]] ||
+  usage "NAME '$name' is not accepted (accepted: names like homogeneous or one-training/homogeneous)"
+run="$(readlink -f "$run")"
 cd "$(dirname "$0")/.."
 dst="assets/models/$name"
+case "$run/" in
+  "$(readlink -m "$dst")"/*) usage "RUN_DIR '$run' is inside assets/models/$name, which is replaced" ;;
+esac
 rm -rf "$dst"
 mkdir -p "$dst/final"
 cp "$run/config.toml" "$run/progress.csv" "$dst/"

@@ -94,6 +94,19 @@ fi
 # The config the tool prints loads back as it is.
 "$bin" config >"$tmp/resolved.toml" && "$bin" config --config "$tmp/resolved.toml" | cmp -s - "$tmp/resolved.toml" && ok || bad "config round trip"
 "$bin" config --reference | cmp -s - <(sed -n '/^| key/,/^$/p' "$root/docs/config.md" | sed '/^$/d') && ok || bad "docs/config.md is out of date: regenerate with rodcarry config --reference"
+# scripts/ship-model.sh refuses what it cannot ship (one line, exit 2) and
+# touches no shipped model: a missing argument, a folder that is no finished
+# run, a NAME that leaves assets/models, and a run shipped over itself.
+sum_models() { find "$root/assets/models" -type f -print0 | sort -z | xargs -0 cat | md5sum; }
+before=$(sum_models)
+for args in "" "$tmp/nothing homogeneous" "$root/assets/models/homogeneous ../../x" "$root/assets/models/homogeneous homogeneous"; do
+  # shellcheck disable=SC2086
+  timeout 60 bash "$root/scripts/ship-model.sh" $args >"$tmp/out" 2>"$tmp/err"
+  st=$?
+  [ "$st" = 2 ] && [ "$(wc -l <"$tmp/err")" = 1 ] && grep -q "^ship-model.sh: .*accepted\|^ship-model.sh: takes\|replaced$" "$tmp/err" && ok ||
+    bad "ship-model.sh $args: exit $st, $(head -c 300 "$tmp/err")"
+done
+[ "$(sum_models)" = "$before" ] && ok || bad "a refused ship-model.sh changed assets/models"
 
 # Training: a short run, resumed, interrupted; bad learner input. One member
 # (train.members = 1) of one network per memory (train.ensemble = 1) unless a
