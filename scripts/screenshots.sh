@@ -3,6 +3,7 @@
 # the app while training, placement with an invalid pose, a trajectory export
 # and the 9 case-study starts as a grid. Usage: scripts/screenshots.sh BIN DIR
 set -euo pipefail
+[ $# = 2 ] || { echo "screenshots.sh: takes BIN DIR (got $# arguments)" >&2; exit 2; }
 bin="$1"
 out="$2"
 mkdir -p "$out"
