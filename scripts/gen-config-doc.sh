@@ -2,7 +2,7 @@
 # Regenerates docs/config.md from the schema: scripts/gen-config-doc.sh build/app/rodcarry
 set -euo pipefail
 bin="$(readlink -m "${1:-$(dirname "$0")/../build/app/rodcarry}")"
-[ -x "$bin" ] || { echo "gen-config-doc.sh: '$bin' is not an executable rodcarry (accepted: the path of the built binary)" >&2; exit 2; }
+[ -f "$bin" ] && [ -x "$bin" ] || { echo "gen-config-doc.sh: '$bin' is not an executable rodcarry (accepted: the path of the built binary)" >&2; exit 2; }
 cd "$(dirname "$0")/.."
 # Written beside docs/config.md and renamed over it only once the binary has
 # printed the whole table: a failing binary leaves the old file as it was.

@@ -19,8 +19,12 @@ name="$2"
 run="$(readlink -f "$run")"
 cd "$(dirname "$0")/.."
 dst="assets/models/$name"
+# Neither may hold the other: the folder is removed before RUN_DIR is read.
 case "$run/" in
   "$(readlink -m "$dst")"/*) usage "RUN_DIR '$run' is inside assets/models/$name, which is replaced" ;;
+esac
+case "$(readlink -m "$dst")/" in
+  "$run"/*) usage "NAME '$name' is inside RUN_DIR '$run' (accepted: a folder outside the run)" ;;
 esac
 rm -rf "$dst"
 mkdir -p "$dst/final"

@@ -96,10 +96,12 @@ fi
 "$bin" config --reference | cmp -s - <(sed -n '/^| key/,/^$/p' "$root/docs/config.md" | sed '/^$/d') && ok || bad "docs/config.md is out of date: regenerate with rodcarry config --reference"
 # scripts/ship-model.sh refuses what it cannot ship (one line, exit 2) and
 # touches no shipped model: a missing argument, a folder that is no finished
-# run, a NAME that leaves assets/models, and a run shipped over itself.
+# run, a NAME that leaves assets/models, a run shipped over itself and a NAME
+# inside the run.
 sum_models() { find "$root/assets/models" -type f -print0 | sort -z | xargs -0 cat | md5sum; }
 before=$(sum_models)
-for args in "" "$tmp/nothing homogeneous" "$root/assets/models/homogeneous ../../x" "$root/assets/models/homogeneous homogeneous"; do
+for args in "" "$tmp/nothing homogeneous" "$root/assets/models/homogeneous ../../x" "$root/assets/models/homogeneous homogeneous" \
+  "$root/assets/models/homogeneous homogeneous/final"; do
   # shellcheck disable=SC2086
   timeout 60 bash "$root/scripts/ship-model.sh" $args >"$tmp/out" 2>"$tmp/err"
   st=$?

@@ -184,7 +184,7 @@ wait_bounded $pid 60 >/dev/null
 # load begins, and hands the signal on.
 "$bin" train --algo homogeneous --steps 100000000 --out "$tmp/loading" "${tiny[@]}" >/dev/null 2>&1 &
 pid=$!
-wait_until --every 0.005 30 grep -q libtorch_cpu /proc/$pid/maps
+wait_until --every 0.005 30 grep -qs libtorch_cpu /proc/$pid/maps
 kill -INT $pid
 wait_bounded $pid 60 >/dev/null
 [ $? = 130 ] && ok || bad "a SIGINT during LibTorch's load was lost"

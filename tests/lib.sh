@@ -10,7 +10,7 @@ bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
 # of real time; kills it (and fails) past that. Returns its exit status.
 wait_bounded() {
   local pid="$1" limit="$2"
-  local end=$((SECONDS + limit))
+  local end=$((SECONDS + limit + 1)) # $SECONDS is whole seconds: + 1 waits at least the limit
   while kill -0 "$pid" 2>/dev/null; do
     if [ "$SECONDS" -ge "$end" ]; then
       echo "FAIL: process $pid still running after ${limit} s; killed"
@@ -31,7 +31,7 @@ wait_until() {
   if [ "$1" = --every ]; then every="$2"; shift 2; fi
   local limit="$1"
   shift
-  local end=$((SECONDS + limit))
+  local end=$((SECONDS + limit + 1)) # $SECONDS is whole seconds: + 1 waits at least the limit
   until "$@"; do
     if [ "$SECONDS" -ge "$end" ]; then echo "waited ${limit} s for: $*"; return 1; fi
     sleep "$every"

@@ -38,8 +38,8 @@ bool display_available();
 void fit_window(int& width, int& height, int work_w, int work_h, float ui_scale = 1.f);
 
 // Frame pacing: seconds between frames. 1/60 while the window has the
-// focus or a frame's pixels are wanted (a screenshot, a recording); 1/10
-// while it is calm (App::calm: training runs and nobody has touched mouse or
+// focus or a frame's pixels are wanted (a screenshot, a recording); 1/8
+// (kCalmFps) while it is calm (App::calm: training runs and nobody has touched mouse or
 // keys for a second), focused or not; 1/15 when it is not focused and not
 // calm; 1/4 when it is minimised. A window nobody acts
 // in takes little from the learner; an input or a regained focus draws at
