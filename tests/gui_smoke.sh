@@ -8,11 +8,29 @@ for t in xvfb-run xdotool; do command -v $t > /dev/null || { echo "FAIL: $t is n
 lib="$(readlink -f "$(dirname "$0")")/lib.sh"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-# Up to twice: now and then the X server xvfb-run starts does not take the
-# app's connection ("Failed to open display"), a start-up race of the test's
-# own display, not of the app; then the test is run again on a new one.
-for attempt in 1 2; do
-xvfb-run -a -s "-screen 0 1400x900x24" bash -c '
+# on_screen WxH LOG CLEAN SCRIPT: runs SCRIPT (bash, with $1 the binary, $2
+# the scratch folder, $3 lib.sh) under a new Xvfb of that size, up to three
+# times. Each server gets a display number this test has not used yet:
+# xvfb-run -a would take the number of the server it just killed, and that
+# one is not always gone (its socket still bound) when the next one starts,
+# so the app's connection reaches the dying server ("Failed to open display").
+# If LOG says so anyway, or SCRIPT never ran (LOG missing: the server did not
+# start), the files named by CLEAN are removed and SCRIPT runs again; the
+# server's own words are in xvfb.err.
+display=99
+on_screen() {
+  local size=$1 log=$2 clean=$3 script=$4 attempt
+  for attempt in 1 2 3; do
+    display=$((display + 1))
+    while [ -e /tmp/.X$display-lock ] || [ -e /tmp/.X11-unix/X$display ]; do display=$((display + 1)); done
+    xvfb-run -n $display -e "$tmp/xvfb.err" -s "-screen 0 ${size}x24" bash -c "$script" _ "$bin" "$tmp" "$lib"
+    [ -f "$log" ] && ! grep -q "Failed to open display" "$log" && return 0
+    echo "(attempt $attempt on ${size}, display :$display: the app did not reach the test's display; again)" >&2
+    cat "$tmp/xvfb.err" >&2 2> /dev/null
+    [ $attempt = 3 ] || (cd "$tmp" && rm -rf $clean)
+  done
+}
+on_screen 1400x900 "$tmp/out.txt" "run out.txt" '
   bin=$1; tmp=$2; . "$3"
   "$bin" gui --train homogeneous --out "$tmp/run" --size 1280x800 > "$tmp/out.txt" 2>&1 &
   pid=$!
@@ -57,11 +75,7 @@ xvfb-run -a -s "-screen 0 1400x900x24" bash -c '
   fi
   wait $pid
   echo "exit $?" >> "$tmp/out.txt"
-' _ "$bin" "$tmp" "$lib"
-grep -q "Failed to open display" "$tmp/out.txt" 2> /dev/null || break
-echo "(attempt $attempt: the test display did not take the connection; again)" >&2
-rm -rf "$tmp/run" "$tmp/out.txt"
-done
+'
 cat "$tmp/out.txt"
 fail=0
 grep -q "^exit 0$" "$tmp/out.txt" || { echo "FAIL: exit status"; fail=1; }
@@ -71,7 +85,7 @@ grep -q "it was paused" "$tmp/out.txt" || { echo "FAIL: the click on Pause did n
 s=$(sed -n 's/.*learner stopped in \([0-9.]*\) s.*/\1/p' "$tmp/out.txt")
 awk -v s="${s:-9}" 'BEGIN { exit !(s < 1.0) }' || { echo "FAIL: the learner took ${s:-?} s to stop"; fail=1; }
 # On a 1280×720 screen the first window fits the screen's work area.
-xvfb-run -a -s "-screen 0 1280x720x24" bash -c '
+on_screen 1280x720 "$tmp/fit.txt" "fit.txt geom.txt" '
   bin=$1; tmp=$2; . "$3"
   "$bin" gui > "$tmp/fit.txt" 2>&1 &
   pid=$!
@@ -85,7 +99,7 @@ xvfb-run -a -s "-screen 0 1280x720x24" bash -c '
   win=""
   wait_until 30 window && wait_until 10 fits > /dev/null
   kill $pid; wait $pid
-' _ "$bin" "$tmp" "$lib"
+'
 if [ -s "$tmp/geom.txt" ]; then
   . "$tmp/geom.txt"
   [ $((X + WIDTH)) -le 1280 ] && [ $((Y + HEIGHT)) -le 720 ] && [ "$WIDTH" -ge 1000 ] ||
