@@ -5,6 +5,10 @@
 // of that training's config loads with load_checkpoint, as a resume does;
 // a checkpoint it accepts must then train (a few steps, with an update).
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <utility>
+#include <vector>
 
 #include "tests/fuzz/fuzz_fixtures.h"
 #include "tests/fuzz/fuzz_util.h"
@@ -13,23 +17,32 @@ using namespace rodcarry;
 namespace fs = std::filesystem;
 
 namespace {
-std::string original, work;
+std::string work;
 const char* const kFiles[] = {"trainer.json", "trainer.pt", "memory0.bin"};
+// The real checkpoint's files (name, bytes), read once. Each input writes
+// them out again with an ofstream, which retries a write a signal
+// interrupts; std::filesystem::copy_file (sendfile) does not, and
+// libFuzzer's timeout alarm (SIGALRM each second) made it throw EINTR.
+std::vector<std::pair<std::string, std::string>> original_files;
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  original = fuzz::scratch() + "/checkpoint";
+  const std::string original = fuzz::scratch() + "/checkpoint";
   work = fuzz::scratch() + "/work";
   fuzz::write_tiny_checkpoint(original);
   fs::create_directories(work);
+  for (const auto& e : fs::directory_iterator(original)) {
+    std::ifstream in(e.path(), std::ios::binary);
+    if (!in) fuzz::finding("fixture", ("cannot read " + e.path().string()).c_str());
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    original_files.emplace_back(e.path().filename().string(), std::move(bytes));
+  }
   return 0;
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
-  for (const auto& e : fs::directory_iterator(original))
-    fs::copy_file(e.path(), fs::path(work) / e.path().filename(),
-                  fs::copy_options::overwrite_existing);
+  for (const auto& [name, bytes] : original_files) fuzz::write_bytes(work + "/" + name, bytes);
   fuzz::write_bytes(work + "/" + kFiles[data[0] % 3],
                     {reinterpret_cast<const char*>(data + 1), size - 1});
   fuzz::expect_clean([&] {
