@@ -52,7 +52,7 @@ endif()
 
 if(RODCARRY_BUILD_APP)
   add_executable(rodcarry_ui_tests test_render.cpp test_app.cpp test_key_taps.cpp test_wheel.cpp
-                 test_readouts.cpp)
+                 test_readouts.cpp test_video.cpp)
   target_compile_definitions(rodcarry_ui_tests PRIVATE RODCARRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(rodcarry_ui_tests PRIVATE rodcarry_ui ${TORCH_LIBRARIES} GTest::gtest_main)
   gtest_discover_tests(rodcarry_ui_tests DISCOVERY_TIMEOUT 60)

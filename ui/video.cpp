@@ -18,6 +18,19 @@ namespace rodcarry::ui {
 
 namespace fs = std::filesystem;
 
+namespace {
+// waitpid(pid), again each time a signal interrupts it (the app's stop
+// handlers are installed without SA_RESTART, so a Ctrl-C while ffmpeg
+// finishes the file would otherwise end the wait early): the child's status,
+// or -1 when it cannot be waited for.
+int wait_for_exit(pid_t pid) {
+  int st = 0;
+  while (::waitpid(pid, &st, 0) < 0)
+    if (errno != EINTR) return -1;
+  return st;
+}
+}  // namespace
+
 std::string find_ffmpeg() {
   const char* path = std::getenv("PATH");
   std::string dirs = path ? path : "/usr/bin:/bin";
@@ -104,8 +117,7 @@ void VideoWriter::abandon() {
   if (pipe_ >= 0) ::close(pipe_), pipe_ = -1;
   if (pid_ > 0) {
     ::kill(pid_, SIGTERM);
-    int st = 0;
-    ::waitpid(pid_, &st, 0);
+    wait_for_exit(pid_);
     pid_ = -1;
   }
   ::unlink(tmp_.c_str());
@@ -136,10 +148,9 @@ void VideoWriter::finish() {
   finished_ = true;
   ::close(pipe_);
   pipe_ = -1;
-  int st = 0;
-  ::waitpid(pid_, &st, 0);
+  const int st = wait_for_exit(pid_);
   pid_ = -1;
-  if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) {
+  if (st < 0 || !WIFEXITED(st) || WEXITSTATUS(st) != 0) {
     std::string why;
     try {
       why = read_file(log_, 1 << 16, "ffmpeg log");

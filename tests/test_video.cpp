@@ -1,0 +1,127 @@
+#include <gtest/gtest.h>
+#include <pthread.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "tests/scratch.h"
+#include "ui/video.h"
+
+using namespace rodcarry;
+namespace fs = std::filesystem;
+
+namespace {
+volatile sig_atomic_t g_signals = 0;
+void on_signal(int) { g_signals = g_signals + 1; }
+
+// The system call the thread `tid` of this process is blocked in, -1 when it
+// is running or cannot be read.
+long blocked_in(pid_t tid) {
+  std::ifstream in("/proc/self/task/" + std::to_string(tid) + "/syscall");
+  long nr = -1;
+  if (!(in >> nr)) return -1;
+  return nr;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// Sets an environment variable for the test's length.
+struct ScopedEnv {
+  std::string name, old;
+  bool had;
+  ScopedEnv(const char* n, const std::string& value) : name(n) {
+    const char* o = std::getenv(n);
+    had = o != nullptr;
+    if (had) old = o;
+    ::setenv(n, value.c_str(), 1);
+  }
+  ~ScopedEnv() { had ? ::setenv(name.c_str(), old.c_str(), 1) : ::unsetenv(name.c_str()); }
+};
+}  // namespace
+
+// The app's stop handlers (SIGINT, SIGTERM, SIGHUP) are installed without
+// SA_RESTART, so a Ctrl-C that comes while finish() waits for ffmpeg to
+// finish the file interrupts that wait. It must wait on: the file is moved
+// into place only once the encoder has written it and exited. The encoder
+// here is a stand-in ffmpeg on PATH that reads the frames, says so, and
+// writes the file only when the test lets it.
+TEST(Video, ASignalWhileFinishWaitsForTheEncoderDoesNotEndTheWait) {
+  const std::string dir = scratch::path("video_signal");
+  fs::create_directories(dir + "/bin");
+  const std::string fake = dir + "/bin/ffmpeg";
+  {
+    std::ofstream s(fake);
+    s << "#!/bin/sh\n"
+         "for a; do out=$a; done\n"  // the last argument, file:PATH
+         "cat > /dev/null\n"
+         ": > \"$RODCARRY_TEST_DIR/eof\"\n"
+         "n=0\n"
+         "while [ ! -e \"$RODCARRY_TEST_DIR/go\" ] && [ $n -lt 3000 ]; do sleep 0.01; n=$((n + "
+         "1)); "
+         "done\n"
+         "printf encoded > \"${out#file:}\"\n";
+  }
+  ASSERT_EQ(::chmod(fake.c_str(), 0755), 0);
+  const char* path = std::getenv("PATH");
+  ScopedEnv env_path("PATH", dir + "/bin:" + (path ? path : "/usr/bin:/bin"));
+  ScopedEnv env_dir("RODCARRY_TEST_DIR", dir);
+  ASSERT_EQ(ui::find_ffmpeg(), fake);
+
+  struct sigaction sa = {}, old = {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);  // no SA_RESTART, as the app's own handlers
+  ASSERT_EQ(sigaction(SIGUSR1, &sa, &old), 0);
+
+  const std::string out = dir + "/out.mp4";
+  ui::VideoWriter video(out, 4, 4, 10);
+  video.add(std::vector<uint8_t>(4 * 4 * 4, 0));
+  std::atomic<pid_t> tid{0};
+  std::atomic<bool> returned{false};
+  std::string error;
+  std::thread finisher([&] {
+    tid = pid_t(::syscall(SYS_gettid));
+    try {
+      video.finish();
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    returned = true;
+  });
+  using clock = std::chrono::steady_clock;
+  const auto deadline = clock::now() + std::chrono::seconds(20);
+  auto wait_for = [&](auto condition) {
+    while (!condition() && clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return condition();
+  };
+  // The encoder has all the frames and finish() waits for it to exit.
+  const bool waiting = wait_for(
+      [&] { return fs::exists(dir + "/eof") && tid != 0 && blocked_in(tid) == SYS_wait4; });
+  EXPECT_TRUE(waiting) << "finish() never waited in wait4";
+  if (waiting) {
+    ::pthread_kill(finisher.native_handle(), SIGUSR1);
+    // The signal is taken; then finish() is either waiting again or (wrongly) returned.
+    EXPECT_TRUE(
+        wait_for([&] { return g_signals > 0 && (returned || blocked_in(tid) == SYS_wait4); }));
+    EXPECT_FALSE(returned) << "finish() returned while the encoder ran: " << error;
+  }
+  std::ofstream(dir + "/go").put('\n');
+  finisher.join();
+  sigaction(SIGUSR1, &old, nullptr);
+  EXPECT_EQ(error, "");
+  EXPECT_EQ(slurp(out), "encoded");
+}
