@@ -1,12 +1,27 @@
 // The clock a training's seconds are counted on (core/sim/active_clock.h),
 // on hand-set time sources: it stands still while held and while the process
-// is stopped, and goes on from a resumed count. The real stop watch
-// (SIGSTOP / SIGCONT of a `rodcarry train`) is in tests/fault_test.sh.
+// is stopped, and goes on from a resumed count. The real stop watch is
+// tested on a child process here (stopped and continued) and on a `rodcarry
+// train` in tests/fault_test.sh.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include "core/sim/active_clock.h"
+#include "tests/scratch.h"
 
 using namespace rodcarry;
 
@@ -139,4 +154,139 @@ TEST(RunRate, ItsRateAndEtaCountOnlyTheSecondsTheProcessRan) {
   // Too little done to judge by.
   EXPECT_TRUE(std::isnan(rate.eta(0.01, 0.99, 0.02)));
   EXPECT_DOUBLE_EQ(rate.eta(0.04, 0.96, 0.02), 480);
+}
+
+TEST(StopBeats, AReadingTakesOffAGapTheWatchHasNotDecidedOnYet) {
+  // Between beats (10 ms apart) nothing is taken off.
+  EXPECT_DOUBLE_EQ(stopped_at_reading(4.0, 0.0, 0.012), 4.0);
+  // The process has continued after 5 s stopped and the watch has not beaten
+  // yet: all but 30 ms of the gap is taken off already...
+  const double before = stopped_at_reading(4.0, 0.0, 5.0);
+  EXPECT_NEAR(before, 4.0 + 5.0, 0.031);
+  // ...and the beat that holds the late beat (5 s less its 10 ms), or counts
+  // it, changes the reading by under 30 ms.
+  EXPECT_NEAR(stopped_at_reading(4.0, 4.99, 0.0), before, 0.03);
+  EXPECT_NEAR(stopped_at_reading(8.99, 0.0, 0.0), before, 0.03);
+  // A late beat no continue paired is given back.
+  EXPECT_DOUBLE_EQ(stopped_at_reading(4.0, 0.0, 0.0), 4.0);
+  StopBeats b;
+  EXPECT_EQ(b.beat(5.0, 15.0, false), 0);
+  EXPECT_DOUBLE_EQ(b.held(15.0), 5.0);
+  EXPECT_DOUBLE_EQ(b.held(15.5), 5.0);
+  EXPECT_EQ(b.held(16.0), 0);  // a second on: no stop
+  EXPECT_EQ(b.beat(0.001, 15.01, true), 5.0);
+  EXPECT_EQ(b.held(15.01), 0);  // counted, no longer held
+}
+
+namespace {
+// The child of the test below: its main thread reads the clock over and over,
+// as a console line's thread does at each wake, and keeps the largest step
+// between two readings, from the watch's first beat (then it writes the file
+// `ready`) until the file `done` exists. Exit status 0, or 3 if a step was
+// over a second, 4 if under 5 s of stops were counted (of 6), 5 if the watch never
+// beat.
+[[noreturn]] void read_clock_until(const std::string& dir) {
+  ActiveClock clock;
+  const auto started = std::chrono::steady_clock::now();
+  while (!stop_watch_running()) {
+    if (std::chrono::steady_clock::now() - started > std::chrono::seconds(60)) std::_Exit(5);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  std::ofstream(dir + "/ready").put('\n');
+  const std::string done = dir + "/done";
+  double largest = 0, last = clock.seconds();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!std::filesystem::exists(done) && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::yield();  // running when stopped, so it reads first as the process continues
+    const double s = clock.seconds();
+    largest = std::max(largest, s - last);
+    last = s;
+  }
+  std::_Exit(process_stopped_seconds() < 5.0 ? 4 : largest > 1.0 ? 3 : 0);
+}
+
+bool has_continue_handler(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string key, mask;
+  while (in >> key) {
+    if (key == "SigCgt:") {
+      in >> mask;
+      return (std::stoull(mask, nullptr, 16) >> (SIGCONT - 1)) & 1;
+    }
+    in.ignore(1 << 16, '\n');
+  }
+  return false;
+}
+
+char state_of(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  std::getline(in, line);
+  const size_t paren = line.rfind(')');
+  return paren == std::string::npos || paren + 2 >= line.size() ? '?' : line[paren + 2];
+}
+
+template <class F>
+bool wait_for(F condition, double seconds) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!condition() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  return condition();
+}
+}  // namespace
+
+// The real watch, in a child process (this test binary again) stopped three
+// times for 2 s: a thread that reads the clock as the process continues
+// (before the watch has beaten and counted the stop) never reads the stop as
+// time run. Before stopped_at_reading, such a reading took the stop in, and
+// since the clock never runs back it then stood still for as long as the stop
+// (`sweep`'s ETA read 4742 min after a 30 min stop, and stayed high).
+TEST(ActiveClock, AReadingAsTheProcessContinuesDoesNotCountTheStop) {
+  if (const char* dir = std::getenv("RODCARRY_CLOCK_CHILD")) read_clock_until(dir);
+  const std::string dir = scratch::path("clock_child");
+  std::filesystem::create_directories(dir);
+  const std::string done = dir + "/done", env = "RODCARRY_CLOCK_CHILD=" + dir;
+  std::string exe = "/proc/self/exe",
+              filter =
+                  "--gtest_filter=ActiveClock.AReadingAsTheProcessContinuesDoesNotCountTheStop";
+  std::vector<char*> argv = {exe.data(), filter.data(), nullptr};
+  std::vector<std::string> envs = {env};
+  for (char** e = environ; *e; ++e) envs.push_back(*e);
+  std::vector<char*> envp;
+  for (auto& e : envs) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  pid_t pid = -1;
+  ASSERT_EQ(posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), envp.data()), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  auto stop_child = [&] {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, nullptr, 0);
+  };
+  if (!wait_for(
+          [&] { return has_continue_handler(pid) && std::filesystem::exists(dir + "/ready"); },
+          60)) {
+    stop_child();
+    FAIL() << "the child's watch did not start";
+  }
+  for (int k = 0; k < 3; ++k) {
+    ::kill(pid, SIGSTOP);
+    EXPECT_TRUE(wait_for([&] { return state_of(pid) == 'T'; }, 10));
+    std::this_thread::sleep_for(std::chrono::seconds(2));  // the stop's length is the input
+    ::kill(pid, SIGCONT);
+    EXPECT_TRUE(wait_for([&] { return state_of(pid) != 'T'; }, 10));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // running between the stops
+  }
+  std::ofstream(done).put('\n');
+  int status = -1;
+  bool ended = false;  // waitpid reaps once: the condition keeps what it saw
+  wait_for([&] { return ended = ended || ::waitpid(pid, &status, WNOHANG) == pid; }, 60);
+  if (!ended) stop_child();
+  ASSERT_TRUE(ended) << "the child did not end";
+  ASSERT_TRUE(WIFEXITED(status)) << "status " << status;
+  EXPECT_NE(WEXITSTATUS(status), 4) << "the child's watch counted under 5 s of its 6 s of stops";
+  EXPECT_NE(WEXITSTATUS(status), 3) << "a reading counted a stop as time run";
+  EXPECT_EQ(WEXITSTATUS(status), 0);
 }

@@ -2,6 +2,7 @@
 
 #include <signal.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -19,8 +20,18 @@ double steady_seconds() {
 // Set by the SIGCONT handler (a lock-free store is async-signal-safe).
 std::atomic<bool> g_continued{false};
 static_assert(std::atomic<bool>::is_always_lock_free);
-// The stopped nanoseconds counted so far (written by the watch thread only).
+// The stopped nanoseconds counted so far, the late beat held for its
+// continue, and the steady time of the last beat (0 before the first); written
+// by the watch thread only, in that order, so that a reading that sees a beat
+// sees what that beat counted.
 std::atomic<int64_t> g_stopped_ns{0};
+std::atomic<int64_t> g_held_ns{0};
+std::atomic<int64_t> g_last_beat_ns{0};
+constexpr double kLate = 0.03, kPairing = 1.0;  // a late beat; how long it waits for its continue
+
+int64_t nanoseconds(Clock::time_point t) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+}
 
 void on_continue(int) { g_continued.store(true); }
 
@@ -29,15 +40,17 @@ void watch() {
   constexpr auto kBeat = std::chrono::milliseconds(10);
   StopBeats beats;
   auto prev = Clock::now();
+  g_last_beat_ns.store(nanoseconds(prev));
   for (;;) {
     std::this_thread::sleep_for(kBeat);
     const auto t = Clock::now();
     const double late = std::chrono::duration<double>(t - prev - kBeat).count();
     prev = t;
-    const double stop =
-        beats.beat(late, std::chrono::duration<double>(t.time_since_epoch()).count(),
-                   g_continued.exchange(false));
+    const double at = std::chrono::duration<double>(t.time_since_epoch()).count();
+    const double stop = beats.beat(late, at, g_continued.exchange(false));
     if (stop > 0) g_stopped_ns.fetch_add(int64_t(stop * 1e9));
+    g_held_ns.store(int64_t(beats.held(at) * 1e9));
+    g_last_beat_ns.store(nanoseconds(t));
   }
 }
 
@@ -59,7 +72,6 @@ void start_watch() {
 }  // namespace
 
 double StopBeats::beat(double late, double t, bool continued) {
-  constexpr double kLate = 0.03, kPairing = 1.0;
   const bool have_candidate = candidate > 0 && t - candidate_at < kPairing;
   if (late > kLate && (!have_candidate || late > candidate)) candidate = late, candidate_at = t;
   if (continued) mark_beats = 2;  // this beat and the next
@@ -72,7 +84,23 @@ double StopBeats::beat(double late, double t, bool continued) {
   return stop;
 }
 
-double process_stopped_seconds() { return double(g_stopped_ns.load()) * 1e-9; }
+double StopBeats::held(double t) const {
+  return candidate > 0 && t - candidate_at < kPairing ? candidate : 0.0;
+}
+
+double stopped_at_reading(double counted, double held, double since_beat) {
+  return counted + held + std::max(0.0, since_beat - kLate);
+}
+
+bool stop_watch_running() { return g_last_beat_ns.load() > 0; }
+
+double process_stopped_seconds() {
+  // The beat first: what it counted was stored before it.
+  const int64_t beat = g_last_beat_ns.load();
+  const double counted = double(g_stopped_ns.load()) * 1e-9, held = double(g_held_ns.load()) * 1e-9;
+  const double since = beat > 0 ? double(nanoseconds(Clock::now()) - beat) * 1e-9 : 0.0;
+  return stopped_at_reading(counted, held, since);
+}
 
 ActiveClock::ActiveClock() : ActiveClock(steady_seconds, process_stopped_seconds) { start_watch(); }
 

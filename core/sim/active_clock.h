@@ -14,8 +14,21 @@ namespace rodcarry {
 // every 10 ms; a SIGCONT handler (installed then, unless the process has
 // its own) marks a continue, and the gap in the beats that goes with it is
 // the stop. A gap without a continue (the machine too busy to run the watch)
-// is not a stop and is not counted.
+// is not a stop and is not counted. A gap the watch has not yet decided on
+// (the time since its last beat, or a late beat waiting for its continue) is
+// taken off meanwhile (stopped_at_reading), so that a thread that reads the
+// clock as the process continues, before the watch has beaten, does not read
+// the stop as time run.
 double process_stopped_seconds();
+// Whether the watch has beaten yet (it starts with the first ActiveClock; a
+// stop before its first beat is not counted).
+bool stop_watch_running();
+
+// The stopped seconds a reading takes off: those `counted`, the late beat the
+// watch `held` for its continue, and the time `since_beat` (the watch's last
+// beat) beyond 30 ms. Across the beat that counts a stop it changes by under
+// 30 ms; a gap that was no stop is given back at the beat that drops it.
+double stopped_at_reading(double counted, double held, double since_beat);
 
 // The watch's decision at each beat (apart for tests): `late` is how many
 // seconds later than planned the beat came, at time `t`, and `continued`
@@ -28,6 +41,8 @@ struct StopBeats {
   double candidate = 0, candidate_at = 0;
   int mark_beats = 0;  // beats a mark still waits for its late beat
   double beat(double late, double t, bool continued);
+  // The late beat held at time `t` for a continue still to come, 0 if none.
+  double held(double t) const;
 };
 
 class ActiveClock {
