@@ -23,21 +23,28 @@ on_screen() {
   for attempt in 1 2 3; do
     display=$((display + 1))
     while [ -e /tmp/.X$display-lock ] || [ -e /tmp/.X11-unix/X$display ]; do display=$((display + 1)); done
-    xvfb-run -n $display -e "$tmp/xvfb.err" -s "-screen 0 ${size}x24" bash -c "$script" _ "$bin" "$tmp" "$lib"
+    : > "$tmp/xvfb.err"  # xvfb-run appends: this server's words only
+    xvfb-run -n $display -e "$tmp/xvfb.err" -s "-screen 0 ${size}x24" \
+      bash -c "$script" _ "$bin" "$tmp" "$lib"
     [ -f "$log" ] && ! grep -q "Failed to open display" "$log" && return 0
-    echo "(attempt $attempt on ${size}, display :$display: the app did not reach the test's display; again)" >&2
-    cat "$tmp/xvfb.err" >&2 2> /dev/null
+    echo "(attempt $attempt on ${size}, display :$display: the app did not reach the test's display)" >&2
+    cat "$tmp/xvfb.err" >&2
     [ $attempt = 3 ] || (cd "$tmp" && rm -rf $clean)
   done
+  return 1
 }
 on_screen 1400x900 "$tmp/out.txt" "run out.txt" '
   bin=$1; tmp=$2; . "$3"
   "$bin" gui --train homogeneous --out "$tmp/run" --size 1280x800 > "$tmp/out.txt" 2>&1 &
   pid=$!
-  window() { win=$(xdotool search --name "^rodcarry$" 2>/dev/null | head -1); [ -n "$win" ]; }
+  # The window, or the app gone (a display it could not open): no wait for nothing.
+  window() {
+    win=$(xdotool search --name "^rodcarry$" 2>/dev/null | head -1)
+    [ -n "$win" ] || ! kill -0 $pid 2> /dev/null
+  }
   win=""
   wait_until 30 window  # a cold start under load (libtorch from disk) is slow
-  if [ -z "$win" ]; then echo "FAIL: no window appeared"; kill $pid; cat "$tmp/out.txt"; exit 1; fi
+  if [ -z "$win" ]; then echo "FAIL: no window appeared"; kill $pid 2> /dev/null; cat "$tmp/out.txt"; exit 1; fi
   # Training is under way (episodes logged) before the click, up to 60 s.
   wait_until 60 lines_at_least "$tmp/run/progress.csv" 2
   # The click on Pause: the window may be mapped before its first frame is
@@ -89,7 +96,10 @@ on_screen 1280x720 "$tmp/fit.txt" "fit.txt geom.txt" '
   bin=$1; tmp=$2; . "$3"
   "$bin" gui > "$tmp/fit.txt" 2>&1 &
   pid=$!
-  window() { win=$(xdotool search --name "^rodcarry$" 2>/dev/null | head -1); [ -n "$win" ]; }
+  window() {
+    win=$(xdotool search --name "^rodcarry$" 2>/dev/null | head -1)
+    [ -n "$win" ] || ! kill -0 $pid 2> /dev/null
+  }
   # The first window is sized to the work area once it is mapped: read its
   # geometry until it fits (up to 10 s); the check below says what it was.
   fits() {
@@ -97,8 +107,8 @@ on_screen 1280x720 "$tmp/fit.txt" "fit.txt geom.txt" '
     ( . "$tmp/geom.txt" && [ $((X + WIDTH)) -le 1280 ] && [ $((Y + HEIGHT)) -le 720 ] && [ "$WIDTH" -ge 1000 ] )
   }
   win=""
-  wait_until 30 window && wait_until 10 fits > /dev/null
-  kill $pid; wait $pid
+  wait_until 30 window && [ -n "$win" ] && wait_until 10 fits > /dev/null
+  kill $pid 2> /dev/null; wait $pid
 '
 if [ -s "$tmp/geom.txt" ]; then
   . "$tmp/geom.txt"

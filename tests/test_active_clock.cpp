@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -17,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -179,30 +181,43 @@ TEST(StopBeats, AReadingTakesOffAGapTheWatchHasNotDecidedOnYet) {
 }
 
 namespace {
+constexpr int kStops = 3;
+constexpr double kStopSeconds = 2.0;
+
 // The child of the test below: its main thread reads the clock over and over,
-// as a console line's thread does at each wake, and keeps the largest step
-// between two readings, from the watch's first beat (then it writes the file
-// `ready`) until the file `done` exists. Exit status 0, or 3 if a step was
-// over a second, 4 if under 5 s of stops were counted (of 6), 5 if the watch never
-// beat.
+// as a console line's thread does at each wake, from the watch's first beat
+// (then it writes the file `ready`) until the file `done` exists. Exit status
+// 0; 3 if a step between two readings was over 1.5 s (a stop read as time
+// run); 4 if under 5 s of the 6 s of stops were counted; 5 if the watch never
+// beat; 6 if the count is not the wall time less the stops, to 0.5 s (a
+// clock that stood still, or took off too much).
 [[noreturn]] void read_clock_until(const std::string& dir) {
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // not left stopped if the test is killed
+  using clock_type = std::chrono::steady_clock;
   ActiveClock clock;
-  const auto started = std::chrono::steady_clock::now();
+  const auto started = clock_type::now();
   while (!stop_watch_running()) {
-    if (std::chrono::steady_clock::now() - started > std::chrono::seconds(60)) std::_Exit(5);
+    if (clock_type::now() - started > std::chrono::seconds(30)) std::_Exit(5);
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
+  const double count0 = clock.seconds();
+  const auto ready = clock_type::now();
   std::ofstream(dir + "/ready").put('\n');
   const std::string done = dir + "/done";
-  double largest = 0, last = clock.seconds();
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (!std::filesystem::exists(done) && std::chrono::steady_clock::now() < deadline) {
+  double largest = 0, last = count0;
+  const auto deadline = ready + std::chrono::seconds(120);
+  while (!std::filesystem::exists(done) && clock_type::now() < deadline) {
     std::this_thread::yield();  // running when stopped, so it reads first as the process continues
     const double s = clock.seconds();
     largest = std::max(largest, s - last);
     last = s;
   }
-  std::_Exit(process_stopped_seconds() < 5.0 ? 4 : largest > 1.0 ? 3 : 0);
+  const double ran = clock.seconds() - count0,
+               wall = std::chrono::duration<double>(clock_type::now() - ready).count();
+  if (process_stopped_seconds() < 5.0) std::_Exit(4);
+  if (largest > 1.5) std::_Exit(3);
+  if (std::abs(ran - (wall - kStops * kStopSeconds)) > 0.5) std::_Exit(6);
+  std::_Exit(0);
 }
 
 bool has_continue_handler(pid_t pid) {
@@ -251,7 +266,8 @@ TEST(ActiveClock, AReadingAsTheProcessContinuesDoesNotCountTheStop) {
                   "--gtest_filter=ActiveClock.AReadingAsTheProcessContinuesDoesNotCountTheStop";
   std::vector<char*> argv = {exe.data(), filter.data(), nullptr};
   std::vector<std::string> envs = {env};
-  for (char** e = environ; *e; ++e) envs.push_back(*e);
+  for (char** e = environ; *e; ++e)  // not GTEST_SHARD_*: the child runs this one test
+    if (std::string_view(*e).substr(0, 6) != "GTEST_") envs.push_back(*e);
   std::vector<char*> envp;
   for (auto& e : envs) envp.push_back(e.data());
   envp.push_back(nullptr);
@@ -265,28 +281,35 @@ TEST(ActiveClock, AReadingAsTheProcessContinuesDoesNotCountTheStop) {
     ::kill(pid, SIGKILL);
     ::waitpid(pid, nullptr, 0);
   };
+  int status = -1;
+  bool ended = false;  // waitpid reaps once: the conditions keep what they saw
+  auto child_ended = [&] { return ended = ended || ::waitpid(pid, &status, WNOHANG) == pid; };
   if (!wait_for(
-          [&] { return has_continue_handler(pid) && std::filesystem::exists(dir + "/ready"); },
-          60)) {
-    stop_child();
-    FAIL() << "the child's watch did not start";
+          [&] {
+            return child_ended() ||
+                   (has_continue_handler(pid) && std::filesystem::exists(dir + "/ready"));
+          },
+          60) ||
+      ended) {
+    if (!ended) stop_child();
+    FAIL() << "the child's watch did not start (status " << status << ")";
   }
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < kStops; ++k) {
     ::kill(pid, SIGSTOP);
     EXPECT_TRUE(wait_for([&] { return state_of(pid) == 'T'; }, 10));
-    std::this_thread::sleep_for(std::chrono::seconds(2));  // the stop's length is the input
+    // The stop's length is the input here, not a wait for the child.
+    std::this_thread::sleep_for(std::chrono::duration<double>(kStopSeconds));
     ::kill(pid, SIGCONT);
     EXPECT_TRUE(wait_for([&] { return state_of(pid) != 'T'; }, 10));
     std::this_thread::sleep_for(std::chrono::milliseconds(300));  // running between the stops
   }
   std::ofstream(done).put('\n');
-  int status = -1;
-  bool ended = false;  // waitpid reaps once: the condition keeps what it saw
-  wait_for([&] { return ended = ended || ::waitpid(pid, &status, WNOHANG) == pid; }, 60);
+  wait_for(child_ended, 60);
   if (!ended) stop_child();
   ASSERT_TRUE(ended) << "the child did not end";
   ASSERT_TRUE(WIFEXITED(status)) << "status " << status;
   EXPECT_NE(WEXITSTATUS(status), 4) << "the child's watch counted under 5 s of its 6 s of stops";
   EXPECT_NE(WEXITSTATUS(status), 3) << "a reading counted a stop as time run";
+  EXPECT_NE(WEXITSTATUS(status), 6) << "the count is not the wall time less the stops";
   EXPECT_EQ(WEXITSTATUS(status), 0);
 }

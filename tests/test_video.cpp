@@ -51,6 +51,22 @@ struct ScopedEnv {
   }
   ~ScopedEnv() { had ? ::setenv(name.c_str(), old.c_str(), 1) : ::unsetenv(name.c_str()); }
 };
+
+// A handler of SIGUSR1 without SA_RESTART (as the app's own stop handlers)
+// for the test's length.
+struct ScopedHandler {
+  struct sigaction old = {};
+  bool installed = false;
+  ScopedHandler() {
+    struct sigaction sa = {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    installed = sigaction(SIGUSR1, &sa, &old) == 0;
+  }
+  ~ScopedHandler() {
+    if (installed) sigaction(SIGUSR1, &old, nullptr);
+  }
+};
 }  // namespace
 
 // The app's stop handlers (SIGINT, SIGTERM, SIGHUP) are installed without
@@ -81,10 +97,13 @@ TEST(Video, ASignalWhileFinishWaitsForTheEncoderDoesNotEndTheWait) {
   ScopedEnv env_dir("RODCARRY_TEST_DIR", dir);
   ASSERT_EQ(ui::find_ffmpeg(), fake);
 
-  struct sigaction sa = {}, old = {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);  // no SA_RESTART, as the app's own handlers
-  ASSERT_EQ(sigaction(SIGUSR1, &sa, &old), 0);
+  {
+    std::ifstream self("/proc/self/syscall");  // this thread, in its read
+    long nr = -1;
+    if (!(self >> nr)) GTEST_SKIP() << "no /proc/self/syscall here to see a thread wait in";
+  }
+  ScopedHandler handler;
+  ASSERT_TRUE(handler.installed);
 
   const std::string out = dir + "/out.mp4";
   ui::VideoWriter video(out, 4, 4, 10);
@@ -121,7 +140,6 @@ TEST(Video, ASignalWhileFinishWaitsForTheEncoderDoesNotEndTheWait) {
   }
   std::ofstream(dir + "/go").put('\n');
   finisher.join();
-  sigaction(SIGUSR1, &old, nullptr);
   EXPECT_EQ(error, "");
   EXPECT_EQ(slurp(out), "encoded");
 }

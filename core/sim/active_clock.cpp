@@ -95,9 +95,13 @@ double stopped_at_reading(double counted, double held, double since_beat) {
 bool stop_watch_running() { return g_last_beat_ns.load() > 0; }
 
 double process_stopped_seconds() {
-  // The beat first: what it counted was stored before it.
+  // In the reverse of the order the watch stores them: a beat read here has
+  // its count and hold read too, and a hold read as given up (a stop now
+  // counted) has that count read. The other mixes take a stop off twice for
+  // a moment, which a reading (it never runs back) does not show.
   const int64_t beat = g_last_beat_ns.load();
-  const double counted = double(g_stopped_ns.load()) * 1e-9, held = double(g_held_ns.load()) * 1e-9;
+  const double held = double(g_held_ns.load()) * 1e-9;
+  const double counted = double(g_stopped_ns.load()) * 1e-9;
   const double since = beat > 0 ? double(nanoseconds(Clock::now()) - beat) * 1e-9 : 0.0;
   return stopped_at_reading(counted, held, since);
 }
@@ -111,7 +115,11 @@ ActiveClock::ActiveClock(Source now, Source stopped)
 }
 
 double ActiveClock::running_count() const {
-  const double s = base_ + (now_() - started_) - (stopped_() - stopped0_);
+  // The time before the stopped seconds: a stop between the two reads is
+  // then taken off (the gap since the watch's beat), never counted as run.
+  const double now = now_();
+  const double stopped = stopped_();
+  const double s = base_ + (now - started_) - (stopped - stopped0_);
   // A stop measured a little long (the watch woke late) never runs the count back.
   if (s > read_) read_ = s;
   return read_;

@@ -22,7 +22,7 @@ const char* const kFiles[] = {"trainer.json", "trainer.pt", "memory0.bin"};
 // The real checkpoint's files (name, bytes), read once. Each input writes
 // them out again with an ofstream, which retries a write a signal
 // interrupts; std::filesystem::copy_file (sendfile) does not, and
-// libFuzzer's timeout alarm (SIGALRM each second) made it throw EINTR.
+// libFuzzer's timeout alarm (SIGALRM, every few seconds) made it throw EINTR.
 std::vector<std::pair<std::string, std::string>> original_files;
 }  // namespace
 
