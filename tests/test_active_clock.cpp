@@ -24,6 +24,7 @@
 
 #include "core/sim/active_clock.h"
 #include "tests/scratch.h"
+#include "tests/wait_until.h"
 
 using namespace rodcarry;
 
@@ -195,22 +196,21 @@ constexpr double kStopSeconds = 2.0;
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // not left stopped if the test is killed
   using clock_type = std::chrono::steady_clock;
   ActiveClock clock;
-  const auto started = clock_type::now();
-  while (!stop_watch_running()) {
-    if (clock_type::now() - started > std::chrono::seconds(30)) std::_Exit(5);
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
+  if (!test_util::wait_until(stop_watch_running, 30)) std::_Exit(5);
   const double count0 = clock.seconds();
   const auto ready = clock_type::now();
   std::ofstream(dir + "/ready").put('\n');
   const std::string done = dir + "/done";
   double largest = 0, last = count0;
+  int counted = 0;  // stops the watch has counted, written to the file `counted` for the parent
   const auto deadline = ready + std::chrono::seconds(120);
   while (!std::filesystem::exists(done) && clock_type::now() < deadline) {
     std::this_thread::yield();  // running when stopped, so it reads first as the process continues
     const double s = clock.seconds();
     largest = std::max(largest, s - last);
     last = s;
+    if (const int n = int(process_stopped_seconds() / (0.75 * kStopSeconds)); n > counted)
+      std::ofstream(dir + "/counted") << (counted = n) << '\n';
   }
   const double ran = clock.seconds() - count0,
                wall = std::chrono::duration<double>(clock_type::now() - ready).count();
@@ -233,6 +233,12 @@ bool has_continue_handler(pid_t pid) {
   return false;
 }
 
+int counted_stops(const std::string& dir) {
+  std::ifstream in(dir + "/counted");
+  int n = 0;
+  return in >> n ? n : 0;
+}
+
 char state_of(pid_t pid) {
   std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
   std::string line;
@@ -241,13 +247,6 @@ char state_of(pid_t pid) {
   return paren == std::string::npos || paren + 2 >= line.size() ? '?' : line[paren + 2];
 }
 
-template <class F>
-bool wait_for(F condition, double seconds) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (!condition() && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  return condition();
-}
 }  // namespace
 
 // The real watch, in a child process (this test binary again) stopped three
@@ -284,7 +283,7 @@ TEST(ActiveClock, AReadingAsTheProcessContinuesDoesNotCountTheStop) {
   int status = -1;
   bool ended = false;  // waitpid reaps once: the conditions keep what they saw
   auto child_ended = [&] { return ended = ended || ::waitpid(pid, &status, WNOHANG) == pid; };
-  if (!wait_for(
+  if (!test_util::wait_until(
           [&] {
             return child_ended() ||
                    (has_continue_handler(pid) && std::filesystem::exists(dir + "/ready"));
@@ -296,15 +295,15 @@ TEST(ActiveClock, AReadingAsTheProcessContinuesDoesNotCountTheStop) {
   }
   for (int k = 0; k < kStops; ++k) {
     ::kill(pid, SIGSTOP);
-    EXPECT_TRUE(wait_for([&] { return state_of(pid) == 'T'; }, 10));
+    EXPECT_TRUE(test_util::wait_until([&] { return state_of(pid) == 'T'; }, 10));
     // The stop's length is the input here, not a wait for the child.
     std::this_thread::sleep_for(std::chrono::duration<double>(kStopSeconds));
     ::kill(pid, SIGCONT);
-    EXPECT_TRUE(wait_for([&] { return state_of(pid) != 'T'; }, 10));
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // running between the stops
+    // Running again until the child's watch has counted this stop.
+    EXPECT_TRUE(test_util::wait_until([&] { return counted_stops(dir) >= k + 1; }, 10));
   }
   std::ofstream(done).put('\n');
-  wait_for(child_ended, 60);
+  test_util::wait_until(child_ended, 60);
   if (!ended) stop_child();
   ASSERT_TRUE(ended) << "the child did not end";
   ASSERT_TRUE(WIFEXITED(status)) << "status " << status;

@@ -10,12 +10,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "core/sim/files.h"
 #include "tests/scratch.h"
+#include "tests/wait_until.h"
 #include "ui/video.h"
 
 using namespace rodcarry;
@@ -32,11 +33,6 @@ long blocked_in(pid_t tid) {
   long nr = -1;
   if (!(in >> nr)) return -1;
   return nr;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
 // Sets an environment variable for the test's length.
@@ -120,26 +116,19 @@ TEST(Video, ASignalWhileFinishWaitsForTheEncoderDoesNotEndTheWait) {
     }
     returned = true;
   });
-  using clock = std::chrono::steady_clock;
-  const auto deadline = clock::now() + std::chrono::seconds(20);
-  auto wait_for = [&](auto condition) {
-    while (!condition() && clock::now() < deadline)
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    return condition();
-  };
   // The encoder has all the frames and finish() waits for it to exit.
-  const bool waiting = wait_for(
-      [&] { return fs::exists(dir + "/eof") && tid != 0 && blocked_in(tid) == SYS_wait4; });
+  const bool waiting = test_util::wait_until(
+      [&] { return fs::exists(dir + "/eof") && tid != 0 && blocked_in(tid) == SYS_wait4; }, 20);
   EXPECT_TRUE(waiting) << "finish() never waited in wait4";
   if (waiting) {
     ::pthread_kill(finisher.native_handle(), SIGUSR1);
     // The signal is taken; then finish() is either waiting again or (wrongly) returned.
-    EXPECT_TRUE(
-        wait_for([&] { return g_signals > 0 && (returned || blocked_in(tid) == SYS_wait4); }));
+    EXPECT_TRUE(test_util::wait_until(
+        [&] { return g_signals > 0 && (returned || blocked_in(tid) == SYS_wait4); }, 20));
     EXPECT_FALSE(returned) << "finish() returned while the encoder ran: " << error;
   }
   std::ofstream(dir + "/go").put('\n');
   finisher.join();
   EXPECT_EQ(error, "");
-  EXPECT_EQ(slurp(out), "encoded");
+  EXPECT_EQ(read_file(out, 1 << 16, "the video"), "encoded");
 }

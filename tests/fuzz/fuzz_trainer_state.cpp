@@ -5,8 +5,6 @@
 // of that training's config loads with load_checkpoint, as a resume does;
 // a checkpoint it accepts must then train (a few steps, with an update).
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <utility>
 #include <vector>
 
@@ -32,10 +30,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   fuzz::write_tiny_checkpoint(original);
   fs::create_directories(work);
   for (const auto& e : fs::directory_iterator(original)) {
-    std::ifstream in(e.path(), std::ios::binary);
-    if (!in) fuzz::finding("fixture", ("cannot read " + e.path().string()).c_str());
-    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    original_files.emplace_back(e.path().filename().string(), std::move(bytes));
+    original_files.emplace_back(e.path().filename().string(),
+                                read_file(e.path().string(), int64_t(1) << 30, "the fixture"));
   }
   return 0;
 }
