@@ -1,5 +1,5 @@
 #pragma once
-// The value map (docs/app.md, "Value map"): a policy's values over a grid of
+// The value map (docs/app.md, "Using it", the value map): a policy's values over a grid of
 // rod-centre positions for one rod angle and pair of headings, in one batched
 // forward pass per network. Grid cells whose start the placement check
 // refuses are NaN.

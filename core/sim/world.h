@@ -26,7 +26,7 @@ struct WorldState {
   BodyState rod;
 };
 
-// A hand pulling one body (docs/app.md, "Perturb"): a point of it, given in
+// A hand pulling one body (docs/app.md, "Using it", the pull): a point of it, given in
 // the body's own frame, is pulled towards a world target by a Box2D mouse
 // joint whose force is bounded.
 struct Push {
