@@ -5,6 +5,7 @@
 // train` in tests/fault_test.sh.
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <poll.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/prctl.h>
@@ -12,8 +13,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -184,10 +187,12 @@ TEST(StopBeats, AReadingTakesOffAGapTheWatchHasNotDecidedOnYet) {
 namespace {
 constexpr int kStops = 3;
 constexpr double kStopSeconds = 2.0;
+constexpr int kReportFd = 3;  // the child's end of the pipe its reports go to, one byte each
 
 // The child of the test below: its main thread reads the clock over and over,
 // as a console line's thread does at each wake, from the watch's first beat
-// (then it writes the file `ready`) until the file `done` exists. Exit status
+// (then it reports 'r') until the file `done` exists; each time the watch has
+// counted one more stop it reports the count ('1', '2', ...). Exit status
 // 0; 3 if a step between two readings was over 1.5 s (a stop read as time
 // run); 4 if under 5 s of the 6 s of stops were counted; 5 if the watch never
 // beat; 6 if the count is not the wall time less the stops, to 0.5 s (a
@@ -197,12 +202,16 @@ constexpr double kStopSeconds = 2.0;
   using clock_type = std::chrono::steady_clock;
   ActiveClock clock;
   if (!test_util::wait_until(stop_watch_running, 30)) std::_Exit(5);
+  auto report = [](char c) {
+    while (::write(kReportFd, &c, 1) < 0 && errno == EINTR) {
+    }
+  };
   const double count0 = clock.seconds();
   const auto ready = clock_type::now();
-  std::ofstream(dir + "/ready").put('\n');
+  report('r');
   const std::string done = dir + "/done";
   double largest = 0, last = count0;
-  int counted = 0;  // stops the watch has counted, written to the file `counted` for the parent
+  int counted = 0;  // stops the watch has counted
   const auto deadline = ready + std::chrono::seconds(120);
   while (!std::filesystem::exists(done) && clock_type::now() < deadline) {
     std::this_thread::yield();  // running when stopped, so it reads first as the process continues
@@ -210,7 +219,7 @@ constexpr double kStopSeconds = 2.0;
     largest = std::max(largest, s - last);
     last = s;
     if (const int n = int(process_stopped_seconds() / (0.75 * kStopSeconds)); n > counted)
-      std::ofstream(dir + "/counted") << (counted = n) << '\n';
+      report(char('0' + (counted = n)));
   }
   const double ran = clock.seconds() - count0,
                wall = std::chrono::duration<double>(clock_type::now() - ready).count();
@@ -220,31 +229,27 @@ constexpr double kStopSeconds = 2.0;
   std::_Exit(0);
 }
 
-bool has_continue_handler(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  std::string key, mask;
-  while (in >> key) {
-    if (key == "SigCgt:") {
-      in >> mask;
-      return (std::stoull(mask, nullptr, 16) >> (SIGCONT - 1)) & 1;
-    }
-    in.ignore(1 << 16, '\n');
+enum class Heard { kEnough, kEnded, kTimedOut };
+
+// Reads the child's reports from `fd`, blocked in poll, until `enough` holds
+// for one, the child has closed the pipe (it ended) or `seconds` have passed.
+template <class F>
+Heard read_reports_until(int fd, F&& enough, double seconds) {
+  using clock_type = std::chrono::steady_clock;
+  const auto deadline = clock_type::now() + std::chrono::duration<double>(seconds);
+  for (;;) {
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - clock_type::now());
+    pollfd p{fd, POLLIN, 0};
+    const int ready = ::poll(&p, 1, int(std::max<int64_t>(0, left.count())));
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready <= 0) return Heard::kTimedOut;
+    char c = 0;
+    const ssize_t got = ::read(fd, &c, 1);
+    if (got < 0 && errno == EINTR) continue;
+    if (got != 1) return Heard::kEnded;
+    if (enough(c)) return Heard::kEnough;
   }
-  return false;
-}
-
-int counted_stops(const std::string& dir) {
-  std::ifstream in(dir + "/counted");
-  int n = 0;
-  return in >> n ? n : 0;
-}
-
-char state_of(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  std::string line;
-  std::getline(in, line);
-  const size_t paren = line.rfind(')');
-  return paren == std::string::npos || paren + 2 >= line.size() ? '?' : line[paren + 2];
 }
 
 }  // namespace
@@ -270,42 +275,59 @@ TEST(ActiveClock, AReadingAsTheProcessContinuesDoesNotCountTheStop) {
   std::vector<char*> envp;
   for (auto& e : envs) envp.push_back(e.data());
   envp.push_back(nullptr);
+  int pipe_fds[2];
+  ASSERT_EQ(::pipe2(pipe_fds, O_CLOEXEC), 0);
+  const int from_child = pipe_fds[0];
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], kReportFd);
   pid_t pid = -1;
-  ASSERT_EQ(posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), envp.data()), 0);
+  const int spawned = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
+  ::close(pipe_fds[1]);  // the child's end closes when it ends
+  struct CloseAtEnd {
+    int fd;
+    ~CloseAtEnd() { ::close(fd); }
+  } close_at_end{from_child};
+  ASSERT_EQ(spawned, 0);
+  int status = -1;
+  bool reaped = false;            // waitpid reaps once: keep what it saw
+  auto reap = [&](int options) {  // waitpid; whether the child has ended (and is reaped)
+    while (!reaped) {
+      const pid_t got = ::waitpid(pid, &status, options);
+      if (got < 0 && errno == EINTR) continue;
+      reaped = got == pid && !WIFSTOPPED(status);
+      break;
+    }
+    return reaped;
+  };
   auto stop_child = [&] {
     ::kill(pid, SIGKILL);
-    ::waitpid(pid, nullptr, 0);
+    reap(0);
   };
-  int status = -1;
-  bool ended = false;  // waitpid reaps once: the conditions keep what they saw
-  auto child_ended = [&] { return ended = ended || ::waitpid(pid, &status, WNOHANG) == pid; };
-  if (!test_util::wait_until(
-          [&] {
-            return child_ended() ||
-                   (has_continue_handler(pid) && std::filesystem::exists(dir + "/ready"));
-          },
-          60) ||
-      ended) {
-    if (!ended) stop_child();
+  if (read_reports_until(
+          from_child, [](char c) { return c == 'r'; }, 60) != Heard::kEnough) {
+    stop_child();
     FAIL() << "the child's watch did not start (status " << status << ")";
   }
   for (int k = 0; k < kStops; ++k) {
     ::kill(pid, SIGSTOP);
-    EXPECT_TRUE(test_util::wait_until([&] { return state_of(pid) == 'T'; }, 10));
+    if (reap(WUNTRACED)) break;  // returns once the child is stopped (or has ended)
     // The stop's length is the input here, not a wait for the child.
     std::this_thread::sleep_for(std::chrono::duration<double>(kStopSeconds));
     ::kill(pid, SIGCONT);
     // Running again until the child's watch has counted this stop.
-    EXPECT_TRUE(test_util::wait_until([&] { return counted_stops(dir) >= k + 1; }, 10));
+    EXPECT_EQ(read_reports_until(
+                  from_child, [&](char c) { return c - '0' >= k + 1; }, 10),
+              Heard::kEnough);
   }
   std::ofstream(done).put('\n');
-  test_util::wait_until(child_ended, 60);
+  const bool ended = reaped || read_reports_until(
+                                   from_child, [](char) { return false; }, 60) == Heard::kEnded;
   if (!ended) stop_child();
   ASSERT_TRUE(ended) << "the child did not end";
+  reap(0);
   ASSERT_TRUE(WIFEXITED(status)) << "status " << status;
   EXPECT_NE(WEXITSTATUS(status), 4) << "the child's watch counted under 5 s of its 6 s of stops";
   EXPECT_NE(WEXITSTATUS(status), 3) << "a reading counted a stop as time run";

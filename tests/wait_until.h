@@ -1,8 +1,9 @@
 #pragma once
-// A wait on a condition with a deadline, for the tests that watch another
-// thread or process: `condition` is checked every millisecond (there is no
-// event to block on) until it holds or `seconds` have passed; whether it
-// holds. A condition with an effect (a waitpid that reaps) keeps what it saw.
+// A wait with a deadline on a state that no event announces (a thread
+// blocked in a system call, another thread's first beat): `condition` is
+// checked over and over, the core given up between checks, until it holds
+// or `seconds` have passed; whether it holds. Where there is an event (a
+// pipe, a child's stop or exit), block on it instead.
 #include <chrono>
 #include <thread>
 
@@ -13,7 +14,7 @@ bool wait_until(F&& condition, double seconds) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   while (!condition()) {
     if (std::chrono::steady_clock::now() >= deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    std::this_thread::yield();
   }
   return true;
 }
