@@ -9,7 +9,6 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <thread>
 
 #include "core/learn/worker.h"
 #include "core/sim/error.h"
@@ -123,17 +122,8 @@ Trainer::Trainer(const Config& config, uint64_t seed)
   for (int l = 0; l < N * t.ensemble; ++l)
     learners_.push_back(std::make_unique<DoubleDqn>(d, seed * 7919 + uint64_t(l)));
   batches_.resize(learners_.size());
-  if (learners_.size() > 1 && t.learner_threads > 1) {
-    // The helper's jobs come twice a vector step, a fraction of a millisecond
-    // apart: when each of the training's threads has a core of its own, it
-    // and this thread poll for them (and for their end) for up to 2 ms
-    // before they sleep, which saves the wake-ups through the kernel
-    // (docs/learning.md, "Time"). The numbers do not depend on it.
-    const bool own_cores =
-        training_threads(t) <= std::max(1, int(std::thread::hardware_concurrency()));
-    helper_ = std::make_unique<Worker>(t.torch_threads, own_cores ? std::chrono::microseconds(2000)
-                                                                  : std::chrono::microseconds(0));
-  }
+  if (learners_.size() > 1 && t.learner_threads > 1)
+    helper_ = std::make_unique<Worker>(t.torch_threads);
   pending_.resize(size_t(t.num_envs) * layout_.controllers());
   ep_return_.assign(t.num_envs, 0);
   ep_dq_.assign(t.num_envs, DeltaQ{});

@@ -3,8 +3,6 @@
 // network of a training's step (train.learner_threads) and the further
 // members of a run that trains several (train.members). Exceptions travel
 // back to the caller of wait().
-#include <atomic>
-#include <chrono>
 #include <condition_variable>
 #include <exception>
 #include <functional>
@@ -15,14 +13,8 @@ namespace rodcarry {
 
 class Worker {
  public:
-  // The thread's own LibTorch intra-op threads (an OpenMP setting is per
-  // thread). With `spin` > 0 the thread, between jobs, and wait(), for its
-  // job's end, first poll for up to that long before they sleep: a job that
-  // comes (or ends) within it starts (or is seen) without a wake-up through
-  // the kernel. For jobs that come back to back on a core of their own,
-  // such as a training's second network (docs/design.md §4).
-  explicit Worker(int torch_threads = 1,
-                  std::chrono::microseconds spin = std::chrono::microseconds(0));
+  // The thread's own LibTorch intra-op threads (an OpenMP setting is per thread).
+  explicit Worker(int torch_threads = 1);
   ~Worker();
   Worker(const Worker&) = delete;
   Worker& operator=(const Worker&) = delete;
@@ -35,14 +27,10 @@ class Worker {
 
  private:
   void loop(int torch_threads);
-  // Polls `busy_` until it reads `value` or `spin_` has passed.
-  void poll_until(bool value) const;
-  const std::chrono::microseconds spin_;
   std::mutex mutex_;
   std::condition_variable cv_;
   std::function<void()> job_;
-  std::atomic<bool> busy_{false};  // written under mutex_; read by poll_until without it
-  bool quit_ = false;
+  bool busy_ = false, quit_ = false;
   std::exception_ptr error_;
   std::thread thread_;
 };
